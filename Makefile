@@ -1,0 +1,53 @@
+# Two commands on a fresh machine: `make run` (install and start the app) and `make test`
+# (install test dependencies and run the whole suite). Everything else is a helper of those two.
+
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+DATA   ?= data
+HOST   ?= 127.0.0.1
+PORT   ?= 8000
+
+.PHONY: run test install install-test lint typecheck pytest bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install -q --upgrade pip
+
+$(VENV)/.installed: pyproject.toml | $(BIN)/python
+	$(BIN)/pip install -q -e .
+	touch $@
+
+$(VENV)/.installed-test: pyproject.toml $(VENV)/.installed
+	$(BIN)/pip install -q -e '.[test]'
+	touch $@
+
+node_modules/.installed: package.json $(wildcard package-lock.json)
+	if [ -f package-lock.json ]; then npm ci --no-audit --no-fund; else npm install --no-audit --no-fund; fi
+	touch $@
+
+install: $(VENV)/.installed node_modules/.installed
+
+install-test: install $(VENV)/.installed-test
+	bash scripts/ensure-chromium.sh
+
+run: install
+	$(BIN)/weed maneuver linear-spin --plot out/linear-spin.png --csv out/linear-spin.csv
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check weed_core app tests bench
+	$(BIN)/ruff format --check weed_core app tests bench
+
+typecheck: $(VENV)/.installed-test
+	$(BIN)/mypy weed_core app
+
+pytest: install-test
+	$(BIN)/python -m pytest
+
+test: install-test lint typecheck pytest
+
+bench: install
+	for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+
+clean:
+	rm -rf $(VENV) node_modules .pytest_cache .mypy_cache .ruff_cache

@@ -1,0 +1,46 @@
+"""The ``weed`` command line: one sub-command per module in :mod:`app.commands`.
+
+Each command module exposes ``register(subparsers)``, which adds its parser and sets
+``func`` to a handler taking the parsed namespace and returning the exit code. Handlers import
+heavy dependencies (FastAPI, viser, matplotlib) lazily so that ``weed robot`` stays quick.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+# Order is the order of ``weed --help``.
+COMMAND_MODULES: tuple[str, ...] = ("robot",)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the parser with every registered sub-command."""
+    parser = argparse.ArgumentParser(
+        prog="weed",
+        description="Mission planning, simulation and replay for the weed robot.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+    for name in COMMAND_MODULES:
+        module = importlib.import_module(f"app.commands.{name}")
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; return the process exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.func(args)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    return code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

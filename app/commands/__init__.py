@@ -1,0 +1,1 @@
+"""Sub-commands of ``weed``; each module has ``register(subparsers)``."""

@@ -1,0 +1,1 @@
+"""The mission simulator: closed loop of robot, sensors, estimator and executive."""
