@@ -9,7 +9,7 @@ mission cannot change under the simulator.
 from __future__ import annotations
 
 import math
-from typing import Annotated, Any, Final, Literal
+from typing import Annotated, Any, Final, Literal, NamedTuple
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
@@ -35,6 +35,31 @@ class LatLon(_Model):
 
     lat: float = Field(ge=-90.0, le=90.0, description="latitude, degrees north")
     lon: float = Field(ge=-180.0, le=180.0, description="longitude, degrees east")
+
+
+def _check_ring(points: tuple[LatLon, ...]) -> None:
+    """Refuse a polygon ring that is not a simple area, saying where it goes wrong."""
+    from shapely.geometry import Polygon
+    from shapely.validation import explain_validity
+
+    ring = [(p.lon, p.lat) for p in points]
+    if len(set(ring)) < 3:
+        raise ValueError("a polygon needs at least 3 distinct points")
+    polygon = Polygon(ring)
+    if polygon.is_valid:
+        return
+    reason = explain_validity(polygon)  # e.g. "Self-intersection[-2.03 51.18]"
+    where = ""
+    if "[" in reason and reason.endswith("]"):
+        head, _, coords = reason[:-1].partition("[")
+        parts = coords.split()
+        if len(parts) == 2:
+            where = f" at lat {float(parts[1]):.7f}, lon {float(parts[0]):.7f}"
+        reason = head
+    raise ValueError(
+        f"polygon is not a simple area ({reason.lower()}{where}); reorder its points so "
+        "edges do not cross, or split it"
+    )
 
 
 # --- heading modes: what the body faces on the leg that starts at a waypoint -----------------
@@ -146,6 +171,8 @@ class Obstacle(_Model):
     def _enough_points(self) -> Obstacle:
         if self.shape == "polygon" and len(self.points) < 3:
             raise ValueError("a polygon needs at least 3 points")
+        if self.shape == "polygon":
+            _check_ring(self.points)
         return self
 
 
@@ -156,11 +183,23 @@ class NoGoArea(_Model):
     name: Name = ""
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
 
+    @field_validator("points")
+    @classmethod
+    def _simple(cls, points: tuple[LatLon, ...]) -> tuple[LatLon, ...]:
+        _check_ring(points)
+        return points
+
 
 class Geofence(_Model):
     """The inclusion polygon: the robot must stay inside."""
 
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+
+    @field_validator("points")
+    @classmethod
+    def _simple(cls, points: tuple[LatLon, ...]) -> tuple[LatLon, ...]:
+        _check_ring(points)
+        return points
 
 
 HazardKind = Literal["steep_bank", "ditch", "water", "soft_ground", "other"]
@@ -173,6 +212,12 @@ class Hazard(_Model):
     name: Name = ""
     kind: HazardKind = "steep_bank"
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+
+    @field_validator("points")
+    @classmethod
+    def _simple(cls, points: tuple[LatLon, ...]) -> tuple[LatLon, ...]:
+        _check_ring(points)
+        return points
 
 
 TargetKind = Literal["technical", "sniper", "ied", "vehicle", "person", "other"]
@@ -240,6 +285,20 @@ class Settings(_Model):
         return value
 
 
+class ScanPoint(NamedTuple):
+    """A waypoint that scans: its route, its index in the route, the waypoint itself."""
+
+    route_id: str
+    waypoint_index: int
+    waypoint: Waypoint
+
+    @property
+    def scan(self) -> Scan:
+        """The waypoint's scan."""
+        assert self.waypoint.scan is not None  # a ScanPoint is only built for scanning waypoints
+        return self.waypoint.scan
+
+
 class Mission(_Model):
     """A whole mission: origin, routes, planner knowledge, the simulator's world, settings."""
 
@@ -254,6 +313,9 @@ class Mission(_Model):
     geofence: Geofence | None = None
     world: World = Field(default_factory=World)
     settings: Settings = Field(default_factory=Settings)
+    rally_points: tuple[LatLon, ...] = Field(
+        (), max_length=MAX_ITEMS, description="safe places to go when aborting (QGC rally points)"
+    )
 
     @model_validator(mode="after")
     def _unique_ids(self) -> Mission:
@@ -284,6 +346,16 @@ class Mission(_Model):
     def backups(self) -> tuple[Route, ...]:
         """Backup routes in the order they are tried."""
         return self.routes[1:]
+
+    @property
+    def scan_points(self) -> tuple[ScanPoint, ...]:
+        """Every waypoint with a scan, over all routes in order."""
+        return tuple(
+            ScanPoint(route.id, index, wp)
+            for route in self.routes
+            for index, wp in enumerate(route.waypoints)
+            if wp.scan is not None
+        )
 
     def route_speed_mps(self, route: Route, conservative_mps: float, maximum_mps: float) -> float:
         """Resolve a route's speed profile to m/s."""

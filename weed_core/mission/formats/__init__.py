@@ -1,0 +1,214 @@
+"""Mission files: read any supported format, write any supported format.
+
+>>> sorted(FORMATS)
+['geojson', 'gpx', 'json', 'kml', 'kmz', 'plan', 'waypoints']
+
+:func:`read_mission` picks the format by file name, or by content when the name says nothing;
+every bad input raises :class:`~weed_core.mission.errors.MissionError` with located problems.
+:func:`write_mission` returns an :class:`ExportResult` whose ``dropped`` lists what a lossy
+format could not keep.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Protocol, cast
+
+from weed_core.mission.errors import MissionError, Problem
+from weed_core.mission.formats._common import MAX_FILE_BYTES, ExportResult, check_size
+from weed_core.mission.model import Mission
+
+__all__ = [
+    "FORMATS",
+    "ExportResult",
+    "Format",
+    "ImportResult",
+    "MissionError",
+    "Problem",
+    "detect_format",
+    "format_for_filename",
+    "import_mission",
+    "load_mission",
+    "read_mission",
+    "write_mission",
+]
+
+
+class _Reader(Protocol):
+    def __call__(self, data: bytes, file: str, notes: list[str] | None = None) -> Mission: ...
+
+
+@dataclass(frozen=True)
+class Format:
+    """One file format: its name, extensions (first is the one written), media type, module."""
+
+    name: str
+    extensions: tuple[str, ...]
+    media_type: str
+    module: str
+    lossless: bool
+    description: str
+
+    def _impl(self) -> object:
+        return importlib.import_module(f"weed_core.mission.formats.{self.module}")
+
+    def read(self, data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+        """Read a mission in this format."""
+        try:
+            impl = self._impl()
+        except ModuleNotFoundError as exc:  # a format still being written
+            raise MissionError.single(
+                file, "file", "", f"reading {self.name} is not available yet"
+            ) from exc
+        return cast(_Reader, impl.read)(data, file, notes)  # type: ignore[attr-defined]
+
+    def write(self, mission: Mission) -> ExportResult:
+        """Write a mission in this format."""
+        return cast(ExportResult, self._impl().write(mission))  # type: ignore[attr-defined]
+
+
+FORMATS: dict[str, Format] = {
+    f.name: f
+    for f in (
+        Format(
+            "json",
+            (".mission.json", ".json"),
+            "application/vnd.weed.mission+json",
+            "native",
+            True,
+            "native weed mission (JSON, versioned)",
+        ),
+        Format(
+            "geojson",
+            (".geojson",),
+            "application/geo+json",
+            "geojson",
+            True,
+            "GeoJSON (RFC 7946) with weed roles",
+        ),
+        Format(
+            "plan",
+            (".plan",),
+            "application/vnd.qgroundcontrol.plan+json",
+            "qgc_plan",
+            False,
+            "QGroundControl plan",
+        ),
+        Format(
+            "waypoints",
+            (".waypoints", ".txt"),
+            "text/plain",
+            "wpl",
+            False,
+            "QGC WPL 110 waypoint list",
+        ),
+        Format("gpx", (".gpx",), "application/gpx+xml", "gpx", False, "GPX 1.1"),
+        Format("kml", (".kml",), "application/vnd.google-earth.kml+xml", "kml", False, "KML"),
+        Format("kmz", (".kmz",), "application/vnd.google-earth.kmz", "kmz", False, "KMZ"),
+    )
+}
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """A mission read from a file, with notes on anything the reader ignored."""
+
+    mission: Mission
+    format: str
+    notes: list[str] = field(default_factory=list)
+
+
+def format_for_filename(filename: str) -> Format | None:
+    """Return the format a file name's extension names, or None."""
+    lower = filename.lower()
+    best: tuple[int, Format] | None = None
+    for fmt in FORMATS.values():
+        for ext in fmt.extensions:
+            if lower.endswith(ext) and (best is None or len(ext) > best[0]):
+                best = (len(ext), fmt)
+    return best[1] if best else None
+
+
+def _sniff(data: bytes) -> Format | None:
+    head = data[:4096].lstrip(b"\xef\xbb\xbf \t\r\n")
+    if head.startswith(b"PK\x03\x04"):
+        return FORMATS["kmz"]
+    if head.startswith(b"QGC WPL"):
+        return FORMATS["waypoints"]
+    if head.startswith(b"{"):
+        if b'"FeatureCollection"' in head:
+            return FORMATS["geojson"]
+        if b'"fileType"' in head and b'"Plan"' in head:
+            return FORMATS["plan"]
+        return FORMATS["json"]
+    if head.startswith(b"<"):
+        lower = head.lower()
+        if b"<gpx" in lower:
+            return FORMATS["gpx"]
+        if b"<kml" in lower:
+            return FORMATS["kml"]
+    return None
+
+
+def detect_format(data: bytes, filename: str) -> Format:
+    """Pick the format from the content where it is unambiguous, else from the file name."""
+    by_name = format_for_filename(filename)
+    sniffed = _sniff(data)
+    # A ".json" may be GeoJSON or a QGC plan; trust the content for JSON-family files.
+    family = ("json", "geojson", "plan")
+    if by_name is not None and by_name.name == "json" and sniffed is not None:
+        return sniffed if sniffed.name in family else by_name
+    if by_name is not None:
+        return by_name
+    if sniffed is not None:
+        return sniffed
+    names = ", ".join(ext for f in FORMATS.values() for ext in f.extensions)
+    raise MissionError.single(
+        filename, "file", "", f"unknown format: use one of {names} (content not recognised)"
+    )
+
+
+def import_mission(data: bytes, filename: str) -> ImportResult:
+    """Read a mission and say what the reader ignored; raise MissionError on bad input."""
+    check_size(data, filename)
+    fmt = detect_format(data, filename)
+    notes: list[str] = []
+    try:
+        mission = fmt.read(data, filename, notes)
+    except MissionError:
+        raise
+    except RecursionError as exc:
+        raise MissionError.single(filename, "document", "", "nested too deeply") from exc
+    return ImportResult(mission, fmt.name, notes)
+
+
+def read_mission(data: bytes, filename: str) -> Mission:
+    """Read a mission from bytes, the format by extension or content; raise MissionError."""
+    return import_mission(data, filename).mission
+
+
+def load_mission(path: str | Path) -> Mission:
+    """Load a mission file; raise MissionError (also for a missing or oversized file)."""
+    p = Path(path)
+    try:
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:  # refuse before reading it all into memory
+            raise MissionError.single(
+                str(p), "file", "", f"{size} bytes is more than the {MAX_FILE_BYTES} byte limit"
+            )
+        data = p.read_bytes()
+    except OSError as exc:
+        raise MissionError.single(str(p), "file", "", exc.strerror or str(exc)) from exc
+    return read_mission(data, str(p))
+
+
+def write_mission(mission: Mission, fmt: str) -> ExportResult:
+    """Write a mission in a format named by name ("plan") or extension (".plan", "x.plan")."""
+    chosen = FORMATS.get(fmt.lower().lstrip("."))
+    if chosen is None:
+        chosen = format_for_filename(fmt if "." in fmt else f".{fmt}")
+    if chosen is None:
+        raise ValueError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
+    return chosen.write(mission)
