@@ -1,0 +1,155 @@
+"""MAVLink mission items shared by the QGC ``.plan`` and WPL ``.waypoints`` formats.
+
+A route maps to NAV_WAYPOINT items (param 1 = hold time, the waypoint's pause) with
+DO_CHANGE_SPEED (param 2 = m/s) after a waypoint whose speed changes; reading also accepts
+LOITER_TIME (param 1 = seconds) and SPLINE_WAYPOINT as waypoints. Commands a ground robot has
+no use for (take-off, land, camera triggers) are skipped and noted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Final
+
+from weed_core.mission.errors import MissionError
+from weed_core.mission.model import Mission, Route
+from weed_core.robot.config import RobotConfig
+
+NAV_WAYPOINT: Final = 16
+NAV_LOITER_UNLIM: Final = 17
+NAV_LOITER_TURNS: Final = 18
+NAV_LOITER_TIME: Final = 19
+NAV_RETURN_TO_LAUNCH: Final = 20
+NAV_LAND: Final = 21
+NAV_TAKEOFF: Final = 22
+NAV_SPLINE_WAYPOINT: Final = 82
+DO_JUMP: Final = 177
+DO_CHANGE_SPEED: Final = 178
+
+FRAME_GLOBAL: Final = 0
+FRAME_MISSION: Final = 2
+FRAME_GLOBAL_RELATIVE_ALT: Final = 3
+_GLOBAL_FRAMES: Final = {0, 3, 5, 6, 10, 11}  # positions in lat/lon (int variants included)
+_NAV_POSITION: Final = {NAV_WAYPOINT, NAV_LOITER_TIME, NAV_SPLINE_WAYPOINT}
+_NAMES: Final = {
+    17: "LOITER_UNLIM",
+    18: "LOITER_TURNS",
+    20: "RETURN_TO_LAUNCH",
+    21: "LAND",
+    22: "TAKEOFF",
+    177: "DO_JUMP",
+    178: "DO_CHANGE_SPEED",
+}
+
+
+@dataclass(frozen=True)
+class MavItem:
+    """One mission item: command, frame and its seven params (None stands for NaN)."""
+
+    label: str  # where it came from, for messages: "mission.items[3]" or "line 5"
+    command: int
+    frame: int
+    params: tuple[float | None, ...]
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def items_to_route(
+    items: list[MavItem], file: str, notes: list[str], route_id: str = "primary"
+) -> dict[str, Any]:
+    """Build a plain-data route from mission items; raise MissionError on a broken item."""
+    waypoints: list[dict[str, Any]] = []
+    route_speed: float | None = None
+    for item in items:
+        p = item.params
+        if item.command in _NAV_POSITION:
+            if item.frame not in _GLOBAL_FRAMES:
+                raise MissionError.single(
+                    file, item.label, "frame", f"frame {item.frame} has no latitude/longitude"
+                )
+            lat, lon = p[4], p[5]
+            if not (_number(lat) and _number(lon)):
+                raise MissionError.single(
+                    file, item.label, "params", "param 5 and 6 (lat, lon) must be numbers"
+                )
+            wp: dict[str, Any] = {"lat": lat, "lon": lon}
+            hold = p[0]
+            if _number(hold) and hold is not None and hold > 0:
+                wp["pause_s"] = hold
+            waypoints.append(wp)
+        elif item.command == DO_CHANGE_SPEED:
+            speed = p[1]
+            if not _number(speed) or speed is None or speed <= 0:
+                continue  # -1 or 0: "no change" in MAVLink
+            if waypoints:
+                waypoints[-1]["speed_mps"] = speed
+            else:
+                route_speed = speed
+        else:
+            name = _NAMES.get(item.command, f"command {item.command}")
+            notes.append(f"{item.label}: {name} ignored (no meaning for a ground robot route)")
+    if not waypoints:
+        raise MissionError.single(file, "mission", "items", "no waypoint (NAV_WAYPOINT) found")
+    route: dict[str, Any] = {"id": route_id, "waypoints": waypoints}
+    if route_speed is not None:
+        route["speed"] = _profile(route_speed)
+    return route
+
+
+def _profile(speed_mps: float) -> str | float:
+    config = RobotConfig()
+    if speed_mps == config.conservative_speed_mps:
+        return "conservative"
+    if speed_mps == config.maximum_speed_mps:
+        return "maximum"
+    return speed_mps
+
+
+def route_speed_mps(mission: Mission, route: Route) -> float:
+    """Resolve a route's speed profile with the default robot's speeds."""
+    config = RobotConfig()
+    return mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+
+
+def route_to_items(mission: Mission, dropped: list[str]) -> list[MavItem]:
+    """Turn the primary route into items (speed first, then waypoints); note what is lost."""
+    route = mission.primary
+    items = [
+        MavItem(
+            "speed",
+            DO_CHANGE_SPEED,
+            FRAME_MISSION,
+            (1.0, route_speed_mps(mission, route), -1.0, 0.0, 0.0, 0.0, 0.0),
+        )
+    ]
+    for wp in route.waypoints:
+        params = (wp.pause_s, 0.0, 0.0, None, wp.lat, wp.lon, 0.0)
+        items.append(MavItem("wp", NAV_WAYPOINT, FRAME_GLOBAL_RELATIVE_ALT, params))
+        if wp.speed_mps is not None:
+            speed = (1.0, wp.speed_mps, -1.0, 0.0, 0.0, 0.0, 0.0)
+            items.append(MavItem("speed", DO_CHANGE_SPEED, FRAME_MISSION, speed))
+    dropped.extend(common_drops(mission))
+    return items
+
+
+def common_drops(mission: Mission) -> list[str]:
+    """List what a MAVLink mission cannot hold, whatever the file around it."""
+    out: list[str] = []
+    if mission.backups:
+        out.append(f"{len(mission.backups)} backup route(s): MAVLink holds one mission")
+    route = mission.primary
+    scans = sum(1 for w in route.waypoints if w.scan is not None)
+    if scans:
+        out.append(f"{scans} scan(s) on the primary route (no MAVLink item turns the body)")
+    headings = sum(1 for w in route.waypoints if w.heading is not None)
+    if headings or route.heading.mode != "along_track":
+        out.append("heading modes (a rover faces along its track)")
+    if any(w.name for w in route.waypoints) or route.name or route.id != "primary":
+        out.append("route and waypoint names and the route id")
+    world = mission.world
+    if world.obstacles or world.hazards or world.targets:
+        out.append("the simulator's world (unknown obstacles, hazards, targets)")
+    out.append("mission name, description and settings")
+    return out

@@ -1,0 +1,180 @@
+"""GPX 1.1 via gpxpy: routes and tracks become routes, waypoints become scan points.
+
+Reading: each ``<rte>`` and then each ``<trk>`` segment becomes a route, in file order (the
+first is primary). Tracks are recorded paths with a point every metre or so, far too dense to
+drive as waypoints (zig-zag), so they are simplified to within 0.5 m, keeping original points.
+``<wpt>`` elements become scans inserted into the primary route at the nearest leg (or on a
+waypoint they sit on): a GPX waypoint is a "place of interest", which for this robot is where
+to stop and look. A file of waypoints only becomes one route through them, in order.
+
+Writing: every route as an ``<rte>`` (``name`` = id, ``desc`` = name, ``number`` = priority),
+the primary route's scans as ``<wpt type="scan">`` with the scan in ``desc`` as ``key=value``.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import gpxpy
+import gpxpy.gpx
+from shapely.geometry import LineString
+
+from weed_core.geo import LocalFrame
+from weed_core.mission.errors import MissionError
+from weed_core.mission.formats._common import ExportResult, decode_text, validate_mission
+from weed_core.mission.formats._scans import attach_scan
+from weed_core.mission.formats._xml import parse_xml
+from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
+
+MEDIA_TYPE = "application/gpx+xml"
+TRACK_TOLERANCE_M = 0.5
+_ID = re.compile(r"^[A-Za-z0-9_.:-]{1,64}$")
+_SCAN_FIELDS = ("sweep_deg", "center_deg", "rate_deg_s", "frame_step_deg")
+
+
+def _scan_text(scan: Scan) -> str:
+    return " ".join(
+        f"{k}={getattr(scan, k)!r}" for k in _SCAN_FIELDS if getattr(scan, k) is not None
+    )
+
+
+def _parse_scan(text: str | None) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in re.findall(r"(\w+)=([-+0-9.eE]+)", text or ""):
+        if key in _SCAN_FIELDS:
+            try:
+                out[key] = float(value)
+            except ValueError:
+                continue
+    return out
+
+
+def _simplify(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Drop track points within the tolerance of the line through their neighbours."""
+    if len(points) < 3:
+        return points
+    frame = LocalFrame(points[0][0], points[0][1])
+    local = [frame.to_local(lat, lon) for lat, lon in points]
+    kept = LineString(local).simplify(TRACK_TOLERANCE_M, preserve_topology=False)
+    index = {xy: i for i, xy in reversed(list(enumerate(local)))}
+    return [points[index[(x, y)]] for x, y in kept.coords]
+
+
+def _unique_id(wanted: str | None, fallback: str, used: set[str]) -> str:
+    base = wanted if wanted and _ID.match(wanted) else fallback
+    candidate, n = base, 1
+    while candidate in used:
+        n += 1
+        candidate = f"{base}-{n}"
+    used.add(candidate)
+    return candidate
+
+
+def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+    """Read a GPX file."""
+    notes = notes if notes is not None else []
+    parse_xml(data, file)  # refuses DTDs and entities before gpxpy sees the text
+    try:
+        doc = gpxpy.parse(decode_text(data, file))
+    except gpxpy.gpx.GPXException as exc:
+        raise MissionError.single(file, "document", "", f"not a valid GPX file: {exc}") from exc
+    used: set[str] = set()
+    routes: list[dict[str, Any]] = []
+    for r, rte in enumerate(doc.routes):
+        waypoints = [
+            {"lat": p.latitude, "lon": p.longitude, "name": p.name or ""} for p in rte.points
+        ]
+        if not waypoints:
+            notes.append(f"rte[{r}]: empty route ignored")
+            continue
+        route = {"id": _unique_id(rte.name, f"route-{len(routes)}", used), "waypoints": waypoints}
+        if rte.description:
+            route["name"] = rte.description[:200]
+        routes.append(route)
+    for t, trk in enumerate(doc.tracks):
+        for s, seg in enumerate(trk.segments):
+            raw = [(p.latitude, p.longitude) for p in seg.points]
+            if not raw:
+                continue
+            points = _simplify(raw)
+            if len(points) < len(raw):
+                notes.append(
+                    f"trk[{t}] trkseg[{s}]: simplified from {len(raw)} to {len(points)} points"
+                )
+            wanted = trk.name if len(trk.segments) == 1 else f"{trk.name}-{s}" if trk.name else None
+            routes.append(
+                {
+                    "id": _unique_id(wanted, f"track-{t}-{s}", used),
+                    "name": (trk.name or "")[:200],
+                    "waypoints": [{"lat": a, "lon": b} for a, b in points],
+                }
+            )
+    if not routes:
+        if not doc.waypoints:
+            raise MissionError.single(file, "document", "", "no route, track or waypoint found")
+        notes.append("no route or track: the waypoints form the route, in file order")
+        waypoints = []
+        for w in doc.waypoints:
+            wp: dict[str, Any] = {"lat": w.latitude, "lon": w.longitude, "name": w.name or ""}
+            if (w.type or "").lower() == "scan":
+                wp["scan"] = _parse_scan(w.description)
+            waypoints.append(wp)
+        routes.append({"id": "primary", "waypoints": waypoints})
+    else:
+        for w in doc.waypoints:
+            attach_scan(
+                routes[0]["waypoints"],
+                w.latitude,
+                w.longitude,
+                _parse_scan(w.description),
+                w.name or "",
+            )
+    first = routes[0]["waypoints"][0]
+    mission = {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "name": (doc.name or "untitled")[:200],
+        "description": (doc.description or "")[:20_000],
+        "origin": {"lat": first["lat"], "lon": first["lon"]},
+        "routes": routes,
+    }
+    return validate_mission(mission, file)
+
+
+def write(mission: Mission) -> ExportResult:
+    """Write routes and the primary route's scans as GPX 1.1."""
+    doc = gpxpy.gpx.GPX()
+    doc.name = mission.name
+    doc.description = mission.description or None
+    doc.creator = "weed"
+    dropped: list[str] = []
+    for priority, route in enumerate(mission.routes):
+        rte = gpxpy.gpx.GPXRoute(name=route.id, description=route.name or None, number=priority)
+        for wp in route.waypoints:
+            rte.points.append(gpxpy.gpx.GPXRoutePoint(wp.lat, wp.lon, name=wp.name or None))
+        doc.routes.append(rte)
+    for wp in mission.primary.waypoints:
+        if wp.scan is not None:
+            doc.waypoints.append(
+                gpxpy.gpx.GPXWaypoint(
+                    wp.lat,
+                    wp.lon,
+                    name=wp.name or None,
+                    description=_scan_text(wp.scan),
+                    type="scan",
+                )
+            )
+    if any(w.scan for r in mission.backups for w in r.waypoints):
+        dropped.append("scans on backup routes (GPX waypoints attach to the primary route)")
+    if any(w.pause_s or w.heading or w.speed_mps for r in mission.routes for w in r.waypoints):
+        dropped.append("waypoint pauses, heading modes and speeds")
+    if any(r.speed != "conservative" or r.heading.mode != "along_track" for r in mission.routes):
+        dropped.append("route speed profiles and heading modes")
+    if mission.obstacles or mission.nogo or mission.geofence or mission.rally_points:
+        dropped.append("obstacles, no-go areas, geofence and rally points")
+    w = mission.world
+    if w.obstacles or w.hazards or w.targets:
+        dropped.append("the simulator's world (unknown obstacles, hazards, targets)")
+    dropped.append("mission origin (the first waypoint becomes it) and settings")
+    return ExportResult(doc.to_xml(version="1.1").encode(), MEDIA_TYPE, ".gpx", dropped)

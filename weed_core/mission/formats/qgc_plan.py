@@ -1,0 +1,261 @@
+"""QGroundControl ``.plan`` files (JSON): mission items, geofence and rally points.
+
+Reading: NAV_WAYPOINT, SPLINE_WAYPOINT and LOITER_TIME become waypoints (param 1 = pause),
+DO_CHANGE_SPEED sets the speed from the previous waypoint on (or the route's speed before the
+first one), survey and corridor ComplexItems are expanded to the waypoints QGC generated for
+them, inclusion polygons and circles become the geofence (a circle as a 36-gon), exclusion ones
+no-go areas, rally points the mission's rally points. Writing produces a rover plan QGC loads
+(ArduPilot, MAV_TYPE_GROUND_ROVER) with the primary route, the geofence, no-go areas and
+polygon obstacles as exclusion polygons, and the rally points.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from weed_core.geo import destination
+from weed_core.mission.errors import MissionError
+from weed_core.mission.formats._common import ExportResult, dump_json, parse_json, validate_mission
+from weed_core.mission.formats._mavlink import (
+    MavItem,
+    items_to_route,
+    route_speed_mps,
+    route_to_items,
+)
+from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
+
+MEDIA_TYPE = "application/vnd.qgroundcontrol.plan+json"
+FIRMWARE_ARDUPILOT = 3
+VEHICLE_GROUND_ROVER = 10
+CIRCLE_SEGMENTS = 36
+_EXPANDABLE = {"survey", "CorridorScan"}
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _simple_item(raw: Any, file: str, label: str) -> MavItem:
+    if not isinstance(raw, dict):
+        raise MissionError.single(file, label, "", "expected an object")
+    command, frame = raw.get("command"), raw.get("frame", 0)
+    if not isinstance(command, int) or isinstance(command, bool):
+        raise MissionError.single(file, label, "command", "must be an integer MAV_CMD")
+    if not isinstance(frame, int) or isinstance(frame, bool):
+        raise MissionError.single(file, label, "frame", "must be an integer MAV_FRAME")
+    params = raw.get("params")
+    coordinate = raw.get("coordinate")
+    if isinstance(params, list) and len(params) == 4 and isinstance(coordinate, list):
+        params = [*params, *coordinate]  # legacy layout: 4 params plus [lat, lon, alt]
+    if not isinstance(params, list) or len(params) != 7:
+        raise MissionError.single(file, label, "params", "must hold exactly 7 entries")
+    if not all(p is None or _is_number(p) for p in params):
+        raise MissionError.single(file, label, "params", "entries are numbers or null")
+    return MavItem(label, command, frame, tuple(None if p is None else float(p) for p in params))
+
+
+def _complex_items(raw: dict[str, Any], file: str, label: str, notes: list[str]) -> list[MavItem]:
+    kind = raw.get("complexItemType")
+    if kind not in _EXPANDABLE:
+        raise MissionError.single(
+            file,
+            label,
+            "complexItemType",
+            f"{kind!r} cannot be expanded to ground waypoints; replace it with waypoints in QGC",
+        )
+    transect = raw.get("TransectStyleComplexItem")
+    generated = transect.get("Items") if isinstance(transect, dict) else None
+    if isinstance(generated, list) and generated:
+        items = [_simple_item(g, file, f"{label} Items[{i}]") for i, g in enumerate(generated)]
+        notes.append(f"{label}: {kind} expanded to its {len(items)} generated items")
+        return items
+    visual = transect.get("VisualTransectPoints") if isinstance(transect, dict) else None
+    if isinstance(visual, list) and visual:
+        out = []
+        for i, point in enumerate(visual):
+            if not (
+                isinstance(point, list) and len(point) >= 2 and all(map(_is_number, point[:2]))
+            ):
+                raise MissionError.single(
+                    file, f"{label} VisualTransectPoints[{i}]", "", "expected [lat, lon]"
+                )
+            params = (0.0, 0.0, 0.0, None, float(point[0]), float(point[1]), 0.0)
+            out.append(MavItem(f"{label} VisualTransectPoints[{i}]", 16, 3, params))
+        notes.append(f"{label}: {kind} expanded to its {len(out)} transect points")
+        return out
+    raise MissionError.single(
+        file,
+        label,
+        "TransectStyleComplexItem",
+        f"the {kind} has no generated transects (Items or VisualTransectPoints); "
+        "open and save it in QGroundControl first",
+    )
+
+
+def _latlon_list(value: Any, file: str, label: str) -> list[dict[str, float]]:
+    if not isinstance(value, list):
+        raise MissionError.single(file, label, "", "expected a list of [lat, lon]")
+    out = []
+    for i, point in enumerate(value):
+        if not (isinstance(point, list) and len(point) >= 2 and all(map(_is_number, point[:2]))):
+            raise MissionError.single(file, f"{label}[{i}]", "", "expected [lat, lon]")
+        out.append({"lat": float(point[0]), "lon": float(point[1])})
+    return out
+
+
+def _circle(center: dict[str, float], radius_m: float) -> list[dict[str, float]]:
+    points = []
+    for k in range(CIRCLE_SEGMENTS):
+        lat, lon = destination(center["lat"], center["lon"], 360.0 * k / CIRCLE_SEGMENTS, radius_m)
+        points.append({"lat": lat, "lon": lon})
+    return points
+
+
+def _fences(
+    fence: Any, file: str, notes: list[str]
+) -> tuple[list[list[dict[str, float]]], list[list[dict[str, float]]]]:
+    """Return (inclusion areas, exclusion areas) as point lists."""
+    inclusion: list[list[dict[str, float]]] = []
+    exclusion: list[list[dict[str, float]]] = []
+    if not isinstance(fence, dict):
+        return inclusion, exclusion
+    if fence.get("version", 2) != 2:
+        notes.append("geoFence: version other than 2 ignored (as QGC does)")
+        return inclusion, exclusion
+    for i, poly in enumerate(fence.get("polygons") or []):
+        label = f"geoFence.polygons[{i}]"
+        if not isinstance(poly, dict):
+            raise MissionError.single(file, label, "", "expected an object")
+        points = _latlon_list(poly.get("polygon"), file, f"{label} polygon")
+        (inclusion if poly.get("inclusion", True) else exclusion).append(points)
+    for i, circle in enumerate(fence.get("circles") or []):
+        label = f"geoFence.circles[{i}]"
+        body = circle.get("circle") if isinstance(circle, dict) else None
+        if not isinstance(body, dict):
+            raise MissionError.single(file, label, "circle", "expected {center, radius}")
+        (center,) = _latlon_list([body.get("center")], file, f"{label} circle.center")
+        radius: Any = body.get("radius")
+        if not _is_number(radius) or not 0 < radius <= 100_000:
+            raise MissionError.single(file, label, "circle.radius", "must be 0-100000 m")
+        area = _circle(center, float(radius))
+        (inclusion if circle.get("inclusion", True) else exclusion).append(area)
+        notes.append(f"{label}: circle kept as a {CIRCLE_SEGMENTS}-sided polygon")
+    return inclusion, exclusion
+
+
+def read_plan(doc: Any, file: str, notes: list[str]) -> dict[str, Any]:
+    """Build the plain-data mission of a parsed ``.plan`` document."""
+    if not isinstance(doc, dict) or doc.get("fileType") != "Plan":
+        raise MissionError.single(file, "document", "fileType", 'a QGC plan has fileType "Plan"')
+    mission = doc.get("mission")
+    if not isinstance(mission, dict):
+        raise MissionError.single(file, "document", "mission", "missing mission section")
+    if mission.get("version", 2) != 2:
+        raise MissionError.single(file, "mission", "version", "only mission version 2 is read")
+    raw_items = mission.get("items")
+    if not isinstance(raw_items, list):
+        raise MissionError.single(file, "mission", "items", "expected a list")
+    items: list[MavItem] = []
+    for i, raw in enumerate(raw_items):
+        label = f"mission.items[{i}]"
+        if isinstance(raw, dict) and raw.get("type") == "ComplexItem":
+            items.extend(_complex_items(raw, file, label, notes))
+        else:
+            items.append(_simple_item(raw, file, label))
+    route = items_to_route(items, file, notes)
+    cruise: Any = mission.get("cruiseSpeed")
+    if "speed" not in route and _is_number(cruise) and cruise > 0:
+        route["speed"] = cruise
+    home = mission.get("plannedHomePosition")
+    if isinstance(home, list) and len(home) >= 2 and all(map(_is_number, home[:2])):
+        origin = {"lat": float(home[0]), "lon": float(home[1])}
+    else:
+        origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
+    inclusion, exclusion = _fences(doc.get("geoFence"), file, notes)
+    out: dict[str, Any] = {
+        "format": FORMAT_NAME,
+        "version": FORMAT_VERSION,
+        "origin": origin,
+        "routes": [route],
+        "nogo": [{"id": f"fence-exclusion-{i}", "points": pts} for i, pts in enumerate(exclusion)],
+    }
+    if inclusion:
+        out["geofence"] = {"points": inclusion[0]}
+        if len(inclusion) > 1:
+            notes.append(
+                f"geoFence: {len(inclusion) - 1} further inclusion area(s) ignored (one geofence)"
+            )
+    rally = doc.get("rallyPoints")
+    if isinstance(rally, dict) and rally.get("version", 2) == 2:
+        out["rally_points"] = _latlon_list(rally.get("points") or [], file, "rallyPoints.points")
+    return out
+
+
+def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+    """Read a QGroundControl plan."""
+    doc = parse_json(data, file)
+    return validate_mission(read_plan(doc, file, notes if notes is not None else []), file)
+
+
+def _simple_json(item: MavItem, seq: int) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "autoContinue": True,
+        "command": item.command,
+        "doJumpId": seq,
+        "frame": item.frame,
+        "params": list(item.params),
+        "type": "SimpleItem",
+    }
+    if item.frame != 2:  # only commands with a position carry an altitude
+        out.update({"AMSLAltAboveTerrain": None, "Altitude": 0, "AltitudeMode": 1})
+    return out
+
+
+def _polygon(points: tuple[LatLon, ...], inclusion: bool) -> dict[str, Any]:
+    ring = [[p.lat, p.lon] for p in points]
+    area2 = sum(
+        ring[i][1] * ring[(i + 1) % len(ring)][0] - ring[(i + 1) % len(ring)][1] * ring[i][0]
+        for i in range(len(ring))
+    )
+    if area2 > 0:  # QGC asks for clockwise rings (in lon/lat, negative area)
+        ring = [ring[0], *reversed(ring[1:])]
+    return {"inclusion": inclusion, "polygon": ring, "version": 1}
+
+
+def write(mission: Mission) -> ExportResult:
+    """Write a rover plan of the primary route, fences and rally points."""
+    dropped: list[str] = []
+    items = route_to_items(mission, dropped)
+    polygons = []
+    if mission.geofence is not None:
+        polygons.append(_polygon(mission.geofence.points, True))
+    polygons += [_polygon(area.points, False) for area in mission.nogo]
+    solid = [ob for ob in mission.obstacles if ob.shape == "polygon"]
+    polygons += [_polygon(ob.points, False) for ob in solid]
+    if solid:
+        dropped.append(
+            f"{len(solid)} obstacle(s) written as exclusion fences (read back as no-go areas)"
+        )
+    lines = len(mission.obstacles) - len(solid)
+    if lines:
+        dropped.append(f"{lines} line obstacle(s) (a fence polygon needs an area)")
+    if any(a.name for a in mission.nogo):
+        dropped.append("no-go area names and ids")
+    doc = {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": polygons, "version": 2},
+        "groundStation": "weed",
+        "mission": {
+            "cruiseSpeed": route_speed_mps(mission, mission.primary),
+            "firmwareType": FIRMWARE_ARDUPILOT,
+            "globalPlanAltitudeMode": 1,
+            "hoverSpeed": 5,
+            "items": [_simple_json(item, seq) for seq, item in enumerate(items, start=1)],
+            "plannedHomePosition": [mission.origin.lat, mission.origin.lon, 0],
+            "vehicleType": VEHICLE_GROUND_ROVER,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [[p.lat, p.lon, 0] for p in mission.rally_points], "version": 2},
+        "version": 1,
+    }
+    return ExportResult(dump_json(doc), MEDIA_TYPE, ".plan", dropped)
