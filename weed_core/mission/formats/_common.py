@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any, Final
 
@@ -122,3 +123,9 @@ def validate_mission(data: Any, file: str) -> Mission:
 def problem(file: str, item: str, field: str, message: str) -> Problem:
     """Build one problem (a short alias used by the importers)."""
     return Problem(file, item, field, message)
+
+
+def slug_id(text: str | None, fallback: str) -> str:
+    """Turn a free-text name into a valid item id (letters, digits, ``_.:-``), else fallback."""
+    slug = re.sub(r"[^A-Za-z0-9_.:-]+", "-", (text or "").strip()).strip("-")[:64]
+    return slug or fallback

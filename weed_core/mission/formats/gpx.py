@@ -22,14 +22,18 @@ from shapely.geometry import LineString
 
 from weed_core.geo import LocalFrame
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import ExportResult, decode_text, validate_mission
+from weed_core.mission.formats._common import (
+    ExportResult,
+    decode_text,
+    slug_id,
+    validate_mission,
+)
 from weed_core.mission.formats._scans import attach_scan
 from weed_core.mission.formats._xml import parse_xml
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
 
 MEDIA_TYPE = "application/gpx+xml"
 TRACK_TOLERANCE_M = 0.5
-_ID = re.compile(r"^[A-Za-z0-9_.:-]{1,64}$")
 _SCAN_FIELDS = ("sweep_deg", "center_deg", "rate_deg_s", "frame_step_deg")
 
 
@@ -62,7 +66,7 @@ def _simplify(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
 
 
 def _unique_id(wanted: str | None, fallback: str, used: set[str]) -> str:
-    base = wanted if wanted and _ID.match(wanted) else fallback
+    base = slug_id(wanted, fallback)
     candidate, n = base, 1
     while candidate in used:
         n += 1

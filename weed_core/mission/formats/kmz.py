@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import zipfile
+import zlib
 
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import kml
@@ -56,8 +57,13 @@ def _kml_bytes(data: bytes, file: str) -> bytes:
         if not kmls:
             raise MissionError.single(file, "archive", "", "no .kml document inside")
         chosen = next((m for m in kmls if m.filename.lower() == "doc.kml"), kmls[0])
-        with archive.open(chosen) as stream:
-            body = stream.read(MAX_KMZ_UNCOMPRESSED_BYTES + 1)
+        try:
+            with archive.open(chosen) as stream:
+                body = stream.read(MAX_KMZ_UNCOMPRESSED_BYTES + 1)
+        except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError) as exc:
+            raise MissionError.single(
+                file, f"archive member {chosen.filename[:80]!r}", "", f"cannot be read: {exc}"
+            ) from exc
         if len(body) > MAX_KMZ_UNCOMPRESSED_BYTES:
             raise MissionError.single(
                 file, f"archive member {chosen.filename[:80]!r}", "", "expands past the size limit"

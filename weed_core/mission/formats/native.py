@@ -7,7 +7,6 @@ loading. A file from a newer version than this program knows is refused with a c
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 from typing import Any
 
@@ -16,6 +15,7 @@ from weed_core.mission.formats._common import (
     ExportResult,
     dump_json,
     parse_json,
+    slug_id,
     validate_mission,
 )
 from weed_core.mission.formats._scans import attach_scan
@@ -23,11 +23,6 @@ from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission
 
 MEDIA_TYPE = "application/vnd.weed.mission+json"
 _V0_KINDS = {"house": "building", "car": "vehicle", "bush": "vegetation", "shrub": "vegetation"}
-
-
-def _slug(text: str, fallback: str) -> str:
-    slug = re.sub(r"[^A-Za-z0-9_.:-]+", "-", text.strip()).strip("-")[:64]
-    return slug or fallback
 
 
 def _pairs(value: Any, file: str, item: str, field: str) -> list[tuple[float, float, list[Any]]]:
@@ -68,7 +63,7 @@ def migrate_v0(doc: dict[str, Any], file: str) -> dict[str, Any]:
             waypoints.append(wp)
         name = str(route.get("name") or "")
         out: dict[str, Any] = {
-            "id": _slug(name, f"route-{r}"),
+            "id": slug_id(name, f"route-{r}"),
             "name": name,
             "waypoints": waypoints,
         }
