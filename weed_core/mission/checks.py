@@ -1,0 +1,268 @@
+"""Planner warnings: the paper's lessons (section 6) as checks on a mission before it runs.
+
+Warnings are not errors: a mission with warnings is still valid and can be simulated. Each
+names the item and field it is about and carries a position (lat/lon) for the map:
+
+- ``close_waypoints``: consecutive waypoints closer than a few GPS sigmas; the robot chases
+  noise between them and zig-zags (qualifying 1).
+- ``scan_time``: the primary route's scans take a large share of the time budget.
+- ``over_budget`` / ``tight_budget``: the estimated time exceeds, or nearly fills, the budget.
+- ``crosses_obstacle`` / ``crosses_nogo`` / ``leaves_geofence``: a leg, widened by the robot's
+  radius, touches a known obstacle or no-go area, or leaves the geofence. World items are the
+  simulator's secret and are not checked.
+- ``backup_start`` / ``backup_end``: a backup route does not start near the route it backs up
+  (``routes[i - 1]``: where the robot is when that one stalls) or does not end at the goal.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from shapely.geometry import LineString, Point, Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.strtree import STRtree
+
+from weed_core.geo import LocalFrame, distance_m
+from weed_core.mission.estimate import (
+    MissionEstimate,
+    RouteEstimate,
+    estimate_mission,
+    mission_config,
+)
+from weed_core.mission.model import LatLon, Mission, Route
+from weed_core.robot.config import RobotConfig
+
+__all__ = [
+    "MissionEstimate",
+    "MissionWarning",
+    "RouteEstimate",
+    "check_mission",
+    "estimate_mission",
+]
+
+GPS_SIGMAS = 3.0  # waypoints closer than this many GPS sigmas invite zig-zag
+SCAN_BUDGET_FRACTION = 0.25  # scans above this share of the budget get a warning
+TIGHT_BUDGET_FRACTION = 0.8  # an estimate above this share leaves little margin
+BACKUP_CONNECT_M = 25.0  # a backup must start this close to the route it backs up
+
+
+@dataclass(frozen=True)
+class MissionWarning:
+    """A planner warning: what (code, message), where (item, field) and where on the map."""
+
+    code: str
+    item: str
+    field: str
+    message: str
+    lat: float
+    lon: float
+
+    def __str__(self) -> str:
+        return f"{self.item}: {self.field or '-'}: {self.message} [{self.code}]"
+
+
+def _route_item(index: int, route: Route) -> str:
+    return f"routes[{index}] {route.id!r}"
+
+
+class _Geometry:
+    """A mission's known areas in the local frame, for fast leg tests."""
+
+    def __init__(self, mission: Mission, robot_radius_m: float) -> None:
+        self.frame = LocalFrame(mission.origin.lat, mission.origin.lon)
+        self.radius_m = robot_radius_m
+        self.areas: list[tuple[str, str, BaseGeometry]] = []
+        for i, ob in enumerate(mission.obstacles):
+            shape = self._shape(ob.points, ob.shape == "line", ob.width_m)
+            self.areas.append(("crosses_obstacle", f"obstacles[{i}] {ob.id!r}", shape))
+        for i, area in enumerate(mission.nogo):
+            shape = self._shape(area.points, False, 0.0)
+            self.areas.append(("crosses_nogo", f"nogo[{i}] {area.id!r}", shape))
+        self.tree = STRtree([g for _, _, g in self.areas]) if self.areas else None
+        self.fence = self._shape(mission.geofence.points, False, 0.0) if mission.geofence else None
+
+    def local(self, lat: float, lon: float) -> tuple[float, float]:
+        return self.frame.to_local(lat, lon)
+
+    def geodetic(self, point: Point) -> tuple[float, float]:
+        return self.frame.to_geodetic(point.x, point.y)
+
+    def _shape(self, points: tuple[LatLon, ...], line: bool, width_m: float) -> BaseGeometry:
+        xy = [self.local(p.lat, p.lon) for p in points]
+        if line:
+            return LineString(xy).buffer(width_m / 2.0)
+        return Polygon(xy)
+
+
+def _close_waypoints(mission: Mission, config: RobotConfig) -> list[MissionWarning]:
+    if mission.settings.perfect_sensing:
+        return []  # no GPS noise to chase
+    limit = GPS_SIGMAS * config.gps.sigma_m
+    out = []
+    for r, route in enumerate(mission.routes):
+        for i in range(1, len(route.waypoints)):
+            a, b = route.waypoints[i - 1], route.waypoints[i]
+            d = distance_m(a.lat, a.lon, b.lat, b.lon)
+            if d < limit:
+                out.append(
+                    MissionWarning(
+                        "close_waypoints",
+                        f"{_route_item(r, route)} waypoints[{i}]",
+                        "lat/lon",
+                        f"{d:.1f} m from waypoints[{i - 1}], under {GPS_SIGMAS:.0f} GPS sigmas "
+                        f"({limit:.1f} m): the robot may zig-zag chasing GPS noise",
+                        (a.lat + b.lat) / 2.0,
+                        (a.lon + b.lon) / 2.0,
+                    )
+                )
+    return out
+
+
+def _budget(mission: Mission, estimate: MissionEstimate) -> list[MissionWarning]:
+    out = []
+    route, est = mission.primary, estimate.routes[0]
+    budget = estimate.budget_s
+    item = _route_item(0, route)
+    if est.scan_time_s > SCAN_BUDGET_FRACTION * budget:
+        scanning = [w for w in route.waypoints if w.scan is not None]
+        out.append(
+            MissionWarning(
+                "scan_time",
+                item,
+                "waypoints.scan",
+                f"{len(scanning)} scans take {est.scan_time_s:.0f} s, "
+                f"{100 * est.scan_time_s / budget:.0f}% of the {budget:.0f} s budget",
+                scanning[0].lat,
+                scanning[0].lon,
+            )
+        )
+    total = est.total_time_s
+    if total > budget:
+        index = next(i for i, t in enumerate(est.arrival_times_s) if t > budget)
+        wp = route.waypoints[index]
+        out.append(
+            MissionWarning(
+                "over_budget",
+                "settings",
+                "time_budget_s",
+                f"estimated {total:.0f} s is over the {budget:.0f} s budget; "
+                f"time runs out near waypoints[{index}]",
+                wp.lat,
+                wp.lon,
+            )
+        )
+    elif total > TIGHT_BUDGET_FRACTION * budget:
+        last = route.waypoints[-1]
+        out.append(
+            MissionWarning(
+                "tight_budget",
+                "settings",
+                "time_budget_s",
+                f"estimated {total:.0f} s is {100 * total / budget:.0f}% of the "
+                f"{budget:.0f} s budget: little margin for avoidance and backups",
+                last.lat,
+                last.lon,
+            )
+        )
+    return out
+
+
+def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
+    out = []
+    for r, route in enumerate(mission.routes):
+        xy = [geo.local(w.lat, w.lon) for w in route.waypoints]
+        legs = [(i, LineString([xy[i - 1], xy[i]])) for i in range(1, len(xy))]
+        if not legs:
+            legs = [(0, Point(xy[0]))]
+        for i, leg in legs:
+            swept = leg.buffer(geo.radius_m)
+            item = f"{_route_item(r, route)} waypoints[{i}]"
+            hits = geo.tree.query(swept, predicate="intersects") if geo.tree is not None else []
+            for k in sorted(int(h) for h in hits):
+                code, what, area = geo.areas[k]
+                lat, lon = geo.geodetic(swept.intersection(area).representative_point())
+                verb = "passes through" if code == "crosses_obstacle" else "enters"
+                out.append(
+                    MissionWarning(
+                        code,
+                        item,
+                        "lat/lon",
+                        f"the leg to waypoints[{i}] {verb} {what}",
+                        lat,
+                        lon,
+                    )
+                )
+            if geo.fence is not None and not geo.fence.contains(leg):
+                lat, lon = geo.geodetic(_exit_point(leg, geo.fence))
+                out.append(
+                    MissionWarning(
+                        "leaves_geofence",
+                        item,
+                        "lat/lon",
+                        f"the leg to waypoints[{i}] leaves the geofence",
+                        lat,
+                        lon,
+                    )
+                )
+    return out
+
+
+def _exit_point(leg: BaseGeometry, fence: BaseGeometry) -> Point:
+    """Return where a leg first leaves the fence (its start if it starts outside)."""
+    start = Point(leg.coords[0])
+    if not fence.contains(start):
+        return start
+    crossing = leg.intersection(fence.exterior)
+    points = [Point(c) for g in getattr(crossing, "geoms", [crossing]) for c in g.coords]
+    return min(points, key=leg.project) if points else start
+
+
+def _backups(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
+    out = []
+    goal = mission.primary.waypoints[-1]
+    for r in range(1, len(mission.routes)):
+        route, backed = mission.routes[r], mission.routes[r - 1]
+        path_xy = [geo.local(w.lat, w.lon) for w in backed.waypoints]
+        path = LineString(path_xy) if len(path_xy) > 1 else Point(path_xy[0])
+        start = route.waypoints[0]
+        gap = path.distance(Point(geo.local(start.lat, start.lon)))
+        item = _route_item(r, route)
+        if gap > BACKUP_CONNECT_M:
+            out.append(
+                MissionWarning(
+                    "backup_start",
+                    f"{item} waypoints[0]",
+                    "lat/lon",
+                    f"starts {gap:.0f} m from route {backed.id!r} it backs up (over "
+                    f"{BACKUP_CONNECT_M:.0f} m): the robot would cross unplanned ground",
+                    start.lat,
+                    start.lon,
+                )
+            )
+        end = route.waypoints[-1]
+        miss = distance_m(end.lat, end.lon, goal.lat, goal.lon)
+        if miss > BACKUP_CONNECT_M:
+            out.append(
+                MissionWarning(
+                    "backup_end",
+                    f"{item} waypoints[{len(route.waypoints) - 1}]",
+                    "lat/lon",
+                    f"ends {miss:.0f} m from the primary route's goal",
+                    end.lat,
+                    end.lon,
+                )
+            )
+    return out
+
+
+def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[MissionWarning]:
+    """Return the planner warnings of a mission (an empty list when it looks sound)."""
+    cfg = mission_config(mission, config)
+    robot_radius_m = cfg.pivot_radius_m + cfg.module_track_m / 2.0
+    geo = _Geometry(mission, robot_radius_m)
+    estimate = estimate_mission(mission, config)
+    warnings = _close_waypoints(mission, cfg)
+    warnings += _budget(mission, estimate)
+    warnings += _crossings(mission, geo)
+    warnings += _backups(mission, geo)
+    return warnings

@@ -1,0 +1,105 @@
+"""Distance and time estimates of a mission, the way the navigator will drive it.
+
+Each leg is a straight line driven with a trapezoidal speed profile (the paper's linear
+trajectories with parabolic blends): accelerate at the robot's blend acceleration
+``max_body_accel_mps2``, cruise at the leg's speed, decelerate to a stop at the waypoint. Then
+the waypoint's pause and its scan (sweep / rate) are added.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from weed_core.geo import distance_m
+from weed_core.mission.model import Mission, Route
+from weed_core.robot.config import RobotConfig
+
+
+def leg_time_s(length_m: float, speed_mps: float, accel_mps2: float) -> float:
+    """Time to drive a leg from standstill to standstill with a trapezoidal speed profile, s.
+
+    >>> leg_time_s(10.0, 1.0, 1.0)  # 1 s up, 9 m cruise, 1 s down
+    11.0
+    >>> round(leg_time_s(0.5, 1.0, 1.0), 6)  # too short to reach cruise: a triangle
+    1.414214
+    """
+    if length_m <= 0.0:
+        return 0.0
+    if length_m >= speed_mps * speed_mps / accel_mps2:
+        return length_m / speed_mps + speed_mps / accel_mps2
+    return 2.0 * math.sqrt(length_m / accel_mps2)
+
+
+@dataclass(frozen=True)
+class RouteEstimate:
+    """Distance and time of one route: driving, pauses and scans, plus cumulative times."""
+
+    route_id: str
+    distance_m: float
+    drive_time_s: float
+    pause_time_s: float
+    scan_time_s: float
+    arrival_times_s: tuple[float, ...]  # time each waypoint is left (after pause and scan)
+
+    @property
+    def total_time_s(self) -> float:
+        """Drive, pause and scan time together, s."""
+        return self.drive_time_s + self.pause_time_s + self.scan_time_s
+
+
+@dataclass(frozen=True)
+class MissionEstimate:
+    """Per-route estimates and the primary route's time against the budget."""
+
+    routes: tuple[RouteEstimate, ...]
+    budget_s: float
+
+    @property
+    def total_time_s(self) -> float:
+        """Estimated mission time: the primary route driven to the end, s."""
+        return self.routes[0].total_time_s
+
+    @property
+    def budget_fraction(self) -> float:
+        """Estimated time over budget (1.0 = exactly the budget)."""
+        return self.total_time_s / self.budget_s
+
+
+def mission_config(mission: Mission, config: RobotConfig | None = None) -> RobotConfig:
+    """Return the robot config a mission runs with: the given one or defaults, plus overrides."""
+    base = config if config is not None else RobotConfig()
+    return base.with_overrides(mission.settings.robot) if mission.settings.robot else base
+
+
+def estimate_route(mission: Mission, route: Route, config: RobotConfig) -> RouteEstimate:
+    """Estimate one route, starting at standstill on its first waypoint."""
+    speed = mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+    accel = config.max_body_accel_mps2
+    total_distance = drive = pause = scan = 0.0
+    clock = 0.0
+    left: list[float] = []
+    for i, wp in enumerate(route.waypoints):
+        if i > 0:
+            prev = route.waypoints[i - 1]
+            length = distance_m(prev.lat, prev.lon, wp.lat, wp.lon)
+            t = leg_time_s(length, speed, accel)
+            total_distance += length
+            drive += t
+            clock += t
+        pause += wp.pause_s
+        clock += wp.pause_s
+        if wp.scan is not None:
+            scan += wp.scan.duration_s
+            clock += wp.scan.duration_s
+        left.append(clock)
+        if wp.speed_mps is not None:
+            speed = wp.speed_mps  # applies from this waypoint on
+    return RouteEstimate(route.id, total_distance, drive, pause, scan, tuple(left))
+
+
+def estimate_mission(mission: Mission, config: RobotConfig | None = None) -> MissionEstimate:
+    """Estimate every route's distance and time, and the mission's time against its budget."""
+    cfg = mission_config(mission, config)
+    routes = tuple(estimate_route(mission, r, cfg) for r in mission.routes)
+    return MissionEstimate(routes, mission.settings.time_budget_s)
