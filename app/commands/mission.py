@@ -1,0 +1,167 @@
+"""``weed validate``, ``weed convert``, ``weed info`` and ``weed schema``: mission files."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from weed_core.mission.checks import check_mission, estimate_mission
+from weed_core.mission.errors import MissionError
+from weed_core.mission.formats import FORMATS, format_for_filename, import_mission, write_mission
+
+
+def register(sub: Any) -> None:
+    """Add the mission-file sub-commands."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        "validate", help="check mission files; one line per problem (file: item: field: message)"
+    )
+    p.add_argument("files", nargs="+", metavar="FILE")
+    p.set_defaults(func=run_validate)
+
+    p = sub.add_parser(
+        "convert",
+        help="convert a mission between formats (by extension): "
+        + ", ".join(ext for f in FORMATS.values() for ext in f.extensions),
+    )
+    p.add_argument("input", metavar="IN")
+    p.add_argument("output", metavar="OUT")
+    p.set_defaults(func=run_convert)
+
+    p = sub.add_parser("info", help="routes, lengths, time estimate and warnings of a mission")
+    p.add_argument("file", metavar="FILE")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run_info)
+
+    p = sub.add_parser("schema", help="print the mission JSON Schema (or --write the file)")
+    p.add_argument("--write", action="store_true", help="regenerate the committed schema file")
+    p.set_defaults(func=run_schema)
+
+
+def _load(path: str) -> Any:
+    data = Path(path).read_bytes() if Path(path).is_file() else None
+    if data is None:
+        raise MissionError.single(path, "file", "", "no such file")
+    return import_mission(data, path)
+
+
+def run_validate(args: argparse.Namespace) -> int:
+    """Validate every file; exit 1 when any has a problem."""
+    failed = False
+    for path in args.files:
+        try:
+            result = _load(path)
+        except MissionError as exc:
+            failed = True
+            for problem in exc.problems:
+                print(problem)
+            continue
+        m = result.mission
+        waypoints = sum(len(r.waypoints) for r in m.routes)
+        print(f"{path}: ok ({result.format}, {len(m.routes)} routes, {waypoints} waypoints)")
+    return 1 if failed else 0
+
+
+def run_convert(args: argparse.Namespace) -> int:
+    """Convert IN to OUT; list what the output format could not keep."""
+    target = format_for_filename(args.output)
+    if target is None:
+        known = ", ".join(ext for f in FORMATS.values() for ext in f.extensions)
+        print(f"{args.output}: unknown output format; use one of {known}", file=sys.stderr)
+        return 2
+    try:
+        result = _load(args.input)
+    except MissionError as exc:
+        for problem in exc.problems:
+            print(problem, file=sys.stderr)
+        return 1
+    for note in result.notes:
+        print(f"{args.input}: note: {note}", file=sys.stderr)
+    out = write_mission(result.mission, target.name)
+    Path(args.output).write_bytes(out.data)
+    for what in out.dropped:
+        print(f"{args.output}: dropped: {what}", file=sys.stderr)
+    print(f"wrote {args.output} ({target.name}, {len(out.data)} bytes)")
+    return 0
+
+
+def run_info(args: argparse.Namespace) -> int:
+    """Print a mission's routes, lengths, time estimate and warnings."""
+    try:
+        result = _load(args.file)
+    except MissionError as exc:
+        for problem in exc.problems:
+            print(problem, file=sys.stderr)
+        return 1
+    mission = result.mission
+    estimate = estimate_mission(mission)
+    warnings = check_mission(mission)
+    if args.json:
+        doc = {
+            "name": mission.name,
+            "format": result.format,
+            "routes": [
+                {
+                    "id": r.id,
+                    "priority": i,
+                    "waypoints": len(r.waypoints),
+                    "scans": sum(1 for w in r.waypoints if w.scan is not None),
+                    "distance_m": e.distance_m,
+                    "time_s": e.total_time_s,
+                }
+                for i, (r, e) in enumerate(zip(mission.routes, estimate.routes, strict=True))
+            ],
+            "estimated_time_s": estimate.total_time_s,
+            "time_budget_s": estimate.budget_s,
+            "warnings": [
+                {
+                    "code": w.code,
+                    "item": w.item,
+                    "field": w.field,
+                    "message": w.message,
+                    "lat": w.lat,
+                    "lon": w.lon,
+                }
+                for w in warnings
+            ],
+        }
+        print(json.dumps(doc, indent=2))
+        return 0
+    print(f"{mission.name} ({result.format}) at {mission.origin.lat:.6f}, {mission.origin.lon:.6f}")
+    for i, (route, est) in enumerate(zip(mission.routes, estimate.routes, strict=True)):
+        role = "primary" if i == 0 else f"backup {i}"
+        scans = sum(1 for w in route.waypoints if w.scan is not None)
+        print(
+            f"  {role} {route.id!r}: {len(route.waypoints)} waypoints, {scans} scans, "
+            f"{est.distance_m:.0f} m, {est.total_time_s:.0f} s "
+            f"(drive {est.drive_time_s:.0f}, pauses {est.pause_time_s:.0f}, "
+            f"scans {est.scan_time_s:.0f})"
+        )
+    w = mission.world
+    print(
+        f"  known: {len(mission.obstacles)} obstacles, {len(mission.nogo)} no-go areas, "
+        f"geofence {'yes' if mission.geofence else 'no'}; world: {len(w.obstacles)} obstacles, "
+        f"{len(w.hazards)} hazards, {len(w.targets)} targets"
+    )
+    print(
+        f"  estimate {estimate.total_time_s:.0f} s of a {estimate.budget_s:.0f} s budget "
+        f"({100 * estimate.budget_fraction:.0f}%)"
+    )
+    for warning in warnings:
+        print(f"  warning: {warning}")
+    if not warnings:
+        print("  no warnings")
+    return 0
+
+
+def run_schema(args: argparse.Namespace) -> int:
+    """Print the schema, or write the committed file."""
+    from weed_core.mission.schema import schema_text, write_schema
+
+    if args.write:
+        print(write_schema())
+    else:
+        sys.stdout.write(schema_text())
+    return 0
