@@ -22,11 +22,14 @@ class SteeringConfig(_Frozen):
     """Module steering controller (paper eq. 2-4): a P law, or PID, on the potentiometer error."""
 
     mode: Literal["p", "pid"] = "p"
-    kp_per_s: float = Field(8.0, gt=0, description="steering rate per radian of angle error, 1/s")
+    kp_per_s: float = Field(15.0, gt=0, description="steering rate per radian of angle error, 1/s")
     ki_per_s2: float = Field(0.0, ge=0, description="integral gain (pid mode), 1/s^2")
     kd: float = Field(0.0, ge=0, description="derivative gain (pid mode), dimensionless")
     max_rate_radps: float = Field(
         6.0, gt=0, description="maximum module steering rate relative to the body, rad/s"
+    )
+    target_rate_feedforward: bool = Field(
+        True, description="add the target angle's own rate (finite difference) to the P law"
     )
     flip_hysteresis_rad: float = Field(
         math.radians(10.0),
@@ -40,6 +43,10 @@ class MotorConfig(_Frozen):
 
     time_constant_s: float = Field(0.05, gt=0, description="first-order lag of wheel speed, s")
     max_accel_mps2: float = Field(6.0, gt=0, description="wheel surface acceleration limit, m/s^2")
+    lag_compensation: bool = Field(
+        True,
+        description="command each wheel ahead by time_constant_s times its rate of change (lead)",
+    )
 
 
 class ThermalConfig(_Frozen):
@@ -51,18 +58,26 @@ class ThermalConfig(_Frozen):
     )
     idle_heat_w: float = Field(0.3, ge=0, description="quiescent driver dissipation, W")
     thermal_resistance_kpw: float = Field(
-        12.0, gt=0, description="driver to ambient thermal resistance, K/W"
+        14.0, gt=0, description="driver to ambient thermal resistance, K/W"
     )
     heat_capacity_jpk: float = Field(
-        120.0, gt=0, description="driver and heat-sink heat capacity, J/K"
+        85.0, gt=0, description="driver and heat-sink heat capacity, J/K"
     )
     derate_steps: tuple[tuple[float, float], ...] = Field(
         ((70.0, 0.8), (80.0, 0.6), (90.0, 0.4), (100.0, 0.2)),
         description="(temperature deg C, power factor) steps, rising; factor applies at or above",
     )
     shutdown_c: float = Field(110.0, description="driver shuts down at or above, deg C")
+    hysteresis_c: float = Field(
+        3.0, ge=0, description="a step (or shutdown) clears this far below its threshold, K"
+    )
     rolling_resistance: float = Field(
-        0.08, ge=0, description="rolling resistance coefficient on rough ground"
+        0.15, ge=0, description="rolling resistance coefficient on rough ground (120 mm wheels)"
+    )
+    rough_drag_per_mps: float = Field(
+        0.25,
+        ge=0,
+        description="extra resistance coefficient per m/s of wheel speed: bump losses, 1/(m/s)",
     )
     torque_constant_nmpa: float = Field(
         0.0302, gt=0, description="motor torque constant (Maxon RE40 24 V), N m/A"

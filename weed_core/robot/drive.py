@@ -1,0 +1,218 @@
+"""The drive loop: a body twist command in, six wheel commands out, and the whole robot.
+
+:class:`DriveController` is what runs on the robot's Gumstix every control step:
+
+1. module targets from the commanded twist (inverse kinematics, flip with hysteresis against
+   the measured potentiometer angles);
+2. steering rates from the target and measured angles (P law or PID, saturated), plus the
+   target angle's own rate as feed-forward;
+3. each module's drive speed is the commanded pivot velocity projected on the module's
+   *measured* axis (so a module still turning does not push the body the wrong way), and its
+   wheels get ``s -/+ (D/2)(w + steer_rate)``: the paper's "vector sum" of drive and steering;
+4. all six are desaturated together to ``speed_limit_factor * max_wheel_speed_mps``
+   (the paper's ``V_max = k v_max``; the caller passes sonar k times the derating factor).
+
+:class:`Robot` joins a controller, the plant and the driver thermal model for the simulator.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from weed_core.robot.config import RobotConfig
+from weed_core.robot.kinematics import (
+    BodyTwist,
+    Bool3,
+    Float3,
+    Float6,
+    choose_angle,
+    desaturate,
+    geometry_of,
+    module_targets,
+)
+from weed_core.robot.plant import RobotPlant
+from weed_core.robot.steering import SteeringController
+from weed_core.robot.thermal import DriverThermal
+
+_ZERO_SPEED_MPS = 1e-9
+_MAX_FEEDFORWARD_JUMP_RAD = 0.5  # a bigger step between targets is a flip, not a rate
+
+
+class DriveOutput(NamedTuple):
+    """What one control step commands.
+
+    ``wheel_commands_mps`` v1..v6 (left, right per module) after desaturation;
+    ``target_angles_rad`` and ``target_speeds_mps`` per module (speed signed along the target);
+    ``steer_rates_radps`` relative to the body, CCW (scaled by ``k`` like the wheels);
+    ``flipped`` per module; ``k`` the desaturation factor (1 when nothing saturated).
+    """
+
+    wheel_commands_mps: Float6
+    target_angles_rad: Float3
+    target_speeds_mps: Float3
+    steer_rates_radps: Float3
+    flipped: Bool3
+    k: float
+
+
+class DriveController:
+    """Turn body-twist commands and measured module angles into six wheel commands."""
+
+    __slots__ = (
+        "_feedforward",
+        "_geometry",
+        "_last_flipped",
+        "_last_targets",
+        "_last_wheels",
+        "_lead_max_mps",
+        "_lead_s",
+        "_steering",
+    )
+
+    def __init__(self, config: RobotConfig) -> None:
+        self._geometry = geometry_of(config)
+        self._steering = SteeringController(config.steering)
+        self._feedforward = config.steering.target_rate_feedforward
+        self._last_targets: Float3 | None = None
+        self._last_flipped: Bool3 = (False, False, False)
+        self._lead_s = config.motor.time_constant_s if config.motor.lag_compensation else 0.0
+        self._lead_max_mps = config.motor.time_constant_s * config.motor.max_accel_mps2
+        self._last_wheels: Float6 | None = None
+
+    def reset(self) -> None:
+        """Forget the steering history (after a stop, a shutdown or a teleport)."""
+        self._steering.reset()
+        self._last_targets = None
+        self._last_wheels = None
+
+    def step(
+        self,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        measured_angles_rad: Float3,
+        dt_s: float,
+        speed_limit_factor: float = 1.0,
+    ) -> DriveOutput:
+        """Return the wheel commands for a body-frame twist (m/s, m/s, rad/s CCW)."""
+        g = self._geometry
+        px, py = g.pivots_x_m, g.pivots_y_m
+        lim, hys = g.angle_limit_rad, g.flip_hysteresis_rad
+        targets = [0.0, 0.0, 0.0]
+        speeds = [0.0, 0.0, 0.0]
+        drive = [0.0, 0.0, 0.0]
+        flips = [False, False, False]
+        for i in range(3):
+            ux = vx_mps - w_radps * py[i]
+            uy = vy_mps + w_radps * px[i]
+            phi = measured_angles_rad[i]
+            if abs(ux) + abs(uy) < _ZERO_SPEED_MPS:
+                targets[i] = phi
+                continue
+            angle, flipped = choose_angle(math.atan2(uy, ux), phi, lim, hys)
+            targets[i], flips[i] = angle, flipped
+            speeds[i] = ux * math.cos(angle) + uy * math.sin(angle)
+            drive[i] = ux * math.cos(phi) + uy * math.sin(phi)
+        last = self._last_targets
+        ff = [0.0, 0.0, 0.0]
+        if self._feedforward and last is not None and dt_s > 0.0:
+            for i in range(3):
+                step = targets[i] - last[i]
+                if flips[i] == self._last_flipped[i] and abs(step) < _MAX_FEEDFORWARD_JUMP_RAD:
+                    ff[i] = step / dt_s
+        t3: Float3 = (targets[0], targets[1], targets[2])
+        f3: Bool3 = (flips[0], flips[1], flips[2])
+        self._last_targets, self._last_flipped = t3, f3
+        rates = self._steering.rates(t3, measured_angles_rad, dt_s, (ff[0], ff[1], ff[2]))
+        h = g.half_track_m
+        d0 = h * (w_radps + rates[0])
+        d1 = h * (w_radps + rates[1])
+        d2 = h * (w_radps + rates[2])
+        wheels: Float6 = (
+            drive[0] - d0,
+            drive[0] + d0,
+            drive[1] - d1,
+            drive[1] + d1,
+            drive[2] - d2,
+            drive[2] + d2,
+        )
+        limit = max(0.0, speed_limit_factor) * g.max_wheel_speed_mps
+        wheels, k = desaturate(wheels, limit)
+        if k < 1.0:
+            rates = (rates[0] * k, rates[1] * k, rates[2] * k)
+        wanted = wheels
+        last_w = self._last_wheels
+        if self._lead_s > 0.0 and last_w is not None and dt_s > 0.0:
+            # The motors lag their commands by a first-order tau: lead by tau * rate so the
+            # wheels meet the twist instead of trailing it (bounded: a flip is not a rate).
+            gain, cap = self._lead_s / dt_s, self._lead_max_mps
+            lead = [0.0] * 6
+            for j in range(6):
+                d = gain * (wanted[j] - last_w[j])
+                d = cap if d > cap else (-cap if d < -cap else d)
+                c = wanted[j] + d
+                lead[j] = limit if c > limit else (-limit if c < -limit else c)
+            wheels = (lead[0], lead[1], lead[2], lead[3], lead[4], lead[5])
+        self._last_wheels = wanted
+        return DriveOutput(wheels, t3, (speeds[0], speeds[1], speeds[2]), rates, f3, k)
+
+
+class Robot:
+    """Controller, plant and driver heating stepped together; what the simulator drives.
+
+    The potentiometer readings fed to the controller are the plant's true module angles unless
+    the caller passes its own (noisy) ones. A driver shutdown stops all six wheels (commands 0)
+    until the drivers cool; ``derate_factor`` multiplies the wheel speed limit.
+    """
+
+    __slots__ = ("config", "controller", "last_output", "plant", "thermal")
+
+    def __init__(
+        self,
+        config: RobotConfig | None = None,
+        x_m: float = 0.0,
+        y_m: float = 0.0,
+        yaw_rad: float = 0.0,
+        module_angles_rad: Float3 = (0.0, 0.0, 0.0),
+    ) -> None:
+        self.config = config if config is not None else RobotConfig()
+        self.controller = DriveController(self.config)
+        self.plant = RobotPlant(self.config, x_m, y_m, yaw_rad, module_angles_rad)
+        self.thermal = DriverThermal(self.config)
+        self.last_output: DriveOutput | None = None
+
+    def start_rolling(self, vx_mps: float, vy_mps: float, w_radps: float) -> None:
+        """Set modules and wheels as if the robot were already following this twist."""
+        targets = module_targets(self.config, vx_mps, vy_mps, w_radps)
+        self.plant.module_angles_rad = list(targets.angles_rad)
+        h = geometry_of(self.config).half_track_m
+        speeds: list[float] = []
+        for s in targets.speeds_mps:
+            speeds += [s - h * w_radps, s + h * w_radps]
+        self.plant.wheel_speeds_mps = speeds
+
+    def step(
+        self,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        dt_s: float,
+        speed_limit_factor: float = 1.0,
+        measured_angles_rad: Float3 | None = None,
+        thermal: bool = True,
+    ) -> BodyTwist:
+        """Run one control step with a body-frame twist command; return the plant's twist."""
+        p = self.plant
+        if measured_angles_rad is None:
+            a = p.module_angles_rad
+            measured_angles_rad = (a[0], a[1], a[2])
+        factor = speed_limit_factor * (self.thermal.derate_factor if thermal else 1.0)
+        out = self.controller.step(vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, factor)
+        commands = out.wheel_commands_mps
+        self.last_output = out
+        twist = p.step(commands, dt_s)
+        if thermal:
+            v = p.wheel_speeds_mps
+            self.thermal.step((v[0], v[1], v[2], v[3], v[4], v[5]), dt_s)
+        return twist

@@ -1,0 +1,159 @@
+"""The robot as a physical plant: six motors, three free module pivots, a body on the ground.
+
+Each control step (:meth:`RobotPlant.step`):
+
+1. every wheel speed follows its command as a first-order lag (``motor.time_constant_s``), its
+   change limited by ``motor.max_accel_mps2`` and its value by ``max_wheel_speed_mps``;
+2. the body twist is the least-squares fit to the six wheel speeds and the three module angles
+   (:func:`~weed_core.robot.kinematics.forward_kinematics`); the residual is the slip;
+3. each module turns relative to the body at ``(v_R - v_L)/D - w``: its wheels' yaw rate less
+   the body's. A braked module (paper, section 3) or one pushing against its +-90 deg stop does
+   not turn; its wheels' yaw rate then says something about the body's, so its yaw-rate row joins
+   the fit;
+4. the pose integrates the twist in the world (ENU, yaw CCW from east) with the mid-step
+   heading, which is exact for a constant twist to second order.
+"""
+
+from __future__ import annotations
+
+import math
+
+from weed_core.robot.config import RobotConfig
+from weed_core.robot.kinematics import (
+    BodyTwist,
+    Float3,
+    Float6,
+    forward_kinematics,
+    geometry_of,
+)
+
+
+class RobotPlant:
+    """State of the simulated robot, advanced by wheel-speed commands.
+
+    Attributes (read them; change them only through the methods or at set-up)
+    ----------
+    x_m, y_m, yaw_rad : float
+        Body pose in the local ENU frame (yaw CCW from +x/east).
+    module_angles_rad : list of 3 floats
+        Module angles relative to the body (the potentiometer truth), within +-limit.
+    wheel_speeds_mps : list of 6 floats
+        Wheel surface speeds v1..v6 (left, right per module).
+    brakes : list of 3 bools
+        A braked module holds its angle.
+    twist : BodyTwist
+        The body twist (body frame) and slip of the last step.
+    steer_rates_radps : list of 3 floats
+        Module rates relative to the body during the last step.
+    """
+
+    __slots__ = (
+        "_alpha_dt",
+        "_geometry",
+        "_max_dv_per_s",
+        "_tau_s",
+        "brakes",
+        "module_angles_rad",
+        "steer_rates_radps",
+        "twist",
+        "wheel_speeds_mps",
+        "x_m",
+        "y_m",
+        "yaw_rad",
+    )
+
+    def __init__(
+        self,
+        config: RobotConfig,
+        x_m: float = 0.0,
+        y_m: float = 0.0,
+        yaw_rad: float = 0.0,
+        module_angles_rad: Float3 = (0.0, 0.0, 0.0),
+        wheel_speeds_mps: Float6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    ) -> None:
+        self._geometry = geometry_of(config)
+        lim = self._geometry.angle_limit_rad
+        if any(abs(a) > lim for a in module_angles_rad):
+            raise ValueError(f"module angles {module_angles_rad} outside +-{lim} rad")
+        self._tau_s = config.motor.time_constant_s
+        self._max_dv_per_s = config.motor.max_accel_mps2
+        self._alpha_dt = (-1.0, 0.0)  # (dt, 1 - exp(-dt/tau)) cached for the last dt
+        self.x_m, self.y_m, self.yaw_rad = x_m, y_m, yaw_rad
+        self.module_angles_rad = list(module_angles_rad)
+        self.wheel_speeds_mps = list(wheel_speeds_mps)
+        self.brakes = [False, False, False]
+        self.steer_rates_radps = [0.0, 0.0, 0.0]
+        self.twist = BodyTwist(0.0, 0.0, 0.0, 0.0)
+
+    def set_brake(self, module: int, on: bool) -> None:
+        """Lock (or release) module ``module`` (0-based) at its current angle."""
+        self.brakes[module] = on
+
+    def step(self, wheel_commands_mps: Float6, dt_s: float) -> BodyTwist:
+        """Advance by ``dt_s`` with six wheel-speed commands; return the body twist used."""
+        g = self._geometry
+        if dt_s != self._alpha_dt[0]:
+            self._alpha_dt = (dt_s, 1.0 - math.exp(-dt_s / self._tau_s))
+        alpha = self._alpha_dt[1]
+        dv_max = self._max_dv_per_s * dt_s
+        vmax = g.max_wheel_speed_mps
+        v = self.wheel_speeds_mps
+        for j in range(6):
+            c = wheel_commands_mps[j]
+            c = vmax if c > vmax else (-vmax if c < -vmax else c)
+            dv = (c - v[j]) * alpha
+            dv = dv_max if dv > dv_max else (-dv_max if dv < -dv_max else dv)
+            v[j] += dv
+        wheels = (v[0], v[1], v[2], v[3], v[4], v[5])
+        phi = self.module_angles_rad
+        angles = (phi[0], phi[1], phi[2])
+        h2 = 2.0 * g.half_track_m
+        lim = g.angle_limit_rad
+        # A module is locked when braked or when its wheels drive it into the stop.
+        locked = [False, False, False]
+        wheel_yaw = [0.0, 0.0, 0.0]
+        for i in range(3):
+            wheel_yaw[i] = (v[2 * i + 1] - v[2 * i]) / h2
+            locked[i] = self.brakes[i]
+        twist = forward_kinematics(g, wheels, angles)
+        for i in range(3):
+            if not locked[i]:
+                rate = wheel_yaw[i] - twist.w_radps
+                if (phi[i] >= lim and rate > 0.0) or (phi[i] <= -lim and rate < 0.0):
+                    locked[i] = True
+        if locked[0] or locked[1] or locked[2]:
+            twist = forward_kinematics(
+                g, wheels, angles, (0.0, 0.0, 0.0), (locked[0], locked[1], locked[2])
+            )
+        w = twist.w_radps
+        rates = self.steer_rates_radps
+        for i in range(3):
+            if locked[i]:
+                rates[i] = 0.0
+                continue
+            rate = wheel_yaw[i] - w
+            a = phi[i] + rate * dt_s
+            if a > lim:
+                rate, a = (lim - phi[i]) / dt_s, lim
+            elif a < -lim:
+                rate, a = (-lim - phi[i]) / dt_s, -lim
+            rates[i] = rate
+            phi[i] = a
+        yaw_mid = self.yaw_rad + 0.5 * w * dt_s
+        c, s = math.cos(yaw_mid), math.sin(yaw_mid)
+        self.x_m += (twist.vx_mps * c - twist.vy_mps * s) * dt_s
+        self.y_m += (twist.vx_mps * s + twist.vy_mps * c) * dt_s
+        self.yaw_rad += w * dt_s
+        self.twist = twist
+        return twist
+
+    def module_positions_m(self) -> tuple[Float3, Float3]:
+        """Return the module pivots in the world (ENU metres) as (xs, ys)."""
+        g = self._geometry
+        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
+        px, py = g.pivots_x_m, g.pivots_y_m
+        x, y = self.x_m, self.y_m
+        return (
+            (x + c * px[0] - s * py[0], x + c * px[1] - s * py[1], x + c * px[2] - s * py[2]),
+            (y + s * px[0] + c * py[0], y + s * px[1] + c * py[1], y + s * px[2] + c * py[2]),
+        )

@@ -1,0 +1,165 @@
+"""Motor-driver heating and graded derating (paper, section 6, lesson ii).
+
+In the finale the team set maximum speed and the six Devantech MD03 drivers overheated; the
+paper's lesson is to monitor driver temperature "in many discrete steps to allow the vehicle
+controller to continue operation (albeit at a reduced power requirement)". This model gives the
+simulator that behaviour. Every number is an assumption (``ThermalConfig``), chosen so that
+sustained maximum speed (2.0 m/s) on rough ground reaches the first derating step (70 C) in about
+15 minutes and conservative speed (0.8 m/s) settles well below it:
+
+* load per wheel: a sixth of the 15 kg robot's rolling resistance on rough ground, with a
+  coefficient that grows with speed (``rolling_resistance + rough_drag_per_mps * |v|``: bumps
+  cost more energy per metre the faster they are hit), plus a sixth of the mass times the wheel's
+  acceleration;
+* motor current: wheel torque ``F * r_wheel`` through the 15:1 gearbox (efficiency 0.8) and the
+  RE40's torque constant (0.0302 N m/A);
+* driver dissipation: ``idle_heat_w + heat_per_amp2_w * I^2`` (a lumped figure for conduction
+  and switching losses of an old H-bridge in a closed body);
+* one thermal mass per driver, ``heat_capacity_jpk``, losing heat to ambient through
+  ``thermal_resistance_kpw``; integrated exactly for a constant input over the step.
+
+With the defaults: at 2.0 m/s the current is about 2.6 A, the dissipation 6.5 W and the
+temperature would settle near 112 C (time constant 20 min); at 0.8 m/s about 1.4 A, 2.1 W, 50 C.
+``tests/test_robot_thermal.py`` measures the times.
+
+Derating: each driver has a level, raised when its temperature reaches the next
+``derate_steps`` threshold and lowered only when it falls ``hysteresis_c`` below it (so the
+factor does not chatter at a threshold); at ``shutdown_c`` the driver stops (factor 0) until it
+cools below ``shutdown_c - hysteresis_c``. The robot's factor is the lowest of the six.
+"""
+
+from __future__ import annotations
+
+import math
+
+from weed_core.robot.config import RobotConfig
+from weed_core.robot.kinematics import Float6
+
+GRAVITY_MPS2 = 9.80665
+_ROLL_SMOOTH_MPS = 0.02  # rolling resistance fades in over this speed (no force at rest)
+
+
+def wheel_currents_a(
+    config: RobotConfig,
+    wheel_speeds_mps: Float6,
+    wheel_accels_mps2: Float6,
+) -> Float6:
+    """Return each motor's current (A) for wheel speeds and accelerations on rough ground."""
+    t = config.thermal
+    share_kg = config.mass_kg / 6.0
+    radius_m = config.wheel_diameter_m / 2.0
+    amps_per_n = radius_m / (t.gear_ratio * t.gear_efficiency * t.torque_constant_nmpa)
+    out = [0.0] * 6
+    for j in range(6):
+        v = wheel_speeds_mps[j]
+        coeff = t.rolling_resistance + t.rough_drag_per_mps * abs(v)
+        direction = max(-1.0, min(1.0, v / _ROLL_SMOOTH_MPS))
+        force = share_kg * (GRAVITY_MPS2 * coeff * direction + wheel_accels_mps2[j])
+        out[j] = abs(force) * amps_per_n
+    return (out[0], out[1], out[2], out[3], out[4], out[5])
+
+
+class DriverThermal:
+    """Temperatures of the six motor drivers and the derating they impose.
+
+    Attributes
+    ----------
+    temps_c : list of 6 floats
+        Driver temperatures, deg C (paper wheel numbering).
+    currents_a : list of 6 floats
+        Motor currents of the last step, A.
+    levels : list of 6 ints
+        0 = full power, 1..len(derate_steps) = derating step, len+1 = shut down.
+    """
+
+    __slots__ = (
+        "_amps_per_n",
+        "_config",
+        "_decay",
+        "_factors",
+        "_last_speeds",
+        "_thresholds",
+        "currents_a",
+        "levels",
+        "temps_c",
+    )
+
+    def __init__(self, config: RobotConfig, temps_c: Float6 | None = None) -> None:
+        self._config = config
+        t = config.thermal
+        self._amps_per_n = (config.wheel_diameter_m / 2.0) / (
+            t.gear_ratio * t.gear_efficiency * t.torque_constant_nmpa
+        )
+        self._thresholds = [s[0] for s in t.derate_steps] + [t.shutdown_c]
+        self._factors = [1.0] + [s[1] for s in t.derate_steps] + [0.0]
+        self._decay = (-1.0, 1.0)  # (dt, exp(-dt / (R C))) for the last dt
+        self.temps_c = list(temps_c) if temps_c is not None else [t.ambient_c] * 6
+        self.currents_a = [0.0] * 6
+        self.levels = [self._level(0, temp) for temp in self.temps_c]
+        self._last_speeds: Float6 | None = None
+
+    @property
+    def derate_factor(self) -> float:
+        """Return the power factor the drivers allow now: 1 full, 0 shut down."""
+        return self._factors[max(self.levels)]
+
+    @property
+    def shutdown(self) -> bool:
+        """Return True when any driver has shut down."""
+        return max(self.levels) == len(self._thresholds)
+
+    def _level(self, level: int, temp_c: float) -> int:
+        """Return the new level of one driver at ``temp_c``, coming from ``level``."""
+        thresholds = self._thresholds
+        while level < len(thresholds) and temp_c >= thresholds[level]:
+            level += 1
+        hysteresis = self._config.thermal.hysteresis_c
+        while level > 0 and temp_c < thresholds[level - 1] - hysteresis:
+            level -= 1
+        return level
+
+    def step(self, wheel_speeds_mps: Float6, dt_s: float) -> float:
+        """Heat or cool every driver over ``dt_s`` at these wheel speeds; return the factor.
+
+        Accelerations come from the change since the previous call, so call it at a steady
+        rate (any rate: the integration is exact for a constant input).
+        """
+        c = self._config
+        t = c.thermal
+        if dt_s != self._decay[0]:
+            self._decay = (dt_s, math.exp(-dt_s / (t.thermal_resistance_kpw * t.heat_capacity_jpk)))
+        decay = self._decay[1]
+        last = self._last_speeds
+        inv_dt = 1.0 / dt_s if last is not None and dt_s > 0.0 else 0.0
+        share = c.mass_kg / 6.0
+        c0, c1 = t.rolling_resistance * GRAVITY_MPS2, t.rough_drag_per_mps * GRAVITY_MPS2
+        idle, per_a2, rth, amb = (
+            t.idle_heat_w,
+            t.heat_per_amp2_w,
+            t.thermal_resistance_kpw,
+            t.ambient_c,
+        )
+        amps_per_n = self._amps_per_n
+        temps, currents, levels = self.temps_c, self.currents_a, self.levels
+        thresholds = self._thresholds
+        n_levels = len(thresholds)
+        for j in range(6):
+            v = wheel_speeds_mps[j]
+            speed = v if v >= 0.0 else -v
+            direction = v / _ROLL_SMOOTH_MPS
+            direction = 1.0 if direction > 1.0 else (-1.0 if direction < -1.0 else direction)
+            accel = (v - last[j]) * inv_dt if last is not None else 0.0
+            force = share * ((c0 + c1 * speed) * direction + accel)
+            amps = (force if force >= 0.0 else -force) * amps_per_n
+            currents[j] = amps
+            settle = amb + (idle + per_a2 * amps * amps) * rth
+            temp = settle + (temps[j] - settle) * decay
+            temps[j] = temp
+            level = levels[j]
+            # Fast path: most steps stay inside the current band.
+            if (level < n_levels and temp >= thresholds[level]) or (
+                level > 0 and temp < thresholds[level - 1] - t.hysteresis_c
+            ):
+                levels[j] = self._level(level, temp)
+        self._last_speeds = wheel_speeds_mps
+        return self._factors[max(levels)]
