@@ -159,3 +159,11 @@ def test_forward_kinematics_with_steer_rates_uses_the_yaw_rows() -> None:
     assert fk.slip_mps == pytest.approx(0.0, abs=1e-12)
     wrong = forward_kinematics(CONFIG, wheels, t.angles_rad, (0.0, 0.0, 0.0))
     assert wrong.slip_mps > 1e-3  # the wheels' yaw rates disagree with zero steering
+
+
+def test_world_velocity_rotates_into_the_body_frame() -> None:
+    from weed_core.robot import body_from_world
+
+    # Body facing north (yaw 90 deg): a velocity to the north is straight ahead, east is right.
+    assert body_from_world(0.0, 1.0, math.pi / 2) == pytest.approx((1.0, 0.0), abs=TOL)
+    assert body_from_world(1.0, 0.0, math.pi / 2) == pytest.approx((0.0, -1.0), abs=TOL)

@@ -157,3 +157,25 @@ def test_cli_refuses_a_bad_duration() -> None:
         text=True,
     )
     assert proc.returncode == 2 and "--duration must be positive" in proc.stderr
+
+
+def test_cli_out_writes_an_mcap_log_or_says_the_writer_is_missing(tmp_path: Path) -> None:
+    import weed_core.runlog as runlog
+
+    out = tmp_path / "ls.mcap"
+    proc = subprocess.run(
+        [*CLI, "maneuver", "linear-spin", "--duration", "1", "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
+    if not hasattr(runlog, "McapRecorder"):
+        assert proc.returncode == 2 and "McapRecorder" in proc.stderr and not out.exists()
+        return
+    assert proc.returncode == 0, proc.stderr
+    from mcap.reader import make_reader
+
+    with out.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics is not None
+        assert summary.statistics.message_count > 50

@@ -90,6 +90,9 @@ def test_brake_locks_the_module_angle() -> None:
     drive(robot, 0.0, 0.5, 0.0, 1.0)
     assert robot.plant.module_angles_rad[0] == 0.0
     assert robot.plant.module_angles_rad[1] == pytest.approx(math.pi / 2, abs=1e-3)
+    out = robot.last_output
+    assert out is not None and out.steer_rates_radps[0] == 0.0  # a braked module is not steered
+    assert out.wheel_commands_mps[0] == pytest.approx(out.wheel_commands_mps[1], abs=1e-9)
     # Module 1 is held at 0 deg against a sideways command: it is dragged, which is slip.
     assert robot.plant.twist.slip_mps > 0.01
     robot.plant.set_brake(0, False)

@@ -20,7 +20,8 @@ The whole robot, one call per step::
 
 ``speed_limit_factor`` is the paper's k (sonar) and multiplies the wheel speed limit together with
 the drivers' derating factor; a world-frame velocity is rotated into the body frame by the caller
-(``vx = cos(yaw) vxw + sin(yaw) vyw``, ``vy = -sin(yaw) vxw + cos(yaw) vyw``). ``robot.step``
+with :func:`body_from_world` (best with the mid-step yaw, ``yaw + w dt / 2``, where the plant
+integrates). Braked modules (``plant.set_brake``) are not steered. ``robot.step``
 accepts ``measured_angles_rad`` (noisy potentiometers) and ``thermal=False`` (then call
 ``robot.thermal.step(wheel_speeds, dt)`` at a lower rate yourself).
 
@@ -61,6 +62,7 @@ from weed_core.robot.kinematics import (
     BodyTwist,
     DriveGeometry,
     ModuleTargets,
+    body_from_world,
     choose_angle,
     desaturate,
     forward_kinematics,
@@ -93,6 +95,7 @@ __all__ = [
     "SteeringConfig",
     "SteeringController",
     "ThermalConfig",
+    "body_from_world",
     "choose_angle",
     "constant_orientation_mode",
     "desaturate",

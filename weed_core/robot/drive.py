@@ -94,8 +94,13 @@ class DriveController:
         measured_angles_rad: Float3,
         dt_s: float,
         speed_limit_factor: float = 1.0,
+        braked: Bool3 = (False, False, False),
     ) -> DriveOutput:
-        """Return the wheel commands for a body-frame twist (m/s, m/s, rad/s CCW)."""
+        """Return the wheel commands for a body-frame twist (m/s, m/s, rad/s CCW).
+
+        A ``braked`` module is not steered (its wheels turn with the body); it still drives
+        along its locked axis.
+        """
         g = self._geometry
         px, py = g.pivots_x_m, g.pivots_y_m
         lim, hys = g.angle_limit_rad, g.flip_hysteresis_rad
@@ -125,6 +130,12 @@ class DriveController:
         f3: Bool3 = (flips[0], flips[1], flips[2])
         self._last_targets, self._last_flipped = t3, f3
         rates = self._steering.rates(t3, measured_angles_rad, dt_s, (ff[0], ff[1], ff[2]))
+        if braked[0] or braked[1] or braked[2]:
+            rates = (
+                0.0 if braked[0] else rates[0],
+                0.0 if braked[1] else rates[1],
+                0.0 if braked[2] else rates[2],
+            )
         h = g.half_track_m
         d0 = h * (w_radps + rates[0])
         d1 = h * (w_radps + rates[1])
@@ -208,7 +219,10 @@ class Robot:
             a = p.module_angles_rad
             measured_angles_rad = (a[0], a[1], a[2])
         factor = speed_limit_factor * (self.thermal.derate_factor if thermal else 1.0)
-        out = self.controller.step(vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, factor)
+        b = p.brakes
+        out = self.controller.step(
+            vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, factor, (b[0], b[1], b[2])
+        )
         commands = out.wheel_commands_mps
         self.last_output = out
         twist = p.step(commands, dt_s)

@@ -172,6 +172,14 @@ def pivot_velocities(geometry: DriveGeometry, vx: float, vy: float, w: float) ->
     )
 
 
+def body_from_world(
+    vx_world_mps: float, vy_world_mps: float, yaw_rad: float
+) -> tuple[float, float]:
+    """Rotate a world-frame (ENU) velocity into the body frame of a body at ``yaw_rad``."""
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    return c * vx_world_mps + s * vy_world_mps, -s * vx_world_mps + c * vy_world_mps
+
+
 def choose_angle(
     direction_rad: float,
     current_rad: float | None,

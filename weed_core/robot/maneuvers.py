@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.drive import Robot
+from weed_core.robot.kinematics import body_from_world
 from weed_core.sim.recorder import INFO, Event, Recorder, RunHeader, StateSample
 
 F64 = npt.NDArray[np.float64]
@@ -195,8 +196,7 @@ def run_maneuver(
 
     robot = Robot(config, yaw_rad=spec.initial_yaw_rad)
     vxw, vyw, w0 = command(0.0)
-    c0, s0 = math.cos(spec.initial_yaw_rad), math.sin(spec.initial_yaw_rad)
-    robot.start_rolling(c0 * vxw + s0 * vyw, -s0 * vxw + c0 * vyw, w0)
+    robot.start_rolling(*body_from_world(vxw, vyw, spec.initial_yaw_rad), w0)
     plant = robot.plant
 
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "x", "y", "h", "mx", "my", "ma", "ta")}
@@ -235,9 +235,9 @@ def run_maneuver(
         vxw += track_gain_per_s * (ref[0] - plant.x_m)
         vyw += track_gain_per_s * (ref[1] - plant.y_m)
         w += track_gain_per_s * _wrap(ref[2] - plant.yaw_rad)
-        yaw = plant.yaw_rad + 0.5 * w * dt  # the plant moves with the mid-step heading
-        c, s = math.cos(yaw), math.sin(yaw)
-        twist = robot.step(c * vxw + s * vyw, -s * vxw + c * vyw, w, dt)
+        # The plant moves with the mid-step heading: rotate by that, not the current one.
+        vx, vy = body_from_world(vxw, vyw, plant.yaw_rad + 0.5 * w * dt)
+        twist = robot.step(vx, vy, w, dt)
         out = robot.last_output
         assert out is not None
         targets, flips = out.target_angles_rad, out.flipped
