@@ -32,7 +32,7 @@ install-test: install $(VENV)/.installed-test
 	bash scripts/ensure-chromium.sh
 
 run: install
-	$(BIN)/weed maneuver linear-spin --plot out/linear-spin.png --csv out/linear-spin.csv
+	$(BIN)/weed serve --host $(HOST) --port $(PORT) --data $(DATA)
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check weed_core app tests bench

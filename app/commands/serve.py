@@ -1,0 +1,41 @@
+"""``weed serve``: run the web app (API, browser UI) with uvicorn."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+
+def register(sub: Any) -> None:
+    """Add the ``serve`` sub-command."""
+    p: argparse.ArgumentParser = sub.add_parser("serve", help="run the web app")
+    p.add_argument("--host", help="interface to bind (default 127.0.0.1, or WEED_HOST)")
+    p.add_argument("--port", type=int, help="port (default 8000, or WEED_PORT)")
+    p.add_argument("--data", type=Path, help="data folder (default ./data, or WEED_DATA_DIR)")
+    p.add_argument("--workers", type=int, help="simulation worker processes (WEED_WORKERS)")
+    p.add_argument("--log-level", default="info", help="uvicorn log level (default info)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Start the server; returns when it stops."""
+    import uvicorn
+
+    from app.main import create_app
+    from app.settings import Settings
+
+    overrides: dict[str, Any] = {}
+    if args.host:
+        overrides["host"] = args.host
+    if args.port is not None:
+        overrides["port"] = args.port
+    if args.data is not None:
+        overrides["data_dir"] = args.data
+    if args.workers is not None:
+        overrides["workers"] = args.workers
+    settings = Settings(**overrides)
+    app = create_app(settings)
+    print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
+    uvicorn.run(app, host=settings.host, port=settings.port, log_level=args.log_level)
+    return 0

@@ -1,0 +1,142 @@
+"""One error shape for every failure: ``{"detail": {"message": ..., "problems": [...]}}``.
+
+A problem names where the input is wrong the way the mission formats do: ``file`` (the upload,
+or ``"body"``), ``item`` (``routes[0].waypoints[3]``), ``field`` (``lat``) and ``message``.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import ValidationError
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+log = logging.getLogger("weed.app")
+
+
+class ApiError(Exception):
+    """An error answered with ``status`` and the common error body."""
+
+    def __init__(
+        self,
+        status: int,
+        message: str,
+        *,
+        problems: Sequence[dict[str, Any]] = (),
+        headers: dict[str, str] | None = None,
+        **extra: Any,
+    ) -> None:
+        super().__init__(message)
+        self.status = status
+        self.message = message
+        self.problems = list(problems)
+        self.headers = headers
+        self.extra = extra
+
+    def body(self) -> dict[str, Any]:
+        """The JSON body of the response."""
+        detail: dict[str, Any] = {"message": self.message, **self.extra}
+        if self.problems:
+            detail["problems"] = self.problems
+        return {"detail": detail}
+
+
+def not_found(what: str, ident: str) -> ApiError:
+    """A 404 naming the kind of thing and its id."""
+    return ApiError(404, f"no {what} with id {ident!r}")
+
+
+def _format_loc(loc: Iterable[int | str]) -> tuple[str, str]:
+    """Split a pydantic location into the item (up to the last list index) and the field."""
+    parts = list(loc)
+    last_index = max((i for i, p in enumerate(parts) if isinstance(p, int)), default=-1)
+    item = ""
+    for p in parts[: last_index + 1]:
+        item += f"[{p}]" if isinstance(p, int) else (f".{p}" if item else str(p))
+    rest = [str(p) for p in parts[last_index + 1 :]]
+    if not item:
+        # A mission-wide section such as settings.sonar: the section is the item.
+        if len(rest) > 1:
+            return rest[0], ".".join(rest[1:])
+        return "mission", ".".join(rest)
+    return item, ".".join(rest)
+
+
+def problems_from_errors(errors: Iterable[Any], file: str = "body") -> list[dict[str, Any]]:
+    """Turn pydantic error dicts into problems that name the item and field."""
+    problems: list[dict[str, Any]] = []
+    for err in errors:
+        loc = [p for p in err.get("loc", ()) if p not in ("body",)]
+        # Discriminated unions put the tag in the location ('heading', 'hold', 'heading_deg');
+        # it is not a field the user wrote, so it goes.
+        tag = err.get("ctx", {}).get("discriminator") if isinstance(err.get("ctx"), dict) else None
+        loc = [p for p in loc if p != tag]
+        etype = err.get("type", "")
+        message = str(err.get("msg", "invalid"))
+        if etype == "json_invalid":
+            reason = err.get("ctx", {}).get("error", "")
+            pos = loc[-1] if loc and isinstance(loc[-1], int) else None
+            where = f" at character {pos}" if pos is not None else ""
+            problems.append(
+                {
+                    "file": file,
+                    "item": "body",
+                    "field": "",
+                    "message": f"malformed JSON{where}: {reason}".rstrip(": "),
+                }
+            )
+            continue
+        if message.startswith("Value error, "):
+            message = message[len("Value error, ") :]
+        item, field = _format_loc(loc)
+        problems.append({"file": file, "item": item, "field": field, "message": message})
+    return problems
+
+
+def summarize(problems: Sequence[dict[str, Any]], what: str) -> str:
+    """One line for ``detail.message``: the first problem and how many more."""
+    if not problems:
+        return f"{what} is invalid"
+    p = problems[0]
+    where = ".".join(x for x in (p.get("item", ""), p.get("field", "")) if x)
+    first = f"{where}: {p['message']}" if where else p["message"]
+    more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+    return f"{what} is invalid: {first}{more}"
+
+
+def install_handlers(app: FastAPI) -> None:
+    """Route every exception to the common error body; nothing escapes as a bare 500."""
+
+    @app.exception_handler(ApiError)
+    async def _api_error(_: Request, exc: ApiError) -> JSONResponse:
+        return JSONResponse(exc.body(), status_code=exc.status, headers=exc.headers)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http_error(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        detail = exc.detail
+        body = detail if isinstance(detail, dict) else {"message": str(detail)}
+        return JSONResponse({"detail": body}, status_code=exc.status_code, headers=exc.headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def _request_invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
+        problems = problems_from_errors(exc.errors())
+        status = 400 if any(p["item"] == "body" and not p["field"] for p in problems) else 422
+        body = {"detail": {"message": summarize(problems, "request"), "problems": problems}}
+        return JSONResponse(body, status_code=status)
+
+    @app.exception_handler(ValidationError)
+    async def _model_invalid(_: Request, exc: ValidationError) -> JSONResponse:
+        problems = problems_from_errors(exc.errors())
+        body = {"detail": {"message": summarize(problems, "mission"), "problems": problems}}
+        return JSONResponse(body, status_code=422)
+
+    @app.exception_handler(Exception)
+    async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
+        log.exception("unexpected error on %s %s", request.method, request.url.path)
+        body = {"detail": {"message": f"internal error: {type(exc).__name__}"}}
+        return JSONResponse(body, status_code=500)

@@ -1,0 +1,80 @@
+"""The FastAPI application: ``create_app(settings)``."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator, Callable
+from contextlib import asynccontextmanager
+from pathlib import Path
+
+from fastapi import FastAPI
+from fastapi.staticfiles import StaticFiles
+
+from app.errors import install_handlers
+from app.examples import load_examples
+from app.jobs import DEFAULT_TASK, JobRunner
+from app.limits import BodyLimitMiddleware
+from app.routers import health, missions, runs, static
+from app.settings import Settings
+from app.store import Store
+from weed_core import __version__
+
+log = logging.getLogger("weed.app")
+
+
+def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) -> FastAPI:
+    """Build the app; the store opens and the workers start when it starts serving."""
+    settings = settings or Settings()
+    data_dir = settings.data_dir.resolve()
+    data_dir.mkdir(parents=True, exist_ok=True)
+    settings = settings.model_copy(update={"data_dir": data_dir})
+    settings.runs_dir.mkdir(parents=True, exist_ok=True)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        store = Store(settings.db_path)
+        interrupted = store.mark_interrupted()
+        if interrupted:
+            log.warning("marked %d runs interrupted by the last stop", len(interrupted))
+        if settings.load_examples:
+            load_examples(store, settings.examples_dir)
+        jobs = JobRunner(store, workers=settings.workers, queue_size=settings.queue_size, task=task)
+        await jobs.start()
+        app.state.store, app.state.jobs = store, jobs
+        try:
+            yield
+        finally:
+            await jobs.stop()
+            store.close()
+
+    app = FastAPI(
+        title="weed mission planner",
+        version=__version__,
+        description="Plan missions for the weed robot, simulate them, replay their logs.",
+        lifespan=lifespan,
+    )
+    app.state.settings = settings
+    install_handlers(app)
+    app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
+    app.include_router(health.router)
+    app.include_router(missions.router)
+    app.include_router(runs.router)
+    app.include_router(static.router)
+    static_dir = Path(settings.static_dir)
+    if static_dir.is_dir():
+        # Mounted last: /api and /vendor routes take precedence over files of the same name.
+        app.mount("/", StaticFiles(directory=static_dir, html=True), name="ui")
+    else:
+        log.warning("no UI at %s: only the API is served", static_dir)
+    return app
+
+
+def _limits(settings: Settings) -> Callable[[str], int]:
+    def limit_for(path: str) -> int:
+        if path == "/api/runs/import":
+            return settings.max_log_upload_bytes
+        if path == "/api/missions/import":
+            return settings.max_mission_upload_bytes
+        return settings.max_body_bytes
+
+    return limit_for

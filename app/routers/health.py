@@ -1,0 +1,39 @@
+"""Service health and the browser's configuration."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import APIRouter
+
+from app.deps import JobsDep, SettingsDep
+from weed_core import __version__
+
+router = APIRouter(prefix="/api", tags=["service"])
+
+
+@router.get("/health")
+async def health(jobs: JobsDep) -> dict[str, Any]:
+    """Say the service is up, with how many runs are simulating and waiting."""
+    return {
+        "status": "ok",
+        "version": __version__,
+        "runs_running": jobs.running,
+        "queue": jobs.queued,
+    }
+
+
+@router.get("/config")
+async def config(settings: SettingsDep) -> dict[str, Any]:
+    """What the browser needs to know: imagery tiles, the 3D replay, upload limits."""
+    return {
+        "tile_url": settings.tile_url,
+        "replay_url": settings.resolved_replay_url(),
+        "limits": {
+            "max_body_bytes": settings.max_body_bytes,
+            "max_mission_upload_bytes": settings.max_mission_upload_bytes,
+            "max_log_upload_bytes": settings.max_log_upload_bytes,
+            "queue_size": settings.queue_size,
+            "workers": settings.workers,
+        },
+    }

@@ -1,0 +1,114 @@
+"""What runs inside a simulation worker process.
+
+The pool's initializer hands each worker the progress queue and the shared cancel flags, so a
+job only carries its own spec. A task is any importable ``fn(spec, progress, cancel) -> dict``;
+the default task simulates a mission and writes its MCAP log.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import time
+from collections.abc import Callable
+from multiprocessing.queues import Queue
+from multiprocessing.sharedctypes import SynchronizedArray
+from pathlib import Path
+from typing import Any
+
+ProgressFn = Callable[[float, float], None]
+
+_queue: Queue[tuple[Any, ...]] | None = None
+_flags: SynchronizedArray[Any] | None = None
+
+# Progress is relayed at most this often per run: the browser needs a few updates a second.
+PROGRESS_INTERVAL_S = 0.2
+
+
+def init_worker(queue: Queue[tuple[Any, ...]], flags: SynchronizedArray[Any]) -> None:
+    """Pool initializer: keep the relay queue and the cancel flags."""
+    global _queue, _flags
+    _queue, _flags = queue, flags
+
+
+def warm_up() -> bool:
+    """Import the simulator ahead of the first run so it does not pay the import time."""
+    for name in ("weed_core.sim", "weed_core.runlog"):
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            return False
+    return True
+
+
+class CancelFlag:
+    """True once the service asked this job to stop; usable as a callable or like an Event."""
+
+    def __init__(self, slot: int) -> None:
+        self.slot = slot
+
+    def is_set(self) -> bool:
+        """Whether a cancel was requested."""
+        return _flags is not None and bool(_flags[self.slot])
+
+    def __call__(self) -> bool:
+        return self.is_set()
+
+    def __bool__(self) -> bool:
+        return self.is_set()
+
+
+def execute(task: str, run_id: str, slot: int, spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one job: resolve the task, relay its progress, return its summary."""
+    module_name, _, fn_name = task.partition(":")
+    fn = getattr(importlib.import_module(module_name), fn_name)
+    last = 0.0
+
+    def progress(fraction: float, sim_time_s: float = 0.0) -> None:
+        nonlocal last
+        now = time.monotonic()
+        if _queue is not None and (now - last >= PROGRESS_INTERVAL_S or fraction >= 1.0):
+            last = now
+            _queue.put(("progress", run_id, float(fraction), float(sim_time_s)))
+
+    if _queue is not None:
+        _queue.put(("started", run_id, time.time()))
+    summary: dict[str, Any] = fn(spec, progress, CancelFlag(slot))
+    return summary
+
+
+def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> dict[str, Any]:
+    """Simulate ``spec["mission"]`` with ``spec["seed"]``, logging to ``spec["log_path"]``."""
+    from weed_core.mission import Mission
+    from weed_core.robot import RobotConfig
+    from weed_core.runlog import McapRecorder  # type: ignore[attr-defined]
+    from weed_core.sim import run  # type: ignore[attr-defined]
+
+    mission = Mission.model_validate(spec["mission"])
+    config = RobotConfig().with_overrides(mission.settings.robot)
+    log_path = Path(spec["log_path"])
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    budget_s = mission.settings.time_budget_s
+
+    def on_progress(*args: Any, **kwargs: Any) -> None:
+        # Accept progress(fraction), progress(fraction, sim_time_s) or keyword forms.
+        values = [*args, *kwargs.values()]
+        fraction = float(values[0]) if values else 0.0
+        sim_time_s = float(values[1]) if len(values) > 1 else fraction * budget_s
+        progress(min(max(fraction, 0.0), 1.0), sim_time_s)
+
+    recorder = McapRecorder(log_path)
+    params = inspect.signature(run).parameters
+    kwargs: dict[str, Any] = {"seed": int(spec["seed"]), "config": config, "recorder": recorder}
+    if "progress" in params:
+        kwargs["progress"] = on_progress
+    if "cancel" in params:
+        kwargs["cancel"] = cancel
+    try:
+        result = run(mission, **kwargs)
+    finally:
+        close = getattr(recorder, "close", None)
+        if callable(close):
+            close()
+    summary = getattr(result, "summary", result)
+    return dict(summary) if isinstance(summary, dict) else {"result": str(summary)}
