@@ -129,3 +129,25 @@ def test_controller_flips_module_and_reverses_wheels_for_reverse_diagonal() -> N
     assert out.flipped == (True, True, True)
     assert out.target_angles_rad == pytest.approx((-math.pi / 4,) * 3)
     assert out.target_speeds_mps == pytest.approx((-math.sqrt(2),) * 3)
+
+
+def test_closed_loop_translation_while_rotating_settles_to_zero_slip() -> None:
+    robot = Robot(CONFIG)
+    drive(robot, 0.5, 0.2, 0.4, 3.0)
+    twist = robot.plant.twist
+    assert (twist.vx_mps, twist.vy_mps, twist.w_radps) == pytest.approx((0.5, 0.2, 0.4), abs=1e-6)
+    assert twist.slip_mps < 1e-6
+
+
+def test_closed_loop_command_dithering_across_90_deg_does_not_sweep_the_modules() -> None:
+    robot = Robot(CONFIG)
+    drive(robot, 0.05, 0.5, 0.0, 1.5)  # strafe left, modules near +84 deg
+    start = list(robot.plant.module_angles_rad)
+    assert all(a > math.radians(80) for a in start)
+    lowest = math.inf
+    for k in range(200):
+        direction = math.radians(90 + 6 * math.sin(0.3 * k))  # 84..96 deg, across the limit
+        robot.step(0.5 * math.cos(direction), 0.5 * math.sin(direction), 0.0, DT)
+        lowest = min(lowest, *robot.plant.module_angles_rad)
+        assert robot.last_output is not None and robot.last_output.flipped == (False,) * 3
+    assert lowest > math.radians(80)  # never swung towards the other side
