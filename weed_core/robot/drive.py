@@ -202,6 +202,10 @@ class Robot:
         for s in targets.speeds_mps:
             speeds += [s - h * w_radps, s + h * w_radps]
         self.plant.wheel_speeds_mps = speeds
+        # Give the controller the history it would have (last targets, last wheel commands),
+        # so the first real step has its feed-forward and lead and no start-up kick.
+        self.controller.reset()
+        self.controller.step(vx_mps, vy_mps, w_radps, targets.angles_rad, self.config.dt_s)
 
     def step(
         self,
