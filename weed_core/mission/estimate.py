@@ -9,7 +9,7 @@ the waypoint's pause and its scan (sweep / rate) are added.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from weed_core.geo import distance_m
 from weed_core.mission.model import Mission, Route
@@ -41,11 +41,12 @@ class RouteEstimate:
     pause_time_s: float
     scan_time_s: float
     arrival_times_s: tuple[float, ...]  # time each waypoint is left (after pause and scan)
+    total_time_s: float = field(init=False)  # drive, pause and scan time together, s
 
-    @property
-    def total_time_s(self) -> float:
-        """Drive, pause and scan time together, s."""
-        return self.drive_time_s + self.pause_time_s + self.scan_time_s
+    def __post_init__(self) -> None:
+        # a field, not a property, so dataclasses.asdict (the web API's JSON) carries it
+        total = self.drive_time_s + self.pause_time_s + self.scan_time_s
+        object.__setattr__(self, "total_time_s", total)
 
 
 @dataclass(frozen=True)
@@ -54,16 +55,13 @@ class MissionEstimate:
 
     routes: tuple[RouteEstimate, ...]
     budget_s: float
+    total_time_s: float = field(init=False)  # the primary route driven to the end, s
+    budget_fraction: float = field(init=False)  # total over budget; 1.0 = exactly the budget
 
-    @property
-    def total_time_s(self) -> float:
-        """Estimated mission time: the primary route driven to the end, s."""
-        return self.routes[0].total_time_s
-
-    @property
-    def budget_fraction(self) -> float:
-        """Estimated time over budget (1.0 = exactly the budget)."""
-        return self.total_time_s / self.budget_s
+    def __post_init__(self) -> None:
+        total = self.routes[0].total_time_s
+        object.__setattr__(self, "total_time_s", total)
+        object.__setattr__(self, "budget_fraction", total / self.budget_s)
 
 
 def mission_config(mission: Mission, config: RobotConfig | None = None) -> RobotConfig:
