@@ -40,12 +40,18 @@ def test_oversized_file_on_disk_is_refused_without_reading(tmp_path: object) -> 
         load_mission(path)
 
 
-@pytest.mark.parametrize("token", ["NaN", "Infinity", "-Infinity", "1e400"])
+@pytest.mark.parametrize("token", ["NaN", "Infinity", "-Infinity"])
 def test_nan_and_infinity_in_json_text_are_refused(token: str) -> None:
     text = json.dumps(_native()).replace('"time_budget_s": 1800.0', f'"time_budget_s": {token}')
     assert token in text
     message = _refused(text.encode(), "x.mission.json")
     assert "x.mission.json: document:" in message and "not valid JSON" in message
+
+
+def test_number_overflowing_to_infinity_is_refused_where_it_is() -> None:
+    text = json.dumps(_native()).replace('"time_budget_s": 1800.0', '"time_budget_s": 1e400')
+    message = _refused(text.encode(), "x.mission.json")
+    assert message.startswith("x.mission.json: settings: time_budget_s: Input should be a finite")
 
 
 def test_nan_in_geojson_coordinates_is_refused() -> None:
@@ -89,8 +95,11 @@ def test_self_intersecting_polygon_is_refused_with_the_reason() -> None:
 
 
 def test_deep_nesting_is_refused() -> None:
-    message = _refused(b"[" * 100_000 + b"]" * 100_000, "deep.mission.json")
-    assert "nested 100000 levels deep" in message
+    for name in ("deep.mission.json", "deep.geojson", "deep.plan"):
+        message = _refused(b"[" * 100_000 + b"]" * 100_000, name)
+        assert f"{name}: document: -: nested too deeply" in message
+    message = _refused(b'{"a":' * 50_000 + b"1" + b"}" * 50_000, "deep.mission.json")
+    assert "nested too deeply" in message
 
 
 def test_billion_laughs_is_refused() -> None:

@@ -39,14 +39,14 @@ class LatLon(_Model):
 
 def _check_ring(points: tuple[LatLon, ...]) -> None:
     """Refuse a polygon ring that is not a simple area, saying where it goes wrong."""
-    from shapely.geometry import Polygon
+    import shapely
     from shapely.validation import explain_validity
 
     ring = [(p.lon, p.lat) for p in points]
     if len(set(ring)) < 3:
         raise ValueError("a polygon needs at least 3 distinct points")
-    polygon = Polygon(ring)
-    if polygon.is_valid:
+    polygon = shapely.polygons(ring)  # the vectorised constructor: fast for 10k vertices
+    if shapely.is_valid(polygon):
         return
     reason = explain_validity(polygon)  # e.g. "Self-intersection[-2.03 51.18]"
     where = ""

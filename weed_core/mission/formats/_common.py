@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import re
 from dataclasses import dataclass, field
 from typing import Any, Final
@@ -14,7 +13,6 @@ from weed_core.mission.errors import MissionError, Problem, problems_from_valida
 from weed_core.mission.model import Mission
 
 MAX_FILE_BYTES: Final = 20 * 1024 * 1024  # refused before parsing
-MAX_JSON_DEPTH: Final = 64  # a mission needs about 8 levels; deeper is hostile or broken
 MAX_KMZ_UNCOMPRESSED_BYTES: Final = 50 * 1024 * 1024
 MAX_KMZ_RATIO: Final = 100  # uncompressed / compressed, per member
 MAX_KMZ_MEMBERS: Final = 1000
@@ -55,49 +53,25 @@ def _refuse_constant(name: str) -> Any:
     raise ValueError(f"{name} is not a number a mission may hold")
 
 
-def _finite_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise ValueError(f"{text} overflows to infinity")
-    return value
-
-
-def _depth(text: str) -> int:
-    """Return the deepest bracket nesting, ignoring brackets inside strings."""
-    depth = deepest = 0
-    in_string = escaped = False
-    for ch in text:
-        if in_string:
-            if escaped:
-                escaped = False
-            elif ch == "\\":
-                escaped = True
-            elif ch == '"':
-                in_string = False
-        elif ch == '"':
-            in_string = True
-        elif ch in "[{":
-            depth += 1
-            deepest = max(deepest, depth)
-        elif ch in "]}":
-            depth -= 1
-    return deepest
-
-
 def parse_json(data: bytes, file: str) -> Any:
-    """Parse strict JSON: no NaN or Infinity, no overflowing numbers, bounded nesting."""
+    """Parse strict JSON: no NaN or Infinity tokens, bounded nesting.
+
+    A number that overflows to infinity (``1e400``) parses, and the model then refuses it
+    with the item and field it is in (every model field refuses non-finite numbers). Nesting
+    is bounded by the C parser's recursion guard (about a thousand levels): deeper input
+    raises RecursionError at once, which is refused here; a mission needs about eight.
+    """
     check_size(data, file)
     text = decode_text(data, file)
-    depth = _depth(text)
-    if depth > MAX_JSON_DEPTH:
-        raise MissionError.single(
-            file, "document", "", f"nested {depth} levels deep; the limit is {MAX_JSON_DEPTH}"
-        )
     try:
-        return json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
+        return json.loads(text, parse_constant=_refuse_constant)
     except json.JSONDecodeError as exc:
         raise MissionError.single(
             file, "document", "", f"not valid JSON: {exc.msg} at line {exc.lineno} col {exc.colno}"
+        ) from exc
+    except RecursionError as exc:
+        raise MissionError.single(
+            file, "document", "", "nested too deeply (a mission needs about 8 levels)"
         ) from exc
     except ValueError as exc:
         raise MissionError.single(file, "document", "", f"not valid JSON: {exc}") from exc
