@@ -78,8 +78,29 @@ def test_foreign_geojson_without_roles_loads() -> None:
             },
         ],
     }
+    doc["features"].append(
+        {
+            "type": "Feature",
+            "properties": {"role": "nogo", "id": "marsh"},
+            "geometry": {
+                "type": "MultiPolygon",
+                "coordinates": [
+                    [[[-2.031, 51.179], [-2.0305, 51.179], [-2.0305, 51.1795], [-2.031, 51.179]]],
+                    [[[-2.028, 51.179], [-2.0275, 51.179], [-2.0275, 51.1795], [-2.028, 51.179]]],
+                ],
+            },
+        }
+    )
+    doc["features"].append(
+        {
+            "type": "Feature",
+            "properties": {},
+            "geometry": {"type": "Point", "coordinates": [-2.029, 51.1802]},
+        }
+    )
     mission = read_mission(json.dumps(doc).encode(), "foreign.geojson")
-    assert len(mission.primary.waypoints) == 3
+    assert [a.id for a in mission.nogo] == ["marsh-1", "marsh-2"]
+    assert len(mission.primary.waypoints) == 4  # a Point without a role is a scan point too
     assert mission.primary.waypoints[1].scan is not None
     assert len(mission.obstacles) == 1 and len(mission.obstacles[0].points) == 3
     assert mission.origin.lat == 51.18

@@ -159,6 +159,31 @@ def _ring(
     return [{"lat": lat, "lon": lon} for lat, lon in ring]
 
 
+_SINGLE = {"MultiPoint": "Point", "MultiLineString": "LineString", "MultiPolygon": "Polygon"}
+
+
+def _split_multi(features: list[Any]) -> list[tuple[str, Any]]:
+    """Split Multi* geometries into one feature per part (ids get a -1, -2, ... suffix)."""
+    out: list[tuple[str, Any]] = []
+    for i, feature in enumerate(features):
+        geometry = feature.get("geometry") if isinstance(feature, dict) else None
+        gtype = geometry.get("type") if isinstance(geometry, dict) else None
+        parts = geometry.get("coordinates") if isinstance(geometry, dict) else None
+        if gtype not in _SINGLE or not isinstance(parts, list):
+            out.append((str(i), feature))
+            continue
+        props = feature.get("properties") if isinstance(feature.get("properties"), dict) else {}
+        for k, part in enumerate(parts):
+            single = dict(props)
+            if "id" in single:
+                single["id"] = f"{single['id']}-{k + 1}"
+            geometry = {"type": _SINGLE[gtype], "coordinates": part}
+            out.append(
+                (f"{i}].parts[{k}", {"type": "Feature", "geometry": geometry, "properties": single})
+            )
+    return out
+
+
 _KNOWN_ROLES = {"route", "scan", "obstacle", "nogo", "geofence", "target", "hazard", "rally"}
 _AREA_TYPES = ("Polygon", "LineString")
 
@@ -175,7 +200,7 @@ def read_feature_collection(doc: Any, file: str, notes: list[str]) -> dict[str, 
     scans: list[tuple[str, dict[str, Any], dict[str, Any]]] = []
     out: dict[str, Any] = {"obstacles": [], "nogo": [], "rally_points": []}
     world: dict[str, list[Any]] = {"obstacles": [], "hazards": [], "targets": []}
-    for i, feature in enumerate(features):
+    for i, feature in _split_multi(features):
         item = f"features[{i}]"
         if not isinstance(feature, dict) or not isinstance(feature.get("geometry"), dict):
             notes.append(f"{item}: ignored (not a feature with a geometry)")
@@ -187,7 +212,7 @@ def read_feature_collection(doc: Any, file: str, notes: list[str]) -> dict[str, 
         )
         role = props.get("role")
         if role is None:
-            role = {"LineString": "route", "Polygon": "obstacle"}.get(str(gtype))
+            role = {"LineString": "route", "Polygon": "obstacle", "Point": "scan"}.get(str(gtype))
         if role not in _KNOWN_ROLES:
             notes.append(f"{item}: ignored ({gtype} with role {role!r})")
             continue
