@@ -6,6 +6,7 @@ external-entity attacks before an entity is ever expanded.
 
 from __future__ import annotations
 
+import re
 from xml.etree.ElementTree import Element, ParseError
 
 import defusedxml
@@ -42,6 +43,15 @@ def parse_xml(data: bytes, file: str) -> Element:
             file, "document", "", f"not well-formed XML at line {line} col {col}"
         ) from exc
     return root
+
+
+# Characters XML 1.0 cannot hold at all (C0 controls other than tab, newline, return).
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+
+
+def xml_safe(text: str) -> str:
+    """Replace the characters XML 1.0 cannot hold with U+FFFD, so the writer's output parses."""
+    return _NOT_XML.sub("\ufffd", text)
 
 
 def local(tag: str) -> str:

@@ -29,7 +29,7 @@ from weed_core.mission.formats._common import (
     validate_mission,
 )
 from weed_core.mission.formats._scans import attach_scan
-from weed_core.mission.formats._xml import parse_xml
+from weed_core.mission.formats._xml import parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
 
 MEDIA_TYPE = "application/gpx+xml"
@@ -149,14 +149,16 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
 def write(mission: Mission) -> ExportResult:
     """Write routes and the primary route's scans as GPX 1.1."""
     doc = gpxpy.gpx.GPX()
-    doc.name = mission.name
-    doc.description = mission.description or None
+    doc.name = xml_safe(mission.name)
+    doc.description = xml_safe(mission.description) or None
     doc.creator = "weed"
     dropped: list[str] = []
     for priority, route in enumerate(mission.routes):
-        rte = gpxpy.gpx.GPXRoute(name=route.id, description=route.name or None, number=priority)
+        name = xml_safe(route.name) or None
+        rte = gpxpy.gpx.GPXRoute(name=route.id, description=name, number=priority)
         for wp in route.waypoints:
-            rte.points.append(gpxpy.gpx.GPXRoutePoint(wp.lat, wp.lon, name=wp.name or None))
+            point = gpxpy.gpx.GPXRoutePoint(wp.lat, wp.lon, name=xml_safe(wp.name) or None)
+            rte.points.append(point)
         doc.routes.append(rte)
     for wp in mission.primary.waypoints:
         if wp.scan is not None:
@@ -164,7 +166,7 @@ def write(mission: Mission) -> ExportResult:
                 gpxpy.gpx.GPXWaypoint(
                     wp.lat,
                     wp.lon,
-                    name=wp.name or None,
+                    name=xml_safe(wp.name) or None,
                     description=_scan_text(wp.scan),
                     type="scan",
                 )

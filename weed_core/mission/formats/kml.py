@@ -20,7 +20,7 @@ from xml.etree.ElementTree import Element, SubElement, tostring
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import ExportResult, validate_mission
 from weed_core.mission.formats._scans import attach_scan
-from weed_core.mission.formats._xml import local, parse_xml
+from weed_core.mission.formats._xml import local, parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
 
 MEDIA_TYPE = "application/vnd.google-earth.kml+xml"
@@ -193,7 +193,7 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
 
 def _text(parent: Element, tag: str, text: str) -> Element:
     node = SubElement(parent, tag)
-    node.text = text
+    node.text = xml_safe(text)
     return node
 
 
