@@ -6,6 +6,7 @@ from pathlib import Path
 
 from mission_samples import rich_mission
 
+from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import import_mission, read_mission, write_mission
 
 DATA = Path(__file__).parent / "data" / "formats"
@@ -78,3 +79,13 @@ def test_kml_and_kmz_round_trip_keep_routes_areas_and_world() -> None:
 def test_kmz_is_detected_by_content_without_extension() -> None:
     out = write_mission(rich_mission(), "kmz")
     assert import_mission(out.data, "upload.bin").format == "kmz"
+
+
+def test_kml_coordinate_out_of_range_names_the_placemark() -> None:
+    text = (DATA / "field.kml").read_text().replace("-2.0295,51.18002", "-2.0295,97.5", 1)
+    try:
+        read_mission(text.encode(), "far.kml")
+    except MissionError as exc:
+        assert str(exc) == "far.kml: Placemark[1]: coordinates[0]: latitude 97.5 is outside -90..90"
+    else:
+        raise AssertionError("an out-of-range latitude must be refused")

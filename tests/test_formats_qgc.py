@@ -144,3 +144,20 @@ def test_wpl_row_with_wrong_field_count_is_refused() -> None:
     with pytest.raises(MissionError) as info:
         read_mission(text.encode(), "r.waypoints")
     assert str(info.value) == "r.waypoints: line 2: -: has 13 tab-separated fields, expected 12"
+
+
+def test_plan_latitude_out_of_range_names_the_plan_item() -> None:
+    doc = json.loads((DATA / "rover-survey.plan").read_bytes())
+    doc["mission"]["items"][4]["params"][4] = 95.0
+    with pytest.raises(MissionError) as info:
+        read_mission(json.dumps(doc).encode(), "far.plan")
+    assert str(info.value) == (
+        "far.plan: mission.items[4]: params 5-6 (lat, lon): latitude 95.0 is outside -90..90"
+    )
+
+
+def test_wpl_longitude_out_of_range_names_the_line() -> None:
+    text = (DATA / "rover.waypoints").read_text().replace("-2.029\t", "-200.5\t", 1)
+    with pytest.raises(MissionError) as info:
+        read_mission(text.encode(), "far.waypoints")
+    assert str(info.value).startswith("far.waypoints: line 6: params 5-6 (lat, lon): longitude")

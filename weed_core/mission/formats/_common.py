@@ -103,3 +103,15 @@ def slug_id(text: str | None, fallback: str) -> str:
     """Turn a free-text name into a valid item id (letters, digits, ``_.:-``), else fallback."""
     slug = re.sub(r"[^A-Za-z0-9_.:-]+", "-", (text or "").strip()).strip("-")[:64]
     return slug or fallback
+
+
+def check_latlon(lat: float, lon: float, file: str, item: str, field: str) -> None:
+    """Refuse a position outside WGS84 ranges, naming where it is in the source file.
+
+    The model checks ranges too, but names the model's item (``routes[0] waypoints[3]``);
+    an importer knows the source's own item (``mission.items[7]``, ``line 9``).
+    """
+    if not -90.0 <= lat <= 90.0:
+        raise MissionError.single(file, item, field, f"latitude {lat!r} is outside -90..90")
+    if not -180.0 <= lon <= 180.0:
+        raise MissionError.single(file, item, field, f"longitude {lon!r} is outside -180..180")

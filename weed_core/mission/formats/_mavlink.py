@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from weed_core.mission.errors import MissionError
+from weed_core.mission.formats._common import check_latlon
 from weed_core.mission.model import Mission, Route
 from weed_core.robot.config import RobotConfig
 
@@ -70,10 +71,11 @@ def items_to_route(
                     file, item.label, "frame", f"frame {item.frame} has no latitude/longitude"
                 )
             lat, lon = p[4], p[5]
-            if not (_number(lat) and _number(lon)):
+            if lat is None or lon is None:
                 raise MissionError.single(
                     file, item.label, "params", "param 5 and 6 (lat, lon) must be numbers"
                 )
+            check_latlon(lat, lon, file, item.label, "params 5-6 (lat, lon)")
             wp: dict[str, Any] = {"lat": lat, "lon": lon}
             hold = p[0]
             if _number(hold) and hold is not None and hold > 0:

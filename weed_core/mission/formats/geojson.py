@@ -17,7 +17,13 @@ from __future__ import annotations
 from typing import Any
 
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import ExportResult, dump_json, parse_json, validate_mission
+from weed_core.mission.formats._common import (
+    ExportResult,
+    check_latlon,
+    dump_json,
+    parse_json,
+    validate_mission,
+)
 from weed_core.mission.formats._scans import attach_scan
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission, Waypoint
 
@@ -136,6 +142,7 @@ def _position(value: Any, file: str, item: str) -> tuple[float, float]:
         or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value[:2])
     ):
         raise MissionError.single(file, item, "geometry.coordinates", "expected [lon, lat]")
+    check_latlon(float(value[1]), float(value[0]), file, item, "geometry.coordinates")
     return float(value[1]), float(value[0])
 
 

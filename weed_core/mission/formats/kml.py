@@ -18,7 +18,7 @@ from typing import Any
 from xml.etree.ElementTree import Element, SubElement, tostring
 
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import ExportResult, validate_mission
+from weed_core.mission.formats._common import ExportResult, check_latlon, validate_mission
 from weed_core.mission.formats._scans import attach_scan
 from weed_core.mission.formats._xml import local, parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
@@ -56,6 +56,7 @@ def _coords(element: Element | None, file: str, label: str) -> list[tuple[float,
             raise MissionError.single(
                 file, label, f"coordinates[{n}]", f"expected lon,lat[,alt], got {tuple_text[:40]!r}"
             ) from exc
+        check_latlon(lat, lon, file, label, f"coordinates[{n}]")
         out.append((lat, lon))
     return out
 

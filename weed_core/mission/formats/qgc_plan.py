@@ -15,7 +15,13 @@ from typing import Any
 
 from weed_core.geo import destination
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import ExportResult, dump_json, parse_json, validate_mission
+from weed_core.mission.formats._common import (
+    ExportResult,
+    check_latlon,
+    dump_json,
+    parse_json,
+    validate_mission,
+)
 from weed_core.mission.formats._mavlink import (
     MavItem,
     items_to_route,
@@ -99,6 +105,7 @@ def _latlon_list(value: Any, file: str, label: str) -> list[dict[str, float]]:
     for i, point in enumerate(value):
         if not (isinstance(point, list) and len(point) >= 2 and all(map(_is_number, point[:2]))):
             raise MissionError.single(file, f"{label}[{i}]", "", "expected [lat, lon]")
+        check_latlon(float(point[0]), float(point[1]), file, f"{label}[{i}]", "")
         out.append({"lat": float(point[0]), "lon": float(point[1])})
     return out
 
