@@ -1,5 +1,28 @@
 """Run logs: the MCAP writer (a Recorder), the reader, and RunData, the run as arrays."""
 
 from weed_core.runlog.data import RunData, RunInfo, from_memory
+from weed_core.runlog.errors import (
+    CorruptLogError,
+    EmptyLogError,
+    LogTooLargeError,
+    NotMcapError,
+    RunLogError,
+)
+from weed_core.runlog.inspect import iter_events, summarize_log
+from weed_core.runlog.reader import read_run
+from weed_core.runlog.writer import McapRecorder
 
-__all__ = ["RunData", "RunInfo", "from_memory"]
+__all__ = [
+    "CorruptLogError",
+    "EmptyLogError",
+    "LogTooLargeError",
+    "McapRecorder",
+    "NotMcapError",
+    "RunData",
+    "RunInfo",
+    "RunLogError",
+    "from_memory",
+    "iter_events",
+    "read_run",
+    "summarize_log",
+]

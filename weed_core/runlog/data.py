@@ -57,6 +57,20 @@ class RunData:
     frame_scan_id : list of str | None, length C
     frame_targets : list of tuple of target ids, length C
     events : list of dicts with ``t_s``, ``kind``, ``message``, ``level``, ``data``
+    module_target_angles_rad : (N, 3) float64
+        The steering targets the modules were driven towards.
+    body_vx_mps, body_vy_mps, body_w_radps : (N,) float64
+        Body twist in the body frame (+x forward, +y left, CCW).
+    mode : list of str, length N
+        The executive's mode per state sample ("" when unknown).
+    gps_sigma_m : (M,) float64
+        The receiver's per-axis standard deviation (NaN when unknown).
+    compass_gyro_radps : (K,) float64
+    sonar_bearing_rad : (S,) float64
+        Sonar bearing in the body frame, CCW from +x.
+
+    The fields after ``events`` were added after the first version of this contract and
+    default to empty arrays, so code that builds a RunData without them keeps working.
     """
 
     info: RunInfo
@@ -93,6 +107,14 @@ class RunData:
     frame_scan_id: list[str | None] = field(default_factory=list)
     frame_targets: list[tuple[str, ...]] = field(default_factory=list)
     events: list[dict[str, Any]] = field(default_factory=list)
+    module_target_angles_rad: F64 = field(default_factory=lambda: np.zeros((0, 3)))
+    body_vx_mps: F64 = field(default_factory=lambda: np.zeros(0))
+    body_vy_mps: F64 = field(default_factory=lambda: np.zeros(0))
+    body_w_radps: F64 = field(default_factory=lambda: np.zeros(0))
+    mode: list[str] = field(default_factory=list)
+    gps_sigma_m: F64 = field(default_factory=lambda: np.zeros(0))
+    compass_gyro_radps: F64 = field(default_factory=lambda: np.zeros(0))
+    sonar_bearing_rad: F64 = field(default_factory=lambda: np.zeros(0))
 
     @property
     def duration_s(self) -> float:
@@ -172,4 +194,14 @@ def from_memory(rec: MemoryRecorder) -> RunData:
             {"t_s": e.t_s, "kind": e.kind, "message": e.message, "level": e.level, "data": e.data}
             for e in rec.events
         ],
+        module_target_angles_rad=np.asarray(
+            [q.module_target_angles_rad for q in s], dtype=np.float64
+        ).reshape(n, 3),
+        body_vx_mps=_arr([q.vx_mps for q in s]),
+        body_vy_mps=_arr([q.vy_mps for q in s]),
+        body_w_radps=_arr([q.w_radps for q in s]),
+        mode=[q.mode for q in s],
+        gps_sigma_m=_arr([f.sigma_m for f in rec.fixes]),
+        compass_gyro_radps=_arr([c.gyro_radps for c in rec.compasses]),
+        sonar_bearing_rad=_arr([r.bearing_body_rad for r in rec.sonars]),
     )

@@ -1,0 +1,49 @@
+"""Helpers shared by the run-log tests: write synthetic runs, compare RunData field by field."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from weed_core.runlog import McapRecorder, RunData, from_memory
+from weed_core.runlog.synthetic import synthetic_run
+from weed_core.sim.recorder import MemoryRecorder
+
+# Precision the writer keeps (docs/runlog.md): 0.1 mm, ~1e-6 rad, 1e-5 m/s, 1e-3 deg C.
+ATOL = {"default": 1e-4, "driver_temps_c": 1e-3, "gps_lat": 1e-9, "gps_lon": 1e-9}
+ANGLES = {"yaw_rad", "est_yaw_rad", "compass_yaw_rad", "frame_yaw_rad"}
+
+
+def write_synthetic(path: Path, duration_s: float = 60.0, seed: int = 0, **kw: object) -> RunData:
+    """Write a synthetic run to ``path`` and return the same run as from_memory sees it."""
+    mem = MemoryRecorder()
+    synthetic_run(mem, duration_s, seed)
+    with McapRecorder(path, **kw) as rec:  # type: ignore[arg-type]
+        synthetic_run(rec, duration_s, seed)
+    return from_memory(mem)
+
+
+def assert_same_run(got: RunData, want: RunData) -> None:
+    """Assert every field of two RunData agrees within the writer's precision."""
+    for f in dataclasses.fields(want):
+        a, b = getattr(got, f.name), getattr(want, f.name)
+        if isinstance(b, np.ndarray):
+            assert a.shape == b.shape, f"{f.name}: shape {a.shape} != {b.shape}"
+            assert a.dtype == b.dtype, f"{f.name}: dtype {a.dtype} != {b.dtype}"
+            if f.name in ANGLES:
+                a = np.remainder(a - b + np.pi, 2 * np.pi) - np.pi
+                b = np.zeros_like(b)
+            tol = ATOL.get(f.name, ATOL["default"])
+            assert np.allclose(a, b, atol=tol, rtol=0, equal_nan=True), (
+                f"{f.name}: max error {np.nanmax(np.abs(a - b))}"
+            )
+        elif f.name == "events":
+            assert len(a) == len(b)
+            for ea, eb in zip(a, b, strict=True):
+                assert ea["kind"] == eb["kind"] and ea["message"] == eb["message"]
+                assert ea["data"] == eb["data"] and ea["level"] == eb["level"]
+                assert abs(ea["t_s"] - eb["t_s"]) < 1e-9
+        else:
+            assert a == b, f"{f.name}: {a!r} != {b!r}"

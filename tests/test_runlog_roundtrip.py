@@ -1,0 +1,134 @@
+"""Round trips through a real MCAP file: what the Recorder was told is what read_run returns."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from mcap.reader import make_reader
+from runlog_util import assert_same_run, write_synthetic
+
+from weed_core.runlog import McapRecorder, read_run, topics
+from weed_core.runlog.synthetic import synthetic_header, synthetic_run
+
+
+def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    want = write_synthetic(path, duration_s=90.0)
+    got = read_run(path)
+    assert len(got.t_s) == 901
+    assert_same_run(got, want)
+    assert got.info.summary == {"status": "completed", "reason": "", "sim_time_s": 90.0}
+    assert got.info.mission is not None and got.info.mission["name"] == "synthetic square"
+    assert got.info.robot_config is not None and got.info.robot_config["triangle_side_m"] == 0.4
+
+
+def test_mcap_library_reads_every_message_in_order_with_sim_time(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    want = write_synthetic(path, duration_s=30.0)
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        times = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+        summary = reader.get_summary()
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.message_count == len(times)
+    # simulation time in ns: the first message at 0, the last at the run's end, never wall time
+    assert min(times) == 0 and max(times) == round(want.t_s[-1] * 1e9)
+    assert times == sorted(times)
+
+
+def test_chunks_are_zstd_and_about_64_kib(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    write_synthetic(path, duration_s=120.0)
+    with path.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    chunks = summary.chunk_indexes
+    assert len(chunks) > 10
+    assert {c.compression for c in chunks} == {"zstd"}
+    full = [c.uncompressed_size for c in chunks[:-1]]
+    assert all(64 * 1024 <= s < 64 * 1024 + 4096 for s in full), full
+    assert all(c.compressed_size < c.uncompressed_size / 3 for c in chunks[:-1])
+
+
+def test_chunk_size_and_compression_are_settings(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    write_synthetic(path, duration_s=60.0, chunk_size=16 * 1024, compression="lz4")
+    with path.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    assert {c.compression for c in summary.chunk_indexes} == {"lz4"}
+    assert max(c.uncompressed_size for c in summary.chunk_indexes) < 16 * 1024 + 4096
+    assert len(read_run(path).t_s) == 601
+
+
+def test_time_window_returns_only_that_window_and_reads_fewer_bytes(
+    tmp_path: Path, monkeypatch: object
+) -> None:
+    path = tmp_path / "run.mcap"
+    want = write_synthetic(path, duration_s=300.0)
+    import weed_core.runlog.mcap_read as mr
+
+    read_bytes = {"n": 0}
+    original = mr.McapFile._read_at
+
+    def counting(self: mr.McapFile, offset: int, n: int) -> bytes:
+        read_bytes["n"] += n
+        return original(self, offset, n)
+
+    mp = monkeypatch  # pytest's MonkeyPatch
+    mp.setattr(mr.McapFile, "_read_at", counting)  # type: ignore[attr-defined]
+    read_run(path)
+    full_bytes = read_bytes["n"]
+    read_bytes["n"] = 0
+    part = read_run(path, 100.0, 110.0)
+    window_bytes = read_bytes["n"]
+    assert window_bytes < full_bytes / 5
+    inside = (want.t_s >= 100.0) & (want.t_s <= 110.0)
+    assert np.array_equal(np.round(part.t_s, 6), np.round(want.t_s[inside], 6))
+    assert np.allclose(part.x_m, want.x_m[inside], atol=1e-4)
+    assert np.all((part.gps_t_s >= 100.0) & (part.gps_t_s <= 110.0)) and len(part.gps_t_s) == 41
+    assert np.all((part.sonar_t_s >= 100.0) & (part.sonar_t_s <= 110.0))
+    # the route switched at 150 s: inside the window the status read from the start says 0
+    assert set(part.route_index.tolist()) == {0}
+    assert all(e["t_s"] >= 100.0 for e in part.events)
+
+
+def test_status_carries_into_a_window_that_starts_after_the_change(tmp_path: Path) -> None:
+    path = tmp_path / "run.mcap"
+    want = write_synthetic(path, duration_s=300.0)
+    part = read_run(path, 200.0, 201.0)
+    assert set(part.route_index.tolist()) == {1}
+    inside = (want.t_s >= 200.0) & (want.t_s <= 201.0)
+    assert part.mode == [m for m, k in zip(want.mode, inside, strict=True) if k]
+
+
+def test_nan_values_become_null_and_come_back_as_nan(tmp_path: Path) -> None:
+    from dataclasses import replace
+
+    from weed_core.sim.recorder import MemoryRecorder
+
+    mem = MemoryRecorder()
+    synthetic_run(mem, 2.0)
+    path = tmp_path / "nan.mcap"
+    with McapRecorder(path) as rec:
+        rec.begin(synthetic_header())
+        for s in mem.states:
+            rec.state(replace(s, est_x_m=float("nan"), derate_factor=float("inf")))
+        rec.end({})
+    run = read_run(path)
+    assert np.all(np.isnan(run.est_x_m)) and np.all(np.isnan(run.derate_factor))
+    assert np.allclose(run.x_m, [s.x_m for s in mem.states], atol=1e-4)
+
+
+def test_writing_to_a_stream_and_the_topic_list(tmp_path: Path) -> None:
+    path = tmp_path / "stream.mcap"
+    with path.open("wb") as f:
+        rec = McapRecorder(f)
+        synthetic_run(rec, 5.0)
+        assert not f.closed  # a stream we were given stays open
+    with path.open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    got = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert got == topics.TOPICS

@@ -1,0 +1,486 @@
+"""A guarded, streaming MCAP reader: summary and chunk index when present, a linear scan otherwise.
+
+Why not only the `mcap` library's reader: a run log comes from uploads too, and the library trusts
+record lengths (a chunk that claims a terabyte is allocated), and it needs the footer (a crashed
+run has none). This reader checks every length against the file and a limit before it reads or
+decompresses anything, recovers files cut short by a crash (everything up to the last complete
+record), and decompresses only the chunks that hold the wanted channels in the wanted time window.
+It knows nothing of message encodings: it yields raw message bytes.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import struct
+import zlib
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+import lz4.frame  # type: ignore[import-untyped]
+import zstandard
+
+from weed_core.runlog.errors import CorruptLogError, LogTooLargeError, NotMcapError, RunLogError
+
+MAGIC = b"\x89MCAP0\r\n"
+MAX_FILE_BYTES = 4 * 1024**3
+MAX_CHUNK_BYTES = 256 * 1024**2
+MAX_RECORD_BYTES = 256 * 1024**2  # anything outside chunks: attachments, summary, metadata
+
+_U16 = struct.Struct("<H").unpack_from
+_U32 = struct.Struct("<I").unpack_from
+_U64 = struct.Struct("<Q").unpack_from
+_OP_LEN = struct.Struct("<BQ").unpack_from
+_MSG = struct.Struct("<HIQQ").unpack_from
+_CHUNK_HEAD = struct.Struct("<QQQI").unpack_from
+
+OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 1, 2, 3, 4, 5, 6
+OP_CHUNK_INDEX, OP_ATTACHMENT, OP_STATISTICS, OP_METADATA = 8, 9, 11, 12
+OP_ATTACHMENT_INDEX, OP_METADATA_INDEX, OP_DATA_END = 10, 13, 15
+
+
+@dataclass(frozen=True)
+class SchemaInfo:
+    """A schema record."""
+
+    id: int
+    name: str
+    encoding: str
+    data: bytes
+
+
+@dataclass(frozen=True)
+class ChannelInfo:
+    """A channel record."""
+
+    id: int
+    schema_id: int
+    topic: str
+    message_encoding: str
+    metadata: dict[str, str]
+
+
+@dataclass(frozen=True)
+class ChunkInfo:
+    """Where a chunk is and what it holds; ``channels`` is None when no index says."""
+
+    offset: int
+    length: int
+    start_ns: int
+    end_ns: int
+    compression: str
+    uncompressed_size: int
+    channels: frozenset[int] | None
+
+
+@dataclass
+class Contents:
+    """What the file holds, from its summary or a linear scan."""
+
+    header_library: str = ""
+    header_profile: str = ""
+    schemas: dict[int, SchemaInfo] = field(default_factory=dict)
+    channels: dict[int, ChannelInfo] = field(default_factory=dict)
+    chunks: list[ChunkInfo] = field(default_factory=list)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, tuple[str, bytes]] = field(default_factory=dict)  # name: type, data
+    message_counts: dict[int, int] | None = None  # from statistics
+    start_ns: int | None = None
+    end_ns: int | None = None
+    loose_messages: bool = False  # messages outside chunks (seen by the linear scan)
+    indexed: bool = False  # summary with chunk index read
+    truncated: bool = False  # the file ends mid-record or without a footer
+
+
+class _Cursor:
+    """Read fields from a record body, naming the record's offset when it runs short."""
+
+    def __init__(self, path: str, data: bytes | memoryview, offset: int) -> None:
+        self.path, self.data, self.offset, self.pos = path, data, offset, 0
+
+    def _need(self, n: int) -> None:
+        if n < 0 or self.pos + n > len(self.data):
+            raise CorruptLogError(self.path, self.offset, "a field runs past the record's end")
+
+    def u16(self) -> int:
+        self._need(2)
+        (v,) = _U16(self.data, self.pos)
+        self.pos += 2
+        return int(v)
+
+    def u32(self) -> int:
+        self._need(4)
+        (v,) = _U32(self.data, self.pos)
+        self.pos += 4
+        return int(v)
+
+    def u64(self) -> int:
+        self._need(8)
+        (v,) = _U64(self.data, self.pos)
+        self.pos += 8
+        return int(v)
+
+    def raw(self, n: int) -> bytes:
+        self._need(n)
+        out = bytes(self.data[self.pos : self.pos + n])
+        self.pos += n
+        return out
+
+    def string(self) -> str:
+        raw = self.raw(self.u32())
+        try:
+            return raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise CorruptLogError(self.path, self.offset, "a string is not UTF-8") from exc
+
+    def str_map(self) -> dict[str, str]:
+        n = self.u32()
+        self._need(n)
+        end = self.pos + n
+        out: dict[str, str] = {}
+        while self.pos < end:
+            key = self.string()
+            out[key] = self.string()
+        return out
+
+    def u16_u64_map(self) -> dict[int, int]:
+        n = self.u32()
+        self._need(n)
+        end = self.pos + n
+        out: dict[int, int] = {}
+        while self.pos < end:
+            key = self.u16()
+            out[key] = self.u64()
+        return out
+
+
+class McapFile:
+    """An MCAP file opened for reading; use as a context manager.
+
+    Raises :class:`RunLogError` subclasses for files that are not MCAP, too large, or corrupt.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        max_bytes: int = MAX_FILE_BYTES,
+        max_chunk_bytes: int = MAX_CHUNK_BYTES,
+    ) -> None:
+        self.path = str(path)
+        self.max_chunk_bytes = max_chunk_bytes
+        try:
+            self.size = os.stat(self.path).st_size
+        except OSError as exc:
+            raise RunLogError(self.path, f"cannot open: {exc.strerror or exc}") from exc
+        if self.size > max_bytes:
+            raise LogTooLargeError(self.path, "the file", self.size, max_bytes)
+        self._f: IO[bytes] = open(self.path, "rb")  # noqa: SIM115
+        try:
+            head = self._f.read(8)
+            if head != MAGIC:
+                raise NotMcapError(self.path, head)
+            self.contents = Contents()
+            if not self._read_summary():
+                self.contents = Contents()
+                self._scan()
+        except BaseException:
+            self._f.close()
+            raise
+
+    def close(self) -> None:
+        """Close the file."""
+        self._f.close()
+
+    def __enter__(self) -> McapFile:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # --- low level ------------------------------------------------------------------------------
+
+    def _read_at(self, offset: int, n: int) -> bytes:
+        self._f.seek(offset)
+        data = self._f.read(n)
+        if len(data) != n:
+            raise CorruptLogError(self.path, offset, f"{n} bytes wanted, {len(data)} left")
+        return data
+
+    def _record_header(self, offset: int, limit: int) -> tuple[int, int]:
+        """Return (opcode, body length) of the record at ``offset``, checked against the file."""
+        op, length = _OP_LEN(self._read_at(offset, 9))
+        if offset + 9 + length > self.size:
+            raise CorruptLogError(
+                self.path, offset, f"record length {length} runs past the end of the file"
+            )
+        if length > limit:
+            raise LogTooLargeError(self.path, f"the record at byte {offset}", length, limit)
+        return int(op), int(length)
+
+    # --- summary ----------------------------------------------------------------------------------
+
+    def _read_summary(self) -> bool:
+        """Read the footer and summary section; False when the file has none (crash, stream)."""
+        c = self.contents
+        if self.size < 8 + 9 + 9 + 20 + 8:
+            return False
+        tail = self._read_at(self.size - 8 - 29, 29 + 8)
+        if tail[-8:] != MAGIC or tail[0] != OP_FOOTER:
+            return False
+        summary_start, _offset_start = _U64(tail, 9)[0], _U64(tail, 17)[0]
+        footer_at = self.size - 8 - 29
+        if summary_start == 0 or not 8 <= summary_start <= footer_at:
+            return False
+        if footer_at - summary_start > MAX_RECORD_BYTES:
+            raise LogTooLargeError(
+                self.path, "the summary section", footer_at - summary_start, MAX_RECORD_BYTES
+            )
+        self._read_header()
+        data = self._read_at(summary_start, footer_at - summary_start)
+        pos = 0
+        meta_offsets: list[int] = []
+        attach_offsets: list[int] = []
+        while pos + 9 <= len(data):
+            op, length = _OP_LEN(data, pos)
+            at = summary_start + pos
+            if pos + 9 + length > len(data):
+                raise CorruptLogError(self.path, at, "summary record runs past the footer")
+            cur = _Cursor(self.path, memoryview(data)[pos + 9 : pos + 9 + length], at)
+            if op == OP_SCHEMA:
+                s = self._schema(cur)
+                c.schemas[s.id] = s
+            elif op == OP_CHANNEL:
+                ch = self._channel(cur)
+                c.channels[ch.id] = ch
+            elif op == OP_CHUNK_INDEX:
+                c.chunks.append(self._chunk_index(cur))
+            elif op == OP_STATISTICS:
+                cur.u64()
+                cur.u16()
+                cur.u32(), cur.u32(), cur.u32(), cur.u32()
+                c.start_ns, c.end_ns = cur.u64(), cur.u64()
+                c.message_counts = cur.u16_u64_map()
+            elif op == OP_METADATA_INDEX:
+                meta_offsets.append(cur.u64())
+            elif op == OP_ATTACHMENT_INDEX:
+                attach_offsets.append(cur.u64())
+            pos += 9 + length
+        has_messages = c.message_counts is None or sum(c.message_counts.values()) > 0
+        if (has_messages and not c.chunks) or (c.chunks and not c.channels):
+            return False  # unchunked messages or channels only inside chunks: scan instead
+        for off in meta_offsets:
+            self._top_record(off)
+        for off in attach_offsets:
+            self._top_record(off)
+        c.chunks.sort(key=lambda k: k.offset)
+        c.indexed = True
+        return True
+
+    def _read_header(self) -> None:
+        op, length = self._record_header(8, MAX_RECORD_BYTES)
+        if op != OP_HEADER:
+            raise CorruptLogError(self.path, 8, f"first record has opcode {op}, not a header")
+        cur = _Cursor(self.path, self._read_at(17, length), 8)
+        self.contents.header_profile = cur.string()
+        self.contents.header_library = cur.string()
+
+    def _top_record(self, offset: int) -> None:
+        """Read one metadata or attachment record outside chunks into the contents."""
+        op, length = self._record_header(offset, MAX_RECORD_BYTES)
+        cur = _Cursor(self.path, self._read_at(offset + 9, length), offset)
+        if op == OP_METADATA:
+            name = cur.string()
+            self.contents.metadata[name] = cur.str_map()
+        elif op == OP_ATTACHMENT:
+            cur.u64(), cur.u64()
+            name, media_type = cur.string(), cur.string()
+            self.contents.attachments[name] = (media_type, cur.raw(cur.u64()))
+
+    def _schema(self, cur: _Cursor) -> SchemaInfo:
+        sid = cur.u16()
+        name, encoding = cur.string(), cur.string()
+        return SchemaInfo(sid, name, encoding, cur.raw(cur.u32()))
+
+    def _channel(self, cur: _Cursor) -> ChannelInfo:
+        cid, sid = cur.u16(), cur.u16()
+        topic, encoding = cur.string(), cur.string()
+        return ChannelInfo(cid, sid, topic, encoding, cur.str_map())
+
+    def _chunk_index(self, cur: _Cursor) -> ChunkInfo:
+        start, end, offset, length = cur.u64(), cur.u64(), cur.u64(), cur.u64()
+        channels = frozenset(cur.u16_u64_map())
+        cur.u64()
+        compression = cur.string()
+        cur.u64()
+        usize = cur.u64()
+        if offset + length > self.size:
+            raise CorruptLogError(self.path, cur.offset, "a chunk index points past the file")
+        if usize > self.max_chunk_bytes:
+            raise LogTooLargeError(
+                self.path, f"the chunk at byte {offset}", usize, self.max_chunk_bytes
+            )
+        return ChunkInfo(offset, length, start, end, compression, usize, channels)
+
+    # --- linear scan ------------------------------------------------------------------------------
+
+    def _scan(self) -> None:
+        """Walk the records from the start; stop quietly where a crash cut the file."""
+        c = self.contents
+        self._read_header()
+        pos = 8
+        while pos + 9 <= self.size:
+            op, length = _OP_LEN(self._read_at(pos, 9))
+            if pos + 9 + length > self.size:
+                c.truncated = True  # the record being written when the writer died
+                return
+            if op == OP_CHUNK:
+                if length > self.max_chunk_bytes + 1024:
+                    raise LogTooLargeError(
+                        self.path, f"the chunk at byte {pos}", length, self.max_chunk_bytes
+                    )
+                cur = _Cursor(self.path, self._read_at(pos + 9, min(length, 64)), pos)
+                start, end, usize, _crc = cur.u64(), cur.u64(), cur.u64(), cur.u32()
+                if usize > self.max_chunk_bytes:
+                    raise LogTooLargeError(
+                        self.path, f"the chunk at byte {pos}", usize, self.max_chunk_bytes
+                    )
+                info = ChunkInfo(pos, 9 + length, start, end, cur.string(), usize, None)
+                c.chunks.append(info)
+                c.start_ns = start if c.start_ns is None else min(c.start_ns, start)
+                c.end_ns = end if c.end_ns is None else max(c.end_ns, end)
+            elif op in (OP_SCHEMA, OP_CHANNEL):
+                cur = _Cursor(self.path, self._read_at(pos + 9, length), pos)
+                if op == OP_SCHEMA:
+                    s = self._schema(cur)
+                    c.schemas[s.id] = s
+                else:
+                    ch = self._channel(cur)
+                    c.channels[ch.id] = ch
+            elif op in (OP_METADATA, OP_ATTACHMENT):
+                self._top_record(pos)
+            elif op == OP_MESSAGE:
+                c.loose_messages = True
+            elif op == OP_FOOTER:
+                return
+            pos += 9 + length
+        c.truncated = True
+
+    # --- messages -------------------------------------------------------------------------------
+
+    def _chunk_records(self, chunk: ChunkInfo) -> bytes:
+        """Return the decompressed records of a chunk (bounded by its declared size)."""
+        op, length = self._record_header(chunk.offset, self.max_chunk_bytes + 1024)
+        if op != OP_CHUNK:
+            raise CorruptLogError(self.path, chunk.offset, f"opcode {op} where a chunk should be")
+        cur = _Cursor(self.path, self._read_at(chunk.offset + 9, length), chunk.offset)
+        cur.u64(), cur.u64()
+        usize = cur.u64()
+        crc = cur.u32()
+        compression = cur.string()
+        packed = cur.raw(cur.u64())
+        try:
+            if compression == "":
+                out = packed
+            elif compression == "zstd":
+                reader = zstandard.ZstdDecompressor().stream_reader(io.BytesIO(packed))
+                out = reader.read(usize + 1)
+            elif compression == "lz4":
+                out = lz4.frame.LZ4FrameDecompressor().decompress(packed, max_length=usize + 1)
+            else:
+                raise CorruptLogError(
+                    self.path, chunk.offset, f"unknown compression {compression!r}"
+                )
+        except (zstandard.ZstdError, RuntimeError, ValueError) as exc:
+            raise CorruptLogError(self.path, chunk.offset, f"{compression} data: {exc}") from exc
+        if len(out) != usize:
+            raise CorruptLogError(
+                self.path, chunk.offset, f"chunk holds {len(out)} bytes, its header says {usize}"
+            )
+        if crc and zlib.crc32(out) != crc:
+            raise CorruptLogError(self.path, chunk.offset, "chunk CRC does not match its data")
+        return out
+
+    def iter_messages(
+        self,
+        topics: set[str] | None = None,
+        start_ns: int | None = None,
+        end_ns: int | None = None,
+    ) -> Iterator[tuple[ChannelInfo, int, bytes]]:
+        """Yield (channel, log time ns, data) for the topics, in file order, within the window.
+
+        Chunks whose index says they hold none of the wanted channels, or lie outside the window,
+        are not read at all.
+        """
+        c = self.contents
+        lo = -1 if start_ns is None else start_ns
+        hi = 2**64 if end_ns is None else end_ns
+        wanted: set[int] | None = None
+        if topics is not None and c.indexed:
+            wanted = {ch.id for ch in c.channels.values() if ch.topic in topics}
+            if not wanted:
+                return
+        if c.loose_messages:
+            yield from self._iter_linear(topics, lo, hi)
+            return
+        for chunk in c.chunks:
+            if chunk.end_ns < lo or chunk.start_ns > hi:
+                continue
+            if wanted is not None and chunk.channels is not None and not wanted & chunk.channels:
+                continue
+            yield from self._iter_records(self._chunk_records(chunk), chunk.offset, topics, lo, hi)
+
+    def _iter_records(
+        self, data: bytes, offset: int, topics: set[str] | None, lo: int, hi: int
+    ) -> Iterator[tuple[ChannelInfo, int, bytes]]:
+        c = self.contents
+        pos, n = 0, len(data)
+        view = memoryview(data)
+        keep: dict[int, ChannelInfo | None] = {}
+        while pos + 9 <= n:
+            op, length = _OP_LEN(data, pos)
+            end = pos + 9 + length
+            if end > n:
+                raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
+            if op == OP_MESSAGE:
+                cid, _seq, t_ns, _pub = _MSG(data, pos + 9)
+                if cid in keep:
+                    ch = keep[cid]
+                else:
+                    info = c.channels.get(cid)
+                    ch = keep[cid] = (
+                        info if info and (topics is None or info.topic in topics) else None
+                    )
+                if ch is not None and lo <= t_ns <= hi:
+                    yield ch, t_ns, bytes(view[pos + 31 : end])
+            elif op == OP_SCHEMA:
+                s = self._schema(_Cursor(self.path, view[pos + 9 : end], offset))
+                c.schemas.setdefault(s.id, s)
+            elif op == OP_CHANNEL:
+                info = self._channel(_Cursor(self.path, view[pos + 9 : end], offset))
+                c.channels.setdefault(info.id, info)
+                keep.pop(info.id, None)
+            pos = end
+
+    def _iter_linear(
+        self, topics: set[str] | None, lo: int, hi: int
+    ) -> Iterator[tuple[ChannelInfo, int, bytes]]:
+        """Yield messages of a file whose messages lie outside chunks too (rare writers)."""
+        pos = 8
+        while pos + 9 <= self.size:
+            op, length = _OP_LEN(self._read_at(pos, 9))
+            if pos + 9 + length > self.size or op == OP_FOOTER:
+                return
+            if length > MAX_RECORD_BYTES and op != OP_CHUNK:
+                raise LogTooLargeError(
+                    self.path, f"the record at byte {pos}", length, MAX_RECORD_BYTES
+                )
+            if op == OP_CHUNK:
+                chunk = next(k for k in self.contents.chunks if k.offset == pos)
+                data = self._chunk_records(chunk)
+                yield from self._iter_records(data, pos, topics, lo, hi)
+            elif op in (OP_MESSAGE, OP_SCHEMA, OP_CHANNEL):
+                record = self._read_at(pos, 9 + length)
+                yield from self._iter_records(record, pos, topics, lo, hi)
+            pos += 9 + length

@@ -1,0 +1,317 @@
+"""A chunked MCAP writer with a cheap per-message path, for logging at 1000x real time.
+
+The `mcap` library's ``Writer.add_message`` costs about 4 us a call on our machines, mostly in
+building a record object per message; at ~90 messages per simulated second that alone would take a
+third of the simulator's budget at 1000x. Here a message is two ``bytearray`` appends and an index
+append; the rare records (header, schemas, channels, metadata, attachments, indexes, summary) are
+built with the `mcap` library's record classes so the format stays the library's.
+
+Crash safety: schemas and channels are written outside chunks at the start, and each chunk is
+written and flushed to the operating system as soon as it is full, so a process that dies leaves a
+file whose complete chunks a linear reader recovers (losing at most the open chunk).
+"""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from array import array
+from typing import IO
+
+import lz4.frame  # type: ignore[import-untyped]
+import zstandard
+from mcap.data_stream import RecordBuilder
+from mcap.opcode import Opcode
+from mcap.records import (
+    Attachment,
+    AttachmentIndex,
+    Channel,
+    ChunkIndex,
+    DataEnd,
+    Footer,
+    Header,
+    Metadata,
+    MetadataIndex,
+    Schema,
+    Statistics,
+    SummaryOffset,
+)
+
+MAGIC = b"\x89MCAP0\r\n"
+COMPRESSIONS = ("zstd", "lz4", "")
+
+# opcode, record length, channel id, sequence, log time, publish time
+_MESSAGE_HEADER = struct.Struct("<BQHIQQ").pack
+_CHUNK_HEADER = struct.Struct("<BQQQQI").pack
+_MESSAGE_INDEX_HEADER = struct.Struct("<BQHI").pack
+
+
+class ChunkedWriter:
+    """Write an MCAP file record by record; messages go into compressed chunks.
+
+    Parameters
+    ----------
+    stream : binary file object
+        Written sequentially; ``flush`` is called after each chunk (crash safety).
+    chunk_size : int
+        Uncompressed bytes of messages after which a chunk is closed.
+    compression : {"zstd", "lz4", ""}
+    zstd_level : int
+        zstd level; 3 is the library default, 1 is faster for a few per cent more bytes.
+    """
+
+    def __init__(
+        self,
+        stream: IO[bytes],
+        chunk_size: int = 64 * 1024,
+        compression: str = "zstd",
+        zstd_level: int = 3,
+    ) -> None:
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {COMPRESSIONS}, not {compression!r}")
+        if chunk_size < 1024:
+            raise ValueError(f"chunk_size must be at least 1024 bytes, not {chunk_size}")
+        self._stream = stream
+        self.chunk_size = chunk_size
+        self.compression = compression
+        self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
+        self._pos = 0
+        self._buf = bytearray()
+        self._index: dict[int, array[int]] = {}
+        self._chunk_start_ns = -1
+        self._chunk_end_ns = 0
+        self._schemas: list[Schema] = []
+        self._channels: list[Channel] = []
+        self._chunk_indexes: list[ChunkIndex] = []
+        self._attachment_indexes: list[AttachmentIndex] = []
+        self._metadata_indexes: list[MetadataIndex] = []
+        self._counts: dict[int, int] = {}
+        self._message_count = 0
+        self._start_ns = -1
+        self._end_ns = 0
+        self.finished = False
+
+    # --- records outside chunks ----------------------------------------------------------------
+
+    def _write(self, data: bytes | bytearray) -> None:
+        self._stream.write(data)
+        self._pos += len(data)
+
+    def _write_record(self, record: object) -> int:
+        """Write one library record outside chunks; return its offset."""
+        builder = RecordBuilder()
+        record.write(builder)  # type: ignore[attr-defined]
+        offset = self._pos
+        self._write(builder.end())  # type: ignore[no-untyped-call]
+        return offset
+
+    def start(self, profile: str, library: str) -> None:
+        """Write the magic and the header."""
+        self._write(MAGIC)
+        self._write_record(Header(profile=profile, library=library))
+
+    def add_schema(self, name: str, encoding: str, data: bytes) -> int:
+        """Write a schema record now (outside chunks) and return its id (from 1)."""
+        self._close_chunk()
+        schema = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
+        self._schemas.append(schema)
+        self._write_record(schema)
+        return schema.id
+
+    def add_channel(
+        self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str]
+    ) -> int:
+        """Write a channel record now (outside chunks) and return its id (from 1)."""
+        self._close_chunk()
+        channel = Channel(
+            id=len(self._channels) + 1,
+            topic=topic,
+            message_encoding=message_encoding,
+            schema_id=schema_id,
+            metadata=metadata,
+        )
+        self._channels.append(channel)
+        self._counts[channel.id] = 0
+        self._write_record(channel)
+        return channel.id
+
+    def add_metadata(self, name: str, values: dict[str, str]) -> None:
+        """Close the open chunk and write a metadata record (indexed in the summary)."""
+        self._close_chunk()
+        builder = RecordBuilder()
+        Metadata(name=name, metadata=values).write(builder)
+        data = builder.end()  # type: ignore[no-untyped-call]
+        offset = self._pos
+        self._write(data)
+        self._metadata_indexes.append(MetadataIndex(offset=offset, length=len(data), name=name))
+        self._stream.flush()
+
+    def add_attachment(self, name: str, media_type: str, data: bytes, log_time_ns: int) -> None:
+        """Close the open chunk and write an attachment (indexed in the summary)."""
+        self._close_chunk()
+        builder = RecordBuilder()
+        Attachment(
+            log_time=log_time_ns,
+            create_time=log_time_ns,
+            name=name,
+            media_type=media_type,
+            data=data,
+        ).write(builder)
+        record = builder.end()  # type: ignore[no-untyped-call]
+        offset = self._pos
+        self._write(record)
+        self._attachment_indexes.append(
+            AttachmentIndex(
+                offset=offset,
+                length=len(record),
+                log_time=log_time_ns,
+                create_time=log_time_ns,
+                data_size=len(data),
+                name=name,
+                media_type=media_type,
+            )
+        )
+        self._stream.flush()
+
+    # --- messages --------------------------------------------------------------------------------
+
+    def message(self, channel_id: int, log_time_ns: int, data: bytes) -> None:
+        """Append one message to the open chunk (log time = publish time, integer ns)."""
+        buf = self._buf
+        if self._chunk_start_ns < 0 or log_time_ns < self._chunk_start_ns:
+            self._chunk_start_ns = log_time_ns
+        if log_time_ns > self._chunk_end_ns:
+            self._chunk_end_ns = log_time_ns
+        index = self._index.get(channel_id)
+        if index is None:
+            index = self._index[channel_id] = array("Q")
+        index.append(log_time_ns)
+        index.append(len(buf))
+        buf += _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
+        buf += data
+        if len(buf) >= self.chunk_size:
+            self._close_chunk()
+
+    def _close_chunk(self) -> None:
+        """Compress and write the open chunk, its message indexes, and flush."""
+        buf = self._buf
+        if not buf:
+            return
+        raw = bytes(buf)
+        if self._zstd is not None:
+            packed = self._zstd.compress(raw)
+        elif self.compression == "lz4":
+            packed = lz4.frame.compress(raw)
+        else:
+            packed = raw
+        comp = self.compression.encode()
+        body_len = 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(packed)
+        chunk_offset = self._pos
+        head = _CHUNK_HEADER(
+            Opcode.CHUNK,
+            body_len,
+            self._chunk_start_ns,
+            self._chunk_end_ns,
+            len(raw),
+            zlib.crc32(raw),
+        )
+        self._write(
+            head + struct.pack("<I", len(comp)) + comp + struct.pack("<Q", len(packed)) + packed
+        )
+        chunk_length = self._pos - chunk_offset
+        index_offsets: dict[int, int] = {}
+        index_start = self._pos
+        parts: list[bytes] = []
+        pos = index_start
+        for channel_id in sorted(self._index):
+            pairs = self._index[channel_id]
+            self._counts[channel_id] += len(pairs) // 2
+            payload = pairs.tobytes()
+            part = _MESSAGE_INDEX_HEADER(
+                Opcode.MESSAGE_INDEX, 2 + 4 + len(payload), channel_id, len(payload)
+            )
+            index_offsets[channel_id] = pos
+            parts.append(part)
+            parts.append(payload)
+            pos += len(part) + len(payload)
+        self._write(b"".join(parts))
+        count = sum(len(p) // 2 for p in self._index.values())
+        self._message_count += count
+        if self._start_ns < 0 or self._chunk_start_ns < self._start_ns:
+            self._start_ns = self._chunk_start_ns
+        self._end_ns = max(self._end_ns, self._chunk_end_ns)
+        self._chunk_indexes.append(
+            ChunkIndex(
+                message_start_time=self._chunk_start_ns,
+                message_end_time=self._chunk_end_ns,
+                chunk_start_offset=chunk_offset,
+                chunk_length=chunk_length,
+                message_index_offsets=index_offsets,
+                message_index_length=self._pos - index_start,
+                compression=self.compression,
+                compressed_size=len(packed),
+                uncompressed_size=len(raw),
+            )
+        )
+        self._buf = bytearray()
+        self._index = {}
+        self._chunk_start_ns = -1
+        self._chunk_end_ns = 0
+        self._stream.flush()
+
+    # --- end ----------------------------------------------------------------------------------
+
+    def finish(self) -> None:
+        """Close the open chunk and write the data end, summary, summary offsets and footer."""
+        if self.finished:
+            return
+        self._close_chunk()
+        self._write_record(DataEnd(data_section_crc=0))
+        summary_start = self._pos
+        builder = RecordBuilder()
+        offsets: list[SummaryOffset] = []
+
+        def group(opcode: int, records: list[object]) -> None:
+            if not records:
+                return
+            start = builder.count
+            for record in records:
+                record.write(builder)  # type: ignore[attr-defined]
+            offsets.append(
+                SummaryOffset(
+                    group_opcode=opcode,
+                    group_start=summary_start + start,
+                    group_length=builder.count - start,
+                )
+            )
+
+        group(Opcode.SCHEMA, list(self._schemas))
+        group(Opcode.CHANNEL, list(self._channels))
+        stats = Statistics(
+            message_count=self._message_count,
+            schema_count=len(self._schemas),
+            channel_count=len(self._channels),
+            attachment_count=len(self._attachment_indexes),
+            metadata_count=len(self._metadata_indexes),
+            chunk_count=len(self._chunk_indexes),
+            message_start_time=max(self._start_ns, 0),
+            message_end_time=self._end_ns,
+            channel_message_counts=dict(self._counts),
+        )
+        group(Opcode.STATISTICS, [stats])
+        group(Opcode.CHUNK_INDEX, list(self._chunk_indexes))
+        group(Opcode.ATTACHMENT_INDEX, list(self._attachment_indexes))
+        group(Opcode.METADATA_INDEX, list(self._metadata_indexes))
+        offset_start = summary_start + builder.count
+        for offset in offsets:
+            offset.write(builder)
+        summary = builder.end()  # type: ignore[no-untyped-call]
+        footer_head = struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, offset_start)
+        crc = zlib.crc32(footer_head, zlib.crc32(summary))
+        self._write(summary)
+        self._write_record(
+            Footer(summary_start=summary_start, summary_offset_start=offset_start, summary_crc=crc)
+        )
+        self._write(MAGIC)
+        self._stream.flush()
+        self.finished = True
