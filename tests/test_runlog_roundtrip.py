@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 from mcap.reader import make_reader
 from runlog_util import assert_same_run, write_synthetic
 
@@ -12,9 +13,10 @@ from weed_core.runlog import McapRecorder, read_run, topics
 from weed_core.runlog.synthetic import synthetic_header, synthetic_run
 
 
-def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path) -> None:
+@pytest.mark.parametrize("encoding", ["protobuf", "json"])
+def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path, encoding: str) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=90.0)
+    want = write_synthetic(path, duration_s=90.0, encoding=encoding)
     got = read_run(path)
     assert len(got.t_s) == 901
     assert_same_run(got, want)
@@ -62,11 +64,12 @@ def test_chunk_size_and_compression_are_settings(tmp_path: Path) -> None:
     assert len(read_run(path).t_s) == 601
 
 
+@pytest.mark.parametrize("encoding", ["protobuf", "json"])
 def test_time_window_returns_only_that_window_and_reads_fewer_bytes(
-    tmp_path: Path, monkeypatch: object
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, encoding: str
 ) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=300.0)
+    want = write_synthetic(path, duration_s=300.0, encoding=encoding)
     import weed_core.runlog.mcap_read as mr
 
     read_bytes = {"n": 0}
@@ -76,8 +79,7 @@ def test_time_window_returns_only_that_window_and_reads_fewer_bytes(
         read_bytes["n"] += n
         return original(self, offset, n)
 
-    mp = monkeypatch  # pytest's MonkeyPatch
-    mp.setattr(mr.McapFile, "_read_at", counting)  # type: ignore[attr-defined]
+    monkeypatch.setattr(mr.McapFile, "_read_at", counting)
     read_run(path)
     full_bytes = read_bytes["n"]
     read_bytes["n"] = 0
@@ -103,7 +105,8 @@ def test_status_carries_into_a_window_that_starts_after_the_change(tmp_path: Pat
     assert part.mode == [m for m, k in zip(want.mode, inside, strict=True) if k]
 
 
-def test_nan_values_become_null_and_come_back_as_nan(tmp_path: Path) -> None:
+@pytest.mark.parametrize("encoding", ["protobuf", "json"])
+def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -> None:
     from dataclasses import replace
 
     from weed_core.sim.recorder import MemoryRecorder
@@ -111,13 +114,17 @@ def test_nan_values_become_null_and_come_back_as_nan(tmp_path: Path) -> None:
     mem = MemoryRecorder()
     synthetic_run(mem, 2.0)
     path = tmp_path / "nan.mcap"
-    with McapRecorder(path) as rec:
+    with McapRecorder(path, encoding=encoding) as rec:  # type: ignore[arg-type]
         rec.begin(synthetic_header())
         for s in mem.states:
             rec.state(replace(s, est_x_m=float("nan"), derate_factor=float("inf")))
         rec.end({})
     run = read_run(path)
-    assert np.all(np.isnan(run.est_x_m)) and np.all(np.isnan(run.derate_factor))
+    assert np.all(np.isnan(run.est_x_m))
+    # protobuf doubles keep inf; JSON has no inf, so it is written as null and read as NaN
+    assert np.all(
+        run.derate_factor == np.inf if encoding == "protobuf" else np.isnan(run.derate_factor)
+    )
     assert np.allclose(run.x_m, [s.x_m for s in mem.states], atol=1e-4)
 
 

@@ -1,8 +1,9 @@
 """Turn raw message bytes into plain dicts: JSON (ours, schemaless) and protobuf (foxglove-sdk).
 
-A robot's own log may be written by ``foxglove-sdk``, whose well-known types are protobuf; those
-are decoded through ``mcap-protobuf-support`` from the schema's FileDescriptorSet and then turned
-into the same dict shape as our JSON, so the reader has one code path per schema.
+Our logs are protobuf by default, and a robot's own log may be written by ``foxglove-sdk``, whose
+well-known types are protobuf too; both are decoded by :mod:`weed_core.runlog.proto_wire` from
+the schema's FileDescriptorSet into the same dict shape as our JSON (field names as keys), so
+the reader has one code path per schema.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from typing import Any
 
 from weed_core.runlog.errors import RunLogError
 from weed_core.runlog.mcap_read import ChannelInfo, SchemaInfo
+from weed_core.runlog.proto_wire import ProtoDecoder, WireError
 
 Decoder = Callable[[bytes], dict[str, Any]]
 
@@ -32,31 +34,21 @@ def _json_decoder(path: str, channel: ChannelInfo) -> Decoder:
 
 
 def _protobuf_decoder(path: str, channel: ChannelInfo, schema: SchemaInfo) -> Decoder:
-    from google.protobuf.json_format import MessageToDict  # type: ignore[import-untyped]
-    from mcap.records import Schema
-    from mcap_protobuf.decoder import DecoderFactory
-
     try:
-        decode_pb = DecoderFactory().decoder_for(
-            "protobuf",
-            Schema(id=schema.id, name=schema.name, encoding=schema.encoding, data=schema.data),
-        )
-    except Exception as exc:  # the library raises several kinds for a bad descriptor set
+        proto = ProtoDecoder(schema.data)
+    except WireError as exc:
         raise RunLogError(
             path, f"the protobuf schema of {channel.topic} is unusable: {exc}"
         ) from exc
-    if decode_pb is None:
-        raise RunLogError(path, f"no protobuf decoder for {channel.topic}")
+    if schema.name not in proto.tables:
+        raise RunLogError(path, f"the schema of {channel.topic} does not define {schema.name}")
+    name = schema.name
 
     def decode(data: bytes) -> dict[str, Any]:
         try:
-            msg = decode_pb(data)
-        except Exception as exc:
+            return proto.decode(data, name)
+        except WireError as exc:
             raise RunLogError(path, f"a message on {channel.topic} does not decode: {exc}") from exc
-        out: dict[str, Any] = MessageToDict(
-            msg, preserving_proto_field_name=True, always_print_fields_with_no_presence=True
-        )
-        return out
 
     return decode
 

@@ -13,12 +13,15 @@ file whose complete chunks a linear reader recovers (losing at most the open chu
 
 from __future__ import annotations
 
+import queue
 import struct
+import threading
 import zlib
 from array import array
 from typing import IO
 
 import lz4.frame  # type: ignore[import-untyped]
+import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -58,6 +61,10 @@ class ChunkedWriter:
     compression : {"zstd", "lz4", ""}
     zstd_level : int
         zstd level; 3 is the library default, 1 is faster for a few per cent more bytes.
+    background : bool
+        Compress and write full chunks in a worker thread. zstd releases the GIL, so on a
+        machine with a second core the caller (the simulator) does not wait for compression;
+        the bytes written are the same either way.
     """
 
     def __init__(
@@ -66,6 +73,7 @@ class ChunkedWriter:
         chunk_size: int = 64 * 1024,
         compression: str = "zstd",
         zstd_level: int = 3,
+        background: bool = True,
     ) -> None:
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {COMPRESSIONS}, not {compression!r}")
@@ -77,9 +85,7 @@ class ChunkedWriter:
         self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
         self._pos = 0
         self._buf = bytearray()
-        self._index: dict[int, array[int]] = {}
-        self._chunk_start_ns = -1
-        self._chunk_end_ns = 0
+        self._index: array[int] = array("Q")
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
         self._chunk_indexes: list[ChunkIndex] = []
@@ -90,6 +96,10 @@ class ChunkedWriter:
         self._start_ns = -1
         self._end_ns = 0
         self.finished = False
+        self._background = background
+        self._queue: queue.Queue[tuple[bytes, array[int]] | None] = queue.Queue(maxsize=8)
+        self._worker: threading.Thread | None = None
+        self._error: BaseException | None = None
 
     # --- records outside chunks ----------------------------------------------------------------
 
@@ -112,7 +122,7 @@ class ChunkedWriter:
 
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
         """Write a schema record now (outside chunks) and return its id (from 1)."""
-        self._close_chunk()
+        self._sync()
         schema = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
         self._schemas.append(schema)
         self._write_record(schema)
@@ -122,7 +132,7 @@ class ChunkedWriter:
         self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str]
     ) -> int:
         """Write a channel record now (outside chunks) and return its id (from 1)."""
-        self._close_chunk()
+        self._sync()
         channel = Channel(
             id=len(self._channels) + 1,
             topic=topic,
@@ -137,7 +147,7 @@ class ChunkedWriter:
 
     def add_metadata(self, name: str, values: dict[str, str]) -> None:
         """Close the open chunk and write a metadata record (indexed in the summary)."""
-        self._close_chunk()
+        self._sync()
         builder = RecordBuilder()
         Metadata(name=name, metadata=values).write(builder)
         data = builder.end()  # type: ignore[no-untyped-call]
@@ -148,7 +158,7 @@ class ChunkedWriter:
 
     def add_attachment(self, name: str, media_type: str, data: bytes, log_time_ns: int) -> None:
         """Close the open chunk and write an attachment (indexed in the summary)."""
-        self._close_chunk()
+        self._sync()
         builder = RecordBuilder()
         Attachment(
             log_time=log_time_ns,
@@ -178,43 +188,72 @@ class ChunkedWriter:
     def message(self, channel_id: int, log_time_ns: int, data: bytes) -> None:
         """Append one message to the open chunk (log time = publish time, integer ns)."""
         buf = self._buf
-        if self._chunk_start_ns < 0 or log_time_ns < self._chunk_start_ns:
-            self._chunk_start_ns = log_time_ns
-        if log_time_ns > self._chunk_end_ns:
-            self._chunk_end_ns = log_time_ns
-        index = self._index.get(channel_id)
-        if index is None:
-            index = self._index[channel_id] = array("Q")
-        index.append(log_time_ns)
-        index.append(len(buf))
+        # (channel, offset, time) per message; grouped into message indexes when the chunk closes
+        self._index.extend((channel_id, len(buf), log_time_ns))
         buf += _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
         buf += data
         if len(buf) >= self.chunk_size:
             self._close_chunk()
 
     def _close_chunk(self) -> None:
-        """Compress and write the open chunk, its message indexes, and flush."""
-        buf = self._buf
-        if not buf:
+        """Hand the open chunk to the worker (or write it now) and start a new one."""
+        if self._error is not None:
+            raise self._error
+        if not self._buf:
             return
-        raw = bytes(buf)
+        raw, index = bytes(self._buf), self._index
+        self._buf = bytearray()
+        self._index = array("Q")
+        if not self._background:
+            self._write_chunk(raw, index)
+            return
+        if self._worker is None:
+            self._worker = threading.Thread(target=self._work, name="mcap-chunks", daemon=True)
+            self._worker.start()
+        self._queue.put((raw, index))
+
+    def _work(self) -> None:
+        while True:
+            item = self._queue.get()
+            try:
+                if item is None:
+                    return
+                if self._error is None:
+                    self._write_chunk(*item)
+            except BaseException as exc:  # handed to the caller at its next call
+                self._error = exc
+            finally:
+                self._queue.task_done()
+
+    def _sync(self) -> None:
+        """Close the open chunk and wait until every chunk is on disk (before other records)."""
+        self._close_chunk()
+        if self._worker is not None:
+            self._queue.join()
+        if self._error is not None:
+            raise self._error
+
+    def _stop_worker(self) -> None:
+        if self._worker is not None:
+            self._queue.put(None)
+            self._worker.join()
+            self._worker = None
+
+    def _write_chunk(self, raw: bytes, index_pairs: array[int]) -> None:
+        """Compress and write one chunk and its message indexes, and flush."""
         if self._zstd is not None:
             packed = self._zstd.compress(raw)
         elif self.compression == "lz4":
             packed = lz4.frame.compress(raw)
         else:
             packed = raw
+        index = np.frombuffer(index_pairs, dtype=np.uint64).reshape(-1, 3)
+        times = index[:, 2]
+        start_ns, end_ns = int(times.min()), int(times.max())
         comp = self.compression.encode()
         body_len = 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(packed)
         chunk_offset = self._pos
-        head = _CHUNK_HEADER(
-            Opcode.CHUNK,
-            body_len,
-            self._chunk_start_ns,
-            self._chunk_end_ns,
-            len(raw),
-            zlib.crc32(raw),
-        )
+        head = _CHUNK_HEADER(Opcode.CHUNK, body_len, start_ns, end_ns, len(raw), zlib.crc32(raw))
         self._write(
             head + struct.pack("<I", len(comp)) + comp + struct.pack("<Q", len(packed)) + packed
         )
@@ -223,10 +262,14 @@ class ChunkedWriter:
         index_start = self._pos
         parts: list[bytes] = []
         pos = index_start
-        for channel_id in sorted(self._index):
-            pairs = self._index[channel_id]
-            self._counts[channel_id] += len(pairs) // 2
-            payload = pairs.tobytes()
+        order = np.argsort(index[:, 0], kind="stable")  # by channel, file order within
+        grouped = index[order]
+        channels, first = np.unique(grouped[:, 0], return_index=True)
+        bounds = [*first.tolist(), len(grouped)]
+        for k, channel_id in enumerate(channels.tolist()):
+            rows = grouped[bounds[k] : bounds[k + 1]]
+            self._counts[channel_id] += len(rows)
+            payload = np.ascontiguousarray(rows[:, [2, 1]]).tobytes()  # (time, offset) pairs
             part = _MESSAGE_INDEX_HEADER(
                 Opcode.MESSAGE_INDEX, 2 + 4 + len(payload), channel_id, len(payload)
             )
@@ -235,15 +278,14 @@ class ChunkedWriter:
             parts.append(payload)
             pos += len(part) + len(payload)
         self._write(b"".join(parts))
-        count = sum(len(p) // 2 for p in self._index.values())
-        self._message_count += count
-        if self._start_ns < 0 or self._chunk_start_ns < self._start_ns:
-            self._start_ns = self._chunk_start_ns
-        self._end_ns = max(self._end_ns, self._chunk_end_ns)
+        self._message_count += len(index)
+        if self._start_ns < 0 or start_ns < self._start_ns:
+            self._start_ns = start_ns
+        self._end_ns = max(self._end_ns, end_ns)
         self._chunk_indexes.append(
             ChunkIndex(
-                message_start_time=self._chunk_start_ns,
-                message_end_time=self._chunk_end_ns,
+                message_start_time=start_ns,
+                message_end_time=end_ns,
                 chunk_start_offset=chunk_offset,
                 chunk_length=chunk_length,
                 message_index_offsets=index_offsets,
@@ -253,10 +295,6 @@ class ChunkedWriter:
                 uncompressed_size=len(raw),
             )
         )
-        self._buf = bytearray()
-        self._index = {}
-        self._chunk_start_ns = -1
-        self._chunk_end_ns = 0
         self._stream.flush()
 
     # --- end ----------------------------------------------------------------------------------
@@ -265,7 +303,10 @@ class ChunkedWriter:
         """Close the open chunk and write the data end, summary, summary offsets and footer."""
         if self.finished:
             return
-        self._close_chunk()
+        try:
+            self._sync()
+        finally:
+            self._stop_worker()
         self._write_record(DataEnd(data_section_crc=0))
         summary_start = self._pos
         builder = RecordBuilder()

@@ -100,27 +100,40 @@ def synthetic_run(
             status = "leg"
         route = 0 if t < 0.5 * duration_s else 1
         if step % 5 == 0:
-            temps = [tc + 0.002 * (i + 1) for i, tc in enumerate(temps)]
+            temps = [
+                tc + 0.002 * (i + 1) + float(rng.normal(0, 0.01)) for i, tc in enumerate(temps)
+            ]
             a = 0.4 * math.sin(0.3 * t)
+            # sensor-like noise, so the log compresses as a simulator's would
+            n = rng.normal(0.0, 1.0, 12)
+            wheels = tuple(float(1.2 + 0.1 * (i - 2.5) + 0.02 * n[i]) for i in range(6))
+            angles = (a + 0.005 * n[6], a - 0.1 + 0.005 * n[7], a + 0.1 + 0.005 * n[8])
             recorder.state(
                 StateSample(
                     t_s=t,
                     x_m=x,
                     y_m=y,
                     yaw_rad=math.remainder(yaw, 2 * math.pi),
-                    est_x_m=x + 0.3 * math.sin(0.05 * t),
-                    est_y_m=y - 0.2 * math.cos(0.07 * t),
-                    est_yaw_rad=math.remainder(yaw + 0.02, 2 * math.pi),
+                    est_x_m=x + 0.3 * math.sin(0.05 * t) + 0.05 * n[9],
+                    est_y_m=y - 0.2 * math.cos(0.07 * t) + 0.05 * n[10],
+                    est_yaw_rad=math.remainder(yaw + 0.02 + 0.01 * n[11], 2 * math.pi),
                     vx_mps=speed * math.cos(heading - yaw),
                     vy_mps=speed * math.sin(heading - yaw),
                     w_radps=0.24 * math.cos(0.4 * t),
-                    module_angles_rad=(a, a - 0.1, a + 0.1),
+                    module_angles_rad=(float(angles[0]), float(angles[1]), float(angles[2])),
                     module_target_angles_rad=(a + 0.01, a - 0.09, a + 0.11),
-                    wheel_speeds_mps=(1.1, 1.3, 1.2, 1.2, 1.0, 1.4),
+                    wheel_speeds_mps=(
+                        wheels[0],
+                        wheels[1],
+                        wheels[2],
+                        wheels[3],
+                        wheels[4],
+                        wheels[5],
+                    ),
                     driver_temps_c=(temps[0], temps[1], temps[2], temps[3], temps[4], temps[5]),
                     derate_factor=1.0 if t < 0.7 * duration_s else 0.75,
                     speed_scale_k=float(min(1.0, 0.5 + 0.5 * abs(math.sin(0.1 * t)))),
-                    slip_mps=0.001 * (step % 7),
+                    slip_mps=abs(0.01 * float(n[0] * n[1])),
                     route_index=route,
                     mode=status,
                 )

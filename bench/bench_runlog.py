@@ -1,0 +1,165 @@
+"""Benchmark the run log: write cost per simulated second, bytes per hour, read times, memory.
+
+Usage: python bench/bench_runlog.py [--hours H] [--repeat N]
+
+Times are process CPU seconds (``time.process_time``), not wall time: the machine is shared.
+
+The samples of a synthetic run (the simulator's rates: state 10 Hz, GPS 4 Hz, compass 10 Hz, one
+sonar ranging per 65 ms, camera frames and events) are generated first, so only the recorder is
+timed. Targets (the simulator's): under 20 MB of log per simulated hour, and logging a small
+share of the 1 ms per simulated second that 1000x real time allows.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from weed_core.runlog import McapRecorder, read_run
+from weed_core.runlog.synthetic import synthetic_run
+from weed_core.sim.recorder import MemoryRecorder
+
+# In a fresh process: VmHWM (peak resident set) after imports and after the read, and the
+# tracemalloc peak of the read itself (numpy reports its buffers to tracemalloc).
+READER_MEMORY = """
+import sys, tracemalloc
+import numpy
+from weed_core.runlog import read_run
+
+def hwm_kib():
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1])
+    return 0
+
+before = hwm_kib()
+tracemalloc.start()
+run = read_run(sys.argv[1])
+peak = tracemalloc.get_traced_memory()[1]
+tracemalloc.stop()
+after = hwm_kib()
+arrays = sum(v.nbytes for v in vars(run).values() if isinstance(v, numpy.ndarray))
+print(before, after, peak, arrays)
+"""
+
+
+def calls_in_time_order(
+    mem: MemoryRecorder, rec: McapRecorder
+) -> list[tuple[Callable[[Any], None], Any]]:
+    """Return the recorder calls of a recorded run, merged in time order."""
+    streams: list[tuple[float, int, Callable[[Any], None], Any]] = []
+    for order, (fn, items) in enumerate(
+        [
+            (rec.state, mem.states),
+            (rec.gps, mem.fixes),
+            (rec.compass, mem.compasses),
+            (rec.sonar, mem.sonars),
+            (rec.camera, mem.frames),
+            (rec.event, mem.events),
+        ]
+    ):
+        streams.extend((s.t_s, order, fn, s) for s in items)
+    streams.sort(key=lambda x: (x[0], x[1]))
+    return [(fn, s) for _, _, fn, s in streams]
+
+
+def time_write(mem: MemoryRecorder, path: Path, **options: Any) -> tuple[float, float, int]:
+    """Write the recorded run to ``path``; return (caller's CPU s, process CPU s, calls).
+
+    The caller's CPU time (``thread_time``) is what the simulator waits for; the process CPU
+    time adds the chunk-compression thread, which runs on another core when there is one.
+    """
+    rec = McapRecorder(path, **options)
+    assert mem.header is not None
+    rec.begin(mem.header)
+    calls = calls_in_time_order(mem, rec)
+    gc.collect()
+    t0, p0 = time.thread_time(), time.process_time()
+    for fn, sample in calls:
+        fn(sample)
+    rec.end(mem.summary or {})
+    return time.thread_time() - t0, time.process_time() - p0, len(calls)
+
+
+def main() -> None:
+    """Print the figures."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--hours", type=float, default=1.0)
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    sim_s = 3600.0 * args.hours
+
+    mem = MemoryRecorder()
+    t0 = time.perf_counter()
+    synthetic_run(mem, sim_s)
+    print(f"generated {sim_s:.0f} simulated s of samples in {time.perf_counter() - t0:.1f} s")
+    per_s = {
+        "state": len(mem.states) / sim_s,
+        "gps": len(mem.fixes) / sim_s,
+        "compass": len(mem.compasses) / sim_s,
+        "sonar": len(mem.sonars) / sim_s,
+    }
+    print("rates per simulated s: " + ", ".join(f"{k} {v:.2f}" for k, v in per_s.items()))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "hour.mcap"
+        variants = [
+            ("json (default)", {}),
+            ("json, compression inline", {"background": False}),
+            ("protobuf", {"encoding": "protobuf"}),
+        ]
+        for label, options in reversed(variants):  # the default last: it is read below
+            best, best_proc, calls = float("inf"), float("inf"), 0
+            for _ in range(args.repeat):
+                dt, dp, calls = time_write(mem, path, **options)
+                best, best_proc = min(best, dt), min(best_proc, dp)
+            size = path.stat().st_size
+            us = best / sim_s * 1e6
+            print(f"write, {label}: {calls} recorder calls, best of {args.repeat}")
+            print(
+                f"  caller CPU {best:.3f} s: {calls / best:,.0f} samples/s, "
+                f"{best / calls * 1e6:.2f} us per call, {us:.1f} us per simulated second "
+                f"= {us / 50:.2f} us per 50 Hz control step"
+            )
+            print(
+                f"  = {us / 10:.1f} % of the 1000 us per simulated second that 1000x real time "
+                f"allows (logging alone: {1e6 / us:,.0f}x); process CPU incl. the compression "
+                f"thread {best_proc / sim_s * 1e6:.1f} us per simulated second"
+            )
+            print(f"  size {size / 1e6 / args.hours:.2f} MB per simulated hour")
+
+        t0 = time.process_time()
+        run = read_run(path)
+        full = time.process_time() - t0
+        print(f"read_run full: {full:.2f} s for {len(run.t_s)} states")
+        mid = sim_s / 2
+        times = []
+        for _ in range(5):
+            t0 = time.process_time()
+            part = read_run(path, mid, mid + 10.0)
+            times.append(time.process_time() - t0)
+        print(f"read_run 10 s window: {min(times) * 1e3:.1f} ms ({len(part.t_s)} states)")
+        out = subprocess.run(
+            [sys.executable, "-c", READER_MEMORY, str(path)],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={**os.environ},
+        ).stdout.split()
+        before, after, peak, arrays = (int(x) for x in out)
+        print(
+            f"reader peak RSS: {after / 1024:.0f} MB (after imports {before / 1024:.0f} MB); "
+            f"traced peak of the read {peak / 1e6:.1f} MB; RunData arrays {arrays / 1e6:.1f} MB"
+        )
+
+
+if __name__ == "__main__":
+    main()

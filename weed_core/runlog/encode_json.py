@@ -1,0 +1,253 @@
+"""JSON encoding of our topics (``encoding="json"``): readable, and checked by JSON Schema.
+
+Messages are formatted from fixed ``%`` templates rather than ``json.dumps`` (about 1 us against
+6 us a message). Precision: positions 0.1 mm, quaternions 1e-7, other angles 1e-6 rad, speeds
+1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10 deg. NaN and inf become ``null``
+(JSON has neither). This is the default encoding: with that fixed precision a log compresses to
+about three quarters of the protobuf one (:mod:`weed_core.runlog.encode_pb`), which is cheaper to
+write but carries full doubles.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from collections.abc import Callable
+from typing import Any
+
+from weed_core.runlog import topics as tp
+from weed_core.runlog.schemas import ALL as SCHEMAS
+from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
+
+_NS = 1_000_000_000
+_TIME = b'{"sec":%d,"nsec":%d}'
+_POSE = (
+    b'{"timestamp":%b,"frame_id":"local_enu","pose":{"position":{"x":%.4f,"y":%.4f,"z":0},'
+    b'"orientation":{"x":0,"y":0,"z":%.7f,"w":%.7f}}}'
+)
+_TF_BODY = (
+    b'{"transforms":[{"timestamp":%b,"parent_frame_id":"local_enu","child_frame_id":"base_link",'
+    b'"translation":{"x":%.4f,"y":%.4f,"z":0},"rotation":{"x":0,"y":0,"z":%.7f,"w":%.7f}}'
+)
+_TF_MODULE = (
+    b',{"timestamp":%%b,"parent_frame_id":"base_link","child_frame_id":"module_%d",'
+    b'"translation":{"x":%.5f,"y":%.5f,"z":0},"rotation":{"x":0,"y":0,"z":%%.7f,"w":%%.7f}}'
+)
+# body (x forward, y left, z up) -> optical (x right, y down, z forward)
+_TF_CAMERA = (
+    b',{"timestamp":%b,"parent_frame_id":"base_link","child_frame_id":"camera",'
+    b'"translation":{"x":0,"y":0,"z":0},"rotation":{"x":-0.5,"y":0.5,"z":-0.5,"w":0.5}}]}'
+)
+_MODULES = (
+    b'{"timestamp":%b,"angles_rad":[%.6f,%.6f,%.6f],"target_angles_rad":[%.6f,%.6f,%.6f],'
+    b'"speeds_mps":[%.5f,%.5f,%.5f]}'
+)
+_WHEELS = (
+    b'{"timestamp":%b,"speeds_mps":[%.5f,%.5f,%.5f,%.5f,%.5f,%.5f],'
+    b'"vx_mps":%.5f,"vy_mps":%.5f,"w_radps":%.6f,"slip_mps":%.5f}'
+)
+_DRIVERS = (
+    b'{"timestamp":%b,"temps_c":[%.3f,%.3f,%.3f,%.3f,%.3f,%.3f],'
+    b'"derate_factor":%.5f,"speed_scale_k":%.5f}'
+)
+_GPS = (
+    b'{"timestamp":%b,"frame_id":"gps","latitude":%.10f,"longitude":%.10f,"altitude":0,'
+    b'"position_covariance":[%.5f,0,0,0,%.5f,0,0,0,%.5f],"position_covariance_type":2}'
+)
+_COMPASS = b'{"timestamp":%b,"yaw_rad":%.6f,"heading_deg":%.5f,"gyro_radps":%.6f}'
+_SONAR = b'{"timestamp":%b,"frame_id":"base_link","index":%d,"bearing_body_rad":%.6f,"range_m":%b}'
+_CAMERA = (
+    b'{"timestamp":%b,"frame_id":"local_enu","pose":{"x_m":%.4f,"y_m":%.4f,"yaw_rad":%.6f},'
+    b'"hfov_rad":%.6f,"range_m":%.4f,"scan_id":%b,"targets":%b}'
+)
+_NONFINITE = re.compile(rb"-?\b(?:nan|inf)\b")
+
+
+def _finite(data: bytes) -> bytes:
+    """Replace the ``nan``/``inf`` that ``%f`` prints by JSON ``null`` (no key of ours has them)."""
+    if b"nan" in data or b"inf" in data:
+        return _NONFINITE.sub(b"null", data)
+    return data
+
+
+def _same(data: bytes) -> bytes:
+    return data
+
+
+def _all_finite(s: StateSample) -> bool:
+    """Tell whether every float of a state sample is finite (one sum: NaN and inf propagate)."""
+    total = (
+        s.x_m
+        + s.y_m
+        + s.yaw_rad
+        + s.est_x_m
+        + s.est_y_m
+        + s.est_yaw_rad
+        + s.vx_mps
+        + s.vy_mps
+        + s.w_radps
+        + sum(s.module_angles_rad)
+        + sum(s.module_target_angles_rad)
+        + sum(s.wheel_speeds_mps)
+        + sum(s.driver_temps_c)
+        + s.derate_factor
+        + s.speed_scale_k
+        + s.slip_mps
+    )
+    return math.isfinite(total)
+
+
+def _json_safe(value: Any) -> Any:
+    """Return ``value`` with non-finite floats replaced by None, for ``json.dumps``."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def dumps(value: Any) -> str:
+    """Dump compact JSON without NaN (the JSON we embed: mission, config, summary, event data)."""
+    return json.dumps(_json_safe(value), separators=(",", ":"), allow_nan=False, default=str)
+
+
+Msg = Callable[[int, int, bytes], None]
+
+
+def _time_obj(t_ns: int) -> dict[str, int]:
+    sec, nsec = divmod(t_ns, _NS)
+    return {"sec": sec, "nsec": nsec}
+
+
+class JsonEncoder:
+    """Write each sample as JSON messages on the recorder's channels."""
+
+    schema_encoding = "jsonschema"
+    message_encoding = "json"
+
+    def __init__(
+        self, msg: Msg, channels: dict[str, int], pivots_m: tuple[tuple[float, float], ...]
+    ) -> None:
+        self._msg = msg
+        self._ch = channels
+        self._tf_modules = b"".join(
+            _TF_MODULE % (i + 1, px, py) for i, (px, py) in enumerate(pivots_m)
+        )
+
+    @staticmethod
+    def schema_data(name: str) -> bytes:
+        """Return the schema record's data for a schema name."""
+        return json.dumps(SCHEMAS[name]).encode()
+
+    def state(self, s: StateSample, t_ns: int) -> None:
+        """Write pose, estimate, transforms, modules, wheels and drivers of one state."""
+        ts = _TIME % divmod(t_ns, _NS)
+        ch = self._ch
+        msg = self._msg
+        fin = _same if _all_finite(s) else _finite
+        h = 0.5 * s.yaw_rad
+        qz, qw = math.sin(h), math.cos(h)
+        msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
+        he = 0.5 * s.est_yaw_rad
+        msg(
+            ch[tp.POSE_ESTIMATE],
+            t_ns,
+            fin(_POSE % (ts, s.est_x_m, s.est_y_m, math.sin(he), math.cos(he))),
+        )
+        a1, a2, a3 = s.module_angles_rad
+        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
+            self._tf_modules
+            % (
+                ts,
+                math.sin(0.5 * a1),
+                math.cos(0.5 * a1),
+                ts,
+                math.sin(0.5 * a2),
+                math.cos(0.5 * a2),
+                ts,
+                math.sin(0.5 * a3),
+                math.cos(0.5 * a3),
+            )
+        )
+        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
+        v = s.wheel_speeds_mps
+        msg(
+            ch[tp.MODULES],
+            t_ns,
+            fin(
+                _MODULES
+                % (
+                    ts,
+                    a1,
+                    a2,
+                    a3,
+                    *s.module_target_angles_rad,
+                    0.5 * (v[0] + v[1]),
+                    0.5 * (v[2] + v[3]),
+                    0.5 * (v[4] + v[5]),
+                )
+            ),
+        )
+        msg(ch[tp.WHEELS], t_ns, fin(_WHEELS % (ts, *v, s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps)))
+        msg(
+            ch[tp.DRIVERS],
+            t_ns,
+            fin(_DRIVERS % (ts, *s.driver_temps_c, s.derate_factor, s.speed_scale_k)),
+        )
+
+    def status(self, t_ns: int, route_index: int, mode: str) -> None:
+        """Write the executive's route and mode."""
+        data = {"timestamp": _time_obj(t_ns), "route_index": route_index, "mode": mode}
+        self._msg(self._ch[tp.STATUS], t_ns, dumps(data).encode())
+
+    def gps(self, f: GpsFix, t_ns: int) -> None:
+        """Write a GPS fix as foxglove.LocationFix (diagonal covariance from sigma)."""
+        var = f.sigma_m * f.sigma_m
+        data = _GPS % (_TIME % divmod(t_ns, _NS), f.lat, f.lon, var, var, 4.0 * var)
+        self._msg(self._ch[tp.GPS], t_ns, _finite(data))
+
+    def compass(self, c: CompassReading, t_ns: int) -> None:
+        """Write a compass reading (ENU yaw and compass degrees) with the gyro rate."""
+        heading = math.degrees(math.pi / 2 - c.yaw_rad) % 360.0
+        data = _COMPASS % (_TIME % divmod(t_ns, _NS), c.yaw_rad, heading, c.gyro_radps)
+        self._msg(self._ch[tp.COMPASS], t_ns, _finite(data))
+
+    def sonar(self, r: SonarReading, t_ns: int) -> None:
+        """Write one sonar ranging (range null when nothing echoed)."""
+        rng = b"null" if r.range_m is None else b"%.4f" % r.range_m
+        data = _SONAR % (_TIME % divmod(t_ns, _NS), r.index, r.bearing_body_rad, rng)
+        self._msg(self._ch[tp.SONAR], t_ns, _finite(data))
+
+    def camera(self, f: CameraFrame, t_ns: int) -> None:
+        """Write a camera frame with its pose, field of view, scan id and targets."""
+        data = _CAMERA % (
+            _TIME % divmod(t_ns, _NS),
+            f.x_m,
+            f.y_m,
+            f.yaw_rad,
+            f.hfov_rad,
+            f.range_m,
+            json.dumps(f.scan_id).encode(),
+            json.dumps(list(f.targets_in_view)).encode(),
+        )
+        self._msg(self._ch[tp.CAMERA], t_ns, _finite(data))
+
+    def log(self, t_ns: int, level: int, message: str, name: str) -> None:
+        """Write a foxglove.Log."""
+        data = {
+            "timestamp": _time_obj(t_ns),
+            "level": level,
+            "message": message,
+            "name": name,
+            "file": "",
+            "line": 0,
+        }
+        self._msg(self._ch[tp.EVENTS], t_ns, dumps(data).encode())
+
+    def geojson(self, t_ns: int, text: str) -> None:
+        """Write a foxglove.GeoJSON."""
+        data = {"geojson": text}
+        self._msg(self._ch[tp.MISSION_GEOJSON], t_ns, dumps(data).encode())
