@@ -1,0 +1,196 @@
+"""McapRecorder: a :class:`~weed_core.sim.recorder.Recorder` writing an MCAP log as the run goes.
+
+The recorder owns the file's life: header, schemas and channels, the embedded mission, robot
+configuration and summary, and the status-on-change logic. Encoding a sample into messages is
+the job of an encoder: :class:`~weed_core.runlog.encode_json.JsonEncoder` (default) or
+:class:`~weed_core.runlog.encode_pb.ProtoEncoder`. Both write the same topics with
+the same field names (see ``docs/runlog.md``). Log time is simulation time in integer
+nanoseconds, never the wall clock.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any, Literal
+
+from mcap.writer import CompressionType
+
+from weed_core.robot.config import RobotConfig
+from weed_core.runlog import topics as tp
+from weed_core.runlog.encode_json import JsonEncoder, dumps
+from weed_core.runlog.encode_pb import ProtoEncoder
+from weed_core.runlog.mcap_write import ChunkedWriter
+from weed_core.sim.recorder import (
+    CameraFrame,
+    CompassReading,
+    Event,
+    GpsFix,
+    RunHeader,
+    SonarReading,
+    StateSample,
+)
+
+LIBRARY = "weed-runlog/1"
+_NS = 1_000_000_000
+
+
+def _compression_name(compression: str | CompressionType) -> str:
+    if isinstance(compression, CompressionType):
+        return {CompressionType.ZSTD: "zstd", CompressionType.LZ4: "lz4"}.get(compression, "")
+    name = compression.lower()
+    return "" if name == "none" else name
+
+
+class McapRecorder:
+    """Write a run to an MCAP file (or binary stream) while it happens.
+
+    Parameters
+    ----------
+    path_or_stream : path or writable binary stream
+        A path is opened (and closed at the end); a stream is written and left open.
+    chunk_size : int
+        Uncompressed bytes per chunk; 64 KiB keeps time-window reads fast.
+    compression : "zstd", "lz4", "none" or mcap's ``CompressionType``
+    encoding : "json" (default) or "protobuf"
+        JSON: smaller files (fixed precision compresses better: 16 against 21 MB per simulated
+        hour), faster reads, messages checked by JSON Schema. Protobuf: about a quarter
+        cheaper to write. Both hold the same fields; the reader reads either.
+    zstd_level : int
+    background : bool
+        Compress and write full chunks in a worker thread (zstd releases the GIL).
+
+    Use as a context manager, or call :meth:`end` (normal end, with the summary) or
+    :meth:`close` (end without a summary). A process killed mid-run leaves a file that
+    :func:`weed_core.runlog.read_run` reads up to the last complete chunk.
+    """
+
+    def __init__(
+        self,
+        path_or_stream: str | Path | IO[bytes],
+        chunk_size: int = 64 * 1024,
+        compression: str | CompressionType = CompressionType.ZSTD,
+        *,
+        encoding: Literal["json", "protobuf"] = "json",
+        zstd_level: int = 3,
+        background: bool = True,
+    ) -> None:
+        if encoding not in ("protobuf", "json"):
+            raise ValueError(f"encoding must be 'protobuf' or 'json', not {encoding!r}")
+        self.encoding = encoding
+        # check the settings before a file is created
+        writer_args = (chunk_size, _compression_name(compression), zstd_level, background)
+        ChunkedWriter(io.BytesIO(), *writer_args)
+        if isinstance(path_or_stream, str | Path):
+            self._stream: IO[bytes] = open(path_or_stream, "wb")  # noqa: SIM115
+            self._owns_stream = True
+        else:
+            self._stream = path_or_stream
+            self._owns_stream = False
+        self._writer = ChunkedWriter(self._stream, *writer_args)
+        self._ch: dict[str, int] = {}
+        self._enc: ProtoEncoder | JsonEncoder | None = None
+        self._status: tuple[int, str] | None = None
+        self._closed = False
+
+    # --- Recorder protocol -------------------------------------------------------------------
+
+    def begin(self, header: RunHeader) -> None:
+        """Write the header, the schemas and channels, the mission and config, and t=0 messages."""
+        if self._enc is not None:
+            raise RuntimeError("McapRecorder.begin called twice")
+        cls = ProtoEncoder if self.encoding == "protobuf" else JsonEncoder
+        w = self._writer
+        w.start(tp.PROFILE, LIBRARY)
+        schema_ids: dict[str, int] = {}
+        for name in dict.fromkeys(tp.TOPICS.values()):
+            schema_ids[name] = w.add_schema(name, cls.schema_encoding, cls.schema_data(name))
+        for topic, name in tp.TOPICS.items():
+            self._ch[topic] = w.add_channel(topic, cls.message_encoding, schema_ids[name], {})
+        run = {
+            "format": tp.LOG_FORMAT,
+            "format_version": str(tp.LOG_FORMAT_VERSION),
+            "seed": str(header.seed),
+            "origin_lat": repr(float(header.origin_lat)),
+            "origin_lon": repr(float(header.origin_lon)),
+            "source": header.source,
+            "time": "simulation",
+            "t0_ns": "0",
+            "extra": dumps(header.extra),
+        }
+        w.add_metadata(tp.META_RUN, run)
+        w.add_attachment(tp.ATTACH_MISSION, "application/json", dumps(header.mission).encode(), 0)
+        robot = dumps(header.robot_config).encode()
+        w.add_attachment(tp.ATTACH_ROBOT, "application/json", robot, 0)
+        pivots = RobotConfig.model_validate(header.robot_config).module_pivots_m
+        self._enc = cls(w.message, self._ch, pivots)
+        if header.mission_geojson is not None:
+            self._enc.geojson(0, dumps(header.mission_geojson))
+
+    def _encoder(self) -> ProtoEncoder | JsonEncoder:
+        if self._enc is None:
+            raise RuntimeError("McapRecorder: begin must be called before samples")
+        return self._enc
+
+    def state(self, s: StateSample) -> None:
+        """Write truth and estimated pose, transforms, modules, wheels, drivers (and status)."""
+        enc = self._enc or self._encoder()
+        t_ns = round(s.t_s * _NS)
+        enc.state(s, t_ns)
+        status = (s.route_index, s.mode)
+        if status != self._status:
+            self._status = status
+            enc.status(t_ns, s.route_index, s.mode)
+
+    def gps(self, f: GpsFix) -> None:
+        """Write a GPS fix as foxglove.LocationFix."""
+        (self._enc or self._encoder()).gps(f, round(f.t_s * _NS))
+
+    def compass(self, c: CompassReading) -> None:
+        """Write a compass reading."""
+        (self._enc or self._encoder()).compass(c, round(c.t_s * _NS))
+
+    def sonar(self, r: SonarReading) -> None:
+        """Write one sonar ranging."""
+        (self._enc or self._encoder()).sonar(r, round(r.t_s * _NS))
+
+    def camera(self, f: CameraFrame) -> None:
+        """Write a camera frame with its pose, field of view, scan id and targets."""
+        (self._enc or self._encoder()).camera(f, round(f.t_s * _NS))
+
+    def event(self, e: Event) -> None:
+        """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
+        enc = self._enc or self._encoder()
+        enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
+
+    def end(self, summary: dict[str, Any]) -> None:
+        """Write the summary as metadata and finish the file (index, summary section, footer)."""
+        self._encoder()
+        self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
+        self.close()
+
+    # --- lifecycle -----------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Finish the file without a summary if :meth:`end` was not called; close owned files."""
+        if self._closed:
+            return
+        self._closed = True
+        if self._enc is not None:
+            self._writer.finish()
+        if self._owns_stream:
+            self._stream.close()
+        else:
+            self._stream.flush()
+
+    def __enter__(self) -> McapRecorder:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
