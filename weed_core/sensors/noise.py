@@ -1,0 +1,37 @@
+"""One source of randomness per run, drawn in batches for speed.
+
+Every random number of a run comes from one ``numpy.random.Generator`` seeded per run, pulled
+in fixed-size blocks: the sequence a run consumes depends only on the seed and on the order of
+the calls, so the same mission, config and seed give bit-identical runs. A scalar
+``Generator.normal()`` costs about a microsecond; popping a pre-drawn float costs a tenth.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_BLOCK = 4096
+
+
+class Noise:
+    """Standard normal and uniform draws from one seeded generator; ``enabled=False`` gives 0."""
+
+    def __init__(self, seed: int, enabled: bool = True) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.enabled = enabled
+        self._normal: list[float] = []
+        self._uniform: list[float] = []
+
+    def normal(self) -> float:
+        """Return one standard normal draw (0.0 when noise is off)."""
+        if not self.enabled:
+            return 0.0
+        if not self._normal:
+            self._normal = self.rng.standard_normal(_BLOCK).tolist()
+        return self._normal.pop()
+
+    def uniform(self) -> float:
+        """Return one uniform draw in [0, 1), also when noise is off (it drives behaviour)."""
+        if not self._uniform:
+            self._uniform = self.rng.random(_BLOCK).tolist()
+        return self._uniform.pop()

@@ -1,0 +1,41 @@
+"""The drive the simulator steps: the robot core's controller, plant and driver heating.
+
+:func:`make_robot` returns ``weed_core.robot.drive.Robot``. The runner only touches the
+attributes listed in :class:`DriveLike`, so the closed loop stays decoupled from the core's
+internals.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any, Protocol
+
+from weed_core.robot.config import RobotConfig
+
+
+class DriveLike(Protocol):
+    """What the runner reads and calls on the robot."""
+
+    plant: Any  # x_m, y_m, yaw_rad, module_angles_rad, wheel_speeds_mps, twist
+    thermal: Any  # temps_c, derate_factor, shutdown
+    last_output: Any  # target_angles_rad
+
+    def step(
+        self,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        dt_s: float,
+        speed_limit_factor: float = 1.0,
+        measured_angles_rad: tuple[float, float, float] | None = None,
+        thermal: bool = True,
+    ) -> Any:
+        """Run one control step with a body twist command."""
+
+
+def make_robot(config: RobotConfig, x_m: float, y_m: float, yaw_rad: float) -> DriveLike:
+    """Build the robot at a pose with its modules straight."""
+    # Imported by name so this module loads before the robot core's drive is merged.
+    drive = importlib.import_module("weed_core.robot.drive")
+    robot: DriveLike = drive.Robot(config, x_m, y_m, yaw_rad)
+    return robot

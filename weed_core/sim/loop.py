@@ -1,0 +1,325 @@
+"""The closed loop of one run, stepped at the control rate.
+
+Per step: odometry and gyro predict the filter; GPS, compass and the next sonar fire when due;
+the executive turns the estimate into a body twist; the robot core steps its controller, plant
+and driver heating; then the world checks collisions, hazards and the geofence. The hot path
+keeps attributes in locals and does plain-float arithmetic (numpy only where many edges meet).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from weed_core.estimation.ekf import PoseFilter, TruthEstimator
+from weed_core.mission.model import Mission
+from weed_core.nav.executive import Executive
+from weed_core.robot.config import RobotConfig
+from weed_core.sensors import Camera, Compass, Gps, Gyro, Noise, Odometry, SonarRing
+from weed_core.sim.drive import DriveLike
+from weed_core.sim.recorder import (
+    ERROR,
+    FATAL,
+    INFO,
+    WARNING,
+    CameraFrame,
+    CompassReading,
+    Event,
+    EventKind,
+    GpsFix,
+    Recorder,
+    SonarReading,
+    StateSample,
+)
+from weed_core.world.geoapprox import GeoApprox
+from weed_core.world.model import WorldModel
+from weed_core.world.raycast import EdgeCache
+
+STATE_RATE_HZ = 10.0  # state samples to the recorder
+MOVING_FRAME_PERIOD_S = 1.0  # the camera also looks while the robot moves
+GEOFENCE_PERIOD_S = 0.5
+CALLBACK_PERIOD_S = 10.0  # progress and cancel, simulated seconds
+CLEARANCE_WATCH_M = 6.0  # clearance is measured exactly when this close, m
+BODY_RADIUS_MARGIN_M = 0.08  # wheels reach past the pivot triangle's circumcircle, m
+
+
+class Loop:
+    """State of one run; :meth:`run` steps it to the end."""
+
+    executive: Executive
+
+    def __init__(
+        self,
+        mission: Mission,
+        cfg: RobotConfig,
+        world: WorldModel,
+        geo: GeoApprox,
+        robot: DriveLike,
+        noise: Noise,
+        sonar: SonarRing,
+        gps: Gps,
+        compass: Compass,
+        gyro: Gyro,
+        odometry: Odometry,
+        camera: Camera,
+        estimator: PoseFilter | TruthEstimator,
+        cache: EdgeCache,
+        recorder: Recorder | None,
+    ) -> None:
+        self.mission = mission
+        self.cfg = cfg
+        self.world = world
+        self.geo = geo
+        self.robot = robot
+        self.noise = noise
+        self.sonar = sonar
+        self.gps = gps
+        self.compass = compass
+        self.gyro = gyro
+        self.odometry = odometry
+        self.camera = camera
+        self.est = estimator
+        self.cache = cache
+        self.rec = recorder
+        self.t = 0.0
+        self.steps = 0
+        self.event_count = 0
+        self.distance_m = 0.0
+        self.min_clearance_m = math.inf
+        self.peak_temp_c = cfg.thermal.ambient_c
+        self.derated_s = 0.0
+        self.blocked_s = 0.0
+        self.identified: dict[str, dict[str, Any]] = {}
+        self.status = "running"
+        self.reason = ""
+        self.body_radius_m = cfg.pivot_radius_m + BODY_RADIUS_MARGIN_M
+
+    def emit(self, kind: EventKind, message: str, level: int, data: dict[str, Any]) -> None:
+        """Record an event at the current time."""
+        self.event_count += 1
+        if self.rec is not None:
+            self.rec.event(Event(round(self.t, 6), kind, message, level, data))
+
+    def _finish(self, status: str, reason: str, kind: EventKind, msg: str, level: int) -> None:
+        self.status, self.reason = status, reason
+        self.emit(kind, msg, level, {"reason": reason})
+
+    def _frame(self, x: float, y: float, yaw: float, scan_id: str | None) -> None:
+        seen = self.camera.look(x, y, yaw)
+        for tid in seen:
+            if tid not in self.identified:
+                pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
+                self.identified[tid] = {"id": tid, "t_s": round(self.t, 3), "pose": pose}
+                self.emit("target_identified", f"identified {tid}", WARNING, {"id": tid, **pose})
+        rec = self.rec
+        if rec is not None and (scan_id is not None or seen):
+            rec.camera(
+                CameraFrame(
+                    self.t, x, y, yaw, self.camera.hfov_rad, self.camera.range_m, scan_id, seen
+                )
+            )
+        if scan_id is not None:
+            self.emit("scan_frame", f"frame at {scan_id}", 1, {"scan_id": scan_id})
+
+    def run(self, progress: Any, cancel: Any) -> None:
+        """Step until the mission completes or fails."""
+        cfg, robot, est, ex, rec = self.cfg, self.robot, self.est, self.executive, self.rec
+        plant, thermal = robot.plant, robot.thermal
+        gps, compass, gyro, sonar, odo = (
+            self.gps,
+            self.compass,
+            self.gyro,
+            self.sonar,
+            self.odometry,
+        )
+        cache, world = self.cache, self.world
+        perfect = isinstance(est, TruthEstimator)
+        dt = cfg.dt_s
+        budget = self.mission.settings.time_budget_s
+        state_every = max(1, round(cfg.control_rate_hz / STATE_RATE_HZ))
+        cb_every = max(1, round(CALLBACK_PERIOD_S / dt))
+        fence_every = max(1, round(GEOFENCE_PERIOD_S / dt))
+        frame_every = max(1, round(MOVING_FRAME_PERIOD_S / dt))
+        has_hazards = bool(world.hazards)
+        body_r = self.body_radius_m
+        watch = CLEARANCE_WATCH_M + body_r
+        last_ranges = sonar.last_m
+        gps_sigma = gps.sigma_m
+        inside_fence = True
+        derate = thermal.derate_factor
+        derate_level = derate
+        x, y, yaw = plant.x_m, plant.y_m, plant.yaw_rad
+        cache.update(x, y)
+        self.emit("mission_start", f"mission {self.mission.name}", INFO, {})
+        ex.start(est.x, est.y, est.yaw)
+        i = 0
+        while True:
+            t = i * dt
+            self.t = t
+            # --- sensors and estimator ---------------------------------------------------
+            tw = plant.twist
+            if perfect:
+                est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
+            else:
+                v = plant.wheel_speeds_mps
+                ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
+                est.predict(ovx, ovy, ow, gyro.measure(tw.w_radps), dt)
+            if gps.due(t):
+                gx, gy = gps.measure(t, x, y)
+                est.update_gps(gx, gy)
+                if rec is not None:
+                    lat, lon = self.geo.to_geodetic(gx, gy)
+                    rec.gps(GpsFix(t, lat, lon, gx, gy, gps_sigma))
+            if compass.due(t):
+                cy = compass.measure(yaw)
+                est.update_compass(cy)
+                if rec is not None:
+                    rec.compass(CompassReading(t, cy, tw.w_radps))
+            while sonar.due(t):
+                idx, bearing, rng = sonar.fire(cache, x, y, yaw)
+                if rec is not None:
+                    rec.sonar(SonarReading(t, idx, bearing, rng))
+            # --- executive -------------------------------------------------------------
+            cmd = ex.step(t, est.x, est.y, est.yaw, last_ranges, derate, dt)
+            if cmd.frame_scan_id is not None:
+                self._frame(x, y, yaw, cmd.frame_scan_id)
+            elif i % frame_every == 0 and cmd.mode in ("leg", "avoid"):
+                self._frame(x, y, yaw, None)
+            if ex.out.status != "running":
+                self.status, self.reason = ex.out.status, ex.out.reason
+            elif t >= budget:
+                self._finish("failed", "budget", "budget_exceeded", "time budget spent", ERROR)
+            if self.status != "running":
+                self._state(x, y, yaw, cmd.k, cmd.mode)
+                break
+            # --- robot -----------------------------------------------------------------
+            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt)
+            nx, ny = plant.x_m, plant.y_m
+            cache.update(nx, ny)
+            bound = cache.clearance_bound(nx, ny)
+            if bound < watch and (bound < body_r + 0.1 or i % state_every == 0):
+                d = cache.distance(nx, ny)
+                if d < body_r:  # the robot cannot enter an obstacle: it stops at the boundary
+                    plant.x_m, plant.y_m = x, y
+                    nx, ny = x, y
+                    self.blocked_s += dt
+                    d = cache.distance(x, y)
+                self.min_clearance_m = min(self.min_clearance_m, d - body_r)
+            self.distance_m += math.hypot(nx - x, ny - y)
+            x, y, yaw = nx, ny, plant.yaw_rad
+            # --- drivers ---------------------------------------------------------------
+            derate = thermal.derate_factor
+            if derate < 1.0:
+                self.derated_s += dt
+            if derate != derate_level:
+                self._derate_event(derate, derate_level)
+                derate_level = derate
+            if thermal.shutdown:
+                self._finish("failed", "overheated", "shutdown", "motor drivers shut down", FATAL)
+            # --- world -----------------------------------------------------------------
+            if has_hazards:
+                hz = world.hazard_at(x, y)
+                if hz is not None and self.status == "running":
+                    self._finish(
+                        "failed", "disabled", "disabled", f"entered {hz[1]} {hz[0]}", FATAL
+                    )
+            if i % fence_every == 0:
+                inside = world.inside_geofence(x, y)
+                if inside != inside_fence:
+                    inside_fence = inside
+                    if not inside:
+                        self.emit("geofence_breach", "left the geofence", ERROR, {})
+            i += 1
+            self.steps = i
+            if i % state_every == 0:
+                self._state(x, y, yaw, cmd.k, cmd.mode)
+            if i % cb_every == 0:
+                if progress is not None:
+                    progress(self._fraction(), i * dt)
+                if cancel is not None and cancel():
+                    self.t = i * dt
+                    self._finish("failed", "cancelled", "mission_end", "cancelled", WARNING)
+            if self.status != "running":
+                self.t = i * dt
+                self._state(x, y, yaw, cmd.k, "done")
+                break
+        self.t = self.steps * dt
+        msg = f"mission {self.status}: {self.reason}"
+        self.emit("mission_end", msg, INFO if self.status == "completed" else ERROR, {})
+        if progress is not None:
+            progress(1.0, self.t)
+
+    def _derate_event(self, factor: float, before: float) -> None:
+        temps = self.robot.thermal.temps_c
+        self.emit(
+            "derate",
+            f"drivers derated to {factor:.0%}" if factor < before else f"power {factor:.0%}",
+            WARNING,
+            {"factor": factor, "before": before, "max_temp_c": round(max(temps), 2)},
+        )
+
+    def _fraction(self) -> float:
+        ex = self.executive
+        n = len(ex.route.waypoints)
+        return min(1.0, ex.wp / n) if n else 1.0
+
+    def _state(self, x: float, y: float, yaw: float, k: float, mode: str) -> None:
+        temps = self.robot.thermal.temps_c
+        peak = max(temps)
+        if peak > self.peak_temp_c:
+            self.peak_temp_c = peak
+        if self.rec is None:
+            return
+        p = self.robot.plant
+        tw = p.twist
+        a = p.module_angles_rad
+        v = p.wheel_speeds_mps
+        out = self.robot.last_output
+        ta = out.target_angles_rad if out is not None else (a[0], a[1], a[2])
+        est = self.est
+        self.rec.state(
+            StateSample(
+                t_s=self.t,
+                x_m=x,
+                y_m=y,
+                yaw_rad=math.remainder(yaw, math.tau),
+                est_x_m=est.x,
+                est_y_m=est.y,
+                est_yaw_rad=est.yaw,
+                vx_mps=tw.vx_mps,
+                vy_mps=tw.vy_mps,
+                w_radps=tw.w_radps,
+                module_angles_rad=(a[0], a[1], a[2]),
+                module_target_angles_rad=(ta[0], ta[1], ta[2]),
+                wheel_speeds_mps=(v[0], v[1], v[2], v[3], v[4], v[5]),
+                driver_temps_c=(temps[0], temps[1], temps[2], temps[3], temps[4], temps[5]),
+                derate_factor=self.robot.thermal.derate_factor,
+                speed_scale_k=k,
+                slip_mps=tw.slip_mps,
+                route_index=self.executive.route.index,
+                mode=mode,
+            )
+        )
+
+    def summary(self, wall_s: float) -> dict[str, Any]:
+        """Return the JSON summary of the run."""
+        out = self.executive.out
+        clear = self.min_clearance_m
+        return {
+            "status": self.status,
+            "reason": self.reason,
+            "mission": self.mission.name,
+            "sim_time_s": round(self.t, 3),
+            "wall_time_s": round(wall_s, 3),
+            "real_time_factor": round(self.t / wall_s, 1) if wall_s > 0 else None,
+            "distance_m": round(self.distance_m, 3),
+            "waypoints_reached": dict(out.waypoints_reached),
+            "route_switches": list(out.route_switches),
+            "final_route": self.executive.route.id,
+            "targets_identified": sorted(self.identified.values(), key=lambda d: d["t_s"]),
+            "avoidances": out.avoidances,
+            "min_clearance_m": None if math.isinf(clear) else round(clear, 3),
+            "peak_driver_temp_c": round(self.peak_temp_c, 2),
+            "derated_time_s": round(self.derated_s, 3),
+            "blocked_time_s": round(self.blocked_s, 3),
+        }

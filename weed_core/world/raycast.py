@@ -1,0 +1,125 @@
+"""Sonar ray casting and clearance against the obstacle edges near the robot.
+
+Querying a spatial index for every sonar ranging is too slow for a simulator that must run at a
+thousand times real time (about 300 us per sweep measured with an STRtree), so the edges within
+``radius_m`` of a centre are cut out once and reused until the robot has moved ``refresh_m``.
+The cache also knows the distance from its centre to the nearest edge, which gives a cheap lower
+bound on the robot's clearance: most of the time nothing is near and no ray is cast at all.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+
+# Below this many edges a plain-Python loop beats numpy's per-call overhead.
+_PY_EDGES = 6
+
+
+class EdgeCache:
+    """Obstacle edges within ``radius_m`` of a centre, refreshed as the robot moves."""
+
+    def __init__(
+        self, ex1: F64, ey1: F64, ex2: F64, ey2: F64, radius_m: float, refresh_m: float
+    ) -> None:
+        self._all = (ex1, ey1, ex2, ey2)
+        self._bx0 = np.minimum(ex1, ex2)
+        self._bx1 = np.maximum(ex1, ex2)
+        self._by0 = np.minimum(ey1, ey2)
+        self._by1 = np.maximum(ey1, ey2)
+        self.radius_m = radius_m
+        self.refresh_m = refresh_m
+        self.cx = math.inf
+        self.cy = math.inf
+        self.nearest_m = math.inf  # centre to the nearest cached edge
+        self.count = 0
+        self.x1 = self.y1 = self.dx = self.dy = np.zeros(0)
+        self.py: list[tuple[float, float, float, float]] = []
+        self.refreshes = 0
+
+    def update(self, x_m: float, y_m: float) -> None:
+        """Refresh the cache if the robot has moved more than ``refresh_m`` from its centre."""
+        if (x_m - self.cx) ** 2 + (y_m - self.cy) ** 2 <= self.refresh_m**2:
+            return
+        self.refreshes += 1
+        self.cx, self.cy = x_m, y_m
+        r = self.radius_m
+        ex1, ey1, ex2, ey2 = self._all
+        sel = np.nonzero(
+            (self._bx1 >= x_m - r)
+            & (self._bx0 <= x_m + r)
+            & (self._by1 >= y_m - r)
+            & (self._by0 <= y_m + r)
+        )[0]
+        self.x1, self.y1 = ex1[sel], ey1[sel]
+        self.dx, self.dy = ex2[sel] - self.x1, ey2[sel] - self.y1
+        self.count = len(sel)
+        self.py = list(
+            zip(self.x1.tolist(), self.y1.tolist(), self.dx.tolist(), self.dy.tolist(), strict=True)
+        )
+        self.nearest_m = min(self.distance(x_m, y_m), r) if self.count else r
+
+    def clearance_bound(self, x_m: float, y_m: float) -> float:
+        """Return a lower bound on the distance from the point to any obstacle edge."""
+        return self.nearest_m - math.hypot(x_m - self.cx, y_m - self.cy)
+
+    def distance(self, x_m: float, y_m: float) -> float:
+        """Return the exact distance from the point to the nearest cached edge (inf if none)."""
+        if self.count == 0:
+            return math.inf
+        if self.count <= _PY_EDGES:
+            best = math.inf
+            for x1, y1, dx, dy in self.py:
+                ll = dx * dx + dy * dy
+                t = ((x_m - x1) * dx + (y_m - y1) * dy) / ll if ll > 0 else 0.0
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                d2 = (x1 + t * dx - x_m) ** 2 + (y1 + t * dy - y_m) ** 2
+                best = min(best, d2)
+            return math.sqrt(best)
+        apx, apy = x_m - self.x1, y_m - self.y1
+        all_ = self.dx * self.dx + self.dy * self.dy
+        at = np.clip((apx * self.dx + apy * self.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
+        return float(np.sqrt(np.min((at * self.dx - apx) ** 2 + (at * self.dy - apy) ** 2)))
+
+
+def cast_rays(
+    cache: EdgeCache,
+    ox: float,
+    oy: float,
+    cos_dirs: list[float],
+    sin_dirs: list[float],
+    max_range_m: float,
+) -> float | None:
+    """Return the nearest hit over a fan of rays from (ox, oy), or None within ``max_range_m``."""
+    if cache.count == 0 or cache.clearance_bound(ox, oy) > max_range_m:
+        return None
+    best = math.inf
+    if cache.count <= _PY_EDGES:
+        for x1, y1, ex, ey in cache.py:
+            qx, qy = x1 - ox, y1 - oy
+            for cx, sy in zip(cos_dirs, sin_dirs, strict=True):
+                den = cx * ey - sy * ex
+                if den == 0.0:
+                    continue
+                t = (qx * ey - qy * ex) / den
+                if t < 0.0 or t >= best:
+                    continue
+                u = (qx * sy - qy * cx) / den
+                if 0.0 <= u <= 1.0:
+                    best = t
+    else:
+        dxs = np.asarray(cos_dirs)[:, None]
+        dys = np.asarray(sin_dirs)[:, None]
+        aqx, aqy = cache.x1 - ox, cache.y1 - oy
+        aden = dxs * cache.dy - dys * cache.dx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            at = (aqx * cache.dy - aqy * cache.dx) / aden
+            au = (aqx * dys - aqy * dxs) / aden
+        ok = (aden != 0.0) & (at >= 0.0) & (au >= 0.0) & (au <= 1.0)
+        if ok.any():
+            best = float(np.min(at[ok]))
+    return best if best <= max_range_m else None
