@@ -158,9 +158,7 @@ class Loop:
             self.t = t
             # --- sensors and estimator ---------------------------------------------------
             tw = plant.twist
-            if perfect:
-                est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
-            else:
+            if not perfect:
                 v = plant.wheel_speeds_mps
                 ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
                 est.predict(ovx, ovy, ow, gyro.measure(tw.w_radps), dt)
@@ -207,6 +205,9 @@ class Loop:
                 self.min_clearance_m = min(self.min_clearance_m, d - body_r)
             self.distance_m += math.hypot(nx - x, ny - y)
             x, y, yaw = nx, ny, plant.yaw_rad
+            if perfect:
+                tw = plant.twist
+                est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
             # --- drivers ---------------------------------------------------------------
             derate = thermal.derate_factor
             if derate < 1.0:

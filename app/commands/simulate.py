@@ -1,0 +1,109 @@
+"""``weed simulate MISSION``: run a mission in the simulator and print its summary."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from pydantic import ValidationError
+
+from weed_core.mission.model import Mission
+
+
+def register(sub: Any) -> None:
+    """Add the ``simulate`` sub-command."""
+    p: argparse.ArgumentParser = sub.add_parser(
+        "simulate",
+        help="simulate a mission and print its summary",
+        description="Exit status: 0 completed, 1 the mission failed, 2 bad input.",
+    )
+    p.add_argument("mission", help="mission file (native JSON, or any format `weed convert` reads)")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the run (default 0)")
+    p.add_argument("--out", help="write the run log to this MCAP file")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=run)
+
+
+def load(path: str) -> Mission:
+    """Load a mission file; the mission formats module reads every format once it is there."""
+    try:
+        formats = importlib.import_module("weed_core.mission.formats")
+    except ImportError:
+        formats = None
+    if formats is not None and hasattr(formats, "load_mission"):
+        mission: Mission = formats.load_mission(path)
+        return mission
+    return Mission.model_validate_json(Path(path).read_bytes())
+
+
+class ProgressBar:
+    """A one-line progress bar on stderr, redrawn at most a few times a second."""
+
+    def __init__(self, enabled: bool) -> None:
+        # A carriage-return bar only makes sense on a terminal; CI logs get none.
+        self.enabled = enabled and sys.stderr.isatty()
+        self._last = 0.0
+
+    def __call__(self, fraction: float, sim_time_s: float) -> None:
+        """Redraw the bar."""
+        now = time.monotonic()
+        if not self.enabled or (now - self._last < 0.1 and fraction < 1.0):
+            return
+        self._last = now
+        n = int(30 * fraction)
+        sys.stderr.write(f"\r[{'#' * n}{'.' * (30 - n)}] {fraction:4.0%}  t={sim_time_s:7.0f} s")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        """End the bar's line."""
+        if self.enabled:
+            sys.stderr.write("\n")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Simulate and print the summary; exit 0 when completed, 1 when failed, 2 on bad input."""
+    from weed_core.sim import run as simulate
+
+    try:
+        mission = load(args.mission)
+    except FileNotFoundError:
+        print(f"error: {args.mission}: no such file", file=sys.stderr)
+        return 2
+    except (ValidationError, ValueError) as exc:
+        print(f"error: {args.mission}: {exc}", file=sys.stderr)
+        return 2
+    recorder = None
+    if args.out:
+        runlog = importlib.import_module("weed_core.runlog")
+        if not hasattr(runlog, "McapRecorder"):
+            print("error: --out needs weed_core.runlog.McapRecorder", file=sys.stderr)
+            return 2
+        recorder = runlog.McapRecorder(args.out)
+    bar = ProgressBar(not args.quiet)
+    try:
+        result = simulate(mission, seed=args.seed, recorder=recorder, progress=bar)
+    finally:
+        bar.close()
+    s = result.summary
+    if args.json:
+        print(json.dumps(s))
+    else:
+        print(f"{s['status']} ({s['reason']}) after {s['sim_time_s']:.0f} s simulated")
+        print(f"  distance {s['distance_m']:.0f} m, waypoints {s['waypoints_reached']}")
+        for sw in s["route_switches"]:
+            print(f"  t={sw['t_s']:.0f} s route {sw['from']} -> {sw['to']} ({sw['reason']})")
+        for tg in s["targets_identified"]:
+            print(f"  t={tg['t_s']:.0f} s identified {tg['id']}")
+        print(
+            f"  peak driver {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s,"
+            f" {s['wall_time_s']:.2f} s wall ({s['real_time_factor']}x real time)"
+        )
+        if args.out:
+            print(f"  log: {args.out}")
+    return 0 if s["status"] == "completed" else 1
