@@ -97,6 +97,7 @@ class Executive:
         self.scan_next_frame = 0.0
         self.scan_start_yaw: float | None = None
         self.scan_prev_yaw = 0.0
+        self._cmd = Command()
 
     # --- helpers --------------------------------------------------------------------------
 
@@ -244,9 +245,12 @@ class Executive:
         dt: float,
     ) -> Command:
         """Return the command for this step from the estimate and the latest sonar ranges."""
-        cmd = Command(mode=self.mode)
+        cmd = self._cmd  # one object reused: the runner reads it before the next step
+        cmd.frame_scan_id = None
         mode = self.mode
         if mode == "done":
+            cmd.vx_mps = cmd.vy_mps = cmd.w_radps = 0.0
+            cmd.mode = mode
             return cmd
         max_w = self.cfg.max_body_rate_radps
         wx = wy = w = 0.0

@@ -22,6 +22,18 @@ class Noise:
         self._normal: list[float] = []
         self._uniform: list[float] = []
 
+    def buffer(self, need: int) -> list[float]:
+        """Return the pre-drawn normals with at least ``need`` left; the caller pops them.
+
+        Hot loops pop from this list directly instead of calling :meth:`normal` per draw (the
+        order of draws, and so the run, is the same either way).
+        """
+        if len(self._normal) < need:
+            fresh = self.rng.standard_normal(_BLOCK).tolist()
+            fresh.extend(self._normal)  # keep the remaining draws next in line
+            self._normal = fresh
+        return self._normal
+
     def normal(self) -> float:
         """Return one standard normal draw (0.0 when noise is off)."""
         if not self.enabled:

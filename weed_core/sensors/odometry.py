@@ -31,16 +31,22 @@ class Odometry:
         self, wheel_speeds_mps: Sequence[float], module_angles_rad: Sequence[float]
     ) -> tuple[float, float, float]:
         """Return the body twist (vx m/s, vy m/s, w rad/s) measured from wheels and pots."""
-        n = self.noise.normal
         f = self.frac
-        sx = sy = sw = 0.0
-        for i, (px, py) in enumerate(self.pivots):
-            vl = wheel_speeds_mps[2 * i] * (1.0 + f * n())
-            vr = wheel_speeds_mps[2 * i + 1] * (1.0 + f * n())
-            a = module_angles_rad[i] + self.pot_sigma * n()
-            s = 0.5 * (vl + vr)
-            ux, uy = s * math.cos(a), s * math.sin(a)
-            sx += ux
-            sy += uy
-            sw += px * uy - py * ux
-        return sx / 3.0, sy / 3.0, sw * self._inv_rr
+        ps = self.pot_sigma
+        v = wheel_speeds_mps
+        a = module_angles_rad
+        if self.noise.enabled:
+            pop = self.noise.buffer(9).pop
+            s0 = 0.5 * (v[0] * (1.0 + f * pop()) + v[1] * (1.0 + f * pop()))
+            s1 = 0.5 * (v[2] * (1.0 + f * pop()) + v[3] * (1.0 + f * pop()))
+            s2 = 0.5 * (v[4] * (1.0 + f * pop()) + v[5] * (1.0 + f * pop()))
+            a0, a1, a2 = a[0] + ps * pop(), a[1] + ps * pop(), a[2] + ps * pop()
+        else:
+            s0, s1, s2 = 0.5 * (v[0] + v[1]), 0.5 * (v[2] + v[3]), 0.5 * (v[4] + v[5])
+            a0, a1, a2 = a[0], a[1], a[2]
+        u0x, u0y = s0 * math.cos(a0), s0 * math.sin(a0)
+        u1x, u1y = s1 * math.cos(a1), s1 * math.sin(a1)
+        u2x, u2y = s2 * math.cos(a2), s2 * math.sin(a2)
+        (p0x, p0y), (p1x, p1y), (p2x, p2y) = self.pivots
+        sw = p0x * u0y - p0y * u0x + p1x * u1y - p1y * u1x + p2x * u2y - p2y * u2x
+        return (u0x + u1x + u2x) / 3.0, (u0y + u1y + u2y) / 3.0, sw * self._inv_rr

@@ -36,6 +36,10 @@ from weed_core.world.model import WorldModel
 from weed_core.world.raycast import EdgeCache
 
 STATE_RATE_HZ = 10.0  # state samples to the recorder
+# The drivers' thermal time constant is ~20 min, so their model is stepped at 5 Hz with the
+# wheel speeds of that instant (the core's integration is exact for a constant input); this
+# saves a fifth of the drive's cost per control step.
+THERMAL_PERIOD_S = 0.2
 MOVING_FRAME_PERIOD_S = 1.0  # the camera also looks while the robot moves
 GEOFENCE_PERIOD_S = 0.5
 CALLBACK_PERIOD_S = 10.0  # progress and cancel, simulated seconds
@@ -141,6 +145,9 @@ class Loop:
         fence_every = max(1, round(GEOFENCE_PERIOD_S / dt))
         frame_every = max(1, round(MOVING_FRAME_PERIOD_S / dt))
         has_hazards = bool(world.hazards)
+        has_sonar = cfg.sonar.count > 0
+        thermal_every = max(1, round(THERMAL_PERIOD_S / dt))
+        thermal_dt = thermal_every * dt
         body_r = self.body_radius_m
         watch = CLEARANCE_WATCH_M + body_r
         last_ranges = sonar.last_m
@@ -162,18 +169,18 @@ class Loop:
                 v = plant.wheel_speeds_mps
                 ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
                 est.predict(ovx, ovy, ow, gyro.measure(tw.w_radps), dt)
-            if gps.due(t):
+            if t + 1e-9 >= gps.next_t_s:
                 gx, gy = gps.measure(t, x, y)
                 est.update_gps(gx, gy)
                 if rec is not None:
                     lat, lon = self.geo.to_geodetic(gx, gy)
                     rec.gps(GpsFix(t, lat, lon, gx, gy, gps_sigma))
-            if compass.due(t):
+            if t + 1e-9 >= compass.next_t_s:
                 cy = compass.measure(yaw)
                 est.update_compass(cy)
                 if rec is not None:
                     rec.compass(CompassReading(t, cy, tw.w_radps))
-            while sonar.due(t):
+            while has_sonar and t + 1e-9 >= sonar.next_t_s:
                 idx, bearing, rng = sonar.fire(cache, x, y, yaw)
                 if rec is not None:
                     rec.sonar(SonarReading(t, idx, bearing, rng))
@@ -191,7 +198,7 @@ class Loop:
                 self._state(x, y, yaw, cmd.k, cmd.mode)
                 break
             # --- robot -----------------------------------------------------------------
-            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt)
+            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, thermal=False)
             nx, ny = plant.x_m, plant.y_m
             cache.update(nx, ny)
             bound = cache.clearance_bound(nx, ny)
@@ -209,14 +216,19 @@ class Loop:
                 tw = plant.twist
                 est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
             # --- drivers ---------------------------------------------------------------
-            derate = thermal.derate_factor
+            if i % thermal_every == 0:
+                ws = plant.wheel_speeds_mps
+                thermal.step((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), thermal_dt)
+                derate = thermal.derate_factor
+                if derate != derate_level:
+                    self._derate_event(derate, derate_level)
+                    derate_level = derate
+                if thermal.shutdown:
+                    self._finish(
+                        "failed", "overheated", "shutdown", "motor drivers shut down", FATAL
+                    )
             if derate < 1.0:
                 self.derated_s += dt
-            if derate != derate_level:
-                self._derate_event(derate, derate_level)
-                derate_level = derate
-            if thermal.shutdown:
-                self._finish("failed", "overheated", "shutdown", "motor drivers shut down", FATAL)
             # --- world -----------------------------------------------------------------
             if has_hazards:
                 hz = world.hazard_at(x, y)

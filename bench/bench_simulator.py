@@ -1,0 +1,102 @@
+"""Benchmark the simulator: real-time factor, peak memory and log size of the finale.
+
+Runs the finale (missions/mod-finale.* when present, else a synthetic 2 x 2 km finale with
+300 obstacles) at 50 Hz control with every sensor on, on one core, and prints:
+
+- the real-time factor (simulated s per wall s) without a recorder and with a MemoryRecorder;
+- with ``weed_core.runlog.McapRecorder`` (when present): its factor and log bytes per
+  simulated hour;
+- peak resident memory of the process (``resource.getrusage``).
+
+Targets (issue 4): >= 1000x real time, < 300 MB peak, < 20 MB of log per simulated hour.
+Usage: ``python bench/bench_simulator.py [--profile]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from finale_synth import finale_mission
+
+from weed_core.mission.model import Mission
+from weed_core.sim import run
+from weed_core.sim.recorder import MemoryRecorder, NullRecorder
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def load_finale() -> tuple[Mission, str]:
+    """Return the finale mission and where it came from."""
+    for p in sorted((ROOT / "missions").glob("mod-finale*")):
+        try:
+            formats = importlib.import_module("weed_core.mission.formats")
+            return formats.load_mission(p), str(p.relative_to(ROOT))
+        except Exception as exc:  # any load problem: fall back to the synthetic finale
+            print(f"(could not load {p}: {exc})")
+    return finale_mission(), "synthetic finale (bench/finale_synth.py)"
+
+
+def main() -> int:
+    """Run the benchmark and print its figures."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--profile", action="store_true", help="cProfile one run, top 25 by self time")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
+    mission, source = load_finale()
+    print(f"mission: {source}")
+    if args.profile:
+        import cProfile
+        import pstats
+
+        cProfile.runctx("run(mission, seed=args.seed)", globals(), locals(), "/tmp/sim.prof")
+        pstats.Stats("/tmp/sim.prof").sort_stats("tottime").print_stats(25)
+        return 0
+    for label, rec in (
+        ("no recorder", None),
+        ("NullRecorder", NullRecorder()),
+        ("MemoryRecorder", MemoryRecorder()),
+    ):
+        t0 = time.perf_counter()
+        r = run(mission, seed=args.seed, recorder=rec)
+        wall = time.perf_counter() - t0
+        s = r.summary
+        print(
+            f"{label:15s} {s['status']}/{s['reason']} sim {s['sim_time_s']:.0f} s, "
+            f"wall {wall:.2f} s: "
+            f"RTF {s['sim_time_s'] / wall:.0f}x ({wall / r.steps * 1e6:.1f} us/step), "
+            f"switches {len(s['route_switches'])}, targets {len(s['targets_identified'])}, "
+            f"peak {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s"
+        )
+    runlog = importlib.import_module("weed_core.runlog")
+    if hasattr(runlog, "McapRecorder"):
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "finale.mcap"
+            t0 = time.perf_counter()
+            r = run(mission, seed=args.seed, recorder=runlog.McapRecorder(path))
+            wall = time.perf_counter() - t0
+            size = path.stat().st_size
+            sim = r.summary["sim_time_s"]
+            print(
+                f"McapRecorder    RTF {sim / wall:.0f}x, log {size / 1e6:.2f} MB for {sim:.0f} s: "
+                f"{size / 1e6 * 3600 / sim:.1f} MB per simulated hour"
+            )
+    else:
+        print("McapRecorder: not available (weed_core.runlog has no McapRecorder yet)")
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak memory (max RSS): {peak_mb:.0f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
