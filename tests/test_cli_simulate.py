@@ -1,0 +1,68 @@
+"""``weed simulate``: the summary JSON of DESIGN, exit codes, clear errors for bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from simkit import line, mission, route
+
+from app.cli import main
+
+pytest.importorskip("weed_core.robot.drive")  # the robot core's drive, until it is merged
+
+KEYS = {
+    "status",
+    "reason",
+    "sim_time_s",
+    "wall_time_s",
+    "distance_m",
+    "waypoints_reached",
+    "route_switches",
+    "targets_identified",
+    "min_clearance_m",
+    "peak_driver_temp_c",
+    "derated_time_s",
+}
+
+
+def test_simulate_json_prints_one_summary_object(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    m = mission([route("p", [(0, 0), (30, 0)])], name="cli")
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+    assert main(["simulate", str(path), "--seed", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out.keys() >= KEYS
+    assert out["status"] == "completed" and out["waypoints_reached"] == {"p": 2}
+    assert 25.0 < out["distance_m"] < 35.0
+
+
+def test_simulate_failed_mission_exits_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    wall = line("wall", [(15, -20), (15, 20)], kind="wall", width_m=0.5)
+    m = mission(
+        [route("p", [(0, 0), (30, 0)])],
+        world={"obstacles": [wall]},
+        settings={"progress": {"time_allowance_s": 15}},
+    )
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+    assert main(["simulate", str(path), "--json"]) == 1
+    out = json.loads(capsys.readouterr().out)
+    assert (out["status"], out["reason"]) == ("failed", "blocked")
+
+
+def test_simulate_bad_file_names_the_problem(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "bad.json"
+    path.write_text('{"origin": {"lat": 95, "lon": 0}, "routes": []}')
+    assert main(["simulate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "bad.json" in err and "lat" in err
+    assert main(["simulate", str(tmp_path / "missing.json")]) == 2
+    assert "missing.json" in capsys.readouterr().err
