@@ -10,8 +10,6 @@ from simkit import line, mission, route
 
 from app.cli import main
 
-pytest.importorskip("weed_core.robot.drive")  # the robot core's drive, until it is merged
-
 KEYS = {
     "status",
     "reason",

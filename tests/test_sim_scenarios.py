@@ -11,9 +11,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
-pytest.importorskip("weed_core.robot.drive")  # the robot core's drive, until it is merged
-
 from simkit import box, line, mission, poly, route
 
 from weed_core.runlog.data import from_memory

@@ -7,12 +7,10 @@ import importlib
 import json
 import sys
 import time
-from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
-
-from weed_core.mission.model import Mission
+from weed_core.mission.errors import MissionError
+from weed_core.mission.formats import load_mission
 
 
 def register(sub: Any) -> None:
@@ -28,18 +26,6 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=run)
-
-
-def load(path: str) -> Mission:
-    """Load a mission file; the mission formats module reads every format once it is there."""
-    try:
-        formats = importlib.import_module("weed_core.mission.formats")
-    except ImportError:
-        formats = None
-    if formats is not None and hasattr(formats, "load_mission"):
-        mission: Mission = formats.load_mission(path)
-        return mission
-    return Mission.model_validate_json(Path(path).read_bytes())
 
 
 class ProgressBar:
@@ -71,12 +57,9 @@ def run(args: argparse.Namespace) -> int:
     from weed_core.sim import run as simulate
 
     try:
-        mission = load(args.mission)
-    except FileNotFoundError:
-        print(f"error: {args.mission}: no such file", file=sys.stderr)
-        return 2
-    except (ValidationError, ValueError) as exc:
-        print(f"error: {args.mission}: {exc}", file=sys.stderr)
+        mission = load_mission(args.mission)
+    except MissionError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     recorder = None
     if args.out:

@@ -7,10 +7,10 @@ internals.
 
 from __future__ import annotations
 
-import importlib
 from typing import Any, Protocol
 
 from weed_core.robot.config import RobotConfig
+from weed_core.robot.drive import Robot
 
 
 class DriveLike(Protocol):
@@ -35,7 +35,5 @@ class DriveLike(Protocol):
 
 def make_robot(config: RobotConfig, x_m: float, y_m: float, yaw_rad: float) -> DriveLike:
     """Build the robot at a pose with its modules straight."""
-    # Imported by name so this module loads before the robot core's drive is merged.
-    drive = importlib.import_module("weed_core.robot.drive")
-    robot: DriveLike = drive.Robot(config, x_m, y_m, yaw_rad)
+    robot: DriveLike = Robot(config, x_m, y_m, yaw_rad)
     return robot
