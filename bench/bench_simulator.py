@@ -8,6 +8,9 @@ Runs the finale (missions/mod-finale.* when present, else a synthetic 2 x 2 km f
   simulated hour;
 - peak resident memory of the process (``resource.getrusage``).
 
+The factor is given per wall second and per CPU second of this process: on a loaded machine
+the second is the steadier figure (the load average is printed too).
+
 Targets (issue 4): >= 1000x real time, < 300 MB peak, < 20 MB of log per simulated hour.
 Usage: ``python bench/bench_simulator.py [--profile]``.
 """
@@ -54,7 +57,7 @@ def main() -> int:
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
     mission, source = load_finale()
-    print(f"mission: {source}")
+    print(f"mission: {source}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     if args.profile:
         import cProfile
         import pstats
@@ -67,14 +70,15 @@ def main() -> int:
         ("NullRecorder", NullRecorder()),
         ("MemoryRecorder", MemoryRecorder()),
     ):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = run(mission, seed=args.seed, recorder=rec)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         s = r.summary
         print(
             f"{label:15s} {s['status']}/{s['reason']} sim {s['sim_time_s']:.0f} s, "
             f"wall {wall:.2f} s: "
             f"RTF {s['sim_time_s'] / wall:.0f}x ({wall / r.steps * 1e6:.1f} us/step), "
+            f"per CPU s {s['sim_time_s'] / cpu:.0f}x, "
             f"switches {len(s['route_switches'])}, targets {len(s['targets_identified'])}, "
             f"peak {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s"
         )
