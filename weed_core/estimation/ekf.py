@@ -78,7 +78,8 @@ class PoseFilter:
         gx, gy = (c * vx - s * vy) * dt_s, (s * vx + c * vy) * dt_s
         self.x += gx
         self.y += gy
-        self.yaw = wrap_pi(self.yaw + w * dt_s)
+        yaw = self.yaw + w * dt_s
+        self.yaw = wrap_pi(yaw) if (yaw > math.pi or yaw < -math.pi) else yaw
         a, b = -gy, gx  # d(x, y)/d(yaw) over the step
         p02, p12, p22 = self.p02, self.p12, self.p22
         q = self.qp * (math.hypot(vx, vy) + 0.05) * dt_s

@@ -25,6 +25,7 @@ K_MIN = 0.2  # the sonar speed scale never falls below this while a leg runs
 AVOID_SPEED_MPS = 0.5  # avoidance moves are slow: they happen next to something
 SCAN_ALIGN_TOL_RAD = math.radians(2.0)
 FRONT_HALF_ANGLE_RAD = math.radians(80.0)  # sonars this far off the travel direction count
+K_TRAVEL_TOL_RAD = math.radians(3.0)  # k is recomputed when travel or body turn this much
 
 Emit = Callable[[EventKind, str, int, dict[str, Any]], None]
 
@@ -98,6 +99,8 @@ class Executive:
         self.scan_start_yaw: float | None = None
         self.scan_prev_yaw = 0.0
         self._cmd = Command()
+        self._k_key: tuple[int, float, float] = (-2, 0.0, 0.0)
+        self._k_val: tuple[float, float] = (1.0, math.inf)
 
     # --- helpers --------------------------------------------------------------------------
 
@@ -124,6 +127,8 @@ class Executive:
     def _sonar_k(self, ranges: list[float | None], yaw: float) -> tuple[float, float]:
         """Return (k, nearest range ahead) from the sonars facing the travel direction."""
         near = math.inf
+        if not any(r is not None for r in ranges):
+            return 1.0, near
         for b, r in zip(self.bearings, ranges, strict=True):
             if r is not None and r < near:
                 off = wrap_pi(yaw + b - self.travel_rad)
@@ -243,8 +248,13 @@ class Executive:
         ranges: list[float | None],
         derate: float,
         dt: float,
+        sonar_version: int = -1,
     ) -> Command:
-        """Return the command for this step from the estimate and the latest sonar ranges."""
+        """Return the command for this step from the estimate and the latest sonar ranges.
+
+        ``sonar_version`` counts rangings: while it and the travel direction stay the same,
+        the sonar speed scale of the previous step still holds (pass -1 to always recompute).
+        """
         cmd = self._cmd  # one object reused: the runner reads it before the next step
         cmd.frame_scan_id = None
         mode = self.mode
@@ -256,7 +266,16 @@ class Executive:
         wx = wy = w = 0.0
         k = 1.0
         if mode == "leg":
-            k, near = self._sonar_k(ranges, yaw)
+            key = self._k_key
+            if (
+                sonar_version < 0
+                or sonar_version != key[0]
+                or abs(self.travel_rad - key[1]) > K_TRAVEL_TOL_RAD
+                or abs(yaw - key[2]) > K_TRAVEL_TOL_RAD
+            ):
+                self._k_val = self._sonar_k(ranges, yaw)
+                self._k_key = (sonar_version, self.travel_rad, yaw)
+            k, near = self._k_val
             if k < 1.0 and not self.slowed:
                 self.emit("sonar_slow", f"obstacle at {near:.2f} m", 1, {"range_m": near})
             self.slowed = k < 1.0

@@ -33,11 +33,23 @@ class HeadingControl:
         self._hold = (
             compass_deg_to_enu_rad(mode.heading_deg) if isinstance(mode, HeadingHold) else 0.0
         )
+        self._fixed: float | None = None
+        if isinstance(mode, HeadingAlongTrack):
+            self._fixed = wrap_pi(track_rad - math.radians(mode.offset_deg))
+        elif isinstance(mode, HeadingHold):
+            self._fixed = self._hold
 
     def command(
         self, t_leg_s: float, dt_s: float, x_m: float, y_m: float, yaw_rad: float, max_w: float
     ) -> float:
         """Return the yaw-rate command (rad/s CCW) for this step."""
+        fixed = self._fixed
+        if fixed is not None:  # along_track and hold: a constant target over the leg
+            e = fixed - yaw_rad
+            if e > math.pi or e < -math.pi:
+                e = wrap_pi(e)
+            w = YAW_GAIN_PER_S * e
+            return max_w if w > max_w else (-max_w if w < -max_w else w)
         m = self.mode
         ff = 0.0
         if isinstance(m, HeadingAlongTrack):

@@ -40,4 +40,6 @@ class Gyro:
 
     def measure(self, w_radps: float) -> float:
         """Return the measured rate."""
-        return w_radps + self.bias + self.sigma * self.noise.normal()
+        if not self.noise.enabled:
+            return w_radps
+        return w_radps + self.bias + self.sigma * self.noise.buffer(1).pop()

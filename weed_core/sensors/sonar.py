@@ -35,6 +35,7 @@ class SonarRing:
         self.next_index = 0
         self.next_t_s = 0.0
         self.last_m: list[float | None] = [None] * n  # latest range of each sensor
+        self.version = 0  # counts rangings, so readers can tell when last_m changed
 
     def due(self, t_s: float) -> bool:
         """Whether a ranging completes by ``t_s``."""
@@ -51,12 +52,17 @@ class SonarRing:
         a = yaw_rad + b
         ca, sa = math.cos(a), math.sin(a)
         ox, oy = x_m + MOUNT_RADIUS_M * ca, y_m + MOUNT_RADIUS_M * sa
+        cfg = self.cfg
+        if cache.count == 0 or cache.clearance_bound(ox, oy) > cfg.max_range_m:
+            self.last_m[i] = None
+            self.version += 1
+            return i, b, None
         cos_d = [ca * c - sa * s for c, s in zip(self._co, self._so, strict=True)]
         sin_d = [sa * c + ca * s for c, s in zip(self._co, self._so, strict=True)]
-        cfg = self.cfg
         hit = cast_rays(cache, ox, oy, cos_d, sin_d, cfg.max_range_m)
         if hit is not None:
             hit += cfg.noise_sigma_m * self.noise.normal()
             hit = min(max(hit, cfg.min_range_m), cfg.max_range_m)
         self.last_m[i] = hit
+        self.version += 1
         return i, b, hit

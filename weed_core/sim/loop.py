@@ -146,6 +146,7 @@ class Loop:
         frame_every = max(1, round(MOVING_FRAME_PERIOD_S / dt))
         has_hazards = bool(world.hazards)
         has_sonar = cfg.sonar.count > 0
+        refresh2 = cache.refresh_m * cache.refresh_m
         thermal_every = max(1, round(THERMAL_PERIOD_S / dt))
         thermal_dt = thermal_every * dt
         body_r = self.body_radius_m
@@ -185,7 +186,7 @@ class Loop:
                 if rec is not None:
                     rec.sonar(SonarReading(t, idx, bearing, rng))
             # --- executive -------------------------------------------------------------
-            cmd = ex.step(t, est.x, est.y, est.yaw, last_ranges, derate, dt)
+            cmd = ex.step(t, est.x, est.y, est.yaw, last_ranges, derate, dt, sonar.version)
             if cmd.frame_scan_id is not None:
                 self._frame(x, y, yaw, cmd.frame_scan_id)
             elif i % frame_every == 0 and cmd.mode in ("leg", "avoid"):
@@ -200,8 +201,12 @@ class Loop:
             # --- robot -----------------------------------------------------------------
             robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, thermal=False)
             nx, ny = plant.x_m, plant.y_m
-            cache.update(nx, ny)
-            bound = cache.clearance_bound(nx, ny)
+            ddx, ddy = nx - cache.cx, ny - cache.cy
+            moved2 = ddx * ddx + ddy * ddy
+            if moved2 > refresh2:
+                cache.update(nx, ny)
+                moved2 = 0.0
+            bound = cache.nearest_m - math.sqrt(moved2)  # lower bound on the clearance
             if bound < watch and (bound < body_r + 0.1 or i % state_every == 0):
                 d = cache.distance(nx, ny)
                 if d < body_r:  # the robot cannot enter an obstacle: it stops at the boundary
