@@ -109,6 +109,7 @@ class Loop:
         self.emit(kind, msg, level, {"reason": reason})
 
     def _frame(self, x: float, y: float, yaw: float, scan_id: str | None) -> None:
+        yaw = math.remainder(yaw, math.tau)  # the plant's yaw keeps counting turns
         seen = self.camera.look(x, y, yaw)
         for tid in seen:
             if tid not in self.identified:
