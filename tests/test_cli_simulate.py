@@ -64,3 +64,25 @@ def test_simulate_bad_file_names_the_problem(
     assert "bad.json" in err and "lat" in err
     assert main(["simulate", str(tmp_path / "missing.json")]) == 2
     assert "missing.json" in capsys.readouterr().err
+
+
+def test_simulate_out_writes_a_log_that_reads_back(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    runlog = pytest.importorskip("weed_core.runlog")
+    if not hasattr(runlog, "McapRecorder"):
+        pytest.skip("weed_core.runlog.McapRecorder is not merged yet")
+    from mcap.reader import make_reader
+
+    m = mission([route("p", [(0, 0), (30, 0)])], name="cli-log")
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+    log = tmp_path / "run.mcap"
+    assert main(["simulate", str(path), "--out", str(log), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    with log.open("rb") as f:
+        topics = {ch.topic for ch in make_reader(f).get_summary().channels.values()}
+    assert len(topics) >= 4
+    data = runlog.read_run(log)
+    assert len(data.t_s) > 100 and len(data.gps_t_s) > 100
+    assert data.info.summary["status"] == summary["status"] == "completed"

@@ -73,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
         result = simulate(mission, seed=args.seed, recorder=recorder, progress=bar)
     finally:
         bar.close()
+        close = getattr(recorder, "close", None)
+        if close is not None:  # after end() this does nothing; after a crash it seals the log
+            close()
     s = result.summary
     if args.json:
         print(json.dumps(s))
