@@ -273,3 +273,53 @@ def test_progress_callback_and_cancel() -> None:
     assert result.reason == "cancelled"
     assert len(calls) >= 4 and all(0.0 <= f <= 1.0 for f, _ in calls)
     assert [t for _, t in calls] == sorted(t for _, t in calls)
+
+
+def test_spin_heading_turns_the_body_while_it_travels_straight() -> None:
+    m = mission(
+        [route("p", [(0, 0), (40, 0)], heading={"mode": "spin", "rate_deg_s": 45})],
+        settings={"perfect_sensing": True},
+    )
+    s, rec = _run(m)
+    d = from_memory(rec)
+    mid = (d.x_m > 10) & (d.x_m < 30)
+    turned = np.unwrap(d.yaw_rad[mid])
+    rate = np.polyfit(d.t_s[mid], turned, 1)[0]
+    assert s["status"] == "completed"
+    assert math.isclose(rate, -math.radians(45), rel_tol=0.05)  # clockwise, as in the file
+    assert np.max(np.abs(d.y_m[mid])) < 0.5  # the centroid still runs along the line
+
+
+def test_look_at_keeps_the_camera_on_the_point() -> None:
+    poi = _ll(20, 20)
+    m = mission(
+        [route("p", [(0, 0), (40, 0)], heading={"mode": "look_at", **poi})],
+        settings={"perfect_sensing": True},
+    )
+    _, rec = _run(m)
+    d = from_memory(rec)
+    mid = (d.x_m > 5) & (d.x_m < 35)
+    bearing = np.arctan2(20 - d.y_m[mid], 20 - d.x_m[mid])
+    err = np.angle(np.exp(1j * (d.yaw_rad[mid] - bearing)))
+    # Passing the point, travel swings through 90 deg off the body x axis and the modules
+    # flip (+-90 deg limit): a short wobble of the body, as the real robot has.
+    assert np.degrees(np.percentile(np.abs(err), 90)) < 3.0
+    assert np.degrees(np.max(np.abs(err))) < 30.0
+
+
+def test_pan_swings_the_body_about_the_track() -> None:
+    m = mission(
+        [
+            route(
+                "p",
+                [(0, 0), (60, 0)],
+                heading={"mode": "pan", "amplitude_deg": 40, "period_s": 10},
+            )
+        ],
+        settings={"perfect_sensing": True},
+    )
+    _, rec = _run(m)
+    d = from_memory(rec)
+    mid = (d.x_m > 10) & (d.x_m < 50)
+    yaw = np.degrees(d.yaw_rad[mid])
+    assert 30 < yaw.max() < 45 and -45 < yaw.min() < -30

@@ -32,6 +32,8 @@ class Camera:
             ang = math.atan2(t.size_m / 2.0, d) if d > 0 else math.pi
             if abs(wrap_pi(math.atan2(dy, dx) - yaw_rad)) > half + ang:
                 continue
-            if self.world.line_of_sight(x_m, y_m, t.x_m, t.y_m):
+            # Sight ends at the target's near side, so a truck parked against a wall still shows.
+            f = max(0.0, 1.0 - (t.size_m / 2.0) / d) if d > 0 else 0.0
+            if self.world.line_of_sight(x_m, y_m, x_m + f * dx, y_m + f * dy):
                 seen.append(t.id)
         return tuple(seen)

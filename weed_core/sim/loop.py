@@ -247,7 +247,8 @@ class Loop:
                 if inside != inside_fence:
                     inside_fence = inside
                     if not inside:
-                        self.emit("geofence_breach", "left the geofence", ERROR, {})
+                        pos = {"x_m": round(x, 2), "y_m": round(y, 2)}
+                        self.emit("geofence_breach", "left the geofence", ERROR, pos)
             i += 1
             self.steps = i
             if i % state_every == 0:
