@@ -167,10 +167,12 @@ class Loop:
             self.t = t
             # --- sensors and estimator ---------------------------------------------------
             tw = plant.twist
+            gyro_w = tw.w_radps
             if not perfect:
                 v = plant.wheel_speeds_mps
                 ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
-                est.predict(ovx, ovy, ow, gyro.measure(tw.w_radps), dt)
+                gyro_w = gyro.measure(gyro_w)
+                est.predict(ovx, ovy, ow, gyro_w, dt)
             if t + 1e-9 >= gps.next_t_s:
                 gx, gy = gps.measure(t, x, y)
                 est.update_gps(gx, gy)
@@ -181,7 +183,7 @@ class Loop:
                 cy = compass.measure(yaw)
                 est.update_compass(cy)
                 if rec is not None:
-                    rec.compass(CompassReading(t, cy, tw.w_radps))
+                    rec.compass(CompassReading(t, cy, gyro_w))
             while has_sonar and t + 1e-9 >= sonar.next_t_s:
                 idx, bearing, rng = sonar.fire(cache, x, y, yaw)
                 if rec is not None:
