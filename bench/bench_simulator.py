@@ -82,6 +82,27 @@ def main() -> int:
             f"switches {len(s['route_switches'])}, targets {len(s['targets_identified'])}, "
             f"peak {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s"
         )
+    # Where the time goes: the robot core's drive step, timed inside one more run.
+    from weed_core.robot.drive import Robot
+
+    inner = Robot.step
+    spent = [0.0]
+
+    def timed(self: Robot, *a: object, **k: object) -> object:
+        t = time.process_time()  # CPU time: the machine may be busy with other work
+        out = inner(self, *a, **k)  # type: ignore[arg-type]
+        spent[0] += time.process_time() - t
+        return out
+
+    Robot.step = timed  # type: ignore[method-assign]
+    c0 = time.process_time()
+    r = run(mission, seed=args.seed)
+    cpu = time.process_time() - c0
+    Robot.step = inner  # type: ignore[method-assign]
+    print(
+        f"split           robot core drive {spent[0] / r.steps * 1e6:.1f} us/step, "
+        f"everything else {(cpu - spent[0]) / r.steps * 1e6:.1f} us/step (CPU time)"
+    )
     runlog = importlib.import_module("weed_core.runlog")
     if hasattr(runlog, "McapRecorder"):
         with tempfile.TemporaryDirectory() as d:

@@ -323,3 +323,16 @@ def test_pan_swings_the_body_about_the_track() -> None:
     mid = (d.x_m > 10) & (d.x_m < 50)
     yaw = np.degrees(d.yaw_rad[mid])
     assert 30 < yaw.max() < 45 and -45 < yaw.min() < -30
+
+
+def test_drivers_that_cannot_shed_heat_shut_down_and_end_the_run_overheated() -> None:
+    # Graded derating normally holds the drivers below shutdown (the speed, and so the current,
+    # falls with each step). Drivers with almost no cooling (thermal resistance 120 K/W against
+    # 14) overheat even at the lowest step; the small heat capacity makes it take a minute.
+    hot = {"thermal": {"heat_capacity_jpk": 1.0, "thermal_resistance_kpw": 120.0}}
+    m = mission([route("p", [(0, 0), (800, 0)], speed="maximum")], settings={"robot": hot})
+    s, rec = _run(m)
+    assert (s["status"], s["reason"]) == ("failed", "overheated"), s
+    kinds = [e.kind for e in rec.events]
+    assert "shutdown" in kinds and kinds.index("derate") < kinds.index("shutdown")
+    assert s["peak_driver_temp_c"] >= 110.0
