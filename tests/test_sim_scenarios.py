@@ -336,3 +336,19 @@ def test_drivers_that_cannot_shed_heat_shut_down_and_end_the_run_overheated() ->
     kinds = [e.kind for e in rec.events]
     assert "shutdown" in kinds and kinds.index("derate") < kinds.index("shutdown")
     assert s["peak_driver_temp_c"] >= 110.0
+
+
+def test_header_carries_mission_config_seed_and_map() -> None:
+    m = mission([route("p", [(0, 0), (10, 0)])], name="header")
+    rec = MemoryRecorder()
+    run(m, seed=11, recorder=rec)
+    h = rec.header
+    assert h is not None and h.seed == 11 and h.mission["name"] == "header"
+    assert h.robot_config["control_rate_hz"] == 50.0
+    assert h.mission_geojson is not None
+    roles = {f["properties"]["role"] for f in h.mission_geojson["features"]}
+    assert "route" in roles
+    # time order of everything streamed
+    times = [s.t_s for s in rec.states]
+    assert times == sorted(times) and rec.events[0].kind == "mission_start"
+    assert rec.events[-1].kind == "mission_end"

@@ -15,6 +15,7 @@ from typing import Any
 
 from weed_core.estimation.ekf import PoseFilter, TruthEstimator
 from weed_core.geo import LocalFrame
+from weed_core.mission.formats.geojson import to_feature_collection
 from weed_core.mission.model import Mission
 from weed_core.nav.executive import Executive
 from weed_core.nav.routes import local_routes
@@ -122,6 +123,7 @@ def run(
                 seed=seed,
                 origin_lat=mission.origin.lat,
                 origin_lon=mission.origin.lon,
+                mission_geojson=to_feature_collection(mission),
                 extra={"perfect_sensing": perfect, "control_rate_hz": cfg.control_rate_hz},
             )
         )
