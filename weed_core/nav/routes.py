@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from weed_core.geo import LocalFrame
@@ -56,7 +57,7 @@ def rejoin_index(
     x_m: float,
     y_m: float,
     blocked_xy: tuple[float, float] | None,
-    path_clear: object,
+    path_clear: Callable[[float, float, float, float], bool],
 ) -> int:
     """Pick where to join a backup route from (x, y).
 
@@ -64,7 +65,7 @@ def rejoin_index(
     not lie towards the goal that just stalled (within 60 deg of it: the robot has learnt that
     way is shut). Falls back to the nearest waypoint, then to the route's start.
     """
-    clear = path_clear if callable(path_clear) else (lambda *_: True)
+    clear = path_clear
     bad_dir = None
     if blocked_xy is not None:
         bad_dir = math.atan2(blocked_xy[1] - y_m, blocked_xy[0] - x_m)
