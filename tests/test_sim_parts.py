@@ -109,3 +109,21 @@ def test_pose_filter_converges_on_a_straight_run() -> None:
     assert abs(f.yaw - yaw) < math.radians(3)
     assert f.sigma_pos_m < 2.0
     assert f.p00 > 0 and f.p11 > 0 and f.p22 > 0
+
+
+def test_rejoin_skips_the_stalled_direction_and_known_obstacles() -> None:
+    from weed_core.mission.model import HeadingAlongTrack
+    from weed_core.nav.routes import LocalRoute, LocalWaypoint, rejoin_index
+
+    def wp(x: float, y: float) -> LocalWaypoint:
+        return LocalWaypoint(x, y, "", 0.0, None, HeadingAlongTrack(), 0.8)
+
+    # backup waypoints: just past the fence (east), to the south, further south-west
+    r = LocalRoute(1, "b", HeadingAlongTrack(), 0.8, (wp(20, 0), wp(0, -30), wp(-10, -50)))
+    goal = (50.0, 0.0)  # the primary's waypoint that could not be reached, to the east
+    assert rejoin_index(r, 0, 0, goal, lambda *_: True) == 1
+    # a known building between here and the southern waypoint: take the south-western one
+    blocked_south = lambda x0, y0, x1, y1: not (x1 == 0 and y1 == -30)  # noqa: E731
+    assert rejoin_index(r, 0, 0, goal, blocked_south) == 2
+    # nothing else acceptable: fall back to the nearest
+    assert rejoin_index(r, 0, 0, goal, lambda *_: False) == 0
