@@ -26,6 +26,7 @@ log = logging.getLogger("weed.jobs")
 DEFAULT_TASK = "app.worker:simulate"
 # Progress is written to SQLite at most this often per run (SSE watchers get every update).
 DB_PROGRESS_INTERVAL_S = 0.5
+INTERRUPTED_MESSAGE = "the service stopped before the run finished"
 
 
 class QueueFullError(Exception):
@@ -108,7 +109,7 @@ class JobRunner:
                 self.store.finish_run_if_active,
                 run_id,
                 "interrupted",
-                error="the service stopped before the run finished",
+                error=INTERRUPTED_MESSAGE,
             )
             self._set(run_id, status="interrupted")
         self._queue.put(("stop",))
@@ -192,6 +193,7 @@ class JobRunner:
                     self._pool = self._new_pool()
         if self._closing and status != "completed":
             status = "interrupted"
+            fields = {"error": INTERRUPTED_MESSAGE}
         fields = {k: v for k, v in fields.items() if v is not None}
         await asyncio.to_thread(self.store.finish_run_if_active, run_id, status, **fields)
         self._set(

@@ -12,7 +12,7 @@ from fastapi.staticfiles import StaticFiles
 
 from app.errors import install_handlers
 from app.examples import load_examples
-from app.jobs import DEFAULT_TASK, JobRunner
+from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.routers import health, missions, runs, static
 from app.settings import Settings
@@ -22,7 +22,7 @@ from weed_core import __version__
 log = logging.getLogger("weed.app")
 
 
-def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) -> FastAPI:
+def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app; the store opens and the workers start when it starts serving."""
     settings = settings or Settings()
     data_dir = settings.data_dir.resolve()
@@ -38,7 +38,9 @@ def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) ->
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
-        jobs = JobRunner(store, workers=settings.workers, queue_size=settings.queue_size, task=task)
+        jobs = JobRunner(
+            store, workers=settings.workers, queue_size=settings.queue_size, task=settings.job_task
+        )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         try:

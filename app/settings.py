@@ -33,6 +33,11 @@ class Settings(BaseSettings):
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
+    job_task: str = Field(
+        "app.worker:simulate",
+        description="the job a run executes, 'module:function' (fn(spec, progress, cancel))",
+    )
+
     tile_url: str = Field("", description="online imagery template, e.g. https://.../{z}/{x}/{y}")
     replay_port: int = Field(8080, ge=1, le=65535, description="port of the 3D replay (viser)")
     replay_url: str = Field("", description="full replay URL; empty: http://<host>:<replay_port>")

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import importlib
 import inspect
+import os
+import threading
 import time
 from collections.abc import Callable
 from multiprocessing.queues import Queue
@@ -20,6 +22,7 @@ ProgressFn = Callable[[float, float], None]
 
 _queue: Queue[tuple[Any, ...]] | None = None
 _flags: SynchronizedArray[Any] | None = None
+_parent_pid: int | None = None
 
 # Progress is relayed at most this often per run: the browser needs a few updates a second.
 PROGRESS_INTERVAL_S = 0.2
@@ -27,8 +30,21 @@ PROGRESS_INTERVAL_S = 0.2
 
 def init_worker(queue: Queue[tuple[Any, ...]], flags: SynchronizedArray[Any]) -> None:
     """Pool initializer: keep the relay queue and the cancel flags."""
-    global _queue, _flags
-    _queue, _flags = queue, flags
+    global _queue, _flags, _parent_pid
+    _queue, _flags, _parent_pid = queue, flags, os.getppid()
+    threading.Thread(target=_exit_with_parent, name="weed-orphan-check", daemon=True).start()
+
+
+def _exit_with_parent() -> None:
+    """Exit once the service is gone (killed), so no simulation outlives it.
+
+    An idle worker would otherwise wait for work forever: it holds both ends of the pool's
+    queues, so it never sees the parent's end close.
+    """
+    while True:
+        time.sleep(1.0)
+        if os.getppid() != _parent_pid:
+            os._exit(0)
 
 
 def warm_up() -> bool:
@@ -48,7 +64,9 @@ class CancelFlag:
         self.slot = slot
 
     def is_set(self) -> bool:
-        """Whether a cancel was requested."""
+        """Whether a cancel was requested, or the service died and nobody waits for the run."""
+        if _parent_pid is not None and os.getppid() != _parent_pid:
+            return True
         return _flags is not None and bool(_flags[self.slot])
 
     def __call__(self) -> bool:

@@ -2,17 +2,19 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import re
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Header, Query, Response, UploadFile
+from fastapi import APIRouter, Body, Header, Query, Request, Response
 from pydantic import ValidationError
 
-from app import missionio
-from app.deps import StoreDep
+from app import missionio, runfiles
+from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found, problems_from_errors
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
+from app.uploads import multipart_openapi, receive_upload
 from weed_core.mission import Mission
 
 router = APIRouter(prefix="/api/missions", tags=["missions"])
@@ -125,19 +127,33 @@ def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
     }
 
 
-@router.post("/import", status_code=201)
-async def import_mission(file: UploadFile, store: StoreDep, response: Response) -> dict[str, Any]:
+@router.post(
+    "/import",
+    status_code=201,
+    openapi_extra=multipart_openapi(
+        "a mission file: .mission.json, .geojson, .plan, .waypoints, .gpx, .kml or .kmz"
+    ),
+)
+async def import_mission(
+    request: Request, store: StoreDep, settings: SettingsDep, response: Response
+) -> dict[str, Any]:
     """Create a mission from an uploaded file in any supported format."""
-    filename = file.filename or "upload"
-    data = await file.read()
+    upload = await receive_upload(request, settings.data_dir / "tmp")
+    filename = upload.filename
+    try:
+        data = await asyncio.to_thread(upload.path.read_bytes)
+    finally:
+        upload.discard()
     if not data:
         raise ApiError(
             400,
             f"{filename} is empty",
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
-    mission = missionio.read_upload(data, filename)
-    row = store.create_mission(missionio.mission_json(mission), source=filename)
+    mission = await asyncio.to_thread(missionio.read_upload, data, filename)
+    row = await asyncio.to_thread(
+        store.create_mission, missionio.mission_json(mission), source=filename
+    )
     response.headers["ETag"] = etag(row.id, row.revision)
     return mission_payload(row, mission)
 
@@ -171,8 +187,14 @@ def save_mission(
 
 
 @router.delete("/{mission_id}")
-def delete_mission(mission_id: str, store: StoreDep, if_match: IfMatch = None) -> dict[str, Any]:
-    """Delete a mission with its revisions and runs (If-Match optional)."""
+def delete_mission(
+    mission_id: str,
+    store: StoreDep,
+    jobs: JobsDep,
+    settings: SettingsDep,
+    if_match: IfMatch = None,
+) -> dict[str, Any]:
+    """Delete a mission with its revisions, runs and run logs (If-Match optional)."""
     expected = _expected_revision(mission_id, if_match, store) if if_match else None
     try:
         runs = store.delete_mission(mission_id, expected)
@@ -180,6 +202,11 @@ def delete_mission(mission_id: str, store: StoreDep, if_match: IfMatch = None) -
         raise not_found("mission", mission_id) from None
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected or 0) from None
+    for run_id in runs:
+        jobs.cancel(run_id)
+        path = settings.runs_dir / f"{run_id}.mcap"
+        runfiles.forget(path)
+        path.unlink(missing_ok=True)
     return {"id": mission_id, "deleted": True, "runs_deleted": runs}
 
 

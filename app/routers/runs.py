@@ -2,20 +2,24 @@
 
 from __future__ import annotations
 
+import asyncio
 import json
 import secrets
 from collections.abc import AsyncIterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Request
+from fastapi import APIRouter, Body, Query, Request
 from fastapi.responses import FileResponse, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 
+from app import runfiles, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
 from app.settings import Settings
-from app.store import NotFoundError, Store
+from app.store import NotFoundError, Store, new_id, now_iso
+from app.uploads import Upload, multipart_openapi, receive_upload
+from weed_core.runlog import RunData
 
 router = APIRouter(prefix="/api", tags=["runs"])
 
@@ -147,3 +151,128 @@ def download_log(run_id: str, store: StoreDep, settings: SettingsDep) -> FileRes
         media_type="application/octet-stream",
         filename=f"weed-run-{run_id}.mcap",
     )
+
+
+MaxPoints = Annotated[int, Query(ge=2, le=200_000, description="decimate to at most this many")]
+
+
+def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, Any], RunData]:
+    run = _run(store, run_id)
+    path = log_path(settings, run_id)
+    if not path.is_file():
+        raise ApiError(404, f"run {run_id!r} ({run['status']}) has no log")
+    try:
+        return run, runfiles.load_run(path)
+    except ApiError:
+        raise
+    except Exception as exc:
+        raise ApiError(422, f"the log of run {run_id!r} cannot be read: {exc}") from exc
+
+
+def _mission_of(store: Store, run: dict[str, Any]) -> dict[str, Any] | None:
+    if not run.get("mission_id"):
+        return None
+    try:
+        if run.get("mission_revision"):
+            return store.get_revision(run["mission_id"], int(run["mission_revision"]))
+        return store.get_mission(run["mission_id"]).body
+    except NotFoundError:
+        return None
+
+
+@router.get("/runs/{run_id}/trajectory")
+def trajectory(
+    run_id: str,
+    store: StoreDep,
+    settings: SettingsDep,
+    tolerance_m: Annotated[float, Query(gt=0, le=1000)] = runviews.DEFAULT_TOLERANCE_M,
+) -> dict[str, Any]:
+    """GeoJSON: the simplified track, the planned routes and the events as points."""
+    run, data = _run_data(store, settings, run_id)
+    return runviews.trajectory_geojson(data, _mission_of(store, run), tolerance_m)
+
+
+@router.get("/runs/{run_id}/series")
+def series(
+    run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 2000
+) -> dict[str, Any]:
+    """Speed, module angles, driver temperatures, derating and k over time, for the plots."""
+    _, data = _run_data(store, settings, run_id)
+    return runviews.series(data, max_points)
+
+
+@router.get("/runs/{run_id}/track")
+def track(
+    run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 5000
+) -> dict[str, Any]:
+    """Time, latitude, longitude and yaw, for the time slider."""
+    _, data = _run_data(store, settings, run_id)
+    return runviews.track(data, max_points)
+
+
+@router.post(
+    "/runs/import",
+    status_code=201,
+    openapi_extra=multipart_openapi(
+        "an MCAP run log (from the simulator or a robot)",
+        {"mission_id": "optional: list the run under this mission"},
+    ),
+)
+async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
+    """Store an uploaded MCAP log as a run with status ``imported`` that replays like any run."""
+    upload = await receive_upload(request, settings.data_dir / "tmp")
+    try:
+        mission_id = upload.fields.get("mission_id") or None
+        if mission_id is not None:
+            try:
+                await asyncio.to_thread(store.current_revision, mission_id)
+            except NotFoundError:
+                raise not_found("mission", mission_id) from None
+        if upload.size == 0:
+            raise _bad_log(upload.filename, "the file is empty")
+        try:
+            data = await asyncio.to_thread(runfiles.read_log, upload.path)
+        except ApiError:
+            raise
+        except Exception as exc:
+            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
+        if len(data.t_s) == 0 and len(data.gps_t_s) == 0:
+            raise _bad_log(upload.filename, "the log has no poses and no GPS fixes")
+        ident = new_id()
+        dest = log_path(settings, ident)
+        upload.path.replace(dest)
+    finally:
+        upload.discard()
+    run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
+    return run
+
+
+def _bad_log(filename: str, message: str) -> ApiError:
+    return ApiError(
+        422,
+        f"{filename} is not a readable run log: {message}",
+        problems=[{"file": filename, "item": "", "field": "", "message": message}],
+    )
+
+
+def _insert_imported(
+    store: Store, ident: str, mission_id: str | None, upload: Upload, data: RunData
+) -> dict[str, Any]:
+    store.create_run(
+        mission_id,
+        None,
+        data.info.seed,
+        status="imported",
+        source=data.info.source,
+        name=upload.filename,
+        ident=ident,
+    )
+    store.update_run(
+        ident,
+        progress=1.0,
+        sim_time_s=data.duration_s,
+        started_at=now_iso(),
+        finished_at=now_iso(),
+        summary=data.info.summary,
+    )
+    return store.get_run(ident)

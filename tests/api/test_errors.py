@@ -151,9 +151,21 @@ def test_oversize_upload_is_413(client: httpx.Client) -> None:
 
 
 def test_import_without_a_file_is_422_naming_the_field(client: httpx.Client) -> None:
-    r = client.post("/api/missions/import", data={"other": "x"})
+    r = client.post("/api/missions/import", files={"other": (None, "x")})
     assert r.status_code == 422
     assert "file" in json.dumps(_detail(r))
+
+
+def test_import_that_is_not_multipart_is_415(client: httpx.Client) -> None:
+    r = client.post("/api/missions/import", data={"file": "x"})
+    assert r.status_code == 415
+    assert "multipart" in str(_detail(r)["message"])
+
+
+def test_uploads_leave_nothing_behind_in_the_data_folder(server: Server) -> None:
+    with server.client() as c:
+        c.post("/api/missions/import", files={"file": ("x.mission.json", b"{", "text/plain")})
+    assert list((server.data_dir / "tmp").glob("*.part")) == []
 
 
 def test_import_of_a_broken_file_names_the_file(client: httpx.Client) -> None:
