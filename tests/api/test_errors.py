@@ -186,7 +186,7 @@ def test_import_of_an_invalid_mission_names_item_and_field(client: httpx.Client)
     assert r.status_code == 422
     p = _detail(r)["problems"][0]  # type: ignore[index]
     assert p["file"] == "bad.mission.json"
-    assert p["item"] == "routes[0].waypoints[1]"
+    assert p["item"] == "routes[0] 'primary' waypoints[1]"
     assert p["field"] == "lat"
 
 
