@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Iterable, Sequence
-from typing import Any
+from typing import Any, Final
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
@@ -109,6 +109,29 @@ def summarize(problems: Sequence[dict[str, Any]], what: str) -> str:
     return f"{what} is invalid: {first}{more}"
 
 
+MISSION_BODY: Final = {"x-weed-mission-body": True}
+"""``openapi_extra`` of a route whose body is a mission: its errors are located the way the
+mission file readers locate them (``routes[0] 'primary' waypoints[2]``), from the raw body."""
+
+
+def _mission_body_problems(request: Request, exc: RequestValidationError) -> list[dict[str, Any]]:
+    route = request.scope.get("route")
+    extra = getattr(route, "openapi_extra", None) or {}
+    errors = exc.errors()
+    if not extra.get("x-weed-mission-body") or any(e.get("type") == "json_invalid" for e in errors):
+        return []
+    if not all(tuple(e.get("loc", ()))[:1] == ("body",) for e in errors):
+        return []
+    from app.missionio import validation_problems
+    from weed_core.mission import Mission
+
+    try:
+        Mission.model_validate(exc.body)
+    except ValidationError as again:
+        return validation_problems(again, exc.body)
+    return []
+
+
 def install_handlers(app: FastAPI) -> None:
     """Route every exception to the common error body; nothing escapes as a bare 500."""
 
@@ -123,8 +146,8 @@ def install_handlers(app: FastAPI) -> None:
         return JSONResponse({"detail": body}, status_code=exc.status_code, headers=exc.headers)
 
     @app.exception_handler(RequestValidationError)
-    async def _request_invalid(_: Request, exc: RequestValidationError) -> JSONResponse:
-        problems = problems_from_errors(exc.errors())
+    async def _request_invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
+        problems = _mission_body_problems(request, exc) or problems_from_errors(exc.errors())
         status = 400 if any(p["item"] == "body" and not p["field"] for p in problems) else 422
         body = {"detail": {"message": summarize(problems, "request"), "problems": problems}}
         return JSONResponse(body, status_code=status)

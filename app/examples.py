@@ -33,7 +33,7 @@ def load_examples(store: Store, folder: Path) -> list[str]:
         if store.get_meta(key) is not None:
             continue
         try:
-            mission = missionio.read_upload(path.read_bytes(), path.name)
+            mission = missionio.read_upload(path.read_bytes(), path.name).mission
         except (ApiError, OSError) as exc:
             log.warning("example %s not loaded: %s", path.name, exc)
             continue

@@ -1,47 +1,50 @@
-"""The service's view of missions: parse, check, estimate, import and export.
+"""The service's view of missions: validate, check, estimate, import and export.
 
-The file formats and planner checks live in ``weed_core.mission.formats`` and
-``weed_core.mission.checks``; this module calls them and turns their results and errors into
-JSON-ready dicts. Until those modules are installed, only the native JSON format is read and
-written, and checks and estimates are reported as unavailable rather than as "no warnings".
+File formats live in ``weed_core.mission.formats`` and problems are located by
+``weed_core.mission.errors``, so a mission posted as JSON and one uploaded as a file are
+reported the same way. The planner checks (``weed_core.mission.checks``) are called when
+installed; until then a response says ``available: false`` instead of claiming no warnings.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import importlib
-import json
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Final
 
 from pydantic import BaseModel, ValidationError
 
-from app.errors import ApiError, problems_from_errors, summarize
+from app.errors import ApiError, summarize
 from weed_core.mission import Mission
+from weed_core.mission.errors import MissionError, problems_from_validation
+from weed_core.mission.formats import FORMATS, import_mission, write_mission
 
-EXPORT_FORMATS: Final = ("json", "geojson", "plan", "waypoints", "gpx", "kml", "kmz")
+EXPORT_FORMATS: Final = tuple(FORMATS)
 
 
-def _optional(module: str) -> ModuleType | None:
+def _checks_module() -> ModuleType | None:
     try:
-        return importlib.import_module(module)
+        return importlib.import_module("weed_core.mission.checks")
     except ModuleNotFoundError as exc:
-        if exc.name is not None and module.startswith(exc.name):
+        if exc.name in ("weed_core.mission.checks",):
             return None
         raise
 
 
-def _plain(value: Any) -> Any:
-    """Turn a pydantic model, dataclass or mapping into JSON-ready data."""
+def plain(value: Any) -> Any:
+    """Turn pydantic models, dataclasses, tuples and mappings into JSON-ready data."""
     if isinstance(value, BaseModel):
         return value.model_dump(mode="json")
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {k: _plain(v) for k, v in dataclasses.asdict(value).items()}
+        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
+        return {str(k): plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
+        return [plain(v) for v in value]
+    if isinstance(value, float) and value != value:  # NaN is not JSON
+        return None
     return value
 
 
@@ -52,83 +55,59 @@ def mission_json(mission: Mission) -> dict[str, Any]:
 
 def checks_of(mission: Mission) -> dict[str, Any]:
     """Planner warnings: ``{"warnings": [{item, field, message, lat, lon}], "available"}``."""
-    checks = _optional("weed_core.mission.checks")
+    checks = _checks_module()
     if checks is None:
         return {"warnings": [], "available": False}
-    warnings = [_plain(w) for w in checks.check_mission(mission)]
-    return {"warnings": warnings, "available": True}
+    return {"warnings": plain(list(checks.check_mission(mission))), "available": True}
 
 
 def estimate_of(mission: Mission) -> dict[str, Any] | None:
     """Distance and time estimate against the budget (None until the checks module exists)."""
-    checks = _optional("weed_core.mission.checks")
+    checks = _checks_module()
     if checks is None:
         return None
-    result: dict[str, Any] = _plain(checks.estimate_mission(mission))
+    result: dict[str, Any] = plain(checks.estimate_mission(mission))
     return result
 
 
-def problems_of_error(exc: Exception, filename: str) -> list[dict[str, Any]]:
-    """Problems from a MissionError or a pydantic ValidationError."""
-    if isinstance(exc, ValidationError):
-        return problems_from_errors(exc.errors(), file=filename)
-    problems = getattr(exc, "problems", None)
-    if problems:
-        out = []
-        for p in problems:
-            d = _plain(p)
-            if not isinstance(d, dict):
-                d = {"message": str(p)}
-            d.setdefault("file", filename)
-            d.setdefault("item", "")
-            d.setdefault("field", "")
-            d.setdefault("message", str(p))
-            out.append(d)
-        return out
-    return [{"file": filename, "item": "", "field": "", "message": str(exc)}]
+def problem_dicts(exc: MissionError) -> list[dict[str, Any]]:
+    """The problems of a MissionError as JSON."""
+    return [dataclasses.asdict(p) for p in exc.problems]
 
 
-def _mission_error_type() -> type[Exception] | None:
-    errors = _optional("weed_core.mission.errors")
-    if errors is None:
-        return None
-    t: type[Exception] = errors.MissionError
-    return t
+def validation_problems(
+    exc: ValidationError, data: Any, file: str = "body"
+) -> list[dict[str, Any]]:
+    """Problems of a mission that failed validation, located in ``data`` (the raw JSON)."""
+    return [dataclasses.asdict(p) for p in problems_from_validation(exc, file, data)]
 
 
-def read_upload(data: bytes, filename: str) -> Mission:
-    """Read a mission file in any supported format; ApiError 422 naming item and field."""
-    formats = _optional("weed_core.mission.formats")
-    mission_error = _mission_error_type()
+def validate_body(data: Any) -> Mission:
+    """Validate posted mission JSON; ApiError 422 whose problems name item and field."""
     try:
-        if formats is not None:
-            mission: Mission = formats.read_mission(data, filename)
-            return mission
-        return _read_native(data, filename)
+        return Mission.model_validate(data)
     except ValidationError as exc:
-        problems = problems_of_error(exc, filename)
-        raise ApiError(422, summarize(problems, filename), problems=problems) from exc
-    except Exception as exc:
-        if mission_error is not None and isinstance(exc, mission_error):
-            problems = problems_of_error(exc, filename)
-            raise ApiError(422, summarize(problems, filename), problems=problems) from exc
-        raise
+        problems = validation_problems(exc, data)
+        raise ApiError(422, summarize(problems, "mission"), problems=problems) from exc
 
 
-def _read_native(data: bytes, filename: str) -> Mission:
-    lower = filename.lower()
-    if not lower.endswith(".json"):
-        raise ApiError(
-            415,
-            f"{filename}: only native mission JSON can be read until the formats module lands",
-            problems=[{"file": filename, "item": "", "field": "", "message": "unsupported format"}],
-        )
+@dataclass(frozen=True)
+class Imported:
+    """A mission read from an upload, with what the reader ignored."""
+
+    mission: Mission
+    format: str
+    notes: list[str]
+
+
+def read_upload(data: bytes, filename: str) -> Imported:
+    """Read a mission file in any supported format; ApiError 422 naming file, item, field."""
     try:
-        obj = json.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        problems = [{"file": filename, "item": "", "field": "", "message": f"not JSON: {exc}"}]
-        raise ApiError(400, summarize(problems, filename), problems=problems) from exc
-    return Mission.model_validate(obj)
+        result = import_mission(data, filename)
+    except MissionError as exc:
+        problems = problem_dicts(exc)
+        raise ApiError(422, summarize(problems, filename), problems=problems) from exc
+    return Imported(result.mission, result.format, list(result.notes))
 
 
 @dataclass(frozen=True)
@@ -143,24 +122,12 @@ class Export:
 
 def export(mission: Mission, fmt: str) -> Export:
     """Write the mission in ``fmt``; ApiError 400 for an unknown format."""
-    if fmt not in EXPORT_FORMATS:
+    if fmt not in FORMATS:
         raise ApiError(
             400,
             f"unknown export format {fmt!r}; use one of {', '.join(EXPORT_FORMATS)}",
             formats=list(EXPORT_FORMATS),
         )
-    formats = _optional("weed_core.mission.formats")
-    if formats is None:
-        if fmt != "json":
-            raise ApiError(400, f"export to {fmt} is not available until the formats module lands")
-        text = json.dumps(mission_json(mission), indent=2) + "\n"
-        return Export(text.encode(), "application/json", ".mission.json", [])
-    result = formats.write_mission(mission, fmt)
-    data = result.data.encode() if isinstance(result.data, str) else bytes(result.data)
-    ext = str(result.extension)
-    return Export(
-        data,
-        str(result.media_type),
-        ext if ext.startswith(".") else f".{ext}",
-        [str(d) for d in (result.dropped or [])],
-    )
+    result = write_mission(mission, fmt)
+    ext = result.extension if result.extension.startswith(".") else f".{result.extension}"
+    return Export(bytes(result.data), result.media_type, ext, [str(d) for d in result.dropped])

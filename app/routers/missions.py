@@ -12,7 +12,7 @@ from pydantic import ValidationError
 
 from app import missionio, runfiles
 from app.deps import JobsDep, SettingsDep, StoreDep
-from app.errors import ApiError, not_found, problems_from_errors
+from app.errors import MISSION_BODY, ApiError, not_found
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
 from app.uploads import multipart_openapi, receive_upload
 from weed_core.mission import Mission
@@ -101,7 +101,7 @@ def list_missions(store: StoreDep) -> list[dict[str, Any]]:
     return store.list_missions()
 
 
-@router.post("", status_code=201)
+@router.post("", status_code=201, openapi_extra=MISSION_BODY)
 def create_mission(mission: Mission, store: StoreDep, response: Response) -> dict[str, Any]:
     """Store a new mission (native JSON) as revision 1."""
     row = store.create_mission(missionio.mission_json(mission))
@@ -115,7 +115,7 @@ def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
     try:
         mission = Mission.model_validate(body)
     except ValidationError as exc:
-        problems = problems_from_errors(exc.errors())
+        problems = missionio.validation_problems(exc, body)
         return {"valid": False, "problems": problems, "warnings": [], "estimate": None}
     checks = missionio.checks_of(mission)
     return {
@@ -150,12 +150,13 @@ async def import_mission(
             f"{filename} is empty",
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
-    mission = await asyncio.to_thread(missionio.read_upload, data, filename)
+    imported = await asyncio.to_thread(missionio.read_upload, data, filename)
     row = await asyncio.to_thread(
-        store.create_mission, missionio.mission_json(mission), source=filename
+        store.create_mission, missionio.mission_json(imported.mission), source=filename
     )
     response.headers["ETag"] = etag(row.id, row.revision)
-    return mission_payload(row, mission)
+    payload = await asyncio.to_thread(mission_payload, row, imported.mission)
+    return {**payload, "format": imported.format, "notes": imported.notes}
 
 
 @router.get("/{mission_id}")
@@ -166,7 +167,7 @@ def get_mission(mission_id: str, store: StoreDep, response: Response) -> dict[st
     return mission_payload(row)
 
 
-@router.put("/{mission_id}")
+@router.put("/{mission_id}", openapi_extra=MISSION_BODY)
 def save_mission(
     mission_id: str,
     mission: Mission,

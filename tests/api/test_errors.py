@@ -30,9 +30,9 @@ def test_wrong_type_names_the_item_and_field(client: httpx.Client) -> None:
     assert r.status_code == 422
     detail = _detail(r)
     problem = detail["problems"][0]  # type: ignore[index]
-    assert problem["item"] == "routes[0].waypoints[2]"
+    assert problem["item"] == "routes[0] 'primary' waypoints[2]"
     assert problem["field"] == "lat"
-    assert "routes[0].waypoints[2].lat" in str(detail["message"])
+    assert "routes[0] 'primary' waypoints[2].lat" in str(detail["message"])
 
 
 def test_nan_is_refused_with_its_location(client: httpx.Client) -> None:
@@ -51,7 +51,7 @@ def test_missing_and_unknown_fields_are_named(client: httpx.Client) -> None:
     problems = _detail(client.post("/api/missions", json=m))["problems"]
     where = {(p["item"], p["field"]) for p in problems}  # type: ignore[attr-defined]
     assert ("mission", "origin") in where
-    assert ("routes[0]", "colour") in where
+    assert ("routes[0] 'primary'", "colour") in where
 
 
 def test_model_rule_violations_come_back_as_problems(client: httpx.Client) -> None:

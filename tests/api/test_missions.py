@@ -150,7 +150,7 @@ def test_validate_reports_problems_without_saving(client: httpx.Client) -> None:
     assert r.status_code == 200
     body = r.json()
     assert body["valid"] is False
-    assert body["problems"][0]["item"] == "routes[0].waypoints[1]"
+    assert body["problems"][0]["item"] == "routes[0] 'primary' waypoints[1]"
     assert body["problems"][0]["field"] == "lat"
     assert len(client.get("/api/missions").json()) == before
 
