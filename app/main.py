@@ -10,6 +10,7 @@ from pathlib import Path
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
+from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
 from app.jobs import JobRunner
@@ -56,6 +57,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.cache = ResponseCache()
     install_handlers(app)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)

@@ -113,8 +113,19 @@ class Store:
         self.path = path
         path.parent.mkdir(parents=True, exist_ok=True)
         self._local = threading.local()
+        self._generation = 0
+        self._gen_lock = threading.Lock()
         # executescript manages its own transaction.
         self._conn().executescript(SCHEMA)
+
+    @property
+    def generation(self) -> int:
+        """Counts mission writes by this process (keys the cached mission list)."""
+        return self._generation
+
+    def _bump(self) -> None:
+        with self._gen_lock:
+            self._generation += 1
 
     # --- connections ------------------------------------------------------------------------
 
@@ -167,6 +178,7 @@ class Store:
                 (ident, name, ts, ts, routes, waypoints, source),
             )
             db.execute("INSERT INTO revisions VALUES (?, 1, ?, ?, ?)", (ident, ts, name, text))
+        self._bump()
         return MissionRow(ident, name, 1, ts, ts, routes, waypoints, body)
 
     def list_missions(self) -> list[dict[str, Any]]:
@@ -230,6 +242,7 @@ class Store:
                 " waypoint_count=? WHERE id=?",
                 (name, rev, ts, routes, waypoints, ident),
             )
+        self._bump()
         return MissionRow(ident, name, rev, row["created_at"], ts, routes, waypoints, body)
 
     def delete_mission(self, ident: str, expected: int | None = None) -> list[str]:
@@ -244,6 +257,7 @@ class Store:
             db.execute("DELETE FROM runs WHERE mission_id = ?", (ident,))
             db.execute("DELETE FROM revisions WHERE mission_id = ?", (ident,))
             db.execute("DELETE FROM missions WHERE id = ?", (ident,))
+        self._bump()
         return runs
 
     def list_revisions(self, ident: str) -> list[dict[str, Any]]:

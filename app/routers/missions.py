@@ -11,8 +11,10 @@ from fastapi import APIRouter, Body, Header, Query, Request, Response
 from pydantic import ValidationError
 
 from app import missionio, runfiles
-from app.deps import JobsDep, SettingsDep, StoreDep
+from app.cache import ResponseCache
+from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep
 from app.errors import MISSION_BODY, ApiError, not_found
+from app.schemas import MissionOut, MissionSummary
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
 from app.uploads import multipart_openapi, receive_upload
 from weed_core.mission import Mission
@@ -83,6 +85,29 @@ def mission_payload(row: MissionRow, mission: Mission | None = None) -> dict[str
     }
 
 
+def payload_bytes(
+    cache: ResponseCache, row: MissionRow, mission: Mission | None = None, **extra: Any
+) -> bytes:
+    """The serialized mission response, from the cache or made (and cached) now."""
+    body = None if extra else cache.get(row.id, row.revision)
+    if body is None:
+        payload = {**mission_payload(row, mission), **extra}
+        body = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
+        if not extra:
+            cache.put(row.id, row.revision, body)
+    return body
+
+
+def json_response(body: bytes, row: MissionRow, status: int = 200) -> Response:
+    """A JSON response carrying the revision's ETag."""
+    return Response(
+        body,
+        status_code=status,
+        media_type="application/json",
+        headers={"ETag": etag(row.id, row.revision)},
+    )
+
+
 def _get_row(store: Store, ident: str) -> MissionRow:
     try:
         return store.get_mission(ident)
@@ -95,18 +120,23 @@ def _safe_filename(name: str) -> str:
     return stem[:80]
 
 
-@router.get("")
-def list_missions(store: StoreDep) -> list[dict[str, Any]]:
+@router.get("", response_model=list[MissionSummary])
+async def list_missions(store: StoreDep, cache: CacheDep) -> Response:
     """Every mission: id, name, revision, updated_at, route and waypoint counts."""
-    return store.list_missions()
+    generation = store.generation
+    body = cache.get_list(generation)
+    if body is None:
+        # One indexed scan of a small table: cheaper inline than a hop to the thread pool.
+        body = json.dumps(store.list_missions(), separators=(",", ":")).encode()
+        cache.put_list(generation, body)
+    return Response(body, media_type="application/json")
 
 
-@router.post("", status_code=201, openapi_extra=MISSION_BODY)
-def create_mission(mission: Mission, store: StoreDep, response: Response) -> dict[str, Any]:
+@router.post("", status_code=201, openapi_extra=MISSION_BODY, response_model=MissionOut)
+def create_mission(mission: Mission, store: StoreDep, cache: CacheDep) -> Response:
     """Store a new mission (native JSON) as revision 1."""
     row = store.create_mission(missionio.mission_json(mission))
-    response.headers["ETag"] = etag(row.id, row.revision)
-    return mission_payload(row, mission)
+    return json_response(payload_bytes(cache, row, mission), row, 201)
 
 
 @router.post("/validate")
@@ -135,8 +165,8 @@ def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
     ),
 )
 async def import_mission(
-    request: Request, store: StoreDep, settings: SettingsDep, response: Response
-) -> dict[str, Any]:
+    request: Request, store: StoreDep, settings: SettingsDep, cache: CacheDep
+) -> Response:
     """Create a mission from an uploaded file in any supported format."""
     upload = await receive_upload(request, settings.data_dir / "tmp")
     filename = upload.filename
@@ -154,27 +184,33 @@ async def import_mission(
     row = await asyncio.to_thread(
         store.create_mission, missionio.mission_json(imported.mission), source=filename
     )
-    response.headers["ETag"] = etag(row.id, row.revision)
-    payload = await asyncio.to_thread(mission_payload, row, imported.mission)
-    return {**payload, "format": imported.format, "notes": imported.notes}
+    body = await asyncio.to_thread(
+        payload_bytes, cache, row, imported.mission, format=imported.format, notes=imported.notes
+    )
+    return json_response(body, row, 201)
 
 
-@router.get("/{mission_id}")
-def get_mission(mission_id: str, store: StoreDep, response: Response) -> dict[str, Any]:
+@router.get("/{mission_id}", response_model=MissionOut)
+async def get_mission(mission_id: str, store: StoreDep, cache: CacheDep) -> Response:
     """The current revision with its checks and estimate."""
-    row = _get_row(store, mission_id)
-    response.headers["ETag"] = etag(row.id, row.revision)
-    return mission_payload(row)
+    revision = _current(store, mission_id)
+    body = cache.get(mission_id, revision)
+    if body is not None:
+        return Response(
+            body, media_type="application/json", headers={"ETag": etag(mission_id, revision)}
+        )
+    row = await asyncio.to_thread(_get_row, store, mission_id)
+    return json_response(await asyncio.to_thread(payload_bytes, cache, row), row)
 
 
-@router.put("/{mission_id}", openapi_extra=MISSION_BODY)
+@router.put("/{mission_id}", openapi_extra=MISSION_BODY, response_model=MissionOut)
 def save_mission(
     mission_id: str,
     mission: Mission,
     store: StoreDep,
-    response: Response,
+    cache: CacheDep,
     if_match: IfMatch = None,
-) -> dict[str, Any]:
+) -> Response:
     """Save a new revision; 412 if the If-Match revision is not the current one."""
     expected = _expected_revision(mission_id, _require_if_match(if_match), store)
     try:
@@ -183,8 +219,7 @@ def save_mission(
         raise not_found("mission", mission_id) from None
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected) from None
-    response.headers["ETag"] = etag(row.id, row.revision)
-    return mission_payload(row, mission)
+    return json_response(payload_bytes(cache, row, mission), row)
 
 
 @router.delete("/{mission_id}")
@@ -193,6 +228,7 @@ def delete_mission(
     store: StoreDep,
     jobs: JobsDep,
     settings: SettingsDep,
+    cache: CacheDep,
     if_match: IfMatch = None,
 ) -> dict[str, Any]:
     """Delete a mission with its revisions, runs and run logs (If-Match optional)."""
@@ -203,6 +239,7 @@ def delete_mission(
         raise not_found("mission", mission_id) from None
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected or 0) from None
+    cache.forget(mission_id)
     for run_id in runs:
         jobs.cancel(run_id)
         path = settings.runs_dir / f"{run_id}.mcap"
@@ -230,14 +267,14 @@ def get_revision(mission_id: str, revision: int, store: StoreDep) -> dict[str, A
         raise ApiError(404, f"mission {mission_id!r} has no revision {revision}") from None
 
 
-@router.post("/{mission_id}/revisions/{revision}/restore")
+@router.post("/{mission_id}/revisions/{revision}/restore", response_model=MissionOut)
 def restore_revision(
     mission_id: str,
     revision: int,
     store: StoreDep,
-    response: Response,
+    cache: CacheDep,
     if_match: IfMatch = None,
-) -> dict[str, Any]:
+) -> Response:
     """Save an old revision again as the newest one."""
     expected = _expected_revision(mission_id, _require_if_match(if_match), store)
     try:
@@ -248,8 +285,7 @@ def restore_revision(
         row = store.save_mission(mission_id, expected, body)
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected) from None
-    response.headers["ETag"] = etag(row.id, row.revision)
-    return mission_payload(row)
+    return json_response(payload_bytes(cache, row), row)
 
 
 @router.get("/{mission_id}/export")

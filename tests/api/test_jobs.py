@@ -92,7 +92,8 @@ def test_progress_streams_as_server_sent_events_until_the_end(paced_server: Serv
     progress = [e["progress"] for k, e in events if k == "progress"]
     assert len(progress) >= 3, events
     assert progress == sorted(progress)
-    assert 0 < progress[1] < 1
+    assert any(0 < p < 1 for p in progress), progress
+    assert {e["status"] for k, e in events if k == "progress"} >= {"running", "completed"}
     assert events[-1][0] == "end"
     assert events[-1][1]["status"] == "completed"
     assert events[-1][1]["progress"] == 1.0

@@ -1,0 +1,82 @@
+"""Response shapes, for the OpenAPI document (the hot endpoints send pre-serialized bytes)."""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+from pydantic import BaseModel, Field
+
+from weed_core.mission import Mission
+
+RunStatus = Literal[
+    "queued", "running", "completed", "failed", "cancelled", "interrupted", "imported"
+]
+
+
+class MissionSummary(BaseModel):
+    """One row of the mission list."""
+
+    id: str
+    name: str
+    revision: int
+    updated_at: str = Field(description="ISO 8601 UTC")
+    route_count: int
+    waypoint_count: int
+
+
+class CheckWarning(BaseModel):
+    """A planner warning, located on the map when it has a position."""
+
+    item: str
+    field: str
+    message: str
+    lat: float | None = None
+    lon: float | None = None
+
+
+class Checks(BaseModel):
+    """The planner checks of a mission."""
+
+    warnings: list[CheckWarning]
+    available: bool = Field(description="false while the checks module is not installed")
+
+
+class MissionOut(BaseModel):
+    """A mission revision with its checks and estimate; the ETag header names the revision."""
+
+    id: str
+    revision: int
+    updated_at: str
+    mission: Mission
+    checks: Checks
+    estimate: dict[str, Any] | None
+    format: str | None = Field(None, description="imports only: the format that was read")
+    notes: list[str] | None = Field(None, description="imports only: what the reader ignored")
+
+
+class Problem(BaseModel):
+    """Where an input is wrong."""
+
+    file: str
+    item: str
+    field: str
+    message: str
+
+
+class RunOut(BaseModel):
+    """A run as GET /api/runs/{id} returns it."""
+
+    id: str
+    mission_id: str | None
+    mission_revision: int | None
+    seed: int | None
+    status: RunStatus
+    progress: float = Field(description="0..1")
+    sim_time_s: float
+    created_at: str
+    started_at: str | None
+    finished_at: str | None
+    summary: dict[str, Any] | None = Field(description="the weed simulate --json object")
+    error: str | None
+    source: str
+    name: str
