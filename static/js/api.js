@@ -1,0 +1,158 @@
+// The HTTP client: one function per endpoint, errors turned into ApiError with the server's detail.
+
+/** An HTTP error with the status and the server's structured detail (message, problems). */
+export class ApiError extends Error {
+  constructor(status, detail, response) {
+    super(ApiError.describe(status, detail));
+    this.status = status;
+    this.detail = detail;
+    this.response = response;
+  }
+
+  /** The problem list of a 4xx body, [] when there is none. */
+  get problems() {
+    const d = this.detail;
+    if (d && typeof d === "object" && Array.isArray(d.problems)) return d.problems;
+    if (Array.isArray(d)) return d.map(fastapiProblem);
+    return [];
+  }
+
+  static describe(status, detail) {
+    if (typeof detail === "string") return detail;
+    if (detail && typeof detail === "object" && typeof detail.message === "string") {
+      return detail.message;
+    }
+    if (Array.isArray(detail) && detail.length) return `invalid request (${detail.length} problems)`;
+    return `HTTP ${status}`;
+  }
+}
+
+// FastAPI's own 422 bodies list {loc, msg}; shape them like our problems.
+function fastapiProblem(entry) {
+  const loc = Array.isArray(entry.loc) ? entry.loc.filter((p) => p !== "body") : [];
+  return { item: loc.slice(0, -1).join("."), field: String(loc.at(-1) ?? ""), message: entry.msg };
+}
+
+async function parseBody(response) {
+  const type = response.headers.get("content-type") || "";
+  if (type.includes("json")) return response.json();
+  return response.text();
+}
+
+async function request(method, url, { json, body, headers = {} } = {}) {
+  const init = { method, headers: { ...headers } };
+  if (json !== undefined) {
+    init.body = JSON.stringify(json);
+    init.headers["content-type"] = "application/json";
+  } else if (body !== undefined) {
+    init.body = body;
+  }
+  const response = await fetch(url, init);
+  if (!response.ok) {
+    let payload = null;
+    try {
+      payload = await parseBody(response);
+    } catch {
+      payload = null;
+    }
+    const detail = payload && typeof payload === "object" && "detail" in payload ? payload.detail : payload;
+    throw new ApiError(response.status, detail, response);
+  }
+  return response;
+}
+
+async function getJson(url) {
+  return (await request("GET", url)).json();
+}
+
+export const api = {
+  config: () => getJson("/api/config"),
+  listMissions: () => getJson("/api/missions"),
+  async getMission(id) {
+    const response = await request("GET", `/api/missions/${encodeURIComponent(id)}`);
+    return { ...(await response.json()), etag: response.headers.get("etag") };
+  },
+  async createMission(mission) {
+    const response = await request("POST", "/api/missions", { json: mission });
+    return { ...(await response.json()), etag: response.headers.get("etag") };
+  },
+  async saveMission(id, mission, etag) {
+    const headers = etag ? { "if-match": etag } : {};
+    const response = await request("PUT", `/api/missions/${encodeURIComponent(id)}`, {
+      json: mission,
+      headers,
+    });
+    return { ...(await response.json()), etag: response.headers.get("etag") };
+  },
+  deleteMission: (id) => request("DELETE", `/api/missions/${encodeURIComponent(id)}`),
+  listRevisions: (id) => getJson(`/api/missions/${encodeURIComponent(id)}/revisions`),
+  async restoreRevision(id, rev) {
+    const url = `/api/missions/${encodeURIComponent(id)}/revisions/${rev}/restore`;
+    const response = await request("POST", url);
+    return { ...(await response.json()), etag: response.headers.get("etag") };
+  },
+  async validate(mission, signal) {
+    const response = await fetch("/api/missions/validate", {
+      method: "POST",
+      headers: { "content-type": "application/json" },
+      body: JSON.stringify(mission),
+      signal,
+    });
+    const payload = await parseBody(response);
+    if (!response.ok && !(payload && typeof payload === "object" && "valid" in payload)) {
+      const detail = payload && typeof payload === "object" && "detail" in payload ? payload.detail : payload;
+      throw new ApiError(response.status, detail, response);
+    }
+    return payload;
+  },
+  async importMission(file) {
+    const form = new FormData();
+    form.append("file", file, file.name);
+    const response = await request("POST", "/api/missions/import", { body: form });
+    return { ...(await response.json()), etag: response.headers.get("etag") };
+  },
+  async exportMission(id, format) {
+    const url = `/api/missions/${encodeURIComponent(id)}/export?format=${encodeURIComponent(format)}`;
+    const response = await request("GET", url);
+    const disposition = response.headers.get("content-disposition") || "";
+    const match = /filename\*?=(?:UTF-8'')?"?([^";]+)"?/i.exec(disposition);
+    return {
+      blob: await response.blob(),
+      filename: match ? decodeURIComponent(match[1]) : null,
+      dropped: response.headers.get("x-weed-dropped") || "",
+    };
+  },
+  startRun: (missionId, seed) =>
+    request("POST", `/api/missions/${encodeURIComponent(missionId)}/runs`, { json: { seed } }).then((r) =>
+      r.json(),
+    ),
+  listRuns: (missionId) => getJson(`/api/missions/${encodeURIComponent(missionId)}/runs`),
+  getRun: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}`),
+  cancelRun: (runId) => request("POST", `/api/runs/${encodeURIComponent(runId)}/cancel`),
+  trajectory: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/trajectory`),
+  series: (runId, maxPoints = 2000) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
+  track: (runId, maxPoints = 5000) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
+  async importRun(file) {
+    const form = new FormData();
+    form.append("file", file, file.name);
+    return (await request("POST", "/api/runs/import", { body: form })).json();
+  },
+  runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
+  logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,
+  async exists(url) {
+    try {
+      const response = await fetch(url, { method: "HEAD" });
+      return response.ok || response.status === 405;
+    } catch {
+      return false;
+    }
+  },
+};
+
+/** Describe a problem as "item · field: message" for lists. */
+export function describeProblem(problem) {
+  const where = [problem.file, problem.item, problem.field].filter(Boolean).join(" · ");
+  return where ? `${where}: ${problem.message}` : String(problem.message ?? problem);
+}

@@ -1,0 +1,140 @@
+// Live checks while editing: the mission is sent to /api/missions/validate (debounced) and the
+// problems, warnings and the time estimate come back to the Checks tab and the map. Distances
+// are also computed here at once, so the budget bar moves while the server is still thinking.
+
+import { api, describeProblem } from "./api.js";
+import { debounce, fmtDistance, fmtDuration, h, setChildren } from "./dom.js";
+import { forServer } from "./edits.js";
+import { pathLengthM } from "./geo.js";
+import { routeColour } from "./routes.js";
+
+const L = window.L;
+const VALIDATE_DELAY_MS = 400;
+
+export class Checks {
+  /** elements: {list, estimate, badge}; onLocate(lat, lon) */
+  constructor(map, elements, onLocate) {
+    this.map = map;
+    this.el = elements;
+    this.onLocate = onLocate;
+    this.layer = L.layerGroup().addTo(map);
+    this.result = null;
+    this.mission = null;
+    this._abort = null;
+    this._seq = 0;
+    this.validateSoon = debounce(() => this._validate(), VALIDATE_DELAY_MS);
+  }
+
+  /** Note a new mission: update the local estimate now and validate on the server soon. */
+  update(mission) {
+    this.mission = mission;
+    this._renderEstimate();
+    this.validateSoon();
+  }
+
+  /** Wait for the pending validation (used before saving and by tests). */
+  async settle() {
+    this.validateSoon.flush();
+    await this._pending;
+  }
+
+  setVisible(visible) {
+    if (visible) this.layer.addTo(this.map);
+    else this.layer.remove();
+  }
+
+  async _validate() {
+    const mission = this.mission;
+    if (!mission) return;
+    this._abort?.abort();
+    this._abort = new AbortController();
+    const seq = ++this._seq;
+    const body = forServer(mission);
+    this._pending = (async () => {
+      try {
+        const result = body.routes.length
+          ? await api.validate(body, this._abort.signal)
+          : { valid: false, problems: [{ item: "routes", field: "", message: "add at least one waypoint" }], warnings: [] };
+        if (seq === this._seq) {
+          this.result = result;
+          this._render();
+        }
+      } catch (err) {
+        if (err.name === "AbortError") return;
+        if (seq === this._seq) {
+          this.result = { valid: false, problems: [{ item: "", field: "", message: `checks unavailable: ${err.message}` }], warnings: [] };
+          this._render();
+        }
+      }
+    })();
+    await this._pending;
+  }
+
+  _render() {
+    const { problems = [], warnings = [] } = this.result || {};
+    this.layer.clearLayers();
+    for (const w of warnings) {
+      if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
+      const icon = L.divIcon({ className: "warning-icon", html: "<span>!</span>", iconSize: [20, 20] });
+      L.marker([w.lat, w.lon], { icon, keyboard: false, zIndexOffset: 500 })
+        .bindTooltip(describeProblem(w))
+        .addTo(this.layer);
+    }
+    const items = [
+      ...problems.map((p) => this._entry("problem", p)),
+      ...warnings.map((w) => this._entry("warning", w)),
+    ];
+    setChildren(
+      this.el.list,
+      items.length ? h("ul", { class: "issues" }, items) : h("p", { class: "ok" }, "✓ No problems or warnings."),
+    );
+    const badge = this.el.badge;
+    badge.textContent = problems.length ? String(problems.length) : warnings.length ? String(warnings.length) : "";
+    badge.className = `badge ${problems.length ? "bad" : warnings.length ? "warn" : ""}`;
+    badge.title = `${problems.length} problems, ${warnings.length} warnings`;
+    this._renderEstimate();
+  }
+
+  _entry(kind, p) {
+    const locatable = Number.isFinite(p.lat) && Number.isFinite(p.lon);
+    return h(
+      "li",
+      {
+        class: `issue ${kind}${locatable ? " locatable" : ""}`,
+        title: locatable ? "show on the map" : "",
+        onclick: locatable ? () => this.onLocate(p.lat, p.lon) : null,
+      },
+      h("span", { class: "kind" }, kind === "problem" ? "✕" : "!"),
+      h("span", { class: "where" }, [p.item, p.field].filter(Boolean).join(" · ")),
+      h("span", { class: "msg" }, p.message),
+    );
+  }
+
+  _renderEstimate() {
+    const mission = this.mission;
+    if (!mission) return;
+    const server = this.result?.estimate;
+    const budget = server?.budget_s ?? mission.settings?.time_budget_s ?? 3600;
+    const rows = mission.routes.map((route, r) => {
+      const est = server?.routes?.find((e) => e.id === route.id);
+      const distance = pathLengthM(route.waypoints);
+      const time = est?.time_s;
+      const share = time ? Math.min(1, time / budget) : 0;
+      return h(
+        "div",
+        { class: "est-row" },
+        h("span", { class: "swatch", style: { background: routeColour(r) } }),
+        h("span", { class: "est-name" }, `${route.name || route.id}${r === 0 ? " (primary)" : ""}`),
+        h("span", { class: "est-dist" }, fmtDistance(distance)),
+        h("span", { class: `est-time${time > budget ? " over" : ""}` }, time !== undefined ? fmtDuration(time) : "…"),
+        h("span", { class: "bar" }, h("span", { class: `fill${time > budget ? " over" : ""}`, style: { width: `${share * 100}%` } })),
+      );
+    });
+    const total = server?.total_time_s;
+    setChildren(
+      this.el.estimate,
+      h("div", { class: "est-head" }, `Budget ${fmtDuration(budget)}`, total !== undefined ? ` · estimated ${fmtDuration(total)}` : ""),
+      rows,
+    );
+  }
+}

@@ -1,0 +1,104 @@
+// The map legend: one row per route (click to edit it) and the layer switches (world, warnings,
+// run results, grid, online imagery).
+
+import { h, setChildren } from "./dom.js";
+import { routeColour } from "./routes.js";
+
+const L = window.L;
+const TILE_URL_KEY = "weed.tileUrl";
+
+export class Legend {
+  constructor(app) {
+    this.app = app;
+    this.worldVisible = true;
+    this.tiles = null;
+    this.tileUrl = null;
+    const Control = L.Control.extend({
+      onAdd: () => {
+        const div = L.DomUtil.create("div", "legend leaflet-bar");
+        L.DomEvent.disableClickPropagation(div);
+        L.DomEvent.disableScrollPropagation(div);
+        return div;
+      },
+    });
+    this.control = new Control({ position: "bottomright" }).addTo(app.map);
+    this.el = this.control.getContainer();
+    this.routesEl = h("div", { class: "legend-routes" });
+    this.layersEl = h("div", { class: "legend-layers" });
+    this.el.append(this.routesEl, this.layersEl);
+    this._renderLayers();
+  }
+
+  setTileUrl(serverUrl) {
+    this.tileUrl = localStorage.getItem(TILE_URL_KEY) || serverUrl || null;
+    this._renderLayers();
+  }
+
+  toggleWorld(visible = !this.worldVisible) {
+    this.worldVisible = visible;
+    this.app.features.setWorldVisible(visible);
+    this._renderLayers();
+  }
+
+  update() {
+    const m = this.app.history.mission;
+    if (!m) return;
+    setChildren(
+      this.routesEl,
+      m.routes.map((route, r) =>
+        h(
+          "div",
+          {
+            class: `legend-row${r === this.app.ui.active ? " active" : ""}`,
+            title: "click to edit this route",
+            onclick: () => this.app.setActive(r),
+          },
+          h("span", { class: `line-swatch${r ? " dashed" : ""}`, style: { borderColor: routeColour(r) } }),
+          `${route.name || route.id} `,
+          h("span", { class: "hint" }, r === 0 ? "primary" : `backup ${r}`),
+        ),
+      ),
+    );
+  }
+
+  _check(label, checked, onChange, title) {
+    return h("label", { class: "legend-check", title }, h("input", { type: "checkbox", checked, onchange: (e) => onChange(e.target.checked) }), ` ${label}`);
+  }
+
+  _renderLayers() {
+    const app = this.app;
+    const rows = [
+      this._check("World (simulator only)", this.worldVisible, (v) => this.toggleWorld(v), "targets, hazards and obstacles the planner does not know (W)"),
+      this._check("Warnings", true, (v) => app.checks?.setVisible(v), "mission check warnings"),
+      this._check("Metric grid", true, (v) => (v ? app.grid.addTo(app.map) : app.grid.remove()), "offline base layer: metres from the mission origin"),
+      h(
+        "div",
+        { class: "legend-tiles" },
+        this._check("Imagery", Boolean(this.tiles), (v) => this._setTiles(v), this.tileUrl ? `online tiles from ${this.tileUrl}` : "set a tile URL first"),
+        h("button", { class: "icon", title: "set the online tile URL ({z}/{x}/{y})", onclick: () => this._askTileUrl() }, "⚙"),
+      ),
+    ];
+    setChildren(this.layersEl, rows);
+  }
+
+  _askTileUrl() {
+    const url = prompt("Tile URL template, e.g. https://tile.openstreetmap.org/{z}/{x}/{y}.png (empty: offline only)", this.tileUrl || "");
+    if (url === null) return;
+    if (url.trim()) localStorage.setItem(TILE_URL_KEY, url.trim());
+    else localStorage.removeItem(TILE_URL_KEY);
+    this.tileUrl = url.trim() || null;
+    if (this.tiles) this._setTiles(false);
+    this._renderLayers();
+  }
+
+  _setTiles(on) {
+    if (this.tiles) {
+      this.tiles.remove();
+      this.tiles = null;
+    }
+    if (on && this.tileUrl) {
+      this.tiles = L.tileLayer(this.tileUrl, { maxZoom: 24, maxNativeZoom: 19, attribution: "imagery: tile server" }).addTo(this.app.map);
+    }
+    this._renderLayers();
+  }
+}

@@ -1,0 +1,117 @@
+// A run on the map, as the paper's Figure 17 shows it: the planned routes against the actual
+// track, event markers with popups, and a robot marker that follows the time slider.
+
+import { h } from "./dom.js";
+import { yawToCompassDeg } from "./geo.js";
+import { routeColour } from "./routes.js";
+
+const L = window.L;
+
+const EVENT_STYLES = [
+  [/switch|backup/i, "switch", "⇄", "route switch"],
+  [/avoid|obstacle/i, "avoid", "↯", "avoidance"],
+  [/target|identif/i, "target", "◎", "target identified"],
+  [/scan/i, "scan", "⟳", "scan"],
+  [/derat|therm|temp|overheat/i, "derate", "♨", "derating"],
+  [/fail|disabl|shutdown|abort|stall|hazard/i, "failure", "✕", "failure"],
+  [/waypoint|reach/i, "waypoint", "•", "waypoint reached"],
+];
+
+/** Classify an event by its kind text: [css class, glyph, label]. */
+export function eventStyle(kind) {
+  for (const [re, cls, glyph, label] of EVENT_STYLES) if (re.test(kind || "")) return [cls, glyph, label];
+  return ["other", "·", kind || "event"];
+}
+
+export class RunOverlay {
+  constructor(map) {
+    this.map = map;
+    if (!map.getPane("runPane")) map.createPane("runPane").style.zIndex = 460;
+    this.layer = L.layerGroup();
+    this.robot = null;
+    this.track = null;
+  }
+
+  clear() {
+    this.layer.clearLayers();
+    this.layer.remove();
+    this.robot = null;
+    this.track = null;
+  }
+
+  setVisible(visible) {
+    if (visible) this.layer.addTo(this.map);
+    else this.layer.remove();
+  }
+
+  /** Draw trajectory GeoJSON and keep the dense track for the slider. */
+  show(geojson, track) {
+    this.clear();
+    this.layer.addTo(this.map);
+    const features = geojson?.features ?? [];
+    const eventCounts = {};
+    for (const f of features) {
+      const props = f.properties || {};
+      const geom = f.geometry;
+      if (!geom) continue;
+      if (geom.type === "LineString" && props.role === "route") {
+        const r = Number(props.priority ?? 0);
+        L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: routeColour(r), weight: 2, opacity: 0.6, dashArray: "6 6", interactive: false }).addTo(this.layer);
+      } else if (geom.type === "LineString") {
+        L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#111", weight: 3, opacity: 0.85, className: "run-track" })
+          .bindTooltip("actual track")
+          .addTo(this.layer);
+      } else if (geom.type === "Point") {
+        const [lon, lat] = geom.coordinates;
+        const kind = props.kind || props.role || "event";
+        const [cls, glyph, label] = eventStyle(kind);
+        eventCounts[label] = (eventCounts[label] || 0) + 1;
+        const icon = L.divIcon({ className: `event-icon ev-${cls}`, html: `<span>${glyph}</span>`, iconSize: [20, 20] });
+        const time = Number.isFinite(props.t_s) ? `t = ${props.t_s.toFixed(1)} s` : "";
+        L.marker([lat, lon], { icon, pane: "runPane", keyboard: false })
+          .bindPopup(`<strong>${label}</strong><br>${time}<br>${escapeHtml(props.message || "")}`)
+          .addTo(this.layer);
+      }
+    }
+    if (track?.lat?.length) {
+      this.track = track;
+      const icon = L.divIcon({ className: "robot-icon", html: '<span class="robot-arrow">▲</span>', iconSize: [26, 26] });
+      this.robot = L.marker([track.lat[0], track.lon[0]], { icon, pane: "runPane", interactive: false, keyboard: false }).addTo(this.layer);
+      this.setIndex(0);
+    }
+    return eventCounts;
+  }
+
+  bounds() {
+    const b = L.latLngBounds([]);
+    this.layer.eachLayer((l) => (l.getBounds ? b.extend(l.getBounds()) : l.getLatLng && b.extend(l.getLatLng())));
+    return b.isValid() ? b : null;
+  }
+
+  /** Index of the track sample at or before t_s. */
+  indexAt(tS) {
+    const t = this.track?.t_s ?? [];
+    let lo = 0;
+    let hi = t.length - 1;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (t[mid] <= tS) lo = mid;
+      else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  setIndex(i) {
+    if (!this.robot || !this.track) return null;
+    const { lat, lon, yaw_rad: yaw, t_s: t } = this.track;
+    this.robot.setLatLng([lat[i], lon[i]]);
+    const el = this.robot.getElement()?.querySelector(".robot-arrow");
+    const heading = yaw ? yawToCompassDeg(yaw[i]) : 0;
+    if (el) el.style.transform = `rotate(${heading}deg)`;
+    return { t_s: t[i], heading_deg: heading, lat: lat[i], lon: lon[i] };
+  }
+}
+
+function escapeHtml(text) {
+  return h("span", {}, String(text)).innerHTML;
+}

@@ -1,0 +1,253 @@
+// The Run tab: start a simulation of the saved mission, follow its progress (SSE), cancel it,
+// list the mission's runs, open one on the map with the slider and plots, upload a robot's MCAP
+// log, and open the 3D replay.
+
+import { api } from "./api.js";
+import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
+import { RunPlots } from "./plots.js";
+import { RunOverlay } from "./results.js";
+
+const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error"]);
+
+export class RunPanel {
+  constructor(container, app) {
+    this.app = app;
+    this.overlay = new RunOverlay(app.map);
+    this.current = null; // run record shown
+    this.stream = null;
+    this.seedInput = h("input", { type: "number", id: "run-seed", value: 1, min: 0, step: 1, title: "random seed: same mission and seed give the same run" });
+    this.runButton = h("button", { id: "btn-run", class: "primary", onclick: () => this.start(), title: "simulate the saved mission" }, "▶ Run simulation");
+    this.cancelButton = h("button", { id: "btn-cancel-run", onclick: () => this.cancel(), hidden: true }, "■ Cancel");
+    this.progress = h("progress", { id: "run-progress", max: 1, value: 0, hidden: true });
+    this.status = h("div", { id: "run-status", class: "run-status", role: "status" });
+    this.listEl = h("div", { id: "run-list" });
+    this.summaryEl = h("div", { id: "run-summary" });
+    this.slider = h("input", { type: "range", id: "run-slider", min: 0, max: 0, value: 0, disabled: true, oninput: (e) => this._slide(Number(e.target.value)), title: "time along the run" });
+    this.timeEl = h("span", { id: "run-time", class: "run-time" }, "");
+    this.replayEl = h("div", { class: "replay" });
+    this.plotsEl = h("div", { class: "plots", id: "run-plots" });
+    this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
+    const upload = h("input", { type: "file", accept: ".mcap", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
+    setChildren(
+      container,
+      h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
+      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.slider, this.timeEl), this.replayEl, this.plotsEl),
+      h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload an MCAP log to replay"))),
+    );
+  }
+
+  missionChanged() {
+    this.overlay.clear();
+    this.current = null;
+    this.plots.clear();
+    setChildren(this.summaryEl);
+    this.slider.disabled = true;
+    this.timeEl.textContent = "";
+    this.replayEl.replaceChildren();
+    if (this.app.ui.tab === "run") this.refresh();
+  }
+
+  async refresh() {
+    const id = this.app.ui.missionId;
+    this.runButton.disabled = !id;
+    this.runButton.title = id ? "simulate the saved mission" : "save the mission first";
+    if (!id) {
+      setChildren(this.listEl, h("p", { class: "hint" }, "Save the mission to simulate it."));
+      return;
+    }
+    try {
+      let runs = await api.listRuns(id);
+      if (!Array.isArray(runs)) runs = runs.runs ?? [];
+      setChildren(
+        this.listEl,
+        runs.length
+          ? h("table", { class: "list" }, h("tbody", {}, runs.map((run) =>
+              h("tr", { class: run.id === this.current?.id ? "current" : "", dataset: { run: run.id } },
+                h("td", {}, h("a", { href: "#", onclick: (e) => { e.preventDefault(); this.open(run.id); } }, `#${run.id}`.slice(0, 14))),
+                h("td", { class: `st st-${run.status}` }, run.status),
+                h("td", { class: "hint" }, run.seed !== undefined && run.seed !== null ? `seed ${run.seed}` : run.source || ""),
+                h("td", { class: "hint" }, run.created_at ? new Date(run.created_at).toLocaleString() : ""),
+              ))))
+          : h("p", { class: "hint" }, "No runs yet."),
+      );
+    } catch (err) {
+      setChildren(this.listEl, h("p", { class: "error" }, `Cannot list runs: ${err.message}`));
+    }
+  }
+
+  async start() {
+    const app = this.app;
+    if (app.history.dirty && !(await app.session.save())) return;
+    if (!app.ui.missionId) return;
+    const seed = Number(this.seedInput.value) || 0;
+    try {
+      const run = await api.startRun(app.ui.missionId, seed);
+      this._follow(run.id);
+      this.refresh();
+    } catch (err) {
+      this.status.textContent = `Cannot start: ${err.message}`;
+      this.status.className = "run-status error";
+    }
+  }
+
+  async cancel() {
+    if (!this.runningId) return;
+    try {
+      await api.cancelRun(this.runningId);
+    } catch (err) {
+      toast(`Cannot cancel: ${err.message}`, "error");
+    }
+  }
+
+  _follow(runId) {
+    this.runningId = runId;
+    this.stream?.close();
+    this.progress.hidden = false;
+    this.progress.value = 0;
+    this.cancelButton.hidden = false;
+    this.runButton.disabled = true;
+    this.status.className = "run-status";
+    this.status.textContent = "Queued…";
+    const onUpdate = (data) => {
+      const p = Number(data.progress);
+      if (Number.isFinite(p)) this.progress.value = p > 1 ? p / 100 : p;
+      const status = data.status || "running";
+      const simT = data.sim_time_s ?? data.t_s;
+      this.status.textContent = `${status}${Number.isFinite(p) ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : ""}`;
+      if (FINISHED.has(status)) this._finished(runId, status);
+    };
+    const source = new EventSource(api.runStreamUrl(runId));
+    this.stream = source;
+    const handler = (e) => {
+      try {
+        onUpdate(JSON.parse(e.data));
+      } catch {
+        /* a keep-alive or non-JSON line */
+      }
+    };
+    source.onmessage = handler;
+    for (const name of ["progress", "status", "done", "end", "completed", "failed", "cancelled"]) source.addEventListener(name, handler);
+    // If the stream breaks (proxy, restart), fall back to polling the run.
+    source.onerror = () => {
+      source.close();
+      if (this.runningId === runId) this._poll(runId, onUpdate);
+    };
+  }
+
+  async _poll(runId, onUpdate) {
+    while (this.runningId === runId) {
+      try {
+        onUpdate(await api.getRun(runId));
+      } catch {
+        /* keep trying */
+      }
+      await new Promise((r) => setTimeout(r, 700));
+    }
+  }
+
+  _finished(runId, status) {
+    if (this.runningId !== runId) return;
+    this.runningId = null;
+    this.stream?.close();
+    this.stream = null;
+    this.cancelButton.hidden = true;
+    this.runButton.disabled = false;
+    this.progress.value = status === "completed" ? 1 : this.progress.value;
+    this.status.className = `run-status st-${status}`;
+    this.refresh();
+    if (status !== "cancelled" && status !== "canceled") this.open(runId);
+  }
+
+  /** Show run runId on the map, with summary, slider and plots. */
+  async open(runId) {
+    let run;
+    try {
+      run = await api.getRun(runId);
+    } catch (err) {
+      toast(`Cannot open run: ${err.message}`, "error");
+      return;
+    }
+    this.current = run;
+    this._summary(run);
+    try {
+      const [trajectory, track, series] = await Promise.all([
+        api.trajectory(runId),
+        api.track(runId).catch(() => null),
+        api.series(runId).catch(() => null),
+      ]);
+      const counts = this.overlay.show(trajectory, track);
+      this._eventLegend(counts);
+      const b = this.overlay.bounds();
+      if (b) this.app.map.fitBounds(b.pad(0.1), { maxZoom: 20 });
+      const n = track?.t_s?.length ?? 0;
+      this.slider.max = Math.max(0, n - 1);
+      this.slider.value = 0;
+      this.slider.disabled = n === 0;
+      if (series) this.plots.show(series);
+      this._slide(0);
+    } catch (err) {
+      setChildren(this.summaryEl, h("p", { class: "error" }, `Run ${runId}: ${err.message}`));
+    }
+    this._replayButton(runId);
+    this.refresh();
+  }
+
+  seek(tS) {
+    const i = this.overlay.indexAt(tS);
+    this.slider.value = i;
+    this._slide(i);
+  }
+
+  _slide(i) {
+    const state = this.overlay.setIndex(i);
+    if (!state) return;
+    this.timeEl.textContent = `t = ${fmt(state.t_s, 1)} s · heading ${fmt(state.heading_deg, 0)}°`;
+    this.plots.setTime(state.t_s);
+  }
+
+  _summary(run) {
+    const s = run.summary || {};
+    const rows = [
+      ["status", `${run.status}${s.reason ? ` (${s.reason})` : ""}`],
+      ["simulated time", fmtDuration(s.sim_time_s)],
+      ["distance", fmtDistance(s.distance_m)],
+      ["waypoints reached", s.waypoints_reached ?? "—"],
+      ["route switches", Array.isArray(s.route_switches) ? s.route_switches.map((w) => `${fmt(w.t_s, 0)} s: ${w.from} → ${w.to} (${w.reason})`).join("; ") || "none" : "—"],
+      ["targets identified", Array.isArray(s.targets_identified) ? s.targets_identified.map((t) => `${t.id} at ${fmt(t.t_s, 0)} s`).join(", ") || "none" : "—"],
+    ];
+    setChildren(this.summaryEl, h("table", { class: "kv" }, h("tbody", {}, rows.map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, String(v)))))), h("div", { id: "event-legend", class: "event-legend" }));
+  }
+
+  _eventLegend(counts) {
+    const el = document.getElementById("event-legend");
+    if (!el) return;
+    setChildren(el, Object.entries(counts).map(([label, n]) => h("span", { class: "chip" }, `${label} × ${n}`)));
+  }
+
+  async _replayButton(runId) {
+    const cfgUrl = this.app.config.replay_url;
+    let url = null;
+    if (cfgUrl) url = cfgUrl.includes("{run_id}") ? cfgUrl.replace("{run_id}", encodeURIComponent(runId)) : `${cfgUrl}${cfgUrl.includes("?") ? "&" : "?"}run=${encodeURIComponent(runId)}`;
+    else if (await api.exists(`/api/runs/${encodeURIComponent(runId)}/replay`)) url = `/api/runs/${encodeURIComponent(runId)}/replay`;
+    setChildren(
+      this.replayEl,
+      url
+        ? h("a", { class: "button", href: url, target: "_blank", rel: "noopener", id: "btn-replay" }, "Open 3D replay")
+        : h("p", { class: "hint" }, "3D replay: not configured on this server (no replay_url). Download the log and run `weed replay RUN.mcap`."),
+      h("a", { class: "button", href: api.logUrl(runId), download: `run-${runId}.mcap`, title: "MCAP log; opens in Foxglove" }, "⬇ MCAP log"),
+    );
+  }
+
+  async upload(files) {
+    const file = files?.[0];
+    if (!file) return;
+    try {
+      const run = await api.importRun(file);
+      toast(`Uploaded ${file.name}`, "ok");
+      await this.open(run.id);
+    } catch (err) {
+      toast(`Cannot read ${file.name}: ${err.message}`, "error");
+      setChildren(this.summaryEl, h("div", { class: "error-box" }, `Cannot read ${file.name}: ${err.message}`));
+    }
+  }
+}

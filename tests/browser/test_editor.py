@@ -1,0 +1,171 @@
+"""Editing a mission on the map in a real Chromium: click, drag, insert, undo, save, reload."""
+
+from __future__ import annotations
+
+import uuid
+from typing import Any
+
+import httpx
+
+from .helpers import click_map, map_box, new_mission, wait_saved, waypoints
+
+
+def test_build_mission_by_clicking_then_save_reload_and_find_it(
+    page: Any, api: httpx.Client
+) -> None:
+    name = f"clicked {uuid.uuid4().hex[:6]}"
+    new_mission(page, name)
+    page.keyboard.press("a")
+    for dx, dy in [(300, 300), (450, 320), (600, 420)]:
+        click_map(page, dx, dy)
+    assert len(waypoints(page)) == 3
+    page.keyboard.press("2")
+    assert page.locator(".wp-row:not(.wp-head)").count() == 3
+    page.keyboard.press("Control+s")
+    wait_saved(page)
+    mission_id = page.evaluate("window.weedApp.ui.missionId")
+    stored = api.get(f"/api/missions/{mission_id}").json()
+    assert stored["mission"]["name"] == name
+    assert len(stored["mission"]["routes"][0]["waypoints"]) == 3
+
+    page.reload()
+    page.wait_for_selector("body.ready")
+    assert page.input_value("#mission-name") == name
+    assert len(waypoints(page)) == 3
+    page.click("#btn-new")
+    page.click("[data-tab=files]")
+    link = page.locator("#mission-list a", has_text=name)
+    link.wait_for()
+    link.click()
+    page.wait_for_function(f"() => document.getElementById('mission-name').value === {name!r}")
+    assert [round(w["lat"], 7) for w in waypoints(page)] == [
+        round(w["lat"], 7) for w in stored["mission"]["routes"][0]["waypoints"]
+    ]
+
+
+def _marker_px(page: Any, i: int) -> tuple[float, float]:
+    point = page.evaluate(
+        """i => { const app = window.weedApp;
+                 const wp = app.history.mission.routes[0].waypoints[i];
+                 const p = app.map.latLngToContainerPoint([wp.lat, wp.lon]);
+                 return [p.x, p.y]; }""",
+        i,
+    )
+    box = map_box(page)
+    return box["x"] + point[0], box["y"] + point[1]
+
+
+def test_drag_a_waypoint_then_undo_and_redo_with_the_keyboard(page: Any) -> None:
+    new_mission(page, "drag and undo")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    click_map(page, 500, 300)
+    page.keyboard.press("v")
+    before = waypoints(page)[1]
+    x, y = _marker_px(page, 1)
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 40, y + 60, steps=6)
+    page.mouse.up()
+    moved = waypoints(page)[1]
+    assert moved["lat"] < before["lat"]  # dragged down the screen: south
+    assert moved["lon"] > before["lon"]  # and right: east
+    assert len(waypoints(page)) == 2  # a drag adds nothing
+
+    page.keyboard.press("Control+z")
+    assert waypoints(page)[1] == before
+    page.keyboard.press("Control+Shift+z")
+    assert waypoints(page)[1] == moved
+    page.keyboard.press("Control+z")
+    page.keyboard.press("Control+y")
+    assert waypoints(page)[1] == moved
+    page.keyboard.press("Control+z")
+    page.keyboard.press("Control+z")
+    assert len(waypoints(page)) == 1  # undo walks back through the adds too
+    page.click("#btn-redo")
+    assert len(waypoints(page)) == 2
+
+
+def test_click_on_a_leg_inserts_between_and_delete_removes(page: Any) -> None:
+    new_mission(page, "insert")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    click_map(page, 600, 300)
+    first, last = waypoints(page)
+    click_map(page, 450, 300)  # on the leg
+    wps = waypoints(page)
+    assert len(wps) == 3
+    assert wps[0] == first and wps[2] == last
+    assert first["lon"] < wps[1]["lon"] < last["lon"]
+    assert page.evaluate("window.weedApp.ui.selected.i") == 1
+    page.keyboard.press("Delete")
+    assert waypoints(page) == [first, last]
+
+
+def test_table_edits_coordinates_heading_and_scan(page: Any) -> None:
+    new_mission(page, "table")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    click_map(page, 500, 350)
+    page.keyboard.press("2")
+    row = page.locator(".wp-row[data-index='1']")
+    row.locator(".c-lat").fill("51.1812345")
+    row.locator(".c-lat").press("Enter")
+    assert waypoints(page)[1]["lat"] == 51.1812345
+    row = page.locator(".wp-row[data-index='1']")
+    row.locator(".c-head").fill("hold 90")
+    row.locator(".c-head").press("Enter")
+    assert waypoints(page)[1]["heading"] == {"mode": "hold", "heading_deg": 90}
+    row = page.locator(".wp-row[data-index='1']")
+    row.locator(".c-scan").fill("180")
+    row.locator(".c-scan").press("Enter")
+    assert waypoints(page)[1]["scan"]["sweep_deg"] == 180
+    row = page.locator(".wp-row[data-index='1']")
+    row.locator(".c-head").fill("sideways")
+    row.locator(".c-head").press("Enter")
+    assert "invalid" in (row.locator(".c-head").get_attribute("class") or "")
+    assert waypoints(page)[1]["heading"]["mode"] == "hold"  # a bad entry changes nothing
+    page.locator(".wp-row[data-index='1'] button[title='move up']").click()
+    assert waypoints(page)[0]["lat"] == 51.1812345
+
+
+def test_backup_route_and_drawn_obstacle_and_world_target(page: Any) -> None:
+    new_mission(page, "shapes")
+    page.keyboard.press("a")
+    click_map(page, 200, 300)
+    click_map(page, 400, 300)
+    page.keyboard.press("b")  # add a backup route, tool stays "add"
+    click_map(page, 200, 500)
+    click_map(page, 400, 500)
+    routes = page.evaluate("window.weedApp.history.mission.routes.map(r => r.waypoints.length)")
+    assert routes == [2, 2]
+    assert page.locator(".legend-row").count() == 2
+
+    page.keyboard.press("o")
+    for dx, dy in [(600, 200), (700, 200), (700, 300)]:
+        click_map(page, dx, dy)
+    click_map(page, 600, 200)  # back on the first corner closes the polygon
+    obstacles = page.evaluate("window.weedApp.history.mission.obstacles")
+    assert len(obstacles) == 1 and len(obstacles[0]["points"]) == 3
+
+    page.keyboard.press("t")
+    click_map(page, 650, 500)
+    targets = page.evaluate("window.weedApp.history.mission.world.targets")
+    assert len(targets) == 1
+    page.keyboard.press("w")  # hide the world layer
+    assert page.locator(".target-icon").count() == 0
+    page.keyboard.press("w")
+    assert page.locator(".target-icon").count() == 1
+
+
+def test_server_checks_show_problems_in_the_checks_tab(page: Any) -> None:
+    new_mission(page, "checks")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    page.locator("#mission-settings input").first.fill("0")
+    page.locator("#mission-settings input").first.press("Enter")
+    page.keyboard.press("3")
+    problem = page.locator("#check-list .issue.problem")
+    problem.first.wait_for()
+    assert "time_budget_s" in problem.first.inner_text()
+    assert page.inner_text("#checks-badge") != ""
