@@ -10,6 +10,7 @@ import { routeColour } from "./routes.js";
 
 const L = window.L;
 const VALIDATE_DELAY_MS = 400;
+const MAX_WARNING_MARKERS = 200;
 
 export class Checks {
   /** elements: {list, estimate, badge}; onLocate(lat, lon) */
@@ -73,7 +74,8 @@ export class Checks {
   _render() {
     const { problems = [], warnings = [] } = this.result || {};
     this.layer.clearLayers();
-    for (const w of warnings) {
+    // Beyond a few hundred, markers would slow the map down; the list still has them all.
+    for (const w of warnings.slice(0, MAX_WARNING_MARKERS)) {
       if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
       const icon = L.divIcon({ className: "warning-icon", html: "<span>!</span>", iconSize: [20, 20] });
       L.marker([w.lat, w.lon], { icon, keyboard: false, zIndexOffset: 500 })

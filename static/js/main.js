@@ -38,7 +38,7 @@ class App {
 
     this.routes = new RouteLayers(this.map, {
       onWaypointClick: (r, i) => this.select(r, i),
-      onLegClick: (r, seg, latlng, e) => this._legClick(r, seg, latlng, e),
+      onDragMove: (r, i, latlng, e) => this._timed("drag-move", () => {}, e),
       onDragEnd: (r, i, lat, lon) => this._timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
     });
     this.features = new FeatureLayers(this.map, {
@@ -55,6 +55,11 @@ class App {
     });
     this.map.on("click", (e) => {
       if (this.routes.justDragged) return;
+      const tool = this.tools.current;
+      if (tool === "add" || tool === "select") {
+        const leg = this.routes.legAt(e.containerPoint);
+        if (leg) return this._legClick(leg.r, leg.seg, e.latlng, e);
+      }
       if (!this.tools.mapClick(e) && this.ui.selected) this.select(this.ui.active, null);
     });
 
@@ -75,6 +80,10 @@ class App {
     this.run = new RunPanel($("run-panel"), this);
 
     this.history.subscribe((mission, previous, reason) => this.render(mission, previous, reason));
+    document.addEventListener("keydown", (e) => {
+      // Time undo/redo from the key press to the next frame, like the pointer edits.
+      if ((e.ctrlKey || e.metaKey) && /^[zy]$/i.test(e.key)) this._timed(e.shiftKey || e.key.toLowerCase() === "y" ? "redo" : "undo", () => {}, { originalEvent: e });
+    }, true);
     this._wireChrome();
     installKeyboard(this);
   }
@@ -222,7 +231,7 @@ class App {
     this.features.update(mission);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
     this._renderWpHeader();
-    renderWaypointForm($("wp-form"), this.route, this.ui.selected?.i ?? -1, (patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, this.ui.selected.i, patch), label));
+    this._scheduleForm();
     renderRoutes($("route-list"), this);
     if (!previous || previous.settings !== mission.settings || previous.origin !== mission.origin || previous.description !== mission.description || reason === "reset") {
       renderSettings($("mission-settings"), this);
@@ -240,8 +249,19 @@ class App {
     this.routes.setSelected(this.ui.selected);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
     this._renderWpHeader();
-    renderWaypointForm($("wp-form"), this.route, this.ui.selected?.i ?? -1, (patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, this.ui.selected.i, patch), label));
+    this._scheduleForm();
     this.legend.update();
+  }
+
+  // The form of the selected waypoint is rebuilt once per frame at most.
+  _scheduleForm() {
+    if (this._formFrame) return;
+    this._formFrame = requestAnimationFrame(() => {
+      this._formFrame = null;
+      renderWaypointForm($("wp-form"), this.route, this.ui.selected?.i ?? -1, (patch, label) =>
+        this.apply((m) => E.patchWaypoint(m, this.ui.active, this.ui.selected.i, patch), label),
+      );
+    });
   }
 
   _renderWpHeader() {
@@ -287,7 +307,7 @@ class App {
     this.ui.tab = name;
     for (const tab of document.querySelectorAll("[data-tab]")) tab.setAttribute("aria-selected", String(tab.dataset.tab === name));
     for (const body of document.querySelectorAll("[data-panel]")) body.hidden = body.dataset.panel !== name;
-    if (name === "waypoints") this.table.update(this.route, this.ui.selected?.i ?? -1), this.table._renderWindow();
+    this.table.setVisible(name === "waypoints");
     if (name === "files") this.files.refresh();
     if (name === "run") this.run.refresh();
   }
@@ -332,8 +352,10 @@ class App {
   /** Run fn and record the time from the input event to the next frame in window.__weedPerf. */
   _timed(kind, fn, e) {
     const t0 = e?.originalEvent?.timeStamp ?? performance.now();
+    const t1 = performance.now();
     fn();
-    requestAnimationFrame(() => this.perf.push({ kind, ms: performance.now() - t0 }));
+    const syncMs = performance.now() - t1;
+    requestAnimationFrame(() => this.perf.push({ kind, ms: performance.now() - t0, sync_ms: syncMs, queued_ms: t1 - t0 }));
   }
 }
 

@@ -3,7 +3,7 @@
 // that changed (found by identity against the previous snapshot), so adding or dragging a point
 // costs the same at 10 and at 1000 waypoints.
 
-import { nearestSegment, sectorLatLngs } from "./geo.js";
+import { sectorLatLngs } from "./geo.js";
 
 const L = window.L;
 
@@ -37,8 +37,17 @@ export class RouteLayers {
   constructor(map, handlers) {
     this.map = map;
     this.handlers = handlers;
+    // Lines and markers live on separate canvases: moving a line then repaints one path, not
+    // every marker. Only the marker canvas takes pointer events (a canvas on top would hide the
+    // one below); legs are hit-tested in legAt() from map clicks instead.
+    if (!map.getPane("routeLinesPane")) {
+      const pane = map.createPane("routeLinesPane");
+      pane.style.zIndex = 440;
+      pane.style.pointerEvents = "none";
+    }
     if (!map.getPane("routesPane")) map.createPane("routesPane").style.zIndex = 450;
-    this.renderer = L.canvas({ pane: "routesPane", padding: 0.3, tolerance: 5 });
+    this.lineRenderer = L.canvas({ pane: "routeLinesPane", padding: 0.3 });
+    this.renderer = L.canvas({ pane: "routesPane", padding: 0.3, tolerance: 3 });
     this.group = L.layerGroup().addTo(map);
     this.views = [];
     this.active = 0;
@@ -86,6 +95,33 @@ export class RouteLayers {
     }
   }
 
+  /**
+   * The leg under a container point, within tolerance_px: {r, seg} (seg i joins waypoints i and
+   * i+1), trying the active route first; null when no leg is that close.
+   */
+  legAt(point, tolerancePx = 6) {
+    const order = [this.active, ...this.views.keys()].filter((r, k, a) => a.indexOf(r) === k);
+    for (const r of order) {
+      const view = this.views[r];
+      if (!view) continue;
+      const latlngs = view.line.getLatLngs();
+      let best = -1;
+      let bestD = tolerancePx;
+      let a = latlngs.length ? this.map.latLngToContainerPoint(latlngs[0]) : null;
+      for (let i = 1; i < latlngs.length; i++) {
+        const b = this.map.latLngToContainerPoint(latlngs[i]);
+        const d = L.LineUtil.pointToSegmentDistance(point, a, b);
+        if (d <= bestD) {
+          bestD = d;
+          best = i - 1;
+        }
+        a = b;
+      }
+      if (best >= 0) return { r, seg: best };
+    }
+    return null;
+  }
+
   /** The bounds of every waypoint, or null when there are none. */
   bounds() {
     const b = L.latLngBounds([]);
@@ -94,16 +130,7 @@ export class RouteLayers {
   }
 
   _createView(route, r) {
-    const line = L.polyline([], {
-      renderer: this.renderer,
-      weight: 3,
-      bubblingMouseEvents: false,
-      interactive: true,
-    });
-    line.on("click", (e) => {
-      const seg = nearestSegment(view.route.waypoints, { lat: e.latlng.lat, lon: e.latlng.lng });
-      this.handlers.onLegClick?.(view.r, seg, e.latlng, e);
-    });
+    const line = L.polyline([], { renderer: this.lineRenderer, weight: 3, interactive: false });
     const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [] };
     line.addTo(this.group);
     this._patchView(view, route, r);
@@ -204,7 +231,7 @@ export class RouteLayers {
     }
     const colour = routeColour(r);
     view.sectors[i] = L.polygon(latlngs, {
-      renderer: this.renderer,
+      renderer: this.lineRenderer,
       interactive: false,
       color: colour,
       weight: 1,
@@ -270,7 +297,7 @@ export class RouteLayers {
       const p = { lat: e.latlng.lat, lon: e.latlng.lng };
       view.sectors[i].setLatLngs(sectorLatLngs(p, SCAN_RADIUS_M, wp.scan.sweep_deg, wp.scan.center_deg ?? 0));
     }
-    this.handlers.onDragMove?.(view.r, i, e.latlng);
+    this.handlers.onDragMove?.(view.r, i, e.latlng, e);
   }
 
   _onDragEnd() {

@@ -38,11 +38,27 @@ export class WaypointTable {
     const changed = route !== this.route || selected !== this.selected;
     this.route = route;
     this.selected = selected;
-    if (changed) this._renderWindow();
+    if (changed) this._schedule();
+  }
+
+  /** Render only while the table is on screen; showing it again renders the latest state. */
+  setVisible(visible) {
+    this.visible = visible;
+    if (visible) this._renderWindow();
+  }
+
+  // Several edits in one event (add, then select) cost one render, in the next frame.
+  _schedule() {
+    if (!this.visible || this._frame) return;
+    this._frame = requestAnimationFrame(() => {
+      this._frame = null;
+      this._renderWindow();
+    });
   }
 
   /** Scroll so that row i is visible. */
   reveal(i) {
+    if (!this.visible) return;
     const top = i * ROW_HEIGHT_PX;
     const view = this.scroller.clientHeight;
     if (top < this.scroller.scrollTop || top + ROW_HEIGHT_PX > this.scroller.scrollTop + view) {
