@@ -9,11 +9,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import pkgutil
 import sys
 from collections.abc import Sequence
 
-# Order is the order of ``weed --help``.
-COMMAND_MODULES: tuple[str, ...] = ("robot",)
+import app.commands
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -24,7 +24,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for name in COMMAND_MODULES:
+    # Every module in app.commands is a sub-command: adding a command is adding a file.
+    names = sorted(m.name for m in pkgutil.iter_modules(app.commands.__path__))
+    for name in names:
         module = importlib.import_module(f"app.commands.{name}")
         module.register(sub)
     return parser
