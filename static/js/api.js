@@ -86,9 +86,9 @@ export const api = {
   },
   deleteMission: (id) => request("DELETE", `/api/missions/${encodeURIComponent(id)}`),
   listRevisions: (id) => getJson(`/api/missions/${encodeURIComponent(id)}/revisions`),
-  async restoreRevision(id, rev) {
+  async restoreRevision(id, rev, etag) {
     const url = `/api/missions/${encodeURIComponent(id)}/revisions/${rev}/restore`;
-    const response = await request("POST", url);
+    const response = await request("POST", url, { headers: etag ? { "if-match": etag } : {} });
     return { ...(await response.json()), etag: response.headers.get("etag") };
   },
   async validate(mission, signal) {
@@ -119,7 +119,7 @@ export const api = {
     return {
       blob: await response.blob(),
       filename: match ? decodeURIComponent(match[1]) : null,
-      dropped: response.headers.get("x-weed-dropped") || "",
+      dropped: droppedList(response.headers.get("x-weed-dropped")),
     };
   },
   startRun: (missionId, seed) =>
@@ -155,4 +155,17 @@ export const api = {
 export function describeProblem(problem) {
   const where = [problem.file, problem.item, problem.field].filter(Boolean).join(" · ");
   return where ? `${where}: ${problem.message}` : String(problem.message ?? problem);
+}
+
+/** The X-Weed-Dropped header (a JSON list, or plain text) as a list of readable strings. */
+export function droppedList(header) {
+  if (!header) return [];
+  let value;
+  try {
+    value = JSON.parse(header);
+  } catch {
+    return [header];
+  }
+  const items = Array.isArray(value) ? value : [value];
+  return items.map((d) => (typeof d === "string" ? d : d && typeof d === "object" ? describeProblem(d) : String(d)));
 }

@@ -112,7 +112,9 @@ export class FilesPanel {
 
   async restore(id, rev) {
     try {
-      const record = await api.restoreRevision(id, rev);
+      // Restoring saves a new revision, so it names the revision it replaces like a save does.
+      const etag = id === this.app.ui.missionId && !this.app.history.dirty ? this.app.ui.etag : (await api.getMission(id)).etag;
+      const record = await api.restoreRevision(id, rev, etag);
       const full = record.mission ? record : await api.getMission(id);
       if (id === this.app.ui.missionId || confirm("Open the restored mission?")) this.app.session.adopt(full.etag ? full : await api.getMission(id));
       toast(`Restored revision ${rev} as revision ${full.revision}`, "ok");
@@ -169,8 +171,8 @@ export class FilesPanel {
       setTimeout(() => URL.revokeObjectURL(url), 10_000);
       setChildren(
         this.exportNote,
-        dropped
-          ? h("div", { class: "warn-box" }, h("strong", {}, `${name}: this format cannot hold everything.`), h("p", {}, `Dropped: ${dropped}`))
+        dropped.length
+          ? h("div", { class: "warn-box" }, h("strong", {}, `${name}: this format cannot hold everything. Dropped:`), h("ul", {}, dropped.map((d) => h("li", {}, d))))
           : h("p", { class: "ok" }, `✓ ${name}: nothing dropped.`),
       );
     } catch (err) {

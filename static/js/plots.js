@@ -1,7 +1,7 @@
 // Time plots of a run (uPlot): speed, module angles, driver temperatures, sharing one cursor
 // with the time slider.
 
-import uPlot from "/vendor/uplot/uPlot.esm.js";
+import uPlot from "/vendor/uplot/dist/uPlot.esm.js";
 import { h } from "./dom.js";
 
 const MODULE_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32"];

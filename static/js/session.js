@@ -65,7 +65,7 @@ export class Session {
       return true;
     } catch (err) {
       if (err.status === 412) {
-        await this._conflict();
+        await this._conflict(err);
       } else {
         const problems = err.problems;
         this.showBanner(
@@ -79,7 +79,7 @@ export class Session {
     }
   }
 
-  async _conflict() {
+  async _conflict(err) {
     const ui = this.app.ui;
     let theirs = null;
     try {
@@ -87,7 +87,7 @@ export class Session {
     } catch {
       theirs = null;
     }
-    const rev = theirs?.revision ?? "?";
+    const rev = theirs?.revision ?? err?.detail?.current_revision ?? "?";
     this.showBanner(
       "conflict",
       h("strong", { class: "conflict-msg" }, `Someone else saved revision ${rev} of this mission while you were editing revision ${ui.revision}.`),

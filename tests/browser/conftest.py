@@ -45,12 +45,6 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def _has_serve_command() -> bool:
-    from app.cli import COMMAND_MODULES
-
-    return "serve" in COMMAND_MODULES
-
-
 @pytest.fixture(scope="session")
 def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     """Start `weed serve` with a fresh data folder and yield its URL."""
@@ -58,8 +52,6 @@ def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     if external:
         yield external.rstrip("/")
         return
-    if not _has_serve_command():
-        pytest.skip("`weed serve` is not on this branch yet (web service not merged)")
     if not (REPO / "node_modules" / "leaflet" / "dist" / "leaflet.js").exists():
         pytest.fail("node_modules missing: run `make install` (npm ci) before the browser tests")
     data = tmp_path_factory.mktemp("weed-data")
