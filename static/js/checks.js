@@ -12,6 +12,23 @@ const L = window.L;
 const VALIDATE_DELAY_MS = 400;
 const MAX_WARNING_MARKERS = 200;
 
+const PROFILE_SPEED_MPS = { conservative: 0.8, maximum: 2.0 }; // DESIGN body speed profiles
+
+/** A quick time estimate of a route, s: legs at cruise speed plus pauses and scan sweeps. */
+export function localTimeS(route) {
+  const wps = route.waypoints;
+  let speed = typeof route.speed === "number" ? route.speed : PROFILE_SPEED_MPS[route.speed ?? "conservative"];
+  let total = 0;
+  for (let i = 0; i < wps.length; i++) {
+    const wp = wps[i];
+    total += wp.pause_s || 0;
+    if (wp.scan) total += wp.scan.sweep_deg / wp.scan.rate_deg_s;
+    if (wp.speed_mps) speed = wp.speed_mps;
+    if (i + 1 < wps.length) total += pathLengthM([wp, wps[i + 1]]) / speed;
+  }
+  return total;
+}
+
 export class Checks {
   /** elements: {list, estimate, badge}; onLocate(lat, lon) */
   constructor(map, elements, onLocate) {
@@ -120,7 +137,7 @@ export class Checks {
     const rows = mission.routes.map((route, r) => {
       const est = server?.routes?.find((e) => e.id === route.id);
       const distance = pathLengthM(route.waypoints);
-      const time = est?.time_s;
+      const time = est?.time_s ?? localTimeS(route);
       const share = time ? Math.min(1, time / budget) : 0;
       return h(
         "div",
@@ -137,6 +154,7 @@ export class Checks {
       this.el.estimate,
       h("div", { class: "est-head" }, `Budget ${fmtDuration(budget)}`, total !== undefined ? ` · estimated ${fmtDuration(total)}` : ""),
       rows,
+      server ? null : h("p", { class: "hint", id: "estimate-source" }, "Times are the editor's own estimate (cruise at the route's speed, plus pauses and scans); the server's planner estimate is not available."),
     );
   }
 }

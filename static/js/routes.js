@@ -3,12 +3,18 @@
 // that changed (found by identity against the previous snapshot), so adding or dragging a point
 // costs the same at 10 and at 1000 waypoints.
 
-import { sectorLatLngs } from "./geo.js";
+import { bearingDeg, sectorLatLngs } from "./geo.js";
 
 const L = window.L;
 
 export const ROUTE_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32", "#8e24aa", "#00838f", "#6d4c41", "#c2185b", "#546e7a"];
 const SCAN_RADIUS_M = 6; // drawn radius of a scan sector [m]; a glyph, not the camera range
+
+/** Compass centre of a scan sector: its own, else the arrival heading (from the previous point). */
+export function scanCenterDeg(wp, previous, scan = wp.scan) {
+  if (scan.center_deg !== null && scan.center_deg !== undefined) return scan.center_deg;
+  return previous ? bearingDeg(previous, wp) : 0;
+}
 
 export function routeColour(r) {
   return ROUTE_COLOURS[r % ROUTE_COLOURS.length];
@@ -156,7 +162,7 @@ export class RouteLayers {
       const ll = L.latLng(wp.lat, wp.lon);
       latlngs[i] = ll;
       view.markers[i].setLatLng(ll);
-      this._setSector(view, i, wp, r);
+      this._setSector(view, i, wp, r, after);
     }
     if (removed > reuse) {
       const drop = removed - reuse;
@@ -171,7 +177,7 @@ export class RouteLayers {
       const markers = fresh.map((wp) => this._createMarker(wp, view));
       view.markers.splice(at, 0, ...markers);
       view.sectors.splice(at, 0, ...fresh.map(() => null));
-      fresh.forEach((wp, k) => this._setSector(view, at + k, wp, r));
+      fresh.forEach((wp, k) => this._setSector(view, at + k, wp, r, after));
     }
     if (removed !== added) {
       for (let i = start; i < view.markers.length; i++) view.markers[i]._wpIndex = i;
@@ -216,14 +222,14 @@ export class RouteLayers {
     return parts.join(" — ");
   }
 
-  _setSector(view, i, wp, r) {
+  _setSector(view, i, wp, r, waypoints = view.route.waypoints) {
     const old = view.sectors[i];
     if (!wp.scan) {
       if (old) old.remove();
       view.sectors[i] = null;
       return;
     }
-    const center = wp.scan.center_deg ?? 0;
+    const center = scanCenterDeg(wp, waypoints[i - 1]);
     const latlngs = sectorLatLngs(wp, SCAN_RADIUS_M, wp.scan.sweep_deg, center);
     if (old) {
       old.setLatLngs(latlngs);
@@ -295,7 +301,8 @@ export class RouteLayers {
     const wp = view.route.waypoints[i];
     if (view.sectors[i] && wp.scan) {
       const p = { lat: e.latlng.lat, lon: e.latlng.lng };
-      view.sectors[i].setLatLngs(sectorLatLngs(p, SCAN_RADIUS_M, wp.scan.sweep_deg, wp.scan.center_deg ?? 0));
+      const center = scanCenterDeg(p, view.route.waypoints[i - 1], wp.scan);
+      view.sectors[i].setLatLngs(sectorLatLngs(p, SCAN_RADIUS_M, wp.scan.sweep_deg, center));
     }
     this.handlers.onDragMove?.(view.r, i, e.latlng, e);
   }
