@@ -15,6 +15,18 @@ const MAX_WARNING_MARKERS = 200;
 const PROFILE_SPEED_MPS = { conservative: 0.8, maximum: 2.0 }; // DESIGN body speed profiles
 
 /** A quick time estimate of a route, s: legs at cruise speed plus pauses and scan sweeps. */
+const localCache = new WeakMap(); // route snapshot -> {distance_m, time_s}
+
+/** Distance and local time of a route, computed once per route snapshot. */
+function routeFigures(route) {
+  let figures = localCache.get(route);
+  if (!figures) {
+    figures = { distance_m: pathLengthM(route.waypoints), time_s: localTimeS(route) };
+    localCache.set(route, figures);
+  }
+  return figures;
+}
+
 export function localTimeS(route) {
   const wps = route.waypoints;
   let speed = typeof route.speed === "number" ? route.speed : PROFILE_SPEED_MPS[route.speed ?? "conservative"];
@@ -105,7 +117,11 @@ export class Checks {
     ];
     setChildren(
       this.el.list,
-      items.length ? h("ul", { class: "issues" }, items) : h("p", { class: "ok" }, "✓ No problems or warnings."),
+      items.length
+        ? h("ul", { class: "issues" }, items)
+        : this.result?.checks_available === false
+          ? h("p", { class: "ok" }, "✓ The mission is valid. (The server's planner warnings are not available.)")
+          : h("p", { class: "ok" }, "✓ No problems or warnings."),
     );
     const badge = this.el.badge;
     badge.textContent = problems.length ? String(problems.length) : warnings.length ? String(warnings.length) : "";
@@ -136,8 +152,9 @@ export class Checks {
     const budget = server?.budget_s ?? mission.settings?.time_budget_s ?? 3600;
     const rows = mission.routes.map((route, r) => {
       const est = server?.routes?.find((e) => e.id === route.id);
-      const distance = pathLengthM(route.waypoints);
-      const time = est?.time_s ?? localTimeS(route);
+      const local = routeFigures(route);
+      const distance = local.distance_m;
+      const time = est?.time_s ?? local.time_s;
       const share = time ? Math.min(1, time / budget) : 0;
       return h(
         "div",

@@ -25,7 +25,21 @@ export class Legend {
     this.el = this.control.getContainer();
     this.routesEl = h("div", { class: "legend-routes" });
     this.layersEl = h("div", { class: "legend-layers" });
-    this.el.append(this.routesEl, this.layersEl);
+    this.keyEl = h(
+      "details",
+      { class: "legend-key" },
+      h("summary", {}, "Key"),
+      h("div", { class: "key-row" }, h("span", { class: "key obstacle" }), "known obstacle"),
+      h("div", { class: "key-row" }, h("span", { class: "key line" }), "line obstacle (to width)"),
+      h("div", { class: "key-row" }, h("span", { class: "key nogo" }), "no-go area"),
+      h("div", { class: "key-row" }, h("span", { class: "key fence" }), "geofence"),
+      h("div", { class: "key-row world" }, h("span", { class: "key wobs" }), "unknown obstacle (world)"),
+      h("div", { class: "key-row world" }, h("span", { class: "key hazard" }), "hazard (world)"),
+      h("div", { class: "key-row world" }, h("span", { class: "key target" }, "◎"), "target (world)"),
+      h("div", { class: "key-row" }, h("span", { class: "key scan" }), "scan sector"),
+      h("div", { class: "key-row" }, h("span", { class: "key warn" }, "!"), "check warning"),
+    );
+    this.el.append(this.routesEl, this.keyEl, this.layersEl);
     this._renderLayers();
   }
 

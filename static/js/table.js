@@ -1,7 +1,7 @@
 // The waypoint table of the route under edit. Only the rows in view exist in the DOM (fixed row
 // height), so a route of 1000 waypoints scrolls and updates as fast as one of ten.
 
-import { h, setChildren } from "./dom.js";
+import { h } from "./dom.js";
 import { headingText, parseHeading } from "./headings.js";
 
 const ROW_HEIGHT_PX = 30;
@@ -73,74 +73,115 @@ export class WaypointTable {
     const visible = Math.ceil((this.scroller.clientHeight || 600) / ROW_HEIGHT_PX) + 2 * OVERSCAN_ROWS;
     const last = Math.min(waypoints.length, first + visible);
     this.body.style.transform = `translateY(${first * ROW_HEIGHT_PX}px)`;
-    const rows = [];
-    for (let i = first; i < last; i++) rows.push(this._row(i, waypoints[i], waypoints.length));
-    setChildren(this.body, rows);
-  }
-
-  _numberInput(i, value, cls, title, toPatch) {
-    return h("input", {
-      class: cls,
-      type: "text",
-      inputmode: "decimal",
-      value: value ?? "",
-      title,
-      onchange: (e) => {
-        const result = toPatch(e.target.value.trim());
-        if (result.error) {
-          e.target.classList.add("invalid");
-          e.target.title = result.error;
-          this.handlers.onError?.(`Waypoint ${i + 1}: ${result.error}`);
-          return;
-        }
-        this.handlers.onPatch(i, result.patch, `edit waypoint ${i + 1}`);
-      },
+    // Rows are recycled: a re-render only rewrites the values that changed.
+    this.rows ??= [];
+    while (this.rows.length < last - first) {
+      const row = this._createRow();
+      this.rows.push(row);
+      this.body.append(row.el);
+    }
+    this.rows.forEach((row, k) => {
+      const i = first + k;
+      row.el.hidden = i >= last;
+      if (i < last) this._fillRow(row, i, waypoints[i], waypoints.length);
     });
   }
 
-  _row(i, wp, count) {
-    const num = (s) => Number(s);
-    const row = h(
+  _createRow() {
+    const row = { index: -1, wp: null, inputs: {} };
+    const input = (key, cls, title, toPatch) => {
+      const el = h("input", {
+        class: cls,
+        type: "text",
+        inputmode: "decimal",
+        title,
+        onchange: (e) => {
+          const i = row.index;
+          const result = toPatch(e.target.value.trim(), this.route.waypoints[i]);
+          if (result.error) {
+            e.target.classList.add("invalid");
+            e.target.title = result.error;
+            this.handlers.onError?.(`Waypoint ${i + 1}: ${result.error}`);
+            return;
+          }
+          e.target.classList.remove("invalid");
+          e.target.title = title;
+          this.handlers.onPatch(i, result.patch, `edit waypoint ${i + 1}`);
+        },
+      });
+      row.inputs[key] = el;
+      return el;
+    };
+    const num = (v) => Number(v);
+    row.label = h("span", { class: "c-i" });
+    row.up = h("button", { class: "icon", title: "move up", onclick: () => this.handlers.onMove(row.index, row.index - 1) }, "↑");
+    row.down = h("button", { class: "icon", title: "move down", onclick: () => this.handlers.onMove(row.index, row.index + 1) }, "↓");
+    row.el = h(
       "div",
       {
-        class: `wp-row${i === this.selected ? " selected" : ""}`,
-        dataset: { index: String(i) },
+        class: "wp-row",
         onclick: (e) => {
-          if (e.target.tagName !== "INPUT" && e.target.tagName !== "BUTTON") this.handlers.onSelect(i);
+          if (e.target.tagName !== "INPUT" && e.target.tagName !== "BUTTON") this.handlers.onSelect(row.index);
         },
       },
-      h("span", { class: "c-i", title: wp.name || "" }, String(i + 1)),
-      this._numberInput(i, wp.lat.toFixed(7), "c-lat", "latitude, degrees north", (s) =>
-        Math.abs(num(s)) <= 90 && s !== "" ? { patch: { lat: num(s) } } : { error: "latitude must be -90..90" },
+      row.label,
+      input("lat", "c-lat", "latitude, degrees north", (v) =>
+        v !== "" && Math.abs(num(v)) <= 90 ? { patch: { lat: num(v) } } : { error: "latitude must be -90..90" },
       ),
-      this._numberInput(i, wp.lon.toFixed(7), "c-lon", "longitude, degrees east", (s) =>
-        Math.abs(num(s)) <= 180 && s !== "" ? { patch: { lon: num(s) } } : { error: "longitude must be -180..180" },
+      input("lon", "c-lon", "longitude, degrees east", (v) =>
+        v !== "" && Math.abs(num(v)) <= 180 ? { patch: { lon: num(v) } } : { error: "longitude must be -180..180" },
       ),
-      this._numberInput(i, wp.pause_s || "", "c-pause", "pause after arriving, s", (s) =>
-        s === "" ? { patch: { pause_s: 0 } } : num(s) >= 0 ? { patch: { pause_s: num(s) } } : { error: "pause must be ≥ 0 s" },
+      input("pause", "c-pause", "pause after arriving, s", (v) =>
+        v === "" ? { patch: { pause_s: 0 } } : num(v) >= 0 ? { patch: { pause_s: num(v) } } : { error: "pause must be ≥ 0 s" },
       ),
-      this._numberInput(i, headingText(wp.heading), "c-head", "heading from here: track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON", (s) => {
-        const parsed = parseHeading(s);
+      input("heading", "c-head", "heading from here: track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON; empty: the route's", (v) => {
+        const parsed = parseHeading(v);
         return parsed.error ? parsed : { patch: { heading: parsed.heading } };
       }),
-      this._numberInput(i, wp.speed_mps ?? "", "c-speed", "cruise speed from here, m/s", (s) =>
-        s === "" ? { patch: { speed_mps: undefined } } : num(s) > 0 && num(s) <= 10 ? { patch: { speed_mps: num(s) } } : { error: "speed must be 0..10 m/s" },
+      input("speed", "c-speed", "cruise speed from here, m/s; empty: the route's profile", (v) =>
+        v === ""
+          ? { patch: { speed_mps: undefined } }
+          : num(v) > 0 && num(v) <= 10
+            ? { patch: { speed_mps: num(v) } }
+            : { error: "speed must be 0..10 m/s" },
       ),
-      this._numberInput(i, wp.scan ? wp.scan.sweep_deg : "", "c-scan", "scan sweep, degrees (360 = full turn); empty: no scan", (s) =>
-        s === ""
+      input("scan", "c-scan", "scan sweep, degrees (360 = full turn); empty: no scan", (v, wp) =>
+        v === ""
           ? { patch: { scan: undefined } }
-          : num(s) > 0 && num(s) <= 360
-            ? { patch: { scan: { rate_deg_s: 30, ...(wp.scan || {}), sweep_deg: num(s) } } }
+          : num(v) > 0 && num(v) <= 360
+            ? { patch: { scan: { rate_deg_s: 30, ...(wp.scan || {}), sweep_deg: num(v) } } }
             : { error: "scan sweep must be 0..360 degrees" },
       ),
-      h(
-        "span",
-        { class: "c-act" },
-        h("button", { class: "icon", title: "move up", disabled: i === 0, onclick: () => this.handlers.onMove(i, i - 1) }, "↑"),
-        h("button", { class: "icon", title: "move down", disabled: i === count - 1, onclick: () => this.handlers.onMove(i, i + 1) }, "↓"),
-        h("button", { class: "icon danger", title: "delete waypoint", onclick: () => this.handlers.onDelete(i) }, "✕"),
-      ),
+      h("span", { class: "c-act" }, row.up, row.down, h("button", { class: "icon danger", title: "delete waypoint", onclick: () => this.handlers.onDelete(row.index) }, "✕")),
     );
     return row;
+  }
+
+  _fillRow(row, i, wp, count) {
+    const selected = i === this.selected;
+    if (row.index === i && row.wp === wp && row.selected === selected && row.count === count) return;
+    row.index = i;
+    row.wp = wp;
+    row.selected = selected;
+    row.count = count;
+    row.el.dataset.index = String(i);
+    row.el.classList.toggle("selected", selected);
+    row.label.textContent = String(i + 1);
+    row.label.title = wp.name || "";
+    const values = {
+      lat: wp.lat.toFixed(7),
+      lon: wp.lon.toFixed(7),
+      pause: wp.pause_s ? String(wp.pause_s) : "",
+      heading: headingText(wp.heading),
+      speed: wp.speed_mps ? String(wp.speed_mps) : "",
+      scan: wp.scan ? String(wp.scan.sweep_deg) : "",
+    };
+    for (const [key, value] of Object.entries(values)) {
+      const el = row.inputs[key];
+      if (el.value !== value && document.activeElement !== el) el.value = value;
+      el.classList.remove("invalid");
+    }
+    row.up.disabled = i === 0;
+    row.down.disabled = i === count - 1;
   }
 }
