@@ -332,6 +332,9 @@ class App {
     if (tool === "line") {
       return this.apply((m) => E.addItem(m, "obstacles", { name: "", kind: "fence", shape: "line", points, width_m: 0.3, height_m: 1.5 }), "draw line obstacle");
     }
+    if (tool === "world.line") {
+      return this.apply((m) => E.addItem(m, "world.obstacles", { name: "", kind: "fence", shape: "line", points, width_m: 0.3, height_m: 1.5 }), "draw unknown fence");
+    }
     if (points.length < 3) return toast("An area needs at least 3 corners", "error");
     const base = { name: "", points };
     if (tool === "obstacles") return this.apply((m) => E.addItem(m, "obstacles", { ...base, kind: "other", shape: "polygon" }), "draw obstacle");

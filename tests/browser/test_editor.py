@@ -169,3 +169,44 @@ def test_server_checks_show_problems_in_the_checks_tab(page: Any) -> None:
     problem.first.wait_for()
     assert "time_budget_s" in problem.first.inner_text()
     assert page.inner_text("#checks-badge") != ""
+
+
+def test_line_obstacle_with_width_and_its_popup_and_shape_edit(page: Any) -> None:
+    new_mission(page, "line and popup")
+    page.keyboard.press("l")
+    click_map(page, 300, 200)
+    click_map(page, 300, 400)
+    box = map_box(page)
+    page.mouse.dblclick(box["x"] + 450, box["y"] + 400)  # double-click finishes the line
+    obstacles = page.evaluate("window.weedApp.history.mission.obstacles")
+    assert len(obstacles) == 1
+    line = obstacles[0]
+    assert line["shape"] == "line" and line["kind"] == "fence" and len(line["points"]) >= 3
+
+    page.keyboard.press("v")
+    click_map(page, 300, 300)  # on the line: its popup
+    form = page.locator(".leaflet-popup .item-form")
+    form.wait_for()
+    form.locator("label", has_text="width").locator("input").fill("2.5")
+    form.locator("label", has_text="width").locator("input").press("Enter")
+    assert page.evaluate("window.weedApp.history.mission.obstacles[0].width_m") == 2.5
+    form = page.locator(".leaflet-popup .item-form")
+    form.locator("select").select_option("wall")
+    assert page.evaluate("window.weedApp.history.mission.obstacles[0].kind") == "wall"
+
+    page.locator(".leaflet-popup .item-form button", has_text="Edit shape").click()
+    page.locator(".leaflet-popup").wait_for(state="detached")  # it fades out over the line
+    vertex = page.locator(".marker-icon").first  # Geoman's vertex handles
+    vertex.wait_for()
+    handle = vertex.bounding_box()
+    page.mouse.move(handle["x"] + handle["width"] / 2, handle["y"] + handle["height"] / 2)
+    page.mouse.down()
+    for step in range(1, 7):  # Leaflet moves a dragged marker once per frame: give it frames
+        page.mouse.move(handle["x"] + 10 * step, handle["y"] + 2 * step)
+        page.wait_for_timeout(20)
+    page.mouse.up()
+    reshaped = page.evaluate("window.weedApp.history.mission.obstacles[0].points")
+    assert reshaped[0] != line["points"][0] and reshaped[1:] == line["points"][1:]
+    page.keyboard.press("Escape")
+    page.keyboard.press("Control+z")
+    assert page.evaluate("window.weedApp.history.mission.obstacles[0].points") == line["points"]
