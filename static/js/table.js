@@ -1,0 +1,187 @@
+// The waypoint table of the route under edit. Only the rows in view exist in the DOM (fixed row
+// height), so a route of 1000 waypoints scrolls and updates as fast as one of ten.
+
+import { h } from "./dom.js";
+import { headingText, parseHeading } from "./headings.js";
+
+const ROW_HEIGHT_PX = 30;
+const OVERSCAN_ROWS = 8;
+
+export class WaypointTable {
+  /** handlers: onSelect(i), onPatch(i, patch, label), onMove(i, to), onDelete(i), onError(msg) */
+  constructor(container, handlers) {
+    this.handlers = handlers;
+    this.route = null;
+    this.selected = -1;
+    this.scroller = h("div", { class: "wp-scroll", onscroll: () => this._renderWindow() });
+    this.spacer = h("div", { class: "wp-spacer" });
+    this.body = h("div", { class: "wp-rows" });
+    this.spacer.append(this.body);
+    this.scroller.append(this.spacer);
+    const head = h(
+      "div",
+      { class: "wp-row wp-head" },
+      h("span", { class: "c-i" }, "#"),
+      h("span", { class: "c-lat" }, "lat"),
+      h("span", { class: "c-lon" }, "lon"),
+      h("span", { class: "c-pause", title: "pause after arriving, s" }, "pause s"),
+      h("span", { class: "c-head", title: "track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON — empty: the route's heading" }, "heading"),
+      h("span", { class: "c-speed", title: "cruise speed from here, m/s; empty: the route's profile" }, "m/s"),
+      h("span", { class: "c-scan", title: "scan sweep in degrees (360 = full turn); empty: no scan" }, "scan °"),
+      h("span", { class: "c-act" }, ""),
+    );
+    container.append(head, this.scroller);
+  }
+
+  /** Show route (or null); selected is the selected waypoint index or -1. */
+  update(route, selected) {
+    const changed = route !== this.route || selected !== this.selected;
+    this.route = route;
+    this.selected = selected;
+    if (changed) this._schedule();
+  }
+
+  /** Render only while the table is on screen; showing it again renders the latest state. */
+  setVisible(visible) {
+    this.visible = visible;
+    if (visible) this._renderWindow();
+  }
+
+  // Several edits in one event (add, then select) cost one render, in the next frame.
+  _schedule() {
+    if (!this.visible || this._frame) return;
+    this._frame = requestAnimationFrame(() => {
+      this._frame = null;
+      this._renderWindow();
+    });
+  }
+
+  /** Scroll so that row i is visible. */
+  reveal(i) {
+    if (!this.visible) return;
+    const top = i * ROW_HEIGHT_PX;
+    const view = this.scroller.clientHeight;
+    if (top < this.scroller.scrollTop || top + ROW_HEIGHT_PX > this.scroller.scrollTop + view) {
+      this.scroller.scrollTop = Math.max(0, top - view / 2);
+    }
+  }
+
+  _renderWindow() {
+    const waypoints = this.route?.waypoints ?? [];
+    this.spacer.style.height = `${waypoints.length * ROW_HEIGHT_PX}px`;
+    const first = Math.max(0, Math.floor(this.scroller.scrollTop / ROW_HEIGHT_PX) - OVERSCAN_ROWS);
+    const visible = Math.ceil((this.scroller.clientHeight || 600) / ROW_HEIGHT_PX) + 2 * OVERSCAN_ROWS;
+    const last = Math.min(waypoints.length, first + visible);
+    this.body.style.transform = `translateY(${first * ROW_HEIGHT_PX}px)`;
+    // Rows are recycled: a re-render only rewrites the values that changed.
+    this.rows ??= [];
+    while (this.rows.length < last - first) {
+      const row = this._createRow();
+      this.rows.push(row);
+      this.body.append(row.el);
+    }
+    this.rows.forEach((row, k) => {
+      const i = first + k;
+      row.el.hidden = i >= last;
+      if (i < last) this._fillRow(row, i, waypoints[i], waypoints.length);
+    });
+  }
+
+  _createRow() {
+    const row = { index: -1, wp: null, inputs: {} };
+    const input = (key, cls, title, toPatch) => {
+      const el = h("input", {
+        class: cls,
+        type: "text",
+        inputmode: "decimal",
+        title,
+        onchange: (e) => {
+          const i = row.index;
+          const result = toPatch(e.target.value.trim(), this.route.waypoints[i]);
+          if (result.error) {
+            e.target.classList.add("invalid");
+            e.target.title = result.error;
+            this.handlers.onError?.(`Waypoint ${i + 1}: ${result.error}`);
+            return;
+          }
+          e.target.classList.remove("invalid");
+          e.target.title = title;
+          this.handlers.onPatch(i, result.patch, `edit waypoint ${i + 1}`);
+        },
+      });
+      row.inputs[key] = el;
+      return el;
+    };
+    const num = (v) => Number(v);
+    row.label = h("span", { class: "c-i" });
+    row.up = h("button", { class: "icon", title: "move up", onclick: () => this.handlers.onMove(row.index, row.index - 1) }, "↑");
+    row.down = h("button", { class: "icon", title: "move down", onclick: () => this.handlers.onMove(row.index, row.index + 1) }, "↓");
+    row.el = h(
+      "div",
+      {
+        class: "wp-row",
+        onclick: (e) => {
+          if (e.target.tagName !== "INPUT" && e.target.tagName !== "BUTTON") this.handlers.onSelect(row.index);
+        },
+      },
+      row.label,
+      input("lat", "c-lat", "latitude, degrees north", (v) =>
+        v !== "" && Math.abs(num(v)) <= 90 ? { patch: { lat: num(v) } } : { error: "latitude must be -90..90" },
+      ),
+      input("lon", "c-lon", "longitude, degrees east", (v) =>
+        v !== "" && Math.abs(num(v)) <= 180 ? { patch: { lon: num(v) } } : { error: "longitude must be -180..180" },
+      ),
+      input("pause", "c-pause", "pause after arriving, s", (v) =>
+        v === "" ? { patch: { pause_s: 0 } } : num(v) >= 0 ? { patch: { pause_s: num(v) } } : { error: "pause must be ≥ 0 s" },
+      ),
+      input("heading", "c-head", "heading from here: track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON; empty: the route's", (v) => {
+        const parsed = parseHeading(v);
+        return parsed.error ? parsed : { patch: { heading: parsed.heading } };
+      }),
+      input("speed", "c-speed", "cruise speed from here, m/s; empty: the route's profile", (v) =>
+        v === ""
+          ? { patch: { speed_mps: undefined } }
+          : num(v) > 0 && num(v) <= 10
+            ? { patch: { speed_mps: num(v) } }
+            : { error: "speed must be 0..10 m/s" },
+      ),
+      input("scan", "c-scan", "scan sweep, degrees (360 = full turn); empty: no scan", (v, wp) =>
+        v === ""
+          ? { patch: { scan: undefined } }
+          : num(v) > 0 && num(v) <= 360
+            ? { patch: { scan: { rate_deg_s: 30, ...(wp.scan || {}), sweep_deg: num(v) } } }
+            : { error: "scan sweep must be 0..360 degrees" },
+      ),
+      h("span", { class: "c-act" }, row.up, row.down, h("button", { class: "icon danger", title: "delete waypoint", onclick: () => this.handlers.onDelete(row.index) }, "✕")),
+    );
+    return row;
+  }
+
+  _fillRow(row, i, wp, count) {
+    const selected = i === this.selected;
+    if (row.index === i && row.wp === wp && row.selected === selected && row.count === count) return;
+    row.index = i;
+    row.wp = wp;
+    row.selected = selected;
+    row.count = count;
+    row.el.dataset.index = String(i);
+    row.el.classList.toggle("selected", selected);
+    row.label.textContent = String(i + 1);
+    row.label.title = wp.name || "";
+    const values = {
+      lat: wp.lat.toFixed(7),
+      lon: wp.lon.toFixed(7),
+      pause: wp.pause_s ? String(wp.pause_s) : "",
+      heading: headingText(wp.heading),
+      speed: wp.speed_mps ? String(wp.speed_mps) : "",
+      scan: wp.scan ? String(wp.scan.sweep_deg) : "",
+    };
+    for (const [key, value] of Object.entries(values)) {
+      const el = row.inputs[key];
+      if (el.value !== value && document.activeElement !== el) el.value = value;
+      el.classList.remove("invalid");
+    }
+    row.up.disabled = i === 0;
+    row.down.disabled = i === count - 1;
+  }
+}
