@@ -13,7 +13,7 @@ import sys
 from collections.abc import Sequence
 
 # Order is the order of ``weed --help``.
-COMMAND_MODULES: tuple[str, ...] = ("robot",)
+COMMAND_MODULES: tuple[str, ...] = ("robot", "replay")
 
 
 def build_parser() -> argparse.ArgumentParser:

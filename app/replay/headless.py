@@ -1,0 +1,64 @@
+"""A headless viser client: connects to a replay server like a browser tab, without a browser.
+
+It opens the websocket with viser's version subprotocol, sends the camera message a browser
+sends first (viser counts a client as connected only after it), and drains what the server
+sends in a background thread, counting messages by type. Tests and the benchmark use it to
+create real per-client scenes through the real websocket path.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections import Counter
+from typing import Any
+
+import msgspec
+import viser
+import websockets.sync.client
+from viser import _messages
+
+
+class HeadlessClient:
+    """A websocket client that stands in for one browser tab."""
+
+    def __init__(self, url: str) -> None:
+        self.counts: Counter[str] = Counter()
+        self._ws = websockets.sync.client.connect(
+            url,
+            subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
+            max_size=None,
+            compression=None,
+        )
+        hello = _messages.ViewerCameraMessage(
+            wxyz=(1.0, 0.0, 0.0, 0.0),
+            position=(0.0, -10.0, 10.0),
+            fov=1.0,
+            near=0.01,
+            far=1000.0,
+            image_height=720,
+            image_width=1280,
+            look_at=(0.0, 0.0, 0.0),
+            up_direction=(0.0, 0.0, 1.0),
+        )
+        self._ws.send(msgspec.msgpack.encode(hello.as_serializable_dict()))
+        self.bytes_received = 0
+        self._thread = threading.Thread(target=self._drain, daemon=True)
+        self._thread.start()
+
+    def _drain(self) -> None:
+        try:
+            for raw in self._ws:
+                self.bytes_received += len(raw)
+                self._count(raw)
+        except websockets.exceptions.ConnectionClosed:
+            return
+
+    def _count(self, raw: Any) -> None:
+        # Only the type tags are counted; decoding every payload would slow the drain down.
+        if isinstance(raw, bytes):
+            self.counts["_frames"] += 1
+
+    def close(self) -> None:
+        """Close the connection."""
+        self._ws.close()
+        self._thread.join(timeout=2.0)

@@ -1,0 +1,191 @@
+"""ReplayServer: one viser server on one port holding several runs, one scene per browser tab.
+
+How a tab picks its run. viser's browser client strips the page's query string before it opens
+its websocket, so a ``?run=`` on the page is invisible to the server. It does honour
+``?websocket=<url>``, and the server sees the websocket request's path; :meth:`url_for` puts
+the run there (``/?websocket=ws://host:port/run/<id>``). A tab without it (or with a run that is
+not loaded) gets the most recently opened run, and every tab has a *Run* dropdown to switch.
+All scene nodes and controls are per client (``client.scene``, ``client.gui``), so two people
+replaying two runs do not disturb each other. One port keeps the deployment to one published
+replay port; a process-per-run design would need a port range and buys nothing here.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import urllib.parse
+from collections import OrderedDict
+from typing import Any
+
+import viser
+
+from app.replay.model import ReplayRun, prepare_run
+from app.replay.view import ClientView
+from weed_core.runlog.data import RunData
+
+RUN_PATH_PREFIX = "/run/"
+PLAY_RATE_HZ = 30.0
+MAX_RUNS = 16  # loaded runs kept in memory; the least recently opened goes first
+
+
+def _request_path(server: viser.ViserServer, client_id: int) -> str | None:
+    """Return the websocket request path a client connected with, if viser exposes it.
+
+    This reads a private attribute of viser 1.x (the live websockets connection); when a
+    future viser hides it, the tab falls back to the latest run and its dropdown.
+    """
+    try:
+        conn = server._websock_server._live_connections.get(client_id)
+        request = conn.request if conn is not None else None
+        return str(request.path) if request is not None else None
+    except AttributeError:
+        return None
+
+
+def run_id_from_path(path: str | None) -> str | None:
+    """Extract ``<id>`` from a websocket path ``/run/<id>`` (URL-decoded), else None."""
+    if not path:
+        return None
+    path = path.partition("?")[0]
+    if not path.startswith(RUN_PATH_PREFIX):
+        return None
+    run_id = urllib.parse.unquote(path[len(RUN_PATH_PREFIX) :]).strip("/")
+    return run_id or None
+
+
+class ReplayServer:
+    """A viser server that replays runs; each connected browser gets its own scene and timeline.
+
+    Parameters
+    ----------
+    host : str
+        Interface to bind; 127.0.0.1 by default (viser itself would bind every interface).
+    port : int
+        Port to ask for; viser takes the next free one if it is busy, so read :attr:`port`.
+    """
+
+    def __init__(self, host: str = "127.0.0.1", port: int = 8081) -> None:
+        self.host = host
+        self._server = viser.ViserServer(host=host, port=port, verbose=False)
+        # Share links need the internet and would publish the run: hide the button.
+        self._server.gui.configure_theme(control_width="large", show_share_button=False)
+        self.port: int = int(self._server.get_port())
+        self._runs: OrderedDict[str, ReplayRun] = OrderedDict()
+        self._views: dict[int, ClientView] = {}
+        self._lock = threading.RLock()
+        self._stop = threading.Event()
+        self._server.on_client_connect(self._on_connect)
+        self._server.on_client_disconnect(self._on_disconnect)
+        self._clock = threading.Thread(target=self._play_loop, name="replay-clock", daemon=True)
+        self._clock.start()
+
+    # --- runs --------------------------------------------------------------------------------
+
+    def open(self, run_id: str, data: RunData, title: str | None = None) -> str:
+        """Load a run (replacing one with the same id); return the path that selects it.
+
+        The returned path (``/run/<id>``) is what :meth:`url_for` wraps into a page URL.
+        """
+        run = prepare_run(run_id, data, title)
+        with self._lock:
+            self._runs.pop(run_id, None)
+            self._runs[run_id] = run
+            while len(self._runs) > MAX_RUNS:
+                self._runs.popitem(last=False)
+            views = list(self._views.values())
+        for view in views:
+            view.refresh_runs()
+        return RUN_PATH_PREFIX + urllib.parse.quote(run_id, safe="")
+
+    def close(self, run_id: str) -> None:
+        """Forget a run; tabs showing it are cleared."""
+        with self._lock:
+            self._runs.pop(run_id, None)
+            views = list(self._views.values())
+        for view in views:
+            view.refresh_runs()
+
+    def runs(self) -> dict[str, ReplayRun]:
+        """Loaded runs by id (a copy)."""
+        with self._lock:
+            return dict(self._runs)
+
+    def has_run(self, run_id: str) -> bool:
+        """Whether a run is loaded."""
+        with self._lock:
+            return run_id in self._runs
+
+    def url_for(self, run_id: str | None = None, host: str | None = None) -> str:
+        """Return the page URL that opens a run, for a browser that reaches us at ``host``."""
+        h = host or ("127.0.0.1" if self.host in ("0.0.0.0", "::", "") else self.host)
+        base = f"http://{h}:{self.port}/"
+        if run_id is None:
+            return base
+        ws = f"ws://{h}:{self.port}{RUN_PATH_PREFIX}{urllib.parse.quote(run_id, safe='')}"
+        return f"{base}?websocket={ws}"
+
+    # --- clients -----------------------------------------------------------------------------
+
+    def _on_connect(self, client: Any) -> None:
+        wanted = run_id_from_path(_request_path(self._server, client.client_id))
+        with self._lock:
+            run = self._runs.get(wanted) if wanted else None
+            if run is None and self._runs:
+                run = next(reversed(self._runs.values()))
+        view = ClientView(client, self.runs, run)
+        if wanted and (run is None or run.run_id != wanted):
+            client.add_notification(
+                title="Run not loaded",
+                body=f"run {wanted!r} is not loaded in this replay server; showing another",
+                color="yellow",
+            )
+        with self._lock:
+            self._views[client.client_id] = view
+
+    def _on_disconnect(self, client: Any) -> None:
+        with self._lock:
+            self._views.pop(client.client_id, None)
+
+    def views(self) -> dict[int, ClientView]:
+        """Connected clients' views by client id (a copy)."""
+        with self._lock:
+            return dict(self._views)
+
+    def wait_for_clients(self, count: int, timeout_s: float = 10.0) -> list[ClientView]:
+        """Block until at least ``count`` clients are connected and set up; return their views."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            views = self.views()
+            if len(views) >= count:
+                return [views[k] for k in sorted(views)]
+            time.sleep(0.02)
+        raise TimeoutError(f"{count} replay client(s) did not connect within {timeout_s} s")
+
+    def _play_loop(self) -> None:
+        last = time.monotonic()
+        while not self._stop.wait(1.0 / PLAY_RATE_HZ):
+            now = time.monotonic()
+            dt, last = now - last, now
+            for view in self.views().values():
+                try:
+                    view.tick(dt)
+                except Exception:  # a tab that went away mid-tick must not stop the clock
+                    continue
+
+    # --- lifecycle ---------------------------------------------------------------------------
+
+    @property
+    def viser(self) -> viser.ViserServer:
+        """The underlying viser server."""
+        return self._server
+
+    def flush(self) -> None:
+        """Push queued messages to the browsers now."""
+        self._server.flush()
+
+    def stop(self) -> None:
+        """Stop the play clock and the viser server."""
+        self._stop.set()
+        self._clock.join(timeout=2.0)
+        self._server.stop()

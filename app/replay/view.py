@@ -1,0 +1,229 @@
+"""One browser tab's replay: its own scene, GUI and clock on a shared viser server.
+
+Everything lives in ``client.scene`` and ``client.gui``, so two people replaying two runs (or
+the same run at different times) never see each other's robot, slider or camera. The methods
+(:meth:`ClientView.select`, :meth:`seek`, :meth:`play`, ...) are the server-side API the GUI
+callbacks, the play clock and the tests drive.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any
+
+from app.replay.model import ReplayRun
+from app.replay.scene import RobotNodes, StaticNodes, build_robot, build_static, overview_camera
+from app.replay.timeline import (
+    SPEEDS,
+    Pose,
+    next_event_time,
+    parse_speed,
+    pose_at,
+    previous_event_time,
+    speed_label,
+)
+
+NO_RUN = "(no run loaded)"
+FOLLOW_OFFSET_M = (-3.0, -3.0, 2.5)  # camera offset from the robot when follow starts
+
+
+class ClientView:
+    """A client's replay state, scene nodes and timeline controls."""
+
+    def __init__(
+        self,
+        client: Any,
+        runs: Callable[[], dict[str, ReplayRun]],
+        run: ReplayRun | None,
+    ) -> None:
+        self.client = client
+        self._runs = runs
+        self._lock = threading.RLock()
+        self.run: ReplayRun | None = None
+        self.static: StaticNodes | None = None
+        self.robot: RobotNodes | None = None
+        self.t_s = 0.0
+        self.playing = False
+        self.speed = 1.0
+        self.follow = False
+        self.pose: Pose | None = None
+        self._build_gui()
+        if run is not None:
+            self.select(run)
+
+    # --- GUI ---------------------------------------------------------------------------------
+
+    def _build_gui(self) -> None:
+        gui = self.client.gui
+        options = self._run_options()
+        self.gui_run = gui.add_dropdown("Run", options, initial_value=options[0])
+        self.gui_status = gui.add_markdown("")
+        self.gui_time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=0.1, initial_value=0.0)
+        self.gui_transport = gui.add_button_group("Playback", ("Play", "Pause"))
+        self.gui_speed = gui.add_dropdown(
+            "Speed", tuple(speed_label(s) for s in SPEEDS), initial_value=speed_label(1.0)
+        )
+        self.gui_events = gui.add_button_group("Event", ("Previous", "Next"))
+        self.gui_follow = gui.add_checkbox("Follow robot", initial_value=False)
+
+        self.gui_run.on_update(self._on_run)
+        self.gui_time.on_update(self._on_time)
+        self.gui_transport.on_click(self._on_transport)
+        self.gui_speed.on_update(lambda _: self.set_speed(parse_speed(self.gui_speed.value)))
+        self.gui_events.on_click(self._on_event_button)
+        self.gui_follow.on_update(lambda _: self.set_follow(bool(self.gui_follow.value)))
+
+    def _on_run(self, event: Any) -> None:
+        if event.client is None:  # our own write after select()
+            return
+        run = self._runs().get(self._id_from_option(self.gui_run.value))
+        if run is not None:
+            self.select(run)
+
+    def _on_time(self, event: Any) -> None:
+        if event.client is not None:  # the user dragged it; our own writes come as None
+            self.seek(float(self.gui_time.value))
+
+    def _on_transport(self, event: Any) -> None:
+        if self.gui_transport.value == "Play":
+            self.play()
+        else:
+            self.pause()
+
+    def _on_event_button(self, event: Any) -> None:
+        if self.gui_events.value == "Next":
+            self.next_event()
+        else:
+            self.previous_event()
+
+    def _run_options(self) -> tuple[str, ...]:
+        runs = self._runs()
+        return tuple(f"{r.run_id}: {r.title}" for r in runs.values()) or (NO_RUN,)
+
+    @staticmethod
+    def _id_from_option(option: str) -> str:
+        return option.split(": ", 1)[0]
+
+    def refresh_runs(self) -> None:
+        """Update the run dropdown after runs were opened or closed."""
+        with self._lock:
+            options = self._run_options()
+            current = self.gui_run.value
+            self.gui_run.options = options
+            if current in options:
+                self.gui_run.value = current
+            if self.run is not None and self.run.run_id not in self._runs():
+                self._clear()
+
+    # --- server-side API ---------------------------------------------------------------------
+
+    def select(self, run: ReplayRun) -> None:
+        """Show a run in this client only: rebuild its scene, reset its clock."""
+        with self._lock:
+            self._clear()
+            self.run = run
+            with self.client.atomic():
+                self.client.scene.set_up_direction("+z")
+                self.static = build_static(self.client.scene, run)
+                self.robot = build_robot(self.client.scene, run)
+                self.gui_time.max = max(run.duration_s, 0.1)
+                self.gui_run.value = f"{run.run_id}: {run.title}"
+                pos, look = overview_camera(run)
+                self.client.camera.position = pos
+                self.client.camera.look_at = look
+            self.seek(0.0)
+
+    def _clear(self) -> None:
+        self.playing = False
+        if self.static is not None:
+            self.static.remove()
+        if self.robot is not None:
+            self.robot.remove()
+        self.static = self.robot = self.run = None
+
+    def seek(self, t_s: float) -> Pose | None:
+        """Move this client's robot to its logged pose at time t (seconds from the first sample)."""
+        with self._lock:
+            run = self.run
+            if run is None or self.robot is None:
+                return None
+            self.t_s = min(max(t_s, 0.0), run.duration_s)
+            pose = pose_at(run.data, run.t0_s + self.t_s)
+            with self.client.atomic():
+                self.robot.set_pose(pose)
+                self.gui_time.value = round(self.t_s, 1)
+                if self.follow:
+                    self._follow(pose)
+                self.gui_status.content = self._status(pose)
+            self.pose = pose
+            return pose
+
+    def _follow(self, pose: Pose) -> None:
+        cam = self.client.camera
+        try:
+            offset = tuple(float(p - q) for p, q in zip(cam.position, cam.look_at, strict=True))
+        except AssertionError:  # no camera message from the browser yet
+            offset = FOLLOW_OFFSET_M
+        cam.look_at = (pose.x_m, pose.y_m, 0.0)
+        cam.position = (pose.x_m + offset[0], pose.y_m + offset[1], offset[2])
+
+    def _status(self, pose: Pose) -> str:
+        a = ", ".join(f"{v * 57.29578:+.0f}" for v in pose.module_angles_rad)
+        state = "playing" if self.playing else "paused"
+        return (
+            f"**t = {self.t_s:.1f} s** ({state}, {speed_label(self.speed)})  \n"
+            f"x {pose.x_m:.1f} m, y {pose.y_m:.1f} m, yaw {pose.yaw_rad * 57.29578:.0f} deg  \n"
+            f"modules {a} deg"
+        )
+
+    def play(self) -> None:
+        """Start this client's clock (from the start again if it had reached the end)."""
+        with self._lock:
+            if self.run is not None and self.t_s >= self.run.duration_s:
+                self.seek(0.0)
+            self.playing = self.run is not None
+
+    def pause(self) -> None:
+        """Stop this client's clock."""
+        self.playing = False
+
+    def set_speed(self, speed: float) -> None:
+        """Set the playback speed factor (0.1 to 50)."""
+        if not SPEEDS[0] <= speed <= SPEEDS[-1]:
+            raise ValueError(f"speed {speed} is outside {SPEEDS[0]}..{SPEEDS[-1]}")
+        self.speed = speed
+
+    def set_follow(self, follow: bool) -> None:
+        """Make the camera follow the robot (keeping the user's viewing offset)."""
+        self.follow = follow
+        if follow and self.pose is not None:
+            self.seek(self.t_s)
+
+    def next_event(self) -> float | None:
+        """Jump to the next labelled event; return its time or None at the last one."""
+        if self.run is None:
+            return None
+        t = next_event_time(self.run.event_times_s, self.run.t0_s + self.t_s)
+        if t is not None:
+            self.seek(t - self.run.t0_s)
+        return t
+
+    def previous_event(self) -> float | None:
+        """Jump to the previous labelled event; return its time or None at the first one."""
+        if self.run is None:
+            return None
+        t = previous_event_time(self.run.event_times_s, self.run.t0_s + self.t_s)
+        if t is not None:
+            self.seek(t - self.run.t0_s)
+        return t
+
+    def tick(self, wall_dt_s: float) -> None:
+        """Advance the clock by wall time times speed (called by the server's play loop)."""
+        if not self.playing or self.run is None:
+            return
+        t = self.t_s + wall_dt_s * self.speed
+        if t >= self.run.duration_s:
+            t = self.run.duration_s
+            self.playing = False
+        self.seek(t)
