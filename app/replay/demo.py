@@ -1,8 +1,8 @@
 """A synthetic run for tests, benchmarks and ``weed replay --demo``: a square with turning modules.
 
 The robot drives a square (side ``side_m``) at constant speed while its three modules swing
-sinusoidally, stops at each corner for a full camera scan (frames every 15 deg, the one facing
-a target marked as identified), and records the events of a mission. The mission carries known
+sinusoidally, stops at each corner for a full camera scan (frames every 15 deg; at the first corner
+those facing the truck identify it), and records the events of a mission. The mission carries known
 obstacles (a building, a wall), world-only items (a fence, a steep bank) and two targets, so
 every kind of scene item is exercised. Deterministic: no randomness at all.
 """
@@ -78,7 +78,7 @@ def demo_mission(side_m: float = 40.0) -> Mission:
                 {"id": "bank1", "points": [_ll(f, x, y) for x, y in ((-8, 25), (-3, 25), (-3, 35))]}
             ],
             "targets": [
-                {"id": "truck", "kind": "technical", "size_m": 3.0, **_ll(f, s + 10, s + 10)},
+                {"id": "truck", "kind": "technical", "size_m": 3.0, **_ll(f, s + 10, 10.0)},
                 {"id": "ied1", "kind": "ied", "size_m": 0.5, **_ll(f, -20, -20)},
             ],
         },
@@ -117,7 +117,7 @@ def demo_recorder(
     rec.event(Event(0.0, "mission_start", "demo square"))
     last_phase = (-1, -1)
     hfov = math.radians(60.0)
-    target_bearing = math.atan2(10.0, 10.0)  # from the (side, side) corner to the truck
+    target_bearing = math.atan2(10.0, 10.0)  # from the first corner (side, 0) to the truck
     for k in range(n):
         t = k / rate_hz
         lap, tl = divmod(t, lap_s)
@@ -155,7 +155,7 @@ def demo_recorder(
         if k % step == 0:
             seen: tuple[str, ...] = ()
             off = math.remainder(yaw - target_bearing, 2.0 * math.pi)
-            if mode == "scan" and leg == 1 and abs(off) < hfov / 2:
+            if mode == "scan" and leg == 0 and abs(off) < hfov / 2:
                 seen = ("truck",)
             scan_id = f"primary:{leg + 1}" if mode == "scan" else None
             rec.camera(CameraFrame(t, x, y, yaw, hfov, 40.0, scan_id, seen))

@@ -15,6 +15,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 from shapely.geometry import LineString, Polygon
+from shapely.geometry.polygon import orient
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -57,6 +58,8 @@ def prism(polygon: Polygon, z0_m: float, z1_m: float) -> Mesh:
     """Extrude a polygon (holes allowed) from z0 to z1: top cap, bottom cap and side walls."""
     if polygon.is_empty or polygon.area <= 0:
         return Mesh.merge([])
+    # Exterior counter-clockwise, holes clockwise: then every side quad below faces outwards.
+    polygon = orient(polygon, 1.0)
     tris = shapely.constrained_delaunay_triangles(polygon)
     cap: list[list[tuple[float, float]]] = [
         list(t.exterior.coords)[:3] for t in shapely.get_parts(tris) if t.area > 0
@@ -140,6 +143,13 @@ def wheel(radius_m: float, width_m: float, center_m: tuple[float, float, float])
 def triangle_body(pivots_m: tuple[tuple[float, float], ...], z0_m: float, z1_m: float) -> Mesh:
     """Build the robot's triangular body plate through the module pivots."""
     return prism(Polygon(pivots_m), z0_m, z1_m)
+
+
+def heading_arrow(length_m: float, z_m: float = 0.01) -> Mesh:
+    """Build a flat arrow on the ground pointing along +x, centred on the origin."""
+    half = length_m / 2.0
+    pts = [(half, 0.0), (-half, length_m * 0.35), (-half * 0.5, 0.0), (-half, -length_m * 0.35)]
+    return prism(Polygon(pts), z_m, z_m + 0.005)
 
 
 def polyline_segments(x_m: F64, y_m: F64, z_m: float) -> F32:

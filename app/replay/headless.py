@@ -58,6 +58,14 @@ class HeadlessClient:
         if isinstance(raw, bytes):
             self.counts["_frames"] += 1
 
+    def send(self, message: _messages.Message) -> None:
+        """Send a message as the browser would (e.g. a GUI update)."""
+        self._ws.send(msgspec.msgpack.encode(message.as_serializable_dict()))
+
+    def set_gui_value(self, handle: Any, value: Any) -> None:
+        """Change a GUI control as a user in the browser would."""
+        self.send(_messages.GuiUpdateMessage(handle._impl.uuid, {"value": value}))
+
     def close(self) -> None:
         """Close the connection."""
         self._ws.close()

@@ -57,6 +57,7 @@ LABELLED_EVENTS = frozenset(
     }
 )
 MAX_EVENT_LABELS = 200
+EVENT_LABEL_CELL_M = 3.0  # events closer than this share a label
 MAX_WORLD_LABELS = 100
 
 
@@ -207,6 +208,24 @@ def position_at(data: RunData, t_s: float) -> tuple[float, float]:
     return (float(np.interp(t_s, data.t_s, data.x_m)), float(np.interp(t_s, data.t_s, data.y_m)))
 
 
+def _event_labels(data: RunData, events: list[dict[str, Any]]) -> list[Label]:
+    """One label per place: events within a few metres share it (laps, scans at a corner)."""
+    groups: dict[tuple[int, int], list[tuple[float, float, dict[str, Any]]]] = {}
+    for ev in events:
+        x, y = position_at(data, float(ev["t_s"]))
+        key = (round(x / EVENT_LABEL_CELL_M), round(y / EVENT_LABEL_CELL_M))
+        groups.setdefault(key, []).append((x, y, ev))
+    labels: list[Label] = []
+    for items in list(groups.values())[:MAX_EVENT_LABELS]:
+        x, y, ev = items[0]
+        text = f"{float(ev['t_s']):.0f} s {ev['kind']}: {str(ev.get('message', ''))[:60]}"
+        kinds = {str(e["kind"]) for _, _, e in items[1:]}
+        if len(items) > 1:
+            text += f" (+{len(items) - 1} more: {', '.join(sorted(kinds))})"
+        labels.append(Label(text, (x, y, 1.2)))
+    return labels
+
+
 def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayRun:
     """Compute a run's static replay geometry (done once when a run is opened)."""
     mission = _mission(data)
@@ -233,10 +252,7 @@ def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayR
             data.frame_hfov_rad[hit],
         )  # fmt: skip
     labelled = [e for e in data.events if e.get("kind") in LABELLED_EVENTS]
-    for ev in labelled[:MAX_EVENT_LABELS]:
-        x, y = position_at(data, float(ev["t_s"]))
-        text = f"{float(ev['t_s']):.0f}s {ev['kind']}: {str(ev.get('message', ''))[:60]}"
-        run.labels.append(Label(text, (x, y, 1.2)))
+    run.labels += _event_labels(data, labelled)
     run.event_times_s = np.unique(np.array([float(e["t_s"]) for e in labelled], np.float64))
     run.extent_m = _extent(data, run)
     return run

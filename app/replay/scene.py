@@ -27,6 +27,7 @@ MODULE_COLOURS = ((230, 70, 70), (70, 180, 70), (70, 110, 230))  # modules 1, 2,
 WHEEL_COLOUR = (25, 25, 25)
 BODY_BOTTOM_M = 0.14  # body plate height above ground (above the wheels)
 BODY_TOP_M = 0.19
+ARROW_LENGTH_M = 2.0
 
 
 @dataclass
@@ -153,6 +154,13 @@ def build_robot(scene: Any, run: ReplayRun) -> RobotNodes:
                     f"{name}/wheel_{side}", mesh.vertices, mesh.faces, color=WHEEL_COLOUR
                 )
             )
+    # A flat translucent arrow under the robot so a 0.4 m robot can be found on a 2 km map;
+    # it is a child of the body frame, so it moves with the pose at no extra cost.
+    arrow = g.heading_arrow(ARROW_LENGTH_M)
+    scene.add_mesh_simple(
+        f"{ROOT}/robot/heading_marker", arrow.vertices, arrow.faces, color=(255, 60, 0),
+        opacity=0.45, side="double",
+    )  # fmt: skip
     return RobotNodes(body_frame, body, frames, modules, wheels)
 
 

@@ -8,6 +8,7 @@ callbacks, the play clock and the tests drive.
 
 from __future__ import annotations
 
+import math
 import threading
 from collections.abc import Callable
 from typing import Any
@@ -25,7 +26,8 @@ from app.replay.timeline import (
 )
 
 NO_RUN = "(no run loaded)"
-FOLLOW_OFFSET_M = (-3.0, -3.0, 2.5)  # camera offset from the robot when follow starts
+FOLLOW_OFFSET_M = (-2.0, -2.0, 1.6)  # camera offset from the robot when follow starts
+FOLLOW_MAX_DISTANCE_M = 15.0
 
 
 class ClientView:
@@ -165,8 +167,12 @@ class ClientView:
             offset = tuple(float(p - q) for p, q in zip(cam.position, cam.look_at, strict=True))
         except AssertionError:  # no camera message from the browser yet
             offset = FOLLOW_OFFSET_M
-        cam.look_at = (pose.x_m, pose.y_m, 0.0)
+        # Keep the user's orbit and zoom, but never follow from overview distance.
+        if math.hypot(*offset) > FOLLOW_MAX_DISTANCE_M:
+            offset = FOLLOW_OFFSET_M
+        # viser moves look_at along with position, so position goes first.
         cam.position = (pose.x_m + offset[0], pose.y_m + offset[1], offset[2])
+        cam.look_at = (pose.x_m, pose.y_m, 0.0)
 
     def _status(self, pose: Pose) -> str:
         a = ", ".join(f"{v * 57.29578:+.0f}" for v in pose.module_angles_rad)
@@ -193,10 +199,13 @@ class ClientView:
         if not SPEEDS[0] <= speed <= SPEEDS[-1]:
             raise ValueError(f"speed {speed} is outside {SPEEDS[0]}..{SPEEDS[-1]}")
         self.speed = speed
+        if speed_label(speed) in self.gui_speed.options:
+            self.gui_speed.value = speed_label(speed)
 
     def set_follow(self, follow: bool) -> None:
         """Make the camera follow the robot (keeping the user's viewing offset)."""
         self.follow = follow
+        self.gui_follow.value = follow  # unchanged values are not re-sent, so no loop
         if follow and self.pose is not None:
             self.seek(self.t_s)
 

@@ -1,0 +1,98 @@
+"""A real headless Chromium renders the replay: live from the server, and the offline file."""
+
+from __future__ import annotations
+
+import io
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from app.replay.export import record_replay, replay_html
+from app.replay.server import ReplayServer
+from weed_core.runlog.data import RunData
+
+pytestmark = pytest.mark.browser
+
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+]
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Any]:
+    playwright = pytest.importorskip("playwright.sync_api")
+    with playwright.sync_playwright() as p:
+        b = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        try:
+            yield b
+        finally:
+            b.close()
+
+
+def _canvas_pixels(page: Any) -> np.ndarray:
+    canvas = page.locator("canvas").first
+    canvas.wait_for(state="visible", timeout=30_000)
+    png = canvas.screenshot()
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int32)
+
+
+def _assert_rendered(pixels: np.ndarray) -> None:
+    # A blank (or cleared-only) canvas has one colour; a rendered scene has grid lines, a
+    # track, meshes and shading, so many distinct colours and real variance.
+    h, w, _ = pixels.shape
+    assert h > 100 and w > 100
+    colours = {tuple(c) for c in pixels[:: max(1, h // 120), :: max(1, w // 120)].reshape(-1, 3)}
+    assert len(colours) >= 20, f"only {len(colours)} distinct colours in the canvas"
+    assert float(pixels.std()) > 3.0
+
+
+def _settle(page: Any, probe: Any, seconds: float = 20.0) -> np.ndarray:
+    # The scene streams in after the page loads: poll until the canvas shows it.
+    deadline = time.monotonic() + seconds
+    pixels = probe(page)
+    while time.monotonic() < deadline:
+        colours = {tuple(c) for c in pixels[::8, ::8].reshape(-1, 3)}
+        if len(colours) >= 20:
+            break
+        time.sleep(1.0)
+        pixels = probe(page)
+    return pixels
+
+
+def test_live_replay_page_renders_the_scene(browser: Any, square_run: RunData) -> None:
+    server = ReplayServer(host="127.0.0.1", port=0)
+    try:
+        server.open("square", square_run)
+        page = browser.new_page(viewport={"width": 1000, "height": 700})
+        page.goto(server.url_for("square"))
+        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+        assert view.run is not None and view.run.run_id == "square"
+        view.seek(55.0)
+        _assert_rendered(_settle(page, _canvas_pixels))
+        page.close()
+    finally:
+        server.stop()
+
+
+def test_offline_html_replay_renders_without_a_server(
+    browser: Any, small_run: RunData, tmp_path: Path
+) -> None:
+    out = tmp_path / "replay.html"
+    out.write_text(replay_html(record_replay(small_run, max_length_s=10.0)), encoding="utf-8")
+    page = browser.new_page(viewport={"width": 1000, "height": 700})
+    page.goto(out.as_uri())
+    _assert_rendered(_settle(page, _canvas_pixels))
+    page.close()
