@@ -14,7 +14,7 @@ from app.errors import install_handlers
 from app.examples import load_examples
 from app.jobs import DEFAULT_TASK, JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import health, missions, runs, static
+from app.routers import health, missions, replay, runs, static
 from app.settings import Settings
 from app.store import Store
 from weed_core import __version__
@@ -59,6 +59,7 @@ def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) ->
     app.include_router(health.router)
     app.include_router(missions.router)
     app.include_router(runs.router)
+    app.include_router(replay.router)
     app.include_router(static.router)
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():

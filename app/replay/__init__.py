@@ -9,7 +9,7 @@
 from app.replay.export import record_replay, replay_html, write_replay_file
 from app.replay.model import ReplayRun, prepare_run
 from app.replay.server import ReplayServer
-from app.replay.service import start_replay_server
+from app.replay.service import replay_url, start_replay_server
 
 __all__ = [
     "ReplayRun",
@@ -17,6 +17,7 @@ __all__ = [
     "prepare_run",
     "record_replay",
     "replay_html",
+    "replay_url",
     "start_replay_server",
     "write_replay_file",
 ]

@@ -116,14 +116,25 @@ class ReplayServer:
         with self._lock:
             return run_id in self._runs
 
-    def url_for(self, run_id: str | None = None, host: str | None = None) -> str:
-        """Return the page URL that opens a run, for a browser that reaches us at ``host``."""
-        h = host or ("127.0.0.1" if self.host in ("0.0.0.0", "::", "") else self.host)
-        base = f"http://{h}:{self.port}/"
+    def url_for(
+        self, run_id: str | None = None, host: str | None = None, base: str | None = None
+    ) -> str:
+        """Return the page URL that opens a run.
+
+        ``host`` is the name the browser reaches this machine by (default: our bind address,
+        or 127.0.0.1 when bound to every interface); ``base`` (``http://name:port``) replaces
+        host and port altogether, for a replay published behind another address.
+        """
+        if base:
+            page = base.rstrip("/") + "/"
+        else:
+            h = host or ("127.0.0.1" if self.host in ("0.0.0.0", "::", "") else self.host)
+            page = f"http://{h}:{self.port}/"
         if run_id is None:
-            return base
-        ws = f"ws://{h}:{self.port}{RUN_PATH_PREFIX}{urllib.parse.quote(run_id, safe='')}"
-        return f"{base}?websocket={ws}"
+            return page
+        ws = "ws" + page[len("http") :] if page.startswith("http") else page
+        run_path = RUN_PATH_PREFIX + urllib.parse.quote(run_id, safe="")
+        return f"{page}?websocket={ws.rstrip('/')}{run_path}"
 
     # --- clients -----------------------------------------------------------------------------
 

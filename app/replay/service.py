@@ -1,14 +1,14 @@
-"""The replay as a service of the web app: started once at startup, runs opened on demand.
+"""The replay as a service of the web app: started with it, runs opened on demand.
 
-The web app calls :func:`start_replay_server` with its settings (fields ``replay_host``,
-default 127.0.0.1, and ``replay_port``, default 8081; missing fields take those defaults) and
-:func:`replay_url` when a user asks to replay a run: the run's log is read into the server the
-first time, and the URL that opens it in a browser is returned.
+:func:`start_replay_server` reads the app's settings: ``replay_port`` (default 8081) and the
+interface ``replay_host``, else the app's own ``host``, else 127.0.0.1 (so ``weed serve --host
+0.0.0.0`` in a container publishes the replay too, and a plain ``weed serve`` keeps it local).
+:func:`replay_url` loads a run's log into the server the first time it is asked for and
+returns the link that opens it.
 """
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 from typing import Any
 
@@ -18,44 +18,28 @@ from app.replay.server import ReplayServer
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8081
 
-_lock = threading.Lock()
-_server: ReplayServer | None = None
-
 
 def start_replay_server(settings: Any = None) -> ReplayServer:
-    """Start the process's replay server (once; later calls return the running one)."""
-    global _server
-    with _lock:
-        if _server is None:
-            host = str(getattr(settings, "replay_host", DEFAULT_HOST) or DEFAULT_HOST)
-            port = int(getattr(settings, "replay_port", DEFAULT_PORT) or DEFAULT_PORT)
-            _server = ReplayServer(host=host, port=port)
-        return _server
-
-
-def replay_server() -> ReplayServer | None:
-    """The running replay server, or None before :func:`start_replay_server`."""
-    return _server
-
-
-def stop_replay_server() -> None:
-    """Stop the replay server (app shutdown)."""
-    global _server
-    with _lock:
-        if _server is not None:
-            _server.stop()
-            _server = None
+    """Start a replay server for the app (its own port; 127.0.0.1 unless the settings say)."""
+    host = getattr(settings, "replay_host", None) or getattr(settings, "host", None)
+    port = getattr(settings, "replay_port", None)
+    return ReplayServer(host=str(host or DEFAULT_HOST), port=int(port or DEFAULT_PORT))
 
 
 def replay_url(
-    server: ReplayServer, run_id: str, log_path: Path, browser_host: str | None = None
+    server: ReplayServer,
+    run_id: str,
+    log_path: Path,
+    browser_host: str | None = None,
+    base: str | None = None,
 ) -> str:
     """Load a run's log into the replay (first time only) and return the URL that opens it.
 
-    ``browser_host`` is the host name the user's browser reached the web app with (the
-    request's ``Host``), so the link works through Docker port mappings and LAN addresses.
-    Raises ValueError (naming the file) when the log cannot be read.
+    ``browser_host`` is the host name the user's browser reached the web app with, so the
+    link works through Docker port mappings and LAN addresses; ``base`` (the app's
+    ``replay_url`` setting) overrides it. Raises ValueError naming the file when the log
+    cannot be read.
     """
     if not server.has_run(run_id):
         server.open(run_id, load_run_file(log_path))
-    return server.url_for(run_id, host=browser_host)
+    return server.url_for(run_id, host=browser_host, base=base)

@@ -1,0 +1,111 @@
+"""3D replay of runs: the link that opens a run in the viser replay, and downloadable replays.
+
+The replay server starts and stops with the app (this router's lifespan, merged into the
+app's by ``include_router``); it listens on ``settings.replay_port`` at the app's host.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from pathlib import Path
+from typing import Any
+
+from fastapi import APIRouter, FastAPI, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import Response
+
+from app.deps import SettingsDep, StoreDep
+from app.errors import ApiError, not_found
+from app.replay.export import record_replay, replay_html
+from app.replay.loading import load_run_file
+from app.replay.server import ReplayServer
+from app.replay.service import replay_url, start_replay_server
+from app.routers.runs import log_path
+from app.settings import Settings
+from app.store import NotFoundError, Store
+
+log = logging.getLogger("weed.app")
+
+
+@asynccontextmanager
+async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+    """Start the replay server with the app and stop it with the app."""
+    settings: Settings = app.state.settings
+    server: ReplayServer | None = None
+    try:
+        server = start_replay_server(settings)
+        log.info("3D replay on %s", server.url_for())
+    except OSError as exc:  # the app still serves; the replay routes answer 503
+        log.error("3D replay not started on port %s: %s", settings.replay_port, exc)
+    app.state.replay = server
+    try:
+        yield
+    finally:
+        if server is not None:
+            server.stop()
+
+
+router = APIRouter(prefix="/api", tags=["replay"], lifespan=lifespan)
+
+
+def _log_file(store: Store, settings: Settings, run_id: str) -> Path:
+    try:
+        store.get_run(run_id)
+    except NotFoundError:
+        raise not_found("run", run_id) from None
+    path = Path(log_path(settings, run_id))
+    if not path.is_file():
+        raise ApiError(409, f"run {run_id!r} has no log yet (still queued, running or failed)")
+    return path
+
+
+@router.get("/runs/{run_id}/replay")
+async def open_replay(
+    run_id: str, request: Request, store: StoreDep, settings: SettingsDep
+) -> dict[str, Any]:
+    """Load the run into the 3D replay and return ``{"url": ...}`` that opens it."""
+    path = _log_file(store, settings, run_id)
+    server: ReplayServer | None = getattr(request.app.state, "replay", None)
+    if server is None:
+        raise ApiError(503, "the 3D replay server is not running")
+    try:
+        url = await run_in_threadpool(
+            replay_url, server, run_id, path, request.url.hostname, settings.replay_url or None
+        )
+    except ValueError as exc:
+        raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
+    return {"url": url, "run_id": run_id}
+
+
+async def _recording(store: Store, settings: Settings, run_id: str) -> bytes:
+    path = _log_file(store, settings, run_id)
+    try:
+        data = await run_in_threadpool(load_run_file, path)
+        recording: bytes = await run_in_threadpool(record_replay, data, run_id)
+    except ValueError as exc:
+        raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
+    return recording
+
+
+@router.get("/runs/{run_id}/replay.viser")
+async def download_viser(run_id: str, store: StoreDep, settings: SettingsDep) -> Response:
+    """Download the replay as a ``.viser`` recording (plays in viser's client, no server)."""
+    body = await _recording(store, settings, run_id)
+    return Response(
+        body,
+        media_type="application/octet-stream",
+        headers={"Content-Disposition": f'attachment; filename="{run_id}.viser"'},
+    )
+
+
+@router.get("/runs/{run_id}/replay.html")
+async def download_html(run_id: str, store: StoreDep, settings: SettingsDep) -> Response:
+    """Download the replay as one self-contained HTML page (open it from disk)."""
+    body = await _recording(store, settings, run_id)
+    return Response(
+        replay_html(body, title=f"weed replay {run_id}"),
+        media_type="text/html",
+        headers={"Content-Disposition": f'attachment; filename="{run_id}-replay.html"'},
+    )

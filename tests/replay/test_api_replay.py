@@ -1,0 +1,93 @@
+"""The replay routes of the web app, through real HTTP against ``weed serve`` in a subprocess."""
+
+from __future__ import annotations
+
+import sys
+import time
+import urllib.parse
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "api"))
+from api_samples import small_mission
+from api_server import Server, free_port, start_server
+
+from app.replay.headless import HeadlessClient
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Server, int]]:
+    replay_port = free_port()
+    srv = start_server(
+        tmp_path_factory.mktemp("replay-api") / "data",
+        env={"WEED_REPLAY_PORT": str(replay_port), "WEED_LOAD_EXAMPLES": "false"},
+    )
+    yield srv, replay_port
+    srv.stop()
+
+
+def test_replay_paths_are_in_the_openapi_document(served: tuple[Server, int]) -> None:
+    with served[0].client() as c:
+        paths = c.get("/openapi.json").json()["paths"]
+    for p in ("/api/runs/{run_id}/replay", "/api/runs/{run_id}/replay.viser"):
+        assert p in paths
+    assert "/api/runs/{run_id}/replay.html" in paths
+
+
+def test_replay_server_starts_with_the_app_on_its_port_at_loopback(
+    served: tuple[Server, int],
+) -> None:
+    _, port = served
+    r = httpx.get(f"http://127.0.0.1:{port}/", timeout=10)
+    assert r.status_code == 200 and "<html" in r.text.lower()
+
+
+def test_replay_of_an_unknown_run_is_a_404_naming_it(served: tuple[Server, int]) -> None:
+    with served[0].client() as c:
+        for suffix in ("replay", "replay.viser", "replay.html"):
+            r = c.get(f"/api/runs/no-such-run/{suffix}")
+            assert r.status_code == 404
+            assert "no-such-run" in r.json()["detail"]["message"]
+
+
+def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
+    srv, port = served
+    with srv.client() as c:
+        mission = c.post("/api/missions", json=small_mission("replay api")).json()
+        run = c.post(f"/api/missions/{mission['id']}/runs", json={"seed": 3}).json()
+        state = _wait_finished(c, run["id"])
+        if state["status"] != "completed":
+            r = c.get(f"/api/runs/{run['id']}/replay")
+            assert r.status_code == 409 and "has no log" in r.json()["detail"]["message"]
+            # Until the simulator and the MCAP writer are merged the worker cannot make a log.
+            pytest.skip(f"no simulated log in this build: {state.get('error')}")
+        r = c.get(f"/api/runs/{run['id']}/replay")
+        assert r.status_code == 200, r.text
+        url = r.json()["url"]
+        assert url.startswith(f"http://127.0.0.1:{port}/?websocket=ws://127.0.0.1:{port}/run/")
+        ws = urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["websocket"][0]
+        client = HeadlessClient(ws)
+        try:
+            deadline = time.monotonic() + 20
+            while client.bytes_received < 20_000 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert client.bytes_received >= 20_000  # the run's scene arrived over the websocket
+        finally:
+            client.close()
+        page = c.get(f"/api/runs/{run['id']}/replay.html")
+        assert page.status_code == 200
+        assert "__VISER_EMBED_DATA__" in page.text
+
+
+def _wait_finished(c: httpx.Client, run_id: str) -> dict[str, Any]:
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        state: dict[str, Any] = c.get(f"/api/runs/{run_id}").json()
+        if state["status"] in ("completed", "failed", "cancelled", "interrupted"):
+            return state
+        time.sleep(0.2)
+    raise AssertionError(f"run {run_id} did not finish")
