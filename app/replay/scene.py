@@ -90,6 +90,8 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
             opacity=group.opacity,
             side="double",
             flat_shading=True,
+            cast_shadow=False,  # shadows of a 2 km scene cost frames and show nothing useful
+            receive_shadow=False,
         )
     for name, seg, colour in run.routes:
         if len(seg):

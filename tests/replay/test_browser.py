@@ -42,11 +42,23 @@ def browser() -> Iterator[Any]:
             b.close()
 
 
+# Hide every HTML overlay (control panel, notifications, playback bar) so that what is
+# measured is only what WebGL drew into the canvas.
+ONLY_CANVAS = "body * { visibility: hidden !important; } canvas { visibility: visible !important; }"
+
+
 def _canvas_pixels(page: Any) -> np.ndarray:
     canvas = page.locator("canvas").first
     canvas.wait_for(state="visible", timeout=30_000)
-    png = canvas.screenshot()
+    page.add_style_tag(content=ONLY_CANVAS)
+    # A page screenshot clipped to the canvas: element screenshots wait for the canvas to be
+    # "stable", which a continuously rendering WebGL view under SwiftShader may never be.
+    png = page.screenshot(clip=canvas.bounding_box(), timeout=60_000)
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int32)
+
+
+def _colours(pixels: np.ndarray) -> int:
+    return len({tuple(c) for c in pixels[::4, ::4].reshape(-1, 3)})
 
 
 def _assert_rendered(pixels: np.ndarray) -> None:
@@ -54,21 +66,17 @@ def _assert_rendered(pixels: np.ndarray) -> None:
     # track, meshes and shading, so many distinct colours and real variance.
     h, w, _ = pixels.shape
     assert h > 100 and w > 100
-    colours = {tuple(c) for c in pixels[:: max(1, h // 120), :: max(1, w // 120)].reshape(-1, 3)}
-    assert len(colours) >= 20, f"only {len(colours)} distinct colours in the canvas"
+    assert _colours(pixels) >= 20, f"only {_colours(pixels)} distinct colours in the canvas"
     assert float(pixels.std()) > 3.0
 
 
-def _settle(page: Any, probe: Any, seconds: float = 20.0) -> np.ndarray:
+def _settle(page: Any, seconds: float = 40.0) -> np.ndarray:
     # The scene streams in after the page loads: poll until the canvas shows it.
     deadline = time.monotonic() + seconds
-    pixels = probe(page)
-    while time.monotonic() < deadline:
-        colours = {tuple(c) for c in pixels[::8, ::8].reshape(-1, 3)}
-        if len(colours) >= 20:
-            break
+    pixels = _canvas_pixels(page)
+    while _colours(pixels) < 20 and time.monotonic() < deadline:
         time.sleep(1.0)
-        pixels = probe(page)
+        pixels = _canvas_pixels(page)
     return pixels
 
 
@@ -76,12 +84,12 @@ def test_live_replay_page_renders_the_scene(browser: Any, square_run: RunData) -
     server = ReplayServer(host="127.0.0.1", port=0)
     try:
         server.open("square", square_run)
-        page = browser.new_page(viewport={"width": 1000, "height": 700})
+        page = browser.new_page(viewport={"width": 640, "height": 420})
         page.goto(server.url_for("square"))
         (view,) = server.wait_for_clients(1, timeout_s=30.0)
         assert view.run is not None and view.run.run_id == "square"
         view.seek(55.0)
-        _assert_rendered(_settle(page, _canvas_pixels))
+        _assert_rendered(_settle(page))
         page.close()
     finally:
         server.stop()
@@ -92,7 +100,7 @@ def test_offline_html_replay_renders_without_a_server(
 ) -> None:
     out = tmp_path / "replay.html"
     out.write_text(replay_html(record_replay(small_run, max_length_s=10.0)), encoding="utf-8")
-    page = browser.new_page(viewport={"width": 1000, "height": 700})
+    page = browser.new_page(viewport={"width": 640, "height": 420})
     page.goto(out.as_uri())
-    _assert_rendered(_settle(page, _canvas_pixels))
+    _assert_rendered(_settle(page))
     page.close()
