@@ -48,6 +48,9 @@ def _load(tmp: Path) -> tuple[RunData, float, str]:
     for e in rec.events:
         writer.event(e)
     writer.end(rec.summary or {})
+    close = getattr(writer, "close", None)
+    if callable(close):
+        close()
     t = time.perf_counter()
     data = read_run(path)
     return data, time.perf_counter() - t, f"read_run({path.name}, {path.stat().st_size} B)"

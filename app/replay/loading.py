@@ -9,14 +9,21 @@ from weed_core.runlog.data import RunData
 
 def load_run_file(path: Path) -> RunData:
     """Read an MCAP run log; raise ValueError naming the file when it cannot be replayed."""
-    try:
-        from weed_core.runlog import read_run  # type: ignore[attr-defined]
-    except ImportError as exc:  # the reader lands with the run-log work
-        raise ValueError("this build has no MCAP reader (weed_core.runlog.read_run)") from exc
+    import weed_core.runlog as runlog
+
+    read_run = getattr(runlog, "read_run", None)
+    if read_run is None:  # the reader lands with the run-log work
+        raise ValueError("this build has no MCAP reader (weed_core.runlog.read_run)")
+    # The reader's own errors (RunLogError) name the file and the problem already.
+    unreadable: tuple[type[Exception], ...] = (
+        OSError,
+        ValueError,
+        getattr(runlog, "RunLogError", ValueError),
+    )
     try:
         data: RunData = read_run(path)
-    except (OSError, ValueError) as exc:
-        raise ValueError(f"{path}: cannot read run log: {exc}") from exc
+    except unreadable as exc:
+        raise ValueError(f"cannot read run log {path.name}: {exc}") from exc
     if len(data.t_s) == 0:
         raise ValueError(f"{path}: the log holds no robot states to replay")
     return data
