@@ -27,6 +27,7 @@ from weed_core.runlog.data import RunData, from_memory
 DURATION_S = 3600.0
 RATE_HZ = 10.0
 SCRUBS = 600
+TABS = 4
 
 
 def _load(tmp: Path) -> tuple[RunData, float, str]:
@@ -94,7 +95,18 @@ def main() -> None:
         print(f"SCRUB: {SCRUBS / dt:.0f} updates/s over {SCRUBS} random jumps (target >= 30/s)")
         time.sleep(0.5)
         print(f"  client received {client.bytes_received / 1e6:.2f} MB in total")
-        client.close()
+
+        # Four more tabs at once on the same run: each builds its own scene (per-client design).
+        t3 = time.perf_counter()
+        tabs = [HeadlessClient(f"ws://127.0.0.1:{server.port}{path}") for _ in range(TABS)]
+        server.wait_for_clients(1 + TABS, timeout_s=60.0)
+        while min(c.bytes_received for c in tabs) < needed and time.perf_counter() - t3 < 60:
+            time.sleep(0.002)
+        print(
+            f"TABS: {TABS} more tabs connected with full scenes in {time.perf_counter() - t3:.3f} s"
+        )
+        for c in [client, *tabs]:
+            c.close()
     finally:
         server.stop()
 
