@@ -34,7 +34,7 @@ def _load(args: argparse.Namespace) -> tuple[str, Any]:
     path = Path(args.log)
     if not path.is_file():
         raise SystemExit(f"weed replay: {path}: no such file")
-    from app.replay.loading import load_run_file
+    from app.replay.service import load_run_file
 
     return path.stem, load_run_file(path)
 

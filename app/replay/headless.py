@@ -2,14 +2,13 @@
 
 It opens the websocket with viser's version subprotocol, sends the camera message a browser
 sends first (viser counts a client as connected only after it), and drains what the server
-sends in a background thread, counting messages by type. Tests and the benchmark use it to
-create real per-client scenes through the real websocket path.
+sends in a background thread, counting websocket messages and bytes. Tests and the
+benchmark use it to create real per-client scenes through the real websocket path.
 """
 
 from __future__ import annotations
 
 import threading
-from collections import Counter
 from typing import Any
 
 import msgspec
@@ -22,7 +21,6 @@ class HeadlessClient:
     """A websocket client that stands in for one browser tab."""
 
     def __init__(self, url: str) -> None:
-        self.counts: Counter[str] = Counter()
         self._ws = websockets.sync.client.connect(
             url,
             subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
@@ -42,21 +40,18 @@ class HeadlessClient:
         )
         self._ws.send(msgspec.msgpack.encode(hello.as_serializable_dict()))
         self.bytes_received = 0
+        self.messages_received = 0
         self._thread = threading.Thread(target=self._drain, daemon=True)
         self._thread.start()
 
     def _drain(self) -> None:
         try:
             for raw in self._ws:
+                # Counted, not decoded: decoding every payload would slow the drain down.
                 self.bytes_received += len(raw)
-                self._count(raw)
+                self.messages_received += 1
         except websockets.exceptions.ConnectionClosed:
             return
-
-    def _count(self, raw: Any) -> None:
-        # Only the type tags are counted; decoding every payload would slow the drain down.
-        if isinstance(raw, bytes):
-            self.counts["_frames"] += 1
 
     def send(self, message: _messages.Message) -> None:
         """Send a message as the browser would (e.g. a GUI update)."""

@@ -12,8 +12,6 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from app.replay import geometry as g
 from app.replay.model import ReplayRun, grid_size_m
 from app.replay.timeline import Pose
@@ -176,14 +174,3 @@ def overview_camera(
     dist = span * 0.9
     pos = (cx, cy - dist * math.cos(math.radians(50)), dist * math.sin(math.radians(50)))
     return pos, (cx, cy, 0.0)
-
-
-def scene_node_count(nodes: StaticNodes) -> int:
-    """Count static nodes (a one-hour run must stay in the hundreds, not thousands)."""
-    return len(nodes.handles)
-
-
-def segment_count(nodes: StaticNodes, key: str) -> int:
-    """Number of segments a line-set node holds, read back from its handle."""
-    points = np.asarray(nodes.handles[key].points)
-    return int(points.shape[0])

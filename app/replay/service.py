@@ -4,7 +4,7 @@
 interface ``replay_host``, else the app's own ``host``, else 127.0.0.1 (so ``weed serve --host
 0.0.0.0`` in a container publishes the replay too, and a plain ``weed serve`` keeps it local).
 :func:`replay_url` loads a run's log into the server the first time it is asked for and
-returns the link that opens it.
+returns the link that opens it; :func:`load_run_file` reads a log through the run-log reader.
 """
 
 from __future__ import annotations
@@ -12,8 +12,31 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from app.replay.loading import load_run_file
 from app.replay.server import ReplayServer
+from weed_core.runlog.data import RunData
+
+
+def load_run_file(path: Path) -> RunData:
+    """Read an MCAP run log; raise ValueError naming the file when it cannot be replayed."""
+    import weed_core.runlog as runlog
+
+    read_run = getattr(runlog, "read_run", None)
+    if read_run is None:  # the reader lands with the run-log work
+        raise ValueError("this build has no MCAP reader (weed_core.runlog.read_run)")
+    # The reader's own errors (RunLogError) name the file and the problem already.
+    unreadable: tuple[type[Exception], ...] = (
+        OSError,
+        ValueError,
+        getattr(runlog, "RunLogError", ValueError),
+    )
+    try:
+        data: RunData = read_run(path)
+    except unreadable as exc:
+        raise ValueError(f"cannot read run log {path.name}: {exc}") from exc
+    if len(data.t_s) == 0:
+        raise ValueError(f"{path}: the log holds no robot states to replay")
+    return data
+
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8081

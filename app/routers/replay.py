@@ -19,9 +19,8 @@ from fastapi.responses import Response
 from app.deps import SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.replay.export import record_replay, replay_html
-from app.replay.loading import load_run_file
 from app.replay.server import ReplayServer
-from app.replay.service import replay_url, start_replay_server
+from app.replay.service import load_run_file, replay_url, start_replay_server
 from app.routers.runs import log_path
 from app.settings import Settings
 from app.store import NotFoundError, Store

@@ -10,8 +10,8 @@ import pytest
 import weed_core.runlog as runlog
 from app.replay.demo import demo_recorder
 from app.replay.headless import HeadlessClient
-from app.replay.loading import load_run_file
 from app.replay.server import ReplayServer
+from app.replay.service import load_run_file
 
 needs_mcap = pytest.mark.skipif(
     not (hasattr(runlog, "read_run") and hasattr(runlog, "McapRecorder")),
