@@ -57,6 +57,10 @@ export class RunOverlay {
       if (geom.type === "LineString" && props.role === "route") {
         const r = Number(props.priority ?? 0);
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: routeColour(r), weight: 2, opacity: 0.6, dashArray: "6 6", interactive: false }).addTo(this.layer);
+      } else if (geom.type === "LineString" && props.role === "track_estimate") {
+        L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#666", weight: 1.5, opacity: 0.8, dashArray: "2 4", className: "run-estimate" })
+          .bindTooltip("the robot's own estimate")
+          .addTo(this.layer);
       } else if (geom.type === "LineString") {
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#111", weight: 3, opacity: 0.85, className: "run-track" })
           .bindTooltip("actual track")
