@@ -2,7 +2,7 @@
 
 import math
 
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from weed_core.robot import (
@@ -91,6 +91,9 @@ def test_desaturation_keeps_ratios_and_respects_the_limit(v: list[float]) -> Non
 @FAST
 @given(speed, speed, rate)
 def test_desaturated_twist_is_the_command_scaled(vx: float, vy: float, w: float) -> None:
+    # Below the 1e-9 m/s dead band a module keeps its angle and does not drive (as WPILib
+    # does), so a twist whose pivot speeds all fall inside it is not reproduced by design.
+    assume(math.hypot(vx, vy) + abs(w) * CONFIG.pivot_radius_m > 1e-8)
     t = module_targets(CONFIG, vx, vy, w)
     out, k = desaturate(wheel_speeds(CONFIG, t.speeds_mps, w), CONFIG.max_wheel_speed_mps)
     fk = forward_kinematics(CONFIG, out, t.angles_rad)

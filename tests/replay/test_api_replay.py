@@ -11,6 +11,7 @@ from typing import Any
 
 import httpx
 import pytest
+import viser
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "api"))
 from api_samples import small_mission
@@ -70,17 +71,35 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
         url = r.json()["url"]
         assert url.startswith(f"http://127.0.0.1:{port}/?websocket=ws://127.0.0.1:{port}/run/")
         ws = urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["websocket"][0]
-        client = HeadlessClient(ws)
+        # What a client of a bare viser server gets (client set-up, no scene) is the baseline;
+        # the run's scene (robot meshes, track, routes, timeline GUI) must arrive on top of it.
+        bare = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
         try:
-            deadline = time.monotonic() + 20
-            while client.bytes_received < 20_000 and time.monotonic() < deadline:
-                time.sleep(0.05)
-            assert client.bytes_received >= 20_000  # the run's scene arrived over the websocket
+            baseline = _settled_bytes(f"ws://127.0.0.1:{bare.get_port()}/")
         finally:
-            client.close()
+            bare.stop()
+        with_run = _settled_bytes(ws)
+        assert with_run > baseline + 5_000, (baseline, with_run)
         page = c.get(f"/api/runs/{run['id']}/replay.html")
         assert page.status_code == 200
         assert "__VISER_EMBED_DATA__" in page.text
+
+
+def _settled_bytes(ws_url: str) -> int:
+    """Bytes a websocket client has received once the stream has been quiet for a second."""
+    client = HeadlessClient(ws_url)
+    try:
+        deadline = time.monotonic() + 20
+        last, quiet_since = -1, time.monotonic()
+        while time.monotonic() < deadline:
+            if client.bytes_received != last:
+                last, quiet_since = client.bytes_received, time.monotonic()
+            elif time.monotonic() - quiet_since > 1.0:
+                break
+            time.sleep(0.05)
+        return client.bytes_received
+    finally:
+        client.close()
 
 
 def _wait_finished(c: httpx.Client, run_id: str) -> dict[str, Any]:
