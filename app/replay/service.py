@@ -46,7 +46,9 @@ def start_replay_server(settings: Any = None) -> ReplayServer:
     """Start a replay server for the app (its own port; 127.0.0.1 unless the settings say)."""
     host = getattr(settings, "replay_host", None) or getattr(settings, "host", None)
     port = getattr(settings, "replay_port", None)
-    return ReplayServer(host=str(host or DEFAULT_HOST), port=int(port or DEFAULT_PORT))
+    return ReplayServer(
+        host=str(host or DEFAULT_HOST), port=DEFAULT_PORT if port is None else int(port)
+    )
 
 
 def replay_url(

@@ -192,3 +192,38 @@ def _same_rotation(q1: object, q2: tuple[float, float, float, float]) -> bool:
     a = np.asarray(q1, dtype=np.float64)
     b = np.asarray(q2, dtype=np.float64)
     return bool(math.isclose(abs(float(a @ b)), 1.0, abs_tol=1e-6))
+
+
+def test_robot_log_without_mission_or_module_angles_still_replays(
+    server: ReplayServer, small_run: RunData
+) -> None:
+    import dataclasses
+
+    bare = dataclasses.replace(
+        small_run,
+        info=dataclasses.replace(small_run.info, mission=None, robot_config=None),
+        module_angles_rad=np.full_like(small_run.module_angles_rad, np.nan),
+    )
+    client = HeadlessClient(_ws(server, server.open("gps-only", bare)))
+    try:
+        (view,) = server.wait_for_clients(1)
+        assert view.static is not None and view.robot is not None
+        assert "track" in view.static.handles
+        assert not any(k.startswith("obstacles/") for k in view.static.handles)
+        pose = view.seek(10.0)
+        assert pose is not None and pose.module_angles_rad == (0.0, 0.0, 0.0)
+    finally:
+        client.close()
+
+
+def test_start_replay_server_follows_the_app_settings() -> None:
+    from types import SimpleNamespace
+
+    from app.replay.service import start_replay_server
+
+    srv = start_replay_server(SimpleNamespace(host="127.0.0.1", replay_port=0))
+    try:
+        assert srv.viser.get_host() == "127.0.0.1"
+        assert srv.port not in (0, 8080, 8081)  # asked for an ephemeral port, and got one
+    finally:
+        srv.stop()
