@@ -8,6 +8,7 @@ then measures
   (geometry sent over a real websocket). Target: under 2 s.
 - scrub: N slider jumps to random times through the server-side API (``ClientView.seek``,
   which is what the slider callback calls), each flushed to the websocket. Target: 30/s or more.
+  Then the rate at which those pose updates actually reach a websocket client.
 
 Run: ``.venv/bin/python bench/bench_replay.py``.
 """
@@ -28,6 +29,7 @@ DURATION_S = 3600.0
 RATE_HZ = 10.0
 SCRUBS = 600
 TABS = 4
+DELIVERY_S = 3.0
 
 
 def _load(tmp: Path) -> tuple[RunData, float, str]:
@@ -95,6 +97,24 @@ def main() -> None:
         print(f"SCRUB: {SCRUBS / dt:.0f} updates/s over {SCRUBS} random jumps (target >= 30/s)")
         time.sleep(0.5)
         print(f"  client received {client.bytes_received / 1e6:.2f} MB in total")
+
+        # What reaches the browser: scrub at 60 jumps/s for a few seconds and count the robot
+        # pose updates the websocket client receives (viser coalesces a node's updates per
+        # send window, so this is the redraw rate a browser can get, not the API rate).
+        n0 = client.types["SetPositionMessage"]
+        t4 = time.perf_counter()
+        k = 0
+        while time.perf_counter() - t4 < DELIVERY_S:
+            view.seek(rng.uniform(0.0, run.duration_s))
+            server.flush()
+            k += 1
+            time.sleep(max(0.0, t4 + k / 60.0 - time.perf_counter()))
+        time.sleep(0.3)
+        got = client.types["SetPositionMessage"] - n0
+        print(
+            f"DELIVERED: {got / DELIVERY_S:.0f} robot pose updates/s reached the client "
+            f"while scrubbing at {k / DELIVERY_S:.0f} jumps/s (target >= 30/s)"
+        )
 
         # Four more tabs at once on the same run: each builds its own scene (per-client design).
         t3 = time.perf_counter()

@@ -2,18 +2,20 @@
 
 It opens the websocket with viser's version subprotocol, sends the camera message a browser
 sends first (viser counts a client as connected only after it), and drains what the server
-sends in a background thread, counting websocket messages and bytes. Tests and the
+sends in a background thread, noting the message types and scene node names it gets. Tests and the
 benchmark use it to create real per-client scenes through the real websocket path.
 """
 
 from __future__ import annotations
 
 import threading
+from collections import Counter
 from typing import Any
 
 import msgspec
 import viser
 import websockets.sync.client
+import zstandard
 from viser import _messages
 
 
@@ -41,6 +43,9 @@ class HeadlessClient:
         self._ws.send(msgspec.msgpack.encode(hello.as_serializable_dict()))
         self.bytes_received = 0
         self.messages_received = 0
+        self.types: Counter[str] = Counter()  # viser message types received, e.g. MeshMessage
+        self.names: set[str] = set()  # scene node and GUI names the messages carried
+        self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._drain, daemon=True)
         self._thread.start()
 
@@ -50,8 +55,29 @@ class HeadlessClient:
                 # Counted, not decoded: decoding every payload would slow the drain down.
                 self.bytes_received += len(raw)
                 self.messages_received += 1
+                if isinstance(raw, bytes):
+                    self._note(raw)
         except websockets.exceptions.ConnectionClosed:
             return
+
+    def _note(self, raw: bytes) -> None:
+        # viser 1.x frame: [u64 msgpack size][u64 compressed size][zstd msgpack][binary arrays];
+        # only the small msgpack part is decoded (types and names), never the arrays.
+        size = int.from_bytes(raw[0:8], "little")
+        compressed = int.from_bytes(raw[8:16], "little")
+        meta = zstandard.ZstdDecompressor().decompress(raw[16 : 16 + compressed], size)
+        messages = msgspec.msgpack.decode(meta).get("messages", ())
+        with self._lock:
+            for m in messages:
+                self.types[str(m.get("type"))] += 1
+                name = m.get("name")
+                if isinstance(name, str):
+                    self.names.add(name)
+
+    def saw(self, name: str) -> bool:
+        """Whether a message about this scene node (e.g. ``/run/track``) has arrived."""
+        with self._lock:
+            return name in self.names
 
     def send(self, message: _messages.Message) -> None:
         """Send a message as the browser would (e.g. a GUI update)."""

@@ -73,9 +73,11 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
         client = HeadlessClient(ws)
         try:
             deadline = time.monotonic() + 20
-            while client.bytes_received < 20_000 and time.monotonic() < deadline:
+            wheel = "/run/robot/module_3/wheel_right"
+            while not (client.saw("/run/track") and client.saw(wheel)):
+                assert time.monotonic() < deadline, "the run's scene did not arrive"
                 time.sleep(0.05)
-            assert client.bytes_received >= 20_000  # the run's scene arrived over the websocket
+            assert client.saw("/run/routes/0_primary")  # the mission came with the log
         finally:
             client.close()
         page = c.get(f"/api/runs/{run['id']}/replay.html")

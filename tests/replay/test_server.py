@@ -105,6 +105,33 @@ def test_scrubbing_moves_the_robot_to_the_logged_pose(
         client.close()
 
 
+def test_scrubbing_sends_poses_only_never_geometry(
+    server: ReplayServer, square_run: RunData
+) -> None:
+    client = HeadlessClient(_ws(server, server.open("square", square_run)))
+    try:
+        (view,) = server.wait_for_clients(1)
+        _eventually(lambda: client.saw("/run/track") and client.saw("/run/frustums/all"))
+        time.sleep(0.3)
+        geometry = ("MeshMessage", "LineSegmentsMessage", "LabelMessage", "GridMessage")
+        before = {t: client.types[t] for t in geometry}
+        poses_before = client.types["SetOrientationMessage"] + client.types["SetPositionMessage"]
+        for t in np.linspace(0.0, 110.0, 60):
+            view.seek(float(t))
+            server.flush()
+            time.sleep(0.01)
+
+        def poses() -> int:
+            return client.types["SetOrientationMessage"] + client.types["SetPositionMessage"]
+
+        # viser coalesces a node's updates within a send window, so fewer arrive than are sent.
+        _eventually(lambda: poses() > poses_before + 5)
+        time.sleep(0.3)
+        assert {t: client.types[t] for t in geometry} == before
+    finally:
+        client.close()
+
+
 def test_dragging_the_slider_in_the_browser_scrubs(
     server: ReplayServer, square_run: RunData
 ) -> None:
