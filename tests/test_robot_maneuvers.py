@@ -159,8 +159,10 @@ def test_cli_refuses_a_bad_duration() -> None:
     assert proc.returncode == 2 and "--duration must be positive" in proc.stderr
 
 
-def test_cli_out_writes_an_mcap_log_or_says_the_writer_is_missing(tmp_path: Path) -> None:
-    import weed_core.runlog as runlog
+def test_cli_out_writes_an_mcap_log_that_reads_back(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    from weed_core.runlog import read_run
 
     out = tmp_path / "ls.mcap"
     proc = subprocess.run(
@@ -168,14 +170,13 @@ def test_cli_out_writes_an_mcap_log_or_says_the_writer_is_missing(tmp_path: Path
         capture_output=True,
         text=True,
     )
-    if not hasattr(runlog, "McapRecorder"):
-        assert proc.returncode == 2 and "McapRecorder" in proc.stderr and not out.exists()
-        return
     assert proc.returncode == 0, proc.stderr
-    from mcap.reader import make_reader
-
     with out.open("rb") as f:
-        reader = make_reader(f)
-        summary = reader.get_summary()
+        summary = make_reader(f).get_summary()
         assert summary is not None and summary.statistics is not None
         assert summary.statistics.message_count > 50
+    run = read_run(out)
+    # one second of linear-spin at 1 m/s along +y, logged as the closed loop drove it
+    assert run.duration_s == pytest.approx(1.0, abs=0.05)
+    assert run.y_m[-1] == pytest.approx(1.0, abs=0.1) and abs(run.x_m[-1]) < 0.1
+    assert np.all(np.abs(run.module_angles_rad) <= np.pi / 2 + 1e-6)

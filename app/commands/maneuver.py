@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import math
 import sys
@@ -32,16 +31,6 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run)
 
 
-def _mcap_recorder(path: Path) -> Any:
-    """Return the run-log writer, or None while weed_core.runlog has none."""
-    try:
-        runlog = importlib.import_module("weed_core.runlog")
-    except ImportError:
-        return None
-    cls = getattr(runlog, "McapRecorder", None)
-    return None if cls is None else cls(path)
-
-
 def run(args: argparse.Namespace) -> int:
     """Run the maneuver and write what was asked for."""
     if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
@@ -57,18 +46,18 @@ def run(args: argparse.Namespace) -> int:
         return 2
     recorder = None
     if args.out:
-        recorder = _mcap_recorder(Path(args.out))
-        if recorder is None:
-            print(
-                "weed maneuver: --out needs the MCAP writer (weed_core.runlog.McapRecorder), "
-                "which this build does not have yet",
-                file=sys.stderr,
-            )
+        from weed_core.runlog import McapRecorder
+
+        try:
+            recorder = McapRecorder(Path(args.out))
+        except OSError as exc:
+            print(f"weed maneuver: --out {args.out}: {exc}", file=sys.stderr)
             return 2
-    result = run_maneuver(args.name, args.duration, config, recorder)
-    close = getattr(recorder, "close", None)
-    if callable(close):
-        close()
+    try:
+        result = run_maneuver(args.name, args.duration, config, recorder)
+    finally:
+        if recorder is not None:
+            recorder.close()
     summary = result.summary()
     from weed_core.robot.maneuver_output import plot, write_csv
 
