@@ -107,13 +107,14 @@ def main() -> int:
     if hasattr(runlog, "McapRecorder"):
         with tempfile.TemporaryDirectory() as d:
             path = Path(d) / "finale.mcap"
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             r = run(mission, seed=args.seed, recorder=runlog.McapRecorder(path))
-            wall = time.perf_counter() - t0
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             size = path.stat().st_size
             sim = r.summary["sim_time_s"]
             print(
-                f"McapRecorder    RTF {sim / wall:.0f}x, log {size / 1e6:.2f} MB for {sim:.0f} s: "
+                f"McapRecorder    RTF {sim / wall:.0f}x, per CPU s {sim / cpu:.0f}x, "
+                f"log {size / 1e6:.2f} MB for {sim:.0f} s: "
                 f"{size / 1e6 * 3600 / sim:.1f} MB per simulated hour"
             )
     else:
