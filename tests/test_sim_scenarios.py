@@ -352,3 +352,30 @@ def test_header_carries_mission_config_seed_and_map() -> None:
     times = [s.t_s for s in rec.states]
     assert times == sorted(times) and rec.events[0].kind == "mission_start"
     assert rec.events[-1].kind == "mission_end"
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_the_robot_never_enters_an_obstacle_in_clutter(seed: int) -> None:
+    import shapely
+    from shapely.geometry import Point
+    from simkit import FRAME
+
+    from weed_core.world import build_world
+
+    rng = np.random.default_rng(seed)
+    cars = []
+    for k in range(40):
+        x, y = rng.uniform(10, 90), rng.uniform(-15, 15)
+        cars.append(box(f"car{k}", x, y, x + 4.5, y + 1.8, kind="vehicle"))
+    m = mission(
+        [route("p", [(0, 0), (100, 0)])],
+        world={"obstacles": cars},
+        settings={"progress": {"time_allowance_s": 30}},
+    )
+    s, rec = _run(m, seed)
+    obstacles = shapely.unary_union(build_world(m, FRAME).obstacles)
+    body_r = 0.2309 + 0.08
+    clear = min(obstacles.distance(Point(q.x_m, q.y_m)) for q in rec.states)
+    assert clear >= body_r - 1e-6
+    assert s["min_clearance_m"] is not None and s["min_clearance_m"] >= -1e-6
+    assert s["avoidances"] > 0
