@@ -86,3 +86,21 @@ def test_simulate_out_writes_a_log_that_reads_back(
     data = runlog.read_run(log)
     assert len(data.t_s) > 100 and len(data.gps_t_s) > 100
     assert data.info.summary["status"] == summary["status"] == "completed"
+
+
+def test_same_seed_writes_the_same_messages(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    m = mission([route("p", [(0, 0), (20, 0)])], name="twice")
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+
+    def messages(seed: int, name: str) -> list[tuple[str, int, bytes]]:
+        log = tmp_path / name
+        assert main(["simulate", str(path), "--seed", str(seed), "--out", str(log), "--quiet"]) == 0
+        with log.open("rb") as f:
+            return [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages()]
+
+    a, b, c = messages(5, "a.mcap"), messages(5, "b.mcap"), messages(6, "c.mcap")
+    assert a == b  # only the summary's wall-clock time differs between the files
+    assert a != c
