@@ -273,6 +273,8 @@ def test_progress_callback_and_cancel() -> None:
     assert result.reason == "cancelled"
     assert len(calls) >= 4 and all(0.0 <= f <= 1.0 for f, _ in calls)
     assert [t for _, t in calls] == sorted(t for _, t in calls)
+    fractions = [f for f, _ in calls]
+    assert fractions == sorted(fractions) and fractions[-1] > fractions[0]  # moves along the leg
 
 
 def test_spin_heading_turns_the_body_while_it_travels_straight() -> None:

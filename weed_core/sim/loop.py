@@ -97,6 +97,7 @@ class Loop:
         self.status = "running"
         self.reason = ""
         self.body_radius_m = cfg.pivot_radius_m + BODY_RADIUS_MARGIN_M
+        self._progress_f = 0.0
 
     def emit(self, kind: EventKind, message: str, level: int, data: dict[str, Any]) -> None:
         """Record an event at the current time."""
@@ -281,9 +282,16 @@ class Loop:
         )
 
     def _fraction(self) -> float:
+        """Share of the current route done (waypoints plus the running leg), never falling."""
         ex = self.executive
         n = len(ex.route.waypoints)
-        return min(1.0, ex.wp / n) if n else 1.0
+        leg = ex.leg
+        part = 0.0
+        if leg is not None and leg.profile.duration_s > 0 and ex.mode == "leg":
+            part = min(1.0, leg.tau_s / leg.profile.duration_s)
+        f = min(1.0, (ex.wp + part) / n) if n else 1.0
+        self._progress_f = max(self._progress_f, f)
+        return self._progress_f
 
     def _state(self, x: float, y: float, yaw: float, k: float, mode: str) -> None:
         temps = self.robot.thermal.temps_c
