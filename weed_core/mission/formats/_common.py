@@ -115,3 +115,13 @@ def check_latlon(lat: float, lon: float, file: str, item: str, field: str) -> No
         raise MissionError.single(file, item, field, f"latitude {lat!r} is outside -90..90")
     if not -180.0 <= lon <= 180.0:
         raise MissionError.single(file, item, field, f"longitude {lon!r} is outside -180..180")
+
+
+def list_member(doc: dict[str, Any], key: str, file: str, item: str) -> list[Any]:
+    """Return ``doc[key]`` when it is a list (absent or null: empty), else refuse it."""
+    value = doc.get(key)
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise MissionError.single(file, item, key, f"expected a list, got {type(value).__name__}")
+    return value

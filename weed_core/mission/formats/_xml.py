@@ -37,6 +37,8 @@ def parse_xml(data: bytes, file: str) -> Element:
         ) from exc
     except defusedxml.DefusedXmlException as exc:
         raise MissionError.single(file, "document", "", f"unsafe XML refused: {exc}") from exc
+    except (LookupError, ValueError) as exc:  # e.g. an encoding="..." Python does not know
+        raise MissionError.single(file, "document", "", f"XML cannot be decoded: {exc}") from exc
     except ParseError as exc:
         line, col = exc.position
         raise MissionError.single(

@@ -175,6 +175,7 @@ def _split_multi(features: list[Any]) -> list[tuple[str, Any]]:
     for i, feature in enumerate(features):
         geometry = feature.get("geometry") if isinstance(feature, dict) else None
         gtype = geometry.get("type") if isinstance(geometry, dict) else None
+        gtype = gtype if isinstance(gtype, str) else None
         parts = geometry.get("coordinates") if isinstance(geometry, dict) else None
         if gtype not in _SINGLE or not isinstance(parts, list):
             out.append((str(i), feature))
@@ -218,6 +219,9 @@ def read_feature_collection(doc: Any, file: str, notes: list[str]) -> dict[str, 
             feature["properties"] if isinstance(feature.get("properties"), dict) else {}
         )
         role = props.get("role")
+        if not isinstance(role, str | None):
+            notes.append(f"{item}: ignored (role is not a string)")
+            continue
         if role is None:
             role = {"LineString": "route", "Polygon": "obstacle", "Point": "scan"}.get(str(gtype))
         if role not in _KNOWN_ROLES:
@@ -281,7 +285,7 @@ def read_feature_collection(doc: Any, file: str, notes: list[str]) -> dict[str, 
         raise MissionError.single(file, "document", "features", "no route (a LineString) found")
     routes.sort(key=lambda pair: pair[0])
     route_list = [route for _, route in routes]
-    by_id = {route.get("id"): route for route in route_list}
+    by_id = {str(route.get("id")): route for route in route_list}
     for route_id, attrs, pos in scans:
         index: Any = attrs.pop("waypoint", None)
         name = str(attrs.pop("name", ""))

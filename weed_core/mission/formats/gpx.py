@@ -79,9 +79,10 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
     """Read a GPX file."""
     notes = notes if notes is not None else []
     parse_xml(data, file)  # refuses DTDs and entities before gpxpy sees the text
+    text = decode_text(data, file)
     try:
-        doc = gpxpy.parse(decode_text(data, file))
-    except gpxpy.gpx.GPXException as exc:
+        doc = gpxpy.parse(text)
+    except Exception as exc:  # gpxpy's own failures on bad input are not all GPXException
         raise MissionError.single(file, "document", "", f"not a valid GPX file: {exc}") from exc
     used: set[str] = set()
     routes: list[dict[str, Any]] = []

@@ -23,12 +23,23 @@ from weed_core.mission.formats._common import (
 from weed_core.mission.model import Mission
 
 MEDIA_TYPE = "application/vnd.google-earth.kmz"
+# What a corrupt archive makes zipfile raise (bad headers give ValueError or OSError too;
+# an encrypted member RuntimeError).
+_ZIP_ERRORS = (
+    zipfile.BadZipFile,
+    zlib.error,
+    EOFError,
+    NotImplementedError,
+    ValueError,
+    OSError,
+    RuntimeError,
+)
 
 
 def _kml_bytes(data: bytes, file: str) -> bytes:
     try:
         archive = zipfile.ZipFile(io.BytesIO(data))
-    except zipfile.BadZipFile as exc:
+    except _ZIP_ERRORS as exc:
         raise MissionError.single(file, "archive", "", f"not a zip archive: {exc}") from exc
     with archive:
         members = archive.infolist()
@@ -60,7 +71,7 @@ def _kml_bytes(data: bytes, file: str) -> bytes:
         try:
             with archive.open(chosen) as stream:
                 body = stream.read(MAX_KMZ_UNCOMPRESSED_BYTES + 1)
-        except (zipfile.BadZipFile, zlib.error, EOFError, NotImplementedError) as exc:
+        except _ZIP_ERRORS as exc:
             raise MissionError.single(
                 file, f"archive member {chosen.filename[:80]!r}", "", f"cannot be read: {exc}"
             ) from exc

@@ -14,6 +14,7 @@ from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import (
     ExportResult,
     dump_json,
+    list_member,
     parse_json,
     slug_id,
     validate_mission,
@@ -51,7 +52,7 @@ def migrate_v0(doc: dict[str, Any], file: str) -> dict[str, Any]:
     if not (isinstance(home, list) and len(home) == 2):
         raise MissionError.single(file, "mission", "home", "version 0 needs home: [lat, lon]")
     routes: list[dict[str, Any]] = []
-    for r, route in enumerate(doc.get("routes") or []):
+    for r, route in enumerate(list_member(doc, "routes", file, "mission")):
         item = f"routes[{r}]"
         if not isinstance(route, dict):
             raise MissionError.single(file, item, "", "expected an object")
@@ -70,7 +71,7 @@ def migrate_v0(doc: dict[str, Any], file: str) -> dict[str, Any]:
         if "speed" in route:
             out["speed"] = route["speed"]
         routes.append(out)
-    for s, scan in enumerate(doc.get("scan_points") or []):
+    for s, scan in enumerate(list_member(doc, "scan_points", file, "mission")):
         if not (isinstance(scan, dict) and routes):
             raise MissionError.single(
                 file, f"scan_points[{s}]", "", "expected an object on a route"
@@ -79,7 +80,7 @@ def migrate_v0(doc: dict[str, Any], file: str) -> dict[str, Any]:
         lat, lon, _ = _pairs([[scan.get("lat"), scan.get("lon")]], file, f"scan_points[{s}]", "")[0]
         attach_scan(routes[0]["waypoints"], lat, lon, fields)
     obstacles = []
-    for o, obstacle in enumerate(doc.get("obstacles") or []):
+    for o, obstacle in enumerate(list_member(doc, "obstacles", file, "mission")):
         if not isinstance(obstacle, dict):
             raise MissionError.single(file, f"obstacles[{o}]", "", "expected an object")
         ring = _pairs(obstacle.get("polygon"), file, f"obstacles[{o}]", "polygon")
@@ -96,7 +97,7 @@ def migrate_v0(doc: dict[str, Any], file: str) -> dict[str, Any]:
             "id": f"nogo-{n}",
             "points": [{"lat": a, "lon": b} for a, b, _ in _pairs(ring, file, f"nogo[{n}]", "")],
         }
-        for n, ring in enumerate(doc.get("nogo") or [])
+        for n, ring in enumerate(list_member(doc, "nogo", file, "mission"))
     ]
     v1: dict[str, Any] = {
         "format": FORMAT_NAME,

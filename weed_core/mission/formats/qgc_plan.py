@@ -19,6 +19,7 @@ from weed_core.mission.formats._common import (
     ExportResult,
     check_latlon,
     dump_json,
+    list_member,
     parse_json,
     validate_mission,
 )
@@ -129,13 +130,13 @@ def _fences(
     if fence.get("version", 2) != 2:
         notes.append("geoFence: version other than 2 ignored (as QGC does)")
         return inclusion, exclusion
-    for i, poly in enumerate(fence.get("polygons") or []):
+    for i, poly in enumerate(list_member(fence, "polygons", file, "geoFence")):
         label = f"geoFence.polygons[{i}]"
         if not isinstance(poly, dict):
             raise MissionError.single(file, label, "", "expected an object")
         points = _latlon_list(poly.get("polygon"), file, f"{label} polygon")
         (inclusion if poly.get("inclusion", True) else exclusion).append(points)
-    for i, circle in enumerate(fence.get("circles") or []):
+    for i, circle in enumerate(list_member(fence, "circles", file, "geoFence")):
         label = f"geoFence.circles[{i}]"
         body = circle.get("circle") if isinstance(circle, dict) else None
         if not isinstance(body, dict):
