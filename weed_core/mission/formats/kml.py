@@ -164,11 +164,12 @@ def read_kml(root: Element, file: str, notes: list[str]) -> dict[str, Any]:
         for scan, lat, lon, name in points:
             attach_scan(routes[0]["waypoints"], lat, lon, scan, name)
     first = routes[0]["waypoints"][0]
-    doc_name = next(iter(_find_all(root, "name")), None)
+    document = next(iter(_find_all(root, "Document")), None)
+    doc_name = _child(document, "name") if document is not None else None
     return {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
-        "name": ((doc_name.text or "") if doc_name is not None else "untitled").strip()[:200],
+        "name": ((doc_name.text or "").strip() if doc_name is not None else "")[:200] or "untitled",
         "origin": {"lat": first["lat"], "lon": first["lon"]},
         "routes": routes,
         **out,
