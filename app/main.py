@@ -10,11 +10,12 @@ from pathlib import Path
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
+from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
-from app.jobs import DEFAULT_TASK, JobRunner
+from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import health, missions, runs, static
+from app.routers import health, missions, replay, runs, static
 from app.settings import Settings
 from app.store import Store
 from weed_core import __version__
@@ -22,7 +23,7 @@ from weed_core import __version__
 log = logging.getLogger("weed.app")
 
 
-def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) -> FastAPI:
+def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app; the store opens and the workers start when it starts serving."""
     settings = settings or Settings()
     data_dir = settings.data_dir.resolve()
@@ -38,7 +39,9 @@ def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) ->
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
-        jobs = JobRunner(store, workers=settings.workers, queue_size=settings.queue_size, task=task)
+        jobs = JobRunner(
+            store, workers=settings.workers, queue_size=settings.queue_size, task=settings.job_task
+        )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         try:
@@ -54,11 +57,13 @@ def create_app(settings: Settings | None = None, *, task: str = DEFAULT_TASK) ->
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.cache = ResponseCache()
     install_handlers(app)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)
     app.include_router(missions.router)
     app.include_router(runs.router)
+    app.include_router(replay.router)
     app.include_router(static.router)
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():

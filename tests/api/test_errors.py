@@ -30,9 +30,9 @@ def test_wrong_type_names_the_item_and_field(client: httpx.Client) -> None:
     assert r.status_code == 422
     detail = _detail(r)
     problem = detail["problems"][0]  # type: ignore[index]
-    assert problem["item"] == "routes[0].waypoints[2]"
+    assert problem["item"] == "routes[0] 'primary' waypoints[2]"
     assert problem["field"] == "lat"
-    assert "routes[0].waypoints[2].lat" in str(detail["message"])
+    assert "routes[0] 'primary' waypoints[2].lat" in str(detail["message"])
 
 
 def test_nan_is_refused_with_its_location(client: httpx.Client) -> None:
@@ -51,7 +51,7 @@ def test_missing_and_unknown_fields_are_named(client: httpx.Client) -> None:
     problems = _detail(client.post("/api/missions", json=m))["problems"]
     where = {(p["item"], p["field"]) for p in problems}  # type: ignore[attr-defined]
     assert ("mission", "origin") in where
-    assert ("routes[0]", "colour") in where
+    assert ("routes[0] 'primary'", "colour") in where
 
 
 def test_model_rule_violations_come_back_as_problems(client: httpx.Client) -> None:
@@ -151,9 +151,21 @@ def test_oversize_upload_is_413(client: httpx.Client) -> None:
 
 
 def test_import_without_a_file_is_422_naming_the_field(client: httpx.Client) -> None:
-    r = client.post("/api/missions/import", data={"other": "x"})
+    r = client.post("/api/missions/import", files={"other": (None, "x")})
     assert r.status_code == 422
     assert "file" in json.dumps(_detail(r))
+
+
+def test_import_that_is_not_multipart_is_415(client: httpx.Client) -> None:
+    r = client.post("/api/missions/import", data={"file": "x"})
+    assert r.status_code == 415
+    assert "multipart" in str(_detail(r)["message"])
+
+
+def test_uploads_leave_nothing_behind_in_the_data_folder(server: Server) -> None:
+    with server.client() as c:
+        c.post("/api/missions/import", files={"file": ("x.mission.json", b"{", "text/plain")})
+    assert list((server.data_dir / "tmp").glob("*.part")) == []
 
 
 def test_import_of_a_broken_file_names_the_file(client: httpx.Client) -> None:
