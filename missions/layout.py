@@ -1,7 +1,9 @@
 """Lay out an example mission in local metres: routes, obstacles, world, kept clear of legs.
 
-Used by ``make_examples.py``; items are placed in the local frame (x east, y north, metres)
-and converted with :class:`weed_core.geo.LocalFrame`, scattered ones from a seeded generator.
+Used by ``make_examples.py``; items are placed in a local frame (x east, y north, metres) at
+a corner of the area and converted with :class:`weed_core.geo.LocalFrame`, scattered ones from
+a seeded generator. The mission's origin is the primary route's first waypoint, where the
+simulator starts the robot.
 """
 
 from __future__ import annotations
@@ -56,6 +58,9 @@ class Layout:
     def route(self, route_id: str, name: str, points: Sequence[XY], **extra: Any) -> list[Any]:
         """Add a route through local points; return its waypoint dicts for tweaking."""
         waypoints = [self.ll(x, y) for x, y in points]
+        if not self.doc["routes"]:
+            # the simulator starts the robot at the origin: make that the primary's start
+            self.doc["origin"] = dict(waypoints[0])
         self.doc["routes"].append({"id": route_id, "name": name, **extra, "waypoints": waypoints})
         self.legs += [LineString([a, b]) for a, b in itertools.pairwise(points)]
         return waypoints

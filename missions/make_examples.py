@@ -146,8 +146,8 @@ def qe3_village() -> Mission:
                 ring = lay.rect(x, cy, float(lay.rng.uniform(9, 14)), 12)
                 if not in_park(x, cy) and lay.clear(ring, 6.0):
                     lay.obstacle("building", ring, round(float(lay.rng.uniform(5, 9)), 1), "house")
-    for sx in streets_x:  # cars parked along the kerbs, 3.5 m off the centre line
-        for (x, y), heading in lay.along((sx, 0), (sx, 1000), 60.0, 3.5):
+    for sx in streets_x:  # cars parked along the kerbs, 4.5 m off the centre line
+        for (x, y), heading in lay.along((sx, 0), (sx, 1000), 60.0, 4.5):
             ring = lay.car(x, y, heading)
             if lay.clear(ring, 2.0):
                 lay.obstacle("vehicle", ring, 1.5, "parked car")
@@ -265,7 +265,10 @@ def finale() -> Mission:
         "the primary and the mission switches to backup-east, which starts on the primary "
         "route 22 m before the fence (just short of the barns) and goes round its east end; "
         "backup-west goes round the west end if that stalls too. Maximum speed heats the "
-        "motor drivers: expect derating events in a long run."
+        "motor drivers: expect derating events in a long run. The progress radius is 6 m, "
+        "three GPS sigmas: with the default 3 m the wandering position estimate and the "
+        "robot's own avoidance moves can pass for progress and delay the switch.",
+        progress={"radius_m": 6.0, "time_allowance_s": 60.0},
     )
 
 
