@@ -139,3 +139,28 @@ def test_writing_to_a_stream_and_the_topic_list(tmp_path: Path) -> None:
     assert summary is not None
     got = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
     assert got == topics.TOPICS
+
+
+@pytest.mark.parametrize("encoding", ["protobuf", "json"])
+def test_same_run_gives_the_same_bytes_whether_compressed_inline_or_off_thread(
+    tmp_path: Path, encoding: str
+) -> None:
+    a, b, c = (tmp_path / f"{n}.mcap" for n in "abc")
+    write_synthetic(a, duration_s=60.0, encoding=encoding)
+    write_synthetic(b, duration_s=60.0, encoding=encoding)
+    write_synthetic(c, duration_s=60.0, encoding=encoding, background=False)
+    assert a.read_bytes() == b.read_bytes() == c.read_bytes()
+    d = tmp_path / "d.mcap"
+    write_synthetic(d, duration_s=60.0, seed=1, encoding=encoding)
+    assert d.read_bytes() != a.read_bytes()  # a different seed is a different run
+
+
+def test_bad_settings_are_refused_before_a_file_is_created(tmp_path: Path) -> None:
+    path = tmp_path / "never.mcap"
+    with pytest.raises(ValueError, match="compression"):
+        McapRecorder(path, compression="brotli")
+    with pytest.raises(ValueError, match="chunk_size"):
+        McapRecorder(path, chunk_size=10)
+    with pytest.raises(ValueError, match="encoding"):
+        McapRecorder(path, encoding="xml")  # type: ignore[arg-type]
+    assert not path.exists()

@@ -10,6 +10,7 @@ from weed_core.runlog.errors import (
 )
 from weed_core.runlog.inspect import iter_events, summarize_log
 from weed_core.runlog.reader import read_run
+from weed_core.runlog.track import track_geojson
 from weed_core.runlog.writer import McapRecorder
 
 __all__ = [
@@ -25,4 +26,5 @@ __all__ = [
     "iter_events",
     "read_run",
     "summarize_log",
+    "track_geojson",
 ]
