@@ -20,10 +20,13 @@ from weed_core.runlog.proto_wire import ProtoDecoder, WireError
 Decoder = Callable[[bytes], dict[str, Any]]
 
 
+_JSON = json.JSONDecoder().decode  # on str: skips json.loads' encoding detection
+
+
 def _json_decoder(path: str, channel: ChannelInfo) -> Decoder:
     def decode(data: bytes) -> dict[str, Any]:
         try:
-            value = json.loads(data)
+            value = _JSON(data.decode("utf-8"))
         except (ValueError, UnicodeDecodeError) as exc:
             raise RunLogError(path, f"a message on {channel.topic} is not JSON: {exc}") from exc
         if not isinstance(value, dict):
@@ -74,6 +77,9 @@ def num(value: Any) -> float:
 
 def nums(values: Any, n: int) -> list[float]:
     """Return exactly ``n`` floats from a JSON list (NaN-padded, extras dropped)."""
+    if type(values) is list and len(values) == n:
+        if all(type(v) is float for v in values):  # the common case, quickly
+            return values
     if not isinstance(values, list):
         return [math.nan] * n
     out = [num(v) for v in values[:n]]

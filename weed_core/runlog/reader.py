@@ -24,7 +24,20 @@ from weed_core.runlog.gps_only import gps_track
 from weed_core.runlog.mcap_read import MAX_FILE_BYTES, ChannelInfo, McapFile
 
 _NS = 1e9
-_STATE_TOPICS = (tp.POSE, tp.POSE_ESTIMATE, tp.MODULES, tp.WHEELS, tp.DRIVERS)
+_READ_TOPICS = frozenset(
+    {
+        tp.POSE,
+        tp.POSE_ESTIMATE,
+        tp.MODULES,
+        tp.WHEELS,
+        tp.DRIVERS,
+        tp.STATUS,
+        tp.COMPASS,
+        tp.SONAR,
+        tp.CAMERA,
+        tp.EVENTS,
+    }
+)
 
 
 def _json_attachment(f: McapFile, name: str) -> dict[str, Any] | None:
@@ -93,6 +106,7 @@ class _Reader:
         self.frame_targets: list[tuple[str, ...]] = []
         self.events: list[dict[str, Any]] = []
         self.modes: list[str] = []
+        self.relevant: dict[int, bool] = {}
 
     def col(self, name: str, width: int) -> Columns:
         c = self.cols.get(name)
@@ -110,7 +124,16 @@ class _Reader:
         s = self.f.contents.schemas.get(ch.schema_id)
         return s.name if s is not None else None
 
+    def wanted(self, ch: ChannelInfo) -> bool:
+        """Tell whether a channel feeds RunData (so /tf and foreign topics are not decoded)."""
+        w = self.relevant.get(ch.id)
+        if w is None:
+            w = self.relevant[ch.id] = ch.topic in _READ_TOPICS or _is_gps(ch, self.schema_name(ch))
+        return w
+
     def add(self, ch: ChannelInfo, t_ns: int, data: bytes) -> None:
+        if not self.wanted(ch):
+            return
         dec = self.decoder(ch)
         if dec is None:
             return
@@ -218,9 +241,12 @@ def read_run(
         info, t0 = run_info(f)
         lo, hi = _window(t0, start_s, end_s)
         r = _Reader(f, t0)
-        sparse = {tp.STATUS}
-        for ch, t_ns, data in f.iter_messages(None, lo, hi):
-            if ch.topic not in sparse:
+        topics: set[str] | None = None
+        if f.contents.indexed:  # the channels are known: leave chunks of other topics unread
+            topics = {ch.topic for ch in f.contents.channels.values() if r.wanted(ch)}
+            topics.discard(tp.STATUS)
+        for ch, t_ns, data in f.iter_messages(topics, lo, hi):
+            if ch.topic != tp.STATUS:
                 r.add(ch, t_ns, data)
         # the status is written on change only: read it from the start to know its value in
         # the window (its chunks are few, the index skips the rest)
