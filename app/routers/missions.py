@@ -1,0 +1,308 @@
+"""Missions: CRUD with every revision kept, optimistic concurrency, import, export, checks."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import re
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Header, Query, Request, Response
+from pydantic import ValidationError
+
+from app import missionio, runfiles
+from app.cache import ResponseCache
+from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep
+from app.errors import MISSION_BODY, ApiError, not_found
+from app.schemas import MissionOut, MissionSummary
+from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
+from app.uploads import multipart_openapi, receive_upload
+from weed_core.mission import Mission
+
+router = APIRouter(prefix="/api/missions", tags=["missions"])
+
+IfMatch = Annotated[
+    str | None, Header(description='the ETag of the revision being replaced: "<id>-<revision>"')
+]
+
+
+def etag(ident: str, revision: int) -> str:
+    """The ETag of one revision of a mission."""
+    return f'"{ident}-{revision}"'
+
+
+def _expected_revision(ident: str, if_match: str, store: Store) -> int:
+    """The revision an If-Match header names (``*`` is the current one); 412 if not this one."""
+    value = if_match.strip()
+    if value == "*":
+        return _current(store, ident)
+    value = value.removeprefix("W/").strip('"')
+    tag_id, _, rev = value.rpartition("-")
+    if tag_id != ident or not rev.isdigit():
+        current = _current(store, ident)
+        raise ApiError(
+            412,
+            f"If-Match {if_match!r} does not name a revision of mission {ident!r}",
+            current_revision=current,
+            headers={"ETag": etag(ident, current)},
+        )
+    return int(rev)
+
+
+def _current(store: Store, ident: str) -> int:
+    try:
+        return store.current_revision(ident)
+    except NotFoundError:
+        raise not_found("mission", ident) from None
+
+
+def _stale(ident: str, exc: StaleRevisionError, expected: int) -> ApiError:
+    return ApiError(
+        412,
+        f"mission {ident!r} was saved by someone else: you edited revision {expected}, "
+        f"the current revision is {exc.current}; reload it and apply your change again",
+        current_revision=exc.current,
+        headers={"ETag": etag(ident, exc.current)},
+    )
+
+
+def _require_if_match(if_match: str | None) -> str:
+    if not if_match:
+        raise ApiError(428, "If-Match is required: send the ETag of the revision you edited")
+    return if_match
+
+
+def mission_payload(row: MissionRow, mission: Mission | None = None) -> dict[str, Any]:
+    """The body of a mission response: the mission with its checks and estimate."""
+    model = mission if mission is not None else Mission.model_validate(row.body)
+    return {
+        "id": row.id,
+        "revision": row.revision,
+        "updated_at": row.updated_at,
+        "mission": row.body,
+        "checks": missionio.checks_of(model),
+        "estimate": missionio.estimate_of(model),
+    }
+
+
+def payload_bytes(
+    cache: ResponseCache, row: MissionRow, mission: Mission | None = None, **extra: Any
+) -> bytes:
+    """The serialized mission response, from the cache or made (and cached) now."""
+    body = None if extra else cache.get(row.id, row.revision)
+    if body is None:
+        payload = {**mission_payload(row, mission), **extra}
+        body = json.dumps(payload, separators=(",", ":"), allow_nan=False).encode()
+        if not extra:
+            cache.put(row.id, row.revision, body)
+    return body
+
+
+def json_response(body: bytes, row: MissionRow, status: int = 200) -> Response:
+    """A JSON response carrying the revision's ETag."""
+    return Response(
+        body,
+        status_code=status,
+        media_type="application/json",
+        headers={"ETag": etag(row.id, row.revision)},
+    )
+
+
+def _get_row(store: Store, ident: str) -> MissionRow:
+    try:
+        return store.get_mission(ident)
+    except NotFoundError:
+        raise not_found("mission", ident) from None
+
+
+def _safe_filename(name: str) -> str:
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.") or "mission"
+    return stem[:80]
+
+
+@router.get("", response_model=list[MissionSummary])
+async def list_missions(store: StoreDep, cache: CacheDep) -> Response:
+    """Every mission: id, name, revision, updated_at, route and waypoint counts."""
+    generation = store.generation
+    body = cache.get_list(generation)
+    if body is None:
+        # One indexed scan of a small table: cheaper inline than a hop to the thread pool.
+        body = json.dumps(store.list_missions(), separators=(",", ":")).encode()
+        cache.put_list(generation, body)
+    return Response(body, media_type="application/json")
+
+
+@router.post("", status_code=201, openapi_extra=MISSION_BODY, response_model=MissionOut)
+def create_mission(mission: Mission, store: StoreDep, cache: CacheDep) -> Response:
+    """Store a new mission (native JSON) as revision 1."""
+    row = store.create_mission(missionio.mission_json(mission))
+    return json_response(payload_bytes(cache, row, mission), row, 201)
+
+
+@router.post("/validate")
+def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
+    """Validate and check a mission without saving it (the editor's live checks)."""
+    try:
+        mission = Mission.model_validate(body)
+    except ValidationError as exc:
+        problems = missionio.validation_problems(exc, body)
+        return {"valid": False, "problems": problems, "warnings": [], "estimate": None}
+    checks = missionio.checks_of(mission)
+    return {
+        "valid": True,
+        "problems": [],
+        "warnings": checks["warnings"],
+        "checks_available": checks["available"],
+        "estimate": missionio.estimate_of(mission),
+    }
+
+
+@router.post(
+    "/import",
+    status_code=201,
+    openapi_extra=multipart_openapi(
+        "a mission file: .mission.json, .geojson, .plan, .waypoints, .gpx, .kml or .kmz"
+    ),
+)
+async def import_mission(
+    request: Request, store: StoreDep, settings: SettingsDep, cache: CacheDep
+) -> Response:
+    """Create a mission from an uploaded file in any supported format."""
+    upload = await receive_upload(request, settings.data_dir / "tmp")
+    filename = upload.filename
+    try:
+        data = await asyncio.to_thread(upload.path.read_bytes)
+    finally:
+        upload.discard()
+    if not data:
+        raise ApiError(
+            400,
+            f"{filename} is empty",
+            problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
+        )
+    imported = await asyncio.to_thread(missionio.read_upload, data, filename)
+    row = await asyncio.to_thread(
+        store.create_mission, missionio.mission_json(imported.mission), source=filename
+    )
+    body = await asyncio.to_thread(
+        payload_bytes, cache, row, imported.mission, format=imported.format, notes=imported.notes
+    )
+    return json_response(body, row, 201)
+
+
+@router.get("/{mission_id}", response_model=MissionOut)
+async def get_mission(mission_id: str, store: StoreDep, cache: CacheDep) -> Response:
+    """The current revision with its checks and estimate."""
+    revision = _current(store, mission_id)
+    body = cache.get(mission_id, revision)
+    if body is not None:
+        return Response(
+            body, media_type="application/json", headers={"ETag": etag(mission_id, revision)}
+        )
+    row = await asyncio.to_thread(_get_row, store, mission_id)
+    return json_response(await asyncio.to_thread(payload_bytes, cache, row), row)
+
+
+@router.put("/{mission_id}", openapi_extra=MISSION_BODY, response_model=MissionOut)
+def save_mission(
+    mission_id: str,
+    mission: Mission,
+    store: StoreDep,
+    cache: CacheDep,
+    if_match: IfMatch = None,
+) -> Response:
+    """Save a new revision; 412 if the If-Match revision is not the current one."""
+    expected = _expected_revision(mission_id, _require_if_match(if_match), store)
+    try:
+        row = store.save_mission(mission_id, expected, missionio.mission_json(mission))
+    except NotFoundError:
+        raise not_found("mission", mission_id) from None
+    except StaleRevisionError as exc:
+        raise _stale(mission_id, exc, expected) from None
+    return json_response(payload_bytes(cache, row, mission), row)
+
+
+@router.delete("/{mission_id}")
+def delete_mission(
+    mission_id: str,
+    store: StoreDep,
+    jobs: JobsDep,
+    settings: SettingsDep,
+    cache: CacheDep,
+    if_match: IfMatch = None,
+) -> dict[str, Any]:
+    """Delete a mission with its revisions, runs and run logs (If-Match optional)."""
+    expected = _expected_revision(mission_id, if_match, store) if if_match else None
+    try:
+        runs = store.delete_mission(mission_id, expected)
+    except NotFoundError:
+        raise not_found("mission", mission_id) from None
+    except StaleRevisionError as exc:
+        raise _stale(mission_id, exc, expected or 0) from None
+    cache.forget(mission_id)
+    for run_id in runs:
+        jobs.cancel(run_id)
+        path = settings.runs_dir / f"{run_id}.mcap"
+        runfiles.forget(path)
+        path.unlink(missing_ok=True)
+    return {"id": mission_id, "deleted": True, "runs_deleted": runs}
+
+
+@router.get("/{mission_id}/revisions")
+def list_revisions(mission_id: str, store: StoreDep) -> list[dict[str, Any]]:
+    """Every saved revision: revision, saved_at, name (newest first)."""
+    try:
+        return store.list_revisions(mission_id)
+    except NotFoundError:
+        raise not_found("mission", mission_id) from None
+
+
+@router.get("/{mission_id}/revisions/{revision}")
+def get_revision(mission_id: str, revision: int, store: StoreDep) -> dict[str, Any]:
+    """The mission JSON of one revision."""
+    _current(store, mission_id)
+    try:
+        return store.get_revision(mission_id, revision)
+    except NotFoundError:
+        raise ApiError(404, f"mission {mission_id!r} has no revision {revision}") from None
+
+
+@router.post("/{mission_id}/revisions/{revision}/restore", response_model=MissionOut)
+def restore_revision(
+    mission_id: str,
+    revision: int,
+    store: StoreDep,
+    cache: CacheDep,
+    if_match: IfMatch = None,
+) -> Response:
+    """Save an old revision again as the newest one."""
+    expected = _expected_revision(mission_id, _require_if_match(if_match), store)
+    try:
+        body = store.get_revision(mission_id, revision)
+    except NotFoundError:
+        raise ApiError(404, f"mission {mission_id!r} has no revision {revision}") from None
+    try:
+        row = store.save_mission(mission_id, expected, body)
+    except StaleRevisionError as exc:
+        raise _stale(mission_id, exc, expected) from None
+    return json_response(payload_bytes(cache, row), row)
+
+
+@router.get("/{mission_id}/export")
+def export_mission(
+    mission_id: str,
+    store: StoreDep,
+    format: Annotated[str, Query(description=", ".join(missionio.EXPORT_FORMATS))] = "json",
+) -> Response:
+    """Download the mission in one format; X-Weed-Dropped lists what the format cannot hold."""
+    row = _get_row(store, mission_id)
+    result = missionio.export(Mission.model_validate(row.body), format)
+    filename = _safe_filename(row.name) + result.extension
+    headers = {
+        "Content-Disposition": f'attachment; filename="{filename}"',
+        "ETag": etag(row.id, row.revision),
+    }
+    if result.dropped:
+        headers["X-Weed-Dropped"] = json.dumps(result.dropped)
+        headers["Access-Control-Expose-Headers"] = "X-Weed-Dropped"
+    return Response(result.data, media_type=result.media_type, headers=headers)
