@@ -77,9 +77,8 @@ def num(value: Any) -> float:
 
 def nums(values: Any, n: int) -> list[float]:
     """Return exactly ``n`` floats from a JSON list (NaN-padded, extras dropped)."""
-    if type(values) is list and len(values) == n:
-        if all(type(v) is float for v in values):  # the common case, quickly
-            return values
+    if type(values) is list and len(values) == n and all(type(v) is float for v in values):
+        return values  # the common case, quickly
     if not isinstance(values, list):
         return [math.nan] * n
     out = [num(v) for v in values[:n]]
