@@ -18,7 +18,7 @@ from weed_core.runlog import (
     read_run,
     summarize_log,
 )
-from weed_core.runlog.mcap_read import MAGIC
+from weed_core.runlog.mcap_records import MAGIC
 
 
 def _header() -> bytes:

@@ -8,7 +8,7 @@ from weed_core.runlog.errors import (
     NotMcapError,
     RunLogError,
 )
-from weed_core.runlog.inspect import iter_events, summarize_log
+from weed_core.runlog.overview import iter_events, summarize_log
 from weed_core.runlog.reader import read_run
 from weed_core.runlog.track import track_geojson
 from weed_core.runlog.writer import McapRecorder

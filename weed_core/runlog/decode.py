@@ -14,7 +14,7 @@ from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog.errors import RunLogError
-from weed_core.runlog.mcap_read import ChannelInfo, SchemaInfo
+from weed_core.runlog.mcap_records import ChannelInfo, SchemaInfo
 from weed_core.runlog.proto_wire import ProtoDecoder, WireError
 
 Decoder = Callable[[bytes], dict[str, Any]]

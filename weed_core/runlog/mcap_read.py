@@ -12,10 +12,8 @@ from __future__ import annotations
 
 import io
 import os
-import struct
 import zlib
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
@@ -23,137 +21,33 @@ import lz4.frame  # type: ignore[import-untyped]
 import zstandard
 
 from weed_core.runlog.errors import CorruptLogError, LogTooLargeError, NotMcapError, RunLogError
+from weed_core.runlog.mcap_records import (
+    MAGIC,
+    MSG,
+    OP_ATTACHMENT,
+    OP_ATTACHMENT_INDEX,
+    OP_CHANNEL,
+    OP_CHUNK,
+    OP_CHUNK_INDEX,
+    OP_FOOTER,
+    OP_HEADER,
+    OP_LEN,
+    OP_MESSAGE,
+    OP_METADATA,
+    OP_METADATA_INDEX,
+    OP_SCHEMA,
+    OP_STATISTICS,
+    U64,
+    ChannelInfo,
+    ChunkInfo,
+    Contents,
+    Cursor,
+    SchemaInfo,
+)
 
-MAGIC = b"\x89MCAP0\r\n"
 MAX_FILE_BYTES = 4 * 1024**3
 MAX_CHUNK_BYTES = 256 * 1024**2
 MAX_RECORD_BYTES = 256 * 1024**2  # anything outside chunks: attachments, summary, metadata
-
-_U16 = struct.Struct("<H").unpack_from
-_U32 = struct.Struct("<I").unpack_from
-_U64 = struct.Struct("<Q").unpack_from
-_OP_LEN = struct.Struct("<BQ").unpack_from
-_MSG = struct.Struct("<HIQQ").unpack_from
-_CHUNK_HEAD = struct.Struct("<QQQI").unpack_from
-
-OP_HEADER, OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK = 1, 2, 3, 4, 5, 6
-OP_CHUNK_INDEX, OP_ATTACHMENT, OP_STATISTICS, OP_METADATA = 8, 9, 11, 12
-OP_ATTACHMENT_INDEX, OP_METADATA_INDEX, OP_DATA_END = 10, 13, 15
-
-
-@dataclass(frozen=True)
-class SchemaInfo:
-    """A schema record."""
-
-    id: int
-    name: str
-    encoding: str
-    data: bytes
-
-
-@dataclass(frozen=True)
-class ChannelInfo:
-    """A channel record."""
-
-    id: int
-    schema_id: int
-    topic: str
-    message_encoding: str
-    metadata: dict[str, str]
-
-
-@dataclass(frozen=True)
-class ChunkInfo:
-    """Where a chunk is and what it holds; ``channels`` is None when no index says."""
-
-    offset: int
-    length: int
-    start_ns: int
-    end_ns: int
-    compression: str
-    uncompressed_size: int
-    channels: frozenset[int] | None
-
-
-@dataclass
-class Contents:
-    """What the file holds, from its summary or a linear scan."""
-
-    header_library: str = ""
-    header_profile: str = ""
-    schemas: dict[int, SchemaInfo] = field(default_factory=dict)
-    channels: dict[int, ChannelInfo] = field(default_factory=dict)
-    chunks: list[ChunkInfo] = field(default_factory=list)
-    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
-    attachments: dict[str, tuple[str, bytes]] = field(default_factory=dict)  # name: type, data
-    message_counts: dict[int, int] | None = None  # from statistics
-    start_ns: int | None = None
-    end_ns: int | None = None
-    loose_messages: bool = False  # messages outside chunks (seen by the linear scan)
-    indexed: bool = False  # summary with chunk index read
-    truncated: bool = False  # the file ends mid-record or without a footer
-
-
-class _Cursor:
-    """Read fields from a record body, naming the record's offset when it runs short."""
-
-    def __init__(self, path: str, data: bytes | memoryview, offset: int) -> None:
-        self.path, self.data, self.offset, self.pos = path, data, offset, 0
-
-    def _need(self, n: int) -> None:
-        if n < 0 or self.pos + n > len(self.data):
-            raise CorruptLogError(self.path, self.offset, "a field runs past the record's end")
-
-    def u16(self) -> int:
-        self._need(2)
-        (v,) = _U16(self.data, self.pos)
-        self.pos += 2
-        return int(v)
-
-    def u32(self) -> int:
-        self._need(4)
-        (v,) = _U32(self.data, self.pos)
-        self.pos += 4
-        return int(v)
-
-    def u64(self) -> int:
-        self._need(8)
-        (v,) = _U64(self.data, self.pos)
-        self.pos += 8
-        return int(v)
-
-    def raw(self, n: int) -> bytes:
-        self._need(n)
-        out = bytes(self.data[self.pos : self.pos + n])
-        self.pos += n
-        return out
-
-    def string(self) -> str:
-        raw = self.raw(self.u32())
-        try:
-            return raw.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise CorruptLogError(self.path, self.offset, "a string is not UTF-8") from exc
-
-    def str_map(self) -> dict[str, str]:
-        n = self.u32()
-        self._need(n)
-        end = self.pos + n
-        out: dict[str, str] = {}
-        while self.pos < end:
-            key = self.string()
-            out[key] = self.string()
-        return out
-
-    def u16_u64_map(self) -> dict[int, int]:
-        n = self.u32()
-        self._need(n)
-        end = self.pos + n
-        out: dict[int, int] = {}
-        while self.pos < end:
-            key = self.u16()
-            out[key] = self.u64()
-        return out
 
 
 class McapFile:
@@ -210,7 +104,7 @@ class McapFile:
 
     def _record_header(self, offset: int, limit: int) -> tuple[int, int]:
         """Return (opcode, body length) of the record at ``offset``, checked against the file."""
-        op, length = _OP_LEN(self._read_at(offset, 9))
+        op, length = OP_LEN(self._read_at(offset, 9))
         if offset + 9 + length > self.size:
             raise CorruptLogError(
                 self.path, offset, f"record length {length} runs past the end of the file"
@@ -229,7 +123,7 @@ class McapFile:
         tail = self._read_at(self.size - 8 - 29, 29 + 8)
         if tail[-8:] != MAGIC or tail[0] != OP_FOOTER:
             return False
-        summary_start, _offset_start = _U64(tail, 9)[0], _U64(tail, 17)[0]
+        summary_start, _offset_start = U64(tail, 9)[0], U64(tail, 17)[0]
         footer_at = self.size - 8 - 29
         if summary_start == 0 or not 8 <= summary_start <= footer_at:
             return False
@@ -243,11 +137,11 @@ class McapFile:
         meta_offsets: list[int] = []
         attach_offsets: list[int] = []
         while pos + 9 <= len(data):
-            op, length = _OP_LEN(data, pos)
+            op, length = OP_LEN(data, pos)
             at = summary_start + pos
             if pos + 9 + length > len(data):
                 raise CorruptLogError(self.path, at, "summary record runs past the footer")
-            cur = _Cursor(self.path, memoryview(data)[pos + 9 : pos + 9 + length], at)
+            cur = Cursor(self.path, memoryview(data)[pos + 9 : pos + 9 + length], at)
             if op == OP_SCHEMA:
                 s = self._schema(cur)
                 c.schemas[s.id] = s
@@ -282,14 +176,14 @@ class McapFile:
         op, length = self._record_header(8, MAX_RECORD_BYTES)
         if op != OP_HEADER:
             raise CorruptLogError(self.path, 8, f"first record has opcode {op}, not a header")
-        cur = _Cursor(self.path, self._read_at(17, length), 8)
+        cur = Cursor(self.path, self._read_at(17, length), 8)
         self.contents.header_profile = cur.string()
         self.contents.header_library = cur.string()
 
     def _top_record(self, offset: int) -> None:
         """Read one metadata or attachment record outside chunks into the contents."""
         op, length = self._record_header(offset, MAX_RECORD_BYTES)
-        cur = _Cursor(self.path, self._read_at(offset + 9, length), offset)
+        cur = Cursor(self.path, self._read_at(offset + 9, length), offset)
         if op == OP_METADATA:
             name = cur.string()
             self.contents.metadata[name] = cur.str_map()
@@ -298,17 +192,17 @@ class McapFile:
             name, media_type = cur.string(), cur.string()
             self.contents.attachments[name] = (media_type, cur.raw(cur.u64()))
 
-    def _schema(self, cur: _Cursor) -> SchemaInfo:
+    def _schema(self, cur: Cursor) -> SchemaInfo:
         sid = cur.u16()
         name, encoding = cur.string(), cur.string()
         return SchemaInfo(sid, name, encoding, cur.raw(cur.u32()))
 
-    def _channel(self, cur: _Cursor) -> ChannelInfo:
+    def _channel(self, cur: Cursor) -> ChannelInfo:
         cid, sid = cur.u16(), cur.u16()
         topic, encoding = cur.string(), cur.string()
         return ChannelInfo(cid, sid, topic, encoding, cur.str_map())
 
-    def _chunk_index(self, cur: _Cursor) -> ChunkInfo:
+    def _chunk_index(self, cur: Cursor) -> ChunkInfo:
         start, end, offset, length = cur.u64(), cur.u64(), cur.u64(), cur.u64()
         channels = frozenset(cur.u16_u64_map())
         cur.u64()
@@ -331,7 +225,7 @@ class McapFile:
         self._read_header()
         pos = 8
         while pos + 9 <= self.size:
-            op, length = _OP_LEN(self._read_at(pos, 9))
+            op, length = OP_LEN(self._read_at(pos, 9))
             if pos + 9 + length > self.size:
                 c.truncated = True  # the record being written when the writer died
                 return
@@ -340,7 +234,7 @@ class McapFile:
                     raise LogTooLargeError(
                         self.path, f"the chunk at byte {pos}", length, self.max_chunk_bytes
                     )
-                cur = _Cursor(self.path, self._read_at(pos + 9, min(length, 64)), pos)
+                cur = Cursor(self.path, self._read_at(pos + 9, min(length, 64)), pos)
                 start, end, usize, _crc = cur.u64(), cur.u64(), cur.u64(), cur.u32()
                 if usize > self.max_chunk_bytes:
                     raise LogTooLargeError(
@@ -351,7 +245,7 @@ class McapFile:
                 c.start_ns = start if c.start_ns is None else min(c.start_ns, start)
                 c.end_ns = end if c.end_ns is None else max(c.end_ns, end)
             elif op in (OP_SCHEMA, OP_CHANNEL):
-                cur = _Cursor(self.path, self._read_at(pos + 9, length), pos)
+                cur = Cursor(self.path, self._read_at(pos + 9, length), pos)
                 if op == OP_SCHEMA:
                     s = self._schema(cur)
                     c.schemas[s.id] = s
@@ -374,7 +268,7 @@ class McapFile:
         op, length = self._record_header(chunk.offset, self.max_chunk_bytes + 1024)
         if op != OP_CHUNK:
             raise CorruptLogError(self.path, chunk.offset, f"opcode {op} where a chunk should be")
-        cur = _Cursor(self.path, self._read_at(chunk.offset + 9, length), chunk.offset)
+        cur = Cursor(self.path, self._read_at(chunk.offset + 9, length), chunk.offset)
         cur.u64(), cur.u64()
         usize = cur.u64()
         crc = cur.u32()
@@ -439,12 +333,12 @@ class McapFile:
         view = memoryview(data)
         keep: dict[int, ChannelInfo | None] = {}
         while pos + 9 <= n:
-            op, length = _OP_LEN(data, pos)
+            op, length = OP_LEN(data, pos)
             end = pos + 9 + length
             if end > n:
                 raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
             if op == OP_MESSAGE:
-                cid, _seq, t_ns, _pub = _MSG(data, pos + 9)
+                cid, _seq, t_ns, _pub = MSG(data, pos + 9)
                 if cid in keep:
                     ch = keep[cid]
                 else:
@@ -455,10 +349,10 @@ class McapFile:
                 if ch is not None and lo <= t_ns <= hi:
                     yield ch, t_ns, bytes(view[pos + 31 : end])
             elif op == OP_SCHEMA:
-                s = self._schema(_Cursor(self.path, view[pos + 9 : end], offset))
+                s = self._schema(Cursor(self.path, view[pos + 9 : end], offset))
                 c.schemas.setdefault(s.id, s)
             elif op == OP_CHANNEL:
-                info = self._channel(_Cursor(self.path, view[pos + 9 : end], offset))
+                info = self._channel(Cursor(self.path, view[pos + 9 : end], offset))
                 c.channels.setdefault(info.id, info)
                 keep.pop(info.id, None)
             pos = end
@@ -469,7 +363,7 @@ class McapFile:
         """Yield messages of a file whose messages lie outside chunks too (rare writers)."""
         pos = 8
         while pos + 9 <= self.size:
-            op, length = _OP_LEN(self._read_at(pos, 9))
+            op, length = OP_LEN(self._read_at(pos, 9))
             if pos + 9 + length > self.size or op == OP_FOOTER:
                 return
             if length > MAX_RECORD_BYTES and op != OP_CHUNK:

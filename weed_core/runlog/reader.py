@@ -21,7 +21,8 @@ from weed_core.runlog.data import RunData, RunInfo
 from weed_core.runlog.decode import Decoder, decoder_for, num, nums, yaw_of
 from weed_core.runlog.errors import EmptyLogError, RunLogError
 from weed_core.runlog.gps_only import gps_track
-from weed_core.runlog.mcap_read import MAX_FILE_BYTES, ChannelInfo, McapFile
+from weed_core.runlog.mcap_read import MAX_FILE_BYTES, McapFile
+from weed_core.runlog.mcap_records import ChannelInfo
 
 _NS = 1e9
 _READ_TOPICS = frozenset(
