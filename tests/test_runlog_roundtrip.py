@@ -117,10 +117,20 @@ def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -
     with McapRecorder(path, encoding=encoding) as rec:  # type: ignore[arg-type]
         rec.begin(synthetic_header())
         for s in mem.states:
-            rec.state(replace(s, est_x_m=float("nan"), derate_factor=float("inf")))
+            rec.state(
+                replace(
+                    s,
+                    est_x_m=float("nan"),
+                    derate_factor=float("inf"),
+                    est_yaw_rad=float("-inf"),
+                    module_angles_rad=(float("inf"), 0.1, 0.2),
+                )
+            )
         rec.end({})
     run = read_run(path)
-    assert np.all(np.isnan(run.est_x_m))
+    assert np.all(np.isnan(run.est_x_m)) and np.all(np.isnan(run.est_yaw_rad))
+    assert np.all(np.isnan(run.module_angles_rad[:, 0])) == (encoding == "json")
+    assert np.allclose(run.module_angles_rad[:, 1], 0.1)
     # protobuf doubles keep inf; JSON has no inf, so it is written as null and read as NaN
     assert np.all(
         run.derate_factor == np.inf if encoding == "protobuf" else np.isnan(run.derate_factor)

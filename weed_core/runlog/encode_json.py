@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog import topics as tp
+from weed_core.runlog.rotations import rotations
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -148,29 +149,12 @@ class JsonEncoder:
         ch = self._ch
         msg = self._msg
         fin = _same if _all_finite(s) else _finite
-        h = 0.5 * s.yaw_rad
-        qz, qw = math.sin(h), math.cos(h)
+        qz, qw, ez, ew, m1z, m1w, m2z, m2w, m3z, m3w = rotations(s)
         msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
-        he = 0.5 * s.est_yaw_rad
-        msg(
-            ch[tp.POSE_ESTIMATE],
-            t_ns,
-            fin(_POSE % (ts, s.est_x_m, s.est_y_m, math.sin(he), math.cos(he))),
-        )
+        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
         a1, a2, a3 = s.module_angles_rad
         tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
-            self._tf_modules
-            % (
-                ts,
-                math.sin(0.5 * a1),
-                math.cos(0.5 * a1),
-                ts,
-                math.sin(0.5 * a2),
-                math.cos(0.5 * a2),
-                ts,
-                math.sin(0.5 * a3),
-                math.cos(0.5 * a3),
-            )
+            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
         )
         msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
         v = s.wheel_speeds_mps

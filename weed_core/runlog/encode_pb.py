@@ -18,6 +18,7 @@ from weed_core.runlog import topics as tp
 from weed_core.runlog.proto_schemas import file_descriptor_set
 from weed_core.runlog.proto_wire import length_delimited as ld
 from weed_core.runlog.proto_wire import varint
+from weed_core.runlog.rotations import rotations
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
 _NS = 1_000_000_000
@@ -70,8 +71,7 @@ class ProtoEncoder:
         """Write pose, estimate, transforms, modules, wheels and drivers of one state."""
         ch, msg = self._ch, self._msg
         tsf = _ts(t_ns)
-        h = 0.5 * s.yaw_rad
-        qz, qw = math.sin(h), math.cos(h)
+        qz, qw, ez, ew, *mods = rotations(s)
         msg(
             ch[tp.POSE],
             t_ns,
@@ -79,7 +79,6 @@ class ProtoEncoder:
             + b"\x12\x09local_enu\x1a\x28"
             + _POSE(0x0A, 18, 0x09, s.x_m, 0x11, s.y_m, 0x12, 18, 0x19, qz, 0x21, qw),
         )
-        he = 0.5 * s.est_yaw_rad
         msg(
             ch[tp.POSE_ESTIMATE],
             t_ns,
@@ -95,9 +94,9 @@ class ProtoEncoder:
                 0x12,
                 18,
                 0x19,
-                math.sin(he),
+                ez,
                 0x21,
-                math.cos(he),
+                ew,
             ),
         )
         n = len(tsf)
@@ -111,8 +110,7 @@ class ProtoEncoder:
         parts = [b"\x0a" + bytes((len(body),)) + body]
         a = s.module_angles_rad
         for i, mid in enumerate(self._mid):
-            ha = 0.5 * a[i]
-            part = tsf + mid + _XY(0x19, math.sin(ha), 0x21, math.cos(ha))
+            part = tsf + mid + _XY(0x19, mods[2 * i], 0x21, mods[2 * i + 1])
             parts.append(b"\x0a" + bytes((len(part),)) + part)
         parts.append(b"\x0a" + bytes((n + len(_CAMERA_TF),)) + tsf + _CAMERA_TF)
         msg(ch[tp.TF], t_ns, b"".join(parts))
