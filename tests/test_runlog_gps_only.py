@@ -163,3 +163,19 @@ def test_course_over_ground_ignores_jitter_while_standing_still() -> None:
     y = np.concatenate([rng.normal(0, 0.1, 20), np.arange(1, 21, dtype=float)])
     yaw = course_over_ground(x, y, min_step_m=1.0)
     assert np.allclose(yaw[22:-1], math.pi / 4, atol=0.05)
+
+
+def test_an_unchunked_log_is_read_through_the_linear_path(tmp_path: Path) -> None:
+    path = tmp_path / "loose.mcap"
+    with path.open("wb") as f:
+        w = Writer(f, use_chunking=False)
+        w.start()
+        sid = w.register_schema("foxglove.LocationFix", "jsonschema", b"{}")
+        cid = w.register_channel("/fix", "json", sid)
+        for i in range(10):
+            fix = {"latitude": LAT0 + i * 1e-5, "longitude": LON0}
+            w.add_message(cid, i * 10**9, json.dumps(fix).encode(), i * 10**9)
+        w.finish()
+    run = read_run(path)
+    assert len(run.t_s) == 10 and run.t_s[-1] == 9.0
+    assert abs(run.y_m[-1] - 10.0127) < 1e-3  # 9e-5 deg of latitude north of the first fix

@@ -361,6 +361,7 @@ class McapFile:
         self, topics: set[str] | None, lo: int, hi: int
     ) -> Iterator[tuple[ChannelInfo, int, bytes]]:
         """Yield messages of a file whose messages lie outside chunks too (rare writers)."""
+        chunks = {k.offset: k for k in self.contents.chunks}
         pos = 8
         while pos + 9 <= self.size:
             op, length = OP_LEN(self._read_at(pos, 9))
@@ -371,8 +372,7 @@ class McapFile:
                     self.path, f"the record at byte {pos}", length, MAX_RECORD_BYTES
                 )
             if op == OP_CHUNK:
-                chunk = next(k for k in self.contents.chunks if k.offset == pos)
-                data = self._chunk_records(chunk)
+                data = self._chunk_records(chunks[pos])
                 yield from self._iter_records(data, pos, topics, lo, hi)
             elif op in (OP_MESSAGE, OP_SCHEMA, OP_CHANNEL):
                 record = self._read_at(pos, 9 + length)
