@@ -174,3 +174,17 @@ def test_bad_settings_are_refused_before_a_file_is_created(tmp_path: Path) -> No
     with pytest.raises(ValueError, match="encoding"):
         McapRecorder(path, encoding="xml")  # type: ignore[arg-type]
     assert not path.exists()
+
+
+def test_windows_know_the_status_at_their_start_without_reading_from_the_beginning(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "run.mcap"
+    write_synthetic(path, duration_s=600.0)
+    full = read_run(path)
+    for start in (5.0, 185.0, 190.0, 301.3, 455.0, 590.0):
+        part = read_run(path, start, start + 7.0)
+        inside = (full.t_s >= start) & (full.t_s <= start + 7.0)
+        assert np.array_equal(part.route_index, full.route_index[inside]), start
+        assert part.mode == [m for m, k in zip(full.mode, inside, strict=True) if k], start
+        assert (part.route_index >= 0).all()

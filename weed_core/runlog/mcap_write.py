@@ -96,6 +96,7 @@ class ChunkedWriter:
         self._start_ns = -1
         self._end_ns = 0
         self.finished = False
+        self.chunks_closed = 0  # lets the recorder repeat slow-changing state in each chunk
         self._background = background
         self._queue: queue.Queue[tuple[bytes, array[int]] | None] = queue.Queue(maxsize=8)
         self._worker: threading.Thread | None = None
@@ -204,6 +205,7 @@ class ChunkedWriter:
         raw, index = bytes(self._buf), self._index
         self._buf = bytearray()
         self._index = array("Q")
+        self.chunks_closed += 1
         if not self._background:
             self._write_chunk(raw, index)
             return

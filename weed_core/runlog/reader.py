@@ -249,14 +249,29 @@ def read_run(
         for ch, t_ns, data in f.iter_messages(topics, lo, hi):
             if ch.topic != tp.STATUS:
                 r.add(ch, t_ns, data)
-        # the status is written on change only: read it from the start to know its value in
-        # the window (its chunks are few, the index skips the rest)
-        for ch, t_ns, data in f.iter_messages({tp.STATUS}, None, hi):
+        # the status is written on change and repeated in each chunk: read it from a little
+        # before the window to know its value at the window's start
+        for ch, t_ns, data in f.iter_messages({tp.STATUS}, _status_from(f, lo), hi):
             if ch.topic == tp.STATUS:
                 r.add(ch, t_ns, data)
         if info is None:
             info = _origin_from_gps(f, r, t0)
         return _assemble(f.path, r, info)
+
+
+def _status_from(f: McapFile, lo: int | None) -> int | None:
+    """Return where to start reading the status so its value at ``lo`` is known.
+
+    The recorder repeats the status at the first state of every chunk; the chunk before the one
+    holding ``lo`` therefore has a status at or before ``lo`` (older logs: read from the start).
+    """
+    c = f.contents
+    ids = {ch.id for ch in c.channels.values() if ch.topic == tp.STATUS}
+    version = c.metadata.get(tp.META_RUN, {}).get("format_version", "0")
+    if lo is None or not c.indexed or not ids or not version.isdigit() or int(version) < 2:
+        return None
+    starts = [k.start_ns for k in c.chunks if k.channels and ids & k.channels and k.start_ns <= lo]
+    return sorted(starts)[-2] if len(starts) >= 2 else None
 
 
 def _origin_from_gps(f: McapFile, r: _Reader, t0: int) -> RunInfo:

@@ -60,4 +60,4 @@ ATTACH_ROBOT: Final = "weed.robot_config"  # attachment, application/json: Robot
 
 PROFILE: Final = ""  # no ROS profile: plain JSON/protobuf channels
 LOG_FORMAT: Final = "weed-runlog"
-LOG_FORMAT_VERSION: Final = 1
+LOG_FORMAT_VERSION: Final = 2  # 2: the status is repeated in every chunk

@@ -92,6 +92,7 @@ class McapRecorder:
         self._ch: dict[str, int] = {}
         self._enc: ProtoEncoder | JsonEncoder | None = None
         self._status: tuple[int, str] | None = None
+        self._status_chunk = -1
         self._closed = False
 
     # --- Recorder protocol -------------------------------------------------------------------
@@ -139,8 +140,10 @@ class McapRecorder:
         t_ns = round(s.t_s * _NS)
         enc.state(s, t_ns)
         status = (s.route_index, s.mode)
-        if status != self._status:
+        # on change, and again in every chunk, so a time-window read finds the value nearby
+        if status != self._status or self._writer.chunks_closed != self._status_chunk:
             self._status = status
+            self._status_chunk = self._writer.chunks_closed
             enc.status(t_ns, s.route_index, s.mode)
 
     def gps(self, f: GpsFix) -> None:
