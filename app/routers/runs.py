@@ -125,7 +125,7 @@ async def stream_run(run_id: str, store: StoreDep, jobs: JobsDep, request: Reque
             last = snap
             yield f"event: progress\ndata: {json.dumps(snap)}\n\n".encode()
         # The run has ended (or was not active): the store has its final state.
-        final = store.get_run(run_id)
+        final = await asyncio.to_thread(store.get_run, run_id)
         snap = {k: final[k] for k in ("status", "progress", "sim_time_s")}
         if snap != last:
             yield f"event: progress\ndata: {json.dumps(snap)}\n\n".encode()
