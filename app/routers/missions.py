@@ -288,6 +288,19 @@ def restore_revision(
     return json_response(payload_bytes(cache, row), row)
 
 
+MAX_DROPPED_HEADER = 4000  # bytes: proxies and browsers refuse much longer headers
+
+
+def dropped_header(dropped: list[str]) -> str:
+    """The dropped list as a JSON header value, shortened to fit with a count of the rest."""
+    kept = list(dropped)
+    text = json.dumps(kept)
+    while len(text) > MAX_DROPPED_HEADER and len(kept) > 1:
+        kept = kept[: len(kept) // 2]
+        text = json.dumps([*kept, f"... and {len(dropped) - len(kept)} more"])
+    return text
+
+
 @router.get("/{mission_id}/export")
 def export_mission(
     mission_id: str,
@@ -303,6 +316,6 @@ def export_mission(
         "ETag": etag(row.id, row.revision),
     }
     if result.dropped:
-        headers["X-Weed-Dropped"] = json.dumps(result.dropped)
+        headers["X-Weed-Dropped"] = dropped_header(result.dropped)
         headers["Access-Control-Expose-Headers"] = "X-Weed-Dropped"
     return Response(result.data, media_type=result.media_type, headers=headers)
