@@ -1,0 +1,52 @@
+"""Wheel encoders and module potentiometers, and the odometry twist they give.
+
+The odometry twist is the least-squares body twist from the three module pivot velocities
+(module speed = mean of its two wheels, along the potentiometer angle). For pivots on an
+equilateral triangle about the centroid the normal matrix is diagonal, diag(3, 3, 3 r^2),
+so the pseudo-inverse reduces to three sums and needs no matrix code in the hot loop.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+from weed_core.robot.config import OdometryConfig
+from weed_core.sensors.noise import Noise
+
+
+class Odometry:
+    """Noisy wheel speeds and module angles, turned into a body twist (vx, vy, w)."""
+
+    def __init__(
+        self, cfg: OdometryConfig, pivots_m: Sequence[tuple[float, float]], noise: Noise
+    ) -> None:
+        self.noise = noise
+        self.frac = cfg.wheel_speed_sigma_frac
+        self.pot_sigma = cfg.pot_sigma_rad
+        self.pivots = [(float(px), float(py)) for px, py in pivots_m]
+        self._inv_rr = 1.0 / sum(px * px + py * py for px, py in self.pivots)
+
+    def twist(
+        self, wheel_speeds_mps: Sequence[float], module_angles_rad: Sequence[float]
+    ) -> tuple[float, float, float]:
+        """Return the body twist (vx m/s, vy m/s, w rad/s) measured from wheels and pots."""
+        f = self.frac
+        ps = self.pot_sigma
+        v = wheel_speeds_mps
+        a = module_angles_rad
+        if self.noise.enabled:
+            pop = self.noise.buffer(9).pop
+            s0 = 0.5 * (v[0] * (1.0 + f * pop()) + v[1] * (1.0 + f * pop()))
+            s1 = 0.5 * (v[2] * (1.0 + f * pop()) + v[3] * (1.0 + f * pop()))
+            s2 = 0.5 * (v[4] * (1.0 + f * pop()) + v[5] * (1.0 + f * pop()))
+            a0, a1, a2 = a[0] + ps * pop(), a[1] + ps * pop(), a[2] + ps * pop()
+        else:
+            s0, s1, s2 = 0.5 * (v[0] + v[1]), 0.5 * (v[2] + v[3]), 0.5 * (v[4] + v[5])
+            a0, a1, a2 = a[0], a[1], a[2]
+        u0x, u0y = s0 * math.cos(a0), s0 * math.sin(a0)
+        u1x, u1y = s1 * math.cos(a1), s1 * math.sin(a1)
+        u2x, u2y = s2 * math.cos(a2), s2 * math.sin(a2)
+        (p0x, p0y), (p1x, p1y), (p2x, p2y) = self.pivots
+        sw = p0x * u0y - p0y * u0x + p1x * u1y - p1y * u1x + p2x * u2y - p2y * u2x
+        return (u0x + u1x + u2x) / 3.0, (u0y + u1y + u2y) / 3.0, sw * self._inv_rr
