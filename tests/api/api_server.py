@@ -60,7 +60,13 @@ def start_server(data_dir: Path, env: dict[str, str] | None = None) -> Server:
     port = free_port()
     data_dir.mkdir(parents=True, exist_ok=True)
     log_path = data_dir.parent / f"server-{port}.log"
-    full_env = {**os.environ, "WEED_WORKERS": "2", **(env or {})}
+    # A port of its own for the 3D replay too, so servers started side by side do not clash.
+    full_env = {
+        **os.environ,
+        "WEED_WORKERS": "2",
+        "WEED_REPLAY_PORT": str(free_port()),
+        **(env or {}),
+    }
     weed = Path(sys.executable).with_name("weed")
     with log_path.open("wb") as out:
         proc = subprocess.Popen(

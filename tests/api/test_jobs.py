@@ -167,26 +167,44 @@ def test_health_answers_while_the_workers_are_busy(paced_server: Server) -> None
         _wait(c, run_id, {"cancelled"})
 
 
-@pytest.mark.parametrize("kill", [True, False], ids=["crash", "stop"])
-def test_a_restart_marks_unfinished_runs_interrupted(tmp_path: Path, kill: bool) -> None:
+def _start_two(c: httpx.Client) -> tuple[str, str]:
+    """A running and a queued run (one worker) that would take two minutes each."""
+    mid = _mission(c, 120)
+    running = c.post(f"/api/missions/{mid}/runs").json()["id"]
+    queued = c.post(f"/api/missions/{mid}/runs").json()["id"]
+    _wait(c, running, {"running"})
+    return running, queued
+
+
+def _assert_interrupted(c: httpx.Client, run_ids: tuple[str, str]) -> None:
+    for run_id in run_ids:
+        run = c.get(f"/api/runs/{run_id}").json()
+        assert run["status"] == "interrupted", run
+        assert run["finished_at"]
+        assert "stopped" in run["error"]
+    assert c.get("/api/health").json()["runs_running"] == 0
+
+
+def test_a_restart_marks_unfinished_runs_interrupted(tmp_path: Path) -> None:
+    """First a clean stop (SIGTERM), then a crash (SIGKILL): neither leaves a run 'running'."""
     data = tmp_path / "data"
     srv = start_server(data, ENV)
     try:
         with srv.client() as c:
-            mid = _mission(c, 120)
-            running = c.post(f"/api/missions/{mid}/runs").json()["id"]
-            queued = c.post(f"/api/missions/{mid}/runs").json()["id"]
-            _wait(c, running, {"running"})
+            stopped = _start_two(c)
     finally:
-        srv.stop(kill=kill)
+        srv.stop()
     srv = start_server(data, ENV)
     try:
         with srv.client() as c:
-            for run_id in (running, queued):
-                run = c.get(f"/api/runs/{run_id}").json()
-                assert run["status"] == "interrupted", run
-                assert run["finished_at"]
-                assert "stopped" in run["error"]
-            assert c.get("/api/health").json()["runs_running"] == 0
+            _assert_interrupted(c, stopped)
+            crashed = _start_two(c)
+    finally:
+        srv.stop(kill=True)
+    srv = start_server(data, ENV)
+    try:
+        with srv.client() as c:
+            _assert_interrupted(c, crashed)
+            _assert_interrupted(c, stopped)
     finally:
         srv.stop()
