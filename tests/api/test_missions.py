@@ -178,3 +178,36 @@ def test_export_in_an_unknown_format_is_400(client: httpx.Client) -> None:
     r = client.get(f"/api/missions/{ident}/export", params={"format": "docx"})
     assert r.status_code == 400
     assert "docx" in r.json()["detail"]["message"]
+
+
+def test_checks_warn_with_a_position_and_the_estimate_has_the_budget(
+    client: httpx.Client,
+) -> None:
+    m = small_mission("close points", n=3, step_deg=0.0001)
+    m["routes"][0]["waypoints"][1]["lon"] = m["routes"][0]["waypoints"][0]["lon"] + 2e-6
+    body = client.post("/api/missions", json=m).json()
+    assert body["checks"]["available"] is True
+    warnings = body["checks"]["warnings"]
+    assert warnings, body["checks"]
+    w = warnings[0]
+    assert w["item"].startswith("routes[0]") and w["message"]
+    assert abs(w["lat"] - 51.18) < 0.01 and abs(w["lon"] + 2.03) < 0.01
+    assert body["estimate"]["budget_s"] == 600
+    assert body["estimate"]["total_time_s"] > 0
+    live = client.post("/api/missions/validate", json=m).json()
+    assert live["valid"] is True
+    assert [x["message"] for x in live["warnings"]] == [x["message"] for x in warnings]
+
+
+def test_the_example_missions_are_there_on_first_start(client: httpx.Client) -> None:
+    from pathlib import Path
+
+    from app.examples import example_id
+
+    files = sorted((Path(__file__).resolve().parents[2] / "missions").glob("*.mission.json"))
+    assert len(files) >= 4
+    ids = {m["id"] for m in client.get("/api/missions").json()}
+    assert {example_id(f) for f in files} <= ids
+    for f in files:
+        got = client.get(f"/api/missions/{example_id(f)}").json()
+        assert got["mission"]["routes"], f.name
