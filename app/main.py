@@ -33,6 +33,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        # Uploads cut short by a crash leave .part files; nothing else is kept in tmp.
+        for stale in (settings.data_dir / "tmp").glob("*.part"):
+            stale.unlink(missing_ok=True)
         store = Store(settings.db_path)
         interrupted = store.mark_interrupted()
         if interrupted:

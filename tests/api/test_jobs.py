@@ -201,8 +201,12 @@ def test_a_restart_marks_unfinished_runs_interrupted(tmp_path: Path) -> None:
             crashed = _start_two(c)
     finally:
         srv.stop(kill=True)
+    half_upload = data / "tmp" / "cut-short.part"  # what a crash mid-upload leaves
+    half_upload.parent.mkdir(exist_ok=True)
+    half_upload.write_bytes(b"\x89MCAP")
     srv = start_server(data, ENV)
     try:
+        assert not half_upload.exists()
         with srv.client() as c:
             _assert_interrupted(c, crashed)
             _assert_interrupted(c, stopped)
