@@ -37,5 +37,12 @@ def run(args: argparse.Namespace) -> int:
     settings = Settings(**overrides)
     app = create_app(settings)
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level=args.log_level)
+    # Open progress streams would otherwise hold a stop until their runs end.
+    uvicorn.run(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level=args.log_level,
+        timeout_graceful_shutdown=3,
+    )
     return 0

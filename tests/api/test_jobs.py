@@ -212,3 +212,32 @@ def test_a_restart_marks_unfinished_runs_interrupted(tmp_path: Path) -> None:
             _assert_interrupted(c, stopped)
     finally:
         srv.stop()
+
+
+def test_a_stop_does_not_wait_for_open_progress_streams(tmp_path: Path) -> None:
+    import threading
+
+    srv = start_server(tmp_path / "data", ENV)
+    try:
+        with srv.client() as c:
+            mid = _mission(c, 120)
+            run_id = c.post(f"/api/missions/{mid}/runs").json()["id"]
+            _wait(c, run_id, {"running"})
+
+        def follow() -> None:
+            try:
+                with srv.client() as c, c.stream("GET", f"/api/runs/{run_id}/stream") as r:
+                    for _ in r.iter_lines():
+                        pass
+            except httpx.HTTPError:
+                pass  # the stop cuts the stream: the browser falls back to polling
+
+        watcher = threading.Thread(target=follow, daemon=True)
+        watcher.start()
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        srv.proc.terminate()
+        srv.proc.wait(timeout=30)
+        assert time.monotonic() - t0 < 15
+    finally:
+        srv.stop(kill=True)
