@@ -14,7 +14,7 @@ import logging
 import multiprocessing as mp
 import threading
 import time
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -54,9 +54,16 @@ class JobRunner:
     """Run jobs in a process pool; at most ``queue_size`` queued or running at once."""
 
     def __init__(
-        self, store: Store, *, workers: int, queue_size: int, task: str = DEFAULT_TASK
+        self,
+        store: Store,
+        *,
+        workers: int,
+        queue_size: int,
+        task: str = DEFAULT_TASK,
+        on_completed: Callable[[str], None] | None = None,
     ) -> None:
         self.store = store
+        self.on_completed = on_completed
         self.workers = workers
         self.queue_size = queue_size
         self.task = task
@@ -204,6 +211,18 @@ class JobRunner:
         )
         self._active.pop(run_id, None)
         self._free_slots.append(state.slot)
+        if status == "completed" and self.on_completed is not None:
+            # In a thread: e.g. parse the new log now, before the browser asks for its views.
+            threading.Thread(
+                target=self._completed_hook, args=(run_id,), name="weed-completed", daemon=True
+            ).start()
+
+    def _completed_hook(self, run_id: str) -> None:
+        assert self.on_completed is not None
+        try:
+            self.on_completed(run_id)
+        except Exception:  # a hook is an optimisation; it must not break the runner
+            log.exception("completion hook failed for run %s", run_id)
 
     # --- progress relay ---------------------------------------------------------------------
 

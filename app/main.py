@@ -10,6 +10,7 @@ from pathlib import Path
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 
+from app import runfiles
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
@@ -42,8 +43,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
+
+        def preload(run_id: str) -> None:
+            path = settings.runs_dir / f"{run_id}.mcap"
+            if path.is_file():
+                runfiles.load_run(path)
+
         jobs = JobRunner(
-            store, workers=settings.workers, queue_size=settings.queue_size, task=settings.job_task
+            store,
+            workers=settings.workers,
+            queue_size=settings.queue_size,
+            task=settings.job_task,
+            on_completed=preload,
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs

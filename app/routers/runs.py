@@ -230,17 +230,20 @@ async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -
                 raise not_found("mission", mission_id) from None
         if upload.size == 0:
             raise _bad_log(upload.filename, "the file is empty")
-        try:
-            data = await asyncio.to_thread(runfiles.read_log, upload.path)
-        except ApiError:
-            raise
-        except Exception as exc:
-            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
-        if len(data.t_s) == 0 and len(data.gps_t_s) == 0:
-            raise _bad_log(upload.filename, "the log has no poses and no GPS fixes")
         ident = new_id()
         dest = log_path(settings, ident)
         upload.path.replace(dest)
+        try:
+            # Read through the cache: the browser asks for the views of this run next.
+            data = await asyncio.to_thread(runfiles.load_run, dest)
+            if len(data.t_s) == 0 and len(data.gps_t_s) == 0:
+                raise _bad_log(upload.filename, "the log has no poses and no GPS fixes")
+        except Exception as exc:
+            runfiles.forget(dest)
+            dest.unlink(missing_ok=True)
+            if isinstance(exc, ApiError):
+                raise
+            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
     finally:
         upload.discard()
     run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
