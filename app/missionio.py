@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
-import math
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Final
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
 from app.errors import ApiError, summarize
+from app.jsonsafe import json_safe
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError, problems_from_validation
 from weed_core.mission.formats import FORMATS, import_mission, write_mission
@@ -35,18 +35,8 @@ def _checks_module() -> ModuleType | None:
 
 
 def plain(value: Any) -> Any:
-    """Turn pydantic models, dataclasses, tuples and mappings into JSON-ready data."""
-    if isinstance(value, BaseModel):
-        return value.model_dump(mode="json")
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
-    if isinstance(value, dict):
-        return {str(k): plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [plain(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):  # NaN and inf are not JSON
-        return None
-    return value
+    """Turn pydantic models, dataclasses, tuples and mappings into strict JSON data."""
+    return json_safe(value)
 
 
 def mission_json(mission: Mission) -> dict[str, Any]:

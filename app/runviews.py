@@ -14,6 +14,7 @@ import numpy as np
 import numpy.typing as npt
 from shapely.geometry import LineString
 
+from app.jsonsafe import json_safe
 from weed_core.geo import LocalFrame
 from weed_core.runlog import RunData
 
@@ -130,6 +131,16 @@ def _position_at(run: RunData, t_s: float) -> tuple[float, float] | None:
     return float(np.interp(t_s, t, x)), float(np.interp(t_s, t, y))
 
 
+def _event_xy(data: Any) -> tuple[float, float] | None:
+    """The robot position an event carries (``x_m``, ``y_m``), if it carries a finite one."""
+    if not isinstance(data, dict):
+        return None
+    x, y = data.get("x_m"), data.get("y_m")
+    if not (isinstance(x, int | float) and isinstance(y, int | float)):
+        return None
+    return (float(x), float(y)) if math.isfinite(x) and math.isfinite(y) else None
+
+
 def _event_features(run: RunData, frame: LocalFrame) -> list[dict[str, Any]]:
     targets = _targets(run.info.mission)
     features = []
@@ -146,18 +157,19 @@ def _event_features(run: RunData, frame: LocalFrame) -> list[dict[str, Any]]:
             "message": e.get("message", ""),
             "t_s": round(t_s, 3),
             "level": e.get("level"),
-            "data": data,
+            "data": json_safe(data),
         }
-        lat_lon: tuple[float, float] | None = None
+        robot_xy = _event_xy(data) or _position_at(run, t_s)
+        if robot_xy is None:
+            continue
+        robot_lat, robot_lon = frame.to_geodetic(*robot_xy)
+        lat_lon = (robot_lat, robot_lon)
         target_id = data.get("target_id", data.get("id")) if isinstance(data, dict) else None
         if category == "target" and target_id in targets:
+            # The marker goes on the target; the robot's position says where it was seen from.
             lat_lon = targets[target_id]
             props["target_id"] = target_id
-        if lat_lon is None:
-            xy = _position_at(run, t_s)
-            if xy is None:
-                continue
-            lat_lon = frame.to_geodetic(*xy)
+            props["robot_lat"], props["robot_lon"] = round(robot_lat, 8), round(robot_lon, 8)
         lat, lon = lat_lon
         if not (math.isfinite(lat) and math.isfinite(lon)):
             continue

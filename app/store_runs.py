@@ -7,6 +7,7 @@ import sqlite3
 from typing import Any
 
 from app.db import Database, NotFoundError, new_id, now_iso
+from app.jsonsafe import json_safe
 
 ACTIVE_STATUSES = ("queued", "running")
 FINAL_STATUSES = ("completed", "failed", "cancelled", "interrupted", "imported")
@@ -130,7 +131,8 @@ def _update_run(db: sqlite3.Connection, ident: str, fields: dict[str, Any]) -> N
     if bad:
         raise ValueError(f"unknown run columns {sorted(bad)}")
     if fields.get("summary") is not None:
-        fields = {**fields, "summary": json.dumps(fields["summary"], separators=(",", ":"))}
+        summary = json.dumps(json_safe(fields["summary"]), separators=(",", ":"), allow_nan=False)
+        fields = {**fields, "summary": summary}
     cols = ", ".join(f"{k} = ?" for k in fields)
     db.execute(f"UPDATE runs SET {cols} WHERE id = ?", (*fields.values(), ident))
 
