@@ -122,6 +122,8 @@ class JobRunner:
         self._queue.put(("stop",))
         if self._relay is not None:
             await asyncio.to_thread(self._relay.join, 2.0)
+        self._queue.close()
+        self._queue.join_thread()
 
     # --- queries ----------------------------------------------------------------------------
 
