@@ -134,9 +134,10 @@ export const api = {
     getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
   track: (runId, maxPoints = 5000) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
-  async importRun(file) {
+  async importRun(file, missionId) {
     const form = new FormData();
     form.append("file", file, file.name);
+    if (missionId) form.append("mission_id", missionId);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,

@@ -10,11 +10,9 @@ const DRIVER_COLOURS = ["#b71c1c", "#e53935", "#6a1b9a", "#8e24aa", "#0d47a1", "
 /** Turn per-sample rows ([[a,b,c], ...]) or per-channel columns into columns of numbers. */
 export function columns(data, length) {
   if (!Array.isArray(data) || data.length === 0) return [];
-  if (Array.isArray(data[0]) && data.length === length && data[0].length !== length) {
-    return data[0].map((_, k) => data.map((row) => row[k]));
-  }
-  if (Array.isArray(data[0])) return data;
-  return [data];
+  if (!Array.isArray(data[0])) return [data];
+  if (data[0].length === length) return data; // already one array per channel
+  return data[0].map((_, k) => data.map((row) => row[k])); // one row per sample
 }
 
 export class RunPlots {
@@ -65,7 +63,7 @@ export class RunPlots {
       title,
       width,
       height: 150,
-      cursor: { sync: { key: sync.key }, drag: { x: true, y: false } },
+      cursor: { sync: { key: sync.key }, drag: { x: false, y: false } },
       legend: { live: true },
       scales: { x: { time: false } },
       axes: [{ label: "t, s", size: 30 }, { size: 44 }],

@@ -7,6 +7,18 @@ import { routeColour } from "./routes.js";
 
 const L = window.L;
 
+// Categories the server assigns (properties.category), then patterns for other logs' kinds.
+const CATEGORY_STYLES = {
+  start: ["start", "▶", "mission start"],
+  end: ["end", "■", "mission end"],
+  route_switch: ["switch", "⇄", "route switch"],
+  avoidance: ["avoid", "↯", "avoidance"],
+  scan: ["scan", "⟳", "scan"],
+  target: ["target", "◎", "target identified"],
+  derating: ["derate", "♨", "derating"],
+  failure: ["failure", "✕", "failure"],
+};
+
 const EVENT_STYLES = [
   [/switch|backup/i, "switch", "⇄", "route switch"],
   [/avoid|obstacle/i, "avoid", "↯", "avoidance"],
@@ -18,7 +30,8 @@ const EVENT_STYLES = [
 ];
 
 /** Classify an event by its kind text: [css class, glyph, label]. */
-export function eventStyle(kind) {
+export function eventStyle(kind, category) {
+  if (category && CATEGORY_STYLES[category]) return CATEGORY_STYLES[category];
   for (const [re, cls, glyph, label] of EVENT_STYLES) if (re.test(kind || "")) return [cls, glyph, label];
   return ["other", "·", kind || "event"];
 }
@@ -30,9 +43,11 @@ export class RunOverlay {
     this.layer = L.layerGroup();
     this.robot = null;
     this.track = null;
+    this.events = [];
   }
 
   clear() {
+    this.events = [];
     this.layer.clearLayers();
     this.layer.remove();
     this.robot = null;
@@ -50,6 +65,7 @@ export class RunOverlay {
     this.layer.addTo(this.map);
     const features = geojson?.features ?? [];
     const eventCounts = {};
+    this.events = [];
     for (const f of features) {
       const props = f.properties || {};
       const geom = f.geometry;
@@ -57,6 +73,10 @@ export class RunOverlay {
       if (geom.type === "LineString" && props.role === "route") {
         const r = Number(props.priority ?? 0);
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: routeColour(r), weight: 2, opacity: 0.6, dashArray: "6 6", interactive: false }).addTo(this.layer);
+      } else if (geom.type === "LineString" && props.role === "track_estimate") {
+        L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#78909c", weight: 1.5, opacity: 0.8, dashArray: "2 4", className: "run-estimate" })
+          .bindTooltip("the robot's own estimate of its track (GPS + odometry)")
+          .addTo(this.layer);
       } else if (geom.type === "LineString") {
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#111", weight: 3, opacity: 0.85, className: "run-track" })
           .bindTooltip("actual track")
@@ -64,19 +84,21 @@ export class RunOverlay {
       } else if (geom.type === "Point") {
         const [lon, lat] = geom.coordinates;
         const kind = props.kind || props.role || "event";
-        const [cls, glyph, label] = eventStyle(kind);
+        const [cls, glyph, label] = eventStyle(kind, props.category);
         eventCounts[label] = (eventCounts[label] || 0) + 1;
         const icon = L.divIcon({ className: `event-icon ev-${cls}`, html: `<span>${glyph}</span>`, iconSize: [20, 20] });
         const time = Number.isFinite(props.t_s) ? `t = ${props.t_s.toFixed(1)} s` : "";
-        L.marker([lat, lon], { icon, pane: "runPane", keyboard: false })
+        const marker = L.marker([lat, lon], { icon, pane: "runPane", keyboard: false })
           .bindPopup(`<strong>${label}</strong><br>${time}<br>${escapeHtml(props.message || "")}`)
           .addTo(this.layer);
+        this.events.push({ t_s: props.t_s, label, cls, glyph, message: props.message || "", marker });
       }
     }
-    if (track?.lat?.length) {
+    const first = track?.lat?.findIndex((v, i) => Number.isFinite(v) && Number.isFinite(track.lon[i])) ?? -1;
+    if (first >= 0) {
       this.track = track;
       const icon = L.divIcon({ className: "robot-icon", html: '<span class="robot-arrow">▲</span>', iconSize: [26, 26] });
-      this.robot = L.marker([track.lat[0], track.lon[0]], { icon, pane: "runPane", interactive: false, keyboard: false }).addTo(this.layer);
+      this.robot = L.marker([track.lat[first], track.lon[first]], { icon, pane: "runPane", interactive: false, keyboard: false }).addTo(this.layer);
       this.setIndex(0);
     }
     return eventCounts;
@@ -104,9 +126,12 @@ export class RunOverlay {
   setIndex(i) {
     if (!this.robot || !this.track) return null;
     const { lat, lon, yaw_rad: yaw, t_s: t } = this.track;
-    this.robot.setLatLng([lat[i], lon[i]]);
+    // Samples without a position (a GPS-only gap) keep the robot where it was last seen.
+    let k = i;
+    while (k > 0 && !(Number.isFinite(lat[k]) && Number.isFinite(lon[k]))) k--;
+    if (Number.isFinite(lat[k]) && Number.isFinite(lon[k])) this.robot.setLatLng([lat[k], lon[k]]);
     const el = this.robot.getElement()?.querySelector(".robot-arrow");
-    const heading = yaw ? yawToCompassDeg(yaw[i]) : 0;
+    const heading = yaw && Number.isFinite(yaw[i]) ? yawToCompassDeg(yaw[i]) : 0;
     if (el) el.style.transform = `rotate(${heading}deg)`;
     return { t_s: t[i], heading_deg: heading, lat: lat[i], lon: lon[i] };
   }

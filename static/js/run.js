@@ -7,7 +7,7 @@ import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
 
-const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error"]);
+const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error", "imported"]);
 
 export class RunPanel {
   constructor(container, app) {
@@ -26,12 +26,14 @@ export class RunPanel {
     this.timeEl = h("span", { id: "run-time", class: "run-time" }, "");
     this.replayEl = h("div", { class: "replay" });
     this.plotsEl = h("div", { class: "plots", id: "run-plots" });
+    this.eventsEl = h("div", { class: "run-events", id: "run-events" });
+    this.showResults = h("input", { type: "checkbox", checked: true, id: "run-show", onchange: (e) => this.overlay.setVisible(e.target.checked) });
     this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
     const upload = h("input", { type: "file", accept: ".mcap", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
-      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.slider, this.timeEl), this.replayEl, this.plotsEl),
+      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.slider, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.eventsEl, this.plotsEl),
       h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload an MCAP log to replay"))),
     );
   }
@@ -41,6 +43,7 @@ export class RunPanel {
     this.current = null;
     this.plots.clear();
     setChildren(this.summaryEl);
+    setChildren(this.eventsEl);
     this.slider.disabled = true;
     this.timeEl.textContent = "";
     this.replayEl.replaceChildren();
@@ -176,7 +179,9 @@ export class RunPanel {
         api.series(runId).catch(() => null),
       ]);
       const counts = this.overlay.show(trajectory, track);
+      this.showResults.checked = true;
       this._eventLegend(counts);
+      this._eventList();
       const b = this.overlay.bounds();
       if (b) this.app.map.fitBounds(b.pad(0.1), { maxZoom: 20 });
       const n = track?.t_s?.length ?? 0;
@@ -218,6 +223,19 @@ export class RunPanel {
     setChildren(this.summaryEl, h("table", { class: "kv" }, h("tbody", {}, rows.map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, String(v)))))), h("div", { id: "event-legend", class: "event-legend" }));
   }
 
+  _eventList() {
+    const events = this.overlay.events.filter((e) => e.cls !== "start" && e.cls !== "end");
+    setChildren(
+      this.eventsEl,
+      events.length
+        ? h("details", { open: events.length <= 12 }, h("summary", {}, `Events (${events.length})`),
+            h("ul", { class: "event-list" }, events.map((e) =>
+              h("li", { class: `ev-${e.cls}`, title: "show on the map and move the slider there", onclick: () => { this.seek(e.t_s); e.marker.openPopup(); } },
+                h("span", { class: "ev-glyph" }, e.glyph), ` ${fmt(e.t_s, 1)} s · ${e.label}`, e.message ? h("span", { class: "hint" }, ` — ${e.message}`) : null))))
+        : null,
+    );
+  }
+
   _eventLegend(counts) {
     const el = document.getElementById("event-legend");
     if (!el) return;
@@ -242,7 +260,7 @@ export class RunPanel {
     const file = files?.[0];
     if (!file) return;
     try {
-      const run = await api.importRun(file);
+      const run = await api.importRun(file, this.app.ui.missionId);
       toast(`Uploaded ${file.name}`, "ok");
       await this.open(run.id);
     } catch (err) {
