@@ -172,6 +172,7 @@ export class RunPanel {
     }
     this.current = run;
     this._summary(run);
+    this.timeEl.textContent = "loading the track…";
     try {
       const [trajectory, track, series] = await Promise.all([
         api.trajectory(runId),
@@ -213,13 +214,18 @@ export class RunPanel {
   _summary(run) {
     const s = run.summary || {};
     const rows = [
-      ["status", `${run.status}${s.reason ? ` (${s.reason})` : ""}`],
+      ["status", `${run.status}${s.reason && s.reason !== run.status ? ` (${s.reason})` : ""}`],
       ["simulated time", fmtDuration(s.sim_time_s)],
       ["distance", fmtDistance(s.distance_m)],
-      ["waypoints reached", s.waypoints_reached ?? "—"],
+      ["waypoints reached", formatCounts(s.waypoints_reached)],
       ["route switches", Array.isArray(s.route_switches) ? s.route_switches.map((w) => `${fmt(w.t_s, 0)} s: ${w.from} → ${w.to} (${w.reason})`).join("; ") || "none" : "—"],
       ["targets identified", Array.isArray(s.targets_identified) ? s.targets_identified.map((t) => `${t.id} at ${fmt(t.t_s, 0)} s`).join(", ") || "none" : "—"],
     ];
+    if (s.avoidances !== undefined) rows.push(["avoidances", s.avoidances]);
+    if (s.peak_driver_temp_c !== undefined) rows.push(["peak driver temperature", `${fmt(s.peak_driver_temp_c, 1)} °C`]);
+    if (s.derated_time_s !== undefined) rows.push(["derated for", fmtDuration(s.derated_time_s)]);
+    if (s.min_clearance_m !== undefined) rows.push(["closest to an obstacle", `${fmt(s.min_clearance_m, 2)} m`]);
+    if (run.error) rows.push(["error", run.error]);
     setChildren(this.summaryEl, h("table", { class: "kv" }, h("tbody", {}, rows.map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, String(v)))))), h("div", { id: "event-legend", class: "event-legend" }));
   }
 
@@ -230,7 +236,7 @@ export class RunPanel {
       events.length
         ? h("details", { open: events.length <= 12 }, h("summary", {}, `Events (${events.length})`),
             h("ul", { class: "event-list" }, events.map((e) =>
-              h("li", { class: `ev-${e.cls}`, title: "show on the map and move the slider there", onclick: () => { this.seek(e.t_s); e.marker.openPopup(); } },
+              h("li", { class: `evl-${e.cls}`, title: "show on the map and move the slider there", onclick: () => { this.seek(e.t_s); e.marker.openPopup(); } },
                 h("span", { class: "ev-glyph" }, e.glyph), ` ${fmt(e.t_s, 1)} s · ${e.label}`, e.message ? h("span", { class: "hint" }, ` — ${e.message}`) : null))))
         : null,
     );
@@ -268,4 +274,11 @@ export class RunPanel {
       setChildren(this.summaryEl, h("div", { class: "error-box" }, `Cannot read ${file.name}: ${err.message}`));
     }
   }
+}
+
+/** A count or a {route: count} object as text. */
+function formatCounts(value) {
+  if (value === null || value === undefined) return "—";
+  if (typeof value === "object") return Object.entries(value).map(([k, v]) => `${k}: ${v}`).join(", ") || "none";
+  return String(value);
 }

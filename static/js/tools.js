@@ -13,7 +13,7 @@ export const TOOLS = [
   { id: "geofence", key: "g", icon: "⬚", label: "Fence", title: "Draw the geofence the robot must stay inside; replaces the old one (G)", draw: "Polygon" },
   { id: "target", key: "t", icon: "◎", label: "Target", title: "World only: place a target for the camera to find (T)", world: true },
   { id: "world.hazards", key: "h", icon: "⚠", label: "Hazard", title: "World only: draw a hazard the sonar cannot see, e.g. a steep bank (H)", draw: "Polygon", world: true },
-  { id: "world.line", key: "j", icon: "⫽", label: "Unk. fence", title: "World only: draw a line obstacle the planner does not know, e.g. a fence across the route; double-click to finish (J)", draw: "Line", world: true },
+  { id: "world.line", key: "j", icon: "‖", label: "Unk. fence", title: "World only: draw a line obstacle the planner does not know, e.g. a fence across the route; double-click to finish (J)", draw: "Line", world: true },
   { id: "world.obstacles", key: "u", icon: "◇", label: "Unknown", title: "World only: draw an obstacle the planner does not know, e.g. a fence across the route (U)", draw: "Polygon", world: true },
 ];
 

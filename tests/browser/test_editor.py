@@ -7,6 +7,7 @@ from typing import Any
 
 import httpx
 
+from .conftest import small_mission
 from .helpers import click_map, map_box, new_mission, wait_saved, waypoints
 
 
@@ -210,3 +211,32 @@ def test_line_obstacle_with_width_and_its_popup_and_shape_edit(page: Any) -> Non
     page.keyboard.press("Escape")
     page.keyboard.press("Control+z")
     assert page.evaluate("window.weedApp.history.mission.obstacles[0].points") == line["points"]
+
+
+def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: httpx.Client) -> None:
+    mission = small_mission("close points", 3)
+    wps = mission["routes"][0]["waypoints"]
+    wps.insert(2, {"lat": wps[1]["lat"] + 0.00001, "lon": wps[1]["lon"]})  # 1.1 m from the last
+    created = api.post("/api/missions", json=mission).json()
+    assert created["checks"]["warnings"], "the service should warn about the close waypoints"
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("3")
+    warning = page.locator("#check-list .issue.warning", has_text="waypoints[2]")
+    warning.first.wait_for()
+    assert "GPS" in warning.first.inner_text()
+    assert page.locator(".warning-icon").count() >= 1
+    page.keyboard.press("Control+z")  # nothing to undo after loading: nothing changes
+    warning.first.click()
+    centre = page.evaluate(
+        "(() => { const c = window.weedApp.map.getCenter(); return [c.lat, c.lng]; })()"
+    )
+    assert abs(centre[0] - wps[2]["lat"]) < 1e-4 and abs(centre[1] - wps[2]["lon"]) < 1e-4
+    # Moving the point away clears the warning after the debounced re-check.
+    page.keyboard.press("2")
+    row = page.locator(".wp-row[data-index='2']")
+    row.locator(".c-lat").fill(str(wps[1]["lat"] + 0.0002))
+    row.locator(".c-lat").press("Enter")
+    page.keyboard.press("3")
+    warning.first.wait_for(state="detached")
