@@ -140,16 +140,9 @@ export const api = {
     if (missionId) form.append("mission_id", missionId);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
+  openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,
-  async exists(url) {
-    try {
-      const response = await fetch(url, { method: "HEAD" });
-      return response.ok || response.status === 405;
-    } catch {
-      return false;
-    }
-  },
 };
 
 /** Describe a problem as "item · field: message" for lists. */

@@ -248,17 +248,29 @@ export class RunPanel {
     setChildren(el, Object.entries(counts).map(([label, n]) => h("span", { class: "chip" }, `${label} × ${n}`)));
   }
 
-  async _replayButton(runId) {
-    const cfgUrl = this.app.config.replay_url;
-    let url = null;
-    if (cfgUrl) url = cfgUrl.includes("{run_id}") ? cfgUrl.replace("{run_id}", encodeURIComponent(runId)) : `${cfgUrl}${cfgUrl.includes("?") ? "&" : "?"}run=${encodeURIComponent(runId)}`;
-    else if (await api.exists(`/api/runs/${encodeURIComponent(runId)}/replay`)) url = `/api/runs/${encodeURIComponent(runId)}/replay`;
+  // The service loads the run into the 3D replay and answers with the URL that opens it.
+  _replayButton(runId) {
+    const id = encodeURIComponent(runId);
+    const note = h("span", { class: "hint", id: "replay-note" });
+    const open = async () => {
+      const tab = window.open("about:blank", "_blank"); // opened now, before the await, so no popup blocker
+      note.textContent = "starting the 3D replay…";
+      try {
+        const { url } = await api.openReplay(runId);
+        note.textContent = "";
+        if (tab) tab.location.href = url;
+        else window.open(url, "_blank");
+      } catch (err) {
+        tab?.close();
+        note.textContent = `3D replay unavailable: ${err.message}. Download the log and run \`weed replay RUN.mcap\`, or download the replay page.`;
+      }
+    };
     setChildren(
       this.replayEl,
-      url
-        ? h("a", { class: "button", href: url, target: "_blank", rel: "noopener", id: "btn-replay" }, "Open 3D replay")
-        : h("p", { class: "hint" }, "3D replay: not configured on this server (no replay_url). Download the log and run `weed replay RUN.mcap`."),
+      h("button", { id: "btn-replay", title: "open the run in the 3D replay (a new tab)", onclick: open }, "Open 3D replay"),
+      h("a", { class: "button", href: `/api/runs/${id}/replay.html`, download: `${runId}-replay.html`, title: "a self-contained 3D replay page that opens from disk" }, "⬇ replay page"),
       h("a", { class: "button", href: api.logUrl(runId), download: `run-${runId}.mcap`, title: "MCAP log; opens in Foxglove" }, "⬇ MCAP log"),
+      note,
     );
   }
 

@@ -57,9 +57,12 @@ def base_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     data = tmp_path_factory.mktemp("weed-data")
     port = _free_port()
     log = open(data / "server.log", "w")  # noqa: SIM115 - closed after the server stops
+    # The 3D replay gets its own free port so parallel servers on this machine do not collide.
+    env = {**os.environ, "WEED_REPLAY_PORT": str(_free_port()), "WEED_WORKERS": "2"}
     proc = subprocess.Popen(
         [sys.executable, "-m", "app.cli", "serve", "--data", str(data), "--port", str(port)],
         cwd=REPO,
+        env=env,
         stdout=log,
         stderr=subprocess.STDOUT,
     )

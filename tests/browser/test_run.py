@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import httpx
@@ -61,3 +65,42 @@ def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Cli
     runs = api.get(f"/api/missions/{created['id']}/runs").json()
     assert runs[0]["seed"] == 7 and runs[0]["status"] == "completed"
     assert page.locator(f"#run-list tr[data-run='{runs[0]['id']}']").count() == 1
+
+
+def test_upload_an_mcap_log_and_open_its_3d_replay(
+    page: Any, api: httpx.Client, tmp_path: Path
+) -> None:
+    _simulator_available(api)
+    mission_file = tmp_path / "walk.json"
+    mission_file.write_text(json.dumps(small_mission("walk", 2)))
+    log = tmp_path / "walk.mcap"
+    cmd = [sys.executable, "-m", "app.cli", "simulate", str(mission_file), "--out", str(log)]
+    subprocess.run(
+        [*cmd, "--seed", "3", "--quiet"],
+        check=True,
+        timeout=RUN_TIMEOUT_S,
+    )
+    page.keyboard.press("4")
+    page.set_input_files("#run-upload", str(log))
+    page.locator("path.run-track").wait_for()
+    assert "imported" in page.inner_text("#run-summary")
+    assert page.locator(".robot-icon").count() == 1
+    with page.context.expect_page() as info:
+        page.click("#btn-replay")
+    replay = info.value
+    replay.wait_for_url(lambda url: url.startswith("http:"), wait_until="commit", timeout=30_000)
+    assert replay.url.startswith("http://127.0.0.1:")
+    assert "/api/" not in replay.url and "websocket=" in replay.url  # viser, opened on this run
+    run_id = page.evaluate("window.weedApp.run.current.id")
+    assert run_id in replay.url
+    replay.close()
+
+
+def test_a_broken_mcap_log_is_refused_with_its_name(page: Any, tmp_path: Path) -> None:
+    bad = tmp_path / "broken.mcap"
+    bad.write_bytes(b"\x89MCAP0\r\n" + b"not really a log" * 10)
+    page.keyboard.press("4")
+    page.set_input_files("#run-upload", str(bad))
+    box = page.locator("#run-summary .error-box")
+    box.wait_for()
+    assert "broken.mcap" in box.inner_text()
