@@ -6,12 +6,14 @@ the incremental layer update, the table and the canvas redraw. Target: under 50 
 
     .venv/bin/python bench/bench_ui.py [--url http://127.0.0.1:8000] [--waypoints 1000]
 
-Without --url it starts `weed serve` on a free port with a temporary data folder.
+Without --url it starts `weed serve` on a free port with a temporary data folder. The load
+average is printed with the figures: on a shared machine, other processes inflate the tails.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import socket
 import statistics
 import subprocess
@@ -82,6 +84,7 @@ def summarise(kind: str, values: list[float]) -> str:
 def run(url: str, n: int) -> None:
     from playwright.sync_api import sync_playwright
 
+    load_before = f"{os.getloadavg()[0]:.2f}"
     with sync_playwright() as pw:
         browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
         page = browser.new_page(viewport={"width": 1400, "height": 860})
@@ -155,16 +158,18 @@ def run(url: str, n: int) -> None:
     by_kind: dict[str, list[float]] = {}
     for entry in perf:
         by_kind.setdefault(entry["kind"], []).append(entry["ms"])
+    handler: dict[str, list[float]] = {}
+    for entry in perf:
+        handler.setdefault(entry["kind"], []).append(entry["sync_ms"])
+    print(f"load average before the run: {load_before}, after: {os.getloadavg()[0]:.2f}")
     print(f"editor latency at {n} waypoints (route now {total}), input event to next frame:")
     for kind in ("add", "insert", "drag-move", "drag", "undo", "redo"):
         if kind in by_kind:
             print("  " + summarise(kind, by_kind[kind]))
-    slow = [e for e in perf if e["ms"] >= 50]
-    for e in slow:
-        print(
-            f"  slow {e['kind']}: {e['ms']:.1f} ms (before handler {e['queued_ms']:.1f}, "
-            f"handler {e['sync_ms']:.1f}, frame {e['ms'] - e['queued_ms'] - e['sync_ms']:.1f})"
-        )
+    print("of which the editor's own script (history step, layers, panels), same events:")
+    for kind in ("add", "insert", "drag", "undo", "redo"):
+        if kind in handler:
+            print("  " + summarise(kind, handler[kind]))
     worst = max(max(v) for v in by_kind.values())
     print(f"  worst {worst:.1f} ms (target < 50 ms): {'OK' if worst < 50 else 'OVER'}")
 

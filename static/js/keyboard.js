@@ -22,13 +22,13 @@ export function installKeyboard(app) {
     }
     if (mod && key === "z") {
       e.preventDefault();
-      if (e.shiftKey) app.history.redo();
-      else app.history.undo();
+      if (e.shiftKey) app.timed("redo", () => app.history.redo(), { originalEvent: e });
+      else app.timed("undo", () => app.history.undo(), { originalEvent: e });
       return;
     }
     if (mod && key === "y") {
       e.preventDefault();
-      app.history.redo();
+      app.timed("redo", () => app.history.redo(), { originalEvent: e });
       return;
     }
     if (mod || e.altKey) {

@@ -38,8 +38,8 @@ class App {
 
     this.routes = new RouteLayers(this.map, {
       onWaypointClick: (r, i) => this.select(r, i),
-      onDragMove: (r, i, latlng, e) => this._timed("drag-move", () => {}, e),
-      onDragEnd: (r, i, lat, lon) => this._timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
+      onDragMove: (r, i, latlng, e) => this.timed("drag-move", () => {}, e),
+      onDragEnd: (r, i, lat, lon) => this.timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
     });
     this.features = new FeatureLayers(this.map, {
       onItemClick: (group, id, layer, e) => this._itemClick(group, id, layer, e),
@@ -49,7 +49,7 @@ class App {
     });
     this.tools = new Tools($("toolbar"), $("mode-hint"), {
       map: this.map,
-      onAddPoint: (latlng, e) => this._timed("add", () => this.addWaypointAt(latlng), e),
+      onAddPoint: (latlng, e) => this.timed("add", () => this.addWaypointAt(latlng), e),
       onTargetPoint: (latlng) => this.apply((m) => E.addItem(m, "world.targets", { name: "", kind: "other", lat: latlng.lat, lon: latlng.lng }), "place target"),
       onShapeDrawn: (tool, points) => this._shapeDrawn(tool, points),
     });
@@ -80,10 +80,6 @@ class App {
     this.run = new RunPanel($("run-panel"), this);
 
     this.history.subscribe((mission, previous, reason) => this.render(mission, previous, reason));
-    document.addEventListener("keydown", (e) => {
-      // Time undo/redo from the key press to the next frame, like the pointer edits.
-      if ((e.ctrlKey || e.metaKey) && /^[zy]$/i.test(e.key)) this._timed(e.shiftKey || e.key.toLowerCase() === "y" ? "redo" : "undo", () => {}, { originalEvent: e });
-    }, true);
     this._wireChrome();
     installKeyboard(this);
   }
@@ -316,7 +312,7 @@ class App {
 
   _legClick(r, seg, latlng, e) {
     if (this.tools.current === "add" && r === this.ui.active && seg >= 0) {
-      this._timed("insert", () => {
+      this.timed("insert", () => {
         this.apply((m) => E.insertWaypoint(m, r, seg + 1, { lat: latlng.lat, lon: latlng.lng }), `insert waypoint ${seg + 2}`);
         this.select(r, seg + 1);
       }, e);
@@ -353,7 +349,7 @@ class App {
   }
 
   /** Run fn and record the time from the input event to the next frame in window.__weedPerf. */
-  _timed(kind, fn, e) {
+  timed(kind, fn, e) {
     const t0 = e?.originalEvent?.timeStamp ?? performance.now();
     const t1 = performance.now();
     fn();

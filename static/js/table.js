@@ -5,7 +5,7 @@ import { h } from "./dom.js";
 import { headingText, parseHeading } from "./headings.js";
 
 const ROW_HEIGHT_PX = 30;
-const OVERSCAN_ROWS = 8;
+const OVERSCAN_ROWS = 4;
 
 export class WaypointTable {
   /** handlers: onSelect(i), onPatch(i, patch, label), onMove(i, to), onDelete(i), onError(msg) */
@@ -56,18 +56,27 @@ export class WaypointTable {
     });
   }
 
-  /** Scroll so that row i is visible. */
+  /** Scroll so that row i is visible (in the next frame, with the render: one layout). */
   reveal(i) {
     if (!this.visible) return;
-    const top = i * ROW_HEIGHT_PX;
-    const view = this.scroller.clientHeight;
-    if (top < this.scroller.scrollTop || top + ROW_HEIGHT_PX > this.scroller.scrollTop + view) {
-      this.scroller.scrollTop = Math.max(0, top - view / 2);
-    }
+    this._revealIndex = i;
+    this._frame ??= requestAnimationFrame(() => {
+      this._frame = null;
+      this._renderWindow();
+    });
   }
 
   _renderWindow() {
     const waypoints = this.route?.waypoints ?? [];
+    if (this._revealIndex !== undefined) {
+      const top = this._revealIndex * ROW_HEIGHT_PX;
+      const view = this.scroller.clientHeight;
+      this._revealIndex = undefined;
+      if (top < this.scroller.scrollTop || top + ROW_HEIGHT_PX > this.scroller.scrollTop + view) {
+        this.spacer.style.height = `${waypoints.length * ROW_HEIGHT_PX}px`;
+        this.scroller.scrollTop = Math.max(0, top - view / 2);
+      }
+    }
     this.spacer.style.height = `${waypoints.length * ROW_HEIGHT_PX}px`;
     const first = Math.max(0, Math.floor(this.scroller.scrollTop / ROW_HEIGHT_PX) - OVERSCAN_ROWS);
     const visible = Math.ceil((this.scroller.clientHeight || 600) / ROW_HEIGHT_PX) + 2 * OVERSCAN_ROWS;
