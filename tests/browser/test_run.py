@@ -104,3 +104,28 @@ def test_a_broken_mcap_log_is_refused_with_its_name(page: Any, tmp_path: Path) -
     box = page.locator("#run-summary .error-box")
     box.wait_for()
     assert "broken.mcap" in box.inner_text()
+
+
+def test_cancel_a_running_simulation(page: Any, api: httpx.Client) -> None:
+    _simulator_available(api)
+    # A long straight route: minutes of simulated time, so there is time to cancel it.
+    mission = small_mission("long walk", 2)
+    mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
+    created = api.post("/api/missions", json=mission).json()
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("4")
+    page.click("#btn-run")
+    page.wait_for_function(
+        "() => /running/.test(document.getElementById('run-status').textContent)",
+        timeout=RUN_TIMEOUT_S * 1000,
+    )
+    page.click("#btn-cancel-run")
+    page.wait_for_function(
+        "() => /cancel/.test(document.getElementById('run-status').textContent)",
+        timeout=RUN_TIMEOUT_S * 1000,
+    )
+    assert page.locator("#btn-cancel-run").is_hidden()
+    runs = api.get(f"/api/missions/{created['id']}/runs").json()
+    assert runs[0]["status"].startswith("cancel")
