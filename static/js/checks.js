@@ -10,7 +10,8 @@ import { routeColour } from "./routes.js";
 
 const L = window.L;
 const VALIDATE_DELAY_MS = 400;
-const MAX_WARNING_MARKERS = 200;
+const MAX_WARNING_MARKERS = 2000;
+const WAYPOINT_ITEM = /routes\[(\d+)\].*waypoints\[(\d+)\]/;
 
 const PROFILE_SPEED_MPS = { conservative: 0.8, maximum: 2.0 }; // DESIGN body speed profiles
 
@@ -43,8 +44,11 @@ export function localTimeS(route) {
 
 export class Checks {
   /** elements: {list, estimate, badge}; onLocate(lat, lon) */
-  constructor(map, elements, onLocate) {
+  /** renderer: a canvas without pointer events; onWarnings(Map "r/i" -> [message]) */
+  constructor(map, elements, onLocate, renderer, onWarnings) {
     this.map = map;
+    this.renderer = renderer;
+    this.onWarnings = onWarnings;
     this.el = elements;
     this.onLocate = onLocate;
     this.layer = L.layerGroup().addTo(map);
@@ -103,14 +107,20 @@ export class Checks {
   _render() {
     const { problems = [], warnings = [] } = this.result || {};
     this.layer.clearLayers();
-    // Beyond a few hundred, markers would slow the map down; the list still has them all.
+    // Warnings are rings drawn under the waypoint markers on a canvas that takes no pointer
+    // events: a thousand of them stay cheap and none hides a waypoint from a drag. Their text is
+    // in the list and in the tooltip of the waypoint they name.
+    const byWaypoint = new Map();
     for (const w of warnings.slice(0, MAX_WARNING_MARKERS)) {
+      const m = WAYPOINT_ITEM.exec(w.item || "");
+      if (m) {
+        const key = `${m[1]}/${m[2]}`;
+        byWaypoint.set(key, [...(byWaypoint.get(key) || []), w.message]);
+      }
       if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
-      const icon = L.divIcon({ className: "warning-icon", html: "<span>!</span>", iconSize: [20, 20] });
-      L.marker([w.lat, w.lon], { icon, keyboard: false, zIndexOffset: 500 })
-        .bindTooltip(describeProblem(w))
-        .addTo(this.layer);
+      L.circleMarker([w.lat, w.lon], { renderer: this.renderer, radius: 11, weight: 3, color: "#ef8f00", fill: false, interactive: false, className: "warning-ring" }).addTo(this.layer);
     }
+    this.onWarnings?.(byWaypoint);
     const items = [
       ...problems.map((p) => this._entry("problem", p)),
       ...warnings.map((w) => this._entry("warning", w)),

@@ -2,6 +2,7 @@
 // the planner knows), and the world (what only the simulator sees), each group on its own
 // layer so the world can be hidden. Groups are few items, so a changed group is redrawn whole.
 
+import { escapeHtml } from "./dom.js";
 import { getGroup } from "./edits.js";
 
 const L = window.L;
@@ -116,7 +117,7 @@ export class FeatureLayers {
   _title(group, item) {
     const world = group.startsWith("world.") ? " (world only: the planner does not know it)" : "";
     const what = group === "nogo" ? "no-go area" : group === "world.targets" ? `target · ${item.kind}` : item.kind || "";
-    return `${item.name || item.id} — ${what}${world}`;
+    return escapeHtml(`${item.name || item.id} — ${what}${world}`);
   }
 
   _areaLayer(group, item) {
@@ -137,7 +138,7 @@ export class FeatureLayers {
   _targetLayer(item) {
     const icon = L.divIcon({
       className: "target-icon",
-      html: `<span title="${item.kind}">◎</span>`,
+      html: `<span title="${escapeHtml(item.kind)}">◎</span>`,
       iconSize: [22, 22],
     });
     const marker = L.marker([item.lat, item.lon], { icon, draggable: true, keyboard: false });

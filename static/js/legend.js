@@ -37,7 +37,7 @@ export class Legend {
       h("div", { class: "key-row world" }, h("span", { class: "key hazard" }), "hazard (world)"),
       h("div", { class: "key-row world" }, h("span", { class: "key target" }, "◎"), "target (world)"),
       h("div", { class: "key-row" }, h("span", { class: "key scan" }), "scan sector"),
-      h("div", { class: "key-row" }, h("span", { class: "key warn" }, "!"), "check warning"),
+      h("div", { class: "key-row" }, h("span", { class: "key warn" }), "check warning (see its waypoint's tooltip)"),
     );
     this.el.append(this.routesEl, this.keyEl, this.layersEl);
     this._renderLayers();

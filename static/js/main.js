@@ -63,7 +63,7 @@ class App {
       if (!this.tools.mapClick(e) && this.ui.selected) this.select(this.ui.active, null);
     });
 
-    this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)));
+    this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)), this.routes.lineRenderer, (byWp) => (this.routes.warnings = byWp));
     this.legend = new Legend(this);
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i) => this.select(this.ui.active, i, { pan: true }),

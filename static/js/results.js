@@ -1,7 +1,7 @@
 // A run on the map, as the paper's Figure 17 shows it: the planned routes against the actual
 // track, event markers with popups, and a robot marker that follows the time slider.
 
-import { h } from "./dom.js";
+import { escapeHtml } from "./dom.js";
 import { yawToCompassDeg } from "./geo.js";
 import { routeColour } from "./routes.js";
 
@@ -137,6 +137,3 @@ export class RunOverlay {
   }
 }
 
-function escapeHtml(text) {
-  return h("span", {}, String(text)).innerHTML;
-}

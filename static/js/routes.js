@@ -3,6 +3,7 @@
 // that changed (found by identity against the previous snapshot), so adding or dragging a point
 // costs the same at 10 and at 1000 waypoints.
 
+import { escapeHtml } from "./dom.js";
 import { bearingDeg, sectorLatLngs } from "./geo.js";
 
 const L = window.L;
@@ -58,6 +59,7 @@ export class RouteLayers {
     this.views = [];
     this.active = 0;
     this.selected = null; // {r, i}
+    this.warnings = new Map(); // "r/i" -> check messages, shown in the waypoint's tooltip
     this._drag = null;
     this._onDragMove = this._onDragMove.bind(this);
     this._onDragEnd = this._onDragEnd.bind(this);
@@ -219,7 +221,8 @@ export class RouteLayers {
     if (wp.name) parts.push(wp.name);
     if (wp.scan) parts.push(`scan ${wp.scan.sweep_deg}° at ${wp.scan.rate_deg_s}°/s`);
     if (wp.pause_s) parts.push(`pause ${wp.pause_s} s`);
-    return parts.join(" — ");
+    const warnings = this.warnings?.get(`${view.r}/${i}`) ?? [];
+    return [parts.join(" — "), ...warnings.map((w) => `⚠ ${w}`)].map(escapeHtml).join("<br>");
   }
 
   _setSector(view, i, wp, r, waypoints = view.route.waypoints) {

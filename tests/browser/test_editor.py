@@ -226,7 +226,18 @@ def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: http
     warning = page.locator("#check-list .issue.warning", has_text="waypoints[2]")
     warning.first.wait_for()
     assert "GPS" in warning.first.inner_text()
-    assert page.locator(".warning-icon").count() >= 1
+    assert page.evaluate("window.weedApp.checks.layer.getLayers().length") >= 1  # ring on the map
+    page.keyboard.press("f")
+    point = page.evaluate(
+        """w => { const p = window.weedApp.map.latLngToContainerPoint([w.lat, w.lon]);
+                 return [p.x, p.y]; }""",
+        wps[2],
+    )
+    box = map_box(page)
+    page.mouse.move(box["x"] + point[0], box["y"] + point[1])
+    tooltip = page.locator(".leaflet-tooltip", has_text="⚠")
+    tooltip.wait_for()
+    assert "GPS" in tooltip.inner_text()
     page.keyboard.press("Control+z")  # nothing to undo after loading: nothing changes
     warning.first.click()
     centre = page.evaluate(
