@@ -166,9 +166,9 @@ def test_server_checks_show_problems_in_the_checks_tab(page: Any) -> None:
     page.locator("#mission-settings input").first.fill("0")
     page.locator("#mission-settings input").first.press("Enter")
     page.keyboard.press("3")
-    problem = page.locator("#check-list .issue.problem")
-    problem.first.wait_for()
-    assert "time_budget_s" in problem.first.inner_text()
+    problem = page.locator("#check-list .issue.problem", has_text="time_budget_s")
+    problem.wait_for()  # the debounced server check answers after the edit
+    assert "settings" in problem.inner_text()
     assert page.inner_text("#checks-badge") != ""
 
 
