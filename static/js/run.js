@@ -24,6 +24,8 @@ export class RunPanel {
     this.summaryEl = h("div", { id: "run-summary" });
     this.slider = h("input", { type: "range", id: "run-slider", min: 0, max: 0, value: 0, disabled: true, oninput: (e) => this._slide(Number(e.target.value)), title: "time along the run" });
     this.timeEl = h("span", { id: "run-time", class: "run-time" }, "");
+    this.playButton = h("button", { id: "btn-play", class: "icon", title: "play the run (Space pauses when the slider has the focus)", disabled: true, onclick: () => this.togglePlay() }, "▶");
+    this.speedSelect = h("select", { id: "play-speed", title: "playback speed" }, [10, 30, 100].map((x) => h("option", { value: x, selected: x === 30 }, `×${x}`)));
     this.replayEl = h("div", { class: "replay" });
     this.plotsEl = h("div", { class: "plots", id: "run-plots" });
     this.eventsEl = h("div", { class: "run-events", id: "run-events" });
@@ -33,7 +35,7 @@ export class RunPanel {
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
-      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.slider, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.eventsEl, this.plotsEl),
+      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.playButton, this.slider, this.speedSelect), h("div", {}, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.eventsEl, this.plotsEl),
       h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload an MCAP log to replay"))),
     );
   }
@@ -45,6 +47,8 @@ export class RunPanel {
     setChildren(this.summaryEl);
     setChildren(this.eventsEl);
     this.slider.disabled = true;
+    this.playButton.disabled = true;
+    if (this._playing) this.togglePlay();
     this.timeEl.textContent = "";
     this.replayEl.replaceChildren();
     if (this.app.ui.tab === "run") this.refresh();
@@ -189,6 +193,7 @@ export class RunPanel {
       this.slider.max = Math.max(0, n - 1);
       this.slider.value = 0;
       this.slider.disabled = n === 0;
+      this.playButton.disabled = n === 0;
       if (series) this.plots.show(series);
       this._slide(0);
     } catch (err) {
@@ -196,6 +201,36 @@ export class RunPanel {
     }
     this._replayButton(runId);
     this.refresh();
+  }
+
+  /** Play the run from the slider's time at the chosen speed; again pauses. */
+  togglePlay() {
+    if (this._playing) {
+      cancelAnimationFrame(this._playing);
+      this._playing = null;
+      this.playButton.textContent = "▶";
+      return;
+    }
+    const t = this.overlay.track?.t_s;
+    if (!t?.length) return;
+    if (Number(this.slider.value) >= t.length - 1) this.slider.value = 0;
+    let simT = t[Number(this.slider.value)];
+    let last = performance.now();
+    this.playButton.textContent = "❚❚";
+    const step = (now) => {
+      simT += ((now - last) / 1000) * Number(this.speedSelect.value);
+      last = now;
+      const i = this.overlay.indexAt(simT);
+      this.slider.value = i;
+      this._slide(i);
+      if (i >= t.length - 1) {
+        this._playing = null;
+        this.playButton.textContent = "▶";
+        return;
+      }
+      this._playing = requestAnimationFrame(step);
+    };
+    this._playing = requestAnimationFrame(step);
   }
 
   seek(tS) {

@@ -62,6 +62,13 @@ def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Cli
     end = page.evaluate("window.weedApp.run.overlay.robot.getLatLng()")
     assert (start["lat"], start["lng"]) != (end["lat"], end["lng"])
     assert "t = " in page.inner_text("#run-time")
+    page.evaluate(
+        "() => { const s = document.getElementById('run-slider'); s.value = 0;"
+        " s.dispatchEvent(new Event('input')); }"
+    )
+    page.click("#btn-play")
+    page.wait_for_function("() => Number(document.getElementById('run-slider').value) > 0")
+    page.click("#btn-play")  # pause
     runs = api.get(f"/api/missions/{created['id']}/runs").json()
     assert runs[0]["seed"] == 7 and runs[0]["status"] == "completed"
     assert page.locator(f"#run-list tr[data-run='{runs[0]['id']}']").count() == 1
