@@ -64,6 +64,7 @@ export function debounce(fn, waitMs) {
     clearTimeout(timer);
     timer = setTimeout(() => fn(...args), waitMs);
   };
+  wrapped.cancel = () => clearTimeout(timer);
   wrapped.flush = (...args) => {
     clearTimeout(timer);
     fn(...args);

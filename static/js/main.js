@@ -3,6 +3,7 @@
 
 import { api } from "./api.js";
 import { Checks } from "./checks.js";
+import { Drafts } from "./drafts.js";
 import { h, toast } from "./dom.js";
 import * as E from "./edits.js";
 import { FeatureLayers } from "./features.js";
@@ -76,10 +77,14 @@ class App {
       onError: (msg) => toast(msg, "error"),
     });
     this.session = new Session(this);
+    this.drafts = new Drafts(this);
     this.files = new FilesPanel($("files-panel"), this);
     this.run = new RunPanel($("run-panel"), this);
 
-    this.history.subscribe((mission, previous, reason) => this.render(mission, previous, reason));
+    this.history.subscribe((mission, previous, reason) => {
+      this.render(mission, previous, reason);
+      this.drafts.changed();
+    });
     this._wireChrome();
     installKeyboard(this);
   }
@@ -92,11 +97,13 @@ class App {
     }
     this.legend.setTileUrl(this.config.tile_url);
     const fromHash = new URLSearchParams(location.hash.slice(1)).get("mission");
-    if (fromHash) {
-      const ok = await this.session.open(fromHash, { quiet: true });
-      if (ok) return;
+    const draft = this.drafts.read();
+    if (!(fromHash && (await this.session.open(fromHash, { quiet: true })))) this.newMission();
+    // Opening reset the history; the draft (if any) is still stored until the user decides.
+    if (draft) {
+      localStorage.setItem("weed.draft", JSON.stringify(draft));
+      this.drafts.offer();
     }
-    this.newMission();
   }
 
   // --- state --------------------------------------------------------------------------------

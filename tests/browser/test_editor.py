@@ -251,3 +251,22 @@ def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: http
     row.locator(".c-lat").press("Enter")
     page.keyboard.press("3")
     warning.first.wait_for(state="detached")
+
+
+def test_unsaved_edits_survive_a_reload_as_a_draft(page: Any) -> None:
+    new_mission(page, "draft")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    click_map(page, 400, 300)
+    before = waypoints(page)
+    page.wait_for_function("() => localStorage.getItem('weed.draft') !== null")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    assert waypoints(page) == []
+    page.locator("#banner .draft-msg").wait_for()
+    page.click("#btn-draft-restore")
+    assert waypoints(page) == before
+    assert page.input_value("#mission-name") == "draft"
+    page.keyboard.press("Control+s")
+    wait_saved(page)
+    assert page.evaluate("localStorage.getItem('weed.draft')") is None  # saved: no draft left
