@@ -53,8 +53,8 @@ export class RouteLayers {
       pane.style.pointerEvents = "none";
     }
     if (!map.getPane("routesPane")) map.createPane("routesPane").style.zIndex = 450;
-    this.lineRenderer = L.canvas({ pane: "routeLinesPane", padding: 0.3 });
-    this.renderer = L.canvas({ pane: "routesPane", padding: 0.3, tolerance: 3 });
+    this.lineRenderer = L.canvas({ pane: "routeLinesPane", padding: 0.1 });
+    this.renderer = L.canvas({ pane: "routesPane", padding: 0.1, tolerance: 3 });
     this.group = L.layerGroup().addTo(map);
     this.views = [];
     this.active = 0;
