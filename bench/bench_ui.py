@@ -1,8 +1,10 @@
 """Measure editor latency at 1000 waypoints in a real Chromium: add, insert, drag, undo.
 
-Each figure is the time from the input event (event.timeStamp) to the next animation frame
+Each latency is the time from the input event (event.timeStamp) to the next animation frame
 after the edit, recorded by the page in window.__weedPerf; so it includes the history step,
-the incremental layer update, the table and the canvas redraw. Target: under 50 ms.
+the incremental layer update, the table and the canvas redraw. Target: under 50 ms. A Chrome
+trace of the add and drag phases also gives the renderer's CPU time per edit, which other
+processes on a busy machine cannot inflate the way they inflate wall-clock latency.
 
     .venv/bin/python bench/bench_ui.py [--url http://127.0.0.1:8000] [--waypoints 1000]
 
@@ -13,6 +15,7 @@ average is printed with the figures: on a shared machine, other processes inflat
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import socket
 import statistics
@@ -72,6 +75,27 @@ def grid_mission(n: int) -> dict[str, object]:
     }
 
 
+TRACE_CATEGORIES = ["devtools.timeline", "disabled-by-default-devtools.timeline"]
+
+
+def renderer_cpu_ms(trace: bytes) -> float:
+    """CPU time of the page's renderer process in a Chrome trace: the sum of its top-level tasks."""
+    data = json.loads(trace)
+    events = data["traceEvents"] if isinstance(data, dict) else data
+    pids = {
+        e["pid"]
+        for e in events
+        if e.get("ph") == "M"
+        and e.get("name") == "thread_name"
+        and e.get("args", {}).get("name") == "CrRendererMain"
+    }
+    return sum(
+        e.get("tdur", 0) / 1000.0
+        for e in events
+        if e.get("ph") == "X" and e.get("name") == "RunTask" and e.get("pid") in pids
+    )
+
+
 def summarise(kind: str, values: list[float]) -> str:
     values = sorted(values)
     p95 = values[min(len(values) - 1, round(0.95 * (len(values) - 1)))]
@@ -100,6 +124,7 @@ def run(url: str, n: int) -> None:
         page.keyboard.press("2")  # the waypoint table on screen: the heavier case
         # Append waypoints by clicking empty map above the route.
         page.keyboard.press("a")
+        browser.start_tracing(page=page, categories=TRACE_CATEGORIES)
         top = page.evaluate(
             """() => { const app = window.weedApp; app.select(0, null);
                const b = app.routes.bounds();
@@ -109,6 +134,7 @@ def run(url: str, n: int) -> None:
         for k in range(30):
             page.mouse.click(box["x"] + 80 + 18 * k, box["y"] + top / 2 + (k % 2) * 6)
             page.wait_for_timeout(30)
+        cpu_add_ms = renderer_cpu_ms(browser.stop_tracing()) / 30
         # Insert on legs: click the midpoint between two consecutive waypoints.
         for k in range(15):
             mid = page.evaluate(
@@ -129,6 +155,7 @@ def run(url: str, n: int) -> None:
         page.wait_for_timeout(300)
         # Drag waypoints: press on a marker, move in steps, release.
         page.keyboard.press("v")
+        browser.start_tracing(page=page, categories=TRACE_CATEGORIES)
         for k in range(10):
             p = page.evaluate(
                 """i => { const app = window.weedApp;
@@ -145,6 +172,7 @@ def run(url: str, n: int) -> None:
                 page.wait_for_timeout(16)
             page.mouse.up()
             page.wait_for_timeout(30)
+        cpu_drag_ms = renderer_cpu_ms(browser.stop_tracing()) / 10
         for _ in range(10):
             page.keyboard.press("Control+z")
             page.wait_for_timeout(30)
@@ -170,6 +198,9 @@ def run(url: str, n: int) -> None:
     for kind in ("add", "insert", "drag", "undo", "redo"):
         if kind in handler:
             print("  " + summarise(kind, handler[kind]))
+    print("renderer process CPU time from a trace (other processes cannot inflate it):")
+    print(f"  per added waypoint   {cpu_add_ms:6.1f} ms")
+    print(f"  per drag (10 moves)  {cpu_drag_ms:6.1f} ms")
     worst = max(max(v) for v in by_kind.values())
     print(f"  worst {worst:.1f} ms (target < 50 ms): {'OK' if worst < 50 else 'OVER'}")
 

@@ -3,6 +3,7 @@
 // that changed (found by identity against the previous snapshot), so adding or dragging a point
 // costs the same at 10 and at 1000 waypoints.
 
+import { ChunkedLine } from "./chunkline.js";
 import { escapeHtml } from "./dom.js";
 import { bearingDeg, sectorLatLngs } from "./geo.js";
 
@@ -112,7 +113,7 @@ export class RouteLayers {
     for (const r of order) {
       const view = this.views[r];
       if (!view) continue;
-      const latlngs = view.line.getLatLngs();
+      const latlngs = view.line.latlngs;
       let best = -1;
       let bestD = tolerancePx;
       let a = latlngs.length ? this.map.latLngToContainerPoint(latlngs[0]) : null;
@@ -133,14 +134,13 @@ export class RouteLayers {
   /** The bounds of every waypoint, or null when there are none. */
   bounds() {
     const b = L.latLngBounds([]);
-    for (const view of this.views) for (const ll of view.line.getLatLngs()) b.extend(ll);
+    for (const view of this.views) for (const ll of view.line.latlngs) b.extend(ll);
     return b.isValid() ? b : null;
   }
 
   _createView(route, r) {
-    const line = L.polyline([], { renderer: this.lineRenderer, weight: 3, interactive: false });
+    const line = new ChunkedLine(this.group, this.lineRenderer);
     const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [] };
-    line.addTo(this.group);
     this._patchView(view, route, r);
     return view;
   }
@@ -156,7 +156,7 @@ export class RouteLayers {
     const before = view.route.waypoints;
     const after = route.waypoints;
     const [start, removed, added] = diffRange(before, after);
-    const latlngs = view.line.getLatLngs();
+    const latlngs = view.line.latlngs;
     const reuse = Math.min(removed, added);
     for (let k = 0; k < reuse; k++) {
       const i = start + k;
@@ -186,7 +186,7 @@ export class RouteLayers {
     }
     view.route = route;
     for (let k = 0; k < added; k++) this._styleMarker(view.markers[start + k], r);
-    view.line.setLatLngs(latlngs);
+    view.line.refresh(start, removed === added ? start + added : latlngs.length);
     if (removed !== added || start === 0 || start + removed >= before.length - 1) {
       // The first and last markers are drawn differently; restyle the new ends.
       for (const i of [0, 1, view.markers.length - 2, view.markers.length - 1]) {
@@ -298,9 +298,7 @@ export class RouteLayers {
     const view = marker._view;
     const i = marker._wpIndex;
     marker.setLatLng(e.latlng);
-    const latlngs = view.line.getLatLngs();
-    latlngs[i] = e.latlng;
-    view.line.setLatLngs(latlngs);
+    view.line.movePoint(i, e.latlng);
     const wp = view.route.waypoints[i];
     if (view.sectors[i] && wp.scan) {
       const p = { lat: e.latlng.lat, lon: e.latlng.lng };
