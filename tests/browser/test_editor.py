@@ -270,3 +270,33 @@ def test_unsaved_edits_survive_a_reload_as_a_draft(page: Any) -> None:
     page.keyboard.press("Control+s")
     wait_saved(page)
     assert page.evaluate("localStorage.getItem('weed.draft')") is None  # saved: no draft left
+
+
+def test_the_editor_needs_no_internet(browser: Any, base_url: str) -> None:
+    context = browser.new_context()
+    pg = context.new_page()
+    requested: list[str] = []
+    pg.on("request", lambda req: requested.append(req.url))
+    pg.goto(base_url + "/")
+    pg.wait_for_selector("body.ready")
+    pg.keyboard.press("a")
+    pg.locator("#map").click(position={"x": 300, "y": 300})
+    pg.wait_for_timeout(600)  # the debounced check goes out too
+    assert pg.locator("canvas.metric-grid").count() == 1  # the offline base layer
+    assert pg.locator(".leaflet-control-scale").count() == 1
+    foreign = [url for url in requested if not url.startswith((base_url, "data:", "blob:"))]
+    context.close()
+    assert foreign == [], f"requests off the server: {foreign}"
+
+
+def test_a_thousand_waypoints_keep_the_table_small(page: Any) -> None:
+    mission = small_mission("thousand", 1000)
+    page.evaluate("m => window.weedApp.load(m)", mission)
+    page.keyboard.press("2")
+    page.wait_for_function("() => document.querySelectorAll('.wp-row[data-index]').length > 0")
+    rows = page.locator(".wp-row[data-index]:not([hidden])").count()
+    assert 5 < rows < 80  # only the rows in view exist
+    page.keyboard.press("]")
+    page.evaluate("window.weedApp.select(0, 899, {pan: true})")
+    page.locator(".wp-row[data-index='899'].selected").wait_for()
+    assert page.evaluate("window.weedApp.routes.views[0].markers.length") == 1000
