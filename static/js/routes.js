@@ -5,12 +5,13 @@
 
 import { ChunkedLine } from "./chunkline.js";
 import { escapeHtml } from "./dom.js";
-import { bearingDeg, sectorLatLngs } from "./geo.js";
+import { bearingDeg, destination, sectorLatLngs } from "./geo.js";
 
 const L = window.L;
 
 export const ROUTE_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32", "#8e24aa", "#00838f", "#6d4c41", "#c2185b", "#546e7a"];
 const SCAN_RADIUS_M = 6; // drawn radius of a scan sector [m]; a glyph, not the camera range
+const TICK_LENGTH_M = 8; // drawn length of a held-heading arrow [m]
 
 /** Compass centre of a scan sector: its own, else the arrival heading (from the previous point). */
 export function scanCenterDeg(wp, previous, scan = wp.scan) {
@@ -140,7 +141,7 @@ export class RouteLayers {
 
   _createView(route, r) {
     const line = new ChunkedLine(this.group, this.lineRenderer);
-    const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [] };
+    const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [], ticks: [] };
     this._patchView(view, route, r);
     return view;
   }
@@ -149,6 +150,7 @@ export class RouteLayers {
     view.line.remove();
     for (const m of view.markers) m.remove();
     for (const s of view.sectors) s?.remove();
+    for (const t of view.ticks) t?.remove();
   }
 
   _patchView(view, route, r) {
@@ -165,6 +167,7 @@ export class RouteLayers {
       latlngs[i] = ll;
       view.markers[i].setLatLng(ll);
       this._setSector(view, i, wp, r, after);
+      this._setTick(view, i, wp, r);
     }
     if (removed > reuse) {
       const drop = removed - reuse;
@@ -172,6 +175,7 @@ export class RouteLayers {
       latlngs.splice(at, drop);
       for (const m of view.markers.splice(at, drop)) m.remove();
       for (const s of view.sectors.splice(at, drop)) s?.remove();
+      for (const t of view.ticks.splice(at, drop)) t?.remove();
     } else if (added > reuse) {
       const at = start + reuse;
       const fresh = after.slice(at, at + added - reuse);
@@ -179,7 +183,11 @@ export class RouteLayers {
       const markers = fresh.map((wp) => this._createMarker(wp, view));
       view.markers.splice(at, 0, ...markers);
       view.sectors.splice(at, 0, ...fresh.map(() => null));
-      fresh.forEach((wp, k) => this._setSector(view, at + k, wp, r, after));
+      view.ticks.splice(at, 0, ...fresh.map(() => null));
+      fresh.forEach((wp, k) => {
+        this._setSector(view, at + k, wp, r, after);
+        this._setTick(view, at + k, wp, r);
+      });
     }
     if (removed !== added) {
       for (let i = start; i < view.markers.length; i++) view.markers[i]._wpIndex = i;
@@ -249,6 +257,37 @@ export class RouteLayers {
     }).addTo(this.group);
   }
 
+  // A held heading is a short arrow from the waypoint; look-at is a dashed line to its point.
+  _setTick(view, i, wp, r) {
+    const old = view.ticks[i];
+    const mode = wp.heading?.mode;
+    let latlngs = null;
+    if (mode === "hold") {
+      const tip = destination(wp, wp.heading.heading_deg, TICK_LENGTH_M);
+      const left = destination(tip, wp.heading.heading_deg + 150, TICK_LENGTH_M / 3);
+      const right = destination(tip, wp.heading.heading_deg - 150, TICK_LENGTH_M / 3);
+      latlngs = [[wp.lat, wp.lon], [tip.lat, tip.lon], [left.lat, left.lon], [tip.lat, tip.lon], [right.lat, right.lon]];
+    } else if (mode === "look_at") {
+      latlngs = [[wp.lat, wp.lon], [wp.heading.lat, wp.heading.lon]];
+    }
+    if (!latlngs) {
+      old?.remove();
+      view.ticks[i] = null;
+      return;
+    }
+    if (old) {
+      old.setLatLngs(latlngs);
+      return;
+    }
+    view.ticks[i] = L.polyline(latlngs, {
+      renderer: this.lineRenderer,
+      interactive: false,
+      color: "#263238",
+      weight: 2,
+      dashArray: mode === "look_at" ? "3 5" : null,
+    }).addTo(this.group);
+  }
+
   _styleView(view, r) {
     const isActive = r === this.active;
     const colour = routeColour(r);
@@ -305,6 +344,7 @@ export class RouteLayers {
       const center = scanCenterDeg(p, view.route.waypoints[i - 1], wp.scan);
       view.sectors[i].setLatLngs(sectorLatLngs(p, SCAN_RADIUS_M, wp.scan.sweep_deg, center));
     }
+    if (view.ticks[i]) this._setTick(view, i, { ...wp, lat: e.latlng.lat, lon: e.latlng.lng }, view.r);
     this.handlers.onDragMove?.(view.r, i, e.latlng, e);
   }
 
