@@ -134,21 +134,15 @@ export const api = {
     getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
   track: (runId, maxPoints = 5000) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
-  async importRun(file) {
+  async importRun(file, missionId) {
     const form = new FormData();
     form.append("file", file, file.name);
+    if (missionId) form.append("mission_id", missionId);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
+  openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,
-  async exists(url) {
-    try {
-      const response = await fetch(url, { method: "HEAD" });
-      return response.ok || response.status === 405;
-    } catch {
-      return false;
-    }
-  },
 };
 
 /** Describe a problem as "item · field: message" for lists. */

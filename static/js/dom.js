@@ -64,6 +64,7 @@ export function debounce(fn, waitMs) {
     clearTimeout(timer);
     timer = setTimeout(() => fn(...args), waitMs);
   };
+  wrapped.cancel = () => clearTimeout(timer);
   wrapped.flush = (...args) => {
     clearTimeout(timer);
     fn(...args);
@@ -78,4 +79,9 @@ export function toast(message, kind = "info") {
   const item = h("div", { class: `toast toast-${kind}`, role: "status" }, message);
   box.append(item);
   setTimeout(() => item.remove(), kind === "error" ? 9000 : 4000);
+}
+
+/** Escape text for the HTML strings Leaflet tooltips and popups take. */
+export function escapeHtml(text) {
+  return String(text).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
 }

@@ -3,6 +3,7 @@
 
 import { api } from "./api.js";
 import { Checks } from "./checks.js";
+import { Drafts } from "./drafts.js";
 import { h, toast } from "./dom.js";
 import * as E from "./edits.js";
 import { FeatureLayers } from "./features.js";
@@ -38,8 +39,8 @@ class App {
 
     this.routes = new RouteLayers(this.map, {
       onWaypointClick: (r, i) => this.select(r, i),
-      onDragMove: (r, i, latlng, e) => this._timed("drag-move", () => {}, e),
-      onDragEnd: (r, i, lat, lon) => this._timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
+      onDragMove: (r, i, latlng, e) => this.timed("drag-move", () => {}, e),
+      onDragEnd: (r, i, lat, lon) => this.timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
     });
     this.features = new FeatureLayers(this.map, {
       onItemClick: (group, id, layer, e) => this._itemClick(group, id, layer, e),
@@ -49,7 +50,7 @@ class App {
     });
     this.tools = new Tools($("toolbar"), $("mode-hint"), {
       map: this.map,
-      onAddPoint: (latlng, e) => this._timed("add", () => this.addWaypointAt(latlng), e),
+      onAddPoint: (latlng, e) => this.timed("add", () => this.addWaypointAt(latlng), e),
       onTargetPoint: (latlng) => this.apply((m) => E.addItem(m, "world.targets", { name: "", kind: "other", lat: latlng.lat, lon: latlng.lng }), "place target"),
       onShapeDrawn: (tool, points) => this._shapeDrawn(tool, points),
     });
@@ -63,7 +64,7 @@ class App {
       if (!this.tools.mapClick(e) && this.ui.selected) this.select(this.ui.active, null);
     });
 
-    this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)));
+    this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)), this.routes.lineRenderer, (byWp) => (this.routes.warnings = byWp));
     this.legend = new Legend(this);
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i) => this.select(this.ui.active, i, { pan: true }),
@@ -76,14 +77,14 @@ class App {
       onError: (msg) => toast(msg, "error"),
     });
     this.session = new Session(this);
+    this.drafts = new Drafts(this);
     this.files = new FilesPanel($("files-panel"), this);
     this.run = new RunPanel($("run-panel"), this);
 
-    this.history.subscribe((mission, previous, reason) => this.render(mission, previous, reason));
-    document.addEventListener("keydown", (e) => {
-      // Time undo/redo from the key press to the next frame, like the pointer edits.
-      if ((e.ctrlKey || e.metaKey) && /^[zy]$/i.test(e.key)) this._timed(e.shiftKey || e.key.toLowerCase() === "y" ? "redo" : "undo", () => {}, { originalEvent: e });
-    }, true);
+    this.history.subscribe((mission, previous, reason) => {
+      this.render(mission, previous, reason);
+      this.drafts.changed();
+    });
     this._wireChrome();
     installKeyboard(this);
   }
@@ -96,11 +97,13 @@ class App {
     }
     this.legend.setTileUrl(this.config.tile_url);
     const fromHash = new URLSearchParams(location.hash.slice(1)).get("mission");
-    if (fromHash) {
-      const ok = await this.session.open(fromHash, { quiet: true });
-      if (ok) return;
+    const draft = this.drafts.read();
+    if (!(fromHash && (await this.session.open(fromHash, { quiet: true })))) this.newMission();
+    // Opening reset the history; the draft (if any) is still stored until the user decides.
+    if (draft) {
+      localStorage.setItem("weed.draft", JSON.stringify(draft));
+      this.drafts.offer();
     }
-    this.newMission();
   }
 
   // --- state --------------------------------------------------------------------------------
@@ -316,7 +319,7 @@ class App {
 
   _legClick(r, seg, latlng, e) {
     if (this.tools.current === "add" && r === this.ui.active && seg >= 0) {
-      this._timed("insert", () => {
+      this.timed("insert", () => {
         this.apply((m) => E.insertWaypoint(m, r, seg + 1, { lat: latlng.lat, lon: latlng.lng }), `insert waypoint ${seg + 2}`);
         this.select(r, seg + 1);
       }, e);
@@ -353,7 +356,7 @@ class App {
   }
 
   /** Run fn and record the time from the input event to the next frame in window.__weedPerf. */
-  _timed(kind, fn, e) {
+  timed(kind, fn, e) {
     const t0 = e?.originalEvent?.timeStamp ?? performance.now();
     const t1 = performance.now();
     fn();

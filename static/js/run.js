@@ -7,7 +7,7 @@ import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
 
-const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error"]);
+const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error", "imported"]);
 
 export class RunPanel {
   constructor(container, app) {
@@ -24,14 +24,18 @@ export class RunPanel {
     this.summaryEl = h("div", { id: "run-summary" });
     this.slider = h("input", { type: "range", id: "run-slider", min: 0, max: 0, value: 0, disabled: true, oninput: (e) => this._slide(Number(e.target.value)), title: "time along the run" });
     this.timeEl = h("span", { id: "run-time", class: "run-time" }, "");
+    this.playButton = h("button", { id: "btn-play", class: "icon", title: "play the run (Space pauses when the slider has the focus)", disabled: true, onclick: () => this.togglePlay() }, "▶");
+    this.speedSelect = h("select", { id: "play-speed", title: "playback speed" }, [10, 30, 100].map((x) => h("option", { value: x, selected: x === 30 }, `×${x}`)));
     this.replayEl = h("div", { class: "replay" });
     this.plotsEl = h("div", { class: "plots", id: "run-plots" });
+    this.eventsEl = h("div", { class: "run-events", id: "run-events" });
+    this.showResults = h("input", { type: "checkbox", checked: true, id: "run-show", onchange: (e) => this.overlay.setVisible(e.target.checked) });
     this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
     const upload = h("input", { type: "file", accept: ".mcap", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
-      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.slider, this.timeEl), this.replayEl, this.plotsEl),
+      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.playButton, this.slider, this.speedSelect), h("div", {}, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.eventsEl, this.plotsEl),
       h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload an MCAP log to replay"))),
     );
   }
@@ -41,7 +45,10 @@ export class RunPanel {
     this.current = null;
     this.plots.clear();
     setChildren(this.summaryEl);
+    setChildren(this.eventsEl);
     this.slider.disabled = true;
+    this.playButton.disabled = true;
+    if (this._playing) this.togglePlay();
     this.timeEl.textContent = "";
     this.replayEl.replaceChildren();
     if (this.app.ui.tab === "run") this.refresh();
@@ -169,6 +176,7 @@ export class RunPanel {
     }
     this.current = run;
     this._summary(run);
+    this.timeEl.textContent = "loading the track…";
     try {
       const [trajectory, track, series] = await Promise.all([
         api.trajectory(runId),
@@ -176,13 +184,16 @@ export class RunPanel {
         api.series(runId).catch(() => null),
       ]);
       const counts = this.overlay.show(trajectory, track);
+      this.showResults.checked = true;
       this._eventLegend(counts);
+      this._eventList();
       const b = this.overlay.bounds();
       if (b) this.app.map.fitBounds(b.pad(0.1), { maxZoom: 20 });
       const n = track?.t_s?.length ?? 0;
       this.slider.max = Math.max(0, n - 1);
       this.slider.value = 0;
       this.slider.disabled = n === 0;
+      this.playButton.disabled = n === 0;
       if (series) this.plots.show(series);
       this._slide(0);
     } catch (err) {
@@ -190,6 +201,36 @@ export class RunPanel {
     }
     this._replayButton(runId);
     this.refresh();
+  }
+
+  /** Play the run from the slider's time at the chosen speed; again pauses. */
+  togglePlay() {
+    if (this._playing) {
+      cancelAnimationFrame(this._playing);
+      this._playing = null;
+      this.playButton.textContent = "▶";
+      return;
+    }
+    const t = this.overlay.track?.t_s;
+    if (!t?.length) return;
+    if (Number(this.slider.value) >= t.length - 1) this.slider.value = 0;
+    let simT = t[Number(this.slider.value)];
+    let last = performance.now();
+    this.playButton.textContent = "❚❚";
+    const step = (now) => {
+      simT += ((now - last) / 1000) * Number(this.speedSelect.value);
+      last = now;
+      const i = this.overlay.indexAt(simT);
+      this.slider.value = i;
+      this._slide(i);
+      if (i >= t.length - 1) {
+        this._playing = null;
+        this.playButton.textContent = "▶";
+        return;
+      }
+      this._playing = requestAnimationFrame(step);
+    };
+    this._playing = requestAnimationFrame(step);
   }
 
   seek(tS) {
@@ -208,14 +249,32 @@ export class RunPanel {
   _summary(run) {
     const s = run.summary || {};
     const rows = [
-      ["status", `${run.status}${s.reason ? ` (${s.reason})` : ""}`],
+      ["status", `${run.status}${s.reason && s.reason !== run.status ? ` (${s.reason})` : ""}`],
       ["simulated time", fmtDuration(s.sim_time_s)],
       ["distance", fmtDistance(s.distance_m)],
-      ["waypoints reached", s.waypoints_reached ?? "—"],
+      ["waypoints reached", formatCounts(s.waypoints_reached)],
       ["route switches", Array.isArray(s.route_switches) ? s.route_switches.map((w) => `${fmt(w.t_s, 0)} s: ${w.from} → ${w.to} (${w.reason})`).join("; ") || "none" : "—"],
       ["targets identified", Array.isArray(s.targets_identified) ? s.targets_identified.map((t) => `${t.id} at ${fmt(t.t_s, 0)} s`).join(", ") || "none" : "—"],
     ];
+    if (s.avoidances !== undefined) rows.push(["avoidances", s.avoidances]);
+    if (s.peak_driver_temp_c !== undefined) rows.push(["peak driver temperature", `${fmt(s.peak_driver_temp_c, 1)} °C`]);
+    if (s.derated_time_s !== undefined) rows.push(["derated for", fmtDuration(s.derated_time_s)]);
+    if (s.min_clearance_m !== undefined) rows.push(["closest to an obstacle", `${fmt(s.min_clearance_m, 2)} m`]);
+    if (run.error) rows.push(["error", run.error]);
     setChildren(this.summaryEl, h("table", { class: "kv" }, h("tbody", {}, rows.map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, String(v)))))), h("div", { id: "event-legend", class: "event-legend" }));
+  }
+
+  _eventList() {
+    const events = this.overlay.events.filter((e) => e.cls !== "start" && e.cls !== "end");
+    setChildren(
+      this.eventsEl,
+      events.length
+        ? h("details", { open: events.length <= 12 }, h("summary", {}, `Events (${events.length})`),
+            h("ul", { class: "event-list" }, events.map((e) =>
+              h("li", { class: `evl-${e.cls}`, title: "show on the map and move the slider there", onclick: () => { this.seek(e.t_s); e.marker.openPopup(); } },
+                h("span", { class: "ev-glyph" }, e.glyph), ` ${fmt(e.t_s, 1)} s · ${e.label}`, e.message ? h("span", { class: "hint" }, ` — ${e.message}`) : null))))
+        : null,
+    );
   }
 
   _eventLegend(counts) {
@@ -224,17 +283,29 @@ export class RunPanel {
     setChildren(el, Object.entries(counts).map(([label, n]) => h("span", { class: "chip" }, `${label} × ${n}`)));
   }
 
-  async _replayButton(runId) {
-    const cfgUrl = this.app.config.replay_url;
-    let url = null;
-    if (cfgUrl) url = cfgUrl.includes("{run_id}") ? cfgUrl.replace("{run_id}", encodeURIComponent(runId)) : `${cfgUrl}${cfgUrl.includes("?") ? "&" : "?"}run=${encodeURIComponent(runId)}`;
-    else if (await api.exists(`/api/runs/${encodeURIComponent(runId)}/replay`)) url = `/api/runs/${encodeURIComponent(runId)}/replay`;
+  // The service loads the run into the 3D replay and answers with the URL that opens it.
+  _replayButton(runId) {
+    const id = encodeURIComponent(runId);
+    const note = h("span", { class: "hint", id: "replay-note" });
+    const open = async () => {
+      const tab = window.open("about:blank", "_blank"); // opened now, before the await, so no popup blocker
+      note.textContent = "starting the 3D replay…";
+      try {
+        const { url } = await api.openReplay(runId);
+        note.textContent = "";
+        if (tab) tab.location.href = url;
+        else window.open(url, "_blank");
+      } catch (err) {
+        tab?.close();
+        note.textContent = `3D replay unavailable: ${err.message}. Download the log and run \`weed replay RUN.mcap\`, or download the replay page.`;
+      }
+    };
     setChildren(
       this.replayEl,
-      url
-        ? h("a", { class: "button", href: url, target: "_blank", rel: "noopener", id: "btn-replay" }, "Open 3D replay")
-        : h("p", { class: "hint" }, "3D replay: not configured on this server (no replay_url). Download the log and run `weed replay RUN.mcap`."),
+      h("button", { id: "btn-replay", title: "open the run in the 3D replay (a new tab)", onclick: open }, "Open 3D replay"),
+      h("a", { class: "button", href: `/api/runs/${id}/replay.html`, download: `${runId}-replay.html`, title: "a self-contained 3D replay page that opens from disk" }, "⬇ replay page"),
       h("a", { class: "button", href: api.logUrl(runId), download: `run-${runId}.mcap`, title: "MCAP log; opens in Foxglove" }, "⬇ MCAP log"),
+      note,
     );
   }
 
@@ -242,7 +313,7 @@ export class RunPanel {
     const file = files?.[0];
     if (!file) return;
     try {
-      const run = await api.importRun(file);
+      const run = await api.importRun(file, this.app.ui.missionId);
       toast(`Uploaded ${file.name}`, "ok");
       await this.open(run.id);
     } catch (err) {
@@ -250,4 +321,11 @@ export class RunPanel {
       setChildren(this.summaryEl, h("div", { class: "error-box" }, `Cannot read ${file.name}: ${err.message}`));
     }
   }
+}
+
+/** A count or a {route: count} object as text. */
+function formatCounts(value) {
+  if (value === null || value === undefined) return "—";
+  if (typeof value === "object") return Object.entries(value).map(([k, v]) => `${k}: ${v}`).join(", ") || "none";
+  return String(value);
 }
