@@ -19,7 +19,8 @@ services:
       WEED_WORKERS: "${WEED_WORKERS:-2}"  # simulation worker processes
       WEED_QUEUE_SIZE: "${WEED_QUEUE_SIZE:-8}"  # runs queued or running at once
       WEED_TILE_URL: "${WEED_TILE_URL:-}"  # online imagery template; empty: offline map
-      WEED_REPLAY_URL: "${WEED_REPLAY_URL:-}"  # public replay URL behind a proxy; empty: derived
+      # The UI's "Open 3D replay" link: this app route sends the browser on to the replay.
+      WEED_REPLAY_URL: "${WEED_REPLAY_URL:-/api/runs/{run_id}/replay}"
       WEED_LOAD_EXAMPLES: "${WEED_LOAD_EXAMPLES:-true}"  # load missions/ on first start
     volumes:
       - weed-data:/data  # SQLite store and run logs survive the container

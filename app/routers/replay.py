@@ -14,7 +14,7 @@ from typing import Any
 
 from fastapi import APIRouter, FastAPI, Request
 from fastapi.concurrency import run_in_threadpool
-from fastapi.responses import Response
+from fastapi.responses import RedirectResponse, Response
 
 from app.deps import SettingsDep, StoreDep
 from app.errors import ApiError, not_found
@@ -60,21 +60,39 @@ def _log_file(store: Store, settings: Settings, run_id: str) -> Path:
     return path
 
 
-@router.get("/runs/{run_id}/replay")
+def _public_base(settings: Settings) -> str | None:
+    """The replay's public address from ``replay_url``, when it is one (``http://host:port``).
+
+    A template such as ``/api/runs/{run_id}/replay`` (this route, for the UI's link) is not
+    an address of the replay server, so it must not be used as one.
+    """
+    base = settings.replay_url
+    if base.startswith(("http://", "https://")) and "{run_id}" not in base:
+        return base
+    return None
+
+
+@router.get("/runs/{run_id}/replay", response_model=None)
 async def open_replay(
     run_id: str, request: Request, store: StoreDep, settings: SettingsDep
-) -> dict[str, Any]:
-    """Load the run into the 3D replay and return ``{"url": ...}`` that opens it."""
+) -> dict[str, Any] | RedirectResponse:
+    """Load the run into the 3D replay and return ``{"url": ...}`` that opens it.
+
+    A browser following a link here (it asks for HTML, not JSON) is redirected to the replay.
+    """
     path = _log_file(store, settings, run_id)
     server: ReplayServer | None = getattr(request.app.state, "replay", None)
     if server is None:
         raise ApiError(503, "the 3D replay server is not running")
     try:
         url = await run_in_threadpool(
-            replay_url, server, run_id, path, request.url.hostname, settings.replay_url or None
+            replay_url, server, run_id, path, request.url.hostname, _public_base(settings)
         )
     except ValueError as exc:
         raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
+    accept = request.headers.get("accept", "")
+    if "text/html" in accept and "application/json" not in accept:
+        return RedirectResponse(url, status_code=307)
     return {"url": url, "run_id": run_id}
 
 

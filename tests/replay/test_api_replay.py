@@ -24,7 +24,12 @@ def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Server, i
     replay_port = free_port()
     srv = start_server(
         tmp_path_factory.mktemp("replay-api") / "data",
-        env={"WEED_REPLAY_PORT": str(replay_port), "WEED_LOAD_EXAMPLES": "false"},
+        env={
+            "WEED_REPLAY_PORT": str(replay_port),
+            "WEED_LOAD_EXAMPLES": "false",
+            # As docker-compose.yml sets it: the UI's link goes through the redirecting route.
+            "WEED_REPLAY_URL": "/api/runs/{run_id}/replay",
+        },
     )
     yield srv, replay_port
     srv.stop()
@@ -69,6 +74,16 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
         assert r.status_code == 200, r.text
         url = r.json()["url"]
         assert url.startswith(f"http://127.0.0.1:{port}/?websocket=ws://127.0.0.1:{port}/run/")
+        # The UI builds its link from the config template; a browser following it (asking
+        # for HTML) is sent straight to the replay.
+        template = c.get("/api/config").json()["replay_url"]
+        assert template == "/api/runs/{run_id}/replay"
+        nav = c.get(
+            template.replace("{run_id}", run["id"]),
+            headers={"accept": "text/html,application/xhtml+xml,*/*;q=0.8"},
+            follow_redirects=False,
+        )
+        assert nav.status_code == 307 and nav.headers["location"] == url
         ws = urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["websocket"][0]
         client = HeadlessClient(ws)
         try:
