@@ -9,6 +9,7 @@ returns the link that opens it; :func:`load_run_file` reads a log through the ru
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Any
 
@@ -29,13 +30,25 @@ def load_run_file(path: Path) -> RunData:
         ValueError,
         getattr(runlog, "RunLogError", ValueError),
     )
+    # The replay needs poses, module angles, camera frames, events and status; when the reader
+    # can skip the rest (wheels, drivers, sensors, transforms) a long log loads several times
+    # faster, so ask for just those.
+    kwargs: dict[str, Any] = {}
+    if "topics" in inspect.signature(read_run).parameters:
+        kwargs["topics"] = _replay_topics()
     try:
-        data: RunData = read_run(path)
+        data: RunData = read_run(path, **kwargs)
     except unreadable as exc:
         raise ValueError(f"cannot read run log {path.name}: {exc}") from exc
     if len(data.t_s) == 0:
         raise ValueError(f"{path}: the log holds no robot states to replay")
     return data
+
+
+def _replay_topics() -> set[str]:
+    from weed_core.runlog import topics as tp
+
+    return {tp.POSE, tp.MODULES, tp.STATUS, tp.CAMERA, tp.EVENTS}
 
 
 DEFAULT_HOST = "127.0.0.1"

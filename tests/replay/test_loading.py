@@ -64,3 +64,21 @@ def test_a_file_that_is_not_a_log_is_refused_naming_it(tmp_path: Path) -> None:
     bad.write_bytes(b"these are not the bytes you are looking for")
     with pytest.raises(ValueError, match=r"holiday\.mcap"):
         load_run_file(bad)
+
+
+def test_a_reader_that_can_skip_topics_is_asked_for_the_replay_topics_only(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, small_run: object
+) -> None:
+    from weed_core.runlog import topics as tp
+
+    asked: dict[str, object] = {}
+
+    def read_run(path: Path, topics: set[str] | None = None) -> object:
+        asked["topics"] = topics
+        return small_run
+
+    monkeypatch.setattr(runlog, "read_run", read_run, raising=False)
+    log = tmp_path / "run.mcap"
+    log.write_bytes(b"")
+    assert load_run_file(log) is small_run
+    assert asked["topics"] == {tp.POSE, tp.MODULES, tp.STATUS, tp.CAMERA, tp.EVENTS}
