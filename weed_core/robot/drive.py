@@ -26,7 +26,6 @@ from weed_core.robot.kinematics import (
     Bool3,
     Float3,
     Float6,
-    choose_angle,
     desaturate,
     geometry_of,
     module_targets,
@@ -36,6 +35,7 @@ from weed_core.robot.steering import SteeringController
 from weed_core.robot.thermal import DriverThermal
 
 _ZERO_SPEED_MPS = 1e-9
+_PI = math.pi
 _MAX_FEEDFORWARD_JUMP_RAD = 0.5  # a bigger step between targets is a flip, not a rate
 
 
@@ -103,7 +103,8 @@ class DriveController:
         """
         g = self._geometry
         px, py = g.pivots_x_m, g.pivots_y_m
-        lim, hys = g.angle_limit_rad, g.flip_hysteresis_rad
+        lim = g.angle_limit_rad
+        flip_lim = lim + g.flip_hysteresis_rad
         targets = [0.0, 0.0, 0.0]
         speeds = [0.0, 0.0, 0.0]
         drive = [0.0, 0.0, 0.0]
@@ -115,10 +116,24 @@ class DriveController:
             if abs(ux) + abs(uy) < _ZERO_SPEED_MPS:
                 targets[i] = phi
                 continue
-            angle, flipped = choose_angle(math.atan2(uy, ux), phi, lim, hys)
+            # choose_angle, inlined: its call was a tenth of this step. Keep the
+            # representation nearer the measured angle unless it lies past the limit plus
+            # hysteresis; then clamp to the limit.
+            a = math.atan2(uy, ux)
+            b = a - _PI if a > 0.0 else a + _PI
+            if abs(a - phi) <= abs(b - phi):
+                angle, flipped = (a, False) if abs(a) <= flip_lim else (b, True)
+            else:
+                angle, flipped = (b, True) if abs(b) <= flip_lim else (a, False)
+            if angle > lim:
+                angle = lim
+            elif angle < -lim:
+                angle = -lim
             targets[i], flips[i] = angle, flipped
-            speeds[i] = ux * math.cos(angle) + uy * math.sin(angle)
-            drive[i] = ux * math.cos(phi) + uy * math.sin(phi)
+            d = ux * math.cos(phi) + uy * math.sin(phi)
+            drive[i] = d
+            # A module on its target needs no second cos/sin: its speed is its drive.
+            speeds[i] = d if angle == phi else ux * math.cos(angle) + uy * math.sin(angle)
         last = self._last_targets
         ff = [0.0, 0.0, 0.0]
         if self._feedforward and last is not None and dt_s > 0.0:

@@ -272,11 +272,12 @@ def desaturate(wheel_speeds_mps: Float6, max_speed_mps: float) -> tuple[Float6, 
     One common factor keeps every speed ratio, hence the ICR and the module steering rates'
     proportions (the paper's scaling factor k). Returns the scaled speeds and k.
     """
-    peak = max(abs(v) for v in wheel_speeds_mps)
+    v = wheel_speeds_mps
+    # Six abs() arguments rather than a generator: this runs every control step.
+    peak = max(abs(v[0]), abs(v[1]), abs(v[2]), abs(v[3]), abs(v[4]), abs(v[5]))
     if peak <= max_speed_mps:
         return wheel_speeds_mps, 1.0
     k = max_speed_mps / peak if max_speed_mps > 0.0 else 0.0
-    v = wheel_speeds_mps
     return (v[0] * k, v[1] * k, v[2] * k, v[3] * k, v[4] * k, v[5] * k), k
 
 
@@ -296,11 +297,13 @@ def forward_kinematics(
     when steer rates are given, none otherwise). The residual is reported as slip.
     """
     g = geometry_of(config)
+    v = wheel_speeds_mps
+    if yaw_rows is None and steer_rates_radps is None:
+        return _fit_rolling_only(g, v, module_angles_rad)
     h = g.half_track_m
     px, py = g.pivots_x_m, g.pivots_y_m
-    v = wheel_speeds_mps
     if yaw_rows is None:
-        yaw_rows = (True, True, True) if steer_rates_radps is not None else (False, False, False)
+        yaw_rows = (True, True, True)
     rates = steer_rates_radps if steer_rates_radps is not None else (0.0, 0.0, 0.0)
     mask = (1 if yaw_rows[0] else 0) | (2 if yaw_rows[1] else 0) | (4 if yaw_rows[2] else 0)
     # b_i: what module i measures as its pivot velocity (along its axis, nothing across).
@@ -331,4 +334,34 @@ def forward_kinematics(
         if mask >> i & 1:
             ez = h * w - yaw[i]
             sq += ez * ez
+    return BodyTwist(vx, vy, w, math.sqrt(sq / 3.0))
+
+
+def _fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwist:
+    """Fit the body twist without yaw-rate rows: :func:`forward_kinematics`'s usual case.
+
+    The same arithmetic in the same order as the general loop (so the same bits), unrolled:
+    the plant calls this every control step and the loop's indexing was half its cost.
+    """
+    px0, px1, px2 = g.pivots_x_m
+    py0, py1, py2 = g.pivots_y_m
+    s0 = 0.5 * (v[0] + v[1])
+    s1 = 0.5 * (v[2] + v[3])
+    s2 = 0.5 * (v[4] + v[5])
+    a0, a1, a2 = angles_rad
+    bx0, by0 = s0 * math.cos(a0), s0 * math.sin(a0)
+    bx1, by1 = s1 * math.cos(a1), s1 * math.sin(a1)
+    bx2, by2 = s2 * math.cos(a2), s2 * math.sin(a2)
+    # Starting the sums at 0.0 as the loop does keeps the sign of a zero twist at rest.
+    r0 = 0.0 + bx0 + bx1 + bx2
+    r1 = 0.0 + by0 + by1 + by2
+    r2 = 0.0 + (-py0 * bx0 + px0 * by0) + (-py1 * bx1 + px1 * by1) + (-py2 * bx2 + px2 * by2)
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = g.fk_inverses[0]
+    vx = i00 * r0 + i01 * r1 + i02 * r2
+    vy = i10 * r0 + i11 * r1 + i12 * r2
+    w = i20 * r0 + i21 * r1 + i22 * r2
+    ex0, ey0 = vx - w * py0 - bx0, vy + w * px0 - by0
+    ex1, ey1 = vx - w * py1 - bx1, vy + w * px1 - by1
+    ex2, ey2 = vx - w * py2 - bx2, vy + w * px2 - by2
+    sq = 0.0 + (ex0 * ex0 + ey0 * ey0) + (ex1 * ex1 + ey1 * ey1) + (ex2 * ex2 + ey2 * ey2)
     return BodyTwist(vx, vy, w, math.sqrt(sq / 3.0))

@@ -109,17 +109,17 @@ class RobotPlant:
         angles = (phi[0], phi[1], phi[2])
         h2 = 2.0 * g.half_track_m
         lim = g.angle_limit_rad
-        # A module is locked when braked or when its wheels drive it into the stop.
-        locked = [False, False, False]
-        wheel_yaw = [0.0, 0.0, 0.0]
-        for i in range(3):
-            wheel_yaw[i] = (v[2 * i + 1] - v[2 * i]) / h2
-            locked[i] = self.brakes[i]
+        wheel_yaw = ((v[1] - v[0]) / h2, (v[3] - v[2]) / h2, (v[5] - v[4]) / h2)
         twist = forward_kinematics(g, wheels, angles)
+        # A module is locked when braked or when its wheels drive it into the stop; the stops
+        # are checked only for a module at one (most steps have none there, nor any brake).
+        b = self.brakes
+        locked = [b[0], b[1], b[2]]
         for i in range(3):
-            if not locked[i]:
+            angle = phi[i]
+            if not locked[i] and (angle >= lim or angle <= -lim):
                 rate = wheel_yaw[i] - twist.w_radps
-                if (phi[i] >= lim and rate > 0.0) or (phi[i] <= -lim and rate < 0.0):
+                if (angle >= lim and rate > 0.0) or (angle <= -lim and rate < 0.0):
                     locked[i] = True
         if locked[0] or locked[1] or locked[2]:
             twist = forward_kinematics(

@@ -66,10 +66,14 @@ class SteeringController:
         c = self._config
         kp, vmax = c.kp_per_s, c.max_rate_radps
         if c.mode == "p":
+            # p_steer_rate inlined (three calls were most of the cost of this method).
+            r0 = kp * (targets_rad[0] - measured_rad[0]) + feedforward_radps[0]
+            r1 = kp * (targets_rad[1] - measured_rad[1]) + feedforward_radps[1]
+            r2 = kp * (targets_rad[2] - measured_rad[2]) + feedforward_radps[2]
             return (
-                p_steer_rate(targets_rad[0], measured_rad[0], kp, vmax, feedforward_radps[0]),
-                p_steer_rate(targets_rad[1], measured_rad[1], kp, vmax, feedforward_radps[1]),
-                p_steer_rate(targets_rad[2], measured_rad[2], kp, vmax, feedforward_radps[2]),
+                vmax if r0 > vmax else (-vmax if r0 < -vmax else r0),
+                vmax if r1 > vmax else (-vmax if r1 < -vmax else r1),
+                vmax if r2 > vmax else (-vmax if r2 < -vmax else r2),
             )
         last = self._last_measured
         out = [0.0, 0.0, 0.0]
