@@ -32,7 +32,7 @@ from weed_core.sim.recorder import (
     StateSample,
 )
 from weed_core.world.geoapprox import GeoApprox
-from weed_core.world.model import WorldModel
+from weed_core.world.model import GeofenceWatch, WorldModel
 from weed_core.world.raycast import EdgeCache
 
 STATE_RATE_HZ = 10.0  # state samples to the recorder
@@ -156,6 +156,7 @@ class Loop:
         last_ranges = sonar.last_m
         gps_sigma = gps.sigma_m
         inside_fence = True
+        fence = GeofenceWatch(world)
         derate = thermal.derate_factor
         derate_level = derate
         x, y, yaw = plant.x_m, plant.y_m, plant.yaw_rad
@@ -246,7 +247,7 @@ class Loop:
                         "failed", "disabled", "disabled", f"entered {hz[1]} {hz[0]}", FATAL
                     )
             if i % fence_every == 0:
-                inside = world.inside_geofence(x, y)
+                inside = fence.inside(x, y)
                 if inside != inside_fence:
                     inside_fence = inside
                     if not inside:

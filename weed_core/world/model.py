@@ -10,12 +10,13 @@ camera's line of sight.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 import shapely
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.strtree import STRtree
 
@@ -99,6 +100,36 @@ class WorldModel:
             return True
         hits = self.known_tree.query(LineString([(x0, y0), (x1, y1)]), predicate="intersects")
         return len(hits) == 0
+
+
+class GeofenceWatch:
+    """Answer :meth:`WorldModel.inside_geofence` for a moving point, mostly without GEOS.
+
+    Around a point found inside, the open disk that reaches to the fence's boundary (less a
+    millimetre for rounding) lies inside too, so a later point in that disk needs no polygon
+    test. The robot moves about a metre between checks and is usually tens of metres from the
+    fence, while one GEOS call cost 10-500 us inside the run (against 2 us alone). The answers
+    are the polygon test's.
+    """
+
+    __slots__ = ("_cx", "_cy", "_r2", "_world")
+
+    def __init__(self, world: WorldModel) -> None:
+        self._world = world
+        self._cx = self._cy = 0.0
+        self._r2 = math.inf if world.geofence is None else -1.0
+
+    def inside(self, x_m: float, y_m: float) -> bool:
+        """Whether the point is inside the geofence (True when there is none)."""
+        dx, dy = x_m - self._cx, y_m - self._cy
+        if dx * dx + dy * dy < self._r2:
+            return True
+        fence = self._world.geofence
+        inside = self._world.inside_geofence(x_m, y_m)
+        if inside and fence is not None:
+            r = float(fence.boundary.distance(Point(x_m, y_m))) - 1e-3
+            self._cx, self._cy, self._r2 = x_m, y_m, (r * r if r > 0.0 else -1.0)
+        return inside
 
 
 def _ring_xy(frame: LocalFrame, points: tuple[LatLon, ...]) -> list[tuple[float, float]]:
