@@ -47,11 +47,20 @@ ONLY_CANVAS = "body * { visibility: hidden !important; } canvas { visibility: vi
 
 def _canvas_pixels(page: Any) -> np.ndarray:
     canvas = page.locator("canvas").first
-    canvas.wait_for(state="visible", timeout=30_000)
-    page.add_style_tag(content=ONLY_CANVAS)
+    canvas.wait_for(state="visible", timeout=90_000)  # SwiftShader on a busy machine
+    page.evaluate(
+        """css => {
+            if (document.getElementById("only-canvas")) return;
+            const style = document.createElement("style");
+            style.id = "only-canvas";
+            style.textContent = css;
+            document.head.appendChild(style);
+        }""",
+        ONLY_CANVAS,
+    )
     # A page screenshot clipped to the canvas: element screenshots wait for the canvas to be
     # "stable", which a continuously rendering WebGL view under SwiftShader may never be.
-    png = page.screenshot(clip=canvas.bounding_box(), timeout=60_000)
+    png = page.screenshot(clip=canvas.bounding_box(timeout=60_000), timeout=60_000)
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int32)
 
 
@@ -68,7 +77,7 @@ def _assert_rendered(pixels: np.ndarray) -> None:
     assert float(pixels.std()) > 3.0
 
 
-def _settle(page: Any, seconds: float = 40.0) -> np.ndarray:
+def _settle(page: Any, seconds: float = 60.0) -> np.ndarray:
     # The scene streams in after the page loads: poll until the canvas shows it.
     deadline = time.monotonic() + seconds
     pixels = _canvas_pixels(page)
@@ -78,7 +87,14 @@ def _settle(page: Any, seconds: float = 40.0) -> np.ndarray:
     return pixels
 
 
-def test_live_replay_page_renders_the_scene(browser: Any, square_run: RunData) -> None:
+def _wait_for(check: Any, timeout_s: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not check():
+        assert time.monotonic() < deadline, "the browser's click did not reach the replay"
+        time.sleep(0.1)
+
+
+def test_live_replay_page_plays_and_renders_the_scene(browser: Any, square_run: RunData) -> None:
     server = ReplayServer(host="127.0.0.1", port=0)
     try:
         server.open("square", square_run)
@@ -88,6 +104,12 @@ def test_live_replay_page_renders_the_scene(browser: Any, square_run: RunData) -
         assert view.run is not None and view.run.run_id == "square"
         view.seek(55.0)
         _assert_rendered(_settle(page))
+        # The timeline works from the browser: Play in the tab's panel starts its clock.
+        page.evaluate('() => document.getElementById("only-canvas").remove()')
+        page.get_by_role("button", name="Play").dispatch_event("click", timeout=60_000)
+        _wait_for(lambda: view.playing and view.t_s >= 55.5)
+        page.get_by_role("button", name="Pause").dispatch_event("click", timeout=60_000)
+        _wait_for(lambda: not view.playing)
         page.close()
     finally:
         server.stop()
