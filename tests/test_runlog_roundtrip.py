@@ -117,10 +117,20 @@ def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -
     with McapRecorder(path, encoding=encoding) as rec:  # type: ignore[arg-type]
         rec.begin(synthetic_header())
         for s in mem.states:
-            rec.state(replace(s, est_x_m=float("nan"), derate_factor=float("inf")))
+            rec.state(
+                replace(
+                    s,
+                    est_x_m=float("nan"),
+                    derate_factor=float("inf"),
+                    est_yaw_rad=float("-inf"),
+                    module_angles_rad=(float("inf"), 0.1, 0.2),
+                )
+            )
         rec.end({})
     run = read_run(path)
-    assert np.all(np.isnan(run.est_x_m))
+    assert np.all(np.isnan(run.est_x_m)) and np.all(np.isnan(run.est_yaw_rad))
+    assert np.all(np.isnan(run.module_angles_rad[:, 0])) == (encoding == "json")
+    assert np.allclose(run.module_angles_rad[:, 1], 0.1)
     # protobuf doubles keep inf; JSON has no inf, so it is written as null and read as NaN
     assert np.all(
         run.derate_factor == np.inf if encoding == "protobuf" else np.isnan(run.derate_factor)
@@ -139,3 +149,42 @@ def test_writing_to_a_stream_and_the_topic_list(tmp_path: Path) -> None:
     assert summary is not None
     got = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
     assert got == topics.TOPICS
+
+
+@pytest.mark.parametrize("encoding", ["protobuf", "json"])
+def test_same_run_gives_the_same_bytes_whether_compressed_inline_or_off_thread(
+    tmp_path: Path, encoding: str
+) -> None:
+    a, b, c = (tmp_path / f"{n}.mcap" for n in "abc")
+    write_synthetic(a, duration_s=60.0, encoding=encoding)
+    write_synthetic(b, duration_s=60.0, encoding=encoding)
+    write_synthetic(c, duration_s=60.0, encoding=encoding, background=False)
+    assert a.read_bytes() == b.read_bytes() == c.read_bytes()
+    d = tmp_path / "d.mcap"
+    write_synthetic(d, duration_s=60.0, seed=1, encoding=encoding)
+    assert d.read_bytes() != a.read_bytes()  # a different seed is a different run
+
+
+def test_bad_settings_are_refused_before_a_file_is_created(tmp_path: Path) -> None:
+    path = tmp_path / "never.mcap"
+    with pytest.raises(ValueError, match="compression"):
+        McapRecorder(path, compression="brotli")
+    with pytest.raises(ValueError, match="chunk_size"):
+        McapRecorder(path, chunk_size=10)
+    with pytest.raises(ValueError, match="encoding"):
+        McapRecorder(path, encoding="xml")  # type: ignore[arg-type]
+    assert not path.exists()
+
+
+def test_windows_know_the_status_at_their_start_without_reading_from_the_beginning(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "run.mcap"
+    write_synthetic(path, duration_s=600.0)
+    full = read_run(path)
+    for start in (5.0, 185.0, 190.0, 301.3, 455.0, 590.0):
+        part = read_run(path, start, start + 7.0)
+        inside = (full.t_s >= start) & (full.t_s <= start + 7.0)
+        assert np.array_equal(part.route_index, full.route_index[inside]), start
+        assert part.mode == [m for m, k in zip(full.mode, inside, strict=True) if k], start
+        assert (part.route_index >= 0).all()
