@@ -179,3 +179,23 @@ def test_an_unchunked_log_is_read_through_the_linear_path(tmp_path: Path) -> Non
     run = read_run(path)
     assert len(run.t_s) == 10 and run.t_s[-1] == 9.0
     assert abs(run.y_m[-1] - 10.0127) < 1e-3  # 9e-5 deg of latitude north of the first fix
+
+
+def test_a_foxglove_sdk_log_cut_short_keeps_its_complete_chunks(tmp_path: Path) -> None:
+    # small chunks, then cut the file as a crash would (no summary, half a chunk at the end)
+    path = tmp_path / "cut.mcap"
+    ctx = foxglove.Context()
+    options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=2048)
+    writer = foxglove.open_mcap(str(path), context=ctx, writer_options=options)
+    channel = LocationFixChannel("/fix", context=ctx)
+    for i in range(200):
+        t_ns = EPOCH_NS + i * 250_000_000
+        channel.log(LocationFix(latitude=LAT0 + i * 1e-6, longitude=LON0), log_time=t_ns)
+    writer.close()
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * 0.6)])
+    run = read_run(path)
+    assert 20 < len(run.t_s) < 200
+    assert np.allclose(np.diff(run.t_s), 0.25)
+    info = summarize_log(path)
+    assert info["truncated"] and not info["indexed"] and info["library"].startswith("foxglove")
