@@ -1,4 +1,9 @@
-"""Dependencies shared by the routers, as ``Annotated`` aliases."""
+"""Dependencies shared by the routers, as ``Annotated`` aliases.
+
+The three hottest reads (health, the mission list, one mission) take the ``Request`` and call
+the ``get_*`` functions themselves: FastAPI's dependency solving was a third of their CPU time
+(bench/bench_api.py), and they are what 50 browser tabs poll.
+"""
 
 from __future__ import annotations
 

@@ -7,6 +7,7 @@ the default task simulates a mission and writes its MCAP log.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import inspect
 import os
@@ -24,6 +25,8 @@ _queue: Queue[tuple[Any, ...]] | None = None
 _flags: SynchronizedArray[Any] | None = None
 _parent_pid: int | None = None
 
+WORKER_NICE = 10  # added to the workers' niceness (POSIX); the web process keeps its own
+
 # Progress is relayed at most this often per run: the browser needs a few updates a second.
 PROGRESS_INTERVAL_S = 0.2
 
@@ -32,6 +35,10 @@ def init_worker(queue: Queue[tuple[Any, ...]], flags: SynchronizedArray[Any]) ->
     """Pool initializer: keep the relay queue and the cancel flags."""
     global _queue, _flags, _parent_pid
     _queue, _flags, _parent_pid = queue, flags, os.getppid()
+    # Simulations are batch work: let the scheduler favour the web process, so the API stays
+    # quick while every core simulates.
+    with contextlib.suppress(OSError, AttributeError):
+        os.nice(WORKER_NICE)
     threading.Thread(target=_exit_with_parent, name="weed-orphan-check", daemon=True).start()
 
 

@@ -168,13 +168,39 @@ async def polling(url: str, path: str, duration_s: float, interval_s: float) -> 
     return latencies
 
 
-def report(label: str, latencies: list[float], wall_s: float | None, target_ms: float) -> None:
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time a process has used so far (Linux /proc), s."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+class CpuMeter:
+    """The server's CPU time per request over one phase: a figure the machine's load does not
+    change, unlike the latencies (a shared or busy machine stretches those)."""
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+        self.start = cpu_seconds(pid)
+
+    def per_request_us(self, n: int) -> float:
+        return (cpu_seconds(self.pid) - self.start) / max(n, 1) * 1e6
+
+
+def report(
+    label: str,
+    latencies: list[float],
+    wall_s: float | None,
+    target_ms: float,
+    cpu: CpuMeter | None = None,
+) -> None:
     """Print one line of figures."""
     p = percentiles(latencies)
-    rate = f", {len(latencies) / wall_s:7.0f} req/s" if wall_s else ""
+    rate = f", {len(latencies) / wall_s:6.0f} req/s" if wall_s else ""
+    if cpu is not None:
+        rate += f", server CPU {cpu.per_request_us(len(latencies)):4.0f} us/req"
     verdict = "OK" if p["p99"] < target_ms else "MISSED"
     print(
-        f"{label:44s} n={len(latencies):5d}  p50 {p['p50']:6.2f}  p95 {p['p95']:6.2f}  "
+        f"{label:48s} n={len(latencies):5d}  p50 {p['p50']:6.2f}  p95 {p['p95']:6.2f}  "
         f"p99 {p['p99']:6.2f}  max {p['max']:7.2f} ms{rate}  (target p99 < {target_ms:.0f} ms: "
         f"{verdict})"
     )
@@ -193,8 +219,18 @@ def wait_running(c: httpx.Client, run_ids: list[str], timeout_s: float = 60) -> 
     raise RuntimeError("the runs did not start")
 
 
+def _use_uvloop() -> None:
+    """Run the load generator on uvloop too, so it takes less of the CPU the server needs."""
+    try:
+        import uvloop
+    except ImportError:
+        return
+    asyncio.set_event_loop_policy(uvloop.EventLoopPolicy())
+
+
 def main() -> int:
     """Run the benchmark and print the figures."""
+    _use_uvloop()
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--requests", type=int, default=5000, help="requests per endpoint")
     ap.add_argument("--clients", type=int, default=50)
@@ -223,14 +259,16 @@ def main() -> int:
             rate, secs = args.rate, args.seconds
             for label, urls in (
                 ("GET /api/missions", ["/api/missions"]),
-                ("GET /api/missions/{id} (50 waypoints)", paths),
+                ("GET /api/missions/{id} (50 wp)", paths),
             ):
+                cpu = CpuMeter(server.proc.pid)
                 lat, wall = asyncio.run(
                     open_loop(server.url, urls, args.clients, rate / args.clients, secs)
                 )
-                report(f"{label}, {rate:.0f} req/s open loop", lat, wall, 20)
+                report(f"{label}, {rate:.0f} req/s open loop", lat, wall, 20, cpu)
+                cpu = CpuMeter(server.proc.pid)
                 lat, wall = asyncio.run(closed_loop(server.url, urls, args.clients, args.requests))
-                report(f"{label}, closed loop", lat, wall, 20)
+                report(f"{label}, closed loop", lat, wall, 20, cpu)
 
             with server.client() as c:
                 long = c.post("/api/missions", json=mission("long", 2, 0.05)).json()["id"]
@@ -256,6 +294,7 @@ def main() -> int:
                 )
                 for r in runs:
                     c.post(f"/api/runs/{r}/cancel")
+            print(f"load average {os.getloadavg()[0]:.1f} after the run")
         finally:
             server.stop()
     return 0

@@ -4,17 +4,18 @@ from __future__ import annotations
 
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Request
 
-from app.deps import JobsDep, SettingsDep
+from app.deps import SettingsDep, get_jobs
 from weed_core import __version__
 
 router = APIRouter(prefix="/api", tags=["service"])
 
 
 @router.get("/health")
-async def health(jobs: JobsDep) -> dict[str, Any]:
+async def health(request: Request) -> dict[str, Any]:
     """Say the service is up, with how many runs are simulating and waiting."""
+    jobs = await get_jobs(request)  # no Depends on this hot path: see app.deps
     return {
         "status": "ok",
         "version": __version__,

@@ -12,7 +12,7 @@ from pydantic import ValidationError
 
 from app import missionio, runfiles
 from app.cache import ResponseCache
-from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep
+from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import MISSION_BODY, ApiError, not_found
 from app.schemas import MissionOut, MissionSummary
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
@@ -121,8 +121,9 @@ def _safe_filename(name: str) -> str:
 
 
 @router.get("", response_model=list[MissionSummary])
-async def list_missions(store: StoreDep, cache: CacheDep) -> Response:
+async def list_missions(request: Request) -> Response:
     """Every mission: id, name, revision, updated_at, route and waypoint counts."""
+    store, cache = await get_store(request), await get_cache(request)  # hot path: app.deps
     generation = store.generation
     body = cache.get_list(generation)
     if body is None:
@@ -191,8 +192,9 @@ async def import_mission(
 
 
 @router.get("/{mission_id}", response_model=MissionOut)
-async def get_mission(mission_id: str, store: StoreDep, cache: CacheDep) -> Response:
+async def get_mission(mission_id: str, request: Request) -> Response:
     """The current revision with its checks and estimate."""
+    store, cache = await get_store(request), await get_cache(request)  # hot path: app.deps
     revision = _current(store, mission_id)
     body = cache.get(mission_id, revision)
     if body is not None:
