@@ -196,3 +196,18 @@ def test_run_request_with_a_bad_seed_is_422(client: httpx.Client) -> None:
         r = client.post(f"/api/missions/{ident}/runs", json=body)
         assert r.status_code == 422, body
         _detail(r)
+
+
+def test_an_upload_named_like_a_path_writes_nothing_outside_the_data_folder(
+    server: Server, client: httpx.Client
+) -> None:
+    data = json.dumps(small_mission("sneaky")).encode()
+    before = {p for p in server.data_dir.parent.iterdir()}
+    for name in ("../../outside.mission.json", "/etc/cron.d/x.mission.json", "..\\..\\x.json"):
+        r = client.post("/api/missions/import", files={"file": (name, data)})
+        assert r.status_code == 201, r.text
+        out = client.get(f"/api/missions/{r.json()['id']}/export", params={"format": "json"})
+        disposition = out.headers["content-disposition"]
+        assert "/" not in disposition and "\\" not in disposition and ".." not in disposition
+    assert {p for p in server.data_dir.parent.iterdir()} == before
+    assert not (server.data_dir.parent / "outside.mission.json").exists()
