@@ -3,12 +3,15 @@
 // that changed (found by identity against the previous snapshot), so adding or dragging a point
 // costs the same at 10 and at 1000 waypoints.
 
-import { bearingDeg, sectorLatLngs } from "./geo.js";
+import { ChunkedLine } from "./chunkline.js";
+import { escapeHtml } from "./dom.js";
+import { bearingDeg, destination, sectorLatLngs } from "./geo.js";
 
 const L = window.L;
 
 export const ROUTE_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32", "#8e24aa", "#00838f", "#6d4c41", "#c2185b", "#546e7a"];
 const SCAN_RADIUS_M = 6; // drawn radius of a scan sector [m]; a glyph, not the camera range
+const TICK_LENGTH_M = 8; // drawn length of a held-heading arrow [m]
 
 /** Compass centre of a scan sector: its own, else the arrival heading (from the previous point). */
 export function scanCenterDeg(wp, previous, scan = wp.scan) {
@@ -52,12 +55,13 @@ export class RouteLayers {
       pane.style.pointerEvents = "none";
     }
     if (!map.getPane("routesPane")) map.createPane("routesPane").style.zIndex = 450;
-    this.lineRenderer = L.canvas({ pane: "routeLinesPane", padding: 0.3 });
-    this.renderer = L.canvas({ pane: "routesPane", padding: 0.3, tolerance: 3 });
+    this.lineRenderer = L.canvas({ pane: "routeLinesPane", padding: 0.1 });
+    this.renderer = L.canvas({ pane: "routesPane", padding: 0.1, tolerance: 3 });
     this.group = L.layerGroup().addTo(map);
     this.views = [];
     this.active = 0;
     this.selected = null; // {r, i}
+    this.warnings = new Map(); // "r/i" -> check messages, shown in the waypoint's tooltip
     this._drag = null;
     this._onDragMove = this._onDragMove.bind(this);
     this._onDragEnd = this._onDragEnd.bind(this);
@@ -110,7 +114,7 @@ export class RouteLayers {
     for (const r of order) {
       const view = this.views[r];
       if (!view) continue;
-      const latlngs = view.line.getLatLngs();
+      const latlngs = view.line.latlngs;
       let best = -1;
       let bestD = tolerancePx;
       let a = latlngs.length ? this.map.latLngToContainerPoint(latlngs[0]) : null;
@@ -131,14 +135,13 @@ export class RouteLayers {
   /** The bounds of every waypoint, or null when there are none. */
   bounds() {
     const b = L.latLngBounds([]);
-    for (const view of this.views) for (const ll of view.line.getLatLngs()) b.extend(ll);
+    for (const view of this.views) for (const ll of view.line.latlngs) b.extend(ll);
     return b.isValid() ? b : null;
   }
 
   _createView(route, r) {
-    const line = L.polyline([], { renderer: this.lineRenderer, weight: 3, interactive: false });
-    const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [] };
-    line.addTo(this.group);
+    const line = new ChunkedLine(this.group, this.lineRenderer);
+    const view = { id: route.id, route: { ...route, waypoints: [] }, r, line, markers: [], sectors: [], ticks: [] };
     this._patchView(view, route, r);
     return view;
   }
@@ -147,6 +150,7 @@ export class RouteLayers {
     view.line.remove();
     for (const m of view.markers) m.remove();
     for (const s of view.sectors) s?.remove();
+    for (const t of view.ticks) t?.remove();
   }
 
   _patchView(view, route, r) {
@@ -154,7 +158,7 @@ export class RouteLayers {
     const before = view.route.waypoints;
     const after = route.waypoints;
     const [start, removed, added] = diffRange(before, after);
-    const latlngs = view.line.getLatLngs();
+    const latlngs = view.line.latlngs;
     const reuse = Math.min(removed, added);
     for (let k = 0; k < reuse; k++) {
       const i = start + k;
@@ -163,6 +167,7 @@ export class RouteLayers {
       latlngs[i] = ll;
       view.markers[i].setLatLng(ll);
       this._setSector(view, i, wp, r, after);
+      this._setTick(view, i, wp, r);
     }
     if (removed > reuse) {
       const drop = removed - reuse;
@@ -170,6 +175,7 @@ export class RouteLayers {
       latlngs.splice(at, drop);
       for (const m of view.markers.splice(at, drop)) m.remove();
       for (const s of view.sectors.splice(at, drop)) s?.remove();
+      for (const t of view.ticks.splice(at, drop)) t?.remove();
     } else if (added > reuse) {
       const at = start + reuse;
       const fresh = after.slice(at, at + added - reuse);
@@ -177,14 +183,18 @@ export class RouteLayers {
       const markers = fresh.map((wp) => this._createMarker(wp, view));
       view.markers.splice(at, 0, ...markers);
       view.sectors.splice(at, 0, ...fresh.map(() => null));
-      fresh.forEach((wp, k) => this._setSector(view, at + k, wp, r, after));
+      view.ticks.splice(at, 0, ...fresh.map(() => null));
+      fresh.forEach((wp, k) => {
+        this._setSector(view, at + k, wp, r, after);
+        this._setTick(view, at + k, wp, r);
+      });
     }
     if (removed !== added) {
       for (let i = start; i < view.markers.length; i++) view.markers[i]._wpIndex = i;
     }
     view.route = route;
     for (let k = 0; k < added; k++) this._styleMarker(view.markers[start + k], r);
-    view.line.setLatLngs(latlngs);
+    view.line.refresh(start, removed === added ? start + added : latlngs.length);
     if (removed !== added || start === 0 || start + removed >= before.length - 1) {
       // The first and last markers are drawn differently; restyle the new ends.
       for (const i of [0, 1, view.markers.length - 2, view.markers.length - 1]) {
@@ -219,7 +229,8 @@ export class RouteLayers {
     if (wp.name) parts.push(wp.name);
     if (wp.scan) parts.push(`scan ${wp.scan.sweep_deg}° at ${wp.scan.rate_deg_s}°/s`);
     if (wp.pause_s) parts.push(`pause ${wp.pause_s} s`);
-    return parts.join(" — ");
+    const warnings = this.warnings?.get(`${view.r}/${i}`) ?? [];
+    return [parts.join(" — "), ...warnings.map((w) => `⚠ ${w}`)].map(escapeHtml).join("<br>");
   }
 
   _setSector(view, i, wp, r, waypoints = view.route.waypoints) {
@@ -243,6 +254,37 @@ export class RouteLayers {
       weight: 1,
       fillColor: colour,
       fillOpacity: 0.18,
+    }).addTo(this.group);
+  }
+
+  // A held heading is a short arrow from the waypoint; look-at is a dashed line to its point.
+  _setTick(view, i, wp, r) {
+    const old = view.ticks[i];
+    const mode = wp.heading?.mode;
+    let latlngs = null;
+    if (mode === "hold") {
+      const tip = destination(wp, wp.heading.heading_deg, TICK_LENGTH_M);
+      const left = destination(tip, wp.heading.heading_deg + 150, TICK_LENGTH_M / 3);
+      const right = destination(tip, wp.heading.heading_deg - 150, TICK_LENGTH_M / 3);
+      latlngs = [[wp.lat, wp.lon], [tip.lat, tip.lon], [left.lat, left.lon], [tip.lat, tip.lon], [right.lat, right.lon]];
+    } else if (mode === "look_at") {
+      latlngs = [[wp.lat, wp.lon], [wp.heading.lat, wp.heading.lon]];
+    }
+    if (!latlngs) {
+      old?.remove();
+      view.ticks[i] = null;
+      return;
+    }
+    if (old) {
+      old.setLatLngs(latlngs);
+      return;
+    }
+    view.ticks[i] = L.polyline(latlngs, {
+      renderer: this.lineRenderer,
+      interactive: false,
+      color: "#263238",
+      weight: 2,
+      dashArray: mode === "look_at" ? "3 5" : null,
     }).addTo(this.group);
   }
 
@@ -295,15 +337,14 @@ export class RouteLayers {
     const view = marker._view;
     const i = marker._wpIndex;
     marker.setLatLng(e.latlng);
-    const latlngs = view.line.getLatLngs();
-    latlngs[i] = e.latlng;
-    view.line.setLatLngs(latlngs);
+    view.line.movePoint(i, e.latlng);
     const wp = view.route.waypoints[i];
     if (view.sectors[i] && wp.scan) {
       const p = { lat: e.latlng.lat, lon: e.latlng.lng };
       const center = scanCenterDeg(p, view.route.waypoints[i - 1], wp.scan);
       view.sectors[i].setLatLngs(sectorLatLngs(p, SCAN_RADIUS_M, wp.scan.sweep_deg, center));
     }
+    if (view.ticks[i]) this._setTick(view, i, { ...wp, lat: e.latlng.lat, lon: e.latlng.lng }, view.r);
     this.handlers.onDragMove?.(view.r, i, e.latlng, e);
   }
 

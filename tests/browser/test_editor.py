@@ -7,6 +7,7 @@ from typing import Any
 
 import httpx
 
+from .conftest import small_mission
 from .helpers import click_map, map_box, new_mission, wait_saved, waypoints
 
 
@@ -165,9 +166,9 @@ def test_server_checks_show_problems_in_the_checks_tab(page: Any) -> None:
     page.locator("#mission-settings input").first.fill("0")
     page.locator("#mission-settings input").first.press("Enter")
     page.keyboard.press("3")
-    problem = page.locator("#check-list .issue.problem")
-    problem.first.wait_for()
-    assert "time_budget_s" in problem.first.inner_text()
+    problem = page.locator("#check-list .issue.problem", has_text="time_budget_s")
+    problem.wait_for()  # the debounced server check answers after the edit
+    assert "settings" in problem.inner_text()
     assert page.inner_text("#checks-badge") != ""
 
 
@@ -210,3 +211,92 @@ def test_line_obstacle_with_width_and_its_popup_and_shape_edit(page: Any) -> Non
     page.keyboard.press("Escape")
     page.keyboard.press("Control+z")
     assert page.evaluate("window.weedApp.history.mission.obstacles[0].points") == line["points"]
+
+
+def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: httpx.Client) -> None:
+    mission = small_mission("close points", 3)
+    wps = mission["routes"][0]["waypoints"]
+    wps.insert(2, {"lat": wps[1]["lat"] + 0.00001, "lon": wps[1]["lon"]})  # 1.1 m from the last
+    created = api.post("/api/missions", json=mission).json()
+    assert created["checks"]["warnings"], "the service should warn about the close waypoints"
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("3")
+    warning = page.locator("#check-list .issue.warning", has_text="waypoints[2]")
+    warning.first.wait_for()
+    assert "GPS" in warning.first.inner_text()
+    assert page.evaluate("window.weedApp.checks.layer.getLayers().length") >= 1  # ring on the map
+    page.keyboard.press("f")
+    point = page.evaluate(
+        """w => { const p = window.weedApp.map.latLngToContainerPoint([w.lat, w.lon]);
+                 return [p.x, p.y]; }""",
+        wps[2],
+    )
+    box = map_box(page)
+    page.mouse.move(box["x"] + point[0], box["y"] + point[1])
+    tooltip = page.locator(".leaflet-tooltip", has_text="⚠")
+    tooltip.wait_for()
+    assert "GPS" in tooltip.inner_text()
+    page.keyboard.press("Control+z")  # nothing to undo after loading: nothing changes
+    warning.first.click()
+    centre = page.evaluate(
+        "(() => { const c = window.weedApp.map.getCenter(); return [c.lat, c.lng]; })()"
+    )
+    assert abs(centre[0] - wps[2]["lat"]) < 1e-4 and abs(centre[1] - wps[2]["lon"]) < 1e-4
+    # Moving the point away clears the warning after the debounced re-check.
+    page.keyboard.press("2")
+    row = page.locator(".wp-row[data-index='2']")
+    row.locator(".c-lat").fill(str(wps[1]["lat"] + 0.0002))
+    row.locator(".c-lat").press("Enter")
+    page.keyboard.press("3")
+    warning.first.wait_for(state="detached")
+
+
+def test_unsaved_edits_survive_a_reload_as_a_draft(page: Any) -> None:
+    new_mission(page, "draft")
+    page.keyboard.press("a")
+    click_map(page, 300, 300)
+    click_map(page, 400, 300)
+    before = waypoints(page)
+    page.wait_for_function("() => localStorage.getItem('weed.draft') !== null")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    assert waypoints(page) == []
+    page.locator("#banner .draft-msg").wait_for()
+    page.click("#btn-draft-restore")
+    assert waypoints(page) == before
+    assert page.input_value("#mission-name") == "draft"
+    page.keyboard.press("Control+s")
+    wait_saved(page)
+    assert page.evaluate("localStorage.getItem('weed.draft')") is None  # saved: no draft left
+
+
+def test_the_editor_needs_no_internet(browser: Any, base_url: str) -> None:
+    context = browser.new_context()
+    pg = context.new_page()
+    requested: list[str] = []
+    pg.on("request", lambda req: requested.append(req.url))
+    pg.goto(base_url + "/")
+    pg.wait_for_selector("body.ready")
+    pg.keyboard.press("a")
+    pg.locator("#map").click(position={"x": 300, "y": 300})
+    pg.wait_for_timeout(600)  # the debounced check goes out too
+    assert pg.locator("canvas.metric-grid").count() == 1  # the offline base layer
+    assert pg.locator(".leaflet-control-scale").count() == 1
+    foreign = [url for url in requested if not url.startswith((base_url, "data:", "blob:"))]
+    context.close()
+    assert foreign == [], f"requests off the server: {foreign}"
+
+
+def test_a_thousand_waypoints_keep_the_table_small(page: Any) -> None:
+    mission = small_mission("thousand", 1000)
+    page.evaluate("m => window.weedApp.load(m)", mission)
+    page.keyboard.press("2")
+    page.wait_for_function("() => document.querySelectorAll('.wp-row[data-index]').length > 0")
+    rows = page.locator(".wp-row[data-index]:not([hidden])").count()
+    assert 5 < rows < 80  # only the rows in view exist
+    page.keyboard.press("]")
+    page.evaluate("window.weedApp.select(0, 899, {pan: true})")
+    page.locator(".wp-row[data-index='899'].selected").wait_for()
+    assert page.evaluate("window.weedApp.routes.views[0].markers.length") == 1000

@@ -21,10 +21,24 @@ from weed_core.runlog.data import RunData, RunInfo
 from weed_core.runlog.decode import Decoder, decoder_for, num, nums, yaw_of
 from weed_core.runlog.errors import EmptyLogError, RunLogError
 from weed_core.runlog.gps_only import gps_track
-from weed_core.runlog.mcap_read import MAX_FILE_BYTES, ChannelInfo, McapFile
+from weed_core.runlog.mcap_read import MAX_FILE_BYTES, McapFile
+from weed_core.runlog.mcap_records import ChannelInfo
 
 _NS = 1e9
-_STATE_TOPICS = (tp.POSE, tp.POSE_ESTIMATE, tp.MODULES, tp.WHEELS, tp.DRIVERS)
+_READ_TOPICS = frozenset(
+    {
+        tp.POSE,
+        tp.POSE_ESTIMATE,
+        tp.MODULES,
+        tp.WHEELS,
+        tp.DRIVERS,
+        tp.STATUS,
+        tp.COMPASS,
+        tp.SONAR,
+        tp.CAMERA,
+        tp.EVENTS,
+    }
+)
 
 
 def _json_attachment(f: McapFile, name: str) -> dict[str, Any] | None:
@@ -93,6 +107,7 @@ class _Reader:
         self.frame_targets: list[tuple[str, ...]] = []
         self.events: list[dict[str, Any]] = []
         self.modes: list[str] = []
+        self.relevant: dict[int, bool] = {}
 
     def col(self, name: str, width: int) -> Columns:
         c = self.cols.get(name)
@@ -110,7 +125,16 @@ class _Reader:
         s = self.f.contents.schemas.get(ch.schema_id)
         return s.name if s is not None else None
 
+    def wanted(self, ch: ChannelInfo) -> bool:
+        """Tell whether a channel feeds RunData (so /tf and foreign topics are not decoded)."""
+        w = self.relevant.get(ch.id)
+        if w is None:
+            w = self.relevant[ch.id] = ch.topic in _READ_TOPICS or _is_gps(ch, self.schema_name(ch))
+        return w
+
     def add(self, ch: ChannelInfo, t_ns: int, data: bytes) -> None:
+        if not self.wanted(ch):
+            return
         dec = self.decoder(ch)
         if dec is None:
             return
@@ -218,18 +242,36 @@ def read_run(
         info, t0 = run_info(f)
         lo, hi = _window(t0, start_s, end_s)
         r = _Reader(f, t0)
-        sparse = {tp.STATUS}
-        for ch, t_ns, data in f.iter_messages(None, lo, hi):
-            if ch.topic not in sparse:
+        topics: set[str] | None = None
+        if f.contents.indexed:  # the channels are known: leave chunks of other topics unread
+            topics = {ch.topic for ch in f.contents.channels.values() if r.wanted(ch)}
+            topics.discard(tp.STATUS)
+        for ch, t_ns, data in f.iter_messages(topics, lo, hi):
+            if ch.topic != tp.STATUS:
                 r.add(ch, t_ns, data)
-        # the status is written on change only: read it from the start to know its value in
-        # the window (its chunks are few, the index skips the rest)
-        for ch, t_ns, data in f.iter_messages({tp.STATUS}, None, hi):
+        # the status is written on change and repeated in each chunk: read it from a little
+        # before the window to know its value at the window's start
+        for ch, t_ns, data in f.iter_messages({tp.STATUS}, _status_from(f, lo), hi):
             if ch.topic == tp.STATUS:
                 r.add(ch, t_ns, data)
         if info is None:
             info = _origin_from_gps(f, r, t0)
         return _assemble(f.path, r, info)
+
+
+def _status_from(f: McapFile, lo: int | None) -> int | None:
+    """Return where to start reading the status so its value at ``lo`` is known.
+
+    The recorder repeats the status at the first state of every chunk; the chunk before the one
+    holding ``lo`` therefore has a status at or before ``lo`` (older logs: read from the start).
+    """
+    c = f.contents
+    ids = {ch.id for ch in c.channels.values() if ch.topic == tp.STATUS}
+    version = c.metadata.get(tp.META_RUN, {}).get("format_version", "0")
+    if lo is None or not c.indexed or not ids or not version.isdigit() or int(version) < 2:
+        return None
+    starts = [k.start_ns for k in c.chunks if k.channels and ids & k.channels and k.start_ns <= lo]
+    return sorted(starts)[-2] if len(starts) >= 2 else None
 
 
 def _origin_from_gps(f: McapFile, r: _Reader, t0: int) -> RunInfo:
