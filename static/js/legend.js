@@ -11,6 +11,8 @@ export class Legend {
   constructor(app) {
     this.app = app;
     this.worldVisible = true;
+    this.warningsVisible = true;
+    this.gridVisible = true;
     this.tiles = null;
     this.tileUrl = null;
     const Control = L.Control.extend({
@@ -83,8 +85,15 @@ export class Legend {
     const app = this.app;
     const rows = [
       this._check("World (simulator only)", this.worldVisible, (v) => this.toggleWorld(v), "targets, hazards and obstacles the planner does not know (W)"),
-      this._check("Warnings", true, (v) => app.checks?.setVisible(v), "mission check warnings"),
-      this._check("Metric grid", true, (v) => (v ? app.grid.addTo(app.map) : app.grid.remove()), "offline base layer: metres from the mission origin"),
+      this._check("Warnings", this.warningsVisible, (v) => {
+        this.warningsVisible = v;
+        app.checks?.setVisible(v);
+      }, "mission check warnings (rings; their text is in the Checks tab and the waypoint tooltip)"),
+      this._check("Metric grid", this.gridVisible, (v) => {
+        this.gridVisible = v;
+        if (v) app.grid.addTo(app.map);
+        else app.grid.remove();
+      }, "offline base layer: metres from the mission origin"),
       h(
         "div",
         { class: "legend-tiles" },
