@@ -112,27 +112,40 @@ function groupLabel(group) {
   return group === "geofence" ? "Geofence" : E.ITEM_GROUPS[group].label;
 }
 
-/** Render the list of obstacles, no-go areas, geofence and world items. */
+const renderedItems = new WeakMap(); // container -> the groups it shows, to skip no-op renders
+
+/** Render the obstacles, no-go areas, geofence and world items, one collapsible group each. */
 export function renderItems(container, app) {
   const m = app.history.mission;
-  const rows = [];
-  for (const group of Object.keys(E.ITEM_GROUPS)) {
-    for (const item of E.getGroup(m, group)) {
-      rows.push(
-        h(
-          "li",
-          { class: `item-row${group.startsWith("world.") ? " world" : ""}`, title: "show on the map", onclick: () => app.focusItem(group, item.id) },
-          h("span", { class: "item-kind" }, groupLabel(group)),
-          h("span", { class: "item-name" }, item.name || item.id),
-          h("span", { class: "hint" }, item.kind ? item.kind.replace("_", " ") : ""),
-        ),
-      );
-    }
-  }
+  const groups = [m.geofence, ...Object.keys(E.ITEM_GROUPS).map((g) => E.getGroup(m, g))];
+  const last = renderedItems.get(container);
+  if (last && last.length === groups.length && last.every((g, k) => g === groups[k])) return;
+  renderedItems.set(container, groups);
+  const sections = [];
   if (m.geofence) {
-    rows.unshift(h("li", { class: "item-row", onclick: () => app.focusItem("geofence", "geofence") }, h("span", { class: "item-kind" }, "Geofence"), h("span", { class: "item-name" }, `${m.geofence.points.length} corners`)));
+    sections.push(h("li", { class: "item-row", onclick: () => app.focusItem("geofence", "geofence") }, h("span", { class: "item-kind" }, "Geofence"), h("span", { class: "item-name" }, `${m.geofence.points.length} corners`)));
   }
-  setChildren(container, rows.length ? h("ul", { class: "items" }, rows) : h("p", { class: "hint" }, "No obstacles, areas or world items yet: draw them with the map tools."));
+  for (const group of Object.keys(E.ITEM_GROUPS)) {
+    const items = E.getGroup(m, group);
+    if (!items.length) continue;
+    const world = group.startsWith("world.");
+    sections.push(
+      h(
+        "details",
+        { class: `item-group${world ? " world" : ""}`, open: items.length <= 8 },
+        h("summary", {}, `${groupLabel(group)} × ${items.length}`),
+        h("ul", { class: "items" }, items.map((item) =>
+          h(
+            "li",
+            { class: `item-row${world ? " world" : ""}`, title: "show on the map", onclick: () => app.focusItem(group, item.id) },
+            h("span", { class: "item-name" }, item.name || item.id),
+            h("span", { class: "hint" }, item.kind ? item.kind.replace("_", " ") : ""),
+          ),
+        )),
+      ),
+    );
+  }
+  setChildren(container, sections.length ? sections : h("p", { class: "hint" }, "No obstacles, areas or world items yet: draw them with the map tools."));
 }
 
 /** Build the property form of a map item for its popup. */
