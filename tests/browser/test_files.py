@@ -140,3 +140,15 @@ def test_restore_an_old_revision_from_the_files_tab(page: Any, api: httpx.Client
     )
     assert len(waypoints(page)) == 2
     assert api.get(f"/api/missions/{mission_id}").json()["revision"] == 3
+
+
+def test_delete_a_mission_from_the_list(page: Any, api: httpx.Client) -> None:
+    mission_id = _open(page, api, f"doomed {uuid.uuid4().hex[:6]}")
+    page.keyboard.press("5")
+    row = page.locator(f"#mission-list tr[data-id='{mission_id}']")
+    row.wait_for()
+    page.once("dialog", lambda dialog: dialog.accept())
+    row.locator("button[title='delete this mission']").click()
+    row.wait_for(state="detached")
+    assert api.get(f"/api/missions/{mission_id}").status_code == 404
+    assert page.evaluate("window.weedApp.ui.missionId") is None  # the editor left it
