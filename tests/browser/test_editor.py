@@ -204,7 +204,8 @@ def test_line_obstacle_with_width_and_its_popup_and_shape_edit(page: Any) -> Non
     page.mouse.down()
     for step in range(1, 7):  # Leaflet moves a dragged marker once per frame: give it frames
         page.mouse.move(handle["x"] + 10 * step, handle["y"] + 2 * step)
-        page.wait_for_timeout(20)
+        page.wait_for_timeout(40)
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
     page.mouse.up()
     reshaped = page.evaluate("window.weedApp.history.mission.obstacles[0].points")
     assert reshaped[0] != line["points"][0] and reshaped[1:] == line["points"][1:]
