@@ -127,7 +127,7 @@ class Executive:
     def _sonar_k(self, ranges: list[float | None], yaw: float) -> tuple[float, float]:
         """Return (k, nearest range ahead) from the sonars facing the travel direction."""
         near = math.inf
-        if not any(r is not None for r in ranges):
+        if ranges.count(None) == len(ranges):  # no echo at all (list.count: no Python loop)
             return 1.0, near
         for b, r in zip(self.bearings, ranges, strict=True):
             if r is not None and r < near:

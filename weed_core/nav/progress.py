@@ -29,12 +29,17 @@ class DisplacementProgressChecker:
     def __init__(self, radius_m: float, time_allowance_s: float) -> None:
         self.radius_m = radius_m
         self.time_allowance_s = time_allowance_s
+        self._r2 = radius_m * radius_m
         self._base: tuple[float, float, float] | None = None
 
     def check(self, x_m: float, y_m: float, t_s: float) -> bool:
         """Return False once progress has stalled for longer than the allowance."""
         b = self._base
-        if b is None or (x_m - b[0]) ** 2 + (y_m - b[1]) ** 2 > self.radius_m**2:
+        if b is None:
+            self._base = (x_m, y_m, t_s)
+            return True
+        dx, dy = x_m - b[0], y_m - b[1]
+        if dx * dx + dy * dy > self._r2:
             self._base = (x_m, y_m, t_s)
             return True
         return t_s - b[2] <= self.time_allowance_s

@@ -56,6 +56,9 @@ class DriveOutput(NamedTuple):
     k: float
 
 
+_new_output = tuple.__new__  # skips the NamedTuple's Python-level __new__
+
+
 class DriveController:
     """Turn body-twist commands and measured module angles into six wheel commands."""
 
@@ -105,46 +108,36 @@ class DriveController:
         px, py = g.pivots_x_m, g.pivots_y_m
         lim = g.angle_limit_rad
         flip_lim = lim + g.flip_hysteresis_rad
-        targets = [0.0, 0.0, 0.0]
-        speeds = [0.0, 0.0, 0.0]
-        drive = [0.0, 0.0, 0.0]
-        flips = [False, False, False]
-        for i in range(3):
-            ux = vx_mps - w_radps * py[i]
-            uy = vy_mps + w_radps * px[i]
-            phi = measured_angles_rad[i]
-            if abs(ux) + abs(uy) < _ZERO_SPEED_MPS:
-                targets[i] = phi
-                continue
-            # choose_angle, inlined: its call was a tenth of this step. Keep the
-            # representation nearer the measured angle unless it lies past the limit plus
-            # hysteresis; then clamp to the limit.
-            a = math.atan2(uy, ux)
-            b = a - _PI if a > 0.0 else a + _PI
-            if abs(a - phi) <= abs(b - phi):
-                angle, flipped = (a, False) if abs(a) <= flip_lim else (b, True)
-            else:
-                angle, flipped = (b, True) if abs(b) <= flip_lim else (a, False)
-            if angle > lim:
-                angle = lim
-            elif angle < -lim:
-                angle = -lim
-            targets[i], flips[i] = angle, flipped
-            d = ux * math.cos(phi) + uy * math.sin(phi)
-            drive[i] = d
-            # A module on its target needs no second cos/sin: its speed is its drive.
-            speeds[i] = d if angle == phi else ux * math.cos(angle) + uy * math.sin(angle)
+        m0, m1, m2 = measured_angles_rad
+        # One call per module, unrolled: the loop's indexing was a fifth of this step.
+        a0, f0, s0, v0 = _module(
+            vx_mps - w_radps * py[0], vy_mps + w_radps * px[0], m0, lim, flip_lim
+        )
+        a1, f1, s1, v1 = _module(
+            vx_mps - w_radps * py[1], vy_mps + w_radps * px[1], m1, lim, flip_lim
+        )
+        a2, f2, s2, v2 = _module(
+            vx_mps - w_radps * py[2], vy_mps + w_radps * px[2], m2, lim, flip_lim
+        )
+        t3: Float3 = (a0, a1, a2)
+        f3: Bool3 = (f0, f1, f2)
         last = self._last_targets
-        ff = [0.0, 0.0, 0.0]
+        ff0 = ff1 = ff2 = 0.0
         if self._feedforward and last is not None and dt_s > 0.0:
-            for i in range(3):
-                step = targets[i] - last[i]
-                if flips[i] == self._last_flipped[i] and abs(step) < _MAX_FEEDFORWARD_JUMP_RAD:
-                    ff[i] = step / dt_s
-        t3: Float3 = (targets[0], targets[1], targets[2])
-        f3: Bool3 = (flips[0], flips[1], flips[2])
+            # Unrolled (as below): the loops' indexing was a fifth of this step.
+            lf = self._last_flipped
+            jump = _MAX_FEEDFORWARD_JUMP_RAD
+            d = t3[0] - last[0]
+            if f3[0] == lf[0] and abs(d) < jump:
+                ff0 = d / dt_s
+            d = t3[1] - last[1]
+            if f3[1] == lf[1] and abs(d) < jump:
+                ff1 = d / dt_s
+            d = t3[2] - last[2]
+            if f3[2] == lf[2] and abs(d) < jump:
+                ff2 = d / dt_s
         self._last_targets, self._last_flipped = t3, f3
-        rates = self._steering.rates(t3, measured_angles_rad, dt_s, (ff[0], ff[1], ff[2]))
+        rates = self._steering.rates(t3, measured_angles_rad, dt_s, (ff0, ff1, ff2))
         if braked[0] or braked[1] or braked[2]:
             rates = (
                 0.0 if braked[0] else rates[0],
@@ -155,33 +148,70 @@ class DriveController:
         d0 = h * (w_radps + rates[0])
         d1 = h * (w_radps + rates[1])
         d2 = h * (w_radps + rates[2])
-        wheels: Float6 = (
-            drive[0] - d0,
-            drive[0] + d0,
-            drive[1] - d1,
-            drive[1] + d1,
-            drive[2] - d2,
-            drive[2] + d2,
-        )
+        wheels: Float6 = (s0 - d0, s0 + d0, s1 - d1, s1 + d1, s2 - d2, s2 + d2)
         limit = max(0.0, speed_limit_factor) * g.max_wheel_speed_mps
         wheels, k = desaturate(wheels, limit)
         if k < 1.0:
             rates = (rates[0] * k, rates[1] * k, rates[2] * k)
-        wanted = wheels
         last_w = self._last_wheels
+        self._last_wheels = wheels
         if self._lead_s > 0.0 and last_w is not None and dt_s > 0.0:
             # The motors lag their commands by a first-order tau: lead by tau * rate so the
             # wheels meet the twist instead of trailing it (bounded: a flip is not a rate).
-            gain, cap = self._lead_s / dt_s, self._lead_max_mps
-            lead = [0.0] * 6
-            for j in range(6):
-                d = gain * (wanted[j] - last_w[j])
-                d = cap if d > cap else (-cap if d < -cap else d)
-                c = wanted[j] + d
-                lead[j] = limit if c > limit else (-limit if c < -limit else c)
-            wheels = (lead[0], lead[1], lead[2], lead[3], lead[4], lead[5])
-        self._last_wheels = wanted
-        return DriveOutput(wheels, t3, (speeds[0], speeds[1], speeds[2]), rates, f3, k)
+            wheels = _lead(wheels, last_w, self._lead_s / dt_s, self._lead_max_mps, limit)
+        return _new_output(DriveOutput, (wheels, t3, (v0, v1, v2), rates, f3, k))
+
+
+def _module(
+    ux: float, uy: float, phi: float, lim: float, flip_lim: float
+) -> tuple[float, bool, float, float]:
+    """Return one module's (target angle, flipped, drive speed, target speed).
+
+    ``(ux, uy)`` is the commanded pivot velocity in the body frame, ``phi`` the measured angle.
+    The representation nearer the measured angle is kept unless it lies past the limit plus
+    hysteresis; the target is then clamped to the limit. The drive speed is the pivot velocity
+    along the *measured* axis, the target speed along the target axis.
+    """
+    if abs(ux) + abs(uy) < _ZERO_SPEED_MPS:
+        return phi, False, 0.0, 0.0
+    a = math.atan2(uy, ux)
+    b = a - _PI if a > 0.0 else a + _PI
+    if abs(a - phi) <= abs(b - phi):
+        angle, flipped = (a, False) if abs(a) <= flip_lim else (b, True)
+    else:
+        angle, flipped = (b, True) if abs(b) <= flip_lim else (a, False)
+    d = ux * math.cos(phi) + uy * math.sin(phi)
+    if angle > lim:
+        angle = lim
+    elif angle < -lim:
+        angle = -lim
+    else:  # unclamped: the target axis is the pivot velocity's own, +- its magnitude
+        v = math.hypot(ux, uy)
+        return angle, flipped, d, (-v if flipped else v)
+    return angle, flipped, d, ux * math.cos(angle) + uy * math.sin(angle)
+
+
+def _lead(wanted: Float6, last: Float6, gain: float, cap: float, limit: float) -> Float6:
+    """Return ``wanted`` led by ``gain * (wanted - last)``, the lead capped, within +-limit."""
+    w0, w1, w2, w3, w4, w5 = wanted
+    l0, l1, l2, l3, l4, l5 = last
+    d0, d1, d2 = gain * (w0 - l0), gain * (w1 - l1), gain * (w2 - l2)
+    d3, d4, d5 = gain * (w3 - l3), gain * (w4 - l4), gain * (w5 - l5)
+    ncap, nlim = -cap, -limit
+    c0 = w0 + (cap if d0 > cap else (ncap if d0 < ncap else d0))
+    c1 = w1 + (cap if d1 > cap else (ncap if d1 < ncap else d1))
+    c2 = w2 + (cap if d2 > cap else (ncap if d2 < ncap else d2))
+    c3 = w3 + (cap if d3 > cap else (ncap if d3 < ncap else d3))
+    c4 = w4 + (cap if d4 > cap else (ncap if d4 < ncap else d4))
+    c5 = w5 + (cap if d5 > cap else (ncap if d5 < ncap else d5))
+    return (
+        limit if c0 > limit else (nlim if c0 < nlim else c0),
+        limit if c1 > limit else (nlim if c1 < nlim else c1),
+        limit if c2 > limit else (nlim if c2 < nlim else c2),
+        limit if c3 > limit else (nlim if c3 < nlim else c3),
+        limit if c4 > limit else (nlim if c4 < nlim else c4),
+        limit if c5 > limit else (nlim if c5 < nlim else c5),
+    )
 
 
 class Robot:

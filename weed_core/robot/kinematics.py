@@ -273,8 +273,19 @@ def desaturate(wheel_speeds_mps: Float6, max_speed_mps: float) -> tuple[Float6, 
     proportions (the paper's scaling factor k). Returns the scaled speeds and k.
     """
     v = wheel_speeds_mps
-    # Six abs() arguments rather than a generator: this runs every control step.
-    peak = max(abs(v[0]), abs(v[1]), abs(v[2]), abs(v[3]), abs(v[4]), abs(v[5]))
+    m, n = max_speed_mps, -max_speed_mps
+    v0, v1, v2, v3, v4, v5 = v
+    # Range tests first, no calls: this runs every control step and rarely saturates.
+    if (
+        n <= v0 <= m
+        and n <= v1 <= m
+        and n <= v2 <= m
+        and n <= v3 <= m
+        and n <= v4 <= m
+        and n <= v5 <= m
+    ):
+        return wheel_speeds_mps, 1.0
+    peak = max(abs(v0), abs(v1), abs(v2), abs(v3), abs(v4), abs(v5))
     if peak <= max_speed_mps:
         return wheel_speeds_mps, 1.0
     k = max_speed_mps / peak if max_speed_mps > 0.0 else 0.0
@@ -299,7 +310,7 @@ def forward_kinematics(
     g = geometry_of(config)
     v = wheel_speeds_mps
     if yaw_rows is None and steer_rates_radps is None:
-        return _fit_rolling_only(g, v, module_angles_rad)
+        return fit_rolling_only(g, v, module_angles_rad)
     h = g.half_track_m
     px, py = g.pivots_x_m, g.pivots_y_m
     if yaw_rows is None:
@@ -337,7 +348,10 @@ def forward_kinematics(
     return BodyTwist(vx, vy, w, math.sqrt(sq / 3.0))
 
 
-def _fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwist:
+_new_twist = tuple.__new__
+
+
+def fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwist:
     """Fit the body twist without yaw-rate rows: :func:`forward_kinematics`'s usual case.
 
     The same arithmetic in the same order as the general loop (so the same bits), unrolled:
@@ -364,4 +378,5 @@ def _fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTw
     ex1, ey1 = vx - w * py1 - bx1, vy + w * px1 - by1
     ex2, ey2 = vx - w * py2 - bx2, vy + w * px2 - by2
     sq = 0.0 + (ex0 * ex0 + ey0 * ey0) + (ex1 * ex1 + ey1 * ey1) + (ex2 * ex2 + ey2 * ey2)
-    return BodyTwist(vx, vy, w, math.sqrt(sq / 3.0))
+    # tuple.__new__ skips the NamedTuple's Python-level __new__ (a tenth of this call).
+    return _new_twist(BodyTwist, (vx, vy, w, math.sqrt(sq / 3.0)))

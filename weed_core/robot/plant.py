@@ -23,6 +23,7 @@ from weed_core.robot.kinematics import (
     BodyTwist,
     Float3,
     Float6,
+    fit_rolling_only,
     forward_kinematics,
     geometry_of,
 )
@@ -97,48 +98,90 @@ class RobotPlant:
         alpha = self._alpha_dt[1]
         dv_max = self._max_dv_per_s * dt_s
         vmax = g.max_wheel_speed_mps
-        v = self.wheel_speeds_mps
-        for j in range(6):
-            c = wheel_commands_mps[j]
-            c = vmax if c > vmax else (-vmax if c < -vmax else c)
-            dv = (c - v[j]) * alpha
-            dv = dv_max if dv > dv_max else (-dv_max if dv < -dv_max else dv)
-            v[j] += dv
-        wheels = (v[0], v[1], v[2], v[3], v[4], v[5])
+        # The six motor lags unrolled: the loop's indexing was a third of this step.
+        c0, c1, c2, c3, c4, c5 = wheel_commands_mps
+        v0, v1, v2, v3, v4, v5 = self.wheel_speeds_mps
+        nv, nd = -vmax, -dv_max
+        dv = ((vmax if c0 > vmax else (nv if c0 < nv else c0)) - v0) * alpha
+        v0 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        dv = ((vmax if c1 > vmax else (nv if c1 < nv else c1)) - v1) * alpha
+        v1 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        dv = ((vmax if c2 > vmax else (nv if c2 < nv else c2)) - v2) * alpha
+        v2 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        dv = ((vmax if c3 > vmax else (nv if c3 < nv else c3)) - v3) * alpha
+        v3 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        dv = ((vmax if c4 > vmax else (nv if c4 < nv else c4)) - v4) * alpha
+        v4 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        dv = ((vmax if c5 > vmax else (nv if c5 < nv else c5)) - v5) * alpha
+        v5 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        self.wheel_speeds_mps = [v0, v1, v2, v3, v4, v5]
+        wheels = (v0, v1, v2, v3, v4, v5)
         phi = self.module_angles_rad
-        angles = (phi[0], phi[1], phi[2])
+        p0, p1, p2 = phi
+        angles = (p0, p1, p2)
         h2 = 2.0 * g.half_track_m
         lim = g.angle_limit_rad
-        wheel_yaw = ((v[1] - v[0]) / h2, (v[3] - v[2]) / h2, (v[5] - v[4]) / h2)
-        twist = forward_kinematics(g, wheels, angles)
-        # A module is locked when braked or when its wheels drive it into the stop; the stops
-        # are checked only for a module at one (most steps have none there, nor any brake).
+        y0, y1, y2 = (v1 - v0) / h2, (v3 - v2) / h2, (v5 - v4) / h2  # wheel-pair yaw rates
+        twist = fit_rolling_only(g, wheels, angles)
         b = self.brakes
-        locked = [b[0], b[1], b[2]]
-        for i in range(3):
-            angle = phi[i]
-            if not locked[i] and (angle >= lim or angle <= -lim):
-                rate = wheel_yaw[i] - twist.w_radps
-                if (angle >= lim and rate > 0.0) or (angle <= -lim and rate < 0.0):
-                    locked[i] = True
-        if locked[0] or locked[1] or locked[2]:
-            twist = forward_kinematics(
-                g, wheels, angles, (0.0, 0.0, 0.0), (locked[0], locked[1], locked[2])
-            )
-        w = twist.w_radps
         rates = self.steer_rates_radps
-        for i in range(3):
-            if locked[i]:
-                rates[i] = 0.0
-                continue
-            rate = wheel_yaw[i] - w
-            a = phi[i] + rate * dt_s
-            if a > lim:
-                rate, a = (lim - phi[i]) / dt_s, lim
-            elif a < -lim:
-                rate, a = (-lim - phi[i]) / dt_s, -lim
-            rates[i] = rate
-            phi[i] = a
+        if (
+            b[0]
+            or b[1]
+            or b[2]
+            or p0 >= lim
+            or p0 <= -lim
+            or p1 >= lim
+            or p1 <= -lim
+            or p2 >= lim
+            or p2 <= -lim
+        ):
+            # A module is locked when braked or when its wheels drive it into the stop; the
+            # stops are checked only for a module at one (most steps have none, nor a brake).
+            wheel_yaw = (y0, y1, y2)
+            locked = [b[0], b[1], b[2]]
+            for i in range(3):
+                angle = phi[i]
+                if not locked[i] and (angle >= lim or angle <= -lim):
+                    rate = wheel_yaw[i] - twist.w_radps
+                    if (angle >= lim and rate > 0.0) or (angle <= -lim and rate < 0.0):
+                        locked[i] = True
+            if locked[0] or locked[1] or locked[2]:
+                twist = forward_kinematics(
+                    g, wheels, angles, (0.0, 0.0, 0.0), (locked[0], locked[1], locked[2])
+                )
+            w = twist.w_radps
+            for i in range(3):
+                if locked[i]:
+                    rates[i] = 0.0
+                    continue
+                rate = wheel_yaw[i] - w
+                a = phi[i] + rate * dt_s
+                if a > lim:
+                    rate, a = (lim - phi[i]) / dt_s, lim
+                elif a < -lim:
+                    rate, a = (-lim - phi[i]) / dt_s, -lim
+                rates[i] = rate
+                phi[i] = a
+        else:
+            # No brake and no module at a stop: each angle integrates its rate, clamped.
+            w = twist.w_radps
+            r0, r1, r2 = y0 - w, y1 - w, y2 - w
+            a0, a1, a2 = p0 + r0 * dt_s, p1 + r1 * dt_s, p2 + r2 * dt_s
+            if a0 > lim:
+                r0, a0 = (lim - p0) / dt_s, lim
+            elif a0 < -lim:
+                r0, a0 = (-lim - p0) / dt_s, -lim
+            if a1 > lim:
+                r1, a1 = (lim - p1) / dt_s, lim
+            elif a1 < -lim:
+                r1, a1 = (-lim - p1) / dt_s, -lim
+            if a2 > lim:
+                r2, a2 = (lim - p2) / dt_s, lim
+            elif a2 < -lim:
+                r2, a2 = (-lim - p2) / dt_s, -lim
+            rates[0], rates[1], rates[2] = r0, r1, r2
+            phi[0], phi[1], phi[2] = a0, a1, a2
         yaw_mid = self.yaw_rad + 0.5 * w * dt_s
         c, s = math.cos(yaw_mid), math.sin(yaw_mid)
         self.x_m += (twist.vx_mps * c - twist.vy_mps * s) * dt_s

@@ -40,6 +40,9 @@ class Gyro:
 
     def measure(self, w_radps: float) -> float:
         """Return the measured rate."""
-        if not self.noise.enabled:
+        noise = self.noise
+        if not noise.enabled:
             return w_radps
-        return w_radps + self.bias + self.sigma * self.noise.buffer(1).pop()
+        if not noise.normals:
+            noise.refill()
+        return w_radps + self.bias + self.sigma * noise.pop()

@@ -19,8 +19,15 @@ class Noise:
     def __init__(self, seed: int, enabled: bool = True) -> None:
         self.rng = np.random.default_rng(seed)
         self.enabled = enabled
-        self._normal: list[float] = []
+        # One list for the life of the run, refilled in place, so hot loops may keep its
+        # bound ``pop`` (and check its length) instead of calling a method per draw.
+        self.normals: list[float] = []
+        self.pop = self.normals.pop
         self._uniform: list[float] = []
+
+    def refill(self) -> None:
+        """Put a fresh block of normals *under* the remaining ones (those stay next in line)."""
+        self.normals[:0] = self.rng.standard_normal(_BLOCK).tolist()
 
     def buffer(self, need: int) -> list[float]:
         """Return the pre-drawn normals with at least ``need`` left; the caller pops them.
@@ -28,19 +35,17 @@ class Noise:
         Hot loops pop from this list directly instead of calling :meth:`normal` per draw (the
         order of draws, and so the run, is the same either way).
         """
-        if len(self._normal) < need:
-            fresh = self.rng.standard_normal(_BLOCK).tolist()
-            fresh.extend(self._normal)  # keep the remaining draws next in line
-            self._normal = fresh
-        return self._normal
+        if len(self.normals) < need:
+            self.refill()
+        return self.normals
 
     def normal(self) -> float:
         """Return one standard normal draw (0.0 when noise is off)."""
         if not self.enabled:
             return 0.0
-        if not self._normal:
-            self._normal = self.rng.standard_normal(_BLOCK).tolist()
-        return self._normal.pop()
+        if not self.normals:
+            self.refill()
+        return self.pop()
 
     def uniform(self) -> float:
         """Return one uniform draw in [0, 1), also when noise is off (it drives behaviour)."""

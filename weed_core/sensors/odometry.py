@@ -35,8 +35,11 @@ class Odometry:
         ps = self.pot_sigma
         v = wheel_speeds_mps
         a = module_angles_rad
-        if self.noise.enabled:
-            pop = self.noise.buffer(9).pop
+        noise = self.noise
+        if noise.enabled:
+            if len(noise.normals) < 9:
+                noise.refill()
+            pop = noise.pop
             s0 = 0.5 * (v[0] * (1.0 + f * pop()) + v[1] * (1.0 + f * pop()))
             s1 = 0.5 * (v[2] * (1.0 + f * pop()) + v[3] * (1.0 + f * pop()))
             s2 = 0.5 * (v[4] * (1.0 + f * pop()) + v[5] * (1.0 + f * pop()))
