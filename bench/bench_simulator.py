@@ -12,7 +12,7 @@ The factor is given per wall second and per CPU second of this process: on a loa
 the second is the steadier figure (the load average is printed too).
 
 Targets (issue 4): >= 1000x real time, < 300 MB peak, < 20 MB of log per simulated hour.
-Usage: ``python bench/bench_simulator.py [--profile]``.
+Usage: ``python bench/bench_simulator.py [--repeat N] [--profile]``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import argparse
 import importlib
 import os
 import resource
+import statistics
 import sys
 import tempfile
 import time
@@ -53,6 +54,7 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--profile", action="store_true", help="cProfile one run, top 25 by self time")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=5, help="runs per case (best and median)")
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
@@ -65,20 +67,29 @@ def main() -> int:
         cProfile.runctx("run(mission, seed=args.seed)", globals(), locals(), "/tmp/sim.prof")
         pstats.Stats("/tmp/sim.prof").sort_stats("tottime").print_stats(25)
         return 0
-    for label, rec in (
-        ("no recorder", None),
-        ("NullRecorder", NullRecorder()),
-        ("MemoryRecorder", MemoryRecorder()),
+    for label, make in (
+        ("no recorder", lambda: None),
+        ("NullRecorder", NullRecorder),
+        ("MemoryRecorder", MemoryRecorder),
     ):
-        t0, c0 = time.perf_counter(), time.process_time()
-        r = run(mission, seed=args.seed, recorder=rec)
-        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        # Each case runs --repeat times: the best is the figure least stretched by whatever
+        # else the machine does, the median says how steady it was.
+        walls, cpus = [], []
+        for _ in range(args.repeat):
+            rec = make()
+            t0, c0 = time.perf_counter(), time.process_time()
+            r = run(mission, seed=args.seed, recorder=rec)
+            walls.append(time.perf_counter() - t0)
+            cpus.append(time.process_time() - c0)
         s = r.summary
+        sim = s["sim_time_s"]
+        wall, cpu = min(walls), min(cpus)
         print(
-            f"{label:15s} {s['status']}/{s['reason']} sim {s['sim_time_s']:.0f} s, "
-            f"wall {wall:.2f} s: "
-            f"RTF {s['sim_time_s'] / wall:.0f}x ({wall / r.steps * 1e6:.1f} us/step), "
-            f"per CPU s {s['sim_time_s'] / cpu:.0f}x, "
+            f"{label:15s} {s['status']}/{s['reason']} sim {sim:.0f} s, "
+            f"best wall {wall:.2f} s: "
+            f"RTF {sim / wall:.0f}x ({wall / r.steps * 1e6:.1f} us/step), "
+            f"median {sim / statistics.median(walls):.0f}x, "
+            f"per CPU s {sim / cpu:.0f}x (of {args.repeat}); "
             f"switches {len(s['route_switches'])}, targets {len(s['targets_identified'])}, "
             f"peak {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s"
         )

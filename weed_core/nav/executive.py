@@ -70,6 +70,7 @@ class Executive:
         s = mission.settings
         self.routes = routes
         self.cfg = config
+        self._max_w = config.max_body_rate_radps  # read every step
         self.frame = frame
         self.noise = noise
         self.emit = emit
@@ -262,7 +263,7 @@ class Executive:
             cmd.vx_mps = cmd.vy_mps = cmd.w_radps = 0.0
             cmd.mode = mode
             return cmd
-        max_w = self.cfg.max_body_rate_radps
+        max_w = self._max_w
         wx = wy = w = 0.0
         k = 1.0
         if mode == "leg":

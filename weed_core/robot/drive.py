@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 from weed_core.robot.config import RobotConfig
@@ -94,10 +95,10 @@ class DriveController:
         vx_mps: float,
         vy_mps: float,
         w_radps: float,
-        measured_angles_rad: Float3,
+        measured_angles_rad: Sequence[float],
         dt_s: float,
         speed_limit_factor: float = 1.0,
-        braked: Bool3 = (False, False, False),
+        braked: Sequence[bool] = (False, False, False),
     ) -> DriveOutput:
         """Return the wheel commands for a body-frame twist (m/s, m/s, rad/s CCW).
 
@@ -137,7 +138,7 @@ class DriveController:
             if f3[2] == lf[2] and abs(d) < jump:
                 ff2 = d / dt_s
         self._last_targets, self._last_flipped = t3, f3
-        rates = self._steering.rates(t3, measured_angles_rad, dt_s, (ff0, ff1, ff2))
+        rates = self._steering.rates(t3, (m0, m1, m2), dt_s, (ff0, ff1, ff2))
         if braked[0] or braked[1] or braked[2]:
             rates = (
                 0.0 if braked[0] else rates[0],
@@ -259,22 +260,20 @@ class Robot:
         w_radps: float,
         dt_s: float,
         speed_limit_factor: float = 1.0,
-        measured_angles_rad: Float3 | None = None,
+        measured_angles_rad: Sequence[float] | None = None,
         thermal: bool = True,
     ) -> BodyTwist:
         """Run one control step with a body-frame twist command; return the plant's twist."""
         p = self.plant
         if measured_angles_rad is None:
-            a = p.module_angles_rad
-            measured_angles_rad = (a[0], a[1], a[2])
-        factor = speed_limit_factor * (self.thermal.derate_factor if thermal else 1.0)
-        b = p.brakes
+            measured_angles_rad = p.module_angles_rad  # the controller copies what it keeps
+        if thermal:
+            speed_limit_factor *= self.thermal.derate_factor
         out = self.controller.step(
-            vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, factor, (b[0], b[1], b[2])
+            vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, speed_limit_factor, p.brakes
         )
-        commands = out.wheel_commands_mps
         self.last_output = out
-        twist = p.step(commands, dt_s)
+        twist = p.step(out.wheel_commands_mps, dt_s)
         if thermal:
             v = p.wheel_speeds_mps
             self.thermal.step((v[0], v[1], v[2], v[3], v[4], v[5]), dt_s)

@@ -3,8 +3,10 @@
 The simulator calls a :class:`Recorder` as it goes (``begin`` once, then samples in time order,
 ``end`` once), so a log writer can put each sample on disk as it arrives and a crash leaves a
 readable file. Times are seconds since mission start; positions are local ENU metres at the
-mission origin; yaw is radians CCW from east (x). Sample classes are frozen and slotted:
-the simulator makes many of them.
+mission origin; yaw is radians CCW from east (x). Sample classes are slotted; the four the
+simulator makes tens of times a simulated second (state, GPS, compass, sonar) are not frozen,
+because a frozen dataclass's ``__init__`` sets each field through ``object.__setattr__`` and
+costs three to four times as much: treat every sample as read-only all the same.
 """
 
 from __future__ import annotations
@@ -51,7 +53,7 @@ class RunHeader:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class StateSample:
     """Robot state at one instant: truth, estimate, modules, wheels and drivers."""
 
@@ -76,7 +78,7 @@ class StateSample:
     mode: str  # executive state: "leg", "pause", "scan", "avoid", "done", ...
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class GpsFix:
     """One GPS fix as the receiver reports it."""
 
@@ -88,7 +90,7 @@ class GpsFix:
     sigma_m: float
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class CompassReading:
     """Compass heading as measured, ENU yaw (rad); the log also writes it as compass degrees."""
 
@@ -97,7 +99,7 @@ class CompassReading:
     gyro_radps: float
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class SonarReading:
     """One sonar ranging; range None when nothing echoed within max range."""
 

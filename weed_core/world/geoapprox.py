@@ -12,7 +12,7 @@ import numpy as np
 
 from weed_core.geo import LocalFrame
 
-_DEGREE = 3
+_DEGREE = 3  # to_geodetic spells out the powers up to this degree
 
 
 def _terms(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -44,8 +44,9 @@ class GeoApprox:
         if abs(u) > 1.0 or abs(v) > 1.0:
             return self.frame.to_geodetic(x_m, y_m)
         lat, lon = self._lat0, self._lon0
+        pu, pv = [1.0, u, u * u, u * u * u], [1.0, v, v * v, v * v * v]  # no float ** per term
         for (i, j), a, b in zip(self._powers, self._clat, self._clon, strict=True):
-            t = u**i * v**j
+            t = pu[i] * pv[j]
             lat += a * t
             lon += b * t
         return lat, lon
