@@ -105,12 +105,10 @@ def execute(task: str, run_id: str, slot: int, spec: dict[str, Any]) -> dict[str
 def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> dict[str, Any]:
     """Simulate ``spec["mission"]`` with ``spec["seed"]``, logging to ``spec["log_path"]``."""
     from weed_core.mission import Mission
-    from weed_core.robot import RobotConfig
     from weed_core.runlog import McapRecorder  # type: ignore[attr-defined]
     from weed_core.sim import run  # type: ignore[attr-defined]
 
     mission = Mission.model_validate(spec["mission"])
-    config = RobotConfig().with_overrides(mission.settings.robot)
     log_path = Path(spec["log_path"])
     log_path.parent.mkdir(parents=True, exist_ok=True)
     budget_s = mission.settings.time_budget_s
@@ -124,7 +122,8 @@ def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> 
 
     recorder = McapRecorder(log_path)
     params = inspect.signature(run).parameters
-    kwargs: dict[str, Any] = {"seed": int(spec["seed"]), "config": config, "recorder": recorder}
+    # run() applies the mission's robot overrides to the default config itself.
+    kwargs: dict[str, Any] = {"seed": int(spec["seed"]), "recorder": recorder}
     if "progress" in params:
         kwargs["progress"] = on_progress
     if "cancel" in params:
