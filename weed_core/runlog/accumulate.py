@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from weed_core.runlog import topics as tp
+from weed_core.runlog.rows import yaw_from_quaternions
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
@@ -35,6 +36,13 @@ class Columns:
         """Append one message."""
         self.t.append(t_ns)
         self.values.extend(row)
+
+    def extend(self, t_ns: list[int], rows: array[float]) -> None:
+        """Append messages: their times, and their rows one after the other."""
+        if len(rows) != len(t_ns) * self.width:
+            raise ValueError(f"{len(rows)} values for {len(t_ns)} rows of {self.width}")
+        self.t.extend(t_ns)
+        self.values.extend(rows)
 
 
 def sort_by_time(cols: Columns) -> tuple[F64, F64]:
@@ -71,8 +79,8 @@ def build_state(
     cols: dict[str, Columns], status_cols: Columns | None, modes: list[str]
 ) -> dict[str, Any]:
     """Assemble the state-sample fields of RunData from the columns of the state topics."""
-    t_ns, pose = sort_ns(cols[tp.POSE])
-    est = align(t_ns, cols.get(tp.POSE_ESTIMATE), 3)
+    t_ns, pose = sort_ns(cols[tp.POSE])  # x, y, then the orientation quaternion
+    est = align(t_ns, cols.get(tp.POSE_ESTIMATE), 6)
     mod = align(t_ns, cols.get(tp.MODULES), 6)
     wheels = align(t_ns, cols.get(tp.WHEELS), 10)
     drivers = align(t_ns, cols.get(tp.DRIVERS), 8)
@@ -92,10 +100,10 @@ def build_state(
         "t_s": t_ns.astype(np.float64) / 1e9,
         "x_m": pose[:, 0].copy(),
         "y_m": pose[:, 1].copy(),
-        "yaw_rad": pose[:, 2].copy(),
+        "yaw_rad": yaw_from_quaternions(pose[:, 2:6]),
         "est_x_m": est[:, 0].copy(),
         "est_y_m": est[:, 1].copy(),
-        "est_yaw_rad": est[:, 2].copy(),
+        "est_yaw_rad": yaw_from_quaternions(est[:, 2:6]),
         "module_angles_rad": mod[:, 0:3].copy(),
         "module_target_angles_rad": mod[:, 3:6].copy(),
         "wheel_speeds_mps": wheels[:, 0:6].copy(),

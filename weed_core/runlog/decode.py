@@ -18,9 +18,11 @@ from weed_core.runlog.mcap_records import ChannelInfo, SchemaInfo
 from weed_core.runlog.proto_wire import ProtoDecoder, WireError
 
 Decoder = Callable[[bytes], dict[str, Any]]
+BatchDecoder = Callable[[list[bytes]], list[dict[str, Any]]]
 
 
 _JSON = json.JSONDecoder().decode  # on str: skips json.loads' encoding detection
+_RAW = json.JSONDecoder().raw_decode  # (value, end); decode() adds whitespace and end checks
 
 
 def _json_decoder(path: str, channel: ChannelInfo) -> Decoder:
@@ -56,6 +58,39 @@ def _protobuf_decoder(path: str, channel: ChannelInfo, schema: SchemaInfo) -> De
     return decode
 
 
+def _json_batch_decoder(one: Decoder) -> BatchDecoder:
+    """Decode many JSON messages with ``raw_decode`` mapped over them, checked as a batch.
+
+    The same values as ``one`` on each message: a batch whose messages are all an object with
+    nothing around it takes the fast way; any other (whitespace, not an object, not JSON) is
+    decoded message by message by ``one``, which also raises its error.
+    """
+
+    def decode(payloads: list[bytes]) -> list[dict[str, Any]]:
+        try:
+            texts = list(map(bytes.decode, payloads))
+            values, ends = zip(*map(_RAW, texts), strict=True)
+        except (ValueError, RecursionError):  # not UTF-8, not JSON, too deep
+            return list(map(one, payloads))
+        if list(ends) != list(map(len, texts)) or set(map(type, values)) != {dict}:
+            return list(map(one, payloads))
+        return list(values)
+
+    return decode
+
+
+def batch_decoder_for(
+    path: str, channel: ChannelInfo, schema: SchemaInfo | None
+) -> BatchDecoder | None:
+    """Return a decoder of a list of messages of the channel (as ``decoder_for``, message-wise)."""
+    one = decoder_for(path, channel, schema)
+    if one is None:
+        return None
+    if channel.message_encoding == "json":
+        return _json_batch_decoder(one)
+    return lambda payloads: list(map(one, payloads))
+
+
 def decoder_for(path: str, channel: ChannelInfo, schema: SchemaInfo | None) -> Decoder | None:
     """Return a bytes -> dict decoder for the channel, or None for encodings we do not read."""
     if channel.message_encoding == "json":
@@ -73,6 +108,8 @@ def num(value: Any) -> float:
         return float(value)
     except (TypeError, ValueError):
         return math.nan
+    except OverflowError:  # an integer beyond float range (JSON integers have no limit)
+        return math.inf if value > 0 else -math.inf
 
 
 def nums(values: Any, n: int) -> list[float]:
@@ -83,14 +120,3 @@ def nums(values: Any, n: int) -> list[float]:
         return [math.nan] * n
     out = [num(v) for v in values[:n]]
     return out + [math.nan] * (n - len(out))
-
-
-def yaw_of(pose: Any) -> tuple[float, float, float]:
-    """Return (x, y, yaw) of a foxglove Pose dict; yaw CCW about +z, wrapped to (-pi, pi]."""
-    if not isinstance(pose, dict):
-        return math.nan, math.nan, math.nan
-    p = pose.get("position") or {}
-    q = pose.get("orientation") or {}
-    qx, qy, qz, qw = (num(q.get(k, 0.0)) for k in ("x", "y", "z", "w"))
-    yaw = math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))
-    return num(p.get("x")), num(p.get("y")), yaw

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import io
 import os
+import struct
 import zlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
@@ -48,6 +50,30 @@ from weed_core.runlog.mcap_records import (
 MAX_FILE_BYTES = 4 * 1024**3
 MAX_CHUNK_BYTES = 256 * 1024**2
 MAX_RECORD_BYTES = 256 * 1024**2  # anything outside chunks: attachments, summary, metadata
+_MSG_HEAD = 22  # channel id, sequence, log time, publish time
+# opcode, record length, then a message's channel id, sequence and log time (23 bytes)
+_RECORD_MSG = struct.Struct("<BQHIQ").unpack_from
+
+Window = tuple[int, int]  # log times lo <= t <= hi, ns
+Select = Callable[[ChannelInfo], "Window | None"]
+
+
+@dataclass
+class Group:
+    """The messages of one channel in one chunk that fall in its window, in file order."""
+
+    channel: ChannelInfo
+    times: list[int] = field(default_factory=list)
+    payloads: list[bytes] = field(default_factory=list)
+
+
+@dataclass
+class Batch:
+    """What one chunk holds for the caller: its groups, and its records for a file-order read."""
+
+    groups: list[Group]
+    records: bytes
+    offset: int
 
 
 class McapFile:
@@ -338,6 +364,8 @@ class McapFile:
             if end > n:
                 raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
             if op == OP_MESSAGE:
+                if length < _MSG_HEAD:
+                    raise CorruptLogError(self.path, offset, "a message record is too short")
                 cid, _seq, t_ns, _pub = MSG(data, pos + 9)
                 if cid in keep:
                     ch = keep[cid]
@@ -356,6 +384,97 @@ class McapFile:
                 c.channels.setdefault(info.id, info)
                 keep.pop(info.id, None)
             pos = end
+
+    def iter_batches(self, select: Select, lo: int, hi: int) -> Iterator[Batch]:
+        """Yield, chunk by chunk, the messages of the channels ``select`` gives a window to.
+
+        ``select(channel)`` returns the channel's window (lo, hi) in log time ns, or None for a
+        channel not wanted; ``lo``/``hi`` bound every window (a chunk outside them is not read,
+        nor is a chunk whose index says it holds no wanted channel in its window). The file
+        must hold its messages in chunks (``contents.loose_messages`` false).
+        """
+        c = self.contents
+        if c.loose_messages:
+            raise ValueError("iter_batches reads chunked files only")
+        windows: dict[int, Window | None] = {}
+
+        def window(cid: int) -> Window | None:
+            if cid in windows:
+                return windows[cid]
+            ch = c.channels.get(cid)
+            if ch is None:  # perhaps defined by a later record: ask again then
+                return None
+            w = windows[cid] = select(ch)
+            return w
+
+        for chunk in c.chunks:
+            if chunk.end_ns < lo or chunk.start_ns > hi:
+                continue
+            if c.indexed and chunk.channels is not None:
+                spans = [window(cid) for cid in chunk.channels]
+                if not any(w and chunk.end_ns >= w[0] and chunk.start_ns <= w[1] for w in spans):
+                    continue
+            data = self._chunk_records(chunk)
+            yield Batch(self._group_records(data, chunk.offset, window), data, chunk.offset)
+
+    def _group_records(
+        self, data: bytes, offset: int, window: Callable[[int], Window | None]
+    ) -> list[Group]:
+        """Sort the messages of decompressed chunk records into groups per wanted channel.
+
+        The hot loop of the reader: one ``struct`` call per record, two appends per message.
+        """
+        c = self.contents
+        groups: dict[int, Group] = {}
+        # channel id -> (lo, hi, append time, append payload), or None when not wanted
+        keep: dict[int, tuple[int, int, Callable[[int], None], Callable[[bytes], None]] | None]
+        keep = {}
+        pos, n = 0, len(data)
+        last = n - 23  # the last offset where a record header and a message header both fit
+        view = memoryview(data)
+        while pos + 9 <= n:
+            if pos <= last:
+                op, length, cid, _seq, t_ns = _RECORD_MSG(data, pos)
+            else:
+                op, length = OP_LEN(data, pos)
+            end = pos + 9 + length
+            if end > n:
+                raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
+            if op == OP_MESSAGE:
+                if length < _MSG_HEAD:
+                    raise CorruptLogError(self.path, offset, "a message record is too short")
+                try:
+                    k = keep[cid]
+                except KeyError:
+                    k = keep[cid] = self._keep(cid, groups, window)
+                if k is not None and k[0] <= t_ns <= k[1]:
+                    k[2](t_ns)
+                    k[3](data[pos + 31 : end])
+            elif op == OP_SCHEMA:
+                s = self._schema(Cursor(self.path, view[pos + 9 : end], offset))
+                c.schemas.setdefault(s.id, s)
+            elif op == OP_CHANNEL:
+                info = self._channel(Cursor(self.path, view[pos + 9 : end], offset))
+                c.channels.setdefault(info.id, info)
+                keep.pop(info.id, None)
+            pos = end
+        return list(groups.values())
+
+    def _keep(
+        self, cid: int, groups: dict[int, Group], window: Callable[[int], Window | None]
+    ) -> tuple[int, int, Callable[[int], None], Callable[[bytes], None]] | None:
+        ch = self.contents.channels.get(cid)
+        w = window(cid) if ch is not None else None
+        if ch is None or w is None:
+            return None
+        g = groups.get(cid)
+        if g is None:
+            g = groups[cid] = Group(ch)
+        return w[0], w[1], g.times.append, g.payloads.append
+
+    def batch_messages(self, batch: Batch) -> Iterator[tuple[ChannelInfo, int, bytes]]:
+        """Yield every message of a batch's chunk in file order (all channels, any time)."""
+        yield from self._iter_records(batch.records, batch.offset, None, -1, 2**64)
 
     def _iter_linear(
         self, topics: set[str] | None, lo: int, hi: int

@@ -1,28 +1,35 @@
 """read_run: an MCAP run log -> :class:`RunData`, streaming, with time-window reads.
 
-Messages are decoded one at a time into compact ``array`` columns (no list of message objects),
-so memory is the size of the resulting arrays. A time window decompresses only the chunks whose
-index overlaps it. Logs that hold only GPS fixes (and perhaps a compass) become a track in the
-local frame; see :mod:`weed_core.runlog.gps_only`.
+One pass over the chunks: each chunk is decompressed, its wanted messages are sorted by channel
+(:meth:`McapFile.iter_batches`), and each channel's messages are decoded and turned into rows
+together (:mod:`weed_core.runlog.rows`), then appended to compact ``array`` columns. Memory is
+that of the resulting arrays plus one chunk. A time window decompresses only the chunks whose
+index overlaps it. The message-by-message path (``_read(..., batched=False)``) gives the same
+RunData; it reads files whose messages lie outside chunks, and the tests compare the two. Logs
+that hold only GPS fixes (and perhaps a compass) become a track in the local frame; see
+:mod:`weed_core.runlog.gps_only`.
 """
 
 from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from weed_core.runlog import rows
 from weed_core.runlog import topics as tp
 from weed_core.runlog.accumulate import Columns, build_state, sort_by_time
 from weed_core.runlog.data import RunData, RunInfo
-from weed_core.runlog.decode import Decoder, decoder_for, num, nums, yaw_of
+from weed_core.runlog.decode import BatchDecoder, Decoder, batch_decoder_for, decoder_for, num
 from weed_core.runlog.errors import EmptyLogError, RunLogError
 from weed_core.runlog.gps_only import gps_track
-from weed_core.runlog.mcap_read import MAX_FILE_BYTES, McapFile
+from weed_core.runlog.mcap_read import MAX_FILE_BYTES, Batch, Group, McapFile, Window
 from weed_core.runlog.mcap_records import ChannelInfo
+from weed_core.runlog.rows import RowFn, RowsFn
 
 _NS = 1e9
 _READ_TOPICS = frozenset(
@@ -39,6 +46,7 @@ _READ_TOPICS = frozenset(
         tp.EVENTS,
     }
 )
+ALL_TOPICS = _READ_TOPICS | {tp.GPS}  # what ``topics`` may name; GPS: any LocationFix channel
 
 
 def _json_attachment(f: McapFile, name: str) -> dict[str, Any] | None:
@@ -95,14 +103,34 @@ def _is_gps(channel: ChannelInfo, schema_name: str | None) -> bool:
     return schema_name is None and channel.message_encoding == "json" and channel.schema_id == 0
 
 
+class _Topic(NamedTuple):
+    """How a topic of plain float rows is read: row width, one message, a batch."""
+
+    width: int
+    row: RowFn
+    rows: RowsFn
+
+
+_ROWS = {
+    tp.POSE: _Topic(6, rows.pose_row, rows.pose_rows),
+    tp.POSE_ESTIMATE: _Topic(6, rows.pose_row, rows.pose_rows),
+    tp.MODULES: _Topic(6, rows.modules_row, rows.modules_rows),
+    tp.WHEELS: _Topic(10, rows.wheels_row, rows.wheels_rows),
+    tp.DRIVERS: _Topic(8, rows.drivers_row, rows.drivers_rows),
+    tp.COMPASS: _Topic(2, rows.compass_row, rows.compass_rows),
+    tp.SONAR: _Topic(3, rows.sonar_row, rows.sonar_rows),
+}
+
+
 class _Reader:
     """Dispatch decoded messages of one file into columns."""
 
-    def __init__(self, f: McapFile, t0_ns: int) -> None:
-        self.f, self.t0 = f, t0_ns
+    def __init__(self, f: McapFile, t0_ns: int, topics: frozenset[str] = ALL_TOPICS) -> None:
+        self.f, self.t0, self.topics = f, t0_ns, topics
         self.cols: dict[str, Columns] = {}
         self.gps: dict[int, Columns] = {}
         self.decoders: dict[int, Decoder | None] = {}
+        self.batch_decoders: dict[int, BatchDecoder | None] = {}
         self.frame_scan_id: list[str | None] = []
         self.frame_targets: list[tuple[str, ...]] = []
         self.events: list[dict[str, Any]] = []
@@ -115,11 +143,23 @@ class _Reader:
             c = self.cols[name] = Columns(width)
         return c
 
+    def gps_cols(self, ch: ChannelInfo) -> Columns:
+        c = self.gps.get(ch.id)
+        if c is None:
+            c = self.gps[ch.id] = Columns(4)
+        return c
+
     def decoder(self, ch: ChannelInfo) -> Decoder | None:
         if ch.id not in self.decoders:
             schema = self.f.contents.schemas.get(ch.schema_id)
             self.decoders[ch.id] = decoder_for(self.f.path, ch, schema)
         return self.decoders[ch.id]
+
+    def batch_decoder(self, ch: ChannelInfo) -> BatchDecoder | None:
+        if ch.id not in self.batch_decoders:
+            schema = self.f.contents.schemas.get(ch.schema_id)
+            self.batch_decoders[ch.id] = batch_decoder_for(self.f.path, ch, schema)
+        return self.batch_decoders[ch.id]
 
     def schema_name(self, ch: ChannelInfo) -> str | None:
         s = self.f.contents.schemas.get(ch.schema_id)
@@ -129,71 +169,70 @@ class _Reader:
         """Tell whether a channel feeds RunData (so /tf and foreign topics are not decoded)."""
         w = self.relevant.get(ch.id)
         if w is None:
-            w = self.relevant[ch.id] = ch.topic in _READ_TOPICS or _is_gps(ch, self.schema_name(ch))
+            if ch.topic in _READ_TOPICS:
+                w = ch.topic in self.topics
+            else:
+                w = tp.GPS in self.topics and _is_gps(ch, self.schema_name(ch))
+            self.relevant[ch.id] = w
         return w
 
     def add(self, ch: ChannelInfo, t_ns: int, data: bytes) -> None:
+        """Add one message."""
         if not self.wanted(ch):
             return
         dec = self.decoder(ch)
+        if dec is not None:
+            self._add_decoded(ch, t_ns - self.t0, dec(data))
+
+    def add_group(self, g: Group) -> None:
+        """Add a chunk's messages of one channel: the same columns as :meth:`add` on each."""
+        ch = g.channel
+        dec = self.batch_decoder(ch)
         if dec is None:
             return
-        m = dec(data)
+        ms = dec(g.payloads)
+        t0 = self.t0
+        times = [t - t0 for t in g.times] if t0 else g.times
+        spec = _ROWS.get(ch.topic)
+        if spec is not None:
+            cols = self.col(ch.topic, spec.width)
+            values = spec.rows(ms)
+            if values is not None:
+                cols.extend(times, values)
+                return
+        elif ch.topic not in _READ_TOPICS and _is_gps(ch, self.schema_name(ch)):
+            values = rows.fix_rows(ms)
+            if values is not None:
+                self.gps_cols(ch).extend(times, values)
+                return
+        for t, m in zip(times, ms, strict=True):  # irregular messages, and the rare topics
+            self._add_decoded(ch, t, m)
+
+    def _add_decoded(self, ch: ChannelInfo, t: int, m: dict[str, Any]) -> None:
         topic = ch.topic
-        t = t_ns - self.t0
-        if topic in (tp.POSE, tp.POSE_ESTIMATE):
-            self.col(topic, 3).add(t, yaw_of(m.get("pose")))
-        elif topic == tp.MODULES:
-            self.col(topic, 6).add(
-                t, nums(m.get("angles_rad"), 3) + nums(m.get("target_angles_rad"), 3)
-            )
-        elif topic == tp.WHEELS:
-            row = nums(m.get("speeds_mps"), 6)
-            row += [num(m.get(k)) for k in ("vx_mps", "vy_mps", "w_radps", "slip_mps")]
-            self.col(topic, 10).add(t, row)
-        elif topic == tp.DRIVERS:
-            row = nums(m.get("temps_c"), 6)
-            self.col(topic, 8).add(
-                t, [*row, num(m.get("derate_factor")), num(m.get("speed_scale_k"))]
-            )
+        spec = _ROWS.get(topic)
+        if spec is not None:
+            self.col(topic, spec.width).add(t, spec.row(m))
         elif topic == tp.STATUS:
             self.col(topic, 1).add(t, [num(m.get("route_index"))])
             self.modes.append(str(m.get("mode", "")))
-        elif topic == tp.COMPASS:
-            self.col(topic, 2).add(t, [num(m.get("yaw_rad")), num(m.get("gyro_radps"))])
-        elif topic == tp.SONAR:
-            row = [num(m.get("index")), num(m.get("bearing_body_rad")), num(m.get("range_m"))]
-            self.col(topic, 3).add(t, row)
         elif topic == tp.CAMERA:
-            pose = m.get("pose") or {}
+            pose = m.get("pose")
+            pose = pose if isinstance(pose, dict) else {}
             row = [num(pose.get(k)) for k in ("x_m", "y_m", "yaw_rad")]
             self.col(topic, 5).add(t, [*row, num(m.get("hfov_rad")), num(m.get("range_m"))])
             scan = m.get("scan_id")
             self.frame_scan_id.append(scan if isinstance(scan, str) else None)
-            self.frame_targets.append(tuple(str(x) for x in m.get("targets") or ()))
+            targets = m.get("targets")
+            self.frame_targets.append(
+                tuple(str(x) for x in targets) if isinstance(targets, list) else ()
+            )
         elif topic == tp.EVENTS:
             self.events.append(event_dict(t / _NS, m))
-        elif _is_gps(ch, self.schema_name(ch)) and "latitude" in m and "longitude" in m:
-            cols = self.gps.get(ch.id)
-            if cols is None:
-                cols = self.gps[ch.id] = Columns(4)
-            cols.add(t, _fix_row(m))
-
-
-_COV_TYPES = {"UNKNOWN": 0, "APPROXIMATED": 1, "DIAGONAL_KNOWN": 2, "KNOWN": 3}
-
-
-def _fix_row(m: dict[str, Any]) -> list[float]:
-    """Return [lat, lon, sigma_m, heading_rad] of a LocationFix dict (NaN where unknown)."""
-    kind = m.get("position_covariance_type", 0)
-    kind_n = _COV_TYPES.get(kind, 0) if isinstance(kind, str) else num(kind)
-    cov = m.get("position_covariance")
-    sigma = math.nan
-    if kind_n > 0 and isinstance(cov, list) and cov:
-        var = num(cov[0])
-        sigma = math.sqrt(var) if var >= 0 else math.nan
-    heading = num(m.get("heading")) if "heading" in m else math.nan
-    return [num(m["latitude"]), num(m["longitude"]), sigma, heading]
+        elif _is_gps(ch, self.schema_name(ch)):
+            fix = rows.fix_row(m)
+            if fix is not None:
+                self.gps_cols(ch).add(t, fix)
 
 
 def event_dict(t_s: float, m: dict[str, Any]) -> dict[str, Any]:
@@ -229,34 +268,108 @@ def read_run(
     start_s: float | None = None,
     end_s: float | None = None,
     *,
+    topics: Iterable[str] | None = None,
     max_bytes: int = MAX_FILE_BYTES,
 ) -> RunData:
     """Read a run log into arrays, optionally only the samples with ``start_s <= t_s <= end_s``.
 
     Times are seconds since mission start (for a log without our ``weed.run`` record: since its
-    first message). Raises :class:`~weed_core.runlog.errors.RunLogError` for anything unreadable.
+    first message). ``topics`` (default: all of :data:`ALL_TOPICS`) reads only those topics;
+    the fields of the others come back as from a log without them (NaN, -1 or empty). The pose,
+    the time base of the state arrays, is always read, and so are the GPS fixes and compass of
+    a log that may hold no pose (they are its track). Raises
+    :class:`~weed_core.runlog.errors.RunLogError` for anything unreadable, ValueError for a
+    topic it does not read.
     """
+    return _read(path, start_s, end_s, topics=topics, max_bytes=max_bytes)
+
+
+def _read(
+    path: str | Path,
+    start_s: float | None = None,
+    end_s: float | None = None,
+    *,
+    topics: Iterable[str] | None = None,
+    max_bytes: int = MAX_FILE_BYTES,
+    batched: bool = True,
+) -> RunData:
+    """Read as :func:`read_run` does; ``batched=False`` decodes message by message."""
     if start_s is not None and end_s is not None and end_s < start_s:
         raise ValueError(f"end_s ({end_s}) is before start_s ({start_s})")
+    asked = ALL_TOPICS if topics is None else frozenset(topics)
+    if not asked <= ALL_TOPICS:
+        unknown = ", ".join(sorted(asked - ALL_TOPICS))
+        raise ValueError(f"read_run reads no topic {unknown} (it reads {sorted(ALL_TOPICS)})")
     with McapFile(path, max_bytes=max_bytes) as f:
         info, t0 = run_info(f)
         lo, hi = _window(t0, start_s, end_s)
-        r = _Reader(f, t0)
-        topics: set[str] | None = None
-        if f.contents.indexed:  # the channels are known: leave chunks of other topics unread
-            topics = {ch.topic for ch in f.contents.channels.values() if r.wanted(ch)}
-            topics.discard(tp.STATUS)
-        for ch, t_ns, data in f.iter_messages(topics, lo, hi):
-            if ch.topic != tp.STATUS:
-                r.add(ch, t_ns, data)
-        # the status is written on change and repeated in each chunk: read it from a little
-        # before the window to know its value at the window's start
-        for ch, t_ns, data in f.iter_messages({tp.STATUS}, _status_from(f, lo), hi):
-            if ch.topic == tp.STATUS:
-                r.add(ch, t_ns, data)
+        wanted = asked | {tp.POSE}
+        if not _holds_poses(f):
+            wanted |= {tp.GPS, tp.COMPASS}
+        r = _Reader(f, t0, wanted)
+        if batched and not f.contents.loose_messages:
+            _read_batches(f, r, lo, hi)
+        else:
+            _read_messages(f, r, lo, hi)
         if info is None:
-            info = _origin_from_gps(f, r, t0)
+            info = _origin_from_gps(f, t0)
         return _assemble(f.path, r, info)
+
+
+def _holds_poses(f: McapFile) -> bool:
+    """Tell whether the file's index says it holds ``/robot/pose`` messages."""
+    c = f.contents
+    if not c.indexed or c.message_counts is None:
+        return False  # unknown: a crashed log, or no statistics
+    return any(
+        ch.topic == tp.POSE and c.message_counts.get(cid, 0) > 0 for cid, ch in c.channels.items()
+    )
+
+
+def _read_batches(f: McapFile, r: _Reader, lo: int | None, hi: int | None) -> None:
+    """Read the wanted messages chunk by chunk, a channel's messages of a chunk at once."""
+    lo_, hi_ = -1 if lo is None else lo, 2**64 if hi is None else hi
+    # the status is written on change and repeated in each chunk: read it from a little
+    # before the window to know its value at the window's start
+    status_from = _status_from(f, lo)
+    status_lo = -1 if status_from is None else status_from
+
+    def select(ch: ChannelInfo) -> Window | None:
+        if not r.wanted(ch):
+            return None
+        return (status_lo, hi_) if ch.topic == tp.STATUS else (lo_, hi_)
+
+    for batch in f.iter_batches(select, min(lo_, status_lo), hi_):
+        topics = [g.channel.topic for g in batch.groups]
+        if len(set(topics)) == len(topics):
+            for g in batch.groups:
+                r.add_group(g)
+        else:
+            _add_in_file_order(f, r, batch, select)
+
+
+def _add_in_file_order(
+    f: McapFile, r: _Reader, batch: Batch, window: Callable[[ChannelInfo], Window | None]
+) -> None:
+    """Add a chunk message by message: two channels share a topic, so file order matters."""
+    for ch, t_ns, data in f.batch_messages(batch):
+        w = window(ch)
+        if w is not None and w[0] <= t_ns <= w[1]:
+            r.add(ch, t_ns, data)
+
+
+def _read_messages(f: McapFile, r: _Reader, lo: int | None, hi: int | None) -> None:
+    """Read the wanted messages one by one (the reference for :func:`_read_batches`)."""
+    topics: set[str] | None = None
+    if f.contents.indexed:  # the channels are known: leave chunks of other topics unread
+        topics = {ch.topic for ch in f.contents.channels.values() if r.wanted(ch)}
+        topics.discard(tp.STATUS)
+    for ch, t_ns, data in f.iter_messages(topics, lo, hi):
+        if ch.topic != tp.STATUS:
+            r.add(ch, t_ns, data)
+    for ch, t_ns, data in f.iter_messages({tp.STATUS}, _status_from(f, lo), hi):
+        if ch.topic == tp.STATUS:
+            r.add(ch, t_ns, data)
 
 
 def _status_from(f: McapFile, lo: int | None) -> int | None:
@@ -274,7 +387,7 @@ def _status_from(f: McapFile, lo: int | None) -> int | None:
     return sorted(starts)[-2] if len(starts) >= 2 else None
 
 
-def _origin_from_gps(f: McapFile, r: _Reader, t0: int) -> RunInfo:
+def _origin_from_gps(f: McapFile, t0: int) -> RunInfo:
     """Take the first fix of the whole file as origin (the same whatever the window)."""
     probe = _Reader(f, t0)
     for ch, t_ns, data in f.iter_messages(None, None, None):
@@ -306,7 +419,7 @@ def _assemble(path: str, r: _Reader, info: RunInfo) -> RunData:
 
     frame = LocalFrame(info.origin_lat, info.origin_lon)
     gx, gy = frame.to_local_array(gv[:, 0], gv[:, 1])
-    pose = r.col(tp.POSE, 3)
+    pose = r.col(tp.POSE, 6)
     if len(pose.t):
         state = build_state(r.cols, r.cols.get(tp.STATUS), r.modes)
     elif len(gps_t):
