@@ -15,6 +15,7 @@ Pose rows keep the quaternion (x, y, qx, qy, qz, qw); yaw is computed from whole
 from __future__ import annotations
 
 import math
+import struct
 from array import array
 from collections.abc import Callable
 from operator import itemgetter
@@ -54,10 +55,12 @@ def _array(values: list[Any]) -> Floats | None:
     v = _floats(values)
     if v is None:
         return None
-    try:
-        return array("d", v)
-    except OverflowError:  # an integer beyond float range: the row function decides
+    out = array("d")
+    try:  # struct converts about twice as fast as array("d", v), which parses each item
+        out.frombytes(struct.pack(f"{len(v)}d", *v))
+    except struct.error:  # an integer beyond float range: the row function decides
         return None
+    return out
 
 
 # --- one message ------------------------------------------------------------------------------
