@@ -3,9 +3,9 @@
 Builds a one-hour synthetic run (36,000 state samples at 10 Hz, a few thousand camera frames),
 then measures
 
-- load: log -> RunData (MCAP through ``weed_core.runlog.read_run`` when it exists, else the
-  in-memory recorder), -> prepared replay geometry, -> a connected client's complete scene
-  (geometry sent over a real websocket). Target: under 2 s.
+- load: log -> RunData (MCAP through the replay's ``load_run_file``, which reads only the topics
+  the replay shows; the read of all topics is printed too), -> prepared replay geometry, -> a
+  connected client's complete scene (geometry sent over a real websocket). Target: under 2 s.
 - scrub: N slider jumps to random times through the server-side API (``ClientView.seek``,
   which is what the slider callback calls), each flushed to the websocket. Target: 30/s or more.
   Then the rate at which those pose updates actually reach a websocket client.
@@ -54,9 +54,16 @@ def _load(tmp: Path) -> tuple[RunData, float, str]:
     close = getattr(writer, "close", None)
     if callable(close):
         close()
+    from app.replay.service import load_run_file
+
     t = time.perf_counter()
-    data = read_run(path)
-    return data, time.perf_counter() - t, f"read_run({path.name}, {path.stat().st_size} B)"
+    data = load_run_file(path)  # what the replay does: read_run of the topics it shows
+    t_read = time.perf_counter() - t
+    t = time.perf_counter()
+    read_run(path)
+    t_all = time.perf_counter() - t
+    how = f"load_run_file({path.name}, {path.stat().st_size} B); all topics {t_all:.3f} s"
+    return data, t_read, how
 
 
 def main() -> None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import gc
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from weed_core.runlog import McapRecorder, read_run
+from weed_core.runlog import topics as tp
 from weed_core.runlog.synthetic import synthetic_run
 from weed_core.sim.recorder import MemoryRecorder
 
@@ -136,10 +138,25 @@ def main() -> None:
             )
             print(f"  size {size / 1e6 / args.hours:.2f} MB per simulated hour")
 
-        t0 = time.process_time()
-        run = read_run(path)
-        full = time.process_time() - t0
-        print(f"read_run full: {full:.2f} s for {len(run.t_s)} states")
+        full = []
+        for _ in range(args.repeat):
+            t0 = time.process_time()
+            run = read_run(path)
+            full.append(time.process_time() - t0)
+        print(
+            f"read_run full: {min(full):.2f} s for {len(run.t_s)} states "
+            f"(best of {args.repeat}, median {statistics.median(full):.2f} s)"
+        )
+        replay = {tp.POSE, tp.MODULES, tp.STATUS, tp.CAMERA, tp.EVENTS}
+        some = []
+        for _ in range(args.repeat):
+            t0 = time.process_time()
+            read_run(path, topics=replay)
+            some.append(time.process_time() - t0)
+        print(
+            f"read_run, the replay's five topics: {min(some):.2f} s "
+            f"(best of {args.repeat}, median {statistics.median(some):.2f} s)"
+        )
         mid = sim_s / 2
         times = []
         for _ in range(5):

@@ -27,7 +27,7 @@ from runlog_util import write_synthetic
 from weed_core.runlog import CorruptLogError, EmptyLogError, RunData, RunLogError, read_run
 from weed_core.runlog import topics as tp
 from weed_core.runlog.mcap_records import MAGIC
-from weed_core.runlog.reader import ALL_TOPICS, _read
+from weed_core.runlog.reader import RUN_TOPICS, _read
 
 REPLAY_TOPICS = {tp.POSE, tp.MODULES, tp.STATUS, tp.CAMERA, tp.EVENTS}
 
@@ -242,7 +242,7 @@ def test_topics_read_only_those_fields_and_the_rest_is_empty(tmp_path: Path) -> 
     assert np.array_equal(only_pose.x_m, full.x_m) and (only_pose.route_index == -1).all()
     with_gps = _both(path, 5.0, 10.0, topics={tp.GPS, tp.COMPASS})
     assert len(with_gps.gps_t_s) == 21 and len(with_gps.compass_t_s) == 51
-    assert_identical(_both(path, topics=ALL_TOPICS), full)
+    assert_identical(_both(path, topics=RUN_TOPICS), full)
 
 
 def test_an_unknown_topic_is_refused(tmp_path: Path) -> None:

@@ -9,11 +9,12 @@ from weed_core.runlog.errors import (
     RunLogError,
 )
 from weed_core.runlog.overview import iter_events, summarize_log
-from weed_core.runlog.reader import read_run
+from weed_core.runlog.reader import RUN_TOPICS, read_run
 from weed_core.runlog.track import track_geojson
 from weed_core.runlog.writer import McapRecorder
 
 __all__ = [
+    "RUN_TOPICS",
     "CorruptLogError",
     "EmptyLogError",
     "LogTooLargeError",

@@ -46,7 +46,7 @@ _READ_TOPICS = frozenset(
         tp.EVENTS,
     }
 )
-ALL_TOPICS = _READ_TOPICS | {tp.GPS}  # what ``topics`` may name; GPS: any LocationFix channel
+RUN_TOPICS = _READ_TOPICS | {tp.GPS}  # what read_run's ``topics`` may name (GPS: every GPS channel)
 
 
 def _json_attachment(f: McapFile, name: str) -> dict[str, Any] | None:
@@ -125,7 +125,7 @@ _ROWS = {
 class _Reader:
     """Dispatch decoded messages of one file into columns."""
 
-    def __init__(self, f: McapFile, t0_ns: int, topics: frozenset[str] = ALL_TOPICS) -> None:
+    def __init__(self, f: McapFile, t0_ns: int, topics: frozenset[str] = RUN_TOPICS) -> None:
         self.f, self.t0, self.topics = f, t0_ns, topics
         self.cols: dict[str, Columns] = {}
         self.gps: dict[int, Columns] = {}
@@ -274,7 +274,7 @@ def read_run(
     """Read a run log into arrays, optionally only the samples with ``start_s <= t_s <= end_s``.
 
     Times are seconds since mission start (for a log without our ``weed.run`` record: since its
-    first message). ``topics`` (default: all of :data:`ALL_TOPICS`) reads only those topics;
+    first message). ``topics`` (default: all of :data:`RUN_TOPICS`) reads only those topics;
     the fields of the others come back as from a log without them (NaN, -1 or empty). The pose,
     the time base of the state arrays, is always read, and so are the GPS fixes and compass of
     a log that may hold no pose (they are its track). Raises
@@ -296,10 +296,10 @@ def _read(
     """Read as :func:`read_run` does; ``batched=False`` decodes message by message."""
     if start_s is not None and end_s is not None and end_s < start_s:
         raise ValueError(f"end_s ({end_s}) is before start_s ({start_s})")
-    asked = ALL_TOPICS if topics is None else frozenset(topics)
-    if not asked <= ALL_TOPICS:
-        unknown = ", ".join(sorted(asked - ALL_TOPICS))
-        raise ValueError(f"read_run reads no topic {unknown} (it reads {sorted(ALL_TOPICS)})")
+    asked = RUN_TOPICS if topics is None else frozenset(topics)
+    if not asked <= RUN_TOPICS:
+        unknown = ", ".join(sorted(asked - RUN_TOPICS))
+        raise ValueError(f"read_run reads no topic {unknown} (it reads {sorted(RUN_TOPICS)})")
     with McapFile(path, max_bytes=max_bytes) as f:
         info, t0 = run_info(f)
         lo, hi = _window(t0, start_s, end_s)
