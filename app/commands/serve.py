@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +23,7 @@ def run(args: argparse.Namespace) -> int:
     """Start the server; returns when it stops."""
     import uvicorn
 
+    from app.accesslog import log_config
     from app.main import create_app
     from app.settings import Settings
 
@@ -35,6 +37,9 @@ def run(args: argparse.Namespace) -> int:
     if args.workers is not None:
         overrides["workers"] = args.workers
     settings = Settings(**overrides)
+    # No log format of the service prints the thread or process; finding them out for every
+    # record (a getpid system call among them) was a tenth of a cached read's CPU time.
+    logging.logThreads = logging.logProcesses = logging.logMultiprocessing = False
     app = create_app(settings)
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
     # Open progress streams would otherwise hold a stop until their runs end.
@@ -43,6 +48,7 @@ def run(args: argparse.Namespace) -> int:
         host=settings.host,
         port=settings.port,
         log_level=args.log_level,
+        log_config=log_config(),
         timeout_graceful_shutdown=3,
     )
     return 0
