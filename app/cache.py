@@ -1,24 +1,53 @@
 """Serialized responses kept in memory, so hot reads skip validation, checks and JSON encoding.
 
 A mission revision never changes once saved, so a response keyed by (mission id, revision) is
-valid for as long as the revision exists; the mission list is keyed by the store's write
-generation. Thread-safe: sync endpoints fill it from the thread pool.
+valid for as long as the revision exists. What is *current* (which revision a mission is at,
+and the mission list) changes with every write, so those entries are keyed by the store's write
+generation (:attr:`app.store.Store.generation`, bumped by every mission write before the write's
+response is sent): an entry filled under generation g is used only while the store is still at
+g. Fill an entry only from a read that took the generation *before* reading the database; then
+an entry can be older than its generation (refilled at the next read) but never hold a state
+older than the writes its generation counts.
+
+Thread-safe: sync endpoints fill it from the thread pool.
 """
 
 from __future__ import annotations
 
 import threading
 from collections import OrderedDict
+from typing import NamedTuple
+
+
+class Current(NamedTuple):
+    """A mission's current revision and its response, ready to send."""
+
+    revision: int
+    body: bytes
+    headers: list[tuple[bytes, bytes]]
+    """The ASGI response headers: ETag, Content-Length, Content-Type."""
+
+
+def json_headers(body: bytes, etag: str | None = None) -> list[tuple[bytes, bytes]]:
+    """The ASGI headers of a JSON response (the ones Starlette's ``Response`` would send)."""
+    headers = [(b"etag", etag.encode())] if etag is not None else []
+    headers += [(b"content-length", str(len(body)).encode()), (b"content-type", JSON)]
+    return headers
+
+
+JSON = b"application/json"
 
 
 class ResponseCache:
-    """An LRU of response bodies keyed by (mission id, revision), plus the mission list."""
+    """An LRU of response bodies keyed by (mission id, revision), plus what is current."""
 
     def __init__(self, size: int = 256) -> None:
         self.size = size
         self._lock = threading.Lock()
         self._items: OrderedDict[tuple[str, int], bytes] = OrderedDict()
-        self._list: tuple[int, bytes] | None = None
+        self._list: tuple[int, bytes, list[tuple[bytes, bytes]]] | None = None
+        self._current: dict[str, Current] = {}
+        self._current_generation = -1
 
     def get(self, ident: str, revision: int) -> bytes | None:
         """The cached body of one revision's response, or None."""
@@ -41,16 +70,42 @@ class ResponseCache:
         with self._lock:
             for key in [k for k in self._items if k[0] == ident]:
                 del self._items[key]
+            self._current.pop(ident, None)
+
+    def get_current(self, ident: str, generation: int) -> Current | None:
+        """The mission's current response as of the store's write ``generation``, or None."""
+        with self._lock:
+            if self._current_generation != generation:
+                return None
+            return self._current.get(ident)
+
+    def put_current(self, ident: str, generation: int, current: Current) -> None:
+        """Keep a mission's current response, read from the store at ``generation``."""
+        with self._lock:
+            if generation > self._current_generation:
+                # A write happened: every mission's current entry may be stale.
+                self._current = {}
+                self._current_generation = generation
+            if generation == self._current_generation:
+                self._current[ident] = current
+                while len(self._current) > self.size:
+                    del self._current[next(iter(self._current))]
 
     def get_list(self, generation: int) -> bytes | None:
         """The mission list as of the store's write ``generation``, or None."""
+        entry = self.get_list_headers(generation)
+        return None if entry is None else entry[0]
+
+    def get_list_headers(self, generation: int) -> tuple[bytes, list[tuple[bytes, bytes]]] | None:
+        """The mission list and its ASGI headers as of ``generation``, or None."""
         with self._lock:
-            if self._list is not None and self._list[0] == generation:
-                return self._list[1]
-            return None
+            entry = self._list
+        if entry is not None and entry[0] == generation:
+            return entry[1], entry[2]
+        return None
 
     def put_list(self, generation: int, body: bytes) -> None:
         """Keep the mission list of one write generation."""
         with self._lock:
             if self._list is None or self._list[0] <= generation:
-                self._list = (generation, body)
+                self._list = (generation, body, json_headers(body))

@@ -14,6 +14,7 @@ from app import runfiles
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
+from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.routers import health, missions, replay, runs, static
@@ -73,6 +74,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.cache = ResponseCache()
     install_handlers(app)
+    # Inside the body limit (a GET declaring a huge body is refused first, as before).
+    app.add_middleware(HotReads, state=app.state)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)
     app.include_router(missions.router)

@@ -11,7 +11,7 @@ from fastapi import APIRouter, Body, Header, Query, Request, Response
 from pydantic import ValidationError
 
 from app import missionio, runfiles
-from app.cache import ResponseCache
+from app.cache import Current, ResponseCache, json_headers
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import MISSION_BODY, ApiError, not_found
 from app.schemas import MissionOut, MissionSummary
@@ -195,14 +195,18 @@ async def import_mission(
 async def get_mission(mission_id: str, request: Request) -> Response:
     """The current revision with its checks and estimate."""
     store, cache = await get_store(request), await get_cache(request)  # hot path: app.deps
+    # Taken before the database is read, so the entry below is never older than it says.
+    generation = store.generation
     revision = _current(store, mission_id)
     body = cache.get(mission_id, revision)
-    if body is not None:
-        return Response(
-            body, media_type="application/json", headers={"ETag": etag(mission_id, revision)}
-        )
-    row = await asyncio.to_thread(_get_row, store, mission_id)
-    return json_response(await asyncio.to_thread(payload_bytes, cache, row), row)
+    if body is None:
+        row = await asyncio.to_thread(_get_row, store, mission_id)
+        revision = row.revision
+        body = await asyncio.to_thread(payload_bytes, cache, row)
+    tag = etag(mission_id, revision)
+    # app.hotreads answers the next GETs of this revision from here until the next write.
+    cache.put_current(mission_id, generation, Current(revision, body, json_headers(body, tag)))
+    return Response(body, media_type="application/json", headers={"ETag": tag})
 
 
 @router.put("/{mission_id}", openapi_extra=MISSION_BODY, response_model=MissionOut)

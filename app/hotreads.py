@@ -1,0 +1,77 @@
+"""The three reads every open browser tab polls, answered from memory ahead of the router.
+
+``GET /api/health``, ``GET /api/missions`` and ``GET /api/missions/{id}`` cost 90-140 us of
+CPU each through FastAPI's routing, request and response objects even when the body is a
+cached byte string (bench/bench_api.py); the rest of the server's work per request is about
+25 us. This middleware sends the cached bytes itself when the cache has an entry for the
+store's current write generation (:mod:`app.cache`), with the same status, headers and body
+the routes send. Everything else, a cache miss included, goes on to the routes, which fill
+the cache: the routes stay the one definition of these responses (and of the OpenAPI schema).
+"""
+
+from __future__ import annotations
+
+import json
+
+from starlette.datastructures import State
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+from app.cache import json_headers
+from weed_core import __version__
+
+MISSIONS = "/api/missions"
+MISSION_PREFIX = "/api/missions/"
+HEALTH = "/api/health"
+
+
+def health_body(running: int, queued: int) -> bytes:
+    """The body of ``GET /api/health``, as FastAPI's JSONResponse would encode it."""
+    payload = {"status": "ok", "version": __version__, "runs_running": running, "queue": queued}
+    return json.dumps(payload, ensure_ascii=False, separators=(",", ":")).encode()
+
+
+class HotReads:
+    """Answer the hot GETs from the response cache; pass everything else on."""
+
+    def __init__(self, app: ASGIApp, state: State) -> None:
+        self.app = app
+        self.state = state
+        self._health: dict[tuple[int, int], tuple[bytes, list[tuple[bytes, bytes]]]] = {}
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["method"] == "GET" and not scope.get("root_path"):
+            answer = self._answer(scope["path"])
+            if answer is not None:
+                body, headers = answer
+                await send({"type": "http.response.start", "status": 200, "headers": headers})
+                await send({"type": "http.response.body", "body": body})
+                return
+        await self.app(scope, receive, send)
+
+    def _answer(self, path: str) -> tuple[bytes, list[tuple[bytes, bytes]]] | None:
+        """The body and headers for ``path`` if they are in memory, else None."""
+        state = self.state
+        if path == HEALTH:
+            jobs = getattr(state, "jobs", None)
+            if jobs is None:  # not started yet (or stopping): the route says why
+                return None
+            key = (jobs.running, jobs.queued)
+            answer = self._health.get(key)
+            if answer is None:
+                if len(self._health) > 64:
+                    self._health.clear()
+                body = health_body(*key)
+                answer = self._health[key] = (body, json_headers(body))
+            return answer
+        if not path.startswith(MISSIONS):
+            return None
+        store = getattr(state, "store", None)
+        if store is None:
+            return None
+        if path == MISSIONS:
+            return state.cache.get_list_headers(store.generation)  # type: ignore[no-any-return]
+        ident = path[len(MISSION_PREFIX) :]
+        if not path.startswith(MISSION_PREFIX) or not ident or "/" in ident:
+            return None
+        current = state.cache.get_current(ident, store.generation)
+        return None if current is None else (current.body, current.headers)
