@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
@@ -59,6 +60,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
+        # What imports and startup made (~100k objects) lives as long as the service: out of
+        # the collector's sight, a full collection scans only what requests made instead of
+        # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
+        # workers starting it took 250 ms, to free a little startup garbage.
+        gc.freeze()
         try:
             yield
         finally:
