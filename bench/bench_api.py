@@ -175,15 +175,21 @@ def cpu_seconds(pid: int) -> float:
 
 
 class CpuMeter:
-    """The server's CPU time per request over one phase: a figure the machine's load does not
-    change, unlike the latencies (a shared or busy machine stretches those)."""
+    """The server's and this client's CPU time per request over one phase: figures the
+    machine's load changes less than the latencies (a shared or busy machine stretches those).
+    The client's figure says whether the load generator, sharing the two cores, is what
+    limits a closed loop."""
 
     def __init__(self, pid: int) -> None:
         self.pid = pid
         self.start = cpu_seconds(pid)
+        self.client_start = time.process_time()
 
     def per_request_us(self, n: int) -> float:
         return (cpu_seconds(self.pid) - self.start) / max(n, 1) * 1e6
+
+    def client_per_request_us(self, n: int) -> float:
+        return (time.process_time() - self.client_start) / max(n, 1) * 1e6
 
 
 def report(
@@ -197,7 +203,11 @@ def report(
     p = percentiles(latencies)
     rate = f", {len(latencies) / wall_s:6.0f} req/s" if wall_s else ""
     if cpu is not None:
-        rate += f", server CPU {cpu.per_request_us(len(latencies)):4.0f} us/req"
+        n = len(latencies)
+        rate += (
+            f", CPU/req server {cpu.per_request_us(n):4.0f} us"
+            f" client {cpu.client_per_request_us(n):4.0f} us"
+        )
     verdict = "OK" if p["p99"] < target_ms else "MISSED"
     print(
         f"{label:48s} n={len(latencies):5d}  p50 {p['p50']:6.2f}  p95 {p['p95']:6.2f}  "
@@ -279,14 +289,16 @@ def main() -> int:
                 wait_running(c, runs)
                 lat = asyncio.run(polling(server.url, "/api/health", args.health_seconds / 2, 0.02))
                 report("GET /api/health, 2 runs, 1 polling client", lat, None, 50)
+                cpu = CpuMeter(server.proc.pid)
                 lat, wall = asyncio.run(
                     open_loop(server.url, ["/api/health"], args.clients, rate / args.clients, secs)
                 )
-                report(f"GET /api/health, 2 runs, {rate:.0f} req/s open loop", lat, wall, 50)
+                report(f"GET /api/health, 2 runs, {rate:.0f} req/s open loop", lat, wall, 50, cpu)
+                cpu = CpuMeter(server.proc.pid)
                 lat, wall = asyncio.run(
                     closed_loop(server.url, ["/api/health"], args.clients, args.requests // 2)
                 )
-                report("GET /api/health, 2 runs, closed loop", lat, wall, 50)
+                report("GET /api/health, 2 runs, closed loop", lat, wall, 50, cpu)
                 states = [c.get(f"/api/runs/{r}").json() for r in runs]
                 print(
                     "runs during the measurement: "
