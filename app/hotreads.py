@@ -1,12 +1,14 @@
-"""The three reads every open browser tab polls, answered from memory ahead of the router.
+"""The three reads every open browser tab polls, answered from memory ahead of the app.
 
 ``GET /api/health``, ``GET /api/missions`` and ``GET /api/missions/{id}`` cost 90-140 us of
-CPU each through FastAPI's routing, request and response objects even when the body is a
-cached byte string (bench/bench_api.py); the rest of the server's work per request is about
-25 us. This middleware sends the cached bytes itself when the cache has an entry for the
-store's current write generation (:mod:`app.cache`), with the same status, headers and body
-the routes send. Everything else, a cache miss included, goes on to the routes, which fill
-the cache: the routes stay the one definition of these responses (and of the OpenAPI schema).
+CPU each through FastAPI's middleware, routing, request and response objects even when the
+body is a cached byte string (bench/bench_api.py); uvicorn's own work per request is about
+30 us. :class:`HotReads` sits in front of the whole middleware stack (see
+``app.main.WeedApp``) and sends the cached bytes itself, in about 3 us, when the cache has an
+entry for the store's current write generation (:mod:`app.cache`), with the status, headers
+and body the routes send. Everything else, a cache miss or a request with a body included,
+goes on to the app, whose routes fill the cache: they stay the one definition of these
+responses (and of the OpenAPI schema).
 """
 
 from __future__ import annotations
@@ -30,6 +32,14 @@ def health_body(running: int, queued: int) -> bytes:
     return json.dumps(payload, ensure_ascii=False, separators=(",", ":")).encode()
 
 
+def _has_body(scope: Scope) -> bool:
+    """Whether the request says a body follows (the app's body limit then has its say)."""
+    for name, value in scope["headers"]:
+        if (name == b"content-length" and value != b"0") or name == b"transfer-encoding":
+            return True
+    return False
+
+
 class HotReads:
     """Answer the hot GETs from the response cache; pass everything else on."""
 
@@ -40,7 +50,10 @@ class HotReads:
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http" and scope["method"] == "GET" and not scope.get("root_path"):
-            answer = self._answer(scope["path"])
+            try:
+                answer = None if _has_body(scope) else self._answer(scope["path"])
+            except Exception:  # outside the error handlers: let the app answer (and log) it
+                answer = None
             if answer is not None:
                 body, headers = answer
                 await send({"type": "http.response.start", "status": 200, "headers": headers})

@@ -7,9 +7,11 @@ import logging
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
+from starlette.types import Receive, Scope, Send
 
 from app import runfiles
 from app.cache import ResponseCache
@@ -71,7 +73,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await jobs.stop()
             store.close()
 
-    app = FastAPI(
+    app = WeedApp(
         title="weed mission planner",
         version=__version__,
         description="Plan missions for the weed robot, simulate them, replay their logs.",
@@ -80,8 +82,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.settings = settings
     app.state.cache = ResponseCache()
     install_handlers(app)
-    # Inside the body limit (a GET declaring a huge body is refused first, as before).
-    app.add_middleware(HotReads, state=app.state)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)
     app.include_router(missions.router)
@@ -95,6 +95,22 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     else:
         log.warning("no UI at %s: only the API is served", static_dir)
     return app
+
+
+class WeedApp(FastAPI):
+    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it.
+
+    What FastAPI does before its routes (its telemetry check reads the environment on every
+    request, then the error handlers, FastAPI's body limit and ours) cost about 7 us of the
+    10 us a cached read took behind them.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._front = HotReads(super().__call__, self.state)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await self._front(scope, receive, send)
 
 
 def _limits(settings: Settings) -> Callable[[str], int]:

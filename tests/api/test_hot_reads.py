@@ -7,11 +7,13 @@ from memory. Each check below reads twice, so both ways are covered.
 from __future__ import annotations
 
 import json
+import socket
 import threading
 from typing import Any
 
 import httpx
 from api_samples import small_mission
+from api_server import Server
 
 
 def _twice(client: httpx.Client, path: str) -> httpx.Response:
@@ -131,3 +133,19 @@ def test_reads_during_saves_never_go_back_past_an_answered_save(client: httpx.Cl
             t.join()
     assert not failures, failures[:5]
     assert client.get(f"/api/missions/{ident}").json()["revision"] == 31
+
+
+def test_a_read_declaring_an_oversize_body_is_still_413(server: Server) -> None:
+    """Memory answers only requests without a body: the body limit keeps its say."""
+    limit = httpx.get(f"{server.url}/api/config").json()["limits"]["max_body_bytes"]
+    host, port = server.url.removeprefix("http://").split(":")
+    for path in ("/api/health", "/api/missions"):
+        httpx.get(f"{server.url}{path}")  # in memory now
+        with socket.create_connection((host, int(port)), timeout=20) as s:
+            s.sendall(
+                f"GET {path} HTTP/1.1\r\nHost: x\r\nContent-Length: {limit + 1}\r\n\r\n".encode()
+            )
+            data = b""
+            while b"}}" not in data and (chunk := s.recv(65536)):
+                data += chunk
+        assert data.startswith(b"HTTP/1.1 413"), data[:200]
