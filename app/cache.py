@@ -18,6 +18,8 @@ import threading
 from collections import OrderedDict
 from typing import NamedTuple
 
+JSON = b"application/json"
+
 
 class Current(NamedTuple):
     """A mission's current revision and its response, ready to send."""
@@ -33,9 +35,6 @@ def json_headers(body: bytes, etag: str | None = None) -> list[tuple[bytes, byte
     headers = [(b"etag", etag.encode())] if etag is not None else []
     headers += [(b"content-length", str(len(body)).encode()), (b"content-type", JSON)]
     return headers
-
-
-JSON = b"application/json"
 
 
 class ResponseCache:

@@ -4,11 +4,11 @@
 CPU each through FastAPI's middleware, routing, request and response objects even when the
 body is a cached byte string (bench/bench_api.py); uvicorn's own work per request is about
 30 us. :class:`HotReads` sits in front of the whole middleware stack (see
-``app.main.WeedApp``) and sends the cached bytes itself, in about 3 us, when the cache has an
-entry for the store's current write generation (:mod:`app.cache`), with the status, headers
-and body the routes send. Everything else, a cache miss or a request with a body included,
-goes on to the app, whose routes fill the cache: they stay the one definition of these
-responses (and of the OpenAPI schema).
+``app.main.WeedApp``) and sends the cached bytes itself, in a few microseconds, when the
+cache has an entry for the store's current write generation (:mod:`app.cache`), with the
+status, headers and body the routes send. Everything else, a cache miss or a request with a
+body included, goes on to the app, whose routes fill the cache: they stay the one definition
+of these responses (and of the OpenAPI schema).
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class HotReads:
         state = self.state
         if path == HEALTH:
             jobs = getattr(state, "jobs", None)
-            if jobs is None:  # not started yet (or stopping): the route says why
+            if jobs is None:  # the service has not started: the app answers
                 return None
             key = (jobs.running, jobs.queued)
             answer = self._health.get(key)
