@@ -285,7 +285,8 @@ class Executive:
                 mode = "avoid"
             else:
                 assert self.leg is not None
-                wx, wy, w, arrived = self.leg.step(x, y, yaw, min(k, derate), dt, max_w)
+                scale = k if k <= derate else derate  # min() without the call
+                wx, wy, w, arrived = self.leg.step(x, y, yaw, scale, dt, max_w)
                 if wx or wy:
                     self.travel_rad = math.atan2(wy, wx)
                 if arrived:
