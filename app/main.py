@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import gc
 import logging
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
+from starlette.types import Receive, Scope, Send
 
 from app import runfiles
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
+from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.routers import health, missions, replay, runs, static
@@ -58,13 +62,18 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
+        # What imports and startup made (~100k objects) lives as long as the service: out of
+        # the collector's sight, a full collection scans only what requests made instead of
+        # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
+        # workers starting it took 250 ms, to free a little startup garbage.
+        gc.freeze()
         try:
             yield
         finally:
             await jobs.stop()
             store.close()
 
-    app = FastAPI(
+    app = WeedApp(
         title="weed mission planner",
         version=__version__,
         description="Plan missions for the weed robot, simulate them, replay their logs.",
@@ -86,6 +95,22 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     else:
         log.warning("no UI at %s: only the API is served", static_dir)
     return app
+
+
+class WeedApp(FastAPI):
+    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it.
+
+    What FastAPI does before its routes (its telemetry check reads the environment on every
+    request, then the error handlers, FastAPI's body limit and ours) cost about 7 us of the
+    10 us a cached read took behind them.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._front = HotReads(super().__call__, self.state)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await self._front(scope, receive, send)
 
 
 def _limits(settings: Settings) -> Callable[[str], int]:
