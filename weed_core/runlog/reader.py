@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from weed_core.runlog import rows
+from weed_core.runlog import rows, typed
 from weed_core.runlog import topics as tp
 from weed_core.runlog.accumulate import Columns, build_state, sort_by_time
 from weed_core.runlog.data import RunData, RunInfo
@@ -161,6 +161,15 @@ class _Reader:
             self.batch_decoders[ch.id] = batch_decoder_for(self.f.path, ch, schema)
         return self.batch_decoders[ch.id]
 
+    def struct_decoding(self, ch: ChannelInfo) -> typed.Typed | None:
+        """Return the struct decoding of a JSON channel of a known shape (else None)."""
+        if ch.message_encoding != "json":
+            return None
+        fast = typed.TOPICS.get(ch.topic)
+        if fast is None and ch.topic not in _READ_TOPICS and _is_gps(ch, self.schema_name(ch)):
+            fast = typed.FIX
+        return fast
+
     def schema_name(self, ch: ChannelInfo) -> str | None:
         s = self.f.contents.schemas.get(ch.schema_id)
         return s.name if s is not None else None
@@ -187,12 +196,21 @@ class _Reader:
     def add_group(self, g: Group) -> None:
         """Add a chunk's messages of one channel: the same columns as :meth:`add` on each."""
         ch = g.channel
+        t0 = self.t0
+        times = [t - t0 for t in g.times] if t0 else g.times
+        fast = self.struct_decoding(ch)
+        if fast is not None:  # JSON of a known shape: straight into structs, then rows
+            values = typed.rows(fast, g.payloads)
+            if values is not None:
+                if fast is typed.FIX:
+                    self.gps_cols(ch).extend(times, values)
+                else:
+                    self.col(ch.topic, _ROWS[ch.topic].width).extend(times, values)
+                return
         dec = self.batch_decoder(ch)
         if dec is None:
             return
         ms = dec(g.payloads)
-        t0 = self.t0
-        times = [t - t0 for t in g.times] if t0 else g.times
         spec = _ROWS.get(ch.topic)
         if spec is not None:
             cols = self.col(ch.topic, spec.width)
