@@ -432,25 +432,29 @@ class McapFile:
         pos, n = 0, len(data)
         last = n - 23  # the last offset where a record header and a message header both fit
         view = memoryview(data)
+        unpack = _RECORD_MSG
         while pos + 9 <= n:
             if pos <= last:
-                op, length, cid, _seq, t_ns = _RECORD_MSG(data, pos)
+                op, length, cid, _seq, t_ns = unpack(data, pos)
+                end = pos + 9 + length
+                if op == OP_MESSAGE and length >= _MSG_HEAD and end <= n:  # the common case
+                    try:
+                        k = keep[cid]
+                    except KeyError:
+                        k = keep[cid] = self._keep(cid, groups, window)
+                    if k is not None and k[0] <= t_ns <= k[1]:
+                        k[2](t_ns)
+                        k[3](data[pos + 31 : end])
+                    pos = end
+                    continue
             else:
                 op, length = OP_LEN(data, pos)
-            end = pos + 9 + length
+                end = pos + 9 + length
             if end > n:
                 raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
             if op == OP_MESSAGE:
-                if length < _MSG_HEAD:
-                    raise CorruptLogError(self.path, offset, "a message record is too short")
-                try:
-                    k = keep[cid]
-                except KeyError:
-                    k = keep[cid] = self._keep(cid, groups, window)
-                if k is not None and k[0] <= t_ns <= k[1]:
-                    k[2](t_ns)
-                    k[3](data[pos + 31 : end])
-            elif op == OP_SCHEMA:
+                raise CorruptLogError(self.path, offset, "a message record is too short")
+            if op == OP_SCHEMA:
                 s = self._schema(Cursor(self.path, view[pos + 9 : end], offset))
                 c.schemas.setdefault(s.id, s)
             elif op == OP_CHANNEL:
