@@ -3,9 +3,10 @@
 # pip install -e . into .venv, then npm ci), so the container runs what a checkout runs.
 FROM python:3.11-slim
 
-# make drives the install, node/npm fetch the browser UI's third-party modules.
+# make drives the install, node/npm fetch the browser UI's third-party modules, gcc compiles
+# the simulator's hot path (mypyc, setup.py; without it the image would run plain Python, 5x slower).
 RUN apt-get update \
-    && apt-get install -y --no-install-recommends make nodejs npm \
+    && apt-get install -y --no-install-recommends make nodejs npm gcc libc6-dev \
     && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /app

@@ -14,12 +14,18 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 
-$(VENV)/.installed: pyproject.toml | $(BIN)/python
+# The install compiles the simulator's hot path (native-modules.txt) with mypyc, in place; it
+# runs again when one of those sources changes, so tests never run a stale build.
+NATIVE := $(shell cat native-modules.txt)
+
+$(VENV)/.installed: pyproject.toml setup.py native-modules.txt $(NATIVE) | $(BIN)/python
 	$(BIN)/pip install -q -e .
 	touch $@
 
+# The test group only: `pip install -e .[test]` would build the project a second time.
 $(VENV)/.installed-test: pyproject.toml $(VENV)/.installed
-	$(BIN)/pip install -q -e '.[test]'
+	$(BIN)/python scripts/extra-requirements.py test > $(VENV)/requirements-test.txt
+	$(BIN)/pip install -q -r $(VENV)/requirements-test.txt
 	touch $@
 
 node_modules/.installed: package.json $(wildcard package-lock.json)
@@ -35,8 +41,8 @@ run: install
 	$(BIN)/weed serve --host $(HOST) --port $(PORT) --data $(DATA)
 
 lint: $(VENV)/.installed-test
-	$(BIN)/ruff check weed_core app tests bench
-	$(BIN)/ruff format --check weed_core app tests bench
+	$(BIN)/ruff check weed_core app tests bench scripts setup.py
+	$(BIN)/ruff format --check weed_core app tests bench scripts setup.py
 
 typecheck: $(VENV)/.installed-test
 	$(BIN)/mypy weed_core app
@@ -50,4 +56,5 @@ bench: install
 	for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
 
 clean:
-	rm -rf $(VENV) node_modules .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) node_modules .pytest_cache .mypy_cache .ruff_cache build weed_core/_native_build.json
+	find weed_core -name "*.so" -delete; rm -f weed_core_native__mypyc*.so

@@ -12,7 +12,8 @@ The factor is given per wall second and per CPU second of this process: on a loa
 the second is the steadier figure (the load average is printed too).
 
 Targets (issue 4): >= 1000x real time, < 300 MB peak, < 20 MB of log per simulated hour.
-Usage: ``python bench/bench_simulator.py [--repeat N] [--profile]``.
+Usage: ``python bench/bench_simulator.py [--repeat N] [--profile]``; the compiled hot path runs
+unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which ran).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from finale_synth import finale_mission
 
+from weed_core import _native
 from weed_core.mission.model import Mission
 from weed_core.sim import run
 from weed_core.sim.recorder import MemoryRecorder, NullRecorder
@@ -60,6 +62,8 @@ def main() -> int:
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
     mission, source = load_finale()
     print(f"mission: {source}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    build = _native.mode()
+    print("build:", "compiled (mypyc)" if build == "compiled" else f"plain Python: {build}")
     if args.profile:
         import cProfile
         import pstats

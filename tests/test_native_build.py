@@ -1,0 +1,148 @@
+"""The mypyc-compiled hot path: it is what the install gives, it gives the same runs as the
+plain-Python sources, and an edited source never runs as its old compiled self."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import weed_core
+from weed_core import _native
+
+PACKAGE = Path(weed_core.__file__).resolve().parent
+REPO = PACKAGE.parent
+PURE_SESSION = _native.env_wants_pure()
+
+# One mission run in a fresh interpreter: which build ran, and a digest of every state.
+RUN_CODE = """
+import hashlib, json, sys
+from weed_core import _native
+from weed_core.mission.formats import load_mission
+from weed_core.sim import run
+from weed_core.sim.recorder import MemoryRecorder
+rec = MemoryRecorder()
+result = run(load_mission(sys.argv[1]), seed=int(sys.argv[2]), recorder=rec)
+states = repr([(s.t_s, s.x_m, s.y_m, s.yaw_rad, s.wheel_speeds_mps) for s in rec.states])
+print(json.dumps({
+    "status": _native.status(),
+    "states": len(rec.states),
+    "digest": hashlib.sha256(states.encode()).hexdigest(),
+    "summary": result.summary,
+}, sort_keys=True, default=str))
+"""
+
+
+def run_in_fresh_python(
+    mission: Path, seed: int, *, pure: bool, cwd: Path | None = None, pythonpath: Path | None = None
+) -> dict[str, Any]:
+    env = {k: v for k, v in os.environ.items() if k not in (_native.PURE_ENV, "PYTHONPATH")}
+    if pure:
+        env[_native.PURE_ENV] = "1"
+    if pythonpath is not None:
+        env["PYTHONPATH"] = str(pythonpath)
+    done = subprocess.run(
+        [sys.executable, "-c", RUN_CODE, str(mission), str(seed)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    out: dict[str, Any] = json.loads(done.stdout)
+    out["stderr"] = done.stderr
+    return out
+
+
+def test_the_install_runs_the_compiled_hot_path() -> None:
+    status = _native.status()
+    if PURE_SESSION:
+        assert status["mode"] == "WEED_PURE_PYTHON=1"
+        assert not any(status["modules"].values()), status
+    else:
+        assert status["mode"] == "compiled", (
+            f"the compiled hot path does not run ({status['mode']}): `make install` rebuilds it"
+        )
+        assert len(status["modules"]) >= 15, status
+        missing = [m for m, compiled in status["modules"].items() if not compiled]
+        assert not missing, (
+            f"these modules failed to compile (is a C compiler installed?): {missing}"
+        )
+        assert Path(sys.modules["weed_core.sim.loop"].__file__ or "").suffix == ".so"
+
+
+@pytest.mark.skipif(
+    PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build to compare"
+)
+def test_compiled_and_plain_python_runs_are_bit_identical() -> None:
+    mission = REPO / "missions" / "mod-qe1-road.mission.json"
+    compiled = run_in_fresh_python(mission, seed=3, pure=False)
+    pure = run_in_fresh_python(mission, seed=3, pure=True)
+    assert compiled["status"]["compiled"] is True
+    assert pure["status"]["mode"] == "WEED_PURE_PYTHON=1"
+    assert not any(pure["status"]["modules"].values())
+    assert compiled["states"] > 5_000
+    assert compiled["digest"] == pure["digest"]
+    timing = ("wall_time_s", "real_time_factor")  # the one thing the build should change
+    assert compiled["summary"]["real_time_factor"] > pure["summary"]["real_time_factor"]
+    for key in timing:
+        del compiled["summary"][key], pure["summary"][key]
+    assert compiled["summary"] == pure["summary"]
+
+
+@pytest.mark.skipif(PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build")
+def test_an_edited_source_runs_as_python_not_as_its_stale_extension(tmp_path: Path) -> None:
+    shared = sorted(REPO.glob("weed_core_native__mypyc*.so"))
+    if not shared:
+        pytest.skip("not an in-place (editable) build: the extensions live elsewhere")
+    # A copy of the built package, so the edit touches nobody else's files.
+    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy2(shared[0], tmp_path / shared[0].name)
+    mission = REPO / "missions" / "mod-qe1-road.mission.json"
+
+    untouched = run_in_fresh_python(mission, 1, pure=False, cwd=tmp_path, pythonpath=tmp_path)
+    assert untouched["status"]["mode"] == "compiled"
+    assert untouched["stderr"] == ""
+
+    lspb = tmp_path / "weed_core" / "nav" / "lspb.py"
+    lspb.write_text(lspb.read_text(encoding="utf-8") + "\n# edited after the build\n")
+    edited = run_in_fresh_python(mission, 1, pure=False, cwd=tmp_path, pythonpath=tmp_path)
+    assert edited["status"]["mode"] == "stale: weed_core/nav/lspb.py"
+    assert not any(edited["status"]["modules"].values()), edited["status"]
+    assert "older than their sources (weed_core/nav/lspb.py)" in edited["stderr"]
+    assert edited["digest"] == untouched["digest"]
+
+
+def test_a_missing_build_record_runs_the_sources(tmp_path: Path) -> None:
+    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
+    (tmp_path / "weed_core" / _native.BUILD_RECORD).unlink(missing_ok=True)
+    code = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
+    env = {k: v for k, v in os.environ.items() if k != _native.PURE_ENV}
+    env["PYTHONPATH"] = str(tmp_path)
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        check=True,
+    )
+    status = json.loads(done.stdout)
+    assert status == {"mode": "not built", "modules": {}, "compiled": False}
+    import_code = "import weed_core.sim.loop as m; print(m.__file__)"
+    origin = subprocess.run(
+        [sys.executable, "-c", import_code],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        check=True,
+    ).stdout.strip()
+    assert origin == str(tmp_path / "weed_core" / "sim" / "loop.py")
