@@ -6,6 +6,9 @@ import asyncio
 import io
 import logging
 import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from typing import TypeVar
 
 import httpx
 from api_server import Server
@@ -20,6 +23,19 @@ ARGS = [
 ]
 
 
+T = TypeVar("T")
+
+
+def _in_own_thread(fn: Callable[[], T]) -> T:
+    """Run ``fn`` in a thread of its own, where no event loop runs unless ``fn`` starts one.
+
+    Playwright's sync API (the browser tests' session fixture) keeps an event loop running in
+    the main thread once it has started, which would change what these tests observe.
+    """
+    with ThreadPoolExecutor(1) as pool:
+        return pool.submit(fn).result()
+
+
 def _record(args: tuple[object, ...]) -> logging.LogRecord:
     return logging.LogRecord(
         "uvicorn.access", logging.INFO, __file__, 1, '%s - "%s %s HTTP/%s" %d', args, None
@@ -32,8 +48,12 @@ def test_lines_are_uvicorns_plain_lines() -> None:
     )
     out = io.StringIO()
     handler = BufferedAccessHandler(out)
-    for args in ARGS:
-        handler.handle(_record(args))  # no event loop: written at once
+
+    def log_all() -> None:
+        for args in ARGS:
+            handler.handle(_record(args))  # no event loop: written at once
+
+    _in_own_thread(log_all)
     assert out.getvalue() == "".join(uvicorns.format(_record(a)) + "\n" for a in ARGS)
 
 
@@ -48,7 +68,7 @@ def test_lines_on_an_event_loop_wait_for_the_batch() -> None:
         await asyncio.sleep(0.2)
         return before, out.getvalue()
 
-    before, after = asyncio.run(log_some())
+    before, after = _in_own_thread(lambda: asyncio.run(log_some()))
     assert before == ""
     assert after.count("\n") == len(ARGS) and '"GET /api/missions HTTP/1.1" 200 OK' in after
 
@@ -62,7 +82,7 @@ def test_a_full_batch_is_written_without_waiting() -> None:
         handler.handle(_record(ARGS[1]))
         return out.getvalue()
 
-    assert asyncio.run(log_two()).count("\n") == 2
+    assert _in_own_thread(lambda: asyncio.run(log_two())).count("\n") == 2
 
 
 def test_the_server_logs_each_request(server: Server, client: httpx.Client) -> None:
