@@ -376,13 +376,8 @@ class McapFile:
                     )
                 if ch is not None and lo <= t_ns <= hi:
                     yield ch, t_ns, bytes(view[pos + 31 : end])
-            elif op == OP_SCHEMA:
-                s = self._schema(Cursor(self.path, view[pos + 9 : end], offset))
-                c.schemas.setdefault(s.id, s)
-            elif op == OP_CHANNEL:
-                info = self._channel(Cursor(self.path, view[pos + 9 : end], offset))
-                c.channels.setdefault(info.id, info)
-                keep.pop(info.id, None)
+            elif op in (OP_SCHEMA, OP_CHANNEL):
+                keep.pop(self._define(op, view[pos + 9 : end], offset), None)
             pos = end
 
     def iter_batches(self, select: Select, lo: int, hi: int) -> Iterator[Batch]:
@@ -424,7 +419,6 @@ class McapFile:
 
         The hot loop of the reader: one ``struct`` call per record, two appends per message.
         """
-        c = self.contents
         groups: dict[int, Group] = {}
         # channel id -> (lo, hi, append time, append payload), or None when not wanted
         keep: dict[int, tuple[int, int, Callable[[int], None], Callable[[bytes], None]] | None]
@@ -454,15 +448,24 @@ class McapFile:
                 raise CorruptLogError(self.path, offset, "a record runs past its chunk's end")
             if op == OP_MESSAGE:
                 raise CorruptLogError(self.path, offset, "a message record is too short")
-            if op == OP_SCHEMA:
-                s = self._schema(Cursor(self.path, view[pos + 9 : end], offset))
-                c.schemas.setdefault(s.id, s)
-            elif op == OP_CHANNEL:
-                info = self._channel(Cursor(self.path, view[pos + 9 : end], offset))
-                c.channels.setdefault(info.id, info)
-                keep.pop(info.id, None)
+            if op in (OP_SCHEMA, OP_CHANNEL):
+                keep.pop(self._define(op, view[pos + 9 : end], offset), None)
             pos = end
         return list(groups.values())
+
+    def _define(self, op: int, record: memoryview, offset: int) -> int:
+        """Take in a schema or channel record met inside a chunk (both walks meet them).
+
+        Returns the channel id a channel record defines (a walk forgets what it decided about
+        that id), or -1 for a schema. The first definition of an id wins, as in the summary.
+        """
+        if op == OP_SCHEMA:
+            s = self._schema(Cursor(self.path, record, offset))
+            self.contents.schemas.setdefault(s.id, s)
+            return -1
+        info = self._channel(Cursor(self.path, record, offset))
+        self.contents.channels.setdefault(info.id, info)
+        return info.id
 
     def _keep(
         self, cid: int, groups: dict[int, Group], window: Callable[[int], Window | None]
