@@ -14,21 +14,34 @@ of these responses (and of the OpenAPI schema).
 from __future__ import annotations
 
 import json
+from typing import Any
 
 from starlette.datastructures import State
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from app.cache import json_headers
-from weed_core import __version__
+from weed_core import __version__, _native
 
 MISSIONS = "/api/missions"
 MISSION_PREFIX = "/api/missions/"
 HEALTH = "/api/health"
 
 
+def health_payload(running: int, queued: int) -> dict[str, Any]:
+    """What ``GET /api/health`` says (the route and the cached answer both use this)."""
+    return {
+        "status": "ok",
+        "version": __version__,
+        # "compiled", or why the simulator's plain-Python sources run (weed_core._native)
+        "simulator_build": _native.mode(),
+        "runs_running": running,
+        "queue": queued,
+    }
+
+
 def health_body(running: int, queued: int) -> bytes:
     """The body of ``GET /api/health``, as FastAPI's JSONResponse would encode it."""
-    payload = {"status": "ok", "version": __version__, "runs_running": running, "queue": queued}
+    payload = health_payload(running, queued)
     return json.dumps(payload, ensure_ascii=False, separators=(",", ":")).encode()
 
 

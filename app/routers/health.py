@@ -7,7 +7,7 @@ from typing import Any
 from fastapi import APIRouter, Request
 
 from app.deps import SettingsDep, get_jobs
-from weed_core import __version__
+from app.hotreads import health_payload
 
 router = APIRouter(prefix="/api", tags=["service"])
 
@@ -16,12 +16,7 @@ router = APIRouter(prefix="/api", tags=["service"])
 async def health(request: Request) -> dict[str, Any]:
     """Say the service is up, with how many runs are simulating and waiting."""
     jobs = await get_jobs(request)  # no Depends on this hot path: see app.deps
-    return {
-        "status": "ok",
-        "version": __version__,
-        "runs_running": jobs.running,
-        "queue": jobs.queued,
-    }
+    return health_payload(jobs.running, jobs.queued)
 
 
 @router.get("/config")

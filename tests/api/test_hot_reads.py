@@ -45,7 +45,7 @@ def test_memory_answers_match_the_routes(client: httpx.Client) -> None:
     assert health.headers["content-type"] == "application/json"
     # FastAPI's JSONResponse encoding: compact separators, in the route's key order.
     assert health.content == json.dumps(health.json(), separators=(",", ":")).encode()
-    assert list(health.json()) == ["status", "version", "runs_running", "queue"]
+    assert list(health.json()) == ["status", "version", "simulator_build", "runs_running", "queue"]
 
 
 def test_every_write_shows_in_the_next_read(client: httpx.Client) -> None:

@@ -7,12 +7,16 @@ import socket
 import httpx
 from api_server import Server
 
+from weed_core import _native
+
 
 def test_health_reports_version_and_an_empty_queue(client: httpx.Client) -> None:
     body = client.get("/api/health").json()
     assert body["status"] == "ok"
     assert body["version"]
     assert body["runs_running"] >= 0 and body["queue"] >= 0
+    # the server runs the build the test process runs (same install, same environment)
+    assert body["simulator_build"] == _native.mode()
 
 
 def test_config_gives_tiles_replay_and_limits(client: httpx.Client) -> None:
