@@ -50,9 +50,11 @@ def compiled_extensions() -> list[object]:
         from mypyc.build import mypycify
 
         extensions = mypycify(sources, group_name="weed_core_native")
-    except Exception as error:  # any failure of mypyc leaves a working plain-Python install
+    # Any failure of mypyc (it exits on a type error) leaves a working plain-Python install;
+    # tests/test_native_build.py fails on it, so CI does not miss it.
+    except (Exception, SystemExit) as error:
         print(
-            f"weed: mypyc could not compile the hot path ({error}); plain Python runs",
+            f"weed: mypyc did not compile the hot path ({error}); plain Python runs",
             file=sys.stderr,
         )
         return []

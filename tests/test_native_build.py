@@ -146,3 +146,29 @@ def test_a_missing_build_record_runs_the_sources(tmp_path: Path) -> None:
         check=True,
     ).stdout.strip()
     assert origin == str(tmp_path / "weed_core" / "sim" / "loop.py")
+
+
+@pytest.mark.skipif(PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build")
+def test_an_extension_that_failed_to_build_runs_every_source(tmp_path: Path) -> None:
+    # As after an install without a C compiler: the build record is there, extensions are not.
+    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
+    for shared in REPO.glob("weed_core_native__mypyc*.so"):
+        shutil.copy2(shared, tmp_path / shared.name)
+    geo = sorted((tmp_path / "weed_core").glob("geo.*.so"))
+    if not geo:
+        pytest.skip("not an in-place (editable) build: the extensions live elsewhere")
+    geo[0].unlink()
+    code = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
+    env = {k: v for k, v in os.environ.items() if k != _native.PURE_ENV}
+    env["PYTHONPATH"] = str(tmp_path)
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        check=True,
+    )
+    status = json.loads(done.stdout)
+    assert status["mode"] == "not built: no extension for weed_core/geo.py"
+    assert status["compiled"] is False and not any(status["modules"].values())

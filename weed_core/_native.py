@@ -31,7 +31,7 @@ PURE_ENV = "WEED_PURE_PYTHON"
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 # Filled by choose(): "compiled", or why the sources run ("WEED_PURE_PYTHON=1", "not built",
-# "stale: weed_core/robot/drive.py").
+# "not built: no extension for weed_core/geo.py, ...", "stale: weed_core/robot/drive.py").
 _mode: str = "undecided"
 _modules: list[str] = []
 
@@ -53,18 +53,36 @@ def _read_record() -> dict[str, Any] | None:
     return record if isinstance(record, dict) else None
 
 
+def _source_path(module: str) -> Path:
+    return _PACKAGE_DIR.parent.joinpath(*module.split(".")).with_suffix(".py")
+
+
+def _name(path: Path) -> str:
+    return str(path.relative_to(_PACKAGE_DIR.parent))
+
+
 def _stale_sources(record: dict[str, Any]) -> list[str]:
     """Compiled modules whose source differs from the one that was compiled."""
     stale = []
-    hashes = record.get("sources", {})
-    for module, digest in hashes.items():
-        path = _PACKAGE_DIR.parent.joinpath(*module.split(".")).with_suffix(".py")
+    for module, digest in record.get("sources", {}).items():
+        path = _source_path(module)
         try:
             if source_hash(path) != digest:
-                stale.append(str(path.relative_to(_PACKAGE_DIR.parent)))
+                stale.append(_name(path))
         except OSError:
-            stale.append(str(path.relative_to(_PACKAGE_DIR.parent)))
+            stale.append(_name(path))
     return stale
+
+
+def _missing_extensions(modules: list[str]) -> list[str]:
+    """Modules of the build with no extension file beside their source (it failed to build)."""
+    missing = []
+    for module in modules:
+        path = _source_path(module)
+        suffixes = importlib.machinery.EXTENSION_SUFFIXES
+        if not any(path.with_suffix(suffix).exists() for suffix in suffixes):
+            missing.append(_name(path))
+    return missing
 
 
 _SOURCE_LOADER = (importlib.machinery.SourceFileLoader, importlib.machinery.SOURCE_SUFFIXES)
@@ -96,6 +114,8 @@ def choose() -> str:
         _mode = f"{PURE_ENV}=1"
     elif record is None or not _modules:
         _mode = "not built"
+    elif missing := _missing_extensions(_modules):
+        _mode = "not built: no extension for " + ", ".join(missing)
     else:
         stale = _stale_sources(record)
         _mode = "stale: " + ", ".join(stale) if stale else "compiled"
@@ -119,9 +139,8 @@ def mode() -> str:
 def status() -> dict[str, Any]:
     """The mode and, for each module of the build, whether its loaded file is an extension.
 
-    Imports those modules. A module that the build lists but that loaded from ``.py`` while
-    the mode says ``compiled`` means its extension failed to build (the build treats every
-    extension as optional so the app still installs without a C compiler).
+    Imports those modules. Without a C compiler the extensions fail to build (each is optional,
+    so the app still installs); the mode then says which are missing and the sources run.
     """
     current = choose()
     loaded: dict[str, bool] = {}
