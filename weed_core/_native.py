@@ -115,7 +115,8 @@ def choose() -> str:
     elif record is None or not _modules:
         _mode = "not built"
     elif missing := _missing_extensions(_modules):
-        _mode = "not built: no extension for " + ", ".join(missing)
+        some = ", ".join(missing) if len(missing) < len(_modules) else "any module (no C compiler?)"
+        _mode = f"not built: no extension for {some}"
     else:
         stale = _stale_sources(record)
         _mode = "stale: " + ", ".join(stale) if stale else "compiled"
