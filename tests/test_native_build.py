@@ -97,23 +97,42 @@ def test_compiled_and_plain_python_runs_are_bit_identical() -> None:
     assert compiled["summary"] == pure["summary"]
 
 
+def copy_of_the_build(tmp_path: Path) -> Path:
+    """Copy the built package (and mypyc's shared library) so a test can change the copy."""
+    shared = sorted(REPO.glob("weed_core_native__mypyc*.so"))
+    if not shared and not PURE_SESSION:
+        pytest.skip("not an in-place (editable) build: the extensions live elsewhere")
+    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
+    for lib in shared:
+        shutil.copy2(lib, tmp_path / lib.name)
+    return tmp_path
+
+
+def python_in(root: Path, code: str) -> str:
+    """Run ``code`` in a fresh interpreter that imports weed_core from ``root``; its stdout."""
+    env = {k: v for k, v in os.environ.items() if k != _native.PURE_ENV}
+    env["PYTHONPATH"] = str(root)
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=root, check=True
+    )
+    return done.stdout.strip()
+
+
+STATUS_CODE = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
+
+
 @pytest.mark.skipif(PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build")
 def test_an_edited_source_runs_as_python_not_as_its_stale_extension(tmp_path: Path) -> None:
-    shared = sorted(REPO.glob("weed_core_native__mypyc*.so"))
-    if not shared:
-        pytest.skip("not an in-place (editable) build: the extensions live elsewhere")
-    # A copy of the built package, so the edit touches nobody else's files.
-    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
-    shutil.copy2(shared[0], tmp_path / shared[0].name)
+    root = copy_of_the_build(tmp_path)
     mission = REPO / "missions" / "mod-qe1-road.mission.json"
 
-    untouched = run_in_fresh_python(mission, 1, pure=False, cwd=tmp_path, pythonpath=tmp_path)
+    untouched = run_in_fresh_python(mission, 1, pure=False, cwd=root, pythonpath=root)
     assert untouched["status"]["mode"] == "compiled"
     assert untouched["stderr"] == ""
 
-    lspb = tmp_path / "weed_core" / "nav" / "lspb.py"
+    lspb = root / "weed_core" / "nav" / "lspb.py"
     lspb.write_text(lspb.read_text(encoding="utf-8") + "\n# edited after the build\n")
-    edited = run_in_fresh_python(mission, 1, pure=False, cwd=tmp_path, pythonpath=tmp_path)
+    edited = run_in_fresh_python(mission, 1, pure=False, cwd=root, pythonpath=root)
     assert edited["status"]["mode"] == "stale: weed_core/nav/lspb.py"
     assert not any(edited["status"]["modules"].values()), edited["status"]
     assert "older than their sources (weed_core/nav/lspb.py)" in edited["stderr"]
@@ -121,54 +140,22 @@ def test_an_edited_source_runs_as_python_not_as_its_stale_extension(tmp_path: Pa
 
 
 def test_a_missing_build_record_runs_the_sources(tmp_path: Path) -> None:
-    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
-    (tmp_path / "weed_core" / _native.BUILD_RECORD).unlink(missing_ok=True)
-    code = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
-    env = {k: v for k, v in os.environ.items() if k != _native.PURE_ENV}
-    env["PYTHONPATH"] = str(tmp_path)
-    done = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=tmp_path,
-        check=True,
-    )
-    status = json.loads(done.stdout)
+    root = copy_of_the_build(tmp_path)
+    (root / "weed_core" / _native.BUILD_RECORD).unlink(missing_ok=True)
+    status = json.loads(python_in(root, STATUS_CODE))
     assert status == {"mode": "not built", "modules": {}, "compiled": False}
-    import_code = "import weed_core.sim.loop as m; print(m.__file__)"
-    origin = subprocess.run(
-        [sys.executable, "-c", import_code],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=tmp_path,
-        check=True,
-    ).stdout.strip()
-    assert origin == str(tmp_path / "weed_core" / "sim" / "loop.py")
+    origin = python_in(root, "import weed_core.sim.loop as m; print(m.__file__)")
+    assert origin == str(root / "weed_core" / "sim" / "loop.py")
 
 
 @pytest.mark.skipif(PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build")
 def test_an_extension_that_failed_to_build_runs_every_source(tmp_path: Path) -> None:
     # As after an install without a C compiler: the build record is there, extensions are not.
-    shutil.copytree(PACKAGE, tmp_path / "weed_core", ignore=shutil.ignore_patterns("__pycache__"))
-    for shared in REPO.glob("weed_core_native__mypyc*.so"):
-        shutil.copy2(shared, tmp_path / shared.name)
-    geo = sorted((tmp_path / "weed_core").glob("geo.*.so"))
-    if not geo:
-        pytest.skip("not an in-place (editable) build: the extensions live elsewhere")
-    geo[0].unlink()
-    code = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
-    env = {k: v for k, v in os.environ.items() if k != _native.PURE_ENV}
-    env["PYTHONPATH"] = str(tmp_path)
-    done = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=tmp_path,
-        check=True,
-    )
-    status = json.loads(done.stdout)
+    root = copy_of_the_build(tmp_path)
+    for extension in (root / "weed_core").glob("geo.*.so"):
+        extension.unlink()
+    status = json.loads(python_in(root, STATUS_CODE))
     assert status["mode"] == "not built: no extension for weed_core/geo.py"
     assert status["compiled"] is False and not any(status["modules"].values())
+    origin = python_in(root, "import weed_core.robot.drive as m; print(m.__file__)")
+    assert origin == str(root / "weed_core" / "robot" / "drive.py")
