@@ -5,7 +5,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+import foxglove
 import numpy as np
+from foxglove.channels import LocationFixChannel
+from foxglove.mcap import MCAPCompression, MCAPWriteOptions
+from foxglove.messages import LocationFix
 
 from weed_core.runlog import McapRecorder, RunData, from_memory
 from weed_core.runlog.synthetic import synthetic_run
@@ -47,3 +51,20 @@ def assert_same_run(got: RunData, want: RunData) -> None:
                 assert abs(ea["t_s"] - eb["t_s"]) < 1e-9
         else:
             assert a == b, f"{f.name}: {a!r} != {b!r}"
+
+
+def write_sdk_fixes(path: Path, count: int, *, heading: bool = False) -> None:
+    """Write ``count`` GPS fixes at 4 Hz with ``foxglove-sdk``, in small (2 KiB) zstd chunks.
+
+    The fixes go 0.11 m north each; ``heading`` adds a heading (so a compass track) to each.
+    Log times are wall-clock, as a robot's are.
+    """
+    ctx = foxglove.Context()
+    options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=2048)
+    writer = foxglove.open_mcap(str(path), context=ctx, writer_options=options)
+    channel = LocationFixChannel("/fix", context=ctx)
+    for i in range(count):
+        extra = {"heading": 0.1 * (i % 7)} if heading else {}
+        fix = LocationFix(latitude=51.18 + i * 1e-6, longitude=-2.03, **extra)
+        channel.log(fix, log_time=1_765_000_000 * 10**9 + i * 250_000_000)
+    writer.close()

@@ -15,14 +15,10 @@ import struct
 from pathlib import Path
 from typing import Any
 
-import foxglove
 import numpy as np
 import pytest
-from foxglove.channels import LocationFixChannel
-from foxglove.mcap import MCAPCompression, MCAPWriteOptions
-from foxglove.messages import LocationFix
 from mcap.writer import CompressionType, Writer
-from runlog_util import write_synthetic
+from runlog_util import write_sdk_fixes, write_synthetic
 
 from weed_core.runlog import CorruptLogError, EmptyLogError, RunData, RunLogError, read_run
 from weed_core.runlog import topics as tp
@@ -95,14 +91,7 @@ def test_a_crashed_log_reads_the_same_batched(tmp_path: Path) -> None:
 
 def test_a_foxglove_sdk_log_reads_the_same_batched(tmp_path: Path) -> None:
     path = tmp_path / "robot.mcap"
-    ctx = foxglove.Context()
-    options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=2048)
-    writer = foxglove.open_mcap(str(path), context=ctx, writer_options=options)
-    channel = LocationFixChannel("/fix", context=ctx)
-    for i in range(300):
-        fix = LocationFix(latitude=51.18 + i * 1e-6, longitude=-2.03, heading=0.1 * (i % 7))
-        channel.log(fix, log_time=1_765_000_000 * 10**9 + i * 250_000_000)
-    writer.close()
+    write_sdk_fixes(path, 300, heading=True)
     run = _both(path)
     assert len(run.t_s) == 300 and len(run.compass_t_s) == 300
     _both(path, 10.0, 20.0)

@@ -15,6 +15,7 @@ from foxglove.messages import LocationFix, Timestamp
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.decoder import DecoderFactory
+from runlog_util import write_sdk_fixes
 
 from weed_core.geo import LocalFrame
 from weed_core.runlog import read_run, summarize_log
@@ -184,14 +185,7 @@ def test_an_unchunked_log_is_read_through_the_linear_path(tmp_path: Path) -> Non
 def test_a_foxglove_sdk_log_cut_short_keeps_its_complete_chunks(tmp_path: Path) -> None:
     # small chunks, then cut the file as a crash would (no summary, half a chunk at the end)
     path = tmp_path / "cut.mcap"
-    ctx = foxglove.Context()
-    options = MCAPWriteOptions(compression=MCAPCompression.Zstd, chunk_size=2048)
-    writer = foxglove.open_mcap(str(path), context=ctx, writer_options=options)
-    channel = LocationFixChannel("/fix", context=ctx)
-    for i in range(200):
-        t_ns = EPOCH_NS + i * 250_000_000
-        channel.log(LocationFix(latitude=LAT0 + i * 1e-6, longitude=LON0), log_time=t_ns)
-    writer.close()
+    write_sdk_fixes(path, 200)
     data = path.read_bytes()
     path.write_bytes(data[: int(len(data) * 0.6)])
     run = read_run(path)
