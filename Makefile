@@ -8,7 +8,7 @@ DATA   ?= data
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: run test install install-test lint typecheck pytest bench clean
+.PHONY: run test test-fast install install-test lint typecheck pytest bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -51,6 +51,10 @@ pytest: install-test
 	$(BIN)/python -m pytest
 
 test: install-test lint typecheck pytest
+
+# For development: everything but the tests marked slow or browser (CI runs the whole suite).
+test-fast: install-test
+	$(BIN)/python -m pytest -m "not slow and not browser"
 
 bench: install
 	for f in bench/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
 
 
 @pytest.fixture(scope="session")
@@ -19,7 +18,9 @@ def playwright_driver() -> Iterator[Any]:
     Playwright's sync API cannot run two instances in one thread, so the UI tests and the
     replay tests launch their browsers from this one.
     """
-    subprocess.run(["bash", str(REPO / "scripts" / "ensure-chromium.sh")], check=True)
+    if not Path(CHROMIUM).exists():
+        # The install belongs to `make install-test` (scripts/ensure-chromium.sh), not to a test.
+        pytest.fail(f"{CHROMIUM} is missing: `make install-test` installs Debian's chromium")
     from playwright.sync_api import sync_playwright
 
     with sync_playwright() as pw:

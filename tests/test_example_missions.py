@@ -62,6 +62,7 @@ def test_example_converts_and_back(path: Path, fmt: str) -> None:
         assert abs(a.lat - b.lat) <= 1e-7 and abs(a.lon - b.lon) <= 1e-7
 
 
+@pytest.mark.slow
 def test_committed_examples_match_the_generator() -> None:
     sys.path.insert(0, str(MISSIONS))
     try:

@@ -81,6 +81,7 @@ def test_the_install_runs_the_compiled_hot_path() -> None:
 @pytest.mark.skipif(
     PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build to compare"
 )
+@pytest.mark.slow
 def test_compiled_and_plain_python_runs_are_bit_identical() -> None:
     mission = REPO / "missions" / "mod-qe1-road.mission.json"
     compiled = run_in_fresh_python(mission, seed=3, pure=False)
@@ -121,6 +122,7 @@ def python_in(root: Path, code: str) -> str:
 STATUS_CODE = "from weed_core import _native; import json; print(json.dumps(_native.status()))"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(PURE_SESSION, reason="WEED_PURE_PYTHON=1: there is no compiled build")
 def test_an_edited_source_runs_as_python_not_as_its_stale_extension(tmp_path: Path) -> None:
     root = copy_of_the_build(tmp_path)

@@ -199,6 +199,7 @@ def _message(draw: Any, topic: str) -> bytes:
     return text.encode()
 
 
+@pytest.mark.slow
 @settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(st.data())
 def test_on_random_texts_the_struct_way_declines_or_equals_json(data: Any) -> None:
@@ -207,6 +208,7 @@ def test_on_random_texts_the_struct_way_declines_or_equals_json(data: Any) -> No
     _check(topic, payloads)
 
 
+@pytest.mark.slow
 def test_the_random_texts_take_both_ways() -> None:
     """The property above is only worth something if both outcomes happen often."""
     seen = {True: 0, False: 0}

@@ -18,6 +18,9 @@ from weed_core.mission.model import Mission
 from weed_core.sim import run
 from weed_core.sim.recorder import MemoryRecorder
 
+# Each test simulates a whole example mission.
+pytestmark = pytest.mark.slow
+
 MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 
 

@@ -135,6 +135,7 @@ def test_steep_bank_disables_the_robot_unless_the_route_avoids_it() -> None:
     assert s2["status"] == "completed"
 
 
+@pytest.mark.slow
 def test_twenty_scans_take_far_longer_than_the_lean_route() -> None:
     pts = [(25.0 * i, 0.0) for i in range(21)]
     scan = {"scan": {"sweep_deg": 360, "rate_deg_s": 30}}

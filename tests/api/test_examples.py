@@ -5,10 +5,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from api_samples import small_mission
 from api_server import start_server
 
 
+@pytest.mark.slow
 def test_examples_are_loaded_once_and_deletions_stick(tmp_path: Path) -> None:
     examples = tmp_path / "examples"
     examples.mkdir()

@@ -185,6 +185,7 @@ def _assert_interrupted(c: httpx.Client, run_ids: tuple[str, str]) -> None:
     assert c.get("/api/health").json()["runs_running"] == 0
 
 
+@pytest.mark.slow
 def test_a_restart_marks_unfinished_runs_interrupted(tmp_path: Path) -> None:
     """First a clean stop (SIGTERM), then a crash (SIGKILL): neither leaves a run 'running'."""
     data = tmp_path / "data"
