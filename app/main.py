@@ -11,16 +11,18 @@ from typing import Any
 
 from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
-from starlette.types import Receive, Scope, Send
+from starlette.types import ASGIApp, Receive, Scope, Send
 
 from app import runfiles
+from app.access import resolve_access
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
+from app.guard import Guard
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import health, missions, replay, runs, static
+from app.routers import auth, health, missions, replay, replay_proxy, runs, static
 from app.settings import Settings
 from app.store import Store
 from weed_core import __version__
@@ -35,6 +37,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     data_dir.mkdir(parents=True, exist_ok=True)
     settings = settings.model_copy(update={"data_dir": data_dir})
     settings.runs_dir.mkdir(parents=True, exist_ok=True)
+    access = resolve_access(settings)  # before serving: a bad token setting stops the start
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -80,6 +83,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         lifespan=lifespan,
     )
     app.state.settings = settings
+    app.state.access = access
+    app.guard()
     app.state.cache = ResponseCache()
     install_handlers(app)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
@@ -87,6 +92,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(missions.router)
     app.include_router(runs.router)
     app.include_router(replay.router)
+    app.include_router(replay_proxy.router)
+    app.include_router(auth.router)
     app.include_router(static.router)
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():
@@ -98,7 +105,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
 
 class WeedApp(FastAPI):
-    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it.
+    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it, and the access
+    :class:`app.guard.Guard` in front of that (so the fast answers are checked too).
 
     What FastAPI does before its routes (its telemetry check reads the environment on every
     request, then the error handlers, FastAPI's body limit and ours) cost about 7 us of the
@@ -107,7 +115,11 @@ class WeedApp(FastAPI):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self._front = HotReads(super().__call__, self.state)
+        self._front: ASGIApp = HotReads(super().__call__, self.state)
+
+    def guard(self) -> None:
+        """Put the access checks in front of everything (once ``state.access`` is set)."""
+        self._front = Guard(self._front, self.state.access)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await self._front(scope, receive, send)

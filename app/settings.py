@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import Field
+from pydantic import Field, SecretStr
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 # The repository root when running from a checkout (``pip install -e .``): static/, missions/
@@ -41,6 +41,19 @@ class Settings(BaseSettings):
     tile_url: str = Field("", description="online imagery template, e.g. https://.../{z}/{x}/{y}")
     replay_port: int = Field(8080, ge=1, le=65535, description="port of the 3D replay (viser)")
     replay_url: str = Field("", description="full replay URL; empty: http://<host>:<replay_port>")
+
+    # Access control (app/access.py): on whenever a token is set or the bind is not loopback.
+    auth_token: SecretStr = Field(
+        SecretStr(""), description="full-access token; empty on a non-loopback bind: generated"
+    )
+    read_token: SecretStr = Field(SecretStr(""), description="read-only token (GET/HEAD only)")
+    allowed_hosts: str = Field(
+        "", description="extra accepted Host names, comma-separated ('*': any; not advised)"
+    )
+    public_url: str = Field(
+        "", description="the address users open, e.g. https://weed.example.org behind a proxy"
+    )
+    session_hours: float = Field(12.0, gt=0, le=24 * 30, description="browser sign-in lifetime")
 
     static_dir: Path = Field(REPO_ROOT / "static", description="the browser UI")
     node_modules_dir: Path = Field(REPO_ROOT / "node_modules", description="npm packages")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -40,8 +41,15 @@ def run(args: argparse.Namespace) -> int:
     # No log format of the service prints the thread or process; finding them out for every
     # record (a getpid system call among them) was a tenth of a cached read's CPU time.
     logging.logThreads = logging.logProcesses = logging.logMultiprocessing = False
-    app = create_app(settings)
+    from app.access import AccessConfigError
+
+    try:
+        app = create_app(settings)
+    except AccessConfigError as exc:
+        print(f"weed serve: {exc}", file=sys.stderr)
+        return 2
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
+    _say_access(app.state.access)
     # Open progress streams would otherwise hold a stop until their runs end.
     uvicorn.run(
         app,
@@ -52,3 +60,20 @@ def run(args: argparse.Namespace) -> int:
         timeout_graceful_shutdown=3,
     )
     return 0
+
+
+def _say_access(access: Any) -> None:
+    """Tell the operator how to sign in; a generated token is shown this once only."""
+    if not access.enabled:
+        print("weed: loopback only, no sign-in (set WEED_AUTH_TOKEN to require one)")
+        return
+    if access.generated:
+        print(
+            f"weed: sign-in required. Generated access token (shown only now, kept in "
+            f"{access.token_file} with mode 0600):\n    {access.planner_token}",
+            flush=True,
+        )
+    elif access.token_file is not None:
+        print(f"weed: sign-in required; the access token is in {access.token_file}")
+    else:
+        print("weed: sign-in required (WEED_AUTH_TOKEN)")

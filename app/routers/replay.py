@@ -21,6 +21,7 @@ from app.errors import ApiError, not_found
 from app.replay.export import record_replay, replay_html
 from app.replay.server import ReplayServer
 from app.replay.service import load_run_file, replay_url, start_replay_server
+from app.routers.replay_proxy import is_proxied, proxied_replay_url
 from app.routers.runs import log_path
 from app.settings import Settings
 from app.store import NotFoundError, Store
@@ -34,6 +35,11 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     settings: Settings = app.state.settings
     server: ReplayServer | None = None
     try:
+        # Behind access control, viser listens on loopback only and is reached through the
+        # app (app.routers.replay_proxy), where the sign-in applies.
+        access = getattr(app.state, "access", None)
+        if access is not None and access.enabled:
+            settings = settings.model_copy(update={"host": "127.0.0.1"})
         server = start_replay_server(settings)
         log.info("3D replay on %s", server.url_for())
     except OSError as exc:  # the app still serves; the replay routes answer 503
@@ -85,11 +91,15 @@ async def open_replay(
     if server is None:
         raise ApiError(503, "the 3D replay server is not running")
     try:
+        # The link comes from configuration (the bound address, WEED_REPLAY_URL or
+        # WEED_PUBLIC_URL), never from the request's Host.
         url = await run_in_threadpool(
-            replay_url, server, run_id, path, request.url.hostname, _public_base(settings)
+            replay_url, server, run_id, path, None, _public_base(settings)
         )
     except ValueError as exc:
         raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
+    if is_proxied(request):
+        url = proxied_replay_url(settings, run_id)
     accept = request.headers.get("accept", "")
     if "text/html" in accept and "application/json" not in accept:
         return RedirectResponse(url, status_code=307)

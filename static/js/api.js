@@ -48,6 +48,7 @@ async function request(method, url, { json, body, headers = {} } = {}) {
     init.body = body;
   }
   const response = await fetch(url, init);
+  if (response.status === 401) toSignIn();
   if (!response.ok) {
     let payload = null;
     try {
@@ -61,12 +62,21 @@ async function request(method, url, { json, body, headers = {} } = {}) {
   return response;
 }
 
+/** Send the browser to the sign-in page, to come back here afterwards (the session expired,
+ * was signed out, or this service requires sign-in). */
+export function toSignIn() {
+  const here = window.location.pathname + window.location.search + window.location.hash;
+  window.location.assign(`/login.html?next=${encodeURIComponent(here)}`);
+}
+
 async function getJson(url) {
   return (await request("GET", url)).json();
 }
 
 export const api = {
   config: () => getJson("/api/config"),
+  session: () => getJson("/api/auth/session"),
+  signOut: () => request("POST", "/api/auth/logout"),
   listMissions: () => getJson("/api/missions"),
   async getMission(id) {
     const response = await request("GET", `/api/missions/${encodeURIComponent(id)}`);
