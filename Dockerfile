@@ -1,4 +1,4 @@
-# The weed mission planner: web app (port 8000) and 3D replay (port 8080) in one image.
+# The weed mission planner: web app, API and 3D replay (proxied by the app) on port 8000.
 # The image installs with the README's own commands (make install, the first half of `make run`:
 # pip install -e . into .venv, then npm ci), so the container runs what a checkout runs.
 FROM python:3.11-slim
@@ -22,7 +22,7 @@ ENV WEED_PORT=8000 \
     WEED_REPLAY_PORT=8080 \
     WEED_DATA_DIR=/data
 VOLUME ["/data"]
-EXPOSE 8000 8080
+EXPOSE 8000
 
 HEALTHCHECK --interval=30s --timeout=5s --start-period=20s --retries=3 \
     CMD ["/app/.venv/bin/python", "-c", "import urllib.request as u; u.urlopen('http://127.0.0.1:8000/api/health', timeout=4)"]

@@ -1,7 +1,9 @@
-# docker compose up: the web app on http://127.0.0.1:8000/ and its 3D replay on port 8080.
-# Both ports are published on the host's loopback only; set WEED_PUBLISH_ADDR=0.0.0.0 to
-# reach them from other machines. The replay link the app hands out uses the host name the
-# browser used and the container's replay port, so keep host and container ports equal.
+# docker compose up: the web app, its API and the 3D replay on http://127.0.0.1:8000/.
+# The port is published on the host's loopback only; set WEED_PUBLISH_ADDR=0.0.0.0 to reach
+# it from other machines. Inside the container the app binds every interface, so sign-in is
+# always required: set WEED_AUTH_TOKEN, or read the token generated at first start from
+# `docker compose logs weed` (kept in the volume as /data/auth-token). The 3D replay listens
+# on the container's loopback and is reached through the app, behind the same sign-in.
 name: weed
 
 services:
@@ -10,8 +12,7 @@ services:
     image: weed-mission-planner:latest
     command: ["/app/.venv/bin/weed", "serve", "--host", "0.0.0.0", "--data", "/data"]
     ports:
-      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8000:8000"  # web app and API
-      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8080:8080"  # 3D replay (viser)
+      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8000:8000"  # web app, API and 3D replay
     environment:
       WEED_PORT: "8000"
       WEED_REPLAY_PORT: "8080"
@@ -21,6 +22,11 @@ services:
       WEED_TILE_URL: "${WEED_TILE_URL:-}"  # online imagery template; empty: offline map
       # The UI's "Open 3D replay" link: this app route sends the browser on to the replay.
       WEED_REPLAY_URL: "${WEED_REPLAY_URL:-/api/runs/{run_id}/replay}"
+      WEED_AUTH_TOKEN: "${WEED_AUTH_TOKEN:-}"  # empty: generated at first start
+      WEED_READ_TOKEN: "${WEED_READ_TOKEN:-}"  # optional read-only token (dashboards)
+      # The names users reach the app by (e.g. weed.lan,192.168.1.20); others get 421.
+      WEED_ALLOWED_HOSTS: "${WEED_ALLOWED_HOSTS:-}"
+      WEED_PUBLIC_URL: "${WEED_PUBLIC_URL:-}"  # e.g. https://weed.example.org behind a proxy
       WEED_LOAD_EXAMPLES: "${WEED_LOAD_EXAMPLES:-true}"  # load missions/ on first start
     volumes:
       - weed-data:/data  # SQLite store and run logs survive the container

@@ -87,10 +87,11 @@ def test_schema_check_rejects_a_malformed_service(tmp_path: Path) -> None:
     assert _check_jsonschema(broken).returncode != 0
 
 
-def test_compose_publishes_app_and_replay_ports_with_a_data_volume_and_health_check() -> None:
+def test_compose_publishes_the_app_port_only_with_a_data_volume_and_health_check() -> None:
     service = _config()["services"]["weed"]
     published = {(p["target"], p["published"], p.get("host_ip")) for p in service["ports"]}
-    assert published == {(8000, "8000", "127.0.0.1"), (8080, "8080", "127.0.0.1")}
+    # The replay is proxied through the app (behind its sign-in): its port is not published.
+    assert published == {(8000, "8000", "127.0.0.1")}
     env = service["environment"]
     assert env["WEED_PORT"] == "8000" and env["WEED_REPLAY_PORT"] == "8080"
     (volume,) = service["volumes"]
@@ -160,7 +161,7 @@ def test_dockerfile_installs_with_the_readme_commands() -> None:
 def test_dockerfile_serves_on_all_interfaces_with_data_in_the_volume() -> None:
     instructions = dict(_dockerfile_instructions())
     assert json.loads(instructions["CMD"])[-5:] == ["serve", "--host", "0.0.0.0", "--data", "/data"]
-    assert set(instructions["EXPOSE"].split()) == {"8000", "8080"}
+    assert set(instructions["EXPOSE"].split()) == {"8000"}
     assert json.loads(instructions["VOLUME"]) == ["/data"]
 
 

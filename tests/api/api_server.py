@@ -7,6 +7,7 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -55,8 +56,10 @@ class Server:
         return self.log_path.read_text(errors="replace")
 
 
-def start_server(data_dir: Path, env: dict[str, str] | None = None) -> Server:
-    """Start ``weed serve`` against ``data_dir`` and wait until /api/health answers."""
+def start_server(
+    data_dir: Path, env: dict[str, str] | None = None, args: Sequence[str] = ()
+) -> Server:
+    """Start ``weed serve`` against ``data_dir`` (plus ``args``); wait until /api/health answers."""
     port = free_port()
     data_dir.mkdir(parents=True, exist_ok=True)
     log_path = data_dir.parent / f"server-{port}.log"
@@ -70,7 +73,7 @@ def start_server(data_dir: Path, env: dict[str, str] | None = None) -> Server:
     weed = Path(sys.executable).with_name("weed")
     with log_path.open("wb") as out:
         proc = subprocess.Popen(
-            [str(weed), "serve", "--port", str(port), "--data", str(data_dir)],
+            [str(weed), "serve", "--port", str(port), "--data", str(data_dir), *args],
             stdout=out,
             stderr=subprocess.STDOUT,
             env=full_env,
