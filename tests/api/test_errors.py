@@ -118,7 +118,7 @@ def test_oversize_chunked_body_is_cut_off_while_reading(server: Server) -> None:
     chunk = b" " * 65536
     with socket.create_connection((host, int(port)), timeout=20) as s:
         s.sendall(
-            b"POST /api/missions/validate HTTP/1.1\r\nHost: x\r\n"
+            b"POST /api/missions/validate HTTP/1.1\r\nHost: 127.0.0.1\r\n"
             b"Content-Type: application/json\r\nTransfer-Encoding: chunked\r\n\r\n"
         )
         sent = 0

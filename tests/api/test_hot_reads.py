@@ -143,7 +143,7 @@ def test_a_read_declaring_an_oversize_body_is_still_413(server: Server) -> None:
         httpx.get(f"{server.url}{path}")  # in memory now
         with socket.create_connection((host, int(port)), timeout=20) as s:
             s.sendall(
-                f"GET {path} HTTP/1.1\r\nHost: x\r\nContent-Length: {limit + 1}\r\n\r\n".encode()
+                f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: {limit + 1}\r\n\r\n".encode()
             )
             data = b""
             while b"}}" not in data and (chunk := s.recv(65536)):
