@@ -98,3 +98,36 @@ def test_the_login_page_does_not_redirect_off_site(guarded: Server, context: Any
     page.fill("#login-token", TOKEN)
     page.click("#login-submit")
     page.wait_for_url(guarded.url + "/")
+
+
+def test_the_3d_replay_opens_after_sign_in_through_the_app(
+    guarded: Server, context: Any, tmp_path: Path
+) -> None:
+    from runlog_util import write_synthetic
+
+    log = tmp_path / "robot.mcap"
+    write_synthetic(log, duration_s=20.0)
+    with guarded.client(headers={"Authorization": f"Bearer {TOKEN}"}) as c:
+        r = c.post("/api/runs/import", files={"file": ("robot.mcap", log.read_bytes())})
+        assert r.status_code == 201, r.text
+        url = c.get(f"/api/runs/{r.json()['id']}/replay").json()["url"]
+    page = context.new_page()
+    page.set_default_timeout(30_000)
+    sockets: list[Any] = []
+    received: list[int] = []
+    page.on(
+        "websocket",
+        lambda ws: (sockets.append(ws), ws.on("framereceived", lambda f: received.append(len(f)))),
+    )
+    page.goto(guarded.url + url)
+    page.wait_for_url(re.compile(r"/login\.html\?next="))
+    page.fill("#login-token", TOKEN)
+    page.click("#login-submit")
+    page.wait_for_url(guarded.url + url)
+    # viser's page opened its websocket on the app's port, and the run's scene streams in.
+    for _ in range(120):  # up to 30 s: SwiftShader and a busy machine
+        if sum(received) >= 10_000:
+            break
+        page.wait_for_timeout(250)
+    assert [ws.url for ws in sockets][:1] == [guarded.url.replace("http", "ws") + url.rstrip("/")]
+    assert sum(received) >= 10_000, f"only {sum(received)} bytes of scene arrived"
