@@ -79,6 +79,10 @@ class Access:
     generated: bool = False  # the token was made at this start (print it once)
     _key: bytes = b""
     _revoked: dict[str, float] = field(default_factory=dict)
+    # Checked session values and Host headers, so a request costs a dict lookup rather than
+    # an HMAC or a parse (bench/bench_guard.py); bounded, cleared when full.
+    _sessions: dict[str, tuple[str, int]] = field(default_factory=dict)
+    _hosts: dict[str, bool] = field(default_factory=dict)
     _lock: threading.Lock = field(default_factory=threading.Lock)
 
     def __post_init__(self) -> None:
@@ -113,22 +117,28 @@ class Access:
 
     def check_session(self, value: str, now: float | None = None) -> str | None:
         """The role of a valid, unexpired, not signed-out session value, else None."""
-        parts = value.split(".")
-        if len(parts) != 5 or parts[0] != _SESSION_VERSION or parts[1] not in ROLES:
-            return None
-        body, signature = ".".join(parts[:4]), parts[4]
-        if not hmac.compare_digest(signature.encode(), self._sign(body).encode()):
-            return None
-        try:
-            expires = int(parts[2])
-        except ValueError:
-            return None
-        if expires <= (now if now is not None else time.time()):
-            return None
-        with self._lock:
+        known = self._sessions.get(value)
+        if known is None:
+            parts = value.split(".")
+            if len(parts) != 5 or parts[0] != _SESSION_VERSION or parts[1] not in ROLES:
+                return None
+            body, signature = ".".join(parts[:4]), parts[4]
+            if not hmac.compare_digest(signature.encode(), self._sign(body).encode()):
+                return None
+            try:
+                expires = int(parts[2])
+            except ValueError:
+                return None
             if parts[3] in self._revoked:
                 return None
-        return parts[1]
+            known = (parts[1], expires)
+            with self._lock:
+                if len(self._sessions) >= 4096:
+                    self._sessions.clear()
+                self._sessions[value] = known
+        if known[1] <= (now if now is not None else time.time()):
+            return None
+        return known[0]
 
     def revoke_session(self, value: str) -> None:
         """Sign a session out: its value stops working now, not only when it expires."""
@@ -142,6 +152,7 @@ class Access:
                 if expires <= now:
                     del self._revoked[nonce]
             self._revoked[parts[3]] = float(parts[2])
+            self._sessions.pop(value, None)
 
     def _sign(self, body: str) -> str:
         digest = hmac.new(self._key, body.encode(), hashlib.sha256).digest()
@@ -151,7 +162,15 @@ class Access:
 
     def host_allowed(self, host_header: str) -> bool:
         """Whether a request's ``Host`` names this service (DNS rebinding defence)."""
-        return self.any_host or host_name(host_header) in self.allowed_hosts
+        if self.any_host:
+            return True
+        known = self._hosts.get(host_header)
+        if known is None:
+            known = host_name(host_header) in self.allowed_hosts
+            if len(self._hosts) >= 1024:  # many names (an attack, a scan): keep the cap
+                self._hosts.clear()
+            self._hosts[host_header] = known
+        return known
 
 
 def _read_token_file(path: Path) -> str:

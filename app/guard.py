@@ -21,13 +21,14 @@ from __future__ import annotations
 
 import json
 import urllib.parse
-from http.cookies import CookieError, SimpleCookie
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from app.access import PLANNER, VIEWER, Access, host_name
 
 SESSION_COOKIE = "weed_session"
+_COOKIE_NAME = SESSION_COOKIE.encode()
+_COOKIE_PREFIX = _COOKIE_NAME + b"="
 LOGIN_PAGE = "/login.html"
 SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
 # Reachable without signing in: the sign-in page and what it loads, the health check the
@@ -53,15 +54,15 @@ def _headers(scope: Scope) -> dict[bytes, bytes]:
 def session_cookie(headers: dict[bytes, bytes]) -> str | None:
     """The value of the session cookie a request carries, if any."""
     raw = headers.get(b"cookie")
-    if not raw:
+    if not raw or _COOKIE_PREFIX not in raw:
         return None
-    jar: SimpleCookie = SimpleCookie()
-    try:
-        jar.load(raw.decode("latin-1"))
-    except CookieError:
-        return None
-    morsel = jar.get(SESSION_COOKIE)
-    return morsel.value if morsel is not None else None
+    # A plain split, not http.cookies: SimpleCookie took ~100 us a request, and the value
+    # (letters, digits, '-', '_', '.') needs no unquoting.
+    for part in raw.split(b";"):
+        name, sep, value = part.strip().partition(b"=")
+        if sep and name == _COOKIE_NAME:
+            return value.decode("latin-1").strip('"')
+    return None
 
 
 def _error_body(message: str) -> bytes:
@@ -89,15 +90,16 @@ class Guard:
             # Closing before accepting makes the server answer the handshake with 403.
             await send({"type": "websocket.close", "code": 1008, "reason": message[:120]})
             return
-        body = b"" if scope["method"] == "HEAD" else _error_body(message)
+        body = _error_body(message)
         headers = [
             (b"content-type", b"application/json"),
-            (b"content-length", str(len(_error_body(message))).encode()),
+            (b"content-length", str(len(body)).encode()),
             (b"cache-control", b"no-store"),
             *extra,
         ]
         await send({"type": "http.response.start", "status": status, "headers": headers})
-        await send({"type": "http.response.body", "body": body})
+        head = scope["method"] == "HEAD"
+        await send({"type": "http.response.body", "body": b"" if head else body})
 
     def _refusal(self, scope: Scope) -> tuple[int, str, list[tuple[bytes, bytes]]] | None:
         """Why a request is refused (status, message, extra headers), or None to let it in."""

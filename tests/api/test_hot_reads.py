@@ -142,9 +142,8 @@ def test_a_read_declaring_an_oversize_body_is_still_413(server: Server) -> None:
     for path in ("/api/health", "/api/missions"):
         httpx.get(f"{server.url}{path}")  # in memory now
         with socket.create_connection((host, int(port)), timeout=20) as s:
-            s.sendall(
-                f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: {limit + 1}\r\n\r\n".encode()
-            )
+            head = f"GET {path} HTTP/1.1\r\nHost: {host}\r\nContent-Length: {limit + 1}\r\n\r\n"
+            s.sendall(head.encode())
             data = b""
             while b"}}" not in data and (chunk := s.recv(65536)):
                 data += chunk
