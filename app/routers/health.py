@@ -8,6 +8,7 @@ from fastapi import APIRouter, Request
 
 from app.deps import SettingsDep, get_jobs
 from app.hotreads import health_payload
+from app.settings import Settings
 
 router = APIRouter(prefix="/api", tags=["service"])
 
@@ -20,11 +21,11 @@ async def health(request: Request) -> dict[str, Any]:
 
 
 @router.get("/config")
-async def config(settings: SettingsDep) -> dict[str, Any]:
+async def config(request: Request, settings: SettingsDep) -> dict[str, Any]:
     """What the browser needs to know: imagery tiles, the 3D replay, upload limits."""
     return {
         "tile_url": settings.tile_url,
-        "replay_url": settings.resolved_replay_url(),
+        "replay_url": _replay_link(request, settings),
         "limits": {
             "max_body_bytes": settings.max_body_bytes,
             "max_mission_upload_bytes": settings.max_mission_upload_bytes,
@@ -33,3 +34,11 @@ async def config(settings: SettingsDep) -> dict[str, Any]:
             "workers": settings.workers,
         },
     }
+
+
+def _replay_link(request: Request, settings: Settings) -> str:
+    """The replay link for the UI; behind sign-in only the app's own route reaches the replay."""
+    access = getattr(request.app.state, "access", None)
+    if access is not None and access.enabled and not settings.replay_url:
+        return "/api/runs/{run_id}/replay"
+    return settings.resolved_replay_url()

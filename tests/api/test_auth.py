@@ -220,6 +220,10 @@ def test_the_replay_is_behind_the_sign_in_page_and_websocket(
         assert r.status_code == 201, r.text
         run_id = r.json()["id"]
         url = c.get(f"/api/runs/{run_id}/replay").json()["url"]
+        # The UI's link template goes through the app too: viser's own port is loopback-only.
+        assert c.get("/api/config").json()["replay_url"] == "/api/runs/{run_id}/replay"
+        nav = c.get(f"/api/runs/{run_id}/replay", headers={"Accept": "text/html"})
+        assert nav.status_code == 307 and nav.headers["location"] == url
     # A path on the app itself (no WEED_PUBLIC_URL here): built from configuration only.
     assert url == f"/replay/run/{run_id}/"
     with guarded.client() as anonymous:
@@ -238,6 +242,36 @@ def test_the_replay_is_behind_the_sign_in_page_and_websocket(
         _replay_socket(ws_url, cookie, "https://evil.example")
     seen = _scene_names(_replay_socket(ws_url, cookie, guarded.url))
     assert "/run/track" in seen
+
+
+def test_run_reads_streams_and_downloads_need_the_sign_in(guarded: Server, tmp_path: Path) -> None:
+    from runlog_util import write_synthetic
+
+    path = tmp_path / "robot.mcap"
+    write_synthetic(path, duration_s=10.0)
+    with guarded.client(headers=bearer(VIEWER)) as viewer:
+        r = viewer.post("/api/runs/import", files={"file": ("robot.mcap", path.read_bytes())})
+        assert_error(r, 403, "read-only")
+    with guarded.client(headers=bearer(PLANNER)) as c:
+        r = c.post("/api/runs/import", files={"file": ("robot.mcap", path.read_bytes())})
+        assert r.status_code == 201, r.text
+        run_id = r.json()["id"]
+    paths = [
+        f"/api/runs/{run_id}",
+        f"/api/runs/{run_id}/stream",
+        f"/api/runs/{run_id}/log.mcap",
+        f"/api/runs/{run_id}/trajectory",
+        f"/api/runs/{run_id}/replay.html",
+    ]
+    with guarded.client() as anonymous:
+        for p in paths:
+            assert_error(anonymous.get(p), 401, "sign in")
+    with guarded.client(headers=bearer(VIEWER)) as viewer:
+        log = viewer.get(f"/api/runs/{run_id}/log.mcap")
+        assert log.status_code == 200 and log.content == path.read_bytes()
+        with viewer.stream("GET", f"/api/runs/{run_id}/stream") as events:
+            assert events.status_code == 200
+            assert events.headers["content-type"].startswith("text/event-stream")
 
 
 def _replay_socket(url: str, cookie: str, origin: str) -> Any:
