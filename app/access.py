@@ -78,6 +78,8 @@ class Access:
     token_file: Path | None = None
     generated: bool = False  # the token was made at this start (print it once)
     _key: bytes = b""
+    _planner_digest: bytes = b""
+    _viewer_digest: bytes = b""
     _revoked: dict[str, float] = field(default_factory=dict)
     # Checked session values and Host headers, so a request costs a dict lookup rather than
     # an HMAC or a parse (bench/bench_guard.py); bounded, cleared when full.
@@ -86,6 +88,8 @@ class Access:
     _lock: threading.Lock = field(default_factory=threading.Lock)
 
     def __post_init__(self) -> None:
+        self._planner_digest = hashlib.sha256(self.planner_token.encode()).digest()
+        self._viewer_digest = hashlib.sha256(self.viewer_token.encode()).digest()
         self._key = hmac.new(
             self.planner_token.encode(), b"weed session key v1", hashlib.sha256
         ).digest()
@@ -94,12 +98,11 @@ class Access:
 
     def role_for_token(self, token: str) -> str | None:
         """The role a presented token grants, or None; compared in constant time."""
-        given = token.encode()
-        # Both comparisons always run, so the time does not tell which token was close.
-        planner = bool(self.planner_token) and hmac.compare_digest(
-            given, self.planner_token.encode()
-        )
-        viewer = bool(self.viewer_token) and hmac.compare_digest(given, self.viewer_token.encode())
+        # Digests of equal length compared with compare_digest: the time tells neither how
+        # much of a token matched nor how long the real one is. Both comparisons always run.
+        given = hashlib.sha256(token.encode()).digest()
+        planner = bool(self.planner_token) and hmac.compare_digest(given, self._planner_digest)
+        viewer = bool(self.viewer_token) and hmac.compare_digest(given, self._viewer_digest)
         if planner:
             return PLANNER
         if viewer:

@@ -118,14 +118,17 @@ class Guard:
         method = scope.get("method", "GET")
         path: str = scope["path"]
         cookie = session_cookie(headers)
-        role: str | None = PLANNER
+        role: str | None = PLANNER  # access off: everyone may do everything
         via_cookie = False
-        if access.enabled and path not in OPEN_PATHS:
-            role, via_cookie, problem = self._credential(headers, cookie)
-            if role is None:
-                return self._unauthorized(scope, headers, problem)
-        scope["weed.role"] = role if access.enabled else PLANNER
-        if role == VIEWER and method not in SAFE_METHODS and path not in OPEN_PATHS:
+        if access.enabled:
+            if path in OPEN_PATHS:
+                role = None  # answered to anyone; the routes check what they need themselves
+            else:
+                role, via_cookie, problem = self._credential(headers, cookie)
+                if role is None:
+                    return self._unauthorized(scope, headers, problem)
+        scope["weed.role"] = role
+        if role == VIEWER and method not in SAFE_METHODS:
             return 403, f"a read-only token cannot {method} {path}", []
         if scope["type"] == "websocket" or method not in SAFE_METHODS:
             problem = self._cross_site(headers, host, via_cookie or cookie is not None)
