@@ -325,3 +325,24 @@ def _scene_names(ws: Any) -> set[str]:
     finally:
         ws.close()
     return names
+
+
+def test_on_loopback_without_a_token_cross_site_writes_and_foreign_hosts_still_fail(
+    client: httpx.Client,
+) -> None:
+    # The quick start's server: no sign-in, but a page on another site (or a rebound DNS
+    # name) must not reach it from the user's browser.
+    before = len(client.get("/api/missions").json())
+    ident = client.post("/api/missions", json=small_mission("mine")).json()["id"]  # a script
+    evil = {"Origin": "http://evil.example"}
+    mission_file = ("m.json", _mission_json(), "application/json")
+    r = client.post("/api/missions/import", files={"file": mission_file}, headers=evil)
+    assert_error(r, 403, "cross-origin")
+    assert_error(client.post(f"/api/missions/{ident}/runs", json={}, headers=evil), 403, "Origin")
+    form = {"Sec-Fetch-Site": "cross-site", "Content-Type": "application/x-www-form-urlencoded"}
+    r = client.post("/api/missions/import", content=b"file=x", headers=form)
+    assert_error(r, 403, "cross-site")
+    assert_error(client.get("/api/missions", headers={"Host": "evil.example"}), 421, "evil")
+    assert len(client.get("/api/missions").json()) == before + 1
+    assert client.get(f"/api/missions/{ident}/runs").json() == []
+    assert client.get("/api/auth/session").json() == {"auth_required": False, "role": "planner"}
