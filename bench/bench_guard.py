@@ -5,7 +5,8 @@ so its own cost matters. This times ``Guard.__call__`` around an app that answer
 for the request kinds a deployment sees: access off (loopback), a bearer token, a session
 cookie, a browser POST with its Origin, and a refused request (bad Host).
 
-Usage: ``python bench/bench_guard.py [--n N]``; prints microseconds per request.
+Usage: ``python bench/bench_guard.py [--n N]``; prints microseconds per request (best and
+median of five runs).
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ async def _inner(scope: Any, receive: Any, send: Any) -> None:
 def main() -> None:
     """Print the guard's cost per request kind."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--n", type=int, default=200_000, help="requests per kind")
+    ap.add_argument("--n", type=int, default=50_000, help="requests per kind")
     n = ap.parse_args().n
     with tempfile.TemporaryDirectory() as tmp:
         off = Guard(_inner, resolve_access(Settings(data_dir=Path(tmp))))
@@ -96,8 +97,12 @@ def main() -> None:
             ),
         }
         for name, (guard, scope) in kinds.items():
-            us = asyncio.run(_time_plain(scope, n) if guard is None else _time(guard, scope, n))
-            print(f"{name:32s} {us:6.2f} us/request")
+            # The best of five: on a shared machine the others' load only ever adds time.
+            runs = [
+                asyncio.run(_time_plain(scope, n) if guard is None else _time(guard, scope, n))
+                for _ in range(5)
+            ]
+            print(f"{name:32s} {min(runs):6.2f} us/request (median {sorted(runs)[2]:.2f})")
 
 
 async def _time_plain(scope: dict[str, Any], n: int) -> float:
