@@ -87,15 +87,18 @@ def test_compose_deployment_answers_with_the_generated_token(deployed: Server) -
         assert any(m["name"] == "from the team" for m in c.get("/api/missions").json())
 
 
-def test_generated_token_is_owner_only_and_printed_once(deployed: Server) -> None:
-    path = deployed.data_dir / "auth-token"
-    assert path.stat().st_mode & 0o777 == 0o600
-    token = _token(deployed)
-    assert len(token) >= 32
-    assert deployed.log().count(token) == 1
+def test_generated_token_is_owner_only_and_printed_once(tmp_path: Path) -> None:
+    first = start_server(tmp_path / "data", env=_served_env(), args=["--host", "0.0.0.0"])
+    try:
+        path = first.data_dir / "auth-token"
+        assert path.stat().st_mode & 0o777 == 0o600
+        token = _token(first)
+        assert len(token) >= 32
+        assert first.log().count(token) == 1
+    finally:
+        first.stop()
     # A second start on the same data folder keeps the token and does not print it again.
-    deployed.stop()
-    again = start_server(deployed.data_dir, env=_served_env(), args=["--host", "0.0.0.0"])
+    again = start_server(first.data_dir, env=_served_env(), args=["--host", "0.0.0.0"])
     try:
         assert _token(again) == token
         assert token not in again.log()
