@@ -12,6 +12,7 @@ from typing import Annotated
 from fastapi import Depends, Request
 
 from app.cache import ResponseCache
+from app.campaigns import CampaignRunner
 from app.jobs import JobRunner
 from app.settings import Settings
 from app.store import Store
@@ -35,6 +36,12 @@ async def get_jobs(request: Request) -> JobRunner:
     return jobs
 
 
+async def get_campaigns(request: Request) -> CampaignRunner:
+    """The campaign runner."""
+    runner: CampaignRunner = request.app.state.campaigns
+    return runner
+
+
 async def get_cache(request: Request) -> ResponseCache:
     """The cache of serialized mission responses."""
     cache: ResponseCache = request.app.state.cache
@@ -44,4 +51,5 @@ async def get_cache(request: Request) -> ResponseCache:
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 StoreDep = Annotated[Store, Depends(get_store)]
 JobsDep = Annotated[JobRunner, Depends(get_jobs)]
+CampaignsDep = Annotated[CampaignRunner, Depends(get_campaigns)]
 CacheDep = Annotated[ResponseCache, Depends(get_cache)]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import gc
 import logging
 from collections.abc import AsyncIterator, Callable
@@ -15,12 +16,13 @@ from starlette.types import Receive, Scope, Send
 
 from app import runfiles
 from app.cache import ResponseCache
+from app.campaigns import CampaignRunner
 from app.errors import install_handlers
 from app.examples import load_examples
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import health, missions, replay, runs, static
+from app.routers import campaigns, health, missions, replay, runs, static
 from app.settings import Settings
 from app.store import Store
 from weed_core import __version__
@@ -45,6 +47,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         interrupted = store.mark_interrupted()
         if interrupted:
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
+        if stopped := store.mark_campaigns_interrupted():
+            log.warning("marked %d campaigns interrupted by the last stop", len(stopped))
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
 
@@ -62,6 +66,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
+        app.state.campaigns = CampaignRunner(store, settings)
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
@@ -70,6 +75,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         try:
             yield
         finally:
+            await asyncio.to_thread(app.state.campaigns.stop)
             await jobs.stop()
             store.close()
 
@@ -86,6 +92,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(health.router)
     app.include_router(missions.router)
     app.include_router(runs.router)
+    app.include_router(campaigns.router)
     app.include_router(replay.router)
     app.include_router(static.router)
     static_dir = Path(settings.static_dir)

@@ -33,6 +33,19 @@ class Settings(BaseSettings):
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
+    campaign_max_runs: int = Field(
+        5000, ge=1, le=1_000_000, description="most runs one campaign may ask for"
+    )
+    campaigns_at_once: int = Field(
+        2, ge=1, le=64, description="campaigns queued or running at once"
+    )
+    campaign_workers: int = Field(
+        0, ge=0, le=256, description="processes of the local campaign engine; 0: `workers`"
+    )
+    dask_scheduler: str = Field(
+        "", description="run campaigns on this Dask scheduler (tcp://host:8786); empty: local"
+    )
+
     job_task: str = Field(
         "app.worker:simulate",
         description="the job a run executes, 'module:function' (fn(spec, progress, cancel))",

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from app.db import NotFoundError, StaleRevisionError, new_id, now_iso
+from app.store_campaigns import CampaignStore
 from app.store_runs import ACTIVE_STATUSES, FINAL_STATUSES, RunStore
 
 __all__ = [
@@ -49,8 +50,8 @@ def _counts(body: dict[str, Any]) -> tuple[str, int, int]:
     )
 
 
-class Store(RunStore):
-    """Missions, revisions, runs and the store's own settings in one SQLite file."""
+class Store(RunStore, CampaignStore):
+    """Missions, revisions, runs, campaigns and the store's own settings in one SQLite file."""
 
     def __init__(self, path: Path) -> None:
         super().__init__(path)
@@ -169,6 +170,12 @@ class Store(RunStore):
                 raise StaleRevisionError(row["revision"])
             runs = [r[0] for r in db.execute("SELECT id FROM runs WHERE mission_id = ?", (ident,))]
             db.execute("DELETE FROM runs WHERE mission_id = ?", (ident,))
+            db.execute(
+                "DELETE FROM campaign_runs WHERE campaign_id IN"
+                " (SELECT id FROM campaigns WHERE mission_id = ?)",
+                (ident,),
+            )
+            db.execute("DELETE FROM campaigns WHERE mission_id = ?", (ident,))
             db.execute("DELETE FROM revisions WHERE mission_id = ?", (ident,))
             db.execute("DELETE FROM missions WHERE id = ?", (ident,))
         self._bump()

@@ -109,6 +109,11 @@ def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> 
     from weed_core.sim import run  # type: ignore[attr-defined]
 
     mission = Mission.model_validate(spec["mission"])
+    seed, config = int(spec["seed"]), None
+    if "campaign" in spec:
+        # "Replay this run" of a campaign: the same mission, robot config, world and seed as
+        # run i had in its campaign, this time with the log.
+        mission, config, seed = campaign_run(mission, spec["campaign"])
     log_path = Path(spec["log_path"])
     log_path.parent.mkdir(parents=True, exist_ok=True)
     budget_s = mission.settings.time_budget_s
@@ -123,7 +128,9 @@ def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> 
     recorder = McapRecorder(log_path)
     params = inspect.signature(run).parameters
     # run() applies the mission's robot overrides to the default config itself.
-    kwargs: dict[str, Any] = {"seed": int(spec["seed"]), "recorder": recorder}
+    kwargs: dict[str, Any] = {"seed": seed, "recorder": recorder}
+    if config is not None:
+        kwargs["config"] = config
     if "progress" in params:
         kwargs["progress"] = on_progress
     if "cancel" in params:
@@ -136,3 +143,16 @@ def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> 
             close()
     summary = getattr(result, "summary", result)
     return dict(summary) if isinstance(summary, dict) else {"result": str(summary)}
+
+
+def campaign_run(mission: Any, campaign: dict[str, Any]) -> tuple[Any, Any, int]:
+    """The (mission, robot config, seed) of run ``campaign["index"]`` of a stored campaign."""
+    from weed_core.campaign import CampaignSpec, parse_vary, prepare_run
+
+    spec = CampaignSpec(
+        runs=int(campaign["runs"]),
+        seed=int(campaign["seed"]),
+        vary=tuple(parse_vary(text) for text in campaign["vary"]),
+    )
+    prepared = prepare_run(mission, spec, int(campaign["index"]))
+    return prepared.mission, prepared.config, int(prepared.seed)

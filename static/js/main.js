@@ -1,6 +1,7 @@
 // The editor application: builds the map and panels, keeps the UI state (route under edit,
 // selected waypoint, tool) and re-renders the parts that depend on the mission after each edit.
 
+import { AnalysisPanel } from "./analysis.js";
 import { api } from "./api.js";
 import { Checks } from "./checks.js";
 import { Drafts } from "./drafts.js";
@@ -80,6 +81,7 @@ class App {
     this.drafts = new Drafts(this);
     this.files = new FilesPanel($("files-panel"), this);
     this.run = new RunPanel($("run-panel"), this);
+    this.analysis = new AnalysisPanel($("analysis-panel"), this);
 
     this.history.subscribe((mission, previous, reason) => {
       this.render(mission, previous, reason);
@@ -313,6 +315,7 @@ class App {
     this.table.setVisible(name === "waypoints");
     if (name === "files") this.files.refresh();
     if (name === "run") this.run.refresh();
+    this.analysis?.tabShown(name === "analysis");
   }
 
   // --- map events ---------------------------------------------------------------------------

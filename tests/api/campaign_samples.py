@@ -1,0 +1,86 @@
+"""Small missions and helpers for the campaign API, browser tests and the campaign bench."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import httpx
+
+from weed_core.geo import LocalFrame
+
+ORIGIN = (51.18, -2.03)
+FRAME = LocalFrame(*ORIGIN)
+
+
+def ll(x_m: float, y_m: float) -> dict[str, float]:
+    """A lat/lon dict of a point in local metres (x east, y north) from ORIGIN."""
+    lat, lon = FRAME.to_geodetic(x_m, y_m)
+    return {"lat": lat, "lon": lon}
+
+
+def open_mission(name: str = "campaign open", length_m: float = 12.0) -> dict[str, Any]:
+    """A short straight route on open ground: every run completes."""
+    return {
+        "format": "weed-mission",
+        "version": 1,
+        "name": name,
+        "origin": {"lat": ORIGIN[0], "lon": ORIGIN[1]},
+        "routes": [{"id": "primary", "waypoints": [ll(0, 0), ll(length_m, 0)]}],
+        "settings": {"time_budget_s": 600},
+    }
+
+
+WALL_X_M = 20.0
+
+
+def walled_mission(name: str = "campaign walled") -> dict[str, Any]:
+    """A route through an unknown wall at x = 20 m with no backup: every run fails blocked.
+
+    Sonar off, so nothing turns the robot away: it stops at the wall and its progress timeout
+    (20 s) ends the run where it stands.
+    """
+    m = open_mission(name)
+    m["routes"] = [{"id": "primary", "waypoints": [ll(0, 0), ll(40, 0)]}]
+    wall = [ll(WALL_X_M, -10), ll(WALL_X_M + 1, -10), ll(WALL_X_M + 1, 10), ll(WALL_X_M, 10)]
+    m["world"] = {"obstacles": [{"id": "wall", "kind": "wall", "points": wall}]}
+    m["settings"] = {
+        "time_budget_s": 600,
+        "progress": {"time_allowance_s": 20},
+        "robot": {"sonar": {"count": 0}},
+    }
+    return m
+
+
+def create(c: httpx.Client, mission: dict[str, Any]) -> str:
+    """Store a mission; its id."""
+    r = c.post("/api/missions", json=mission)
+    assert r.status_code == 201, r.text
+    ident: str = r.json()["id"]
+    return ident
+
+
+def wait_campaign(
+    c: httpx.Client, ident: str, statuses: set[str], timeout_s: float = 120
+) -> dict[str, Any]:
+    """Poll a campaign until its status is one of ``statuses``."""
+    deadline = time.monotonic() + timeout_s
+    last: dict[str, Any] = {}
+    while time.monotonic() < deadline:
+        last = c.get(f"/api/campaigns/{ident}").json()
+        if last["status"] in statuses:
+            return last
+        time.sleep(0.1)
+    raise AssertionError(f"campaign {ident} never reached {statuses}: {last}")
+
+
+def wait_done(c: httpx.Client, ident: str, done: int, timeout_s: float = 120) -> dict[str, Any]:
+    """Poll a campaign until at least ``done`` of its runs have finished."""
+    deadline = time.monotonic() + timeout_s
+    last: dict[str, Any] = {}
+    while time.monotonic() < deadline:
+        last = c.get(f"/api/campaigns/{ident}").json()
+        if last["progress"]["done"] >= done:
+            return last
+        time.sleep(0.1)
+    raise AssertionError(f"campaign {ident} never had {done} runs done: {last}")

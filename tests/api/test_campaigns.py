@@ -1,0 +1,202 @@
+"""Campaigns over HTTP on a real server: start, progress, rows, CSV, failures, cancel, limits."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterator
+from typing import Any
+
+import httpx
+import pytest
+from api_server import Server, start_server
+from campaign_samples import (
+    FRAME,
+    WALL_X_M,
+    create,
+    open_mission,
+    wait_campaign,
+    wait_done,
+    walled_mission,
+)
+
+ENV = {
+    "WEED_LOAD_EXAMPLES": "false",
+    "WEED_WORKERS": "1",
+    "WEED_CAMPAIGN_WORKERS": "2",
+    "WEED_CAMPAIGN_MAX_RUNS": "400",
+    "WEED_CAMPAIGNS_AT_ONCE": "1",
+}
+FINAL = {"completed", "cancelled", "interrupted", "failed"}
+
+
+@pytest.fixture(scope="module")
+def srv(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    server = start_server(tmp_path_factory.mktemp("campaigns") / "data", ENV)
+    yield server
+    server.stop()
+
+
+@pytest.fixture
+def c(srv: Server) -> Iterator[httpx.Client]:
+    with srv.client() as client:
+        yield client
+
+
+@pytest.fixture(scope="module")
+def open_done(srv: Server) -> dict[str, Any]:
+    """A finished 8-run campaign on open ground with one varied key."""
+    with srv.client() as c:
+        mid = create(c, open_mission())
+        body = {"runs": 8, "seed": 40, "vary": ["robot.gps.sigma_m=0.2:1.0"]}
+        r = c.post(f"/api/missions/{mid}/campaigns", json=body)
+        assert r.status_code == 202, r.text
+        assert r.json()["status"] == "queued"
+        return wait_campaign(c, r.json()["id"], FINAL)
+
+
+def test_open_ground_campaign_completes_every_run(open_done: dict[str, Any]) -> None:
+    camp = open_done
+    assert camp["status"] == "completed"
+    assert camp["progress"]["done"] == camp["progress"]["runs"] == 8
+    assert camp["progress"]["success_rate"] == 1.0
+    s = camp["summary"]
+    assert s["runs"] == 8 and s["success_rate"] == 1.0
+    low, high = s["success_ci95"]
+    assert 0.6 < low < 1.0 and high == pytest.approx(1.0)
+    assert s["outcomes"] == {"completed": 8}
+    assert s["engine"] == "local"
+    assert s["sim_time_s"]["p10"] <= s["sim_time_s"]["p50"] <= s["sim_time_s"]["p90"]
+    assert set(s["sensitivity"]) == {"robot.gps.sigma_m"}
+    assert camp["vary"] == ["robot.gps.sigma_m=0.2:1.0"]
+
+
+def test_rows_have_seed_s_plus_i_and_the_varied_value(c: httpx.Client, open_done: Any) -> None:
+    rows = c.get(f"/api/campaigns/{open_done['id']}/runs").json()
+    assert [r["index"] for r in rows] == list(range(8))
+    assert [r["seed"] for r in rows] == [40 + i for i in range(8)]
+    sigmas = [r["params"]["robot.gps.sigma_m"] for r in rows]
+    assert all(0.2 <= v <= 1.0 for v in sigmas)
+    assert len(set(sigmas)) == 8  # drawn per run, not one value for all
+    assert all(r["status"] == "completed" and r["distance_m"] > 5 for r in rows)
+
+
+def test_runs_csv_has_one_row_per_run_and_a_column_per_varied_key(
+    c: httpx.Client, open_done: Any
+) -> None:
+    r = c.get(f"/api/campaigns/{open_done['id']}/runs", params={"format": "csv"})
+    assert r.status_code == 200
+    assert r.headers["content-type"].startswith("text/csv")
+    table = list(csv.DictReader(io.StringIO(r.text)))
+    assert len(table) == 8
+    for col in ("seed", "status", "reason", "sim_time_s", "distance_m", "route_switches"):
+        assert col in table[0]
+    assert [int(t["seed"]) for t in table] == [40 + i for i in range(8)]
+    rows = c.get(f"/api/campaigns/{open_done['id']}/runs").json()
+    assert [float(t["robot.gps.sigma_m"]) for t in table] == pytest.approx(
+        [row["params"]["robot.gps.sigma_m"] for row in rows]
+    )
+
+
+def test_mission_lists_its_campaigns(c: httpx.Client, open_done: Any) -> None:
+    listed = c.get(f"/api/missions/{open_done['mission_id']}/campaigns").json()
+    assert [x["id"] for x in listed] == [open_done["id"]]
+    assert listed[0]["summary"]["success_rate"] == 1.0
+    assert c.get("/api/missions/nope/campaigns").status_code == 404
+
+
+def test_walled_route_fails_blocked_and_the_failures_sit_at_the_wall(c: httpx.Client) -> None:
+    mid = create(c, walled_mission())
+    r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 4, "seed": 3})
+    assert r.status_code == 202, r.text
+    camp = wait_campaign(c, r.json()["id"], FINAL)
+    assert camp["summary"]["success_rate"] == 0.0
+    assert camp["summary"]["outcomes"] == {"failed/blocked": 4}
+    geo = c.get(f"/api/campaigns/{camp['id']}/failures").json()
+    assert geo["type"] == "FeatureCollection" and geo["unlocated"] == 0
+    assert len(geo["features"]) == 4
+    for f in geo["features"]:
+        assert f["properties"]["role"] == "failure"
+        assert f["properties"]["reason"] == "blocked"
+        lon, lat = f["geometry"]["coordinates"]
+        x, y = FRAME.to_local(lat, lon)
+        # The robot stopped short of the wall, on its route: not at the start, not past it.
+        assert WALL_X_M - 6 < x < WALL_X_M and abs(y) < 3, (x, y)
+
+
+def test_cancel_stops_the_campaign_and_keeps_its_finished_runs(c: httpx.Client) -> None:
+    mid = create(c, open_mission("cancel me", length_m=30))
+    r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 300})
+    ident = r.json()["id"]
+    wait_done(c, ident, 2)
+    # One campaign at once on this server: a second is refused while this one runs.
+    second = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2})
+    assert second.status_code == 429
+    assert "WEED_CAMPAIGNS_AT_ONCE" in second.json()["detail"]["message"]
+    assert c.post(f"/api/campaigns/{ident}/cancel").json()["status"] == "cancelling"
+    camp = wait_campaign(c, ident, FINAL, timeout_s=10)
+    assert camp["status"] == "cancelled"
+    rows = c.get(f"/api/campaigns/{ident}/runs").json()
+    assert 2 <= len(rows) < 300
+    assert camp["progress"]["done"] == len(rows)
+    assert camp["summary"]["runs"] == len(rows)
+    again = c.post(f"/api/campaigns/{ident}/cancel")
+    assert again.status_code == 409
+    assert "cancelled" in again.json()["detail"]["message"]
+
+
+def test_too_many_runs_is_a_422_naming_the_field_and_the_limit(c: httpx.Client) -> None:
+    mid = create(c, open_mission("limits"))
+    r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 401})
+    assert r.status_code == 422
+    detail = r.json()["detail"]
+    assert "400" in detail["message"]
+    assert detail["problems"][0]["field"] == "runs"
+    assert c.get(f"/api/missions/{mid}/campaigns").json() == []
+
+
+@pytest.mark.parametrize(
+    ("vary", "needle"),
+    [
+        (["robot.no_such_thing=1:2"], "no_such_thing"),
+        (["speed_profile"], "speed_profile"),
+        (["robot.gps.sigma_m=3:x"], "robot.gps.sigma_m"),
+    ],
+)
+def test_a_bad_variation_is_a_422_naming_the_item(
+    c: httpx.Client, vary: list[str], needle: str
+) -> None:
+    mid = create(c, open_mission("bad vary"))
+    r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2, "vary": ["robot.gps.sigma_m=1", *vary]})
+    assert r.status_code == 422, r.text
+    problems = r.json()["detail"]["problems"]
+    items = {p["item"] for p in problems}
+    assert "vary[1]" in items
+    assert any(needle in p["message"] for p in problems if p["item"] == "vary[1]")
+    assert "Traceback" not in r.text and "/work" not in r.text
+
+
+def test_malformed_requests_are_4xx_never_500(c: httpx.Client) -> None:
+    mid = create(c, open_mission("malformed"))
+    url = f"/api/missions/{mid}/campaigns"
+    for body in ({"runs": 0}, {"runs": "many"}, {"runs": 2, "colour": "red"}, {"runs": 2.5}):
+        r = c.post(url, json=body)
+        assert r.status_code == 422, (body, r.text)
+    assert c.post("/api/missions/nope/campaigns", json={"runs": 2}).status_code == 404
+    assert c.get("/api/campaigns/nope").status_code == 404
+    assert c.get("/api/campaigns/nope/failures").status_code == 404
+    assert c.get("/api/campaigns/nope/runs", params={"format": "xml"}).status_code == 422
+
+
+def test_openapi_declares_the_campaign_responses(c: httpx.Client) -> None:
+    spec = c.get("/openapi.json").json()
+    paths = spec["paths"]
+    get = paths["/api/campaigns/{campaign_id}"]["get"]["responses"]["200"]
+    assert get["content"]["application/json"]["schema"]["$ref"].endswith("/CampaignOut")
+    runs = paths["/api/campaigns/{campaign_id}/runs"]["get"]["responses"]["200"]["content"]
+    assert "text/csv" in runs and "application/json" in runs
+    post = paths["/api/missions/{mission_id}/campaigns"]["post"]["responses"]
+    assert "202" in post
+    fails = paths["/api/campaigns/{campaign_id}/failures"]["get"]["responses"]["200"]
+    assert fails["content"]["application/json"]["schema"]["$ref"].endswith("/FailureCollection")
+    assert "eta_s" in spec["components"]["schemas"]["CampaignProgress"]["properties"]
