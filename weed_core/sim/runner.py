@@ -131,4 +131,6 @@ def run(
     summary: dict[str, Any] = loop.summary(time.perf_counter() - wall0)
     if recorder is not None:
         recorder.end(summary)
-    return RunResult(summary=summary, steps=loop.steps, events=loop.event_count)
+    # Where the robot ended, local metres: campaigns map where failed runs stopped.
+    end = {"end_x_m": robot.plant.x_m, "end_y_m": robot.plant.y_m}
+    return RunResult(summary=summary, steps=loop.steps, events=loop.event_count, extra=end)

@@ -1,0 +1,112 @@
+"""The Dask engine: runs spread over a ``distributed`` cluster (``dask worker`` processes).
+
+The mission is scattered to every worker once (broadcast) and each task carries only the spec
+and its run index. At most ``window`` runs are submitted at a time, so the scheduler's and our
+memory stay bounded for any campaign size. A task whose worker died comes back as an error
+(Dask's ``KilledWorker`` once its own allowed failures are spent); it is submitted once more,
+then reported as an ``error`` row.
+"""
+
+from __future__ import annotations
+
+import threading
+import uuid
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from weed_core.campaign.run import RunRow, error_row, simulate_run
+from weed_core.campaign.spec import CampaignSpec
+
+Task = Callable[[str, CampaignSpec, int], RunRow]
+
+POLL_S = 0.2  # how often cancel is checked, s
+MAX_ATTEMPTS = 2
+CONNECT_TIMEOUT_S = 10.0
+
+
+@dataclass
+class DaskEngine:
+    """Runs a campaign on the Dask cluster whose scheduler listens at ``address``."""
+
+    address: str
+    task: Task = simulate_run
+    window: int | None = None  # runs in flight; default twice the cluster's threads
+    name: str = field(default="dask", init=False)
+
+    def _client(self) -> Any:
+        try:
+            from distributed import Client
+        except ImportError as exc:  # pragma: no cover - a dependency of the project
+            raise RuntimeError("the Dask engine needs dask[distributed] installed") from exc
+        try:
+            return Client(  # type: ignore[no-untyped-call]
+                self.address, timeout=CONNECT_TIMEOUT_S, set_as_default=False
+            )
+        except (OSError, TimeoutError) as exc:
+            raise RuntimeError(
+                f"cannot reach the Dask scheduler at {self.address}: {exc}"
+            ) from None
+
+    def map_runs(
+        self,
+        mission_json: str,
+        spec: CampaignSpec,
+        indices: Sequence[int],
+        cancel: threading.Event | None = None,
+    ) -> Iterator[RunRow]:
+        """Yield the rows of the given runs as they finish (in any order)."""
+        from distributed import wait
+
+        todo = deque(indices)
+        if not todo:
+            return
+        client = self._client()
+        tag = uuid.uuid4().hex[:12]
+        live: dict[Any, int] = {}
+        attempts: dict[int, int] = {}
+        try:
+            threads = sum(client.nthreads().values()) or 1
+            window = self.window or max(2, 2 * threads)
+            mission = client.scatter(mission_json, broadcast=True, hash=False)
+
+            def submit() -> None:
+                while todo and len(live) < window:
+                    i = todo.popleft()
+                    attempts[i] = attempts.get(i, 0) + 1
+                    key = f"weed-run-{tag}-{i}-{attempts[i]}"
+                    live[client.submit(self.task, mission, spec, i, key=key, pure=False)] = i
+
+            submit()
+            while live:
+                if cancel is not None and cancel.is_set():
+                    return
+                try:
+                    done, _ = wait(  # type: ignore[no-untyped-call]
+                        list(live), timeout=POLL_S, return_when="FIRST_COMPLETED"
+                    )
+                except TimeoutError:
+                    continue  # nothing finished within the poll: look at cancel again
+                for fut in done:
+                    i = live.pop(fut)
+                    if fut.status == "finished":
+                        yield fut.result()
+                    elif attempts[i] < MAX_ATTEMPTS:
+                        todo.appendleft(i)
+                    else:
+                        exc = fut.exception()
+                        yield error_row(
+                            spec, i, f"lost on the cluster: {type(exc).__name__}: {exc}"[:500]
+                        )
+                    fut.release()
+                submit()
+        finally:
+            if live:
+                client.cancel(list(live))
+            client.close()
+
+
+def dask_engine(address: str, *, task: Task = simulate_run) -> DaskEngine:
+    """Return the engine that runs a campaign on the Dask scheduler at ``address``."""
+    return DaskEngine(address, task=task)

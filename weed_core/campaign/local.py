@@ -1,0 +1,173 @@
+"""The local engine: a pool of worker processes on this machine, one run in flight per worker.
+
+A process pool from the standard library will not do: ``concurrent.futures`` breaks the whole
+pool when one worker dies and ``multiprocessing.Pool`` never reports the lost task. So each
+worker here has its own pipe; the parent knows which run each worker holds, notices a death
+through the process sentinel, retries that run once on a fresh worker and then reports it as an
+``error`` row. The mission crosses to a worker once, when it starts, never per run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+import threading
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from multiprocessing.connection import Connection, wait
+from multiprocessing.process import BaseProcess
+from typing import Any
+
+from weed_core.campaign.run import RunRow, error_row, simulate_run
+from weed_core.campaign.spec import CampaignSpec
+
+Task = Callable[[str, CampaignSpec, int], RunRow]
+
+POLL_S = 0.1  # how often cancel is checked while runs are in flight, s
+MAX_ATTEMPTS = 2  # a run whose worker died is tried once more, then reported as an error
+
+
+def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, nice: int) -> None:
+    """Worker main: answer each run index sent down the pipe with its row, until told to stop."""
+    if nice:
+        with contextlib.suppress(OSError, AttributeError):
+            os.nice(nice)
+    while True:
+        try:
+            index = conn.recv()
+        except (EOFError, OSError):  # the parent is gone
+            return
+        if index is None:
+            return
+        try:
+            row = task(mission_json, spec, index)
+        except Exception as exc:  # a task other than simulate_run may raise
+            row = error_row(spec, index, f"{type(exc).__name__}: {exc}"[:500])
+        try:
+            conn.send(row)
+        except (BrokenPipeError, OSError):
+            return
+
+
+@dataclass
+class _Worker:
+    proc: BaseProcess
+    conn: Connection
+    index: int | None = None  # the run in flight
+
+
+@dataclass
+class LocalEngine:
+    """Runs a campaign on ``workers`` local processes (default: the CPU count)."""
+
+    workers: int | None = None
+    task: Task = simulate_run
+    nice: int = 0  # added to the workers' niceness, so a web app stays responsive
+    start_method: str = "spawn"  # fork is unsafe in a threaded parent such as the web app
+    name: str = field(default="local", init=False)
+
+    @property
+    def size(self) -> int:
+        """The number of worker processes."""
+        return max(1, self.workers or os.cpu_count() or 1)
+
+    def map_runs(
+        self,
+        mission_json: str,
+        spec: CampaignSpec,
+        indices: Sequence[int],
+        cancel: threading.Event | None = None,
+    ) -> Iterator[RunRow]:
+        """Yield the rows of the given runs as they finish (in any order)."""
+        todo = deque(indices)
+        if not todo:
+            return
+        ctx: Any = mp.get_context(self.start_method)
+        attempts: dict[int, int] = {}
+        pool: list[_Worker] = []
+
+        def spawn() -> _Worker:
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(
+                target=_serve,
+                args=(child, mission_json, spec, self.task, self.nice),
+                name="weed-campaign-worker",
+                daemon=True,
+            )
+            proc.start()
+            child.close()  # so the worker's death closes the pipe for us
+            return _Worker(proc, parent)
+
+        def feed(w: _Worker) -> None:
+            if todo:
+                w.index = todo.popleft()
+                attempts[w.index] = attempts.get(w.index, 0) + 1
+                w.conn.send(w.index)
+
+        try:
+            pool = [spawn() for _ in range(min(self.size, len(todo)))]
+            for w in pool:
+                feed(w)
+            while any(w.index is not None for w in pool):
+                if cancel is not None and cancel.is_set():
+                    return
+                busy = [w for w in pool if w.index is not None]
+                ready = wait([w.conn for w in busy] + [w.proc.sentinel for w in busy], POLL_S)
+                for w in list(busy):
+                    if w.conn in ready:
+                        try:
+                            row: RunRow = w.conn.recv()
+                        except (EOFError, OSError):
+                            row = None  # type: ignore[assignment]
+                        if row is not None:
+                            w.index = None
+                            yield row
+                            feed(w)
+                            continue
+                    if w.proc.sentinel in ready or not w.proc.is_alive():
+                        lost = w.index
+                        w.proc.join(1.0)
+                        code = w.proc.exitcode
+                        w.conn.close()
+                        pool.remove(w)
+                        if lost is not None:
+                            if attempts[lost] < MAX_ATTEMPTS:
+                                todo.appendleft(lost)
+                            else:
+                                msg = f"worker died twice running this run (exit code {code})"
+                                yield error_row(spec, lost, msg)
+                        if todo:
+                            nw = spawn()
+                            pool.append(nw)
+                            feed(nw)
+        finally:
+            _shutdown(pool)
+
+
+def _shutdown(pool: list[_Worker]) -> None:
+    """Stop the workers: idle ones are asked, busy ones (a cancel) are killed at once."""
+    for w in pool:
+        if w.index is None and w.proc.is_alive():
+            with contextlib.suppress(OSError):
+                w.conn.send(None)
+        else:
+            w.proc.kill()
+    for w in pool:
+        w.proc.join(2.0)
+        if w.proc.is_alive():
+            w.proc.kill()
+            w.proc.join(1.0)
+        w.conn.close()
+
+
+def local_engine(
+    workers: int | None = None, *, task: Task = simulate_run, nice: int = 0
+) -> LocalEngine:
+    """Return the local process-pool engine with ``workers`` processes (default: CPU count).
+
+    ``task`` replaces :func:`simulate_run` (tests use it to make a worker die); ``nice`` is
+    added to the workers' niceness.
+    """
+    return LocalEngine(workers, task=task, nice=nice)

@@ -1,0 +1,123 @@
+"""A campaign's statistics: success with its Wilson interval, time percentiles, sensitivity.
+
+Every finished run counts, errors included: an error is not a success. The 95 % interval of the
+success rate is Wilson's score interval, which (unlike the normal approximation) stays inside
+[0, 1] and is honest for 0 or N successes out of N, the usual case for a small campaign.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from weed_core.campaign.run import RunRow
+from weed_core.campaign.spec import CampaignSpec, Param, Vary
+
+Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
+UNIFORM_BINS = 4  # equal-width bins of a uniform range in the sensitivity table
+
+
+def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
+    """Return Wilson's score interval (low, high) of a success rate; (0, 1) when n is 0.
+
+    >>> [round(v, 4) for v in wilson_interval(0, 10)]
+    [0.0, 0.2775]
+    >>> [round(v, 4) for v in wilson_interval(5, 10)]
+    [0.2366, 0.7634]
+    """
+    if n <= 0:
+        return (0.0, 1.0)
+    p = successes / n
+    z2 = z * z
+    denom = 1.0 + z2 / n
+    center = (p + z2 / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / denom
+    return (max(0.0, center - half), min(1.0, center + half))
+
+
+def percentiles(values: Sequence[float]) -> dict[str, float | None]:
+    """Return p10, p50, p90 (linear interpolation), None each when there are no values."""
+    if not values:
+        return {"p10": None, "p50": None, "p90": None}
+    q = np.percentile(np.asarray(values, dtype=np.float64), [10, 50, 90])
+    return {
+        "p10": round(float(q[0]), 3),
+        "p50": round(float(q[1]), 3),
+        "p90": round(float(q[2]), 3),
+    }
+
+
+def _rate(k: int, n: int) -> float | None:
+    return round(k / n, 6) if n else None
+
+
+def _bins(vary: Vary, rows: Sequence[RunRow]) -> list[dict[str, Any]]:
+    """Return the success rate per equal-width bin of a uniform key."""
+    low, high = float(vary.values[0]), float(vary.values[1])
+    width = (high - low) / UNIFORM_BINS
+    out = []
+    for b in range(UNIFORM_BINS if width > 0 else 1):
+        lo = low + b * width
+        hi = high if b == UNIFORM_BINS - 1 or width == 0 else lo + width
+        last = b == UNIFORM_BINS - 1 or width == 0
+
+        def inside(v: Param, lo: float = lo, hi: float = hi, last: bool = last) -> bool:
+            return isinstance(v, int | float) and lo <= v and (v <= hi if last else v < hi)
+
+        sel = [r for r in rows if inside(r.params.get(vary.key, math.nan))]
+        ok = sum(r.status == "completed" for r in sel)
+        out.append(
+            {
+                "bin": [round(lo, 6), round(hi, 6)],
+                "runs": len(sel),
+                "success_rate": _rate(ok, len(sel)),
+            }
+        )
+    return out
+
+
+def _choices(vary: Vary, rows: Sequence[RunRow]) -> list[dict[str, Any]]:
+    """Return the success rate per choice of a key."""
+    out = []
+    for value in vary.values:
+        sel = [r for r in rows if r.params.get(vary.key) == value]
+        ok = sum(r.status == "completed" for r in sel)
+        out.append({"value": value, "runs": len(sel), "success_rate": _rate(ok, len(sel))})
+    return out
+
+
+def sensitivity(rows: Sequence[RunRow], spec: CampaignSpec) -> dict[str, list[dict[str, Any]]]:
+    """Return, per varied key, the success rate per bin (uniform) or per value (choice)."""
+    return {
+        v.key: (_bins(v, rows) if v.kind == "uniform" else _choices(v, rows)) for v in spec.vary
+    }
+
+
+def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Any) -> dict[str, Any]:
+    """Return a campaign's summary: the DESIGN ``--json`` keys but engine and wall time."""
+    n = len(rows)
+    done = [r for r in rows if r.status == "completed"]
+    low, high = wilson_interval(len(done), n)
+    outcomes = Counter(r.outcome for r in rows)
+    target_ids = [t.id for t in mission.world.targets]
+    seen = Counter(t for r in rows for t in r.targets_identified)
+    return {
+        "runs": n,
+        "runs_planned": spec.runs,
+        "seed": spec.seed,
+        "vary": [v.to_text() for v in spec.vary],
+        "success_rate": _rate(len(done), n),
+        "success_ci95": [round(low, 6), round(high, 6)],
+        "ci_method": "wilson",
+        "outcomes": dict(sorted(outcomes.items(), key=lambda kv: (-kv[1], kv[0]))),
+        "sim_time_s": percentiles([r.sim_time_s for r in done]),
+        "time_budget_s": mission.settings.time_budget_s,
+        "within_budget_rate": _rate(sum(r.within_budget for r in rows), n),
+        "route_switch_rate": _rate(sum(r.route_switches > 0 for r in rows), n),
+        "targets": {t: _rate(seen[t], n) for t in target_ids},
+        "sensitivity": sensitivity(rows, spec),
+    }
