@@ -17,7 +17,7 @@ class CampaignRequest(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     runs: int = Field(ge=1, description="how many runs (the server's limit applies)")
-    seed: int = Field(0, ge=0, le=2**62, description="run i uses seed + i")
+    seed: int = Field(0, ge=0, lt=2**62, description="run i uses seed + i")
     vary: list[str] = Field(
         default_factory=list,
         max_length=MAX_VARY,

@@ -18,12 +18,14 @@ from typing import Any
 from app.settings import Settings
 from app.store import Store, now_iso
 from app.store_campaigns import INTERRUPTED_MESSAGE
+from app.worker import WORKER_NICE
 from weed_core.campaign import (
     CampaignSpec,
     Engine,
     RunRow,
     dask_engine,
     local_engine,
+    parse_vary,
     run_campaign,
     summarize,
 )
@@ -67,9 +69,7 @@ class LiveCampaign:
 
 
 def spec_from(campaign: dict[str, Any]) -> CampaignSpec:
-    """The core's spec of a stored campaign."""
-    from weed_core.campaign import parse_vary
-
+    """The core's spec of a stored campaign (ValueError when it is not a valid one)."""
     vary = tuple(parse_vary(text) for text in campaign["vary"])
     return CampaignSpec(runs=int(campaign["runs"]), seed=int(campaign["seed"]), vary=vary)
 
@@ -102,13 +102,15 @@ class CampaignRunner:
         """A fresh engine: Dask when a scheduler is configured, else the local process pool."""
         if self.settings.dask_scheduler:
             return dask_engine(self.settings.dask_scheduler)
-        return local_engine(self.settings.campaign_workers or self.settings.workers)
+        # Niced like the run workers: campaigns are batch work, the API must stay quick.
+        workers = self.settings.campaign_workers or self.settings.workers
+        return local_engine(workers, nice=WORKER_NICE)
 
     def live(self, ident: str) -> LiveCampaign | None:
         """The live state of a campaign running here (None when it is not)."""
         return self._active.get(ident)
 
-    def start(self, campaign: dict[str, Any], mission: Mission) -> None:
+    def start(self, campaign: dict[str, Any], spec: CampaignSpec, mission: Mission) -> None:
         """Run a stored, queued campaign in a new thread; CampaignLimitError when full."""
         with self._lock:
             if self._closing:
@@ -122,7 +124,7 @@ class CampaignRunner:
             self._active[campaign["id"]] = live
         live.thread = threading.Thread(
             target=self._run,
-            args=(campaign["id"], spec_from(campaign), mission, live),
+            args=(campaign["id"], spec, mission, live),
             name=f"weed-campaign-{campaign['id']}",
             daemon=True,
         )
@@ -177,6 +179,7 @@ class CampaignRunner:
             )
             summary = run_campaign(mission, spec, engine, on_row=on_row, cancel=live.cancel)
             flush()
+            summary.pop("rows", None)  # stored row by row already; the summary stays small
             fields = {"summary": summary, "wall_time_s": time.monotonic() - live.started}
             if live.cancel.is_set():
                 status = "interrupted" if self._closing else "cancelled"

@@ -34,7 +34,7 @@ class Settings(BaseSettings):
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
     campaign_max_runs: int = Field(
-        5000, ge=1, le=1_000_000, description="most runs one campaign may ask for"
+        5000, ge=1, le=100_000, description="most runs one campaign may ask for"
     )
     campaigns_at_once: int = Field(
         2, ge=1, le=64, description="campaigns queued or running at once"

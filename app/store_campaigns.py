@@ -77,7 +77,16 @@ class CampaignStore(Database):
             db.execute(
                 "INSERT INTO campaigns (id, mission_id, mission_revision, name, status, runs,"
                 " seed, vary, created_at) VALUES (?, ?, ?, ?, 'queued', ?, ?, ?, ?)",
-                (ident, mission_id, mission_revision, name, runs, seed, json.dumps(vary), now_iso()),
+                (
+                    ident,
+                    mission_id,
+                    mission_revision,
+                    name,
+                    runs,
+                    seed,
+                    json.dumps(vary),
+                    now_iso(),
+                ),
             )
         return self.get_campaign(ident)
 

@@ -1,9 +1,10 @@
-"""Campaigns: start one on a mission, follow it, read its runs and failures, cancel, replay a run."""
+"""Campaigns: start one on a mission, follow it, read its runs and failures, cancel, replay one."""
 
 from __future__ import annotations
 
 import csv
 import io
+from collections.abc import Iterator
 from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Query
@@ -18,33 +19,23 @@ from app.campaign_schemas import (
     FailureCollection,
     ReplayRunOut,
 )
-from app.campaigns import CampaignLimitError, CampaignRunner, stored_progress, summary_of_rows
+from app.campaigns import (
+    CampaignLimitError,
+    CampaignRunner,
+    spec_from,
+    stored_progress,
+    summary_of_rows,
+)
 from app.deps import CampaignsDep, JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
 from app.routers.runs import log_path
 from app.store import NotFoundError, Store
 from app.store_campaigns import CAMPAIGN_ACTIVE
-from weed_core.campaign import check_vary, parse_vary
+from weed_core.campaign import CampaignSpec, RunRow, check_vary, csv_columns, csv_record, parse_vary
 from weed_core.mission import Mission
 
 router = APIRouter(prefix="/api", tags=["campaigns"])
-
-CSV_COLUMNS = (
-    "index",
-    "seed",
-    "status",
-    "reason",
-    "sim_time_s",
-    "distance_m",
-    "route_switches",
-    "targets_identified",
-    "peak_driver_c",
-    "derated_s",
-    "within_budget",
-    "end_lon",
-    "end_lat",
-)
 
 
 def _campaign(store: Store, ident: str) -> dict[str, Any]:
@@ -65,7 +56,9 @@ def _vary_problems(mission: Mission, vary: list[str]) -> list[dict[str, Any]]:
         try:
             check_vary(mission, parse_vary(text))
         except ValueError as exc:
-            problems.append({"file": "body", "item": f"vary[{i}]", "field": "", "message": str(exc)})
+            problems.append(
+                {"file": "body", "item": f"vary[{i}]", "field": "", "message": str(exc)}
+            )
     return problems
 
 
@@ -100,13 +93,18 @@ def start_campaign(
     if problems:
         first = problems[0]
         raise ApiError(422, f"{first['item']}: {first['message']}", problems=problems)
+    try:
+        spec = spec_from({"runs": request.runs, "seed": request.seed, "vary": request.vary})
+    except ValueError as exc:  # what only the whole spec shows: a key given twice
+        problem = {"file": "body", "item": "vary", "field": "", "message": str(exc)}
+        raise ApiError(422, str(exc), problems=[problem]) from None
     if store.count_active_campaigns() >= settings.campaigns_at_once:
         raise _too_many(settings.campaigns_at_once)
     campaign = store.create_campaign(
         mission_id, row.revision, row.name, request.runs, request.seed, request.vary
     )
     try:
-        runner.start(campaign, mission)
+        runner.start(campaign, spec, mission)
     except CampaignLimitError:
         store.finish_campaign_if_active(campaign["id"], "failed", error="too many campaigns")
         raise _too_many(settings.campaigns_at_once) from None
@@ -170,20 +168,17 @@ def campaign_runs(
     campaign = _campaign(store, campaign_id)
     rows = store.iter_campaign_rows(campaign_id)
     if format == "csv":
-        keys = [parse_vary(text).key for text in campaign["vary"]]
-        return _csv(campaign_id, rows, keys)  # type: ignore[return-value]
+        return _csv(campaign_id, rows, spec_from(campaign))  # type: ignore[return-value]
     return [CampaignRunOut.model_validate(r) for r in rows]
 
 
-def _csv(campaign_id: str, rows: Any, keys: list[str]) -> Response:
+def _csv(campaign_id: str, rows: Iterator[dict[str, Any]], spec: CampaignSpec) -> Response:
+    """The rows as the ``runs.csv`` of ``weed campaign --out`` (the core's columns)."""
     buf = io.StringIO()
     out = csv.writer(buf, lineterminator="\n")
-    out.writerow([*CSV_COLUMNS, *keys])
+    out.writerow(csv_columns(spec))
     for r in rows:
-        values = [r.get(c) for c in CSV_COLUMNS]
-        values[CSV_COLUMNS.index("targets_identified")] = ";".join(r["targets_identified"])
-        params = r.get("params") or {}
-        out.writerow(["" if v is None else v for v in values] + [params.get(k, "") for k in keys])
+        out.writerow(csv_record(RunRow.from_dict(r), spec))
     return Response(
         buf.getvalue(),
         media_type="text/csv",
@@ -246,7 +241,9 @@ async def replay_campaign_run(
     if jobs.queued + jobs.running >= jobs.queue_size:
         raise ApiError(503, "the run queue is full; try again when a run finishes")
     name = f"{campaign['name']} · campaign {campaign_id} run {index}"
-    run = store.create_run(campaign["mission_id"], int(campaign["mission_revision"]), seed, name=name)
+    run = store.create_run(
+        campaign["mission_id"], int(campaign["mission_revision"]), seed, name=name
+    )
     spec = {
         "mission": body,
         "seed": seed,

@@ -167,7 +167,9 @@ def test_a_bad_variation_is_a_422_naming_the_item(
     c: httpx.Client, vary: list[str], needle: str
 ) -> None:
     mid = create(c, open_mission("bad vary"))
-    r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2, "vary": ["robot.gps.sigma_m=1", *vary]})
+    r = c.post(
+        f"/api/missions/{mid}/campaigns", json={"runs": 2, "vary": ["robot.gps.sigma_m=1", *vary]}
+    )
     assert r.status_code == 422, r.text
     problems = r.json()["detail"]["problems"]
     items = {p["item"] for p in problems}
