@@ -25,6 +25,17 @@ def register(sub: Any) -> None:
     p.add_argument("--out", help="write the run log to this MCAP file")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    g = p.add_argument_group(
+        "replaying a campaign run",
+        "Re-simulate run I of a campaign exactly (its varied values and random world), e.g. "
+        "with --out for its log: give the campaign's summary.json, or the campaign's --seed "
+        "and --vary.",
+    )
+    g.add_argument("--campaign-run", type=int, metavar="I", help="run index in the campaign")
+    g.add_argument("--campaign", metavar="SUMMARY", help="the campaign's summary.json (--out DIR)")
+    g.add_argument(
+        "--vary", action="append", default=[], metavar="KEY=SPEC", help="as for campaign"
+    )
     p.set_defaults(func=run)
 
 
@@ -52,13 +63,40 @@ class ProgressBar:
             sys.stderr.write("\n")
 
 
+def _campaign_run(mission: Any, args: argparse.Namespace) -> tuple[Any, int, Any]:
+    """Return the (mission, seed, robot config) of run ``--campaign-run`` of a campaign."""
+    from weed_core.campaign import CampaignSpec, check_vary, parse_vary, prepare_run
+
+    index = args.campaign_run
+    if args.campaign:
+        try:
+            with open(args.campaign, encoding="utf-8") as f:
+                data = json.load(f)
+            spec = CampaignSpec.from_dict(data["spec"])
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as exc:
+            raise ValueError(
+                f"--campaign {args.campaign}: not a campaign summary.json ({exc})"
+            ) from None
+    else:
+        spec = CampaignSpec(runs=index + 1, seed=args.seed, vary=tuple(map(parse_vary, args.vary)))
+    if not 0 <= index < spec.runs:
+        raise ValueError(f"--campaign-run: the campaign has runs 0 to {spec.runs - 1}, not {index}")
+    for v in spec.vary:
+        check_vary(mission, v)
+    prepared = prepare_run(mission, spec, index)
+    return prepared.mission, prepared.seed, prepared.config
+
+
 def run(args: argparse.Namespace) -> int:
     """Simulate and print the summary; exit 0 when completed, 1 when failed, 2 on bad input."""
     from weed_core.sim import run as simulate
 
     try:
         mission = load_mission(args.mission)
-    except MissionError as exc:
+        seed, config = args.seed, None
+        if args.campaign_run is not None:
+            mission, seed, config = _campaign_run(mission, args)
+    except (MissionError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     recorder = None
@@ -70,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
         recorder = runlog.McapRecorder(args.out)
     bar = ProgressBar(not args.quiet)
     try:
-        result = simulate(mission, seed=args.seed, recorder=recorder, progress=bar)
+        result = simulate(mission, seed=seed, config=config, recorder=recorder, progress=bar)
     finally:
         bar.close()
         close = getattr(recorder, "close", None)

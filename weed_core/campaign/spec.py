@@ -199,7 +199,7 @@ def apply_params(mission: Mission, params: dict[str, Param]) -> Mission:
     except ValidationError as exc:
         err = exc.errors()[0]
         where = ".".join(str(p) for p in err["loc"])
-        raise ValueError(f"{', '.join(keys)}: {where}: {err['msg']}") from None
+        raise ValueError(f"{where}: {err['msg']}") from None
 
 
 def check_vary(mission: Mission, vary: Vary) -> None:
@@ -234,4 +234,4 @@ def check_vary(mission: Mission, vary: Vary) -> None:
         try:
             apply_params(mission, {key: value})
         except ValueError as exc:
-            raise ValueError(f"--vary {key}: value {_fmt(value)!r} does not fit: {exc}") from None
+            raise ValueError(f"--vary {key}: value {_fmt(value)} is refused ({exc})") from None

@@ -9,8 +9,8 @@ they are in the field (footprints as the sonar and the bumper meet them):
 
 They are placed inside the geofence (or, without one, the mission's bounding box grown by
 ``AREA_MARGIN_M``), wholly inside it, at least ``START_CLEAR_M`` from the start, and
-``GAP_M`` clear of every obstacle, target and of one another. A count that does not fit after
-``MAX_TRIES`` draws per obstacle is placed as far as it goes (the placed count is reported).
+``GAP_M`` clear of every obstacle, target and of one another. When an obstacle finds no place
+in ``MAX_TRIES`` draws the area counts as full and placing stops (the placed count is reported).
 
 The map error moves every known obstacle (``mission.obstacles``) by one offset of sigma
 ``obstacle_jitter_m`` per axis: the real obstacle becomes an unknown world obstacle at the moved
@@ -36,7 +36,7 @@ from weed_core.world.model import obstacle_polygon
 START_CLEAR_M = 8.0  # no random obstacle within this of the start, m
 GAP_M = 1.0  # clearance kept around every random obstacle, m
 AREA_MARGIN_M = 20.0  # the bounding area's margin when the mission has no geofence, m
-MAX_TRIES = 200  # placement draws per obstacle
+MAX_TRIES = 100  # placement draws per obstacle
 KINDS = (("tree", 0.4), ("rock", 0.4), ("vehicle", 0.2))
 
 
@@ -111,6 +111,7 @@ def add_unknown_obstacles(mission: Mission, count: int, rng: np.random.Generator
         return WorldDraw(mission)
     frame = LocalFrame(mission.origin.lat, mission.origin.lon)
     area = _area(mission, frame)
+    shapely.prepare(area)
     x0, y0, x1, y1 = area.bounds
     taken: list[BaseGeometry] = [
         obstacle_polygon(frame, o) for o in (*mission.obstacles, *mission.world.obstacles)
@@ -141,30 +142,49 @@ def add_unknown_obstacles(mission: Mission, count: int, rng: np.random.Generator
                 Obstacle(id=oid, kind=kind, points=_ring(frame, cand), height_m=round(height, 2))  # type: ignore[arg-type]
             )
             break
+        else:
+            break  # no room left for even this one: the area is full
     world = mission.world.model_copy(update={"obstacles": (*mission.world.obstacles, *new)})
     return WorldDraw(mission.model_copy(update={"world": world}), unknown_placed=len(new))
 
 
+def _metres_per_degree(frame: LocalFrame, lat: float, lon: float) -> tuple[float, float]:
+    """Return the local scale (m per degree of longitude, of latitude) near a point."""
+    d = 1e-4
+    x0, y0 = frame.to_local(lat, lon)
+    x1, _ = frame.to_local(lat, lon + d)
+    _, y1 = frame.to_local(lat + d, lon)
+    return (x1 - x0) / d, (y1 - y0) / d
+
+
 def jitter_known_obstacles(mission: Mission, sigma_m: float, rng: np.random.Generator) -> Mission:
-    """Return the mission whose known obstacles stand ``N(0, sigma)`` off their mapped place."""
+    """Return the mission whose known obstacles stand ``N(0, sigma)`` off their mapped place.
+
+    The shift of metres is applied in degrees with the local scale at the origin: over a
+    training ground of a few kilometres the scale changes by far less than a millimetre per
+    metre of shift, and it keeps this step cheap for maps of hundreds of obstacles.
+    """
     if sigma_m <= 0 or not mission.obstacles:
         return mission
     frame = LocalFrame(mission.origin.lat, mission.origin.lon)
+    kx, ky = _metres_per_degree(frame, mission.origin.lat, mission.origin.lon)
     ids = _ids(mission)
     moved: list[Obstacle] = []
     mapped: list[NoGoArea] = []
     offsets = rng.normal(0.0, sigma_m, size=(len(mission.obstacles), 2))
     for ob, (dx, dy) in zip(mission.obstacles, offsets, strict=True):
-        pts = []
-        for p in ob.points:
-            x, y = frame.to_local(p.lat, p.lon)
-            lat, lon = frame.to_geodetic(x + float(dx), y + float(dy))
-            pts.append(LatLon(lat=lat, lon=lon))
-        moved.append(ob.model_copy(update={"points": tuple(pts)}))
-        outline = obstacle_polygon(frame, ob).simplify(0.05)
-        if isinstance(outline, Polygon) and not outline.is_empty:
-            nid = _fresh_id(f"{ob.id}.mapped"[:64], ids)
-            mapped.append(NoGoArea(id=nid, name=ob.name, points=_ring(frame, outline)))
+        dlon, dlat = float(dx) / kx, float(dy) / ky
+        pts = tuple(LatLon(lat=p.lat + dlat, lon=p.lon + dlon) for p in ob.points)
+        moved.append(ob.model_copy(update={"points": pts}))
+        nid = _fresh_id(f"{ob.id}.mapped"[:64], ids)
+        if ob.shape == "polygon":
+            outline = ob.points
+        else:  # a line's mapped footprint is the line widened to its thickness
+            ring = obstacle_polygon(frame, ob).simplify(0.05)
+            if not isinstance(ring, Polygon) or ring.is_empty:
+                continue
+            outline = _ring(frame, ring)
+        mapped.append(NoGoArea.model_construct(id=nid, name=ob.name, points=outline))
     world = mission.world.model_copy(update={"obstacles": (*mission.world.obstacles, *moved)})
     return mission.model_copy(
         update={"obstacles": (), "nogo": (*mission.nogo, *mapped), "world": world}

@@ -1,0 +1,43 @@
+"""Test-only campaign tasks, importable by the engines' worker processes.
+
+Each has the signature of :func:`weed_core.campaign.simulate_run`; the engines accept one in
+place of it so a test can make a worker die or a run take long, on purpose.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+from weed_core.campaign import CampaignSpec, RunRow, simulate_run
+
+DIE_AT = 3  # the run index whose worker dies
+
+
+def die_at_three(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Kill the worker (no cleanup, like a segfault or the OOM killer) on run 3, every time."""
+    if index == DIE_AT:
+        os._exit(7)
+    return simulate_run(mission_json, spec, index)
+
+
+def die_once(marker: str, mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Kill the worker on run 3 the first time only (``marker`` remembers it across workers)."""
+    if index == DIE_AT and not Path(marker).exists():
+        Path(marker).write_text(str(os.getpid()))
+        os._exit(9)
+    return simulate_run(mission_json, spec, index)
+
+
+def sleepy(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Take ``index`` seconds, then return a small completed row (no simulation)."""
+    time.sleep(float(index))
+    return RunRow(index=index, seed=spec.seed + index, status="completed", reason=None)
+
+
+def raising(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Raise on every odd run."""
+    if index % 2:
+        raise RuntimeError(f"broken run {index}")
+    return RunRow(index=index, seed=spec.seed + index, status="completed", reason=None)
