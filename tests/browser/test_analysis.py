@@ -1,0 +1,108 @@
+"""The Analysis tab in Chromium: run a small campaign, read its result and its failure layer."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import httpx
+
+from weed_core.geo import LocalFrame
+
+CAMPAIGN_TIMEOUT_MS = 150_000
+FRAME = LocalFrame(51.18, -2.03)
+
+
+def _ll(x_m: float, y_m: float) -> dict[str, float]:
+    lat, lon = FRAME.to_geodetic(x_m, y_m)
+    return {"lat": lat, "lon": lon}
+
+
+def _walled(name: str) -> dict[str, Any]:
+    """A 40 m route through an unknown wall at x = 20 m, sonar off, no backup: blocked."""
+    wall = [_ll(20, -10), _ll(21, -10), _ll(21, 10), _ll(20, 10)]
+    return {
+        "format": "weed-mission",
+        "version": 1,
+        "name": name,
+        "origin": _ll(0, 0),
+        "routes": [{"id": "primary", "waypoints": [_ll(0, 0), _ll(40, 0)]}],
+        "world": {"obstacles": [{"id": "wall", "kind": "wall", "points": wall}]},
+        "settings": {
+            "time_budget_s": 600,
+            "progress": {"time_allowance_s": 20},
+            "robot": {"sonar": {"count": 0}},
+        },
+    }
+
+
+def _open(page: Any, mission_id: str) -> None:
+    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.click("[data-tab=analysis]")
+
+
+def _start(page: Any, runs: int, seed: int) -> None:
+    page.fill("#campaign-runs-count", str(runs))
+    page.fill("#campaign-seed", str(seed))
+    page.click("#btn-campaign-start")
+    page.wait_for_function(
+        "() => /Campaign (completed|failed|cancelled)/.test("
+        "document.getElementById('campaign-status').textContent)",
+        timeout=CAMPAIGN_TIMEOUT_MS,
+    )
+
+
+def test_a_campaign_from_the_analysis_tab_shows_its_result_and_failures(
+    page: Any, api: httpx.Client
+) -> None:
+    created = api.post("/api/missions", json=_walled("walled in the browser")).json()
+    _open(page, created["id"])
+    page.click("#btn-vary-add")
+    page.fill(".vary-row .vary-key", "robot.gps.sigma_m")
+    page.fill(".vary-row .vary-spec", "0.5:2")
+    _start(page, 4, 5)
+    assert "completed: 4 of 4 runs" in page.inner_text("#campaign-status")
+    assert page.inner_text("#campaign-success") == "0 %"
+    assert "Wilson" in page.inner_text("#campaign-ci")
+    assert page.locator("[data-chart=outcomes] tr[data-outcome='failed/blocked']").count() == 1
+    assert page.locator("[data-chart=time]").count() == 1
+    assert page.locator("[data-chart=sensitivity][data-key='robot.gps.sigma_m'] rect").count() > 1
+    # The failure layer: clustered markers on the map that account for every failed run.
+    page.locator(".failure-cluster").first.wait_for()
+    counts = page.eval_on_selector_all(
+        ".failure-cluster span", "els => els.map(e => Number(e.dataset.count))"
+    )
+    assert sum(counts) == 4
+    # The runs table: one row per run, sortable.
+    assert page.locator("#campaign-runs tbody tr").count() == 4
+    page.click("#campaign-runs th[data-sort=seed]")
+    page.click("#campaign-runs th[data-sort=seed]")
+    seeds = page.eval_on_selector_all(
+        "#campaign-runs tbody tr", "els => els.map(e => Number(e.children[1].textContent))"
+    )
+    assert seeds == [8, 7, 6, 5]
+    # Leaving the tab takes the layer off the map; coming back shows it again.
+    page.click("[data-tab=mission]")
+    assert page.locator(".failure-cluster").count() == 0
+    page.click("[data-tab=analysis]")
+    page.locator(".failure-cluster").first.wait_for()
+
+    # Pin it, run a second campaign, and the two are compared side by side.
+    page.click("#btn-campaign-pin")
+    page.locator(".vary-row button").click()  # no variation this time
+    _start(page, 2, 20)
+    page.locator("#campaign-compare-table").wait_for()
+    assert "success rate" in page.inner_text("#campaign-compare-table")
+    assert len(api.get(f"/api/missions/{created['id']}/campaigns").json()) == 2
+
+    # Replay a run: it becomes an ordinary run, followed in the Run tab.
+    page.click("#campaign-runs tbody tr[data-index='0'] button.replay-run")
+    page.wait_for_function(
+        "() => /completed|failed/.test(document.getElementById('run-status').textContent)",
+        timeout=CAMPAIGN_TIMEOUT_MS,
+    )
+    runs = api.get(f"/api/missions/{created['id']}/runs").json()
+    assert len(runs) == 1 and runs[0]["seed"] == 20
+    assert "campaign" in runs[0]["name"]
+    assert page.locator("[data-tab=run][aria-selected=true]").count() == 1
