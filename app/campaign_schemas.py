@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StringConstraints
 
 CampaignStatus = Literal["queued", "running", "completed", "cancelled", "interrupted", "failed"]
 
+VaryText = Annotated[str, StringConstraints(min_length=1, max_length=500)]
 MAX_VARY = 16  # varied keys per campaign: more than a person can read in a sensitivity table
 
 
@@ -18,7 +19,7 @@ class CampaignRequest(BaseModel):
 
     runs: int = Field(ge=1, description="how many runs (the server's limit applies)")
     seed: int = Field(0, ge=0, lt=2**62, description="run i uses seed + i")
-    vary: list[str] = Field(
+    vary: list[VaryText] = Field(
         default_factory=list,
         max_length=MAX_VARY,
         description=(

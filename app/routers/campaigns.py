@@ -108,6 +108,9 @@ def start_campaign(
     except CampaignLimitError:
         store.finish_campaign_if_active(campaign["id"], "failed", error="too many campaigns")
         raise _too_many(settings.campaigns_at_once) from None
+    except RuntimeError:  # the service is stopping
+        store.finish_campaign_if_active(campaign["id"], "interrupted", error="service stopping")
+        raise ApiError(503, "the service is stopping", headers={"Retry-After": "10"}) from None
     return CampaignCreated(
         id=campaign["id"], status="queued", mission_id=mission_id, runs=request.runs
     )

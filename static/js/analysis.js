@@ -87,7 +87,7 @@ export class AnalysisPanel {
     if (on) this.refresh();
   }
 
-  missionChanged() {
+  missionChanged({ refresh = true } = {}) {
     this.missionId = this.app.ui.missionId;
     this.current = null;
     this.followId = null;
@@ -98,12 +98,12 @@ export class AnalysisPanel {
     this.status.textContent = "";
     this.progress.hidden = true;
     this.cancelButton.hidden = true;
-    if (this.app.ui.tab === "analysis") this.refresh();
+    if (refresh && this.app.ui.tab === "analysis") this.refresh();
   }
 
   async refresh() {
     const id = this.app.ui.missionId;
-    if (id !== this.missionId) this.missionChanged();
+    if (id !== this.missionId) this.missionChanged({ refresh: false });
     this.startButton.disabled = !id || Boolean(this.followId);
     if (!id) {
       setChildren(this.listEl, h("p", { class: "hint" }, "Save the mission to run a campaign."));

@@ -181,13 +181,32 @@ def test_a_bad_variation_is_a_422_naming_the_item(
 def test_malformed_requests_are_4xx_never_500(c: httpx.Client) -> None:
     mid = create(c, open_mission("malformed"))
     url = f"/api/missions/{mid}/campaigns"
-    for body in ({"runs": 0}, {"runs": "many"}, {"runs": 2, "colour": "red"}, {"runs": 2.5}):
+    bodies: list[dict[str, Any]] = [
+        {"runs": 0},
+        {"runs": "many"},
+        {"runs": 2, "colour": "red"},
+        {"runs": 2.5},
+        {"runs": 2, "seed": -1},
+        {"runs": 2, "vary": ["robot.gps.sigma_m=" + "1" * 600]},
+        {"runs": 2, "vary": [f"robot.gps.sigma_m={i}" for i in range(17)]},
+        {"runs": 2, "vary": "robot.gps.sigma_m=1"},
+    ]
+    for body in bodies:
         r = c.post(url, json=body)
         assert r.status_code == 422, (body, r.text)
     assert c.post("/api/missions/nope/campaigns", json={"runs": 2}).status_code == 404
     assert c.get("/api/campaigns/nope").status_code == 404
     assert c.get("/api/campaigns/nope/failures").status_code == 404
     assert c.get("/api/campaigns/nope/runs", params={"format": "xml"}).status_code == 422
+
+
+def test_a_key_varied_twice_is_a_422(c: httpx.Client) -> None:
+    mid = create(c, open_mission("twice"))
+    body = {"runs": 2, "vary": ["robot.gps.sigma_m=1", "robot.gps.sigma_m=2"]}
+    r = c.post(f"/api/missions/{mid}/campaigns", json=body)
+    assert r.status_code == 422
+    assert "more than once" in r.json()["detail"]["message"]
+    assert r.json()["detail"]["problems"][0]["item"] == "vary"
 
 
 def test_openapi_declares_the_campaign_responses(c: httpx.Client) -> None:
