@@ -125,7 +125,7 @@ export class AnalysisPanel {
     setChildren(this.listEl, list.length
       ? h("table", { class: "list" }, h("tbody", {}, list.map((c) =>
           h("tr", { class: c.id === this.current?.id ? "current" : "", dataset: { campaign: c.id } },
-            h("td", {}, h("a", { href: "#", onclick: (e) => { e.preventDefault(); this.show(c.id); } }, `${c.runs} runs`), c.id === pinned ? " 📌" : ""),
+            h("td", {}, h("a", { href: "#", onclick: (e) => { e.preventDefault(); this.show(c.id); } }, `${c.runs} runs`), c.id === pinned ? " ★" : ""),
             h("td", { class: `st st-${c.status}` }, c.status),
             h("td", {}, pct(c.summary?.success_rate ?? c.progress.success_rate)),
             h("td", { class: "hint" }, c.vary.join(" · ") || `seed ${c.seed}`),
@@ -240,7 +240,7 @@ export class AnalysisPanel {
       Object.entries(s.sensitivity || {}).map(([key, points]) => sensitivityChart(key, points)),
       h("div", { class: "row" },
         h("a", { class: "button small", href: campaignApi.csvUrl(c.id), download: `campaign-${c.id}-runs.csv` }, "⬇ runs.csv"),
-        h("button", { class: "small", id: "btn-campaign-pin", onclick: () => this.pin(c.id) }, pinned ? "📌 pinned for comparison" : "📌 pin for comparison")),
+        h("button", { class: "small", id: "btn-campaign-pin", onclick: () => this.pin(c.id) }, pinned ? "★ pinned for comparison" : "☆ pin for comparison")),
       h("h3", {}, "Runs"), tableBox,
     );
   }

@@ -15,15 +15,17 @@ function s(tag, attrs = {}, ...children) {
   return el;
 }
 
-/** Bin edges for values (and the budget, so its line always falls inside the axis). */
+/** Bin edges for values; the budget widens the axis only when it lies near the data. */
 function bins(values, budget, count) {
-  const lo = Math.min(...values, budget ?? Infinity);
-  let hi = Math.max(...values, budget ?? -Infinity);
+  const lo = Math.min(...values);
+  let hi = Math.max(...values);
+  const budgetShown = budget !== null && budget !== undefined && budget <= hi + 0.25 * (hi - lo || hi);
+  if (budgetShown) hi = Math.max(hi, budget);
   if (hi <= lo) hi = lo + 1;
   const width = (hi - lo) / count;
   const counts = new Array(count).fill(0);
   for (const v of values) counts[Math.min(count - 1, Math.floor((v - lo) / width))] += 1;
-  return { lo, hi, width, counts };
+  return { lo, hi, width, counts, budgetShown };
 }
 
 /** Histogram of the completed runs' simulated time, with the mission's time budget as a line. */
@@ -35,7 +37,7 @@ export function timeHistogram(times, budgetS, { title = "Completion time of comp
   }
   const H = 140;
   const pad = { l: 30, r: 8, t: 8, b: 26 };
-  const { lo, hi, width, counts } = bins(times, budgetS, Math.min(24, Math.max(6, Math.ceil(Math.sqrt(times.length)))));
+  const { lo, hi, width, counts, budgetShown } = bins(times, budgetS, Math.min(24, Math.max(6, Math.ceil(Math.sqrt(times.length)))));
   const top = Math.max(...counts);
   const x = (v) => pad.l + ((v - lo) / (hi - lo)) * (W - pad.l - pad.r);
   const y = (n) => H - pad.b - (n / top) * (H - pad.t - pad.b);
@@ -44,16 +46,19 @@ export function timeHistogram(times, budgetS, { title = "Completion time of comp
     const x0 = x(lo + i * width);
     const x1 = x(lo + (i + 1) * width);
     const over = budgetS !== null && budgetS !== undefined && lo + i * width >= budgetS;
-    svg.append(s("rect", { class: over ? "bar over" : "bar", x: x0 + 0.5, y: y(n), width: Math.max(0.5, x1 - x0 - 1), height: H - pad.b - y(n) }, s("title", {}, `${n} runs, ${(lo + i * width).toFixed(0)}–${(lo + (i + 1) * width).toFixed(0)} s`)));
+    svg.append(s("rect", { class: over ? "cbar over" : "cbar", x: x0 + 0.5, y: y(n), width: Math.max(0.5, x1 - x0 - 1), height: H - pad.b - y(n) }, s("title", {}, `${n} runs, ${(lo + i * width).toFixed(0)}–${(lo + (i + 1) * width).toFixed(0)} s`)));
   });
   svg.append(s("line", { class: "axis", x1: pad.l, x2: W - pad.r, y1: H - pad.b, y2: H - pad.b }));
   svg.append(s("text", { class: "tick", x: pad.l, y: H - 10 }, `${lo.toFixed(0)} s`));
   svg.append(s("text", { class: "tick", x: W - pad.r, y: H - 10, "text-anchor": "end" }, `${hi.toFixed(0)} s`));
   svg.append(s("text", { class: "tick", x: pad.l - 4, y: pad.t + 8, "text-anchor": "end" }, String(top)));
-  if (budgetS !== null && budgetS !== undefined) {
+  if (budgetShown) {
     const bx = x(budgetS);
     svg.append(s("line", { class: "budget", x1: bx, x2: bx, y1: pad.t, y2: H - pad.b, "data-budget": budgetS }));
     svg.append(s("text", { class: "tick budget-label", x: bx - 3, y: pad.t + 8, "text-anchor": "end" }, `budget ${budgetS.toFixed(0)} s`));
+  } else if (budgetS !== null && budgetS !== undefined) {
+    // Far beyond every run: say so instead of squeezing the runs into the first bar.
+    svg.append(s("text", { class: "tick budget-label", x: W - pad.r, y: pad.t + 8, "text-anchor": "end", "data-budget": budgetS }, `budget ${budgetS.toFixed(0)} s →`));
   }
   box.append(svg);
   return box;
@@ -97,7 +102,7 @@ export function sensitivityChart(key, points) {
     const rate = p.success_rate ?? 0;
     const x0 = pad.l + i * slot + slot * 0.2;
     const ci = wilson(Math.round(rate * p.runs), p.runs);
-    svg.append(s("rect", { class: "bar", x: x0, y: y(rate), width: slot * 0.6, height: H - pad.b - y(rate), "data-rate": rate }, s("title", {}, `${text}: ${pct(rate)} of ${p.runs} runs`)));
+    svg.append(s("rect", { class: "cbar", x: x0, y: y(rate), width: slot * 0.6, height: H - pad.b - y(rate), "data-rate": rate }, s("title", {}, `${text}: ${pct(rate)} of ${p.runs} runs`)));
     if (ci) svg.append(s("line", { class: "ci", x1: x0 + slot * 0.3, x2: x0 + slot * 0.3, y1: y(ci[0]), y2: y(ci[1]) }));
     svg.append(s("text", { class: "tick", x: x0 + slot * 0.3, y: H - 16, "text-anchor": "middle" }, text));
     svg.append(s("text", { class: "tick muted", x: x0 + slot * 0.3, y: H - 4, "text-anchor": "middle" }, `n=${p.runs}`));

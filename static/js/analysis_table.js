@@ -59,16 +59,15 @@ export class RunsTable {
       return (x < y ? -1 : 1) * dir;
     });
     const cols = [...COLUMNS, ...this.keys.map((k) => ({ key: `param:${k}`, label: k.split(".").at(-1), title: k, num: true, digits: 2 }))];
-    const head = h("tr", {}, cols.map((c) =>
-      h("th", { class: c.key === key ? `sorted ${dir > 0 ? "asc" : "desc"}` : "", title: c.title || `sort by ${c.label}`, dataset: { sort: c.key }, onclick: () => this.sortBy(c.key) }, c.label, c.key === key ? (dir > 0 ? " ▲" : " ▼") : "")),
-      h("th", {}, ""));
+    const head = h("tr", {}, h("th", { title: "replay this run with its log" }, "▶"), cols.map((c) =>
+      h("th", { class: c.key === key ? `sorted ${dir > 0 ? "asc" : "desc"}` : "", title: c.title || `sort by ${c.label}`, dataset: { sort: c.key }, onclick: () => this.sortBy(c.key) }, c.label, c.key === key ? (dir > 0 ? " ▲" : " ▼") : "")));
     const body = sorted.slice(0, this.shown).map((row) =>
       h("tr", { class: row.status === "completed" ? "" : "bad", dataset: { index: row.index } },
+        h("td", {}, h("button", { class: "small replay-run", title: `re-simulate run ${row.index} with its log and open it in the Run tab`, onclick: () => this.onReplay(row.index) }, "▶")),
         cols.map((c) => {
           const v = this._value(row, c.key);
           return h("td", { class: c.num ? "num" : "" }, typeof v === "number" && c.digits !== undefined ? fmt(v, c.digits) : v ?? "—");
         }),
-        h("td", {}, h("button", { class: "small replay-run", title: "re-simulate this run with its log and open it in the Run tab", onclick: () => this.onReplay(row.index) }, "▶ replay")),
       ));
     const more = sorted.length > this.shown
       ? h("button", { class: "small", onclick: () => { this.shown += PAGE * 5; this.render(); } }, `show more (${sorted.length - this.shown} hidden)`)

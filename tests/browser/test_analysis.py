@@ -79,7 +79,7 @@ def test_a_campaign_from_the_analysis_tab_shows_its_result_and_failures(
     page.click("#campaign-runs th[data-sort=seed]")
     page.click("#campaign-runs th[data-sort=seed]")
     seeds = page.eval_on_selector_all(
-        "#campaign-runs tbody tr", "els => els.map(e => Number(e.children[1].textContent))"
+        "#campaign-runs tbody tr", "els => els.map(e => Number(e.children[2].textContent))"
     )
     assert seeds == [8, 7, 6, 5]
     # Leaving the tab takes the layer off the map; coming back shows it again.
