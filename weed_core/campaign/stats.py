@@ -15,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from weed_core.campaign.run import RunRow
-from weed_core.campaign.spec import CampaignSpec, Param, Vary
+from weed_core.campaign.spec import CampaignSpec, Param, Vary, is_integer_key
 
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
 UNIFORM_BINS = 4  # equal-width bins of a uniform range in the sensitivity table
+MAX_WHOLE_VALUES = 8  # a whole-number range up to this many values is tabled value by value
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
@@ -86,7 +87,10 @@ def _bins(vary: Vary, rows: Sequence[RunRow]) -> list[dict[str, Any]]:
 def _choices(vary: Vary, rows: Sequence[RunRow]) -> list[dict[str, Any]]:
     """Return the success rate per choice of a key."""
     out = []
-    for value in vary.values:
+    values: Sequence[Param] = vary.values
+    if is_integer_key(vary.key):
+        values = [int(v) if isinstance(v, float) and v.is_integer() else v for v in values]
+    for value in values:
         sel = [r for r in rows if r.params.get(vary.key) == value]
         ok = sum(r.status == "completed" for r in sel)
         out.append({"value": value, "runs": len(sel), "success_rate": _rate(ok, len(sel))})

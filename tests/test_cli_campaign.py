@@ -1,0 +1,153 @@
+"""``weed campaign`` and ``weed simulate --campaign-run``: output, files, replay, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+from mcap.reader import make_reader
+from simkit import box, mission, poly, route
+
+from app.cli import main
+
+FENCE = [(-30, -30), (70, -30), (70, 30), (-30, 30)]
+KEYS = {
+    "runs",
+    "success_rate",
+    "success_ci95",
+    "outcomes",
+    "sim_time_s",
+    "within_budget_rate",
+    "route_switch_rate",
+    "targets",
+    "engine",
+    "wall_time_s",
+    "runs_per_s",
+    "sensitivity",
+}
+COLUMNS = [
+    "seed",
+    "status",
+    "reason",
+    "sim_time_s",
+    "distance_m",
+    "route_switches",
+    "targets_identified",
+    "peak_driver_c",
+    "derated_s",
+]
+
+
+@pytest.fixture
+def mission_file(tmp_path: Path) -> Path:
+    m = mission(
+        [route("p", [(0, 0), (40, 0)])],
+        world={
+            "obstacles": [box("rock", 20, -2, 22, 1, kind="rock", height_m=1)],
+            "targets": [{"id": "t1", **poly("x", [(42, 3)])["points"][0]}],
+        },
+        geofence={"points": poly("g", FENCE)["points"]},
+    )
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+    return path
+
+
+def test_campaign_json_and_out_write_the_design_keys_and_columns(
+    mission_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    args = ["campaign", str(mission_file), "--runs", "4", "--seed", "5", "--workers", "2"]
+    args += ["--vary", "robot.gps.sigma_m=0.5:1.5", "--vary", "world.unknown_obstacles=0:2"]
+    assert main([*args, "--json", "--out", str(out)]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s.keys() >= KEYS and s["runs"] == 4 and s["engine"] == "local"
+    assert "rows" not in s
+    assert sum(s["outcomes"].values()) == 4
+    assert set(s["targets"]) == {"t1"}
+    with (out / "runs.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 4
+    header = list(rows[0])
+    assert set(COLUMNS) <= set(header)
+    assert header[-2:] == ["robot.gps.sigma_m", "world.unknown_obstacles"]
+    assert [int(r["seed"]) for r in rows] == [5, 6, 7, 8]
+    assert all(0.5 <= float(r["robot.gps.sigma_m"]) <= 1.5 for r in rows)
+    saved = json.loads((out / "summary.json").read_text())
+    assert saved["spec"] == {
+        "runs": 4,
+        "seed": 5,
+        "vary": ["robot.gps.sigma_m=0.5:1.5", "world.unknown_obstacles=0:2"],
+    }
+    assert saved["success_rate"] == s["success_rate"]
+
+
+def test_campaign_human_output_shows_interval_outcomes_and_sensitivity(
+    mission_file: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["campaign", str(mission_file), "--runs", "3", "--workers", "1"]
+    assert main([*args, "--vary", "speed_profile=conservative,maximum"]) == 0
+    text = capsys.readouterr().out
+    assert "3 runs on local: success" in text and "Wilson interval" in text
+    assert "outcomes:" in text and "speed_profile:" in text and "conservative" in text
+
+
+def test_a_campaign_run_replays_in_full_with_its_log(
+    mission_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    vary = ["--vary", "world.unknown_obstacles=4", "--vary", "robot.gps.sigma_m=0.5:1.5"]
+    args = ["campaign", str(mission_file), "--runs", "3", "--seed", "9", "--workers", "2"]
+    assert main([*args, *vary, "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    with (out / "runs.csv").open() as f:
+        row = list(csv.DictReader(f))[2]
+    log = tmp_path / "run2.mcap"
+    replay = ["simulate", str(mission_file), "--campaign", str(out / "summary.json")]
+    code = main([*replay, "--campaign-run", "2", "--out", str(log), "--json"])
+    s = json.loads(capsys.readouterr().out)
+    assert code == (0 if row["status"] == "completed" else 1)
+    assert s["status"] == row["status"]
+    assert s["sim_time_s"] == float(row["sim_time_s"])
+    assert s["distance_m"] == float(row["distance_m"])
+    with log.open("rb") as f:
+        reader = make_reader(f)
+        topics = {ch.topic for ch in reader.get_summary().channels.values()}  # type: ignore[union-attr]
+        assert reader.get_summary().statistics.message_count > 100  # type: ignore[union-attr]
+    assert len(topics) >= 3
+    # The same run from the seed and --vary on the command line.
+    again = ["simulate", str(mission_file), "--seed", "9", *vary, "--campaign-run", "2", "--json"]
+    main(again)
+    assert json.loads(capsys.readouterr().out)["distance_m"] == s["distance_m"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--vary", "robot.gps.nope=1"], "robot.gps.nope: no such setting"),
+        (["--vary", "speed_profile"], "expected KEY=SPEC"),
+        (["--workers", "0"], "--workers"),
+        (["--vary", "world.unknown_obstacles=-2"], "world.unknown_obstacles"),
+    ],
+)
+def test_campaign_bad_input_exits_2_naming_the_problem(
+    mission_file: Path, extra: list[str], needle: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["campaign", str(mission_file), "--runs", "2", *extra]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and "Traceback" not in err
+
+
+def test_campaign_run_index_outside_the_campaign_is_refused(
+    mission_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    summary = tmp_path / "summary.json"
+    summary.write_text(json.dumps({"spec": {"runs": 3, "seed": 0, "vary": []}}))
+    args = ["simulate", str(mission_file), "--campaign", str(summary), "--campaign-run", "3"]
+    assert main(args) == 2
+    assert "runs 0 to 2" in capsys.readouterr().err
+    summary.write_text("{}")
+    assert main([*args[:-1], "0"]) == 2
+    assert "not a campaign summary.json" in capsys.readouterr().err
