@@ -10,6 +10,7 @@ then reported as an ``error`` row.
 from __future__ import annotations
 
 import threading
+import time
 import uuid
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
@@ -21,7 +22,7 @@ from weed_core.campaign.spec import CampaignSpec
 
 Task = Callable[[str, CampaignSpec, int], RunRow]
 
-POLL_S = 0.2  # how often cancel is checked, s
+POLL_S = 0.05  # how often finished runs and cancel are looked at, s
 MAX_ATTEMPTS = 2
 CONNECT_TIMEOUT_S = 10.0
 
@@ -33,6 +34,7 @@ class DaskEngine:
     address: str
     task: Task = simulate_run
     window: int | None = None  # runs in flight; default twice the cluster's threads
+    connect_timeout_s: float = CONNECT_TIMEOUT_S
     name: str = field(default="dask", init=False)
 
     def _client(self) -> Any:
@@ -42,7 +44,7 @@ class DaskEngine:
             raise RuntimeError("the Dask engine needs dask[distributed] installed") from exc
         try:
             return Client(  # type: ignore[no-untyped-call]
-                self.address, timeout=CONNECT_TIMEOUT_S, set_as_default=False
+                self.address, timeout=self.connect_timeout_s, set_as_default=False
             )
         except (OSError, TimeoutError) as exc:
             raise RuntimeError(
@@ -57,8 +59,6 @@ class DaskEngine:
         cancel: threading.Event | None = None,
     ) -> Iterator[RunRow]:
         """Yield the rows of the given runs as they finish (in any order)."""
-        from distributed import wait
-
         todo = deque(indices)
         if not todo:
             return
@@ -82,12 +82,12 @@ class DaskEngine:
             while live:
                 if cancel is not None and cancel.is_set():
                     return
-                try:
-                    done, _ = wait(  # type: ignore[no-untyped-call]
-                        list(live), timeout=POLL_S, return_when="FIRST_COMPLETED"
-                    )
-                except TimeoutError:
-                    continue  # nothing finished within the poll: look at cancel again
+                # Polling the window's futures (at most a few dozen) keeps cancel within a
+                # poll and needs no default client, which a web app must not install.
+                done = [f for f in live if f.done()]
+                if not done:
+                    time.sleep(POLL_S)
+                    continue
                 for fut in done:
                     i = live.pop(fut)
                     if fut.status == "finished":

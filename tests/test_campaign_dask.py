@@ -1,0 +1,85 @@
+"""The Dask engine against a real ``distributed.LocalCluster`` of worker processes."""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Iterator
+
+import pytest
+from campaign_hooks import sleepy
+from simkit import box, mission, poly, route
+
+from weed_core.campaign import (
+    CampaignSpec,
+    dask_engine,
+    local_engine,
+    parse_vary,
+    run_campaign,
+)
+
+distributed = pytest.importorskip("distributed")
+
+FENCE = [(-30, -30), (70, -30), (70, 30), (-30, 30)]
+M = mission(
+    [route("p", [(0, 0), (40, 0)])],
+    world={"obstacles": [box("rock", 20, -2, 22, 1, kind="rock", height_m=1)]},
+    geofence={"points": poly("g", FENCE)["points"]},
+)
+
+
+@pytest.fixture(scope="module")
+def scheduler() -> Iterator[str]:
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        host="127.0.0.1",
+        silence_logs=40,
+    )
+    try:
+        yield str(cluster.scheduler_address)
+    finally:
+        cluster.close()
+
+
+@pytest.mark.slow
+def test_a_dask_campaign_equals_the_local_one_row_for_row(scheduler: str) -> None:
+    vary = (
+        parse_vary("robot.gps.sigma_m=0.3:1.5"),
+        parse_vary("world.unknown_obstacles=0:3"),
+        parse_vary("settings.progress.time_allowance_s=8,60"),
+    )
+    spec = CampaignSpec(runs=6, seed=13, vary=vary)
+    on_dask = run_campaign(M, spec, dask_engine(scheduler))
+    local = run_campaign(M, spec, local_engine(2))
+    assert on_dask["engine"] == "dask" and local["engine"] == "local"
+    assert on_dask["rows"] == local["rows"]
+    strip = ("engine", "wall_time_s", "runs_per_s")
+    assert {k: v for k, v in on_dask.items() if k not in strip} == {
+        k: v for k, v in local.items() if k not in strip
+    }
+
+
+@pytest.mark.slow
+def test_cancel_stops_a_dask_campaign_within_a_second(scheduler: str) -> None:
+    cancel = threading.Event()
+    engine = dask_engine(scheduler, task=sleepy)
+    rows = engine.map_runs(M.model_dump_json(), CampaignSpec(runs=60), [0, 20, 30], cancel)
+    first = next(rows)
+    assert first.index == 0
+    cancel.set()
+    t0 = time.monotonic()
+    rest = list(rows)
+    assert time.monotonic() - t0 < 1.0
+    assert rest == []
+
+
+def test_an_unreachable_scheduler_is_a_clear_error() -> None:
+    engine = dask_engine("tcp://127.0.0.1:9")
+    engine.connect_timeout_s = 1.0
+    with pytest.raises(
+        RuntimeError, match=r"cannot reach the Dask scheduler at tcp://127\.0\.0\.1:9"
+    ):
+        list(engine.map_runs(M.model_dump_json(), CampaignSpec(runs=1), [0]))
