@@ -2,6 +2,12 @@
 # Both ports are published on the host's loopback only; set WEED_PUBLISH_ADDR=0.0.0.0 to
 # reach them from other machines. The replay link the app hands out uses the host name the
 # browser used and the container's replay port, so keep host and container ports equal.
+#
+# Campaigns on a Dask cluster (profile "cluster"): a scheduler and workers from the same image,
+#   WEED_DASK_SCHEDULER=tcp://dask-scheduler:8786 docker compose --profile cluster up -d \
+#     --scale dask-worker=4
+# points the app at the scheduler; `weed campaign --scheduler tcp://127.0.0.1:8786` on the host
+# uses it too (published on the loopback like the app).
 name: weed
 
 services:
@@ -22,6 +28,8 @@ services:
       # The UI's "Open 3D replay" link: this app route sends the browser on to the replay.
       WEED_REPLAY_URL: "${WEED_REPLAY_URL:-/api/runs/{run_id}/replay}"
       WEED_LOAD_EXAMPLES: "${WEED_LOAD_EXAMPLES:-true}"  # load missions/ on first start
+      # Campaigns on Dask when set (tcp://dask-scheduler:8786 with the cluster profile).
+      WEED_DASK_SCHEDULER: "${WEED_DASK_SCHEDULER:-}"
     volumes:
       - weed-data:/data  # SQLite store and run logs survive the container
     healthcheck:
@@ -35,6 +43,43 @@ services:
       retries: 3
       start_period: 20s
     restart: unless-stopped
+
+  dask-scheduler:
+    profiles: [cluster]
+    image: weed-mission-planner:latest
+    build: .
+    command:
+      - /app/.venv/bin/dask
+      - scheduler
+      - --host
+      - 0.0.0.0
+      - --port
+      - "8786"
+      - --no-dashboard
+    ports:
+      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8786:8786"  # for `weed campaign --scheduler` on the host
+    restart: "unless-stopped"
+
+  dask-worker:
+    # Scale with `--scale dask-worker=N`; each container runs DASK_WORKER_PROCESSES processes
+    # of one thread (a simulation holds the GIL, so threads would not add throughput).
+    profiles: [cluster]
+    image: weed-mission-planner:latest
+    build: .
+    command:
+      - /app/.venv/bin/dask
+      - worker
+      - tcp://dask-scheduler:8786
+      - --nworkers
+      - "${DASK_WORKER_PROCESSES:-1}"
+      - --nthreads
+      - "1"
+      - --no-dashboard
+      - --local-directory
+      - /tmp/dask-worker
+    depends_on:
+      - dask-scheduler
+    restart: "unless-stopped"
 
 volumes:
   weed-data:

@@ -33,6 +33,10 @@ class Settings(BaseSettings):
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
+    dask_scheduler: str = Field(
+        "", description="run campaigns on this Dask scheduler (tcp://host:8786); empty: local"
+    )
+
     job_task: str = Field(
         "app.worker:simulate",
         description="the job a run executes, 'module:function' (fn(spec, progress, cancel))",

@@ -9,6 +9,7 @@ that the PyPI package ``compose-go`` ships (called directly: its Python wrapper 
 from __future__ import annotations
 
 import json
+import os
 import re
 import shlex
 import shutil
@@ -167,3 +168,36 @@ def test_dockerfile_serves_on_all_interfaces_with_data_in_the_volume() -> None:
 def test_dockerignore_keeps_local_state_out_of_the_image() -> None:
     ignored = set((REPO / ".dockerignore").read_text().split())
     assert {".venv", "node_modules", "data", ".git"} <= ignored
+
+
+def test_cluster_profile_adds_a_dask_scheduler_and_scalable_workers_from_the_app_image() -> None:
+    plain = _config()["services"]
+    assert set(plain) == {"weed"}  # without the profile, no cluster services start
+    r = _compose("-f", str(COMPOSE_FILE), "--profile", "cluster", "config", "--format", "json")
+    assert r.returncode == 0, r.stderr
+    services = json.loads(r.stdout)["services"]
+    sched, worker = services["dask-scheduler"], services["dask-worker"]
+    image = services["weed"]["image"]
+    assert sched["image"] == worker["image"] == image
+    assert sched["profiles"] == worker["profiles"] == ["cluster"]
+    assert sched["command"][:2] == ["/app/.venv/bin/dask", "scheduler"]
+    assert "8786" in sched["command"]
+    assert worker["command"][:3] == ["/app/.venv/bin/dask", "worker", "tcp://dask-scheduler:8786"]
+    assert "dask-scheduler" in worker["depends_on"]
+    assert "container_name" not in worker and not worker.get("ports")  # --scale needs both
+    ((port,),) = [sched["ports"]]
+    assert (port["target"], port["host_ip"]) == (8786, "127.0.0.1")
+    # With the documented WEED_DASK_SCHEDULER the app is pointed at the scheduler service.
+    env = {**os.environ, "WEED_DASK_SCHEDULER": "tcp://dask-scheduler:8786"}
+    args = ["-f", str(COMPOSE_FILE), "--profile", "cluster", "config", "--format", "json"]
+    r = subprocess.run(
+        [str(_compose_binary()), *args],
+        capture_output=True,
+        text=True,
+        cwd=REPO,
+        timeout=60,
+        env=env,
+    )
+    assert r.returncode == 0, r.stderr
+    app_env = json.loads(r.stdout)["services"]["weed"]["environment"]
+    assert app_env["WEED_DASK_SCHEDULER"] == "tcp://dask-scheduler:8786"
