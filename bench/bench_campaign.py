@@ -1,0 +1,101 @@
+"""Benchmark campaign throughput: the finale on 1 and 2 local workers, and per-run overhead.
+
+In one benchmark run it times:
+
+- bare runs: ``weed_core.sim.run`` of the finale in this process, no log (the reference);
+- a campaign of ``--runs`` runs (seeds S..S+N-1) on the local engine with 1 worker, then 2;
+
+and prints runs/s of each, the 2-worker/1-worker ratio (target >= 1.7x) and the per-run overhead
+of the 1-worker campaign against a bare run (spawn, mission transfer, preparing the run, the row
+and aggregation; target < 5 %), by wall time and by CPU time (this process plus its workers:
+steadier than wall time on a shared machine). The load average before and after is printed.
+
+Usage: ``python bench/bench_campaign.py [--runs 200] [--quick]`` (``--quick``: 20 runs). The
+compiled hot path runs unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from bench_simulator import load_finale
+
+from weed_core import _native
+from weed_core.campaign import CampaignSpec, local_engine, run_campaign
+from weed_core.sim import run
+
+
+def _children_cpu_s() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def _load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def _campaign(mission: object, spec: CampaignSpec, workers: int) -> tuple[float, float, dict]:  # type: ignore[type-arg]
+    """Run a campaign; return (wall s, CPU s of this process and its workers, summary)."""
+    cpu0, kids0 = time.process_time(), _children_cpu_s()
+    t0 = time.perf_counter()
+    s = run_campaign(mission, spec, local_engine(workers))  # type: ignore[arg-type]
+    wall = time.perf_counter() - t0
+    cpu = time.process_time() - cpu0 + _children_cpu_s() - kids0
+    return wall, cpu, s
+
+
+def main() -> int:
+    """Run the benchmark and print its figures."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--runs", type=int, default=200, help="runs per campaign (default 200)")
+    ap.add_argument("--quick", action="store_true", help="20 runs per campaign")
+    ap.add_argument("--bare", type=int, default=5, help="bare runs for the reference")
+    ap.add_argument("--seed", type=int, default=1)
+    args = ap.parse_args()
+    n = 20 if args.quick else args.runs
+    mission, where = load_finale()
+    build = _native.mode()
+    print(f"mission: {where}; build: {build}; {n} runs per campaign; cpus: {os.cpu_count()}")
+    print(f"load average before: {_load()}")
+
+    walls, cpus = [], []
+    for i in range(args.bare):
+        c0, t0 = time.process_time(), time.perf_counter()
+        r = run(mission, seed=args.seed + i)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    bare_wall, bare_cpu = statistics.median(walls), statistics.median(cpus)
+    sim_s = r.summary["sim_time_s"]
+    print(
+        f"bare run: {bare_wall:.3f} s wall, {bare_cpu:.3f} s CPU (median of {args.bare}),"
+        f" {sim_s:.0f} s simulated, {sim_s / bare_cpu:.0f}x real time per CPU second"
+    )
+
+    spec = CampaignSpec(runs=n, seed=args.seed)
+    w1, c1, s1 = _campaign(mission, spec, 1)
+    print(f"1 worker : {n / w1:.3f} runs/s ({w1:.1f} s wall, {c1:.1f} s CPU), load {_load()}")
+    w2, c2, s2 = _campaign(mission, spec, 2)
+    print(f"2 workers: {n / w2:.3f} runs/s ({w2:.1f} s wall, {c2:.1f} s CPU), load {_load()}")
+    assert s1["rows"] == s2["rows"], "1 and 2 workers gave different rows"
+    print(f"ratio 2/1 workers: {w1 / w2:.2f}x (target >= 1.7x)")
+    over_wall = (w1 / n - bare_wall) / bare_wall
+    over_cpu = (c1 / n - bare_cpu) / bare_cpu
+    print(
+        f"per-run overhead vs a bare run: {over_wall:+.1%} by wall time, {over_cpu:+.1%} by CPU"
+        " time (target < 5 %)"
+    )
+    print(f"success rate {s1['success_rate']}, outcomes {s1['outcomes']}")
+    print(f"load average after: {_load()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
