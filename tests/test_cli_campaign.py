@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import csv
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -151,3 +156,30 @@ def test_campaign_run_index_outside_the_campaign_is_refused(
     summary.write_text("{}")
     assert main([*args[:-1], "0"]) == 2
     assert "not a campaign summary.json" in capsys.readouterr().err
+
+
+def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
+    mission_file: Path,
+) -> None:
+    # SIGINT to the whole process group, as a terminal sends it: the workers must not die of
+    # it, the command cancels, and the finished runs are still summarized.
+    args = [sys.executable, "-m", "app.cli", "campaign", str(mission_file), "--runs", "500"]
+    proc = subprocess.Popen(
+        [*args, "--workers", "2", "--json"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+    )
+    time.sleep(12.0)  # start-up, then a few runs
+    assert proc.poll() is None
+    os.killpg(proc.pid, signal.SIGINT)
+    t0 = time.monotonic()
+    out, err = proc.communicate(timeout=30)
+    assert time.monotonic() - t0 < 3.0
+    assert proc.returncode == 130, err
+    s = json.loads(out)
+    assert s["cancelled"] is True and 0 < s["runs"] < 500
+    assert "error" not in s["outcomes"]
+    assert f"interrupted: {s['runs']} of 500 runs finished" in err

@@ -140,19 +140,40 @@ def run(args: argparse.Namespace) -> int:
     engine = dask_engine(address) if address else local_engine(args.workers)
     bar = CampaignBar(spec.runs, not args.quiet and not args.json)
     cancel = threading.Event()
+    result: dict[str, Any] = {}
+    finished = threading.Event()
+
+    def work() -> None:
+        try:
+            result["summary"] = run_campaign(mission, spec, engine, on_row=bar, cancel=cancel)
+        except RuntimeError as exc:  # an engine that cannot start (an unreachable scheduler)
+            result["error"] = str(exc)
+        except Exception as exc:  # anything else still ends with a message, not a traceback
+            result["error"] = f"the campaign stopped: {type(exc).__name__}: {exc}"
+        finally:
+            finished.set()
+
+    # The campaign runs in a thread so Ctrl-C here only sets cancel: the engine then stops
+    # its workers within a second and the runs already finished are still summarized.
+    worker = threading.Thread(target=work, name="weed-campaign")
+    worker.start()
     interrupted = False
-    try:
-        summary = run_campaign(mission, spec, engine, on_row=bar, cancel=cancel)
-    except KeyboardInterrupt:
-        interrupted = True
-        print("\ninterrupted", file=sys.stderr)
-        return 130
-    except RuntimeError as exc:  # an engine that cannot start (an unreachable scheduler)
-        print(f"error: {exc}", file=sys.stderr)
+    # Wait on an Event, not Thread.join: a join interrupted by Ctrl-C can leave is_alive()
+    # False while the thread still runs (CPython 3.11).
+    while not finished.is_set():
+        try:
+            finished.wait(0.2)
+        except KeyboardInterrupt:
+            interrupted = True
+            cancel.set()
+    worker.join()
+    bar.close()
+    if "error" in result:
+        print(f"error: {result['error']}", file=sys.stderr)
         return 2
-    finally:
-        if not interrupted:
-            bar.close()
+    summary = result["summary"]
+    if interrupted:
+        print(f"interrupted: {summary['runs']} of {spec.runs} runs finished", file=sys.stderr)
     if args.out:
         write_outputs(args.out, summary, spec)
     if args.json:
@@ -161,4 +182,4 @@ def run(args: argparse.Namespace) -> int:
         print_human(summary)
         if args.out:
             print(f"  wrote {os.path.join(args.out, 'runs.csv')} and summary.json")
-    return 0
+    return 130 if interrupted else 0

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import multiprocessing as mp
 import os
+import signal
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
@@ -31,6 +32,9 @@ MAX_ATTEMPTS = 2  # a run whose worker died is tried once more, then reported as
 
 def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, nice: int) -> None:
     """Worker main: answer each run index sent down the pipe with its row, until told to stop."""
+    # Ctrl-C on a terminal reaches the whole process group: the parent decides (it cancels and
+    # stops the workers), a worker must not die of it mid-run and be counted as lost.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if nice:
         with contextlib.suppress(OSError, AttributeError):
             os.nice(nice)
