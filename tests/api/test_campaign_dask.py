@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -50,7 +51,7 @@ def test_a_campaign_on_the_dask_cluster_equals_the_local_simulation(
     mission_json = Mission.model_validate(stored).model_dump_json()
     spec = CampaignSpec(runs=4, seed=9, vary=tuple(parse_vary(v) for v in vary))
     expected = [simulate_run(mission_json, spec, i).to_dict() for i in range(4)]
-    assert rows == pytest.approx(expected)
+    assert rows == json.loads(json.dumps(expected))  # as JSON carries them: exactly
 
 
 @pytest.mark.slow
