@@ -38,6 +38,15 @@ from weed_core.mission import Mission
 router = APIRouter(prefix="/api", tags=["campaigns"])
 
 
+RETRY = {"Retry-After": "5"}
+
+
+def _errors(**codes: str) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI entries of the errors a route answers beyond 404/422 (the common error body)."""
+    body = {"application/json": {"schema": {"type": "object", "required": ["detail"]}}}
+    return {int(code[1:]): {"description": text, "content": body} for code, text in codes.items()}
+
+
 def _campaign(store: Store, ident: str) -> dict[str, Any]:
     try:
         return store.get_campaign(ident)
@@ -62,7 +71,14 @@ def _vary_problems(mission: Mission, vary: list[str]) -> list[dict[str, Any]]:
     return problems
 
 
-@router.post("/missions/{mission_id}/campaigns", status_code=202)
+@router.post(
+    "/missions/{mission_id}/campaigns",
+    status_code=202,
+    responses=_errors(
+        e429="WEED_CAMPAIGNS_AT_ONCE campaigns are running; see Retry-After",
+        e503="the service is stopping",
+    ),
+)
 def start_campaign(
     mission_id: str,
     request: CampaignRequest,
@@ -219,7 +235,9 @@ def campaign_failures(campaign_id: str, store: StoreDep) -> FailureCollection:
     )
 
 
-@router.post("/campaigns/{campaign_id}/cancel")
+@router.post(
+    "/campaigns/{campaign_id}/cancel", responses=_errors(e409="the campaign has already ended")
+)
 def cancel_campaign(campaign_id: str, store: StoreDep, runner: CampaignsDep) -> CancelOut:
     """Stop a running campaign within a second; its finished runs are kept (409 if ended)."""
     campaign = _campaign(store, campaign_id)
@@ -228,7 +246,14 @@ def cancel_campaign(campaign_id: str, store: StoreDep, runner: CampaignsDep) -> 
     return CancelOut(id=campaign_id, status="cancelling")
 
 
-@router.post("/campaigns/{campaign_id}/runs/{index}/replay", status_code=202)
+@router.post(
+    "/campaigns/{campaign_id}/runs/{index}/replay",
+    status_code=202,
+    responses=_errors(
+        e409="the campaign's mission revision no longer exists",
+        e503="the run queue is full; see Retry-After",
+    ),
+)
 async def replay_campaign_run(
     campaign_id: str, index: int, store: StoreDep, jobs: JobsDep, settings: SettingsDep
 ) -> ReplayRunOut:
@@ -242,7 +267,7 @@ async def replay_campaign_run(
         raise ApiError(409, "the campaign's mission revision no longer exists") from None
     seed = int(campaign["seed"]) + index
     if jobs.queued + jobs.running >= jobs.queue_size:
-        raise ApiError(503, "the run queue is full; try again when a run finishes")
+        raise ApiError(503, "the run queue is full; try again when a run finishes", headers=RETRY)
     name = f"{campaign['name']} · campaign {campaign_id} run {index}"
     run = store.create_run(
         campaign["mission_id"], int(campaign["mission_revision"]), seed, name=name
@@ -262,7 +287,9 @@ async def replay_campaign_run(
         jobs.submit(run["id"], spec)
     except QueueFullError:
         store.delete_run(run["id"])
-        raise ApiError(503, "the run queue is full; try again when a run finishes") from None
+        raise ApiError(
+            503, "the run queue is full; try again when a run finishes", headers=RETRY
+        ) from None
     return ReplayRunOut(
         id=run["id"],
         status="queued",
