@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,6 +37,8 @@ log = logging.getLogger("weed.campaigns")
 # Rows are written to SQLite at least this often (and every FLUSH_ROWS rows).
 FLUSH_INTERVAL_S = 0.5
 FLUSH_ROWS = 100
+# A running campaign's summary so far is recomputed from its stored rows at most this often.
+LIVE_SUMMARY_S = 2.0
 
 
 class CampaignLimitError(Exception):
@@ -52,6 +55,9 @@ class LiveCampaign:
     done: int = 0
     succeeded: int = 0
     thread: threading.Thread | None = None
+    summary: dict[str, Any] | None = None  # the summary so far, and when and at what count
+    summary_at: float = 0.0
+    summary_done: int = 0
 
     def progress(self) -> dict[str, Any]:
         """Runs done, success so far and the estimated time left."""
@@ -109,6 +115,20 @@ class CampaignRunner:
     def live(self, ident: str) -> LiveCampaign | None:
         """The live state of a campaign running here (None when it is not)."""
         return self._active.get(ident)
+
+    def live_summary(
+        self, ident: str, compute: Callable[[], dict[str, Any]]
+    ) -> dict[str, Any] | None:
+        """The summary so far of a running campaign, recomputed at most every 2 s."""
+        live = self._active.get(ident)
+        if live is None or live.done == 0:
+            return None
+        now = time.monotonic()
+        stale = live.summary_done != live.done and now - live.summary_at >= LIVE_SUMMARY_S
+        if live.summary is None or stale:
+            live.summary_done, live.summary_at = live.done, now
+            live.summary = compute()
+        return live.summary
 
     def start(self, campaign: dict[str, Any], spec: CampaignSpec, mission: Mission) -> None:
         """Run a stored, queued campaign in a new thread; CampaignLimitError when full."""
@@ -202,7 +222,7 @@ class CampaignRunner:
 
 
 def summary_of_rows(store: Store, campaign: dict[str, Any], mission: Mission) -> dict[str, Any]:
-    """The summary of a campaign's stored rows (for one that ended without its own)."""
+    """The summary of a campaign's stored rows (one running, or one ended without its own)."""
     rows = [RunRow.from_dict(d) for d in store.iter_campaign_rows(campaign["id"])]
     summary = summarize(rows, spec_from(campaign), mission)
     summary.update(engine=campaign["engine"] or None, wall_time_s=campaign["wall_time_s"])

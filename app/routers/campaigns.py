@@ -148,7 +148,12 @@ def _out(store: Store, runner: CampaignRunner, campaign: dict[str, Any]) -> Camp
     else:
         progress = stored_progress(campaign)
     summary = campaign["summary"]
-    if summary is None and campaign["status"] not in CAMPAIGN_ACTIVE and campaign["done"]:
+    if live is not None and campaign["status"] in CAMPAIGN_ACTIVE:
+        summary = runner.live_summary(
+            campaign["id"],
+            lambda: summary_of_rows(store, campaign, _mission_of(store, campaign)),
+        )
+    elif summary is None and campaign["status"] not in CAMPAIGN_ACTIVE and campaign["done"]:
         # Interrupted by a restart: summarize the rows it kept, once.
         summary = summary_of_rows(store, campaign, _mission_of(store, campaign))
         store.update_campaign(campaign["id"], summary=summary)

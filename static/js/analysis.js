@@ -13,6 +13,7 @@ import { RunsTable } from "./analysis_table.js";
 
 const ACTIVE = new Set(["queued", "running"]);
 const POLL_MS = 500;
+const LIVE_MS = 3000;
 const PIN_KEY = "weed.campaign.pinned";
 const VARY_KEYS = [
   ["settings.progress.time_allowance_s", "20:90"],
@@ -181,6 +182,11 @@ export class AnalysisPanel {
       const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
       this.status.textContent = `${c.status} · ${p.done} / ${p.runs} runs · success so far ${pct(p.success_rate)}${eta}`;
       if (ACTIVE.has(c.status)) {
+        // The results so far, every few seconds: a long campaign tells its story early.
+        if (c.summary && Date.now() - (this._liveAt ?? 0) > LIVE_MS) {
+          this._liveAt = Date.now();
+          this.show(id, { live: true });
+        }
         this._poll = setTimeout(tick, POLL_MS);
         return;
       }
@@ -197,12 +203,13 @@ export class AnalysisPanel {
   }
 
   /** Show a campaign's result: summary, charts, failure layer, runs. */
-  async show(id) {
+  async show(id, { live = false } = {}) {
     try {
       const [c, runs, failures] = await Promise.all([campaignApi.get(id), campaignApi.runs(id), campaignApi.failures(id)]);
       this.current = c;
+      if (live && this.followId !== id) return; // it ended meanwhile: the final show wins
       this._renderResult(c, runs, failures);
-      await this._renderCompare();
+      if (!live) await this._renderCompare();
       for (const tr of this.listEl.querySelectorAll("tr[data-campaign]")) tr.classList.toggle("current", tr.dataset.campaign === id);
     } catch (err) {
       setChildren(this.resultEl, h("p", { class: "error" }, `Campaign ${id}: ${err.message}`));

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import time
 from collections.abc import Iterator
 from typing import Any
 
@@ -129,6 +130,15 @@ def test_cancel_stops_the_campaign_and_keeps_its_finished_runs(c: httpx.Client) 
     r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 300})
     ident = r.json()["id"]
     wait_done(c, ident, 2)
+    # While it runs, the summary covers the runs so far.
+    deadline = time.monotonic() + 20
+    live = c.get(f"/api/campaigns/{ident}").json()
+    while live["summary"] is None and time.monotonic() < deadline:
+        time.sleep(0.2)
+        live = c.get(f"/api/campaigns/{ident}").json()
+    assert live["status"] == "running"
+    assert 1 <= live["summary"]["runs"] < 300 and live["summary"]["runs_planned"] == 300
+    assert live["summary"]["success_rate"] == 1.0
     # One campaign at once on this server: a second is refused while this one runs.
     second = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2})
     assert second.status_code == 429
