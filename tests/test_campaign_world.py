@@ -103,3 +103,22 @@ def test_prepared_runs_are_the_same_for_the_same_seed_and_index() -> None:
     assert len({x.mission.model_dump_json() for x in a}) == 4
     assert [x.seed for x in a] == [11, 12, 13, 14]
     assert math.isclose(a[0].config.gps.sigma_m, b[0].config.gps.sigma_m)
+
+
+def test_footprints_equal_the_worlds_own_obstacle_polygons() -> None:
+    from weed_core.campaign.world import footprints
+    from weed_core.world.model import obstacle_polygon
+
+    obs = [
+        box("a", 0, 0, 4, 3),
+        {"id": "ell", "points": poly("x", [(10, 0), (16, 0), (16, 2), (12, 2), (12, 6), (10, 6)])["points"]},
+        {"id": "fence", "shape": "line", "width_m": 0.4,
+         "points": poly("y", [(20, 0), (30, 5), (40, 0)])["points"]},
+        box("b", 50, 0, 52, 9),
+    ]  # fmt: skip
+    m = mission([route("p", [(0, 0), (30, 0)])], world={"obstacles": obs})
+    fast = footprints(FRAME, m.world.obstacles)
+    slow = [obstacle_polygon(FRAME, o) for o in m.world.obstacles]
+    assert [g.geom_type for g in slow] == ["Polygon"] * 4
+    for f, s in zip(fast, slow, strict=True):
+        assert f.symmetric_difference(s).area < 1e-6 * max(s.area, 1.0)

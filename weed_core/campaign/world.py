@@ -21,6 +21,7 @@ only the planner sees).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,12 +83,51 @@ def _area(mission: Mission, frame: LocalFrame) -> Polygon:
 
 
 def _ring(frame: LocalFrame, poly: BaseGeometry) -> tuple[LatLon, ...]:
-    coords = list(poly.exterior.coords)[:-1]  # type: ignore[attr-defined]
-    out = []
-    for x, y in coords:
-        lat, lon = frame.to_geodetic(x, y)
-        out.append(LatLon(lat=lat, lon=lon))
-    return tuple(out)
+    """Return a local polygon's outer ring as lat/lon points (the closing point left out)."""
+    xy = np.asarray(poly.exterior.coords)[:-1]  # type: ignore[attr-defined]
+    lat, lon = frame.to_geodetic_array(xy[:, 0], xy[:, 1])
+    return tuple(LatLon(lat=a, lon=o) for a, o in zip(lat.tolist(), lon.tolist(), strict=True))
+
+
+def footprints(frame: LocalFrame, obstacles: Sequence[Obstacle]) -> list[BaseGeometry]:
+    """Return the obstacles' local footprints, as the world builds them, in a few array calls.
+
+    ``weed_core.world.model.obstacle_polygon`` per obstacle costs about a millisecond (one
+    projection call and one shapely constructor each); placing random obstacles in the finale
+    needs all of its ~400 per run, so they are projected and built here in one go.
+    """
+    if not obstacles:
+        return []
+    counts = np.array([len(o.points) for o in obstacles])
+    lat = np.array([p.lat for o in obstacles for p in o.points])
+    lon = np.array([p.lon for o in obstacles for p in o.points])
+    x, y = frame.to_local_array(lat, lon)
+    coords = np.column_stack([x, y])
+    owner = np.repeat(np.arange(len(obstacles)), counts)
+    is_line = np.array([o.shape == "line" for o in obstacles])
+    out: list[BaseGeometry] = [Point()] * len(obstacles)
+    polys = np.flatnonzero(~is_line)
+    if polys.size:
+        keep = ~is_line[owner]
+        rank = np.cumsum(~is_line) - 1  # indices must run 0..n-1 over the polygons alone
+        rings = np.asarray(
+            shapely.polygons(shapely.linearrings(coords[keep], indices=rank[owner[keep]]))
+        )
+        bad = ~shapely.is_valid(rings)
+        if bad.any():
+            rings[bad] = shapely.make_valid(rings[bad])
+        for k, g in zip(polys.tolist(), rings.tolist(), strict=True):
+            out[k] = g
+    lines = np.flatnonzero(is_line)
+    if lines.size:
+        keep = is_line[owner]
+        rank = np.cumsum(is_line) - 1
+        strings = np.asarray(shapely.linestrings(coords[keep], indices=rank[owner[keep]]))
+        widths = np.array([obstacles[k].width_m / 2.0 for k in lines.tolist()])
+        bands = shapely.buffer(strings, widths, cap_style="flat", join_style="mitre")
+        for k, g in zip(lines.tolist(), bands.tolist(), strict=True):
+            out[k] = g
+    return out
 
 
 def _fresh_id(base: str, taken: set[str]) -> str:
@@ -113,9 +153,7 @@ def add_unknown_obstacles(mission: Mission, count: int, rng: np.random.Generator
     area = _area(mission, frame)
     shapely.prepare(area)
     x0, y0, x1, y1 = area.bounds
-    taken: list[BaseGeometry] = [
-        obstacle_polygon(frame, o) for o in (*mission.obstacles, *mission.world.obstacles)
-    ]
+    taken = footprints(frame, (*mission.obstacles, *mission.world.obstacles))
     for t in mission.world.targets:
         taken.append(Point(*frame.to_local(t.lat, t.lon)).buffer(t.size_m / 2))
     taken.append(Point(0, 0).buffer(START_CLEAR_M - GAP_M))
