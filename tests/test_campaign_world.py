@@ -111,7 +111,7 @@ def test_footprints_equal_the_worlds_own_obstacle_polygons() -> None:
 
     obs = [
         box("a", 0, 0, 4, 3),
-        {"id": "ell", "points": poly("x", [(10, 0), (16, 0), (16, 2), (12, 2), (12, 6), (10, 6)])["points"]},
+        poly("ell", [(10, 0), (16, 0), (16, 2), (12, 2), (12, 6), (10, 6)]),
         {"id": "fence", "shape": "line", "width_m": 0.4,
          "points": poly("y", [(20, 0), (30, 5), (40, 0)])["points"]},
         box("b", 50, 0, 52, 9),
