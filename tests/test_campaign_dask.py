@@ -7,7 +7,7 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from campaign_hooks import sleepy
+from campaign_hooks import DIE_AT, die_at_three, sleepy
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import (
@@ -30,14 +30,20 @@ M = mission(
 
 @pytest.fixture(scope="module")
 def scheduler() -> Iterator[str]:
-    cluster = distributed.LocalCluster(
-        n_workers=2,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        host="127.0.0.1",
-        silence_logs=40,
-    )
+    import dask
+
+    # The scheduler runs in this process: with no failures of its own allowed, a task whose
+    # worker died comes straight back as KilledWorker, so the engine's one retry is what counts.
+    # The scheduler reads it when it starts, so the setting ends with this block.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+        cluster = distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # a free port: other tests or clusters may hold 8787
+            host="127.0.0.1",
+            silence_logs=40,
+        )
     try:
         yield str(cluster.scheduler_address)
     finally:
@@ -74,6 +80,16 @@ def test_cancel_stops_a_dask_campaign_within_a_second(scheduler: str) -> None:
     rest = list(rows)
     assert time.monotonic() - t0 < 1.0
     assert rest == []
+
+
+@pytest.mark.slow
+def test_a_dask_worker_that_dies_loses_only_its_run_then_an_error_row(scheduler: str) -> None:
+    s = run_campaign(M, CampaignSpec(runs=5, seed=2), dask_engine(scheduler, task=die_at_three))
+    rows = s["rows"]
+    assert [r["index"] for r in rows] == list(range(5))
+    assert rows[DIE_AT]["status"] == "error"
+    assert "lost on the cluster" in rows[DIE_AT]["reason"]
+    assert all(r["status"] != "error" for k, r in enumerate(rows) if k != DIE_AT)
 
 
 def test_an_unreachable_scheduler_is_a_clear_error() -> None:

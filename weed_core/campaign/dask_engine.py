@@ -90,21 +90,45 @@ class DaskEngine:
                     continue
                 for fut in done:
                     i = live.pop(fut)
-                    if fut.status == "finished":
-                        yield fut.result()
+                    row = _result(fut)
+                    if row is not None:
+                        yield row
                     elif attempts[i] < MAX_ATTEMPTS:
                         todo.appendleft(i)
                     else:
-                        exc = fut.exception()
-                        yield error_row(
-                            spec, i, f"lost on the cluster: {type(exc).__name__}: {exc}"[:500]
-                        )
+                        yield error_row(spec, i, f"lost on the cluster: {_why(fut)}"[:500])
                     fut.release()
                 submit()
         finally:
             if live:
                 client.cancel(list(live))
             client.close()
+
+
+def _result(fut: Any) -> RunRow | None:
+    """Return a finished future's row, or None when it failed or its result was lost.
+
+    A result lives in the memory of the worker that computed it until it is gathered, so a
+    worker that dies just after a run loses that run too: it is retried like any lost run.
+    """
+    if fut.status != "finished":
+        return None
+    try:
+        row: RunRow = fut.result()
+    except Exception:
+        return None
+    return row
+
+
+def _why(fut: Any) -> str:
+    """Say why a finished future holds no row (an error, or cancelled by the cluster)."""
+    if fut.status == "error":
+        try:
+            exc = fut.exception()
+        except Exception as lost:  # the error itself went with its worker
+            exc = lost
+        return f"{type(exc).__name__}: {exc}"
+    return f"its result was {fut.status} with its worker"
 
 
 def dask_engine(address: str, *, task: Task = simulate_run) -> DaskEngine:

@@ -75,7 +75,12 @@ class LocalEngine:
     @property
     def size(self) -> int:
         """The number of worker processes."""
-        return max(1, self.workers or os.cpu_count() or 1)
+        if self.workers:
+            return max(1, self.workers)
+        try:  # the CPUs this process may use (a container's or taskset's share), not the host's
+            return max(1, len(os.sched_getaffinity(0)))
+        except AttributeError:  # not on Linux
+            return max(1, os.cpu_count() or 1)
 
     def map_runs(
         self,
