@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import signal
@@ -121,7 +122,13 @@ def test_a_campaign_run_replays_in_full_with_its_log(
         reader = make_reader(f)
         topics = {ch.topic for ch in reader.get_summary().channels.values()}  # type: ignore[union-attr]
         assert reader.get_summary().statistics.message_count > 100  # type: ignore[union-attr]
+        attached = {a.name: json.loads(a.data) for a in reader.iter_attachments()}
     assert len(topics) >= 3
+    (logged,) = [v for k, v in attached.items() if "mission" in k]
+    # The log holds the run's own world: the mission's rock plus the 4 random obstacles.
+    world_ids = [o["id"] for o in logged["world"]["obstacles"]]
+    assert world_ids[0] == "rock" and len(world_ids) == 5
+    assert all(i.startswith("campaign-") for i in world_ids[1:])
     # The same run from the seed and --vary on the command line.
     again = ["simulate", str(mission_file), "--seed", "9", *vary, "--campaign-run", "2", "--json"]
     main(again)
@@ -183,3 +190,30 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
     assert s["cancelled"] is True and 0 < s["runs"] < 500
     assert "error" not in s["outcomes"]
     assert f"interrupted: {s['runs']} of 500 runs finished" in err
+
+
+class _Tty(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_bar_on_a_terminal_shows_runs_success_and_eta(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from app.commands.campaign import CampaignBar
+    from weed_core.campaign import RunRow
+
+    tty = _Tty()
+    monkeypatch.setattr(sys, "stderr", tty)
+    bar = CampaignBar(4, enabled=True)
+    for i, status in enumerate(["completed", "failed", "completed", "completed"]):
+        bar(RunRow(index=i, seed=i, status=status, reason=None))
+    bar.close()
+    last = tty.getvalue().split("\r")[-1]
+    assert "4/4 runs" in last and "success  75%" in last and "ETA" in last
+    piped = io.StringIO()  # not a terminal: no bar at all
+    monkeypatch.setattr(sys, "stderr", piped)
+    quiet = CampaignBar(2, enabled=True)
+    quiet(RunRow(index=0, seed=0, status="completed", reason=None))
+    quiet.close()
+    assert piped.getvalue() == ""
