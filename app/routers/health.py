@@ -31,5 +31,7 @@ async def config(settings: SettingsDep) -> dict[str, Any]:
             "max_log_upload_bytes": settings.max_log_upload_bytes,
             "queue_size": settings.queue_size,
             "workers": settings.workers,
+            "campaign_max_runs": settings.campaign_max_runs,
+            "campaigns_at_once": settings.campaigns_at_once,
         },
     }

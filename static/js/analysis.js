@@ -104,6 +104,11 @@ export class AnalysisPanel {
 
   async refresh() {
     const id = this.app.ui.missionId;
+    const most = this.app.config?.limits?.campaign_max_runs;
+    if (most) {
+      this.runsInput.max = most;
+      this.runsInput.title = `how many runs (at most ${most} on this server)`;
+    }
     if (id !== this.missionId) this.missionChanged({ refresh: false });
     this.startButton.disabled = !id || Boolean(this.followId);
     if (!id) {

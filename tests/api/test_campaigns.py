@@ -156,6 +156,8 @@ def test_cancel_stops_the_campaign_and_keeps_its_finished_runs(c: httpx.Client) 
 
 
 def test_too_many_runs_is_a_422_naming_the_field_and_the_limit(c: httpx.Client) -> None:
+    limits = c.get("/api/config").json()["limits"]
+    assert (limits["campaign_max_runs"], limits["campaigns_at_once"]) == (400, 1)
     mid = create(c, open_mission("limits"))
     r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 401})
     assert r.status_code == 422
