@@ -187,8 +187,9 @@ export class AnalysisPanel {
       const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
       this.status.textContent = `${c.status} · ${p.done} / ${p.runs} runs · success so far ${pct(p.success_rate)}${eta}`;
       if (ACTIVE.has(c.status)) {
-        // The results so far, every few seconds: a long campaign tells its story early.
-        if (c.summary && Date.now() - (this._liveAt ?? 0) > LIVE_MS) {
+        // The results so far, every few seconds: a long campaign tells its story early. The
+        // rows are fetched whole, so the pause grows with them (5000 runs: every 25 s).
+        if (c.summary && Date.now() - (this._liveAt ?? 0) > Math.max(LIVE_MS, 5 * p.done)) {
           this._liveAt = Date.now();
           this.show(id, { live: true });
         }
