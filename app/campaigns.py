@@ -10,6 +10,7 @@ keeps a 1000-run campaign's memory flat.
 from __future__ import annotations
 
 import logging
+import sqlite3
 import threading
 import time
 from collections.abc import Callable
@@ -175,12 +176,18 @@ class CampaignRunner:
 
     def _run(self, ident: str, spec: CampaignSpec, mission: Mission, live: LiveCampaign) -> None:
         batch: list[dict[str, Any]] = []
+        deleted: list[bool] = []
         last_flush = time.monotonic()
 
         def flush() -> None:
             nonlocal last_flush
-            if batch:
-                self.store.add_campaign_rows(ident, batch)
+            if batch and not deleted:
+                try:
+                    self.store.add_campaign_rows(ident, batch)
+                except sqlite3.IntegrityError:
+                    # Its mission (and so the campaign) was deleted: stop, nothing to keep.
+                    deleted.append(True)
+                    live.cancel.set()
                 batch.clear()
             last_flush = time.monotonic()
 
@@ -211,6 +218,8 @@ class CampaignRunner:
                 log.exception("campaign %s: rows could not be stored", ident)
             status = "failed"
             fields = {"error": str(exc) or type(exc).__name__}
+        if deleted:
+            log.info("campaign %s stopped: its mission was deleted", ident)
         if self._closing and status != "completed":
             status, fields["error"] = "interrupted", INTERRUPTED_MESSAGE
         fields.setdefault("wall_time_s", time.monotonic() - live.started)

@@ -233,3 +233,21 @@ def test_openapi_declares_the_campaign_responses(c: httpx.Client) -> None:
     fails = paths["/api/campaigns/{campaign_id}/failures"]["get"]["responses"]["200"]
     assert fails["content"]["application/json"]["schema"]["$ref"].endswith("/FailureCollection")
     assert "eta_s" in spec["components"]["schemas"]["CampaignProgress"]["properties"]
+
+
+def test_deleting_the_mission_stops_its_running_campaign(srv: Server, c: httpx.Client) -> None:
+    mid = create(c, open_mission("deleted under it", length_m=30))
+    ident = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 300}).json()["id"]
+    wait_done(c, ident, 2)
+    assert c.delete(f"/api/missions/{mid}").status_code == 200
+    assert c.get(f"/api/campaigns/{ident}").status_code == 404
+    # The campaign's slot frees up (one at once on this server) and nothing failed loudly.
+    other = create(c, open_mission("after the delete"))
+    deadline = time.monotonic() + 20
+    r = c.post(f"/api/missions/{other}/campaigns", json={"runs": 1})
+    while r.status_code == 429 and time.monotonic() < deadline:
+        time.sleep(0.2)
+        r = c.post(f"/api/missions/{other}/campaigns", json={"runs": 1})
+    assert r.status_code == 202
+    assert wait_campaign(c, r.json()["id"], FINAL)["status"] == "completed"
+    assert "Traceback" not in srv.log()
