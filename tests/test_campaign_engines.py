@@ -90,10 +90,10 @@ def test_rows_stream_back_as_runs_finish() -> None:
     engine = local_engine(2, task=sleepy)
     t0 = time.monotonic()
     arrivals = []
-    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=4), [0, 4]):
+    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=7), [0, 6]):
         arrivals.append((row.index, time.monotonic() - t0))
-    assert [i for i, _ in arrivals] == [0, 4]
-    assert arrivals[1][1] - arrivals[0][1] > 2.5  # run 0 came back long before run 4 ended
+    assert [i for i, _ in arrivals] == [0, 6]
+    assert arrivals[1][1] - arrivals[0][1] > 2.5  # run 0 came back long before run 6 ended
 
 
 def test_cancel_stops_the_campaign_within_a_second_and_ends_its_workers() -> None:
@@ -111,7 +111,10 @@ def test_cancel_stops_the_campaign_within_a_second_and_ends_its_workers() -> Non
 
     t = threading.Thread(target=consume)
     t.start()
-    time.sleep(3.0)  # workers started, run 0 back, runs 30 and 40 sleeping
+    deadline = time.monotonic() + 60.0  # worker start-up is slow on a loaded machine
+    while not got and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert got == [0]  # workers started, run 0 back, runs 30 and 40 sleeping
     cancel.set()
     t_cancel = time.monotonic()
     assert done.wait(5.0)

@@ -179,7 +179,7 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
         start_new_session=True,
         env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
     )
-    time.sleep(12.0)  # start-up, then a few runs
+    time.sleep(20.0)  # start-up (slow on a loaded machine), then a few runs
     assert proc.poll() is None
     os.killpg(proc.pid, signal.SIGINT)
     t0 = time.monotonic()

@@ -16,6 +16,7 @@ import numpy as np
 
 from weed_core.campaign.run import RunRow
 from weed_core.campaign.spec import CampaignSpec, Param, Vary, is_integer_key
+from weed_core.mission.model import Mission
 
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
 UNIFORM_BINS = 4  # equal-width bins of a uniform range in the sensitivity table
@@ -104,7 +105,7 @@ def sensitivity(rows: Sequence[RunRow], spec: CampaignSpec) -> dict[str, list[di
     }
 
 
-def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Any) -> dict[str, Any]:
+def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> dict[str, Any]:
     """Return a campaign's summary: the DESIGN ``--json`` keys but engine and wall time."""
     n = len(rows)
     done = [r for r in rows if r.status == "completed"]
