@@ -41,3 +41,9 @@ def raising(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
     if index % 2:
         raise RuntimeError(f"broken run {index}")
     return RunRow(index=index, seed=spec.seed + index, status="completed", reason=None)
+
+
+def whose(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Return a completed row whose reason is the worker's pid (no simulation)."""
+    time.sleep(0.2)
+    return RunRow(index=index, seed=spec.seed + index, status="completed", reason=str(os.getpid()))

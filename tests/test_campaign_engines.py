@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import functools
 import multiprocessing as mp
+import os
+import signal
 import threading
 import time
 from pathlib import Path
 
 import pytest
-from campaign_hooks import DIE_AT, die_at_three, die_once, raising, sleepy
+from campaign_hooks import DIE_AT, die_at_three, die_once, raising, sleepy, whose
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import CampaignSpec, local_engine, parse_vary, run_campaign
@@ -68,6 +70,19 @@ def test_a_run_whose_worker_died_once_succeeds_on_the_retry(tmp_path: Path) -> N
     assert all(r["status"] != "error" for r in _rows(s))
     plain = run_campaign(M, spec, local_engine(1))
     assert _rows(s) == _rows(plain)
+
+
+def test_a_worker_killed_while_idle_is_replaced_and_no_run_is_lost() -> None:
+    engine = local_engine(2, task=whose)
+    rows = []
+    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=8), range(8)):
+        if not rows:  # SIGKILL the worker that just answered, before it gets its next run
+            os.kill(int(str(row.reason)), signal.SIGKILL)
+            time.sleep(0.5)
+        rows.append(row)
+    assert sorted(r.index for r in rows) == list(range(8))
+    assert all(r.status == "completed" for r in rows)
+    assert len({r.reason for r in rows}) >= 3  # a third worker took the dead one's place
 
 
 def test_an_exception_in_a_task_becomes_an_error_row_not_a_crash() -> None:

@@ -113,7 +113,10 @@ class LocalEngine:
             if todo:
                 w.index = todo.popleft()
                 attempts[w.index] = attempts.get(w.index, 0) + 1
-                w.conn.send(w.index)
+                # A worker that died while idle breaks the pipe: the run then counts as in
+                # flight on a dead worker, which the loop below notices and retries.
+                with contextlib.suppress(OSError):
+                    w.conn.send(w.index)
 
         try:
             pool = [spawn() for _ in range(min(self.size, len(todo)))]
