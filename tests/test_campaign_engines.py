@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import functools
 import multiprocessing as mp
+import os
+import signal
 import threading
 import time
 from pathlib import Path
 
 import pytest
-from campaign_hooks import DIE_AT, die_at_three, die_once, raising, sleepy
+from campaign_hooks import DIE_AT, die_at_three, die_once, raising, sleepy, whose
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import CampaignSpec, local_engine, parse_vary, run_campaign
@@ -70,6 +72,19 @@ def test_a_run_whose_worker_died_once_succeeds_on_the_retry(tmp_path: Path) -> N
     assert _rows(s) == _rows(plain)
 
 
+def test_a_worker_killed_while_idle_is_replaced_and_no_run_is_lost() -> None:
+    engine = local_engine(2, task=whose)
+    rows = []
+    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=8), range(8)):
+        if not rows:  # SIGKILL the worker that just answered, before it gets its next run
+            os.kill(int(str(row.reason)), signal.SIGKILL)
+            time.sleep(0.5)
+        rows.append(row)
+    assert sorted(r.index for r in rows) == list(range(8))
+    assert all(r.status == "completed" for r in rows)
+    assert len({r.reason for r in rows}) >= 3  # a third worker took the dead one's place
+
+
 def test_an_exception_in_a_task_becomes_an_error_row_not_a_crash() -> None:
     s = run_campaign(M, CampaignSpec(runs=4), local_engine(2, task=raising))
     reasons = [r["reason"] for r in _rows(s)]
@@ -90,10 +105,10 @@ def test_rows_stream_back_as_runs_finish() -> None:
     engine = local_engine(2, task=sleepy)
     t0 = time.monotonic()
     arrivals = []
-    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=4), [0, 4]):
+    for row in engine.map_runs(M.model_dump_json(), CampaignSpec(runs=7), [0, 6]):
         arrivals.append((row.index, time.monotonic() - t0))
-    assert [i for i, _ in arrivals] == [0, 4]
-    assert arrivals[1][1] - arrivals[0][1] > 2.5  # run 0 came back long before run 4 ended
+    assert [i for i, _ in arrivals] == [0, 6]
+    assert arrivals[1][1] - arrivals[0][1] > 2.5  # run 0 came back long before run 6 ended
 
 
 def test_cancel_stops_the_campaign_within_a_second_and_ends_its_workers() -> None:
@@ -111,7 +126,10 @@ def test_cancel_stops_the_campaign_within_a_second_and_ends_its_workers() -> Non
 
     t = threading.Thread(target=consume)
     t.start()
-    time.sleep(3.0)  # workers started, run 0 back, runs 30 and 40 sleeping
+    deadline = time.monotonic() + 60.0  # worker start-up is slow on a loaded machine
+    while not got and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert got == [0]  # workers started, run 0 back, runs 30 and 40 sleeping
     cancel.set()
     t_cancel = time.monotonic()
     assert done.wait(5.0)
