@@ -4,6 +4,12 @@
 # always required: set WEED_AUTH_TOKEN, or read the token generated at first start from
 # `docker compose logs weed` (kept in the volume as /data/auth-token). The 3D replay listens
 # on the container's loopback and is reached through the app, behind the same sign-in.
+#
+# Campaigns on a Dask cluster (profile "cluster"): a scheduler and workers from the same image,
+#   WEED_DASK_SCHEDULER=tcp://dask-scheduler:8786 docker compose --profile cluster up -d \
+#     --scale dask-worker=4
+# points the app at the scheduler; `weed campaign --scheduler tcp://127.0.0.1:8786` on the host
+# uses it too (published on the loopback like the app).
 name: weed
 
 services:
@@ -28,6 +34,8 @@ services:
       WEED_ALLOWED_HOSTS: "${WEED_ALLOWED_HOSTS:-}"
       WEED_PUBLIC_URL: "${WEED_PUBLIC_URL:-}"  # e.g. https://weed.example.org behind a proxy
       WEED_LOAD_EXAMPLES: "${WEED_LOAD_EXAMPLES:-true}"  # load missions/ on first start
+      # Campaigns on Dask when set (tcp://dask-scheduler:8786 with the cluster profile).
+      WEED_DASK_SCHEDULER: "${WEED_DASK_SCHEDULER:-}"
     volumes:
       - weed-data:/data  # SQLite store and run logs survive the container
     healthcheck:
@@ -41,6 +49,43 @@ services:
       retries: 3
       start_period: 20s
     restart: unless-stopped
+
+  dask-scheduler:
+    profiles: [cluster]
+    image: weed-mission-planner:latest
+    build: .
+    command:
+      - /app/.venv/bin/dask
+      - scheduler
+      - --host
+      - 0.0.0.0
+      - --port
+      - "8786"
+      - --no-dashboard
+    ports:
+      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8786:8786"  # for `weed campaign --scheduler` on the host
+    restart: "unless-stopped"
+
+  dask-worker:
+    # Scale with `--scale dask-worker=N`; each container runs DASK_WORKER_PROCESSES processes
+    # of one thread (a simulation holds the GIL, so threads would not add throughput).
+    profiles: [cluster]
+    image: weed-mission-planner:latest
+    build: .
+    command:
+      - /app/.venv/bin/dask
+      - worker
+      - tcp://dask-scheduler:8786
+      - --nworkers
+      - "${DASK_WORKER_PROCESSES:-1}"
+      - --nthreads
+      - "1"
+      - --no-dashboard
+      - --local-directory
+      - /tmp/dask-worker
+    depends_on:
+      - dask-scheduler
+    restart: "unless-stopped"
 
 volumes:
   weed-data:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import gc
 import logging
 from collections.abc import AsyncIterator, Callable
@@ -16,13 +17,14 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 from app import runfiles
 from app.access import resolve_access
 from app.cache import ResponseCache
+from app.campaigns import CampaignRunner
 from app.errors import install_handlers
 from app.examples import load_examples
 from app.guard import Guard
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import auth, health, missions, replay, replay_proxy, runs, static
+from app.routers import auth, campaigns, health, missions, replay, replay_proxy, runs, static
 from app.settings import Settings
 from app.store import Store
 from weed_core import __version__
@@ -48,6 +50,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         interrupted = store.mark_interrupted()
         if interrupted:
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
+        if stopped := store.mark_campaigns_interrupted():
+            log.warning("marked %d campaigns interrupted by the last stop", len(stopped))
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
 
@@ -65,6 +69,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
+        app.state.campaigns = CampaignRunner(store, settings)
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
@@ -73,6 +78,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         try:
             yield
         finally:
+            await asyncio.to_thread(app.state.campaigns.stop)
             await jobs.stop()
             store.close()
 
@@ -91,6 +97,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(health.router)
     app.include_router(missions.router)
     app.include_router(runs.router)
+    app.include_router(campaigns.router)
     app.include_router(replay.router)
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)

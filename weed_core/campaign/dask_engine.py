@@ -1,0 +1,136 @@
+"""The Dask engine: runs spread over a ``distributed`` cluster (``dask worker`` processes).
+
+The mission is scattered to every worker once (broadcast) and each task carries only the spec
+and its run index. At most ``window`` runs are submitted at a time, so the scheduler's and our
+memory stay bounded for any campaign size. A task whose worker died comes back as an error
+(Dask's ``KilledWorker`` once its own allowed failures are spent); it is submitted once more,
+then reported as an ``error`` row.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+import uuid
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from weed_core.campaign.run import RunRow, error_row, simulate_run
+from weed_core.campaign.spec import CampaignSpec
+
+Task = Callable[[str, CampaignSpec, int], RunRow]
+
+POLL_S = 0.05  # how often finished runs and cancel are looked at, s
+MAX_ATTEMPTS = 2
+CONNECT_TIMEOUT_S = 10.0
+
+
+@dataclass
+class DaskEngine:
+    """Runs a campaign on the Dask cluster whose scheduler listens at ``address``."""
+
+    address: str
+    task: Task = simulate_run
+    window: int | None = None  # runs in flight; default twice the cluster's threads
+    connect_timeout_s: float = CONNECT_TIMEOUT_S
+    name: str = field(default="dask", init=False)
+
+    def _client(self) -> Any:
+        try:
+            from distributed import Client
+        except ImportError as exc:  # pragma: no cover - a dependency of the project
+            raise RuntimeError("the Dask engine needs dask[distributed] installed") from exc
+        try:
+            return Client(  # type: ignore[no-untyped-call]
+                self.address, timeout=self.connect_timeout_s, set_as_default=False
+            )
+        except (OSError, TimeoutError) as exc:
+            raise RuntimeError(
+                f"cannot reach the Dask scheduler at {self.address}: {exc}"
+            ) from None
+
+    def map_runs(
+        self,
+        mission_json: str,
+        spec: CampaignSpec,
+        indices: Sequence[int],
+        cancel: threading.Event | None = None,
+    ) -> Iterator[RunRow]:
+        """Yield the rows of the given runs as they finish (in any order)."""
+        todo = deque(indices)
+        if not todo:
+            return
+        client = self._client()
+        tag = uuid.uuid4().hex[:12]
+        live: dict[Any, int] = {}
+        attempts: dict[int, int] = {}
+        try:
+            threads = sum(client.nthreads().values()) or 1
+            window = self.window or max(2, 2 * threads)
+            mission = client.scatter(mission_json, broadcast=True, hash=False)
+
+            def submit() -> None:
+                while todo and len(live) < window:
+                    i = todo.popleft()
+                    attempts[i] = attempts.get(i, 0) + 1
+                    key = f"weed-run-{tag}-{i}-{attempts[i]}"
+                    live[client.submit(self.task, mission, spec, i, key=key, pure=False)] = i
+
+            submit()
+            while live:
+                if cancel is not None and cancel.is_set():
+                    return
+                # Polling the window's futures (at most a few dozen) keeps cancel within a
+                # poll and needs no default client, which a web app must not install.
+                done = [f for f in live if f.done()]
+                if not done:
+                    time.sleep(POLL_S)
+                    continue
+                for fut in done:
+                    i = live.pop(fut)
+                    row = _result(fut)
+                    if row is not None:
+                        yield row
+                    elif attempts[i] < MAX_ATTEMPTS:
+                        todo.appendleft(i)
+                    else:
+                        yield error_row(spec, i, f"lost on the cluster: {_why(fut)}"[:500])
+                    fut.release()
+                submit()
+        finally:
+            if live:
+                client.cancel(list(live))
+            client.close()
+
+
+def _result(fut: Any) -> RunRow | None:
+    """Return a finished future's row, or None when it failed or its result was lost.
+
+    A result lives in the memory of the worker that computed it until it is gathered, so a
+    worker that dies just after a run loses that run too: it is retried like any lost run.
+    """
+    if fut.status != "finished":
+        return None
+    try:
+        row: RunRow = fut.result()
+    except Exception:
+        return None
+    return row
+
+
+def _why(fut: Any) -> str:
+    """Say why a finished future holds no row (an error, or cancelled by the cluster)."""
+    if fut.status == "error":
+        try:
+            exc = fut.exception()
+        except Exception as lost:  # the error itself went with its worker
+            exc = lost
+        return f"{type(exc).__name__}: {exc}"
+    return f"its result was {fut.status} with its worker"
+
+
+def dask_engine(address: str, *, task: Task = simulate_run) -> DaskEngine:
+    """Return the engine that runs a campaign on the Dask scheduler at ``address``."""
+    return DaskEngine(address, task=task)
