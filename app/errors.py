@@ -7,6 +7,7 @@ or ``"body"``), ``item`` (``routes[0].waypoints[3]``), ``field`` (``lat``) and `
 from __future__ import annotations
 
 import logging
+import secrets
 from collections.abc import Iterable, Sequence
 from typing import Any, Final
 
@@ -44,6 +45,14 @@ class ApiError(Exception):
         if self.problems:
             detail["problems"] = self.problems
         return {"detail": detail}
+
+
+def describe(exc: BaseException) -> str:
+    """Say what went wrong in words for the user: never the bare name of the exception."""
+    if isinstance(exc, MemoryError):
+        return "it needs more memory than the server allows"
+    text = str(exc).strip()
+    return text or "an internal error stopped it (the server log has the details)"
 
 
 def not_found(what: str, ident: str) -> ApiError:
@@ -160,6 +169,21 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(Exception)
     async def _unexpected(request: Request, exc: Exception) -> JSONResponse:
-        log.exception("unexpected error on %s %s", request.method, request.url.path)
-        body = {"detail": {"message": f"internal error: {type(exc).__name__}"}}
-        return JSONResponse(body, status_code=500)
+        return unexpected_response(request.method, request.url.path, exc)
+
+
+def unexpected_response(method: str, path: str, exc: BaseException) -> JSONResponse:
+    """The answer to an exception no handler knew: logged in full, told to the client plainly.
+
+    The client reads neither the exception's name nor its text (they can hold server paths);
+    the incident id finds the full trace in the server log.
+    """
+    incident = secrets.token_hex(4)
+    if isinstance(exc, MemoryError):
+        log.error("out of memory on %s %s (incident %s)", method, path, incident)
+        message = f"the request needs more memory than the server can give it (incident {incident})"
+        body = {"detail": {"message": message, "incident": incident}}
+        return JSONResponse(body, status_code=413)
+    log.error("unexpected error on %s %s (incident %s)", method, path, incident, exc_info=exc)
+    message = f"internal error; the server log has the details (incident {incident})"
+    return JSONResponse({"detail": {"message": message, "incident": incident}}, status_code=500)

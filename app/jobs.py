@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from app import worker
+from app.errors import describe
 from app.store import Store
 
 log = logging.getLogger("weed.jobs")
@@ -196,7 +197,7 @@ class JobRunner:
                 status = "cancelled"
             else:
                 status = "failed"
-                fields = {"error": f"{type(exc).__name__}: {exc}"}
+                fields = {"error": f"the simulation failed: {describe(exc)}"}
                 log.warning("run %s failed: %s", run_id, exc)
                 if isinstance(exc, cf.BrokenExecutor) and not self._closing:
                     self._pool = self._new_pool()

@@ -1,4 +1,12 @@
-"""Request body limits enforced while the body is read, not after it has been buffered.
+"""Request body limits enforced while the body is read, and the one size policy of missions.
+
+The size policy: a mission is stored only if its canonical JSON (compact, as stored and sent
+back by GET) is at most ``Settings.max_mission_json_bytes`` (4 MiB). That leaves room for
+everything a client does with it afterwards: its PUT body, even pretty-printed (about twice
+the compact size), fits ``max_body_bytes`` (8 MiB), and its export in every format (the
+indented JSON export is the largest, about 1.97 times) fits the import limit
+``max_mission_upload_bytes`` (16 MiB). ``tests/api/test_size_policy.py`` holds a mission at
+the limit to that.
 
 A declared ``Content-Length`` over the limit is refused before a byte is read; a chunked or
 lying client is cut off as soon as the running count passes the limit. The exception is an
@@ -7,16 +15,33 @@ HTTPException so FastAPI's body parsing lets it through to the error handlers as
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from typing import Any
 
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from app.errors import ApiError
+
 
 def _too_large(limit: int) -> HTTPException:
     detail: Any = {"message": f"request body too large: the limit is {limit} bytes", "limit": limit}
     return HTTPException(413, detail)
+
+
+def check_mission_size(canonical: dict[str, Any], limit: int) -> None:
+    """Refuse (413) a mission whose stored JSON would be over ``limit`` bytes."""
+    size = len(json.dumps(canonical, separators=(",", ":")).encode())  # as stored
+    if size > limit:
+        raise ApiError(
+            413,
+            f"the mission is too large to keep: its JSON is {size} bytes and the limit is "
+            f"{limit} bytes (so that it can always be saved, exported and imported again); "
+            "split it or drop routes, waypoints or items",
+            limit=limit,
+            size=size,
+        )
 
 
 class BodyLimitMiddleware:

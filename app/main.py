@@ -14,6 +14,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.types import Receive, Scope, Send
 
 from app import runfiles
+from app.bodies import ParsePool
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
@@ -62,6 +63,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         )
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
+        app.state.parse_pool = ParsePool(settings.parse_workers)
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
@@ -71,6 +73,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             await jobs.stop()
+            app.state.parse_pool.close()
             store.close()
 
     app = WeedApp(

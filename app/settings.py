@@ -27,10 +27,18 @@ class Settings(BaseSettings):
     max_mission_upload_bytes: int = Field(
         16 * 1024 * 1024, gt=0, description="largest mission file upload, bytes"
     )
+    max_mission_json_bytes: int = Field(
+        4 * 1024 * 1024,
+        gt=0,
+        description="largest stored mission (compact JSON), bytes: see app.limits",
+    )
     max_log_upload_bytes: int = Field(
         512 * 1024 * 1024, gt=0, description="largest MCAP log upload, bytes"
     )
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
+    parse_workers: int = Field(
+        2, ge=1, le=32, description="threads that parse and validate uploads off the event loop"
+    )
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
     job_task: str = Field(

@@ -26,6 +26,9 @@ __all__ = [
 ]
 
 
+SQLITE_INT_MAX = 2**63 - 1  # larger Python ints raise OverflowError when bound
+
+
 @dataclass(frozen=True)
 class MissionRow:
     """A mission's current state."""
@@ -186,6 +189,8 @@ class Store(RunStore):
 
     def get_revision(self, ident: str, revision: int) -> dict[str, Any]:
         """The mission JSON of one revision."""
+        if not 0 < revision <= SQLITE_INT_MAX:  # SQLite cannot bind it: no such revision
+            raise NotFoundError(f"{ident} revision {revision}")
         row = (
             self._conn()
             .execute(

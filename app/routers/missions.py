@@ -7,19 +7,27 @@ import json
 import re
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Header, Query, Request, Response
+from fastapi import APIRouter, Header, Path, Query, Request, Response
 from pydantic import ValidationError
 
 from app import missionio, runfiles
+from app.bodies import MISSION_REQUEST_BODY, MissionBody, ParsePool, read_json, read_mission
 from app.cache import Current, ResponseCache, json_headers
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
-from app.errors import MISSION_BODY, ApiError, not_found
+from app.errors import ApiError, not_found
+from app.limits import check_mission_size
 from app.schemas import MissionOut, MissionSummary
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
 from app.uploads import multipart_openapi, receive_upload
 from weed_core.mission import Mission
 
 router = APIRouter(prefix="/api/missions", tags=["missions"])
+
+SQLITE_INT_MAX = 2**63 - 1  # the largest integer SQLite binds; a larger one raised OverflowError
+
+Revision = Annotated[
+    int, Path(ge=1, le=SQLITE_INT_MAX, description="a revision number (1 is the first save)")
+]
 
 IfMatch = Annotated[
     str | None, Header(description='the ETag of the revision being replaced: "<id>-<revision>"')
@@ -38,7 +46,7 @@ def _expected_revision(ident: str, if_match: str, store: Store) -> int:
         return _current(store, ident)
     value = value.removeprefix("W/").strip('"')
     tag_id, _, rev = value.rpartition("-")
-    if tag_id != ident or not rev.isdigit():
+    if tag_id != ident or not rev.isdigit() or int(rev) > SQLITE_INT_MAX:
         current = _current(store, ident)
         raise ApiError(
             412,
@@ -133,16 +141,27 @@ async def list_missions(request: Request) -> Response:
     return Response(body, media_type="application/json")
 
 
-@router.post("", status_code=201, openapi_extra=MISSION_BODY, response_model=MissionOut)
-def create_mission(mission: Mission, store: StoreDep, cache: CacheDep) -> Response:
+@router.post("", status_code=201, openapi_extra=MISSION_REQUEST_BODY, response_model=MissionOut)
+async def create_mission(request: Request, store: StoreDep, cache: CacheDep) -> Response:
     """Store a new mission (native JSON) as revision 1."""
-    row = store.create_mission(missionio.mission_json(mission))
-    return json_response(payload_bytes(cache, row, mission), row, 201)
+    posted = await read_mission(request)
+    row = await asyncio.to_thread(store.create_mission, posted.data)
+    body = await asyncio.to_thread(payload_bytes, cache, row, posted.mission)
+    return json_response(body, row, 201)
 
 
-@router.post("/validate")
-def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
+@router.post(
+    "/validate",
+    openapi_extra={"requestBody": MISSION_REQUEST_BODY["requestBody"]},
+)
+async def validate_mission(request: Request) -> dict[str, Any]:
     """Validate and check a mission without saving it (the editor's live checks)."""
+    body = await read_json(request)
+    pool: ParsePool = request.app.state.parse_pool
+    return await pool.run(_validate, body)
+
+
+def _validate(body: Any) -> dict[str, Any]:
     try:
         mission = Mission.model_validate(body)
     except ValidationError as exc:
@@ -181,10 +200,11 @@ async def import_mission(
             f"{filename} is empty",
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
-    imported = await asyncio.to_thread(missionio.read_upload, data, filename)
-    row = await asyncio.to_thread(
-        store.create_mission, missionio.mission_json(imported.mission), source=filename
-    )
+    pool: ParsePool = request.app.state.parse_pool
+    imported = await pool.run(missionio.read_upload, data, filename)
+    canonical = missionio.mission_json(imported.mission)
+    check_mission_size(canonical, settings.max_mission_json_bytes)
+    row = await asyncio.to_thread(store.create_mission, canonical, source=filename)
     body = await asyncio.to_thread(
         payload_bytes, cache, row, imported.mission, format=imported.format, notes=imported.notes
     )
@@ -209,23 +229,31 @@ async def get_mission(mission_id: str, request: Request) -> Response:
     return Response(body, media_type="application/json", headers={"ETag": tag})
 
 
-@router.put("/{mission_id}", openapi_extra=MISSION_BODY, response_model=MissionOut)
-def save_mission(
+@router.put("/{mission_id}", openapi_extra=MISSION_REQUEST_BODY, response_model=MissionOut)
+async def save_mission(
     mission_id: str,
-    mission: Mission,
+    request: Request,
     store: StoreDep,
     cache: CacheDep,
     if_match: IfMatch = None,
 ) -> Response:
     """Save a new revision; 412 if the If-Match revision is not the current one."""
-    expected = _expected_revision(mission_id, _require_if_match(if_match), store)
+    required = _require_if_match(if_match)
+    posted = await read_mission(request)
+    return await asyncio.to_thread(_save, store, cache, mission_id, required, posted)
+
+
+def _save(
+    store: Store, cache: ResponseCache, mission_id: str, if_match: str, posted: MissionBody
+) -> Response:
+    expected = _expected_revision(mission_id, if_match, store)
     try:
-        row = store.save_mission(mission_id, expected, missionio.mission_json(mission))
+        row = store.save_mission(mission_id, expected, posted.data)
     except NotFoundError:
         raise not_found("mission", mission_id) from None
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected) from None
-    return json_response(payload_bytes(cache, row, mission), row)
+    return json_response(payload_bytes(cache, row, posted.mission), row)
 
 
 @router.delete("/{mission_id}")
@@ -264,7 +292,7 @@ def list_revisions(mission_id: str, store: StoreDep) -> list[dict[str, Any]]:
 
 
 @router.get("/{mission_id}/revisions/{revision}")
-def get_revision(mission_id: str, revision: int, store: StoreDep) -> dict[str, Any]:
+def get_revision(mission_id: str, revision: Revision, store: StoreDep) -> dict[str, Any]:
     """The mission JSON of one revision."""
     _current(store, mission_id)
     try:
@@ -276,7 +304,7 @@ def get_revision(mission_id: str, revision: int, store: StoreDep) -> dict[str, A
 @router.post("/{mission_id}/revisions/{revision}/restore", response_model=MissionOut)
 def restore_revision(
     mission_id: str,
-    revision: int,
+    revision: Revision,
     store: StoreDep,
     cache: CacheDep,
     if_match: IfMatch = None,

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from app import runfiles, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
-from app.errors import ApiError, not_found
+from app.errors import ApiError, describe, not_found
 from app.jobs import QueueFullError
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
@@ -243,7 +243,7 @@ async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -
             dest.unlink(missing_ok=True)
             if isinstance(exc, ApiError):
                 raise
-            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
+            raise _bad_log(upload.filename, describe(exc)) from exc
     finally:
         upload.discard()
     run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)

@@ -18,6 +18,7 @@ from typing import Protocol, cast
 
 from weed_core.mission.errors import MissionError, Problem
 from weed_core.mission.formats._common import MAX_FILE_BYTES, ExportResult, check_size
+from weed_core.mission.formats._readlimits import scan
 from weed_core.mission.model import Mission
 
 __all__ = [
@@ -174,6 +175,8 @@ def import_mission(data: bytes, filename: str) -> ImportResult:
     """Read a mission and say what the reader ignored; raise MissionError on bad input."""
     check_size(data, filename)
     fmt = detect_format(data, filename)
+    # Counts and nesting are checked before a reader builds a single object (_readlimits).
+    scan(data, fmt.name, filename)
     notes: list[str] = []
     try:
         mission = fmt.read(data, filename, notes)
