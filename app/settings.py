@@ -35,6 +35,18 @@ class Settings(BaseSettings):
     max_log_upload_bytes: int = Field(
         512 * 1024 * 1024, gt=0, description="largest MCAP log upload, bytes"
     )
+    header_timeout_s: float = Field(
+        10.0, gt=0, le=3600, description="a request's headers must be in within this, seconds"
+    )
+    body_timeout_s: float = Field(
+        30.0, gt=0, le=3600, description="a request body that stalls this long is dropped, s"
+    )
+    keep_alive_timeout_s: float = Field(
+        5.0, gt=0, le=3600, description="idle keep-alive connections close after this, s"
+    )
+    max_connections_per_client: int = Field(
+        64, ge=1, le=100_000, description="open connections one client address may hold"
+    )
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
     parse_workers: int = Field(
         2, ge=1, le=32, description="threads that parse and validate uploads off the event loop"

@@ -26,6 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from app.accesslog import log_config
     from app.main import create_app
     from app.settings import Settings
+    from app.slowclients import guarded_protocol
 
     overrides: dict[str, Any] = {}
     if args.host:
@@ -50,5 +51,10 @@ def run(args: argparse.Namespace) -> int:
         log_level=args.log_level,
         log_config=log_config(),
         timeout_graceful_shutdown=3,
+        # Slow or idle clients lose their connection (app.slowclients); the service keeps its.
+        http=guarded_protocol(
+            settings.header_timeout_s, settings.body_timeout_s, settings.max_connections_per_client
+        ),
+        timeout_keep_alive=int(max(1, settings.keep_alive_timeout_s)),
     )
     return 0
