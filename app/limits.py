@@ -1,16 +1,13 @@
 """Request body limits enforced while the body is read, and the one size policy of missions.
 
 The size policy: a mission is stored only if its canonical JSON (compact, as stored and sent
-back by GET) is at most ``Settings.max_mission_json_bytes`` (4 MiB). That leaves room for
-everything a client does with it afterwards: its PUT body, even pretty-printed (about twice
-the compact size), fits ``max_body_bytes`` (8 MiB), and its export in every format (the
-indented JSON export is the largest, about 1.97 times) fits the import limit
-``max_mission_upload_bytes`` (16 MiB). ``tests/api/test_size_policy.py`` holds a mission at
-the limit to that.
-
-A declared ``Content-Length`` over the limit is refused before a byte is read; a chunked or
-lying client is cut off as soon as the running count passes the limit. The exception is an
-HTTPException so FastAPI's body parsing lets it through to the error handlers as a 413.
+back by GET) is at most ``Settings.max_mission_json_bytes`` (3 MiB). That leaves room for
+everything a client does with it afterwards: its PUT body, even indented (up to about 2.3
+times the compact size), fits ``max_body_bytes`` (8 MiB), and its export in every format (a
+QGC plan, one indented item per waypoint, is the largest: up to about 4.2 times) fits the
+import limit ``max_mission_upload_bytes`` (16 MiB). The settings refuse limits out of these
+proportions, and ``tests/api/test_size_policy.py`` takes a mission at the limit through
+every format.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import Field
+from pydantic import Field, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 # The repository root when running from a checkout (``pip install -e .``): static/, missions/
@@ -28,7 +28,7 @@ class Settings(BaseSettings):
         16 * 1024 * 1024, gt=0, description="largest mission file upload, bytes"
     )
     max_mission_json_bytes: int = Field(
-        4 * 1024 * 1024,
+        3 * 1024 * 1024,
         gt=0,
         description="largest stored mission (compact JSON), bytes: see app.limits",
     )
@@ -66,6 +66,19 @@ class Settings(BaseSettings):
     node_modules_dir: Path = Field(REPO_ROOT / "node_modules", description="npm packages")
     examples_dir: Path = Field(REPO_ROOT / "missions", description="example missions to seed")
     load_examples: bool = Field(True, description="load the example missions on first start")
+
+    @model_validator(mode="after")
+    def _sizes_round_trip(self) -> Settings:
+        """Refuse limits under which a stored mission could not be saved or imported again."""
+        # Measured worst cases: an indented PUT body is up to ~2.3 times the stored JSON, a
+        # QGC plan export (one indented item per waypoint) up to ~4.2 times.
+        if 2 * self.max_body_bytes < 5 * self.max_mission_json_bytes:
+            raise ValueError("max_body_bytes must be at least 2.5 times max_mission_json_bytes")
+        if self.max_mission_upload_bytes < 5 * self.max_mission_json_bytes:
+            raise ValueError(
+                "max_mission_upload_bytes must be at least 5 times max_mission_json_bytes"
+            )
+        return self
 
     @property
     def db_path(self) -> Path:

@@ -22,8 +22,8 @@ from app.store import new_id
 MAX_FIELD_BYTES = 64 * 1024  # plain form fields (mission_id and the like)
 # An upload is one file and a field or two; 200,000 tiny fields took 4-15 s to parse.
 MAX_PARTS = 16
-MAX_PART_HEADER_BYTES = 8 * 1024  # all header lines of one part together
-MAX_PART_HEADERS = 16
+MAX_PART_HEADER_BYTES = 4096  # one header line of a part
+MAX_PART_HEADERS = 8  # header lines of one part
 
 
 @dataclass
@@ -81,40 +81,23 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
     fields: dict[str, str] = {}
     out: IO[bytes] | None = None
     found: dict[str, Any] = {}
-    counts = {"parts": 0, "header_bytes": 0}
+    counts = {"parts": 0}
     size = 0
 
     def on_part_begin() -> None:
         counts["parts"] += 1
         if counts["parts"] > MAX_PARTS:
             raise ApiError(413, f"the multipart body has more than {MAX_PARTS} parts")
-        counts["header_bytes"] = 0
         headers.clear()
         state.update(name=None, filename=None, buf=bytearray())
 
-    def header_bytes(n: int) -> None:
-        counts["header_bytes"] += n
-        if counts["header_bytes"] > MAX_PART_HEADER_BYTES:
-            raise ApiError(
-                413,
-                f"part {counts['parts']} of the multipart body has more than "
-                f"{MAX_PART_HEADER_BYTES} bytes of headers",
-            )
-
     def on_header_field(data: bytes, start: int, end: int) -> None:
-        header_bytes(end - start)
         header_field.extend(data[start:end])
 
     def on_header_value(data: bytes, start: int, end: int) -> None:
-        header_bytes(end - start)
         header_value.extend(data[start:end])
 
     def on_header_end() -> None:
-        if len(headers) >= MAX_PART_HEADERS:
-            raise ApiError(
-                413,
-                f"part {counts['parts']} of the multipart body has over {MAX_PART_HEADERS} headers",
-            )
         headers[bytes(header_field).lower()] = bytes(header_value)
         header_field.clear()
         header_value.clear()
@@ -159,6 +142,8 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
             "on_header_end": on_header_end,
             "on_headers_finished": on_headers_finished,
         },
+        max_header_count=MAX_PART_HEADERS,
+        max_header_size=MAX_PART_HEADER_BYTES,
     )
     try:
         async for chunk in request.stream():
@@ -171,6 +156,12 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
         _cleanup(out, path)
         if getattr(exc, "status_code", None) == 413:
             raise
+        if "Maximum header" in str(exc):
+            raise ApiError(
+                413,
+                f"part {counts['parts']} of the multipart body has too many or too long "
+                f"headers (at most {MAX_PART_HEADERS} lines of {MAX_PART_HEADER_BYTES} bytes)",
+            ) from None
         raise ApiError(400, f"the multipart body could not be parsed: {exc}") from exc
     if "name" not in found:
         _cleanup(out, path)

@@ -27,6 +27,7 @@ async def config(settings: SettingsDep) -> dict[str, Any]:
         "replay_url": settings.resolved_replay_url(),
         "limits": {
             "max_body_bytes": settings.max_body_bytes,
+            "max_mission_json_bytes": settings.max_mission_json_bytes,
             "max_mission_upload_bytes": settings.max_mission_upload_bytes,
             "max_log_upload_bytes": settings.max_log_upload_bytes,
             "queue_size": settings.queue_size,
