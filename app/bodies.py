@@ -17,9 +17,10 @@ from dataclasses import dataclass
 from typing import Any, Final, TypeVar
 
 from fastapi import Request
+from pydantic import ValidationError
 
 from app import missionio
-from app.errors import ApiError
+from app.errors import ApiError, summarize
 from app.limits import check_mission_size
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError
@@ -81,28 +82,51 @@ def _json_type(request: Request) -> None:
 
 def parse_mission(raw: bytes, max_json_bytes: int) -> MissionBody:
     """Scan, decode, validate and size-check a mission body (runs in the pool)."""
+    mission = strict_mission(_scanned(raw))
+    canonical = missionio.mission_json(mission)
+    check_mission_size(canonical, max_json_bytes)
+    return MissionBody(mission, canonical)
+
+
+def _scanned(raw: bytes) -> bytes:
     if not raw.strip():
         raise ApiError(400, "the request has no body: send a mission as JSON")
     try:
         scan_json(raw, "body")
     except MissionError as exc:
         raise ApiError(413, f"request body refused: {exc.problems[0].message}") from None
+    return raw
+
+
+def strict_mission(raw: bytes) -> Mission:
+    """Validate JSON bytes as a mission, strictly: ``false`` or ``"1.5"`` is not a number.
+
+    Pydantic's lax mode took booleans and numeric strings as numbers. Strict validation of
+    the JSON itself is also the fast path (no Python objects first). Only when it fails is
+    the body decoded in Python, to name the items the problems are in.
+    """
     try:
-        data = json.loads(raw)
+        return Mission.model_validate_json(raw, strict=True)
+    except ValidationError as exc:
+        data = _decode(raw)
+        if any(e["type"] == "json_invalid" for e in exc.errors()):
+            # NaN or Infinity, which Python's decoder takes: the model names the field.
+            return missionio.validate_body(data)
+        problems = missionio.validation_problems(exc, data)
+        raise ApiError(422, summarize(problems, "mission"), problems=problems) from None
+
+
+def _decode(raw: bytes) -> Any:
+    try:
+        return json.loads(raw)
     except json.JSONDecodeError as exc:
         where = f" at line {exc.lineno} col {exc.colno}"
         problem = {"file": "body", "item": "body", "field": "", "message": exc.msg + where}
         raise ApiError(400, f"malformed JSON{where}: {exc.msg}", problems=[problem]) from None
     except (ValueError, RecursionError) as exc:
-        where = ""
         message = str(exc) if isinstance(exc, ValueError) else "nested too deeply"
-        problem = {"file": "body", "item": "body", "field": "", "message": message + where}
-        raise ApiError(400, f"malformed JSON{where}: {message}", problems=[problem]) from None
-    # NaN and Infinity parse, so that the model refuses them naming the item and field.
-    mission = missionio.validate_body(data)
-    canonical = missionio.mission_json(mission)
-    check_mission_size(canonical, max_json_bytes)
-    return MissionBody(mission, canonical)
+        problem = {"file": "body", "item": "body", "field": "", "message": message}
+        raise ApiError(400, f"malformed JSON: {message}", problems=[problem]) from None
 
 
 async def read_mission(request: Request) -> MissionBody:
@@ -114,22 +138,9 @@ async def read_mission(request: Request) -> MissionBody:
     return await pool.run(parse_mission, raw, state.settings.max_mission_json_bytes)
 
 
-async def read_json(request: Request) -> Any:
-    """Any JSON body (the validate route), decoded off the event loop after the scan."""
+async def read_json(request: Request) -> bytes:
+    """A JSON body's bytes (the validate route), scanned off the event loop."""
     _json_type(request)
     raw = await request.body()
     pool: ParsePool = request.app.state.parse_pool
-    return await pool.run(_decode_any, raw)
-
-
-def _decode_any(raw: bytes) -> Any:
-    try:
-        scan_json(raw, "body")
-    except MissionError as exc:
-        raise ApiError(413, f"request body refused: {exc.problems[0].message}") from None
-    try:
-        return json.loads(raw)
-    except (ValueError, RecursionError) as exc:
-        message = getattr(exc, "msg", None) or "not valid JSON"
-        problem = {"file": "body", "item": "body", "field": "", "message": message}
-        raise ApiError(400, f"malformed JSON: {message}", problems=[problem]) from None
+    return await pool.run(_scanned, raw)

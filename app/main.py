@@ -21,6 +21,7 @@ from app.examples import load_examples
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
+from app.openapi import fallback, openapi_document
 from app.routers import health, missions, replay, runs, static
 from app.settings import Settings
 from app.store import Store
@@ -91,6 +92,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(runs.router)
     app.include_router(replay.router)
     app.include_router(static.router)
+    app.include_router(fallback)  # /api paths no route took: 405 or 404, not the static files
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():
         # Mounted last: /api and /vendor routes take precedence over files of the same name.
@@ -114,6 +116,10 @@ class WeedApp(FastAPI):
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await self._front(scope, receive, send)
+
+    def openapi(self) -> dict[str, Any]:
+        """The OpenAPI document, with the errors each route answers (app.openapi)."""
+        return openapi_document(self)
 
 
 def _limits(settings: Settings) -> Callable[[str], int]:

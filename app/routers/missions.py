@@ -8,10 +8,16 @@ import re
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Header, Path, Query, Request, Response
-from pydantic import ValidationError
 
 from app import missionio, runfiles
-from app.bodies import MISSION_REQUEST_BODY, MissionBody, ParsePool, read_json, read_mission
+from app.bodies import (
+    MISSION_REQUEST_BODY,
+    MissionBody,
+    ParsePool,
+    read_json,
+    read_mission,
+    strict_mission,
+)
 from app.cache import Current, ResponseCache, json_headers
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import ApiError, not_found
@@ -152,7 +158,13 @@ async def create_mission(request: Request, store: StoreDep, cache: CacheDep) -> 
 
 @router.post(
     "/validate",
-    openapi_extra={"requestBody": MISSION_REQUEST_BODY["requestBody"]},
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "description": "a mission to check: any JSON is taken, its problems are the answer",
+            "content": {"application/json": {"schema": {}}},
+        }
+    },
 )
 async def validate_mission(request: Request) -> dict[str, Any]:
     """Validate and check a mission without saving it (the editor's live checks)."""
@@ -161,12 +173,13 @@ async def validate_mission(request: Request) -> dict[str, Any]:
     return await pool.run(_validate, body)
 
 
-def _validate(body: Any) -> dict[str, Any]:
+def _validate(raw: bytes) -> dict[str, Any]:
     try:
-        mission = Mission.model_validate(body)
-    except ValidationError as exc:
-        problems = missionio.validation_problems(exc, body)
-        return {"valid": False, "problems": problems, "warnings": [], "estimate": None}
+        mission = strict_mission(raw)
+    except ApiError as exc:
+        if exc.status != 422:
+            raise
+        return {"valid": False, "problems": exc.problems, "warnings": [], "estimate": None}
     checks = missionio.checks_of(mission)
     return {
         "valid": True,

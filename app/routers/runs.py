@@ -10,7 +10,7 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Query, Request
 from fastapi.responses import FileResponse, StreamingResponse
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictInt
 
 from app import runfiles, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
@@ -29,7 +29,10 @@ class RunRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    seed: int | None = Field(None, ge=0, le=2**63 - 1, description="random seed; None: random")
+    # Strict: JSON false or 1.5 is not a seed (lax mode took false as 0).
+    seed: StrictInt | None = Field(
+        None, ge=0, le=2**63 - 1, description="random seed; None: random"
+    )
 
 
 def log_path(settings: Settings, run_id: str) -> Any:

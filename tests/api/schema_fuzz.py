@@ -1,0 +1,130 @@
+"""Run schemathesis's engine against a real server: real ids, every check, our expectations.
+
+Shared by ``tests/api/test_schemathesis.py`` (a few examples per operation) and
+``bench/bench_schemathesis.py`` (a long run). The engine runs the examples, coverage and
+fuzzing phases (the coverage phase is where missing required headers and wrong methods are
+tried) with every built-in check on.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import httpx
+import schemathesis
+from api_samples import small_mission
+from api_server import Server
+from schemathesis.config import SchemathesisConfig
+from schemathesis.engine import Status, events, from_schema
+
+# Valid by the schema is not always valid by the mission's rules (a self-crossing polygon,
+# duplicate ids) nor possible in the resource's state (a run that already ended, a stale
+# If-Match, a full queue): those answers are declared per operation.
+STATEFUL_ANSWERS = ["2XX", "400", "404", "409", "412", "413", "422", "428", "503"]
+# RFC 6585: a write without the required If-Match is 428 Precondition Required.
+MISSING_HEADER_ANSWERS = ["400", "401", "403", "406", "415", "422", "428"]
+
+CHECKS = [
+    "not_a_server_error",
+    "status_code_conformance",
+    "content_type_conformance",
+    "response_schema_conformance",
+    "response_headers_conformance",
+    "positive_data_acceptance",
+    "negative_data_rejection",
+    "use_after_free",
+    "ensure_resource_availability",
+    "missing_required_header",
+    "ignored_auth",
+    "unsupported_method",
+    "allow_header_conformance",
+]
+
+
+def seed_resources(server: Server) -> dict[str, Any]:
+    """A mission and a finished run on ``server``: the ids the fuzzer is given."""
+    with server.client() as c:
+        created = c.post("/api/missions", json=small_mission("fuzzed"))
+        created.raise_for_status()
+        mission_id = created.json()["id"]
+        run = c.post(f"/api/missions/{mission_id}/runs", json={"seed": 1})
+        run.raise_for_status()
+        run_id = run.json()["id"]
+        deadline = time.monotonic() + 120
+        while c.get(f"/api/runs/{run_id}").json()["status"] in ("queued", "running"):
+            if time.monotonic() > deadline:
+                raise RuntimeError("the seed run did not finish")
+            time.sleep(0.2)
+    return {"mission_id": mission_id, "run_id": run_id}
+
+
+@dataclass
+class FuzzResult:
+    """What a run found."""
+
+    scenarios: int = 0
+    failures: list[str] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+
+def run_schemathesis(server: Server, examples: int, seed: int | None = 1) -> FuzzResult:
+    """Run the examples, coverage and fuzzing phases; every failure and error, described."""
+    ids = seed_resources(server)
+    generation: dict[str, Any] = {"max-examples": examples}
+    if seed is not None:
+        generation["deterministic"] = True
+    config = SchemathesisConfig.from_dict(
+        {
+            "base-url": server.url,
+            "request-timeout": 30,
+            "workers": 1,
+            "seed": seed,
+            "parameters": ids,
+            "generation": generation,
+            "phases": {"stateful": {"enabled": False}},
+            "checks": {
+                **{name: {"enabled": True} for name in CHECKS},
+                "positive_data_acceptance": {"expected-statuses": STATEFUL_ANSWERS},
+                "missing_required_header": {"expected-statuses": MISSING_HEADER_ANSWERS},
+            },
+            # The event stream of a live run would not end.
+            "operations": [{"include-path-regex": "/stream$", "enabled": False}],
+        }
+    )
+    schema = schemathesis.openapi.from_url(f"{server.url}/openapi.json", config=config)
+    result = FuzzResult()
+    for event in from_schema(schema).execute():
+        if isinstance(event, events.ScenarioFinished):
+            result.scenarios += 1
+            if event.status in (Status.FAILURE, Status.ERROR):
+                result.failures.extend(_describe(event))
+        elif isinstance(event, events.NonFatalError):
+            result.errors.append(f"{event.label}: {event.info.message}"[:600])
+        elif isinstance(event, events.FatalError):
+            result.errors.append(f"fatal: {event.exception}"[:600])
+    return result
+
+
+def _describe(event: events.ScenarioFinished) -> list[str]:
+    found = []
+    for case_id, checks in event.recorder.checks.items():
+        for check in checks:
+            if check.failure_info is None:
+                continue
+            failure = check.failure_info.failure
+            case = event.recorder.cases.get(case_id)
+            request = ""
+            if case is not None:
+                request = f" [{case.value.method} {case.value.formatted_path}]"
+            found.append(
+                f"{event.recorder.label}{request}: {check.name}: {failure.title}: "
+                f"{failure.message}"[:800]
+            )
+    return found
+
+
+def still_up(server: Server) -> bool:
+    """Whether the server answers its health check after the run."""
+    return httpx.get(f"{server.url}/api/health", timeout=10).status_code == 200
