@@ -1,20 +1,18 @@
-"""Mission bodies read off the event loop: scan, parse, validate and size-check in a bounded pool.
+"""Mission bodies and files prepared in a worker process: scanned, validated, serialized.
 
 FastAPI decodes and validates a body parameter on the event loop; a 10,000-obstacle mission
 held ``/api/health`` for 2-3.5 s that way. The mission routes take the raw bytes instead and
-hand them to :class:`ParsePool`: a few threads (the parsers hold the GIL only between
-switch intervals, so the loop keeps answering) behind a bounded wait, beyond which the
-service answers 503 with ``Retry-After`` instead of queueing without end.
+send them to :class:`~app.parsepool.ParsePool`, where :func:`prepare_body` /
+:func:`prepare_file` do everything heavy: the limit scans, strict validation, the size
+policy, the planner checks, and the JSON text of the stored mission and of the response. The
+event loop then stores the text and joins the pieces of the answer.
 """
 
 from __future__ import annotations
 
-import asyncio
 import json
-from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Final, TypeVar
+from typing import Any, Final
 
 from fastapi import Request
 from pydantic import ValidationError
@@ -22,11 +20,11 @@ from pydantic import ValidationError
 from app import missionio
 from app.errors import ApiError, summarize
 from app.limits import check_mission_size
+from app.parsepool import ParsePool
+from app.store import MissionRow, mission_counts
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._readlimits import scan_json
-
-T = TypeVar("T")
 
 MISSION_REQUEST_BODY: Final = {
     "requestBody": {
@@ -39,53 +37,88 @@ MISSION_REQUEST_BODY: Final = {
 }
 
 
-class ParsePool:
-    """A few threads for heavy parsing, with at most ``waiting`` requests queued for them."""
-
-    def __init__(self, workers: int = 2, waiting: int = 16) -> None:
-        self._pool = ThreadPoolExecutor(workers, thread_name_prefix="weed-parse")
-        self._capacity = workers + waiting
-        self._busy = 0
-
-    async def run(self, fn: Callable[..., T], *args: Any) -> T:
-        """Run ``fn(*args)`` in the pool; 503 when too many requests already wait for it."""
-        if self._busy >= self._capacity:
-            raise ApiError(
-                503,
-                f"the server is parsing {self._busy} uploads; try again in a few seconds",
-                headers={"Retry-After": "2"},
-            )
-        self._busy += 1  # the event loop is the only writer: no lock needed
-        try:
-            return await asyncio.get_running_loop().run_in_executor(self._pool, fn, *args)
-        finally:
-            self._busy -= 1
-
-    def close(self) -> None:
-        """Stop the threads once the work in hand is done."""
-        self._pool.shutdown(wait=False, cancel_futures=True)
-
-
 @dataclass(frozen=True)
-class MissionBody:
-    """A posted mission: the validated model and its canonical JSON."""
+class Prepared:
+    """A mission ready to store and answer with: JSON text in, JSON text out."""
 
-    mission: Mission
-    data: dict[str, Any]
+    text: str
+    counts: tuple[str, int, int]
+    checks: str
+    estimate: str
+    format: str | None = None
+    notes: tuple[str, ...] = ()
+
+    def payload(self, row: MissionRow) -> bytes:
+        """The response body :func:`app.routers.missions.payload_bytes` would make for ``row``."""
+        head = _compact({"id": row.id, "revision": row.revision, "updated_at": row.updated_at})
+        parts = [
+            head[:-1],
+            ',"mission":',
+            self.text,
+            ',"checks":',
+            self.checks,
+            ',"estimate":',
+            self.estimate,
+        ]
+        if self.format is not None:
+            parts += [',"format":', _compact(self.format), ',"notes":', _compact(list(self.notes))]
+        parts.append("}")
+        return "".join(parts).encode()
+
+
+def _compact(value: Any) -> str:
+    return json.dumps(value, separators=(",", ":"), allow_nan=False)
+
+
+def _prepared(
+    mission: Mission, max_json_bytes: int, fmt: str | None = None, notes: Any = ()
+) -> Prepared:
+    canonical = missionio.mission_json(mission)
+    text = _compact(canonical)
+    check_mission_size(len(text.encode()), max_json_bytes)
+    return Prepared(
+        text,
+        mission_counts(canonical),
+        _compact(missionio.checks_of(mission)),
+        _compact(missionio.estimate_of(mission)),
+        fmt,
+        tuple(notes),
+    )
+
+
+def prepare_body(raw: bytes, max_json_bytes: int) -> Prepared:
+    """Scan, validate strictly, size-check and serialize a posted mission (in a worker)."""
+    return _prepared(strict_mission(_scanned(raw)), max_json_bytes)
+
+
+def prepare_file(data: bytes, filename: str, max_json_bytes: int) -> Prepared:
+    """Read an uploaded mission file in any format, then as :func:`prepare_body` (in a worker)."""
+    imported = missionio.read_upload(data, filename)
+    return _prepared(imported.mission, max_json_bytes, imported.format, imported.notes)
+
+
+def validate_raw(raw: bytes) -> dict[str, Any]:
+    """The validate route's answer for a body: problems, or the checks and estimate."""
+    try:
+        mission = strict_mission(_scanned(raw))
+    except ApiError as exc:
+        if exc.status != 422:
+            raise
+        return {"valid": False, "problems": exc.problems, "warnings": [], "estimate": None}
+    checks = missionio.checks_of(mission)
+    return {
+        "valid": True,
+        "problems": [],
+        "warnings": checks["warnings"],
+        "checks_available": checks["available"],
+        "estimate": missionio.estimate_of(mission),
+    }
 
 
 def _json_type(request: Request) -> None:
     ctype = request.headers.get("content-type", "").split(";", 1)[0].strip().lower()
     if ctype and ctype != "application/json" and not ctype.endswith("+json"):
         raise ApiError(415, f"send the mission as application/json, not {ctype!r}")
-
-
-def parse_mission(raw: bytes, max_json_bytes: int) -> MissionBody:
-    """Scan, decode, validate and size-check a mission body (runs in the pool)."""
-    mission = strict_mission(_scanned(raw))
-    canonical = missionio.mission_json(mission)
-    check_mission_size(canonical, max_json_bytes)
-    return MissionBody(mission, canonical)
 
 
 def _scanned(raw: bytes) -> bytes:
@@ -129,18 +162,18 @@ def _decode(raw: bytes) -> Any:
         raise ApiError(400, f"malformed JSON: {message}", problems=[problem]) from None
 
 
-async def read_mission(request: Request) -> MissionBody:
-    """The request's mission, parsed and validated off the event loop."""
+async def read_mission(request: Request) -> Prepared:
+    """The request's mission, prepared in a worker process."""
     _json_type(request)
     raw = await request.body()
     state = request.app.state
     pool: ParsePool = state.parse_pool
-    return await pool.run(parse_mission, raw, state.settings.max_mission_json_bytes)
+    return await pool.run(prepare_body, raw, state.settings.max_mission_json_bytes)
 
 
-async def read_json(request: Request) -> bytes:
-    """A JSON body's bytes (the validate route), scanned off the event loop."""
+async def validate_request(request: Request) -> dict[str, Any]:
+    """The validate route's answer, made in a worker process."""
     _json_type(request)
     raw = await request.body()
     pool: ParsePool = request.app.state.parse_pool
-    return await pool.run(_scanned, raw)
+    return await pool.run(validate_raw, raw)

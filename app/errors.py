@@ -39,12 +39,26 @@ class ApiError(Exception):
         self.headers = headers
         self.extra = extra
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Raised in a parse worker process (app.parsepool) and re-raised here: keep it whole.
+        return (_rebuild, (self.status, self.message, self.problems, self.headers, self.extra))
+
     def body(self) -> dict[str, Any]:
         """The JSON body of the response."""
         detail: dict[str, Any] = {"message": self.message, **self.extra}
         if self.problems:
             detail["problems"] = self.problems
         return {"detail": detail}
+
+
+def _rebuild(
+    status: int,
+    message: str,
+    problems: list[dict[str, Any]],
+    headers: dict[str, str] | None,
+    extra: dict[str, Any],
+) -> ApiError:
+    return ApiError(status, message, problems=problems, headers=headers, **extra)
 
 
 def describe(exc: BaseException) -> str:

@@ -12,7 +12,6 @@ every format.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from typing import Any
 
@@ -27,9 +26,8 @@ def _too_large(limit: int) -> HTTPException:
     return HTTPException(413, detail)
 
 
-def check_mission_size(canonical: dict[str, Any], limit: int) -> None:
-    """Refuse (413) a mission whose stored JSON would be over ``limit`` bytes."""
-    size = len(json.dumps(canonical, separators=(",", ":")).encode())  # as stored
+def check_mission_size(size: int, limit: int) -> None:
+    """Refuse (413) a mission whose stored JSON is ``size`` bytes, over ``limit``."""
     if size > limit:
         raise ApiError(
             413,

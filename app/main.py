@@ -14,7 +14,6 @@ from fastapi.staticfiles import StaticFiles
 from starlette.types import Receive, Scope, Send
 
 from app import runfiles
-from app.bodies import ParsePool
 from app.cache import ResponseCache
 from app.errors import install_handlers
 from app.examples import load_examples
@@ -22,6 +21,7 @@ from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.openapi import fallback, openapi_document
+from app.parsepool import ParsePool
 from app.routers import health, missions, replay, runs, static
 from app.settings import Settings
 from app.store import Store
@@ -65,6 +65,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         app.state.parse_pool = ParsePool(settings.parse_workers)
+        app.state.parse_pool.warm()
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the

@@ -49,7 +49,7 @@ class Settings(BaseSettings):
     )
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
     parse_workers: int = Field(
-        2, ge=1, le=32, description="threads that parse and validate uploads off the event loop"
+        2, ge=1, le=32, description="processes that parse and validate uploads off the event loop"
     )
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 

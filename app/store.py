@@ -5,6 +5,7 @@ Missions live here; runs in :mod:`app.store_runs`, the SQLite plumbing in :mod:`
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import threading
 from dataclasses import dataclass
@@ -43,7 +44,8 @@ class MissionRow:
     body: dict[str, Any]
 
 
-def _counts(body: dict[str, Any]) -> tuple[str, int, int]:
+def mission_counts(body: dict[str, Any]) -> tuple[str, int, int]:
+    """A mission's name, route count and waypoint count, as the mission list shows them."""
     routes = body.get("routes", [])
     return (
         str(body.get("name", "")),
@@ -79,9 +81,25 @@ class Store(RunStore):
         replace_id: bool = False,
     ) -> MissionRow:
         """Store a new mission as revision 1 (``ident`` taken if free; else a fresh id)."""
+        row = self.create_mission_text(
+            json.dumps(body, separators=(",", ":")), mission_counts(body), source, ident, replace_id
+        )
+        return dataclasses.replace(row, body=body)
+
+    def create_mission_text(
+        self,
+        text: str,
+        counts: tuple[str, int, int],
+        source: str = "",
+        ident: str | None = None,
+        replace_id: bool = False,
+    ) -> MissionRow:
+        """Store mission JSON already serialized, with its (name, routes, waypoints).
+
+        The row's ``body`` is left empty: the caller holds the mission (app.bodies).
+        """
         ts = now_iso()
-        name, routes, waypoints = _counts(body)
-        text = json.dumps(body, separators=(",", ":"))
+        name, routes, waypoints = counts
         with self._tx() as db:
             taken = ident is not None and (
                 db.execute("SELECT 1 FROM missions WHERE id = ?", (ident,)).fetchone() is not None
@@ -96,7 +114,7 @@ class Store(RunStore):
             )
             db.execute("INSERT INTO revisions VALUES (?, 1, ?, ?, ?)", (ident, ts, name, text))
         self._bump()
-        return MissionRow(ident, name, 1, ts, ts, routes, waypoints, body)
+        return MissionRow(ident, name, 1, ts, ts, routes, waypoints, {})
 
     def list_missions(self) -> list[dict[str, Any]]:
         """Every mission, most recently updated first (no bodies)."""
@@ -141,9 +159,16 @@ class Store(RunStore):
 
     def save_mission(self, ident: str, expected: int, body: dict[str, Any]) -> MissionRow:
         """Save a new revision if the current one is ``expected``; else StaleRevisionError."""
-        ts = now_iso()
-        name, routes, waypoints = _counts(body)
         text = json.dumps(body, separators=(",", ":"))
+        row = self.save_mission_text(ident, expected, text, mission_counts(body))
+        return dataclasses.replace(row, body=body)
+
+    def save_mission_text(
+        self, ident: str, expected: int, text: str, counts: tuple[str, int, int]
+    ) -> MissionRow:
+        """:meth:`save_mission` of JSON already serialized; the row's ``body`` is empty."""
+        ts = now_iso()
+        name, routes, waypoints = counts
         with self._tx() as db:
             row = db.execute(
                 "SELECT revision, created_at FROM missions WHERE id = ?", (ident,)
@@ -160,7 +185,7 @@ class Store(RunStore):
                 (name, rev, ts, routes, waypoints, ident),
             )
         self._bump()
-        return MissionRow(ident, name, rev, row["created_at"], ts, routes, waypoints, body)
+        return MissionRow(ident, name, rev, row["created_at"], ts, routes, waypoints, {})
 
     def delete_mission(self, ident: str, expected: int | None = None) -> list[str]:
         """Delete a mission, its revisions and its runs; return the deleted run ids."""

@@ -12,16 +12,15 @@ from fastapi import APIRouter, Header, Path, Query, Request, Response
 from app import missionio, runfiles
 from app.bodies import (
     MISSION_REQUEST_BODY,
-    MissionBody,
-    ParsePool,
-    read_json,
+    Prepared,
+    prepare_file,
     read_mission,
-    strict_mission,
+    validate_request,
 )
 from app.cache import Current, ResponseCache, json_headers
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import ApiError, not_found
-from app.limits import check_mission_size
+from app.parsepool import ParsePool
 from app.schemas import MissionOut, MissionSummary
 from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
 from app.uploads import multipart_openapi, receive_upload
@@ -151,8 +150,9 @@ async def list_missions(request: Request) -> Response:
 async def create_mission(request: Request, store: StoreDep, cache: CacheDep) -> Response:
     """Store a new mission (native JSON) as revision 1."""
     posted = await read_mission(request)
-    row = await asyncio.to_thread(store.create_mission, posted.data)
-    body = await asyncio.to_thread(payload_bytes, cache, row, posted.mission)
+    row = await asyncio.to_thread(store.create_mission_text, posted.text, posted.counts)
+    body = posted.payload(row)
+    cache.put(row.id, row.revision, body)
     return json_response(body, row, 201)
 
 
@@ -168,26 +168,7 @@ async def create_mission(request: Request, store: StoreDep, cache: CacheDep) -> 
 )
 async def validate_mission(request: Request) -> dict[str, Any]:
     """Validate and check a mission without saving it (the editor's live checks)."""
-    body = await read_json(request)
-    pool: ParsePool = request.app.state.parse_pool
-    return await pool.run(_validate, body)
-
-
-def _validate(raw: bytes) -> dict[str, Any]:
-    try:
-        mission = strict_mission(raw)
-    except ApiError as exc:
-        if exc.status != 422:
-            raise
-        return {"valid": False, "problems": exc.problems, "warnings": [], "estimate": None}
-    checks = missionio.checks_of(mission)
-    return {
-        "valid": True,
-        "problems": [],
-        "warnings": checks["warnings"],
-        "checks_available": checks["available"],
-        "estimate": missionio.estimate_of(mission),
-    }
+    return await validate_request(request)
 
 
 @router.post(
@@ -214,14 +195,11 @@ async def import_mission(
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
     pool: ParsePool = request.app.state.parse_pool
-    imported = await pool.run(missionio.read_upload, data, filename)
-    canonical = missionio.mission_json(imported.mission)
-    check_mission_size(canonical, settings.max_mission_json_bytes)
-    row = await asyncio.to_thread(store.create_mission, canonical, source=filename)
-    body = await asyncio.to_thread(
-        payload_bytes, cache, row, imported.mission, format=imported.format, notes=imported.notes
+    prepared = await pool.run(prepare_file, data, filename, settings.max_mission_json_bytes)
+    row = await asyncio.to_thread(
+        store.create_mission_text, prepared.text, prepared.counts, source=filename
     )
-    return json_response(body, row, 201)
+    return json_response(prepared.payload(row), row, 201)
 
 
 @router.get("/{mission_id}", response_model=MissionOut)
@@ -257,16 +235,18 @@ async def save_mission(
 
 
 def _save(
-    store: Store, cache: ResponseCache, mission_id: str, if_match: str, posted: MissionBody
+    store: Store, cache: ResponseCache, mission_id: str, if_match: str, posted: Prepared
 ) -> Response:
     expected = _expected_revision(mission_id, if_match, store)
     try:
-        row = store.save_mission(mission_id, expected, posted.data)
+        row = store.save_mission_text(mission_id, expected, posted.text, posted.counts)
     except NotFoundError:
         raise not_found("mission", mission_id) from None
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected) from None
-    return json_response(payload_bytes(cache, row, posted.mission), row)
+    body = posted.payload(row)
+    cache.put(row.id, row.revision, body)
+    return json_response(body, row)
 
 
 @router.delete("/{mission_id}")
