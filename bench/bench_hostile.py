@@ -27,6 +27,7 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+import psutil
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "api"))
 from api_samples import small_mission
@@ -61,6 +62,10 @@ class Memory:
         """Resident set size now, bytes."""
         return _status(self.pid, "VmRSS")
 
+    def children(self) -> int:
+        """RSS of the server's worker processes (parsers, simulators) together, bytes."""
+        return sum(c.memory_info().rss for c in psutil.Process(self.pid).children(recursive=True))
+
     def reset(self) -> None:
         """Start a new peak from now."""
         if self.kernel_peak:
@@ -90,9 +95,9 @@ def _poll(url: str, stop: Any, out: Any) -> None:
     samples = []
     with httpx.Client(base_url=url, timeout=30) as client:
         while not stop.is_set():
-            start = time.perf_counter()
+            start = time.time()
             client.get("/api/health").raise_for_status()
-            samples.append(time.perf_counter() - start)
+            samples.append((start, time.time() - start))
             time.sleep(0.02)
     out.put(samples)
 
@@ -105,17 +110,20 @@ class HealthPoller:
         self._stop = ctx.Event()
         self._out: Any = ctx.Queue()
         self._proc = ctx.Process(target=_poll, args=(url, self._stop, self._out), daemon=True)
-        self.samples: list[float] = []
+        self.samples: list[tuple[float, float]] = []
 
     def __enter__(self) -> HealthPoller:
         self._proc.start()
-        time.sleep(0.5)  # let it start polling before the case begins
         return self
 
     def __exit__(self, *_: object) -> None:
         self._stop.set()
         self.samples = self._out.get(timeout=60)
         self._proc.join()
+
+    def between(self, start: float, end: float) -> list[float]:
+        """Latencies of the polls sent from ``start`` to ``end`` (wall clock)."""
+        return [took for sent, took in self.samples if start <= sent <= end]
 
 
 def percentiles(samples_s: list[float]) -> str:
@@ -192,32 +200,33 @@ def main() -> None:
             memory = Memory(server.proc.pid)
             peak_how = "VmHWM" if memory.kernel_peak else "sampled every 5 ms"
             print(f"server pid {server.proc.pid}; peak RSS by {peak_how}")
-            print(
-                f"{'case':44} {'status':>6} {'time s':>7} {'+peak MB':>9} {'RSS after':>9}  health ms"
-            )
-            all_health: list[float] = []
+            print(f"{'case':44} status  time s  +peak MB  RSS after  workers  health ms")
             start_rss = memory.rss()
-            with httpx.Client(base_url=server.url, timeout=120) as client:
+            windows = []
+            with (
+                HealthPoller(server.url) as poller,
+                httpx.Client(base_url=server.url, timeout=120) as client,
+            ):
+                time.sleep(3)  # the poller process starts
                 for name, send in cases():
                     before = memory.rss()
                     memory.reset()
-                    with HealthPoller(server.url) as poller:
-                        t0 = time.perf_counter()
-                        answer = send(client)
-                        took = time.perf_counter() - t0
-                        time.sleep(0.1)
+                    t0, w0 = time.perf_counter(), time.time()
+                    answer = send(client)
+                    took = time.perf_counter() - t0
+                    time.sleep(0.1)
                     extra = max(0, memory.peak() - before) / MB
-                    all_health += poller.samples
-                    print(
-                        f"{name[:44]:44} {answer.status_code:>6} {took:7.2f} {extra:9.1f} "
-                        f"{memory.rss() / MB:8.0f}M  {percentiles(poller.samples)}"
-                    )
-            print(
-                f"server RSS: {start_rss / MB:.0f} MB at start, {memory.rss() / MB:.0f} MB at end"
-            )
-            print(
-                f"/api/health over all cases: {percentiles(all_health)} ({len(all_health)} polls)"
-            )
+                    rss = memory.rss()
+                    windows.append((name, answer.status_code, took, extra, rss, w0, time.time()))
+            for name, status, took, extra, rss, w0, w1 in windows:
+                print(
+                    f"{name[:44]:44} {status:>6} {took:7.2f} {extra:9.1f} {rss / MB:9.0f}M "
+                    f"{memory.children() / MB:7.0f}M  {percentiles(poller.between(w0, w1))}"
+                )
+            end_rss = memory.rss()
+            all_health = [took for _, took in poller.samples]
+            print(f"server RSS: {start_rss / MB:.0f} MB at start, {end_rss / MB:.0f} MB at end")
+            print(f"/api/health, all cases: {percentiles(all_health)} ({len(all_health)} polls)")
         finally:
             server.stop()
 

@@ -74,7 +74,7 @@ HOSTILE_FILES = {
     "gpx-deep-nesting": (
         "deep.gpx",
         lambda: b"<gpx>" + b"<e>" * 5000 + b"</e>" * 5000 + b"</gpx>",
-        "XML nested more than 32 levels deep",
+        "nested too deeply: XML past 32 levels",
     ),
     "gpx-with-dtd": (
         "dtd.gpx",

@@ -87,7 +87,9 @@ def scan_json(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> No
     deepest = int(depth.max()) if depth.size else 0
     if deepest > limits.max_depth:
         raise _refuse(
-            file, f"nested {deepest} levels deep; the limit is {limits.max_depth} (missions need 8)"
+            file,
+            f"nested too deeply: {deepest} levels; the limit is {limits.max_depth} "
+            "(missions need 8)",
         )
     # A comma at depth d belongs to the latest container opened to depth d. Sorting the opens
     # and commas by depth (stably: a radix sort on uint8 keys) lines each container up with
@@ -131,7 +133,7 @@ def scan_xml(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> Non
         if count > limits.max_xml_elements:
             stop(f"holds more than {limits.max_xml_elements} XML elements; no mission has so many")
         if depth > limits.max_depth:
-            stop(f"XML nested more than {limits.max_depth} levels deep")
+            stop(f"nested too deeply: XML past {limits.max_depth} levels")
 
     def end(_name: str) -> None:
         nonlocal depth
