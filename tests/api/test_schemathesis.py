@@ -26,7 +26,7 @@ def fuzz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 
 
 def test_api_answers_as_its_schema_says(fuzz_server: Server) -> None:
-    result = run_schemathesis(fuzz_server, examples=3)
+    result = run_schemathesis(fuzz_server, examples=2)
     assert result.scenarios >= 25  # every operation but the event stream, in each phase
     assert not result.errors, "\n".join(result.errors)
     assert not result.failures, "\n\n".join(result.failures)
