@@ -117,6 +117,12 @@ def scan_xml(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> Non
 
     Malformed XML is left to the reader, which says where it is malformed.
     """
+    if b"<!" not in data:
+        # No comment, CDATA or DTD: every "<" is markup, so the start tags count at C speed
+        # (3.9 M empty elements refused in milliseconds instead of expat's 0.6 s to the cap).
+        starts = data.count(b"<") - data.count(b"</") - data.count(b"<?")
+        if starts > limits.max_xml_elements:
+            raise _refuse(file, _too_many_elements(limits))
     parser = expat.ParserCreate()
     count = depth = 0
     reason = ""
@@ -131,7 +137,7 @@ def scan_xml(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> Non
         count += 1
         depth += 1
         if count > limits.max_xml_elements:
-            stop(f"holds more than {limits.max_xml_elements} XML elements; no mission has so many")
+            stop(_too_many_elements(limits))
         if depth > limits.max_depth:
             stop(f"nested too deeply: XML past {limits.max_depth} levels")
 
@@ -162,6 +168,10 @@ def scan_xml(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> Non
         raise _refuse(file, reason) from None
     except (expat.ExpatError, ValueError, LookupError):
         return  # not well-formed: the reader reports where
+
+
+def _too_many_elements(limits: ReadLimits) -> str:
+    return f"holds more than {limits.max_xml_elements} XML elements; no mission has so many"
 
 
 def scan_lines(data: bytes, file: str, limits: ReadLimits = DEFAULT_LIMITS) -> None:
