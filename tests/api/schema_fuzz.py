@@ -73,14 +73,16 @@ def run_schemathesis(server: Server, examples: int, seed: int | None = 1) -> Fuz
     """Run the examples, coverage and fuzzing phases; every failure and error, described."""
     ids = seed_resources(server)
     generation: dict[str, Any] = {"max-examples": examples}
+    seeding: dict[str, Any] = {}
     if seed is not None:
         generation["deterministic"] = True
+        seeding["seed"] = seed
     config = SchemathesisConfig.from_dict(
         {
+            **seeding,
             "base-url": server.url,
             "request-timeout": 30,
             "workers": 1,
-            "seed": seed,
             "parameters": ids,
             "generation": generation,
             "phases": {"stateful": {"enabled": False}},
