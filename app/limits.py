@@ -1,8 +1,13 @@
-"""Request body limits enforced while the body is read, not after it has been buffered.
+"""Request body limits enforced while the body is read, and the one size policy of missions.
 
-A declared ``Content-Length`` over the limit is refused before a byte is read; a chunked or
-lying client is cut off as soon as the running count passes the limit. The exception is an
-HTTPException so FastAPI's body parsing lets it through to the error handlers as a 413.
+The size policy: a mission is stored only if its canonical JSON (compact, as stored and sent
+back by GET) is at most ``Settings.max_mission_json_bytes`` (3 MiB). That leaves room for
+everything a client does with it afterwards: its PUT body, even indented (up to about 2.3
+times the compact size), fits ``max_body_bytes`` (8 MiB), and its export in every format (a
+QGC plan, one indented item per waypoint, is the largest: up to about 4.2 times) fits the
+import limit ``max_mission_upload_bytes`` (16 MiB). The settings refuse limits out of these
+proportions, and ``tests/api/test_size_policy.py`` takes a mission at the limit through
+every format.
 """
 
 from __future__ import annotations
@@ -13,10 +18,25 @@ from typing import Any
 from starlette.exceptions import HTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from app.errors import ApiError
+
 
 def _too_large(limit: int) -> HTTPException:
     detail: Any = {"message": f"request body too large: the limit is {limit} bytes", "limit": limit}
     return HTTPException(413, detail)
+
+
+def check_mission_size(size: int, limit: int) -> None:
+    """Refuse (413) a mission whose stored JSON is ``size`` bytes, over ``limit``."""
+    if size > limit:
+        raise ApiError(
+            413,
+            f"the mission is too large to keep: its JSON is {size} bytes and the limit is "
+            f"{limit} bytes (so that it can always be saved, exported and imported again); "
+            "split it or drop routes, waypoints or items",
+            limit=limit,
+            size=size,
+        )
 
 
 class BodyLimitMiddleware:

@@ -24,6 +24,8 @@ from app.guard import Guard
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
+from app.openapi import fallback, openapi_document
+from app.parsepool import ParsePool
 from app.routers import auth, campaigns, health, missions, replay, replay_proxy, runs, static
 from app.settings import Settings
 from app.store import Store
@@ -70,6 +72,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         app.state.campaigns = CampaignRunner(store, settings)
+        app.state.parse_pool = ParsePool(settings.parse_workers)
+        app.state.parse_pool.warm()
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
@@ -80,6 +84,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             await asyncio.to_thread(app.state.campaigns.stop)
             await jobs.stop()
+            app.state.parse_pool.close()
             store.close()
 
     app = WeedApp(
@@ -102,6 +107,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)
     app.include_router(static.router)
+    app.include_router(fallback)  # /api paths no route took: 405 or 404, not the static files
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():
         # Mounted last: /api and /vendor routes take precedence over files of the same name.
@@ -130,6 +136,10 @@ class WeedApp(FastAPI):
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await self._front(scope, receive, send)
+
+    def openapi(self) -> dict[str, Any]:
+        """The OpenAPI document, with the errors each route answers (app.openapi)."""
+        return openapi_document(self)
 
 
 def _limits(settings: Settings) -> Callable[[str], int]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from pydantic import Field, SecretStr
+from pydantic import Field, SecretStr, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 # The repository root when running from a checkout (``pip install -e .``): static/, missions/
@@ -27,10 +27,30 @@ class Settings(BaseSettings):
     max_mission_upload_bytes: int = Field(
         16 * 1024 * 1024, gt=0, description="largest mission file upload, bytes"
     )
+    max_mission_json_bytes: int = Field(
+        3 * 1024 * 1024,
+        gt=0,
+        description="largest stored mission (compact JSON), bytes: see app.limits",
+    )
     max_log_upload_bytes: int = Field(
         512 * 1024 * 1024, gt=0, description="largest MCAP log upload, bytes"
     )
+    header_timeout_s: float = Field(
+        10.0, gt=0, le=3600, description="a request's headers must be in within this, seconds"
+    )
+    body_timeout_s: float = Field(
+        30.0, gt=0, le=3600, description="a request body that stalls this long is dropped, s"
+    )
+    keep_alive_timeout_s: float = Field(
+        5.0, gt=0, le=3600, description="idle keep-alive connections close after this, s"
+    )
+    max_connections_per_client: int = Field(
+        64, ge=1, le=100_000, description="open connections one client address may hold"
+    )
     queue_size: int = Field(8, ge=1, le=1000, description="runs waiting or running at once")
+    parse_workers: int = Field(
+        2, ge=1, le=32, description="processes that parse and validate uploads off the event loop"
+    )
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
 
     campaign_max_runs: int = Field(
@@ -72,6 +92,19 @@ class Settings(BaseSettings):
     node_modules_dir: Path = Field(REPO_ROOT / "node_modules", description="npm packages")
     examples_dir: Path = Field(REPO_ROOT / "missions", description="example missions to seed")
     load_examples: bool = Field(True, description="load the example missions on first start")
+
+    @model_validator(mode="after")
+    def _sizes_round_trip(self) -> Settings:
+        """Refuse limits under which a stored mission could not be saved or imported again."""
+        # Measured worst cases: an indented PUT body is up to ~2.3 times the stored JSON, a
+        # QGC plan export (one indented item per waypoint) up to ~4.2 times.
+        if 2 * self.max_body_bytes < 5 * self.max_mission_json_bytes:
+            raise ValueError("max_body_bytes must be at least 2.5 times max_mission_json_bytes")
+        if self.max_mission_upload_bytes < 5 * self.max_mission_json_bytes:
+            raise ValueError(
+                "max_mission_upload_bytes must be at least 5 times max_mission_json_bytes"
+            )
+        return self
 
     @property
     def db_path(self) -> Path:

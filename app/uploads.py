@@ -20,6 +20,10 @@ from app.errors import ApiError
 from app.store import new_id
 
 MAX_FIELD_BYTES = 64 * 1024  # plain form fields (mission_id and the like)
+# An upload is one file and a field or two; 200,000 tiny fields took 4-15 s to parse.
+MAX_PARTS = 16
+MAX_PART_HEADER_BYTES = 4096  # one header line of a part
+MAX_PART_HEADERS = 8  # header lines of one part
 
 
 @dataclass
@@ -77,9 +81,13 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
     fields: dict[str, str] = {}
     out: IO[bytes] | None = None
     found: dict[str, Any] = {}
+    counts = {"parts": 0}
     size = 0
 
     def on_part_begin() -> None:
+        counts["parts"] += 1
+        if counts["parts"] > MAX_PARTS:
+            raise ApiError(413, f"the multipart body has more than {MAX_PARTS} parts")
         headers.clear()
         state.update(name=None, filename=None, buf=bytearray())
 
@@ -134,6 +142,8 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
             "on_header_end": on_header_end,
             "on_headers_finished": on_headers_finished,
         },
+        max_header_count=MAX_PART_HEADERS,
+        max_header_size=MAX_PART_HEADER_BYTES,
     )
     try:
         async for chunk in request.stream():
@@ -146,6 +156,12 @@ async def receive_upload(request: Request, tmp_dir: Path, file_field: str = "fil
         _cleanup(out, path)
         if getattr(exc, "status_code", None) == 413:
             raise
+        if "Maximum header" in str(exc):
+            raise ApiError(
+                413,
+                f"part {counts['parts']} of the multipart body has too many or too long "
+                f"headers (at most {MAX_PART_HEADERS} lines of {MAX_PART_HEADER_BYTES} bytes)",
+            ) from None
         raise ApiError(400, f"the multipart body could not be parsed: {exc}") from exc
     if "name" not in found:
         _cleanup(out, path)

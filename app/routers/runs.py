@@ -10,11 +10,11 @@ from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Query, Request
 from fastapi.responses import FileResponse, StreamingResponse
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, StrictInt
 
 from app import runfiles, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
-from app.errors import ApiError, not_found
+from app.errors import ApiError, describe, not_found
 from app.jobs import QueueFullError
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
@@ -29,7 +29,10 @@ class RunRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    seed: int | None = Field(None, ge=0, le=2**63 - 1, description="random seed; None: random")
+    # Strict: JSON false or 1.5 is not a seed (lax mode took false as 0).
+    seed: StrictInt | None = Field(
+        None, ge=0, le=2**63 - 1, description="random seed; None: random"
+    )
 
 
 def log_path(settings: Settings, run_id: str) -> Any:
@@ -243,7 +246,7 @@ async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -
             dest.unlink(missing_ok=True)
             if isinstance(exc, ApiError):
                 raise
-            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
+            raise _bad_log(upload.filename, describe(exc)) from exc
     finally:
         upload.discard()
     run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
