@@ -20,7 +20,7 @@ from app.errors import ApiError, summarize
 from app.jsonsafe import json_safe
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError, problems_from_validation
-from weed_core.mission.formats import FORMATS, import_mission, write_mission
+from weed_core.mission.formats import FORMATS, ImportOptions, import_mission, write_mission
 
 EXPORT_FORMATS: Final = tuple(FORMATS)
 
@@ -84,21 +84,27 @@ def validate_body(data: Any) -> Mission:
 
 @dataclass(frozen=True)
 class Imported:
-    """A mission read from an upload, with what the reader ignored."""
+    """A mission read from an upload, with what the reader changed, dropped or interpreted."""
 
     mission: Mission
     format: str
-    notes: list[str]
+    notes: list[str]  # each change as one line of text
+    changes: list[dict[str, str]]  # the same list as objects: kind, where, message
 
 
-def read_upload(data: bytes, filename: str) -> Imported:
-    """Read a mission file in any supported format; ApiError 422 naming file, item, field."""
+def read_upload(data: bytes, filename: str, polygons: str = "obstacle") -> Imported:
+    """Read a mission file in any supported format; ApiError 422 naming file, item, field.
+
+    ``polygons``: what a polygon without a weed role becomes, ``obstacle`` or ``nogo``.
+    """
+    options = ImportOptions(polygons="nogo" if polygons == "nogo" else "obstacle")
     try:
-        result = import_mission(data, filename)
+        result = import_mission(data, filename, options)
     except MissionError as exc:
         problems = problem_dicts(exc)
         raise ApiError(422, summarize(problems, filename), problems=problems) from exc
-    return Imported(result.mission, result.format, list(result.notes))
+    changes = [c.as_dict() for c in result.notes]
+    return Imported(result.mission, result.format, [str(c) for c in result.notes], changes)
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,14 @@ class Checks(BaseModel):
     available: bool = Field(description="false while the checks module is not installed")
 
 
+class Change(BaseModel):
+    """One thing an import changed, dropped or interpreted, and where in the file."""
+
+    kind: Literal["changed", "dropped", "interpreted"]
+    where: str = Field(description="the file's own location, e.g. mission.cruiseSpeed")
+    message: str
+
+
 class MissionOut(BaseModel):
     """A mission revision with its checks and estimate; the ETag header names the revision."""
 
@@ -51,7 +59,12 @@ class MissionOut(BaseModel):
     checks: Checks
     estimate: dict[str, Any] | None
     format: str | None = Field(None, description="imports only: the format that was read")
-    notes: list[str] | None = Field(None, description="imports only: what the reader ignored")
+    notes: list[str] | None = Field(
+        None, description="imports only: what the import changed, dropped or interpreted, as text"
+    )
+    changes: list[Change] | None = Field(
+        None, description="imports only: the same list as notes, as objects"
+    )
 
 
 class Problem(BaseModel):

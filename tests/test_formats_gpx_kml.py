@@ -26,7 +26,7 @@ def test_gpx_routes_tracks_and_waypoints() -> None:
     # the dense walk (91 points, an L) is simplified to its corners
     walk = mission.routes[1]
     assert len(walk.waypoints) == 3
-    assert any("simplified from 91 to 3" in n for n in result.notes)
+    assert any("simplified from 91 to 3" in str(n) for n in result.notes)
 
 
 def test_gpx_round_trip_keeps_routes_and_scans() -> None:
@@ -38,7 +38,7 @@ def test_gpx_round_trip_keeps_routes_and_scans() -> None:
         assert abs(a.lat - b.lat) < 1e-7 and abs(a.lon - b.lon) < 1e-7
         assert (a.scan is None) == (b.scan is None)
     assert back.primary.waypoints[2].scan == mission.primary.waypoints[2].scan
-    assert any("pauses" in d for d in out.dropped)
+    assert any("pauses" in str(d) for d in out.dropped)
 
 
 def test_kml_fixture_line_point_polygon() -> None:
@@ -56,7 +56,7 @@ def test_kml_fixture_line_point_polygon() -> None:
     assert route.waypoints[1].scan is not None and route.waypoints[1].name == "Check the barn"
     (barn,) = mission.obstacles
     assert barn.name == "Barn" and len(barn.points) == 4
-    assert any("holes dropped" in n for n in result.notes)
+    assert any("dropped: holes" in str(n) for n in result.notes)
 
 
 def test_kml_and_kmz_round_trip_keep_routes_areas_and_world() -> None:
@@ -73,7 +73,7 @@ def test_kml_and_kmz_round_trip_keep_routes_areas_and_world() -> None:
         assert back.geofence == mission.geofence
         assert back.world == mission.world
         assert back.primary.waypoints[2].scan == mission.primary.waypoints[2].scan
-        assert any("rally" in d for d in out.dropped)
+        assert any("rally" in str(d) for d in out.dropped)
 
 
 def test_kmz_is_detected_by_content_without_extension() -> None:

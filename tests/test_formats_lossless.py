@@ -100,8 +100,10 @@ def test_foreign_geojson_without_roles_loads() -> None:
     )
     mission = read_mission(json.dumps(doc).encode(), "foreign.geojson")
     assert [a.id for a in mission.nogo] == ["marsh-1", "marsh-2"]
-    assert len(mission.primary.waypoints) == 4  # a Point without a role is a scan point too
-    assert mission.primary.waypoints[1].scan is not None
+    # a Point without a role 22 m off the route is kept as a point of interest, not spliced in
+    assert len(mission.primary.waypoints) == 3
+    (poi,) = mission.points_of_interest
+    assert (poi.lat, poi.lon) == (51.1802, -2.029)
     assert len(mission.obstacles) == 1 and len(mission.obstacles[0].points) == 3
     assert mission.origin.lat == 51.18
 

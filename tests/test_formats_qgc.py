@@ -35,8 +35,8 @@ def test_plan_fixture_waypoints_pauses_speeds_and_survey() -> None:
     assert route.waypoints[0].speed_mps == 1.2  # DO_CHANGE_SPEED after the first waypoint
     assert route.speed == 1.5  # cruiseSpeed
     assert result.mission.origin.lat == 51.1799
-    assert any("survey expanded" in n for n in result.notes)
-    assert any("RETURN_TO_LAUNCH ignored" in n for n in result.notes)
+    assert any("survey expanded" in str(n) for n in result.notes)
+    assert any("RETURN_TO_LAUNCH ignored" in str(n) for n in result.notes)
 
 
 def test_plan_fixture_fences_and_rally_points() -> None:
@@ -67,8 +67,8 @@ def test_plan_export_is_a_rover_plan_qgc_loads() -> None:
     assert waypoints[1]["params"][0] == 5.0  # the pause as hold time
     assert doc["geoFence"]["version"] == 2 and doc["rallyPoints"]["version"] == 2
     assert doc["geoFence"]["polygons"][0]["inclusion"] is True
-    assert any("backup route" in d for d in out.dropped)
-    assert any("scan" in d for d in out.dropped)
+    assert any("backup route" in str(d) for d in out.dropped)
+    assert any("scan" in str(d) for d in out.dropped)
 
 
 def test_plan_round_trip_keeps_primary_route_fence_and_rally() -> None:
@@ -136,14 +136,14 @@ def test_wpl_export_has_home_row_and_twelve_tab_fields() -> None:
     assert [(w.lat, w.lon) for w in back.primary.waypoints] == [
         (w.lat, w.lon) for w in mission.primary.waypoints
     ]
-    assert any("WPL has none" in d for d in out.dropped)
+    assert any("WPL has none" in str(d) for d in out.dropped)
 
 
 def test_wpl_row_with_wrong_field_count_is_refused() -> None:
     text = (DATA / "rover.waypoints").read_text().replace("\t1\n", "\t1\t9\n", 1)
     with pytest.raises(MissionError) as info:
         read_mission(text.encode(), "r.waypoints")
-    assert str(info.value) == "r.waypoints: line 2: -: has 13 tab-separated fields, expected 12"
+    assert str(info.value) == "r.waypoints: line 2: -: has 13 fields, expected 12"
 
 
 def test_plan_latitude_out_of_range_names_the_plan_item() -> None:

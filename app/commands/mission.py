@@ -10,7 +10,25 @@ from typing import Any
 
 from weed_core.mission.checks import check_mission, estimate_mission
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats import FORMATS, format_for_filename, import_mission, write_mission
+from weed_core.mission.formats import (
+    FORMATS,
+    ImportOptions,
+    ImportResult,
+    format_for_filename,
+    import_mission,
+    write_mission,
+)
+
+_POLYGONS_HELP = (
+    "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default) "
+    "or a no-go area"
+)
+
+
+def _add_import_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--polygons", choices=("obstacle", "nogo"), default="obstacle", help=_POLYGONS_HELP
+    )
 
 
 def register(sub: Any) -> None:
@@ -19,6 +37,7 @@ def register(sub: Any) -> None:
         "validate", help="check mission files; one line per problem (file: item: field: message)"
     )
     p.add_argument("files", nargs="+", metavar="FILE")
+    _add_import_options(p)
     p.set_defaults(func=run_validate)
 
     p = sub.add_parser(
@@ -28,11 +47,13 @@ def register(sub: Any) -> None:
     )
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT")
+    _add_import_options(p)
     p.set_defaults(func=run_convert)
 
     p = sub.add_parser("info", help="routes, lengths, time estimate and warnings of a mission")
     p.add_argument("file", metavar="FILE")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_import_options(p)
     p.set_defaults(func=run_info)
 
     p = sub.add_parser("schema", help="print the mission JSON Schema (or --write the file)")
@@ -40,11 +61,12 @@ def register(sub: Any) -> None:
     p.set_defaults(func=run_schema)
 
 
-def _load(path: str) -> Any:
+def _load(path: str, args: argparse.Namespace) -> ImportResult:
     data = Path(path).read_bytes() if Path(path).is_file() else None
     if data is None:
         raise MissionError.single(path, "file", "", "no such file")
-    return import_mission(data, path)
+    options = ImportOptions(polygons=getattr(args, "polygons", "obstacle"))
+    return import_mission(data, path, options)
 
 
 def run_validate(args: argparse.Namespace) -> int:
@@ -52,7 +74,7 @@ def run_validate(args: argparse.Namespace) -> int:
     failed = False
     for path in args.files:
         try:
-            result = _load(path)
+            result = _load(path, args)
         except MissionError as exc:
             failed = True
             for problem in exc.problems:
@@ -60,7 +82,13 @@ def run_validate(args: argparse.Namespace) -> int:
             continue
         m = result.mission
         waypoints = sum(len(r.waypoints) for r in m.routes)
-        print(f"{path}: ok ({result.format}, {len(m.routes)} routes, {waypoints} waypoints)")
+        pois = f", {len(m.points_of_interest)} points of interest" if m.points_of_interest else ""
+        print(
+            f"{path}: ok ({result.format}, {len(m.routes)} routes, {waypoints} waypoints{pois}"
+            f"{f', {len(result.notes)} changes on import' if result.notes else ''})"
+        )
+        for change in result.notes:
+            print(f"{path}: {change}")
     return 1 if failed else 0
 
 
@@ -72,17 +100,17 @@ def run_convert(args: argparse.Namespace) -> int:
         print(f"{args.output}: unknown output format; use one of {known}", file=sys.stderr)
         return 2
     try:
-        result = _load(args.input)
+        result = _load(args.input, args)
     except MissionError as exc:
         for problem in exc.problems:
             print(problem, file=sys.stderr)
         return 1
-    for note in result.notes:
-        print(f"{args.input}: note: {note}", file=sys.stderr)
+    for change in result.notes:
+        print(f"{args.input}: {change}", file=sys.stderr)
     out = write_mission(result.mission, target.name)
     Path(args.output).write_bytes(out.data)
     for what in out.dropped:
-        print(f"{args.output}: dropped: {what}", file=sys.stderr)
+        print(f"{args.output}: {what}", file=sys.stderr)
     print(f"wrote {args.output} ({target.name}, {len(out.data)} bytes)")
     return 0
 
@@ -90,7 +118,7 @@ def run_convert(args: argparse.Namespace) -> int:
 def run_info(args: argparse.Namespace) -> int:
     """Print a mission's routes, lengths, time estimate and warnings."""
     try:
-        result = _load(args.file)
+        result = _load(args.file, args)
     except MissionError as exc:
         for problem in exc.problems:
             print(problem, file=sys.stderr)
@@ -113,6 +141,8 @@ def run_info(args: argparse.Namespace) -> int:
                 }
                 for i, (r, e) in enumerate(zip(mission.routes, estimate.routes, strict=True))
             ],
+            "points_of_interest": len(mission.points_of_interest),
+            "changes": [c.as_dict() for c in result.notes],
             "estimated_time_s": estimate.total_time_s,
             "time_budget_s": estimate.budget_s,
             "warnings": [
@@ -149,6 +179,10 @@ def run_info(args: argparse.Namespace) -> int:
         f"  estimate {estimate.total_time_s:.0f} s of a {estimate.budget_s:.0f} s budget "
         f"({100 * estimate.budget_fraction:.0f}%)"
     )
+    if mission.points_of_interest:
+        print(f"  {len(mission.points_of_interest)} points of interest (not driven to)")
+    for change in result.notes:
+        print(f"  {change}")
     for warning in warnings:
         print(f"  warning: {warning}")
     if not warnings:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 import re
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Body, Header, Query, Request, Response
 from pydantic import ValidationError
@@ -166,9 +166,20 @@ def validate_mission(body: Annotated[Any, Body()]) -> dict[str, Any]:
     ),
 )
 async def import_mission(
-    request: Request, store: StoreDep, settings: SettingsDep, cache: CacheDep
+    request: Request,
+    store: StoreDep,
+    settings: SettingsDep,
+    cache: CacheDep,
+    polygons: Annotated[
+        Literal["obstacle", "nogo"],
+        Query(description="what a polygon without a weed role becomes (GeoJSON, KML)"),
+    ] = "obstacle",
 ) -> Response:
-    """Create a mission from an uploaded file in any supported format."""
+    """Create a mission from an uploaded file in any supported format.
+
+    The response's ``changes`` (and ``notes``, the same as text) say what the import changed,
+    dropped or interpreted, each with where it is in the file.
+    """
     upload = await receive_upload(request, settings.data_dir / "tmp")
     filename = upload.filename
     try:
@@ -181,12 +192,18 @@ async def import_mission(
             f"{filename} is empty",
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
-    imported = await asyncio.to_thread(missionio.read_upload, data, filename)
+    imported = await asyncio.to_thread(missionio.read_upload, data, filename, polygons)
     row = await asyncio.to_thread(
         store.create_mission, missionio.mission_json(imported.mission), source=filename
     )
     body = await asyncio.to_thread(
-        payload_bytes, cache, row, imported.mission, format=imported.format, notes=imported.notes
+        payload_bytes,
+        cache,
+        row,
+        imported.mission,
+        format=imported.format,
+        notes=imported.notes,
+        changes=imported.changes,
     )
     return json_response(body, row, 201)
 

@@ -16,6 +16,7 @@ names the item and field it is about and carries a position (lat/lon) for the ma
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from shapely.geometry import LineString, Point, Polygon
@@ -43,6 +44,7 @@ __all__ = [
 GPS_SIGMAS = 3.0  # waypoints closer than this many GPS sigmas invite zig-zag
 SCAN_BUDGET_FRACTION = 0.25  # scans above this share of the budget get a warning
 TIGHT_BUDGET_FRACTION = 0.8  # an estimate above this share leaves little margin
+ORIGIN_LEG_MIN_M = 0.5  # [m] a first waypoint this close to the origin has no leg to check
 BACKUP_CONNECT_M = 25.0  # a backup must start this close to the route it backs up
 
 
@@ -171,12 +173,20 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
     out = []
     for r, route in enumerate(mission.routes):
         xy = [geo.local(w.lat, w.lon) for w in route.waypoints]
-        legs = [(i, LineString([xy[i - 1], xy[i]])) for i in range(1, len(xy))]
+        legs: list[tuple[int, BaseGeometry]] = [
+            (i, LineString([xy[i - 1], xy[i]])) for i in range(1, len(xy))
+        ]
+        # The robot starts at the origin (local 0, 0) and drives to the primary's first point.
+        if r == 0 and math.hypot(*xy[0]) > ORIGIN_LEG_MIN_M:
+            legs.insert(0, (-1, LineString([(0.0, 0.0), xy[0]])))  # -1: from the origin
         if not legs:
             legs = [(0, Point(xy[0]))]
         for i, leg in legs:
             swept = leg.buffer(geo.radius_m)
-            item = f"{_route_item(r, route)} waypoints[{i}]"
+            item = f"{_route_item(r, route)} waypoints[{max(i, 0)}]"
+            name = (
+                "the leg from the origin to waypoints[0]" if i < 0 else f"the leg to waypoints[{i}]"
+            )
             hits = geo.tree.query(swept, predicate="intersects") if geo.tree is not None else []
             for k in sorted(int(h) for h in hits):
                 code, what, area = geo.areas[k]
@@ -187,7 +197,7 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
                         code,
                         item,
                         "lat/lon",
-                        f"the leg to waypoints[{i}] {verb} {what}",
+                        f"{name} {verb} {what}",
                         lat,
                         lon,
                     )
@@ -199,7 +209,7 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
                         "leaves_geofence",
                         item,
                         "lat/lon",
-                        f"the leg to waypoints[{i}] leaves the geofence",
+                        f"{name} leaves the geofence",
                         lat,
                         lon,
                     )

@@ -4,6 +4,11 @@ Each leg is a straight line driven with a trapezoidal speed profile (the paper's
 trajectories with parabolic blends): accelerate at the robot's blend acceleration
 ``max_body_accel_mps2``, cruise at the leg's speed, decelerate to a stop at the waypoint. Then
 the waypoint's pause and its scan (sweep / rate) are added.
+
+The simulator starts the robot at the mission origin (home), so the primary route's estimate
+starts there too and includes the drive from the origin to its first waypoint (QGC counts
+that leg for rovers as well). A backup route starts wherever the primary was given up, which
+is not known ahead, so its estimate starts on its own first waypoint.
 """
 
 from __future__ import annotations
@@ -41,6 +46,7 @@ class RouteEstimate:
     pause_time_s: float
     scan_time_s: float
     arrival_times_s: tuple[float, ...]  # time each waypoint is left (after pause and scan)
+    from_origin_m: float = 0.0  # the leg from the origin to the first waypoint, m (in distance_m)
     total_time_s: float = field(init=False)  # drive, pause and scan time together, s
 
     def __post_init__(self) -> None:
@@ -70,16 +76,21 @@ def mission_config(mission: Mission, config: RobotConfig | None = None) -> Robot
     return base.with_overrides(mission.settings.robot) if mission.settings.robot else base
 
 
-def estimate_route(mission: Mission, route: Route, config: RobotConfig) -> RouteEstimate:
-    """Estimate one route, starting at standstill on its first waypoint."""
+def estimate_route(
+    mission: Mission, route: Route, config: RobotConfig, from_origin: bool = False
+) -> RouteEstimate:
+    """Estimate one route from standstill: at the origin when ``from_origin``, else at its start."""
     speed = mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
     accel = config.max_body_accel_mps2
     total_distance = drive = pause = scan = 0.0
     clock = 0.0
     left: list[float] = []
+    start = mission.origin
+    first = route.waypoints[0]
+    origin_leg = distance_m(start.lat, start.lon, first.lat, first.lon) if from_origin else 0.0
     for i, wp in enumerate(route.waypoints):
-        if i > 0:
-            prev = route.waypoints[i - 1]
+        if i > 0 or origin_leg > 0.0:
+            prev = route.waypoints[i - 1] if i > 0 else start
             length = distance_m(prev.lat, prev.lon, wp.lat, wp.lon)
             t = leg_time_s(length, speed, accel)
             total_distance += length
@@ -93,11 +104,11 @@ def estimate_route(mission: Mission, route: Route, config: RobotConfig) -> Route
         left.append(clock)
         if wp.speed_mps is not None:
             speed = wp.speed_mps  # applies from this waypoint on
-    return RouteEstimate(route.id, total_distance, drive, pause, scan, tuple(left))
+    return RouteEstimate(route.id, total_distance, drive, pause, scan, tuple(left), origin_leg)
 
 
 def estimate_mission(mission: Mission, config: RobotConfig | None = None) -> MissionEstimate:
     """Estimate every route's distance and time, and the mission's time against its budget."""
     cfg = mission_config(mission, config)
-    routes = tuple(estimate_route(mission, r, cfg) for r in mission.routes)
+    routes = tuple(estimate_route(mission, r, cfg, i == 0) for i, r in enumerate(mission.routes))
     return MissionEstimate(routes, mission.settings.time_budget_s)

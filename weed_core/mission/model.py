@@ -24,6 +24,17 @@ MAX_VERTICES = 10_000  # per polygon or line
 
 Id = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.:-]+$")]
 Name = Annotated[str, Field(max_length=200)]
+# Properties another tool wrote on a feature (GeoJSON ``properties`` we do not know): kept so
+# a GeoJSON export gives them back; the planner and simulator never read them.
+ForeignProperties = Annotated[
+    dict[str, Any],
+    Field(
+        default_factory=dict,
+        max_length=200,
+        description="properties from an imported file the planner does not use; "
+        "written back on GeoJSON export",
+    ),
+]
 
 
 class _Model(BaseModel):
@@ -149,6 +160,7 @@ class Route(_Model):
     speed: SpeedProfile = "conservative"
     heading: HeadingMode = Field(default_factory=HeadingAlongTrack)
     waypoints: tuple[Waypoint, ...] = Field(min_length=1, max_length=MAX_WAYPOINTS_PER_ROUTE)
+    properties: ForeignProperties
 
 
 ObstacleKind = Literal[
@@ -166,6 +178,7 @@ class Obstacle(_Model):
     points: tuple[LatLon, ...] = Field(min_length=2, max_length=MAX_VERTICES)
     width_m: float = Field(0.3, gt=0, le=100, description="thickness of a line obstacle, m")
     height_m: float = Field(2.0, gt=0, le=200, description="for line of sight and 3D, m")
+    properties: ForeignProperties
 
     @model_validator(mode="after")
     def _enough_points(self) -> Obstacle:
@@ -182,6 +195,7 @@ class NoGoArea(_Model):
     id: Id
     name: Name = ""
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+    properties: ForeignProperties
 
     @field_validator("points")
     @classmethod
@@ -194,6 +208,7 @@ class Geofence(_Model):
     """The inclusion polygon: the robot must stay inside."""
 
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+    properties: ForeignProperties
 
     @field_validator("points")
     @classmethod
@@ -212,6 +227,7 @@ class Hazard(_Model):
     name: Name = ""
     kind: HazardKind = "steep_bank"
     points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+    properties: ForeignProperties
 
     @field_validator("points")
     @classmethod
@@ -233,6 +249,23 @@ class Target(_Model):
     lon: float = Field(ge=-180.0, le=180.0)
     size_m: float = Field(2.0, gt=0, le=100, description="characteristic size, m")
     height_m: float = Field(1.5, ge=0, le=200, description="height above ground, m")
+    properties: ForeignProperties
+
+
+class PointOfInterest(_Model):
+    """A place an imported file marked that is not on any route: shown on the map, not driven.
+
+    Files from other tools carry points (GPX ``<wpt>``, KML and GeoJSON Points) that are often
+    far from the route; splicing them in would rewrite the route. They are kept here instead,
+    and the user can turn one into a scan stop in the editor.
+    """
+
+    id: Id
+    name: Name = ""
+    lat: float = Field(ge=-90.0, le=90.0)
+    lon: float = Field(ge=-180.0, le=180.0)
+    scan: Scan | None = Field(None, description="the scan the file gave it, used if made a stop")
+    properties: ForeignProperties
 
 
 class World(_Model):
@@ -316,6 +349,11 @@ class Mission(_Model):
     rally_points: tuple[LatLon, ...] = Field(
         (), max_length=MAX_ITEMS, description="safe places to go when aborting (QGC rally points)"
     )
+    points_of_interest: tuple[PointOfInterest, ...] = Field(
+        (),
+        max_length=MAX_ITEMS,
+        description="imported places not on a route; the robot does not drive to them",
+    )
 
     @model_validator(mode="after")
     def _unique_ids(self) -> Mission:
@@ -327,6 +365,7 @@ class Mission(_Model):
             ("world.obstacles", self.world.obstacles),
             ("world.hazards", self.world.hazards),
             ("world.targets", self.world.targets),
+            ("points_of_interest", self.points_of_interest),
         ]
         for group, items in groups:
             for i, item in enumerate(items):

@@ -6,24 +6,34 @@
 :func:`read_mission` picks the format by file name, or by content when the name says nothing;
 every bad input raises :class:`~weed_core.mission.errors.MissionError` with located problems.
 :func:`write_mission` returns an :class:`ExportResult` whose ``dropped`` lists what a lossy
-format could not keep.
+format could not keep. Imports and exports both report in :class:`Change` entries (what was
+changed, dropped or interpreted, and where in the file).
 """
 
 from __future__ import annotations
 
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Protocol, cast
 
 from weed_core.mission.errors import MissionError, Problem
-from weed_core.mission.formats._common import MAX_FILE_BYTES, ExportResult, check_size
+from weed_core.mission.formats._common import (
+    MAX_FILE_BYTES,
+    Change,
+    ExportResult,
+    ImportOptions,
+    check_size,
+)
 from weed_core.mission.model import Mission
 
 __all__ = [
     "FORMATS",
+    "Change",
     "ExportResult",
     "Format",
+    "ImportOptions",
     "ImportResult",
     "MissionError",
     "Problem",
@@ -37,7 +47,13 @@ __all__ = [
 
 
 class _Reader(Protocol):
-    def __call__(self, data: bytes, file: str, notes: list[str] | None = None) -> Mission: ...
+    def __call__(
+        self,
+        data: bytes,
+        file: str,
+        notes: list[Change] | None = None,
+        options: ImportOptions | None = None,
+    ) -> Mission: ...
 
 
 @dataclass(frozen=True)
@@ -54,7 +70,13 @@ class Format:
     def _impl(self) -> object:
         return importlib.import_module(f"weed_core.mission.formats.{self.module}")
 
-    def read(self, data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+    def read(
+        self,
+        data: bytes,
+        file: str,
+        notes: list[Change] | None = None,
+        options: ImportOptions | None = None,
+    ) -> Mission:
         """Read a mission in this format."""
         try:
             impl = self._impl()
@@ -62,7 +84,7 @@ class Format:
             raise MissionError.single(
                 file, "file", "", f"reading {self.name} is not available yet"
             ) from exc
-        return cast(_Reader, impl.read)(data, file, notes)  # type: ignore[attr-defined]
+        return cast(_Reader, impl.read)(data, file, notes, options)  # type: ignore[attr-defined]
 
     def write(self, mission: Mission) -> ExportResult:
         """Write a mission in this format."""
@@ -113,11 +135,11 @@ FORMATS: dict[str, Format] = {
 
 @dataclass(frozen=True)
 class ImportResult:
-    """A mission read from a file, with notes on anything the reader ignored."""
+    """A mission read from a file, with what the reader changed, dropped or interpreted."""
 
     mission: Mission
     format: str
-    notes: list[str] = field(default_factory=list)
+    notes: list[Change] = field(default_factory=list)
 
 
 def format_for_filename(filename: str) -> Format | None:
@@ -131,6 +153,12 @@ def format_for_filename(filename: str) -> Format | None:
     return best[1] if best else None
 
 
+_GEOJSON_TYPE = re.compile(
+    rb'"type"\s*:\s*"(FeatureCollection|Feature|Point|MultiPoint|LineString|MultiLineString|'
+    rb'Polygon|MultiPolygon|GeometryCollection)"'
+)
+
+
 def _sniff(data: bytes) -> Format | None:
     head = data[:4096].lstrip(b"\xef\xbb\xbf \t\r\n")
     if head.startswith(b"PK\x03\x04"):
@@ -138,10 +166,10 @@ def _sniff(data: bytes) -> Format | None:
     if head.startswith(b"QGC WPL"):
         return FORMATS["waypoints"]
     if head.startswith(b"{"):
-        if b'"FeatureCollection"' in head:
-            return FORMATS["geojson"]
         if b'"fileType"' in head and b'"Plan"' in head:
             return FORMATS["plan"]
+        if _GEOJSON_TYPE.search(head):
+            return FORMATS["geojson"]
         return FORMATS["json"]
     if head.startswith(b"<"):
         lower = head.lower()
@@ -170,13 +198,15 @@ def detect_format(data: bytes, filename: str) -> Format:
     )
 
 
-def import_mission(data: bytes, filename: str) -> ImportResult:
-    """Read a mission and say what the reader ignored; raise MissionError on bad input."""
+def import_mission(
+    data: bytes, filename: str, options: ImportOptions | None = None
+) -> ImportResult:
+    """Read a mission and say what the reader changed or ignored; raise MissionError if bad."""
     check_size(data, filename)
     fmt = detect_format(data, filename)
-    notes: list[str] = []
+    notes: list[Change] = []
     try:
-        mission = fmt.read(data, filename, notes)
+        mission = fmt.read(data, filename, notes, options)
     except MissionError:
         raise
     except RecursionError as exc:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
-from typing import Any, Final
+from typing import Any, Final, Literal
 
 from pydantic import ValidationError
 
@@ -18,6 +18,59 @@ MAX_KMZ_RATIO: Final = 100  # uncompressed / compressed, per member
 MAX_KMZ_MEMBERS: Final = 1000
 
 
+ChangeKind = Literal["changed", "dropped", "interpreted"]
+
+
+@dataclass(frozen=True)
+class Change:
+    """One thing an import or export changed, dropped or interpreted, and where in the file.
+
+    Imports and exports report in this one type, so ``weed validate``, ``info`` and ``convert``,
+    the HTTP import and the UI all show the same list. ``kind``: ``changed`` (a value was
+    rewritten: a speed clamped, a circle turned into a polygon), ``dropped`` (something the
+    target cannot hold or the reader ignores), ``interpreted`` (how a feature without our
+    markings was taken: a foreign LineString as a route). ``where`` is the file's own location
+    (``mission.cruiseSpeed``, ``features[2]``, ``line 5``) or empty for the whole file.
+    """
+
+    kind: ChangeKind
+    where: str
+    message: str
+
+    def __str__(self) -> str:
+        head = f"{self.where}: " if self.where else ""
+        return f"{head}{self.kind}: {self.message}"
+
+    def as_dict(self) -> dict[str, str]:
+        """Return the change as plain JSON data (``kind``, ``where``, ``message``)."""
+        return {"kind": self.kind, "where": self.where, "message": self.message}
+
+
+def changed(where: str, message: str) -> Change:
+    """Build a ``changed`` entry: a value rewritten on the way in or out."""
+    return Change("changed", where, message)
+
+
+def dropped(message: str, where: str = "") -> Change:
+    """Build a ``dropped`` entry: something not kept."""
+    return Change("dropped", where, message)
+
+
+def interpreted(where: str, message: str) -> Change:
+    """Build an ``interpreted`` entry: how an unmarked item was taken."""
+    return Change("interpreted", where, message)
+
+
+PolygonRole = Literal["obstacle", "nogo"]
+
+
+@dataclass(frozen=True)
+class ImportOptions:
+    """Choices a user makes at import: what a polygon without our ``role`` becomes."""
+
+    polygons: PolygonRole = "obstacle"
+
+
 @dataclass(frozen=True)
 class ExportResult:
     """An exported mission: the bytes, their media type, the file extension, what was lost."""
@@ -25,7 +78,7 @@ class ExportResult:
     data: bytes
     media_type: str
     extension: str
-    dropped: list[str] = field(default_factory=list)
+    dropped: list[Change] = field(default_factory=list)
 
 
 def check_size(data: bytes, file: str) -> None:

@@ -3,7 +3,8 @@
 A route maps to NAV_WAYPOINT items (param 1 = hold time, the waypoint's pause) with
 DO_CHANGE_SPEED (param 2 = m/s) after a waypoint whose speed changes; reading also accepts
 LOITER_TIME (param 1 = seconds) and SPLINE_WAYPOINT as waypoints. Commands a ground robot has
-no use for (take-off, land, camera triggers) are skipped and noted.
+no use for (take-off, land, camera triggers) are skipped and noted. A speed above the robot's
+maximum is clamped to it with a note (air-vehicle plans ask for 15 m/s), never refused.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import check_latlon
+from weed_core.mission.formats._common import Change, changed, check_latlon, dropped
 from weed_core.mission.model import Mission, Route
 from weed_core.robot.config import RobotConfig
 
@@ -52,15 +53,52 @@ class MavItem:
     frame: int
     params: tuple[float | None, ...]
 
+    def param_field(self, n: int) -> str:
+        """Name param ``n`` (1-7) the way the file does: ``params[1]`` or ``param2``."""
+        if self.label.startswith("mission"):
+            return f"params[{n - 1}]"  # a .plan's JSON array, 0-based
+        return f"param{n}"  # a WPL row's column, as QGC names it
+
+    def param_where(self, n: int) -> str:
+        """Name the item and param ``n``: ``mission.items[3].params[1]``, ``line 5 param2``."""
+        sep = "." if self.label.startswith("mission") else " "
+        return f"{self.label}{sep}{self.param_field(n)}"
+
+
+def clamp_speed(speed_mps: float, where: str, notes: list[Change]) -> float:
+    """Return a speed the robot can drive: above its maximum, the maximum (with a note)."""
+    top = RobotConfig().maximum_speed_mps
+    if speed_mps <= top:
+        return speed_mps
+    notes.append(
+        changed(
+            where,
+            f"speed {speed_mps:g} m/s is above the robot's {top:g} m/s maximum; "
+            f"clamped to {top:g} m/s",
+        )
+    )
+    return top
+
 
 def _number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+MAX_HOLD_S: Final = 86_400.0
+
+
 def items_to_route(
-    items: list[MavItem], file: str, notes: list[str], route_id: str = "primary"
+    items: list[MavItem],
+    file: str,
+    notes: list[Change],
+    route_id: str = "primary",
+    sources: list[MavItem] | None = None,
 ) -> dict[str, Any]:
-    """Build a plain-data route from mission items; raise MissionError on a broken item."""
+    """Build a plain-data route from mission items; raise MissionError on a broken item.
+
+    ``sources``, when given, receives the item each waypoint came from, so a later problem
+    with waypoint k can be named by its place in the file.
+    """
     waypoints: list[dict[str, Any]] = []
     route_speed: float | None = None
     for item in items:
@@ -79,28 +117,40 @@ def items_to_route(
             wp: dict[str, Any] = {"lat": lat, "lon": lon}
             hold = p[0]
             if _number(hold) and hold is not None and hold > 0:
+                if hold > MAX_HOLD_S:
+                    raise MissionError.single(
+                        file,
+                        item.label,
+                        item.param_field(1),
+                        f"hold time {hold:g} s is more than a day ({MAX_HOLD_S:g} s)",
+                    )
                 wp["pause_s"] = hold
             waypoints.append(wp)
+            if sources is not None:
+                sources.append(item)
         elif item.command == DO_CHANGE_SPEED:
             speed = p[1]
             if not _number(speed) or speed is None or speed <= 0:
                 continue  # -1 or 0: "no change" in MAVLink
+            speed = clamp_speed(speed, item.param_where(2), notes)
             if waypoints:
                 waypoints[-1]["speed_mps"] = speed
             else:
                 route_speed = speed
         else:
             name = _NAMES.get(item.command, f"command {item.command}")
-            notes.append(f"{item.label}: {name} ignored (no meaning for a ground robot route)")
+            notes.append(
+                dropped(f"{name} ignored (no meaning for a ground robot route)", item.label)
+            )
     if not waypoints:
         raise MissionError.single(file, "mission", "items", "no waypoint (NAV_WAYPOINT) found")
     route: dict[str, Any] = {"id": route_id, "waypoints": waypoints}
     if route_speed is not None:
-        route["speed"] = _profile(route_speed)
+        route["speed"] = profile_of(route_speed)
     return route
 
 
-def _profile(speed_mps: float) -> str | float:
+def profile_of(speed_mps: float) -> str | float:
     config = RobotConfig()
     if speed_mps == config.conservative_speed_mps:
         return "conservative"
@@ -115,7 +165,7 @@ def route_speed_mps(mission: Mission, route: Route) -> float:
     return mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
 
 
-def route_to_items(mission: Mission, dropped: list[str]) -> list[MavItem]:
+def route_to_items(mission: Mission, lost: list[Change]) -> list[MavItem]:
     """Turn the primary route into items (speed first, then waypoints); note what is lost."""
     route = mission.primary
     items = [
@@ -132,12 +182,12 @@ def route_to_items(mission: Mission, dropped: list[str]) -> list[MavItem]:
         if wp.speed_mps is not None:
             speed = (1.0, wp.speed_mps, -1.0, 0.0, 0.0, 0.0, 0.0)
             items.append(MavItem("speed", DO_CHANGE_SPEED, FRAME_MISSION, speed))
-    dropped.extend(common_drops(mission))
+    lost.extend(dropped(what) for what in common_drops(mission))
     return items
 
 
 def common_drops(mission: Mission) -> list[str]:
-    """List what a MAVLink mission cannot hold, whatever the file around it."""
+    """Say what a MAVLink mission cannot hold, whatever the file around it."""
     out: list[str] = []
     if mission.backups:
         out.append(f"{len(mission.backups)} backup route(s): MAVLink holds one mission")
@@ -153,5 +203,7 @@ def common_drops(mission: Mission) -> list[str]:
     world = mission.world
     if world.obstacles or world.hazards or world.targets:
         out.append("the simulator's world (unknown obstacles, hazards, targets)")
+    if mission.points_of_interest:
+        out.append(f"{len(mission.points_of_interest)} point(s) of interest")
     out.append("mission name, description and settings")
     return out

@@ -1,20 +1,21 @@
-"""GPX 1.1 via gpxpy: routes and tracks become routes, waypoints become scan points.
+"""GPX 1.1 via gpxpy: routes and tracks become routes, waypoints scan stops or points of interest.
 
 Reading: each ``<rte>`` and then each ``<trk>`` segment becomes a route, in file order (the
 first is primary). Tracks are recorded paths with a point every metre or so, far too dense to
 drive as waypoints (zig-zag), so they are simplified to within 0.5 m, keeping original points.
-``<wpt>`` elements become scans inserted into the primary route at the nearest leg (or on a
-waypoint they sit on): a GPX waypoint is a "place of interest", which for this robot is where
-to stop and look. A file of waypoints only becomes one route through them, in order.
+A ``<wpt type="scan">``, or any ``<wpt>`` within 10 m of the primary route, becomes a scan stop
+on it (see :mod:`._scans`); any other ``<wpt>`` is kept as a point of interest, so a far-away
+waypoint never rewrites the route. A file of waypoints only becomes one route through them.
 
 Writing: every route as an ``<rte>`` (``name`` = id, ``desc`` = name, ``number`` = priority),
-the primary route's scans as ``<wpt type="scan">`` with the scan in ``desc`` as ``key=value``.
+the primary route's scans as ``<wpt type="scan">`` with the scan in ``desc`` as ``key=value``,
+points of interest as ``<wpt type="poi">``.
 """
 
 from __future__ import annotations
 
 import re
-from typing import Any
+from typing import Any, Literal
 
 import gpxpy
 import gpxpy.gpx
@@ -23,12 +24,16 @@ from shapely.geometry import LineString
 from weed_core.geo import LocalFrame
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import (
+    Change,
     ExportResult,
+    ImportOptions,
     decode_text,
+    dropped,
+    interpreted,
     slug_id,
     validate_mission,
 )
-from weed_core.mission.formats._scans import attach_scan
+from weed_core.mission.formats._scans import place_point
 from weed_core.mission.formats._xml import parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
 
@@ -54,7 +59,7 @@ def _parse_scan(text: str | None) -> dict[str, Any]:
     return out
 
 
-def _simplify(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
+def simplify_track(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
     """Drop track points within the tolerance of the line through their neighbours."""
     if len(points) < 3:
         return points
@@ -75,7 +80,12 @@ def _unique_id(wanted: str | None, fallback: str, used: set[str]) -> str:
     return candidate
 
 
-def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+def read(
+    data: bytes,
+    file: str,
+    notes: list[Change] | None = None,
+    options: ImportOptions | None = None,
+) -> Mission:
     """Read a GPX file."""
     notes = notes if notes is not None else []
     parse_xml(data, file)  # refuses DTDs and entities before gpxpy sees the text
@@ -91,7 +101,7 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
             {"lat": p.latitude, "lon": p.longitude, "name": p.name or ""} for p in rte.points
         ]
         if not waypoints:
-            notes.append(f"rte[{r}]: empty route ignored")
+            notes.append(dropped("empty route ignored", f"rte[{r}]"))
             continue
         route = {"id": _unique_id(rte.name, f"route-{len(routes)}", used), "waypoints": waypoints}
         if rte.description:
@@ -102,10 +112,15 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
             raw = [(p.latitude, p.longitude) for p in seg.points]
             if not raw:
                 continue
-            points = _simplify(raw)
+            points = simplify_track(raw)
             if len(points) < len(raw):
                 notes.append(
-                    f"trk[{t}] trkseg[{s}]: simplified from {len(raw)} to {len(points)} points"
+                    Change(
+                        "changed",
+                        f"trk[{t}] trkseg[{s}]",
+                        f"track simplified from {len(raw)} to {len(points)} points "
+                        f"(within {TRACK_TOLERANCE_M} m)",
+                    )
                 )
             wanted = trk.name if len(trk.segments) == 1 else f"{trk.name}-{s}" if trk.name else None
             routes.append(
@@ -115,10 +130,13 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
                     "waypoints": [{"lat": a, "lon": b} for a, b in points],
                 }
             )
+    pois: list[dict[str, Any]] = []
     if not routes:
         if not doc.waypoints:
             raise MissionError.single(file, "document", "", "no route, track or waypoint found")
-        notes.append("no route or track: the waypoints form the route, in file order")
+        notes.append(
+            interpreted("wpt", "no route or track: the waypoints form the route, in file order")
+        )
         waypoints = []
         for w in doc.waypoints:
             wp: dict[str, Any] = {"lat": w.latitude, "lon": w.longitude, "name": w.name or ""}
@@ -127,14 +145,19 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
             waypoints.append(wp)
         routes.append({"id": "primary", "waypoints": waypoints})
     else:
-        for w in doc.waypoints:
-            attach_scan(
-                routes[0]["waypoints"],
-                w.latitude,
-                w.longitude,
-                _parse_scan(w.description),
-                w.name or "",
+        for n, w in enumerate(doc.waypoints):
+            kind = (w.type or "").lower()
+            marked: Literal["scan", "poi"] | None = (
+                "scan" if kind == "scan" else "poi" if kind == "poi" else None
             )
+            point = {
+                "lat": w.latitude,
+                "lon": w.longitude,
+                "name": w.name or "",
+                "scan": _parse_scan(w.description) if marked else None,
+                "id": _unique_id(w.name, f"poi-{n}", used),
+            }
+            place_point(routes[0], point, marked=marked, where=f"wpt[{n}]", pois=pois, notes=notes)
     first = routes[0]["waypoints"][0]
     mission = {
         "format": FORMAT_NAME,
@@ -143,6 +166,7 @@ def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
         "description": (doc.description or "")[:20_000],
         "origin": {"lat": first["lat"], "lon": first["lon"]},
         "routes": routes,
+        "points_of_interest": pois,
     }
     return validate_mission(mission, file)
 
@@ -153,7 +177,7 @@ def write(mission: Mission) -> ExportResult:
     doc.name = xml_safe(mission.name)
     doc.description = xml_safe(mission.description) or None
     doc.creator = "weed"
-    dropped: list[str] = []
+    lost: list[str] = []
     for priority, route in enumerate(mission.routes):
         name = xml_safe(route.name) or None
         rte = gpxpy.gpx.GPXRoute(name=route.id, description=name, number=priority)
@@ -173,15 +197,26 @@ def write(mission: Mission) -> ExportResult:
                 )
             )
     if any(w.scan for r in mission.backups for w in r.waypoints):
-        dropped.append("scans on backup routes (GPX waypoints attach to the primary route)")
+        lost.append("scans on backup routes (GPX waypoints attach to the primary route)")
     if any(w.pause_s or w.heading or w.speed_mps for r in mission.routes for w in r.waypoints):
-        dropped.append("waypoint pauses, heading modes and speeds")
+        lost.append("waypoint pauses, heading modes and speeds")
     if any(r.speed != "conservative" or r.heading.mode != "along_track" for r in mission.routes):
-        dropped.append("route speed profiles and heading modes")
+        lost.append("route speed profiles and heading modes")
     if mission.obstacles or mission.nogo or mission.geofence or mission.rally_points:
-        dropped.append("obstacles, no-go areas, geofence and rally points")
+        lost.append("obstacles, no-go areas, geofence and rally points")
     w = mission.world
     if w.obstacles or w.hazards or w.targets:
-        dropped.append("the simulator's world (unknown obstacles, hazards, targets)")
-    dropped.append("mission origin (the first waypoint becomes it) and settings")
-    return ExportResult(doc.to_xml(version="1.1").encode(), MEDIA_TYPE, ".gpx", dropped)
+        lost.append("the simulator's world (unknown obstacles, hazards, targets)")
+    for poi in mission.points_of_interest:
+        doc.waypoints.append(
+            gpxpy.gpx.GPXWaypoint(
+                poi.lat,
+                poi.lon,
+                name=xml_safe(poi.name or poi.id),
+                description=_scan_text(poi.scan) if poi.scan else None,
+                type="poi",
+            )
+        )
+    lost.append("mission origin (the first waypoint becomes it) and settings")
+    body = doc.to_xml(version="1.1").encode()
+    return ExportResult(body, MEDIA_TYPE, ".gpx", [dropped(what) for what in lost])

@@ -17,7 +17,9 @@ from weed_core.mission.formats._common import (
     MAX_KMZ_MEMBERS,
     MAX_KMZ_RATIO,
     MAX_KMZ_UNCOMPRESSED_BYTES,
+    Change,
     ExportResult,
+    ImportOptions,
     check_size,
 )
 from weed_core.mission.model import Mission
@@ -82,10 +84,15 @@ def _kml_bytes(data: bytes, file: str) -> bytes:
         return body
 
 
-def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+def read(
+    data: bytes,
+    file: str,
+    notes: list[Change] | None = None,
+    options: ImportOptions | None = None,
+) -> Mission:
     """Read a KMZ archive."""
     check_size(data, file)
-    return kml.read(_kml_bytes(data, file), f"{file}!doc.kml", notes)
+    return kml.read(_kml_bytes(data, file), f"{file}!doc.kml", notes, options)
 
 
 def write(mission: Mission) -> ExportResult:

@@ -12,7 +12,9 @@ from typing import Any
 
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import (
+    Change,
     ExportResult,
+    ImportOptions,
     dump_json,
     list_member,
     parse_json,
@@ -148,7 +150,12 @@ def migrate(doc: dict[str, Any], file: str) -> dict[str, Any]:
     return doc
 
 
-def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+def read(
+    data: bytes,
+    file: str,
+    notes: list[Change] | None = None,
+    options: ImportOptions | None = None,
+) -> Mission:
     """Read a native mission (any known version); nothing is ever ignored, so no notes."""
     doc = parse_json(data, file)
     if not isinstance(doc, dict):

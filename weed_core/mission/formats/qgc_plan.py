@@ -7,25 +7,41 @@ them, inclusion polygons and circles become the geofence (a circle as a 36-gon),
 no-go areas, rally points the mission's rally points. Writing produces a rover plan QGC loads
 (ArduPilot, MAV_TYPE_GROUND_ROVER) with the primary route, the geofence, no-go areas and
 polygon obstacles as exclusion polygons, and the rally points.
+
+QGC writes ``cruiseSpeed`` 15 and ``hoverSpeed`` 5 (air-vehicle numbers) into every plan. They
+are defaults for QGC's time estimate, not commands: ``cruiseSpeed`` becomes the route's speed
+when no DO_CHANGE_SPEED comes first, clamped to the robot's maximum with a note; ``hoverSpeed``
+is for multirotors and noted as unused. Older item layouts load too: four ``params`` plus a
+``coordinate``, and the oldest ``param1``..``param4`` keys (``type: "missionItem"``); a
+``plannedHomePosition`` written as an item with a ``coordinate``. Problems the model finds
+after reading are named by their place in the plan (``mission.items[3]``), not the model's.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 from weed_core.geo import destination
-from weed_core.mission.errors import MissionError
+from weed_core.mission.errors import MissionError, Problem
 from weed_core.mission.formats._common import (
+    Change,
     ExportResult,
+    ImportOptions,
+    changed,
     check_latlon,
+    dropped,
     dump_json,
+    interpreted,
     list_member,
     parse_json,
     validate_mission,
 )
 from weed_core.mission.formats._mavlink import (
     MavItem,
+    clamp_speed,
     items_to_route,
+    profile_of,
     route_speed_mps,
     route_to_items,
 )
@@ -52,7 +68,11 @@ def _simple_item(raw: Any, file: str, label: str) -> MavItem:
         raise MissionError.single(file, label, "frame", "must be an integer MAV_FRAME")
     params = raw.get("params")
     coordinate = raw.get("coordinate")
+    if params is None and all(f"param{n}" in raw for n in range(1, 5)):
+        params = [raw[f"param{n}"] for n in range(1, 5)]  # oldest layout: param1..param4 keys
     if isinstance(params, list) and len(params) == 4 and isinstance(coordinate, list):
+        if len(coordinate) != 3:
+            raise MissionError.single(file, label, "coordinate", "must be [lat, lon, alt]")
         params = [*params, *coordinate]  # legacy layout: 4 params plus [lat, lon, alt]
     if not isinstance(params, list) or len(params) != 7:
         raise MissionError.single(file, label, "params", "must hold exactly 7 entries")
@@ -61,7 +81,9 @@ def _simple_item(raw: Any, file: str, label: str) -> MavItem:
     return MavItem(label, command, frame, tuple(None if p is None else float(p) for p in params))
 
 
-def _complex_items(raw: dict[str, Any], file: str, label: str, notes: list[str]) -> list[MavItem]:
+def _complex_items(
+    raw: dict[str, Any], file: str, label: str, notes: list[Change]
+) -> list[MavItem]:
     kind = raw.get("complexItemType")
     if kind not in _EXPANDABLE:
         raise MissionError.single(
@@ -74,7 +96,7 @@ def _complex_items(raw: dict[str, Any], file: str, label: str, notes: list[str])
     generated = transect.get("Items") if isinstance(transect, dict) else None
     if isinstance(generated, list) and generated:
         items = [_simple_item(g, file, f"{label} Items[{i}]") for i, g in enumerate(generated)]
-        notes.append(f"{label}: {kind} expanded to its {len(items)} generated items")
+        notes.append(changed(label, f"{kind} expanded to its {len(items)} generated items"))
         return items
     visual = transect.get("VisualTransectPoints") if isinstance(transect, dict) else None
     if isinstance(visual, list) and visual:
@@ -88,7 +110,7 @@ def _complex_items(raw: dict[str, Any], file: str, label: str, notes: list[str])
                 )
             params = (0.0, 0.0, 0.0, None, float(point[0]), float(point[1]), 0.0)
             out.append(MavItem(f"{label} VisualTransectPoints[{i}]", 16, 3, params))
-        notes.append(f"{label}: {kind} expanded to its {len(out)} transect points")
+        notes.append(changed(label, f"{kind} expanded to its {len(out)} transect points"))
         return out
     raise MissionError.single(
         file,
@@ -119,40 +141,101 @@ def _circle(center: dict[str, float], radius_m: float) -> list[dict[str, float]]
     return points
 
 
-def _fences(
-    fence: Any, file: str, notes: list[str]
-) -> tuple[list[list[dict[str, float]]], list[list[dict[str, float]]]]:
-    """Return (inclusion areas, exclusion areas) as point lists."""
-    inclusion: list[list[dict[str, float]]] = []
-    exclusion: list[list[dict[str, float]]] = []
+_Areas = list[tuple[str, list[dict[str, float]]]]
+
+
+def _fences(fence: Any, file: str, notes: list[Change]) -> tuple[_Areas, _Areas]:
+    """Return (inclusion areas, exclusion areas), each as (label in the file, points)."""
+    inclusion: _Areas = []
+    exclusion: _Areas = []
     if not isinstance(fence, dict):
         return inclusion, exclusion
     if fence.get("version", 2) != 2:
-        notes.append("geoFence: version other than 2 ignored (as QGC does)")
+        notes.append(
+            dropped("a fence of a version other than 2 is ignored (as QGC does)", "geoFence")
+        )
         return inclusion, exclusion
     for i, poly in enumerate(list_member(fence, "polygons", file, "geoFence")):
         label = f"geoFence.polygons[{i}]"
         if not isinstance(poly, dict):
             raise MissionError.single(file, label, "", "expected an object")
-        points = _latlon_list(poly.get("polygon"), file, f"{label} polygon")
-        (inclusion if poly.get("inclusion", True) else exclusion).append(points)
+        points = _latlon_list(poly.get("polygon"), file, f"{label}.polygon")
+        (inclusion if poly.get("inclusion", True) else exclusion).append((label, points))
     for i, circle in enumerate(list_member(fence, "circles", file, "geoFence")):
         label = f"geoFence.circles[{i}]"
         body = circle.get("circle") if isinstance(circle, dict) else None
         if not isinstance(body, dict):
             raise MissionError.single(file, label, "circle", "expected {center, radius}")
-        (center,) = _latlon_list([body.get("center")], file, f"{label} circle.center")
+        (center,) = _latlon_list([body.get("center")], file, f"{label}.circle.center")
         radius: Any = body.get("radius")
         if not _is_number(radius) or not 0 < radius <= 100_000:
             raise MissionError.single(file, label, "circle.radius", "must be 0-100000 m")
         area = _circle(center, float(radius))
-        (inclusion if circle.get("inclusion", True) else exclusion).append(area)
-        notes.append(f"{label}: circle kept as a {CIRCLE_SEGMENTS}-sided polygon")
+        (inclusion if circle.get("inclusion", True) else exclusion).append((label, area))
+        notes.append(changed(label, f"circle kept as a {CIRCLE_SEGMENTS}-sided polygon"))
     return inclusion, exclusion
 
 
-def read_plan(doc: Any, file: str, notes: list[str]) -> dict[str, Any]:
-    """Build the plain-data mission of a parsed ``.plan`` document."""
+def _home(mission: dict[str, Any], file: str) -> dict[str, float] | None:
+    """Read ``plannedHomePosition``: [lat, lon, alt], or an older item with a ``coordinate``."""
+    home = mission.get("plannedHomePosition")
+    if isinstance(home, dict):
+        home = home.get("coordinate")
+    if home is None:
+        return None
+    if not (isinstance(home, list) and len(home) >= 2 and all(map(_is_number, home[:2]))):
+        raise MissionError.single(
+            file, "mission", "plannedHomePosition", "expected [latitude, longitude, altitude]"
+        )
+    check_latlon(float(home[0]), float(home[1]), file, "mission", "plannedHomePosition")
+    return {"lat": float(home[0]), "lon": float(home[1])}
+
+
+def _plan_speeds(mission: dict[str, Any], route: dict[str, Any], notes: list[Change]) -> None:
+    """Take ``cruiseSpeed`` as the route's default speed; note what ``hoverSpeed`` is."""
+    cruise: Any = mission.get("cruiseSpeed")
+    where = "mission.cruiseSpeed"
+    if cruise is not None and (not _is_number(cruise) or cruise <= 0):
+        notes.append(dropped(f"{str(cruise)[:30]!r} is not a positive speed; ignored", where))
+    elif cruise is not None and "speed" in route:
+        notes.append(
+            dropped("not used: a DO_CHANGE_SPEED before the first waypoint sets it", where)
+        )
+    elif cruise is not None:
+        speed = clamp_speed(float(cruise), where, notes)
+        route["speed"] = profile_of(speed)
+        if speed == cruise:
+            notes.append(interpreted(where, f"{cruise:g} m/s taken as the route's speed"))
+    if mission.get("hoverSpeed") is not None:
+        notes.append(
+            dropped("a multirotor's speed; a ground robot does not use it", "mission.hoverSpeed")
+        )
+
+
+def _vehicle_notes(mission: dict[str, Any], notes: list[Change]) -> None:
+    firmware, vehicle = mission.get("firmwareType"), mission.get("vehicleType")
+    if vehicle is not None and vehicle != VEHICLE_GROUND_ROVER:
+        notes.append(
+            interpreted(
+                "mission.vehicleType",
+                f"vehicle type {vehicle!r} is not a ground rover (10); read as a ground route",
+            )
+        )
+    if firmware is not None and firmware != FIRMWARE_ARDUPILOT:
+        notes.append(
+            changed("mission.firmwareType", f"{firmware!r} is written back as 3 (ArduPilot)")
+        )
+
+
+def read_plan(
+    doc: Any, file: str, notes: list[Change], sources: dict[str, str] | None = None
+) -> dict[str, Any]:
+    """Build the plain-data mission of a parsed ``.plan`` document.
+
+    ``sources``, when given, maps model items (``waypoints[3]``, ``geofence``, ``nogo[0]``)
+    to their place in the plan, for naming later problems.
+    """
+    sources = sources if sources is not None else {}
     if not isinstance(doc, dict) or doc.get("fileType") != "Plan":
         raise MissionError.single(file, "document", "fileType", 'a QGC plan has fileType "Plan"')
     mission = doc.get("mission")
@@ -170,39 +253,103 @@ def read_plan(doc: Any, file: str, notes: list[str]) -> dict[str, Any]:
             items.extend(_complex_items(raw, file, label, notes))
         else:
             items.append(_simple_item(raw, file, label))
-    route = items_to_route(items, file, notes)
-    cruise: Any = mission.get("cruiseSpeed")
-    if "speed" not in route and _is_number(cruise) and cruise > 0:
-        route["speed"] = cruise
-    home = mission.get("plannedHomePosition")
-    if isinstance(home, list) and len(home) >= 2 and all(map(_is_number, home[:2])):
-        origin = {"lat": float(home[0]), "lon": float(home[1])}
-    else:
+    origins: list[MavItem] = []
+    route = items_to_route(items, file, notes, sources=origins)
+    for k, item in enumerate(origins):
+        sources[f"waypoints[{k}]"] = item.label
+    _plan_speeds(mission, route, notes)
+    _vehicle_notes(mission, notes)
+    origin = _home(mission, file)
+    if origin is None:
         origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
+        notes.append(
+            interpreted("mission.plannedHomePosition", "missing: the first waypoint is home")
+        )
     inclusion, exclusion = _fences(doc.get("geoFence"), file, notes)
     out: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "origin": origin,
         "routes": [route],
-        "nogo": [{"id": f"fence-exclusion-{i}", "points": pts} for i, pts in enumerate(exclusion)],
+        "nogo": [
+            {"id": f"fence-exclusion-{i}", "points": pts} for i, (_, pts) in enumerate(exclusion)
+        ],
     }
+    for i, (label, _) in enumerate(exclusion):
+        sources[f"nogo[{i}]"] = label
     if inclusion:
-        out["geofence"] = {"points": inclusion[0]}
-        if len(inclusion) > 1:
-            notes.append(
-                f"geoFence: {len(inclusion) - 1} further inclusion area(s) ignored (one geofence)"
-            )
+        sources["geofence"] = inclusion[0][0]
+        out["geofence"] = {"points": inclusion[0][1]}
+        for label, _ in inclusion[1:]:
+            notes.append(dropped("a further inclusion area (the mission has one geofence)", label))
     rally = doc.get("rallyPoints")
     if isinstance(rally, dict) and rally.get("version", 2) == 2:
         out["rally_points"] = _latlon_list(rally.get("points") or [], file, "rallyPoints.points")
+    elif isinstance(rally, dict):
+        notes.append(dropped("rally points of a version other than 2 (as QGC does)", "rallyPoints"))
+    if _has_altitude(mission, doc):
+        notes.append(
+            dropped("altitudes (home, items, rally points): the robot drives on the ground")
+        )
     return out
 
 
-def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+def _has_altitude(mission: dict[str, Any], doc: dict[str, Any]) -> bool:
+    home = mission.get("plannedHomePosition")
+    if isinstance(home, list) and len(home) >= 3 and _is_number(home[2]) and home[2] != 0:
+        return True
+    rally = doc.get("rallyPoints")
+    points = rally.get("points") if isinstance(rally, dict) else None
+    return isinstance(points, list) and any(
+        isinstance(p, list) and len(p) >= 3 and _is_number(p[2]) and p[2] != 0 for p in points
+    )
+
+
+_MODEL_ITEM = re.compile(r"^routes\[0\](?: '[^']*')? waypoints\[(?P<k>\d+)\]")
+_MODEL_AREA = re.compile(r"^(?P<key>nogo\[\d+\]|geofence)")
+_PARAM_OF_FIELD = {
+    "pause_s": "params[0] (hold time)",
+    "speed_mps": "DO_CHANGE_SPEED params[1]",
+    "lat": "params[4] (latitude)",
+    "lon": "params[5] (longitude)",
+}
+
+
+def _relabel(problem: Problem, sources: dict[str, str]) -> Problem:
+    """Name a problem the model found by its place in the plan, in QGC's words."""
+    match = _MODEL_ITEM.match(problem.item)
+    if match and f"waypoints[{match['k']}]" in sources:
+        field = _PARAM_OF_FIELD.get(problem.field, problem.field)
+        return Problem(problem.file, sources[f"waypoints[{match['k']}]"], field, problem.message)
+    area = _MODEL_AREA.match(problem.item)
+    if area and area["key"] in sources:
+        return Problem(problem.file, sources[area["key"]], "polygon", problem.message)
+    if problem.item.startswith("rally_points"):
+        return Problem(
+            problem.file,
+            problem.item.replace("rally_points", "rallyPoints.points"),
+            "",
+            problem.message,
+        )
+    if problem.item == "routes[0] 'primary'" and problem.field == "speed":
+        return Problem(problem.file, "mission", "cruiseSpeed", problem.message)
+    return problem
+
+
+def read(
+    data: bytes,
+    file: str,
+    notes: list[Change] | None = None,
+    options: ImportOptions | None = None,
+) -> Mission:
     """Read a QGroundControl plan."""
     doc = parse_json(data, file)
-    return validate_mission(read_plan(doc, file, notes if notes is not None else []), file)
+    sources: dict[str, str] = {}
+    plain = read_plan(doc, file, notes if notes is not None else [], sources)
+    try:
+        return validate_mission(plain, file)
+    except MissionError as exc:
+        raise MissionError([_relabel(p, sources) for p in exc.problems]) from exc
 
 
 def _simple_json(item: MavItem, seq: int) -> dict[str, Any]:
@@ -232,8 +379,8 @@ def _polygon(points: tuple[LatLon, ...], inclusion: bool) -> dict[str, Any]:
 
 def write(mission: Mission) -> ExportResult:
     """Write a rover plan of the primary route, fences and rally points."""
-    dropped: list[str] = []
-    items = route_to_items(mission, dropped)
+    lost: list[Change] = []
+    items = route_to_items(mission, lost)
     polygons = []
     if mission.geofence is not None:
         polygons.append(_polygon(mission.geofence.points, True))
@@ -241,14 +388,24 @@ def write(mission: Mission) -> ExportResult:
     solid = [ob for ob in mission.obstacles if ob.shape == "polygon"]
     polygons += [_polygon(ob.points, False) for ob in solid]
     if solid:
-        dropped.append(
-            f"{len(solid)} obstacle(s) written as exclusion fences (read back as no-go areas)"
+        lost.append(
+            changed(
+                "geoFence.polygons",
+                f"{len(solid)} obstacle(s) written as exclusion fences (read back as no-go areas)",
+            )
         )
     lines = len(mission.obstacles) - len(solid)
     if lines:
-        dropped.append(f"{lines} line obstacle(s) (a fence polygon needs an area)")
+        lost.append(dropped(f"{lines} line obstacle(s) (a fence polygon needs an area)"))
     if any(a.name for a in mission.nogo):
-        dropped.append("no-go area names and ids")
+        lost.append(dropped("no-go area names and ids"))
+    lost.append(
+        changed(
+            "mission",
+            "written for an ArduPilot ground rover (firmwareType 3, vehicleType 10), "
+            "altitudes 0 relative to home",
+        )
+    )
     doc = {
         "fileType": "Plan",
         "geoFence": {"circles": [], "polygons": polygons, "version": 2},
@@ -266,4 +423,4 @@ def write(mission: Mission) -> ExportResult:
         "rallyPoints": {"points": [[p.lat, p.lon, 0] for p in mission.rally_points], "version": 2},
         "version": 1,
     }
-    return ExportResult(dump_json(doc), MEDIA_TYPE, ".plan", dropped)
+    return ExportResult(dump_json(doc), MEDIA_TYPE, ".plan", lost)

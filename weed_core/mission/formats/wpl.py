@@ -1,4 +1,7 @@
-"""QGC WPL 110 ``.waypoints`` text files: one tab-separated row of 12 fields per item.
+"""QGC WPL 110 ``.waypoints`` text files: one row of 12 fields per item.
+
+QGC writes the fields tab-separated; some ArduPilot test missions separate them with spaces,
+and pymavlink splits on any whitespace, so reading does too. Writing uses tabs.
 
 Row 0 is home (the mission origin). The rows after it are the primary route as MAVLink items
 (see :mod:`weed_core.mission.formats._mavlink`). The format has no fence, rally or world data.
@@ -12,9 +15,12 @@ from typing import Any
 
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import (
+    Change,
     ExportResult,
+    ImportOptions,
     check_size,
     decode_text,
+    dropped,
     validate_mission,
 )
 from weed_core.mission.formats._mavlink import FRAME_GLOBAL, MavItem, items_to_route, route_to_items
@@ -43,11 +49,11 @@ def _parse_rows(text: str, file: str) -> tuple[int, list[tuple[str, list[float]]
     for n, line in enumerate(lines[1:], start=2):
         if not line.strip():
             continue
-        fields = line.rstrip("\r\n").split("\t")
+        fields = line.split()  # tabs or spaces, as pymavlink reads them
         label = f"line {n}"
         if len(fields) != FIELDS:
             raise MissionError.single(
-                file, label, "", f"has {len(fields)} tab-separated fields, expected {FIELDS}"
+                file, label, "", f"has {len(fields)} fields, expected {FIELDS}"
             )
         names = ("index", "current", "frame", "command", "param1", "param2", "param3", "param4")
         values = [_number(f, file, label, name) for f, name in zip(fields[:8], names, strict=True)]
@@ -61,7 +67,12 @@ def _parse_rows(text: str, file: str) -> tuple[int, list[tuple[str, list[float]]
     return int(header[2]), rows
 
 
-def read(data: bytes, file: str, notes: list[str] | None = None) -> Mission:
+def read(
+    data: bytes,
+    file: str,
+    notes: list[Change] | None = None,
+    options: ImportOptions | None = None,
+) -> Mission:
     """Read a WPL 110 (or 120) waypoint file."""
     check_size(data, file)
     notes = notes if notes is not None else []
@@ -89,10 +100,10 @@ def _field(value: float | None) -> str:
 
 def write(mission: Mission) -> ExportResult:
     """Write the primary route as WPL 110 with the origin as home row."""
-    dropped: list[str] = []
-    items = route_to_items(mission, dropped)
+    lost: list[Change] = []
+    items = route_to_items(mission, lost)
     if mission.geofence or mission.nogo or mission.obstacles or mission.rally_points:
-        dropped.append("geofence, no-go areas, obstacles and rally points (WPL has none)")
+        lost.append(dropped("geofence, no-go areas, obstacles and rally points (WPL has none)"))
     home = (0.0, 0.0, 0.0, 0.0, mission.origin.lat, mission.origin.lon, 0.0)
     rows = [MavItem("home", 16, FRAME_GLOBAL, home), *items]
     lines = ["QGC WPL 110"]
@@ -101,4 +112,4 @@ def write(mission: Mission) -> ExportResult:
         fields += [_field(p) for p in item.params]
         fields.append("1")
         lines.append("\t".join(fields))
-    return ExportResult(("\n".join(lines) + "\n").encode(), MEDIA_TYPE, ".waypoints", dropped)
+    return ExportResult(("\n".join(lines) + "\n").encode(), MEDIA_TYPE, ".waypoints", lost)
