@@ -135,6 +135,8 @@ def _explode(where: str, feature: Any, notes: list[Change]) -> list[tuple[str, d
     raw_props = feature.get("properties")
     props: dict[str, Any] = raw_props if isinstance(raw_props, dict) else {}
     fid = feature.get("id", props.get("id"))
+    # A bare geometry's members are named from the document; a feature's under its geometry.
+    prefix = "" if where == "geometry" else f"{where}.geometry."
 
     def part(k: int, geom: Any, label: str) -> dict[str, Any]:
         single = dict(props)
@@ -149,16 +151,14 @@ def _explode(where: str, feature: Any, notes: list[Change]) -> list[tuple[str, d
             return []
         out = []
         for k, geom in enumerate(members):
-            label = f"{where}.geometry.geometries[{k}]"
+            label = f"{prefix}geometries[{k}]"
             out += _explode(label, part(k, geom, label), notes)
         return out
     parts = geometry.get("coordinates")
     if gtype in _SINGLE and isinstance(parts, list):
+        labels = [f"{prefix}coordinates[{k}]" for k in range(len(parts))]
         return [
-            (
-                f"{where} part {k}",
-                part(k, {"type": _SINGLE[str(gtype)], "coordinates": c}, f"{where} part {k}"),
-            )
+            (labels[k], part(k, {"type": _SINGLE[str(gtype)], "coordinates": c}, labels[k]))
             for k, c in enumerate(parts)
         ]
     return [(feature.get("_where", where), feature)]
