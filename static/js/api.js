@@ -105,10 +105,11 @@ export const api = {
     }
     return payload;
   },
-  async importMission(file) {
+  async importMission(file, { polygons = "obstacle" } = {}) {
     const form = new FormData();
     form.append("file", file, file.name);
-    const response = await request("POST", "/api/missions/import", { body: form });
+    const query = polygons === "nogo" ? "?polygons=nogo" : "";
+    const response = await request("POST", `/api/missions/import${query}`, { body: form });
     return { ...(await response.json()), etag: response.headers.get("etag") };
   },
   async exportMission(id, format) {

@@ -15,6 +15,15 @@ export const EXPORT_FORMATS = [
 ];
 const IMPORT_ACCEPT = ".json,.geojson,.plan,.waypoints,.txt,.gpx,.kml,.kmz";
 
+/** The import or export change list, one line each: where in the file, what kind, what. */
+export function changeList(changes) {
+  return h(
+    "ul",
+    { class: "change-list" },
+    changes.map((c) => h("li", { dataset: { kind: c.kind } }, c.where ? h("code", {}, c.where) : null, c.where ? " " : null, h("em", {}, c.kind), `: ${c.message}`)),
+  );
+}
+
 export class FilesPanel {
   constructor(container, app) {
     this.app = app;
@@ -23,6 +32,7 @@ export class FilesPanel {
     this.listEl = h("div", { class: "mission-list", id: "mission-list" });
     this.revisionsEl = h("div", { class: "revisions", id: "revisions" });
     this.fileInput = h("input", { type: "file", accept: IMPORT_ACCEPT, id: "import-file", onchange: (e) => this.importFiles(e.target.files) });
+    this.polygonSelect = h("select", { id: "import-polygons", title: "what a GeoJSON or KML polygon without a weed role becomes" }, h("option", { value: "obstacle" }, "known obstacles"), h("option", { value: "nogo" }, "no-go areas"));
     this.formatSelect = h("select", { id: "export-format", title: "file format" }, EXPORT_FORMATS.map(([v, label]) => h("option", { value: v }, label)));
     const drop = h(
       "label",
@@ -43,7 +53,7 @@ export class FilesPanel {
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Missions on the server"), h("div", { class: "row" }, h("button", { onclick: () => this.refresh(), title: "reload the list" }, "↻ Refresh"), h("button", { onclick: () => app.session.confirmDiscard() && app.newMission() }, "+ New mission")), this.listEl, this.revisionsEl),
-      h("section", {}, h("h2", {}, "Upload"), drop, this.importBox),
+      h("section", {}, h("h2", {}, "Upload"), drop, h("label", { class: "row hint" }, "Polygons without a weed role become ", this.polygonSelect), this.importBox),
       h("section", {}, h("h2", {}, "Download"), h("div", { class: "row" }, this.formatSelect, h("button", { id: "btn-export", onclick: () => this.exportCurrent() }, "⬇ Download")), this.exportNote),
     );
   }
@@ -130,10 +140,18 @@ export class FilesPanel {
     if (!file) return;
     setChildren(this.importBox, h("p", { class: "hint" }, `Reading ${file.name}…`));
     try {
-      const record = await api.importMission(file);
+      const record = await api.importMission(file, { polygons: this.polygonSelect.value });
       const full = record.etag && record.mission ? record : await api.getMission(record.id);
       this.app.session.adopt(full);
-      setChildren(this.importBox, h("p", { class: "ok" }, `✓ Imported ${file.name} as "${full.mission.name}" (revision ${full.revision}).`));
+      const changes = record.changes || [];
+      const done = h("p", { class: "ok" }, `✓ Imported ${file.name} as "${full.mission.name}" (revision ${full.revision}).`);
+      setChildren(
+        this.importBox,
+        done,
+        changes.length
+          ? h("div", { class: "warn-box", id: "import-changes" }, h("strong", {}, `${file.name}: what the import changed, dropped or interpreted:`), changeList(changes))
+          : h("p", { class: "ok" }, "Nothing changed or dropped."),
+      );
       toast(`Imported ${file.name}`, "ok");
       this.refresh();
     } catch (err) {

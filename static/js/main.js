@@ -12,6 +12,7 @@ import { MetricGrid } from "./grid.js";
 import { MissionHistory } from "./history.js";
 import { installKeyboard } from "./keyboard.js";
 import { Legend } from "./legend.js";
+import { PoiLayer, poiToScanStop } from "./pois.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
@@ -47,6 +48,9 @@ class App {
       onShapeEdit: (group, id, points) =>
         this.apply((m) => (group === "geofence" ? E.setGeofence(m, points) : E.patchItem(m, group, id, { points })), "reshape"),
       onTargetMove: (id, lat, lon) => this.apply((m) => E.patchItem(m, "world.targets", id, { lat, lon }), "move target"),
+    });
+    this.pois = new PoiLayer(this.map, {
+      onMakeStop: (id) => this.apply((m) => poiToScanStop(m, id, this.ui.active), "make a scan stop"),
     });
     this.tools = new Tools($("toolbar"), $("mode-hint"), {
       map: this.map,
@@ -232,6 +236,7 @@ class App {
     if (!previous || previous.origin !== mission.origin) this.grid.setOrigin(mission.origin);
     this.routes.update(mission, this.ui.active, this.ui.selected);
     this.features.update(mission);
+    this.pois.update(mission);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
     this._renderWpHeader();
     this._scheduleForm();

@@ -116,3 +116,33 @@ def test_broken_files_are_refused_naming_the_file(
     assert name in detail["message"]
     assert detail["problems"] and all(p["file"] == name for p in detail["problems"])
     assert "root:" not in r.text
+
+
+FOREIGN = DATA / "foreign"
+
+
+def test_import_returns_the_change_list_naming_plan_fields(client: httpx.Client) -> None:
+    name = "qgc-rover-default-speeds.plan"
+    r = client.post("/api/missions/import", files={"file": (name, (FOREIGN / name).read_bytes())})
+    assert r.status_code == 201, r.text
+    body = r.json()
+    by_where = {c["where"]: c for c in body["changes"]}
+    assert by_where["mission.cruiseSpeed"]["kind"] == "changed"
+    assert "clamped to 2 m/s" in by_where["mission.cruiseSpeed"]["message"]
+    assert by_where["mission.items[1].params[1]"]["kind"] == "changed"
+    assert len(body["notes"]) == len(body["changes"])
+    assert body["notes"][0] == "{where}: {kind}: {message}".format(**body["changes"][0])
+    assert body["mission"]["routes"][0]["speed"] == "maximum"
+
+
+def test_import_polygons_option_and_points_of_interest(client: httpx.Client) -> None:
+    name = "multi-collection.geojson"
+    data = (FOREIGN / name).read_bytes()
+    r = client.post("/api/missions/import?polygons=nogo", files={"file": (name, data)})
+    assert r.status_code == 201, r.text
+    mission = r.json()["mission"]
+    assert [a["id"] for a in mission["nogo"]] == ["7-1", "7-2"] and mission["obstacles"] == []
+    (poi,) = mission["points_of_interest"]
+    assert (poi["lat"], poi["lon"], poi["properties"]) == (51.294, -2.03, {"amenity": "bench"})
+    bad = client.post("/api/missions/import?polygons=lake", files={"file": (name, data)})
+    assert bad.status_code in (400, 422) and "polygons" in bad.text
