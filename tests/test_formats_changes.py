@@ -143,3 +143,24 @@ def test_simplekml_point_only_placemarks_become_a_route_in_order() -> None:
     assert [(w.lat, w.lon, w.name) for w in mission.primary.waypoints] == [
         (51.18 + k * 0.001, -2.03, f"p{k}") for k in range(3)
     ]
+
+
+def test_a_union_field_gets_one_message_without_validation_internals() -> None:
+    doc = {
+        "origin": {"lat": 51.18, "lon": -2.03},
+        "routes": [{"id": "a", "speed": 15, "waypoints": [{"lat": 51.18, "lon": -2.03}]}],
+    }
+    with pytest.raises(Exception) as info:
+        read_mission(json.dumps(doc).encode(), "fast.mission.json")
+    assert str(info.value) == (
+        "fast.mission.json: routes[0] 'a': speed: Input should be 'conservative' or 'maximum'; "
+        "or should be less than or equal to 10 (got 15)"
+    )
+
+
+def test_exports_other_than_geojson_say_foreign_properties_are_dropped() -> None:
+    mission = read_mission((FOREIGN / "feature-numeric-id.geojson").read_bytes(), "f.geojson")
+    assert any(
+        "properties kept from imported" in str(d) for d in write_mission(mission, "gpx").dropped
+    )
+    assert write_mission(mission, "geojson").dropped == []

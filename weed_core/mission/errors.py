@@ -20,6 +20,11 @@ from pydantic import ValidationError
 # split back into item and field so they read like any other problem.
 _LOCATED = re.compile(r"^(?P<group>[A-Za-z_.]+)\[(?P<index>\d+)\]\.(?P<field>\w+): (?P<text>.*)$")
 _MAX_INPUT_REPR = 60
+# Location segments pydantic adds for the members of a union ("literal['a','b']",
+# "constrained-float", "function-after[...]"): not fields of the input, never shown.
+_UNION_MEMBER = re.compile(
+    r"^(literal\[.*\]|constrained-\w+|function-\w+\[.*\]|int|float|str|bool)$"
+)
 
 
 @dataclass(frozen=True)
@@ -76,6 +81,8 @@ def _split_location(loc: Sequence[int | str], data: Any) -> tuple[str, str]:
             current = current[segment]
         elif isinstance(current, dict) and isinstance(segment, str) and "mode" in current:
             continue  # a discriminated union's tag, not a field of the input
+        elif isinstance(segment, str) and _UNION_MEMBER.match(segment):
+            continue  # one member of a plain union: the field is the one before it
         else:
             pending.append(str(segment))
             current = None
@@ -128,11 +135,33 @@ def problems_from_validation(error: ValidationError, file: str, data: Any) -> li
             item = f"{group}[{index}]{_label(element)}"
             field, message = located["field"], located["text"]
         problems.append(Problem(file, item, field, message))
+    problems = _merge_alternatives(problems)
     if not problems:  # every error was a cascade: keep one so nothing is silently accepted
         detail = error.errors()[0]
         item, field = _split_location(tuple(detail.get("loc", ())), data)
         problems.append(Problem(file, item, field, _message(detail)))
     return problems
+
+
+_GOT = re.compile(r" \(got .*\)$")
+
+
+def _merge_alternatives(problems: list[Problem]) -> list[Problem]:
+    """Join the problems a union gives for one field into one: "should be A; or should be B"."""
+    merged: dict[tuple[str, str, str], list[str]] = {}
+    for p in problems:
+        merged.setdefault((p.file, p.item, p.field), []).append(p.message)
+    out = []
+    for (file, item, field), messages in merged.items():
+        if len(messages) == 1:
+            out.append(Problem(file, item, field, messages[0]))
+            continue
+        got = _GOT.search(messages[-1])
+        bare = [_GOT.sub("", m) for m in messages]
+        rest = [m.replace("Input should be", "should be", 1) for m in bare[1:]]
+        text = "; or ".join([bare[0], *rest]) + (got.group(0) if got else "")
+        out.append(Problem(file, item, field, text))
+    return out
 
 
 def _walk(data: Any, keys: Iterable[str], index: int) -> Any:

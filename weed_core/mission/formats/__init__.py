@@ -25,6 +25,7 @@ from weed_core.mission.formats._common import (
     ExportResult,
     ImportOptions,
     check_size,
+    dropped,
 )
 from weed_core.mission.model import Mission
 
@@ -241,4 +242,23 @@ def write_mission(mission: Mission, fmt: str) -> ExportResult:
         chosen = format_for_filename(fmt if "." in fmt else f".{fmt}")
     if chosen is None:
         raise ValueError(f"unknown format {fmt!r}; known: {', '.join(FORMATS)}")
-    return chosen.write(mission)
+    result = chosen.write(mission)
+    if chosen.name not in ("json", "geojson") and _has_foreign_properties(mission):
+        note = dropped("properties kept from imported files (only GeoJSON and JSON hold them)")
+        result.dropped.append(note)
+    return result
+
+
+def _has_foreign_properties(mission: Mission) -> bool:
+    """Tell whether any item carries properties another tool wrote."""
+    groups = (
+        mission.routes,
+        mission.obstacles,
+        mission.nogo,
+        mission.points_of_interest,
+        mission.world.obstacles,
+        mission.world.hazards,
+        mission.world.targets,
+    )
+    fence = mission.geofence is not None and bool(mission.geofence.properties)
+    return fence or any(item.properties for group in groups for item in group)

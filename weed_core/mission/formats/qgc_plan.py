@@ -22,7 +22,6 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from weed_core.geo import destination
 from weed_core.mission.errors import MissionError, Problem
 from weed_core.mission.formats._common import (
     Change,
@@ -33,7 +32,6 @@ from weed_core.mission.formats._common import (
     dropped,
     dump_json,
     interpreted,
-    list_member,
     parse_json,
     validate_mission,
 )
@@ -45,135 +43,18 @@ from weed_core.mission.formats._mavlink import (
     route_speed_mps,
     route_to_items,
 )
+from weed_core.mission.formats._qgc_items import (
+    complex_items,
+    fences,
+    is_number,
+    latlon_list,
+    simple_item,
+)
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
 
 MEDIA_TYPE = "application/vnd.qgroundcontrol.plan+json"
 FIRMWARE_ARDUPILOT = 3
 VEHICLE_GROUND_ROVER = 10
-CIRCLE_SEGMENTS = 36
-_EXPANDABLE = {"survey", "CorridorScan"}
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, int | float) and not isinstance(value, bool)
-
-
-def _simple_item(raw: Any, file: str, label: str) -> MavItem:
-    if not isinstance(raw, dict):
-        raise MissionError.single(file, label, "", "expected an object")
-    command, frame = raw.get("command"), raw.get("frame", 0)
-    if not isinstance(command, int) or isinstance(command, bool):
-        raise MissionError.single(file, label, "command", "must be an integer MAV_CMD")
-    if not isinstance(frame, int) or isinstance(frame, bool):
-        raise MissionError.single(file, label, "frame", "must be an integer MAV_FRAME")
-    params = raw.get("params")
-    coordinate = raw.get("coordinate")
-    if params is None and all(f"param{n}" in raw for n in range(1, 5)):
-        params = [raw[f"param{n}"] for n in range(1, 5)]  # oldest layout: param1..param4 keys
-    if isinstance(params, list) and len(params) == 4 and isinstance(coordinate, list):
-        if len(coordinate) != 3:
-            raise MissionError.single(file, label, "coordinate", "must be [lat, lon, alt]")
-        params = [*params, *coordinate]  # legacy layout: 4 params plus [lat, lon, alt]
-    if not isinstance(params, list) or len(params) != 7:
-        raise MissionError.single(file, label, "params", "must hold exactly 7 entries")
-    if not all(p is None or _is_number(p) for p in params):
-        raise MissionError.single(file, label, "params", "entries are numbers or null")
-    return MavItem(label, command, frame, tuple(None if p is None else float(p) for p in params))
-
-
-def _complex_items(
-    raw: dict[str, Any], file: str, label: str, notes: list[Change]
-) -> list[MavItem]:
-    kind = raw.get("complexItemType")
-    if kind not in _EXPANDABLE:
-        raise MissionError.single(
-            file,
-            label,
-            "complexItemType",
-            f"{kind!r} cannot be expanded to ground waypoints; replace it with waypoints in QGC",
-        )
-    transect = raw.get("TransectStyleComplexItem")
-    generated = transect.get("Items") if isinstance(transect, dict) else None
-    if isinstance(generated, list) and generated:
-        items = [_simple_item(g, file, f"{label} Items[{i}]") for i, g in enumerate(generated)]
-        notes.append(changed(label, f"{kind} expanded to its {len(items)} generated items"))
-        return items
-    visual = transect.get("VisualTransectPoints") if isinstance(transect, dict) else None
-    if isinstance(visual, list) and visual:
-        out = []
-        for i, point in enumerate(visual):
-            if not (
-                isinstance(point, list) and len(point) >= 2 and all(map(_is_number, point[:2]))
-            ):
-                raise MissionError.single(
-                    file, f"{label} VisualTransectPoints[{i}]", "", "expected [lat, lon]"
-                )
-            params = (0.0, 0.0, 0.0, None, float(point[0]), float(point[1]), 0.0)
-            out.append(MavItem(f"{label} VisualTransectPoints[{i}]", 16, 3, params))
-        notes.append(changed(label, f"{kind} expanded to its {len(out)} transect points"))
-        return out
-    raise MissionError.single(
-        file,
-        label,
-        "TransectStyleComplexItem",
-        f"the {kind} has no generated transects (Items or VisualTransectPoints); "
-        "open and save it in QGroundControl first",
-    )
-
-
-def _latlon_list(value: Any, file: str, label: str) -> list[dict[str, float]]:
-    if not isinstance(value, list):
-        raise MissionError.single(file, label, "", "expected a list of [lat, lon]")
-    out = []
-    for i, point in enumerate(value):
-        if not (isinstance(point, list) and len(point) >= 2 and all(map(_is_number, point[:2]))):
-            raise MissionError.single(file, f"{label}[{i}]", "", "expected [lat, lon]")
-        check_latlon(float(point[0]), float(point[1]), file, f"{label}[{i}]", "")
-        out.append({"lat": float(point[0]), "lon": float(point[1])})
-    return out
-
-
-def _circle(center: dict[str, float], radius_m: float) -> list[dict[str, float]]:
-    points = []
-    for k in range(CIRCLE_SEGMENTS):
-        lat, lon = destination(center["lat"], center["lon"], 360.0 * k / CIRCLE_SEGMENTS, radius_m)
-        points.append({"lat": lat, "lon": lon})
-    return points
-
-
-_Areas = list[tuple[str, list[dict[str, float]]]]
-
-
-def _fences(fence: Any, file: str, notes: list[Change]) -> tuple[_Areas, _Areas]:
-    """Return (inclusion areas, exclusion areas), each as (label in the file, points)."""
-    inclusion: _Areas = []
-    exclusion: _Areas = []
-    if not isinstance(fence, dict):
-        return inclusion, exclusion
-    if fence.get("version", 2) != 2:
-        notes.append(
-            dropped("a fence of a version other than 2 is ignored (as QGC does)", "geoFence")
-        )
-        return inclusion, exclusion
-    for i, poly in enumerate(list_member(fence, "polygons", file, "geoFence")):
-        label = f"geoFence.polygons[{i}]"
-        if not isinstance(poly, dict):
-            raise MissionError.single(file, label, "", "expected an object")
-        points = _latlon_list(poly.get("polygon"), file, f"{label}.polygon")
-        (inclusion if poly.get("inclusion", True) else exclusion).append((label, points))
-    for i, circle in enumerate(list_member(fence, "circles", file, "geoFence")):
-        label = f"geoFence.circles[{i}]"
-        body = circle.get("circle") if isinstance(circle, dict) else None
-        if not isinstance(body, dict):
-            raise MissionError.single(file, label, "circle", "expected {center, radius}")
-        (center,) = _latlon_list([body.get("center")], file, f"{label}.circle.center")
-        radius: Any = body.get("radius")
-        if not _is_number(radius) or not 0 < radius <= 100_000:
-            raise MissionError.single(file, label, "circle.radius", "must be 0-100000 m")
-        area = _circle(center, float(radius))
-        (inclusion if circle.get("inclusion", True) else exclusion).append((label, area))
-        notes.append(changed(label, f"circle kept as a {CIRCLE_SEGMENTS}-sided polygon"))
-    return inclusion, exclusion
 
 
 def _home(mission: dict[str, Any], file: str) -> dict[str, float] | None:
@@ -183,7 +64,7 @@ def _home(mission: dict[str, Any], file: str) -> dict[str, float] | None:
         home = home.get("coordinate")
     if home is None:
         return None
-    if not (isinstance(home, list) and len(home) >= 2 and all(map(_is_number, home[:2]))):
+    if not (isinstance(home, list) and len(home) >= 2 and all(map(is_number, home[:2]))):
         raise MissionError.single(
             file, "mission", "plannedHomePosition", "expected [latitude, longitude, altitude]"
         )
@@ -195,7 +76,7 @@ def _plan_speeds(mission: dict[str, Any], route: dict[str, Any], notes: list[Cha
     """Take ``cruiseSpeed`` as the route's default speed; note what ``hoverSpeed`` is."""
     cruise: Any = mission.get("cruiseSpeed")
     where = "mission.cruiseSpeed"
-    if cruise is not None and (not _is_number(cruise) or cruise <= 0):
+    if cruise is not None and (not is_number(cruise) or cruise <= 0):
         notes.append(dropped(f"{str(cruise)[:30]!r} is not a positive speed; ignored", where))
     elif cruise is not None and "speed" in route:
         notes.append(
@@ -250,9 +131,9 @@ def read_plan(
     for i, raw in enumerate(raw_items):
         label = f"mission.items[{i}]"
         if isinstance(raw, dict) and raw.get("type") == "ComplexItem":
-            items.extend(_complex_items(raw, file, label, notes))
+            items.extend(complex_items(raw, file, label, notes))
         else:
-            items.append(_simple_item(raw, file, label))
+            items.append(simple_item(raw, file, label))
     origins: list[MavItem] = []
     route = items_to_route(items, file, notes, sources=origins)
     for k, item in enumerate(origins):
@@ -265,7 +146,7 @@ def read_plan(
         notes.append(
             interpreted("mission.plannedHomePosition", "missing: the first waypoint is home")
         )
-    inclusion, exclusion = _fences(doc.get("geoFence"), file, notes)
+    inclusion, exclusion = fences(doc.get("geoFence"), file, notes)
     out: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
@@ -284,7 +165,7 @@ def read_plan(
             notes.append(dropped("a further inclusion area (the mission has one geofence)", label))
     rally = doc.get("rallyPoints")
     if isinstance(rally, dict) and rally.get("version", 2) == 2:
-        out["rally_points"] = _latlon_list(rally.get("points") or [], file, "rallyPoints.points")
+        out["rally_points"] = latlon_list(rally.get("points") or [], file, "rallyPoints.points")
     elif isinstance(rally, dict):
         notes.append(dropped("rally points of a version other than 2 (as QGC does)", "rallyPoints"))
     if _has_altitude(mission, doc):
@@ -296,12 +177,12 @@ def read_plan(
 
 def _has_altitude(mission: dict[str, Any], doc: dict[str, Any]) -> bool:
     home = mission.get("plannedHomePosition")
-    if isinstance(home, list) and len(home) >= 3 and _is_number(home[2]) and home[2] != 0:
+    if isinstance(home, list) and len(home) >= 3 and is_number(home[2]) and home[2] != 0:
         return True
     rally = doc.get("rallyPoints")
     points = rally.get("points") if isinstance(rally, dict) else None
     return isinstance(points, list) and any(
-        isinstance(p, list) and len(p) >= 3 and _is_number(p[2]) and p[2] != 0 for p in points
+        isinstance(p, list) and len(p) >= 3 and is_number(p[2]) and p[2] != 0 for p in points
     )
 
 

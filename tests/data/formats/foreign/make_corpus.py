@@ -17,6 +17,7 @@ from typing import Any
 
 import gpxpy.gpx
 import simplekml
+import simplekml.base
 from shapely.geometry import (
     GeometryCollection,
     LineString,
@@ -65,6 +66,9 @@ def gpx_far_waypoints() -> str:
 
 def kml_multigeometry() -> str:
     """A simplekml document: 10 lines in one MultiGeometry, gx:Track, gx:MultiTrack, more."""
+    # simplekml numbers elements from a process-wide counter; restart it so the file does not
+    # depend on what else made KML in this process (the staleness test runs among others).
+    simplekml.base.Kmlable._globalid = 0
     kml = simplekml.Kml(name="Survey lines")
     multi = kml.newmultigeometry(name="ten lines")
     for k in range(10):
