@@ -137,6 +137,7 @@ def run_info(args: argparse.Namespace) -> int:
                     "waypoints": len(r.waypoints),
                     "scans": sum(1 for w in r.waypoints if w.scan is not None),
                     "distance_m": e.distance_m,
+                    "from_origin_m": e.from_origin_m,
                     "time_s": e.total_time_s,
                 }
                 for i, (r, e) in enumerate(zip(mission.routes, estimate.routes, strict=True))
@@ -168,6 +169,7 @@ def run_info(args: argparse.Namespace) -> int:
             f"{est.distance_m:.0f} m, {est.total_time_s:.0f} s "
             f"(drive {est.drive_time_s:.0f}, pauses {est.pause_time_s:.0f}, "
             f"scans {est.scan_time_s:.0f})"
+            + (f"; starts {est.from_origin_m:.0f} m from home" if est.from_origin_m >= 0.5 else "")
         )
     w = mission.world
     print(
