@@ -27,7 +27,7 @@ from weed_core.mission.formats._common import (
     interpreted,
     slug_id,
 )
-from weed_core.mission.formats._scans import place_point
+from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.model import (
     FORMAT_NAME,
     FORMAT_VERSION,
@@ -314,12 +314,19 @@ def _place_points(
     """Give scans to their waypoints and place the other points; return points of interest."""
     by_id = {str(route.get("id")): route for route in routes}
     pois: list[dict[str, Any]] = []
+    placers: dict[int, PointPlacer] = {}
+
+    def placer(route: dict[str, Any]) -> PointPlacer:
+        if id(route) not in placers:
+            placers[id(route)] = PointPlacer(route, pois, notes)
+        return placers[id(route)]
+
     for where, marked, point, target in points:
         if marked == "poi":
             pois.append(point)
             continue
         if marked is None:
-            place_point(routes[0], point, marked=None, where=where, pois=pois, notes=notes)
+            placer(routes[0]).add(point, marked=None, where=where)
             continue
         scan = {k: v for k, v in point.items() if k not in ("lat", "lon", "name", "properties")}
         name = str(point.get("name", ""))
@@ -327,17 +334,12 @@ def _place_points(
         wps = route["waypoints"]
         index = target["waypoint"]
         if isinstance(index, int) and 0 <= index < len(wps):
-            wps[index]["scan"] = scan
+            wps[index]["scan"] = scan  # our own file says whose scan it is
             if name:
                 wps[index]["name"] = name
         else:
-            place_point(
-                route,
-                {"lat": point["lat"], "lon": point["lon"], "name": name, "scan": scan},
-                marked="scan",
-                where=where,
-                pois=pois,
-                notes=notes,
-                report=False,
-            )
+            stop = {"lat": point["lat"], "lon": point["lon"], "name": name, "scan": scan}
+            placer(route).add(stop, marked="scan", where=where, report=False)
+    for each in placers.values():
+        each.finish()
     return pois

@@ -15,7 +15,7 @@ from weed_core.mission.formats._common import (
     interpreted,
     slug_id,
 )
-from weed_core.mission.formats._scans import place_point
+from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.formats._xml import local
 from weed_core.mission.formats.gpx import simplify_track
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION
@@ -229,21 +229,15 @@ def read_kml(
             waypoints.append(wp)
         routes.append({"id": "primary", "waypoints": waypoints})
     else:
+        placer = PointPlacer(routes[0], pois, notes)
         for where, role, point in reader.points:
             marked: Literal["scan", "poi"] | None = (
                 "scan" if role == "scan" else "poi" if role == "poi" else None
             )
             if marked == "scan" and point["scan"] is None:
                 point["scan"] = {}
-            place_point(
-                routes[0],
-                point,
-                marked=marked,
-                where=where,
-                pois=pois,
-                notes=notes,
-                report=role is None,
-            )
+            placer.add(point, marked=marked, where=where, report=role is None)
+        placer.finish()
     first = routes[0]["waypoints"][0]
     document = next(iter(_find_all(root, "Document")), None)
     doc_name = _child(document, "name") if document is not None else None

@@ -13,32 +13,46 @@ from __future__ import annotations
 import math
 from typing import Any, Literal
 
-from weed_core.geo import LocalFrame, distance_m
+import numpy as np
+
 from weed_core.mission.formats._common import Change, interpreted
 
+_M_PER_DEG_LAT = 110_574.0  # [m] a degree of latitude (WGS84, mid-latitudes)
+_M_PER_DEG_LON = 111_320.0  # [m] a degree of longitude on the equator
 SNAP_M = 1.0  # [m] a scan this close to a waypoint belongs to it
 ATTACH_M = 10.0  # [m] an unmarked point this close to a route's path becomes a scan stop
 
 
-def _segment_distance(
-    p: tuple[float, float], a: tuple[float, float], b: tuple[float, float]
-) -> float:
-    ax, ay = a
-    bx, by = b
-    px, py = p
-    dx, dy = bx - ax, by - ay
+def _local(waypoints: list[dict[str, Any]], lat: float, lon: float) -> tuple[Any, Any]:
+    """Return the waypoints in metres (x east, y north) around (lat, lon), equirectangular."""
+    lats = np.fromiter((w["lat"] for w in waypoints), dtype=np.float64, count=len(waypoints))
+    lons = np.fromiter((w["lon"] for w in waypoints), dtype=np.float64, count=len(waypoints))
+    dlon = (lons - lon + 180.0) % 360.0 - 180.0  # across the antimeridian the short way
+    return dlon * (_M_PER_DEG_LON * math.cos(math.radians(lat))), (lats - lat) * _M_PER_DEG_LAT
+
+
+def _nearest_leg(x: Any, y: Any) -> tuple[float, int]:
+    """Return the distance from (0, 0) to the path through (x, y) and the nearest leg's index."""
+    if len(x) == 1:
+        return float(math.hypot(x[0], y[0])), 0
+    ax, ay, dx, dy = x[:-1], y[:-1], np.diff(x), np.diff(y)
     length2 = dx * dx + dy * dy
-    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((px - ax) * dx + (py - ay) * dy) / length2))
-    return math.hypot(px - (ax + t * dx), py - (ay + t * dy))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(length2 > 0, -(ax * dx + ay * dy) / length2, 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    d = np.hypot(ax + t * dx, ay + t * dy)
+    leg = int(np.argmin(d))
+    return float(d[leg]), leg
 
 
 def distance_to_route_m(waypoints: list[dict[str, Any]], lat: float, lon: float) -> float:
-    """Return the distance from (lat, lon) to the path through ``waypoints``, metres."""
-    frame = LocalFrame(lat, lon)  # centred on the point: accurate where it matters
-    xy = [frame.to_local(w["lat"], w["lon"]) for w in waypoints]
-    if len(xy) == 1:
-        return math.hypot(*xy[0])
-    return min(_segment_distance((0.0, 0.0), xy[i], xy[i + 1]) for i in range(len(xy) - 1))
+    """Return the distance from (lat, lon) to the path through ``waypoints``, metres.
+
+    An equirectangular view centred on the point: exact enough where the decision is made
+    (within tens of metres), a fair figure for far points, and vectorised, so a file with
+    thousands of points along a long track is placed quickly (``bench/bench_formats_points.py``).
+    """
+    return _nearest_leg(*_local(waypoints, lat, lon))[0]
 
 
 def attach_scan(
@@ -52,81 +66,138 @@ def attach_scan(
     """Give the scan to the waypoint at (lat, lon), or insert a scanning waypoint there.
 
     ``waypoints`` are plain dicts with ``lat`` and ``lon`` (the shape the model validates);
-    the list is changed in place.
+    the list is changed in place. The new waypoint goes into the nearest leg.
     """
-    for wp in waypoints:
-        if wp.get("scan") is None and distance_m(wp["lat"], wp["lon"], lat, lon) <= snap_m:
-            wp["scan"] = scan
-            if name and not wp.get("name"):
-                wp["name"] = name
-            return
+    x, y = _local(waypoints, lat, lon)
+    free = np.fromiter((w.get("scan") is None for w in waypoints), dtype=bool, count=len(x))
+    near = np.flatnonzero(free & (np.hypot(x, y) <= snap_m))
+    if near.size:
+        wp = waypoints[int(near[0])]
+        wp["scan"] = scan
+        if name and not wp.get("name"):
+            wp["name"] = name
+        return
     new: dict[str, Any] = {"lat": lat, "lon": lon, "scan": scan}
     if name:
         new["name"] = name
     if len(waypoints) < 2:
         waypoints.append(new)
         return
-    # An equirectangular view is plenty to pick the nearest leg at mission scale.
-    k = math.cos(math.radians(lat))
-    p = (lon * k, lat)
-    best_leg, best_d = 0, math.inf
-    for i in range(len(waypoints) - 1):
-        a = (waypoints[i]["lon"] * k, waypoints[i]["lat"])
-        b = (waypoints[i + 1]["lon"] * k, waypoints[i + 1]["lat"])
-        d = _segment_distance(p, a, b)
-        if d < best_d:
-            best_leg, best_d = i, d
-    waypoints.insert(best_leg + 1, new)
+    waypoints.insert(_nearest_leg(x, y)[1] + 1, new)
 
 
 def _metres(d: float) -> str:
     return f"{d / 1000:.1f} km" if d >= 1000 else f"{d:.1f} m"
 
 
-def place_point(
-    route: dict[str, Any],
-    point: dict[str, Any],
-    *,
-    marked: Literal["scan", "poi"] | None,
-    where: str,
-    pois: list[dict[str, Any]],
-    notes: list[Change],
-    report: bool = True,
-) -> None:
-    """Attach a point to ``route`` as a scan stop, or keep it as a point of interest.
+class PointPlacer:
+    """Place a file's points on one route: scan stops or points of interest, in one pass.
 
-    ``point`` holds ``lat``, ``lon`` and optionally ``name``, ``scan`` (dict), ``id`` and
-    ``properties``. ``marked``: what the file says the point is (``scan``: always a stop,
-    ``poi``: never), None to decide by distance. ``report`` False keeps our own files' scans
-    and points of interest out of the import report.
+    Every point is judged against the route as the file gave it (points placed earlier do not
+    move the goalposts), and the new stops are inserted at the end in order along each leg,
+    so placing thousands of points along a long track stays fast.
     """
-    lat, lon = float(point["lat"]), float(point["lon"])
-    name = str(point.get("name") or "")
-    scan = point.get("scan")
-    route_label = f"route {route.get('id', '')!r}"
-    gap = distance_to_route_m(route["waypoints"], lat, lon)
-    if marked == "scan" or (marked is None and gap <= ATTACH_M):
-        attach_scan(route["waypoints"], lat, lon, dict(scan or {}), name)
-        if report:
-            why = "marked as a scan" if marked == "scan" else f"within {ATTACH_M:.0f} m of it"
-            notes.append(
-                interpreted(where, f"scan stop on {route_label}, {_metres(gap)} away ({why})")
+
+    def __init__(
+        self, route: dict[str, Any], pois: list[dict[str, Any]], notes: list[Change]
+    ) -> None:
+        self.route, self.pois, self.notes = route, pois, notes
+        wps = route["waypoints"]
+        self.lats = np.fromiter((w["lat"] for w in wps), dtype=np.float64, count=len(wps))
+        self.lons = np.fromiter((w["lon"] for w in wps), dtype=np.float64, count=len(wps))
+        self.taken = np.fromiter((w.get("scan") is not None for w in wps), bool, len(wps))
+        self.inserts: list[tuple[int, float, int, dict[str, Any]]] = []
+        self.label = f"route {route.get('id', '')!r}"
+
+    def _measure(self, lat: float, lon: float) -> tuple[float, int, float, Any]:
+        """Return (distance to the path, nearest leg, position along it, vertex distances)."""
+        dlon = (self.lons - lon + 180.0) % 360.0 - 180.0
+        x = dlon * (_M_PER_DEG_LON * math.cos(math.radians(lat)))
+        y = (self.lats - lat) * _M_PER_DEG_LAT
+        vertex = np.hypot(x, y)
+        if len(x) == 1:
+            return float(vertex[0]), 0, 1.0, vertex
+        ax, ay, dx, dy = x[:-1], y[:-1], np.diff(x), np.diff(y)
+        length2 = dx * dx + dy * dy
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t = np.clip(np.where(length2 > 0, -(ax * dx + ay * dy) / length2, 0.0), 0.0, 1.0)
+        d = np.hypot(ax + t * dx, ay + t * dy)
+        leg = int(np.argmin(d))
+        return float(d[leg]), leg, float(t[leg]), vertex
+
+    def add(
+        self,
+        point: dict[str, Any],
+        *,
+        marked: Literal["scan", "poi"] | None,
+        where: str,
+        report: bool = True,
+    ) -> None:
+        """Judge one point: a scan stop on the route, or a point of interest.
+
+        ``point`` holds ``lat``, ``lon`` and optionally ``name``, ``scan`` (dict), ``id`` and
+        ``properties``. ``marked``: what the file says the point is (``scan``: always a stop,
+        ``poi``: never), None to decide by distance. ``report`` False keeps our own files'
+        scans and points of interest out of the import report.
+        """
+        lat, lon = float(point["lat"]), float(point["lon"])
+        name = str(point.get("name") or "")
+        scan = point.get("scan")
+        gap, leg, t, vertex = self._measure(lat, lon)
+        if marked == "scan" or (marked is None and gap <= ATTACH_M):
+            self._stop(lat, lon, dict(scan or {}), name, leg, t, vertex)
+            if report:
+                why = "marked as a scan" if marked == "scan" else f"within {ATTACH_M:.0f} m of it"
+                text = f"scan stop on {self.label}, {_metres(gap)} away ({why})"
+                self.notes.append(interpreted(where, text))
+            return
+        poi: dict[str, Any] = {"id": str(point.get("id") or f"poi-{len(self.pois)}")}
+        poi.update({"lat": lat, "lon": lon})
+        if name:
+            poi["name"] = name
+        if scan:
+            poi["scan"] = scan
+        if point.get("properties"):
+            poi["properties"] = point["properties"]
+        self.pois.append(poi)
+        if marked == "poi" and not report:
+            return
+        self.notes.append(
+            interpreted(
+                where,
+                f"kept as a point of interest, not a stop: {_metres(gap)} from {self.label} "
+                f"(a stop must be marked as a scan or lie within {ATTACH_M:.0f} m)",
             )
-        return
-    poi: dict[str, Any] = {"id": str(point.get("id") or f"poi-{len(pois)}"), "lat": lat, "lon": lon}
-    if name:
-        poi["name"] = name
-    if scan:
-        poi["scan"] = scan
-    if point.get("properties"):
-        poi["properties"] = point["properties"]
-    pois.append(poi)
-    if marked == "poi" and not report:
-        return
-    notes.append(
-        interpreted(
-            where,
-            f"kept as a point of interest, not a stop: {_metres(gap)} from {route_label} "
-            f"(a stop must be marked as a scan or lie within {ATTACH_M:.0f} m)",
         )
-    )
+
+    def _stop(
+        self, lat: float, lon: float, scan: dict[str, Any], name: str, leg: int, t: float, d: Any
+    ) -> None:
+        wps = self.route["waypoints"]
+        for k in np.flatnonzero(~self.taken & (d <= SNAP_M)):
+            wp = wps[int(k)]
+            self.taken[k] = True
+            if wp.get("scan") is not None:
+                continue  # given a scan since (by our own file's index)
+            wp["scan"] = scan  # on a waypoint: that waypoint scans
+            if name and not wp.get("name"):
+                wp["name"] = name
+            return
+        new: dict[str, Any] = {"lat": lat, "lon": lon, "scan": scan}
+        if name:
+            new["name"] = name
+        self.inserts.append((leg, t, len(self.inserts), new))
+
+    def finish(self) -> None:
+        """Insert the new stops into their legs, in order along each leg."""
+        if not self.inserts:
+            return
+        by_leg: dict[int, list[dict[str, Any]]] = {}
+        for leg, _, _, wp in sorted(self.inserts, key=lambda item: item[:3]):
+            by_leg.setdefault(leg, []).append(wp)
+        out: list[dict[str, Any]] = []
+        for k, wp in enumerate(self.route["waypoints"]):
+            out.append(wp)
+            out.extend(by_leg.get(k, ()))
+        self.route["waypoints"][:] = out
+        self.inserts = []

@@ -33,7 +33,7 @@ from weed_core.mission.formats._common import (
     slug_id,
     validate_mission,
 )
-from weed_core.mission.formats._scans import place_point
+from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.formats._xml import parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
 
@@ -145,6 +145,7 @@ def read(
             waypoints.append(wp)
         routes.append({"id": "primary", "waypoints": waypoints})
     else:
+        placer = PointPlacer(routes[0], pois, notes)
         for n, w in enumerate(doc.waypoints):
             kind = (w.type or "").lower()
             marked: Literal["scan", "poi"] | None = (
@@ -157,7 +158,8 @@ def read(
                 "scan": _parse_scan(w.description) if marked else None,
                 "id": _unique_id(w.name, f"poi-{n}", used),
             }
-            place_point(routes[0], point, marked=marked, where=f"wpt[{n}]", pois=pois, notes=notes)
+            placer.add(point, marked=marked, where=f"wpt[{n}]")
+        placer.finish()
     first = routes[0]["waypoints"][0]
     mission = {
         "format": FORMAT_NAME,
