@@ -164,3 +164,25 @@ def test_exports_other_than_geojson_say_foreign_properties_are_dropped() -> None
         "properties kept from imported" in str(d) for d in write_mission(mission, "gpx").dropped
     )
     assert write_mission(mission, "geojson").dropped == []
+
+
+@pytest.mark.parametrize("fmt", ["json", "geojson", "kml", "gpx"])
+def test_points_of_interest_survive_a_round_trip(fmt: str) -> None:
+    mission = read_mission((FOREIGN / "gpxpy-far-waypoints.gpx").read_bytes(), "far.gpx")
+    (poi,) = mission.points_of_interest
+    back = read_mission(write_mission(mission, fmt).data, f"back.{fmt}")
+    (again,) = back.points_of_interest
+    assert (again.lat, again.lon, again.name or again.id) == (poi.lat, poi.lon, "summit")
+
+
+def test_stops_on_one_leg_are_inserted_in_order_along_it() -> None:
+    from weed_core.mission.formats._scans import PointPlacer
+
+    route = {"id": "r", "waypoints": [{"lat": 51.18, "lon": -2.03}, {"lat": 51.19, "lon": -2.03}]}
+    notes: list = []  # type: ignore[type-arg]
+    placer = PointPlacer(route, [], notes)
+    for lat in (51.187, 51.183, 51.185):  # given out of order, each 2 m east of the leg
+        placer.add({"lat": lat, "lon": -2.02997}, marked=None, where=f"p{lat}")
+    placer.finish()
+    assert [w["lat"] for w in route["waypoints"]] == [51.18, 51.183, 51.185, 51.187, 51.19]
+    assert all(n.message.startswith("scan stop on route 'r', 2.1 m away") for n in notes)

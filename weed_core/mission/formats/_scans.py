@@ -23,67 +23,18 @@ SNAP_M = 1.0  # [m] a scan this close to a waypoint belongs to it
 ATTACH_M = 10.0  # [m] an unmarked point this close to a route's path becomes a scan stop
 
 
-def _local(waypoints: list[dict[str, Any]], lat: float, lon: float) -> tuple[Any, Any]:
-    """Return the waypoints in metres (x east, y north) around (lat, lon), equirectangular."""
-    lats = np.fromiter((w["lat"] for w in waypoints), dtype=np.float64, count=len(waypoints))
-    lons = np.fromiter((w["lon"] for w in waypoints), dtype=np.float64, count=len(waypoints))
-    dlon = (lons - lon + 180.0) % 360.0 - 180.0  # across the antimeridian the short way
-    return dlon * (_M_PER_DEG_LON * math.cos(math.radians(lat))), (lats - lat) * _M_PER_DEG_LAT
-
-
-def _nearest_leg(x: Any, y: Any) -> tuple[float, int]:
-    """Return the distance from (0, 0) to the path through (x, y) and the nearest leg's index."""
-    if len(x) == 1:
-        return float(math.hypot(x[0], y[0])), 0
-    ax, ay, dx, dy = x[:-1], y[:-1], np.diff(x), np.diff(y)
-    length2 = dx * dx + dy * dy
-    with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(length2 > 0, -(ax * dx + ay * dy) / length2, 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    d = np.hypot(ax + t * dx, ay + t * dy)
-    leg = int(np.argmin(d))
-    return float(d[leg]), leg
-
-
-def distance_to_route_m(waypoints: list[dict[str, Any]], lat: float, lon: float) -> float:
-    """Return the distance from (lat, lon) to the path through ``waypoints``, metres.
-
-    An equirectangular view centred on the point: exact enough where the decision is made
-    (within tens of metres), a fair figure for far points, and vectorised, so a file with
-    thousands of points along a long track is placed quickly (``bench/bench_formats_points.py``).
-    """
-    return _nearest_leg(*_local(waypoints, lat, lon))[0]
-
-
 def attach_scan(
-    waypoints: list[dict[str, Any]],
-    lat: float,
-    lon: float,
-    scan: dict[str, Any],
-    name: str = "",
-    snap_m: float = SNAP_M,
+    waypoints: list[dict[str, Any]], lat: float, lon: float, scan: dict[str, Any], name: str = ""
 ) -> None:
     """Give the scan to the waypoint at (lat, lon), or insert a scanning waypoint there.
 
-    ``waypoints`` are plain dicts with ``lat`` and ``lon`` (the shape the model validates);
-    the list is changed in place. The new waypoint goes into the nearest leg.
+    For a file that says the point is a scan (the version-0 draft's ``scan_points``);
+    ``waypoints`` are plain dicts with ``lat`` and ``lon``, changed in place.
     """
-    x, y = _local(waypoints, lat, lon)
-    free = np.fromiter((w.get("scan") is None for w in waypoints), dtype=bool, count=len(x))
-    near = np.flatnonzero(free & (np.hypot(x, y) <= snap_m))
-    if near.size:
-        wp = waypoints[int(near[0])]
-        wp["scan"] = scan
-        if name and not wp.get("name"):
-            wp["name"] = name
-        return
-    new: dict[str, Any] = {"lat": lat, "lon": lon, "scan": scan}
-    if name:
-        new["name"] = name
-    if len(waypoints) < 2:
-        waypoints.append(new)
-        return
-    waypoints.insert(_nearest_leg(x, y)[1] + 1, new)
+    placer = PointPlacer({"waypoints": waypoints}, [], [])
+    point = {"lat": lat, "lon": lon, "scan": scan, "name": name}
+    placer.add(point, marked="scan", where="", report=False)
+    placer.finish()
 
 
 def _metres(d: float) -> str:
