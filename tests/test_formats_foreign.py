@@ -181,6 +181,7 @@ def test_geojson_feature_with_numeric_id_3d_positions_and_foreign_properties() -
     assert route.id == "42" and route.name == "ridge walk"
     assert [(w.lat, w.lon) for w in route.waypoints] == C.ROUTE
     assert route.properties == {"stroke": "#ff0000", "stroke-width": 3}
+    assert "dropped: altitudes (third position values)" in _changes(result)[""][0]
 
 
 def test_geojson_bare_geometry_and_geometry_collection() -> None:

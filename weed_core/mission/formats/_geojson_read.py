@@ -164,6 +164,13 @@ def _explode(where: str, feature: Any, notes: list[Change]) -> list[tuple[str, d
     return [(feature.get("_where", where), feature)]
 
 
+def _has_altitude(coordinates: Any) -> bool:
+    """Tell whether a geometry's first position carries a third (altitude) value."""
+    while isinstance(coordinates, list) and coordinates and isinstance(coordinates[0], list):
+        coordinates = coordinates[0]
+    return isinstance(coordinates, list) and len(coordinates) > 2
+
+
 class _Ids:
     """Hand out item ids that are valid and unique across the mission."""
 
@@ -193,6 +200,8 @@ def read_geojson(
     out: dict[str, Any] = {"obstacles": [], "nogo": [], "rally_points": []}
     world: dict[str, list[Any]] = {"obstacles": [], "hazards": [], "targets": []}
     flat = [pair for where, f in _top_level(doc, file) for pair in _explode(where, f, notes)]
+    if any(_has_altitude(f["geometry"].get("coordinates")) for _, f in flat):
+        notes.append(dropped("altitudes (third position values): the robot drives on the ground"))
     for item, feature in flat:
         geometry = feature["geometry"]
         gtype = str(geometry.get("type"))
