@@ -19,10 +19,12 @@ _EXPANDABLE = {"survey", "CorridorScan"}
 
 
 def is_number(value: Any) -> bool:
+    """Tell whether a JSON value is a number (booleans are not)."""
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def simple_item(raw: Any, file: str, label: str) -> MavItem:
+    """Read one SimpleItem (any of the three layouts) as a mission item."""
     if not isinstance(raw, dict):
         raise MissionError.single(file, label, "", "expected an object")
     command, frame = raw.get("command"), raw.get("frame", 0)
@@ -46,6 +48,7 @@ def simple_item(raw: Any, file: str, label: str) -> MavItem:
 
 
 def complex_items(raw: dict[str, Any], file: str, label: str, notes: list[Change]) -> list[MavItem]:
+    """Expand a survey or corridor ComplexItem into the items QGC generated for it."""
     kind = raw.get("complexItemType")
     if kind not in _EXPANDABLE:
         raise MissionError.single(
@@ -82,6 +85,7 @@ def complex_items(raw: dict[str, Any], file: str, label: str, notes: list[Change
 
 
 def latlon_list(value: Any, file: str, label: str) -> list[dict[str, float]]:
+    """Read a list of [lat, lon(, alt)] positions, refusing one out of range."""
     if not isinstance(value, list):
         raise MissionError.single(file, label, "", "expected a list of [lat, lon]")
     out = []
@@ -94,6 +98,7 @@ def latlon_list(value: Any, file: str, label: str) -> list[dict[str, float]]:
 
 
 def _circle(center: dict[str, float], radius_m: float) -> list[dict[str, float]]:
+    """Return a circle as a polygon of CIRCLE_SEGMENTS points."""
     points = []
     for k in range(CIRCLE_SEGMENTS):
         lat, lon = destination(center["lat"], center["lon"], 360.0 * k / CIRCLE_SEGMENTS, radius_m)

@@ -94,6 +94,7 @@ def _plan_speeds(mission: dict[str, Any], route: dict[str, Any], notes: list[Cha
 
 
 def _vehicle_notes(mission: dict[str, Any], notes: list[Change]) -> None:
+    """Note a vehicle that is not a rover, and a firmware the writer will not keep."""
     firmware, vehicle = mission.get("firmwareType"), mission.get("vehicleType")
     if vehicle is not None and vehicle != VEHICLE_GROUND_ROVER:
         notes.append(
@@ -176,6 +177,7 @@ def read_plan(
 
 
 def _has_altitude(mission: dict[str, Any], doc: dict[str, Any]) -> bool:
+    """Tell whether home or a rally point has an altitude (the reader drops them)."""
     home = mission.get("plannedHomePosition")
     if isinstance(home, list) and len(home) >= 3 and is_number(home[2]) and home[2] != 0:
         return True
