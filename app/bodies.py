@@ -47,6 +47,7 @@ class Prepared:
     estimate: str
     format: str | None = None
     notes: tuple[str, ...] = ()
+    changes: tuple[dict[str, str], ...] = ()
 
     def payload(self, row: MissionRow) -> bytes:
         """The response body :func:`app.routers.missions.payload_bytes` would make for ``row``."""
@@ -62,6 +63,7 @@ class Prepared:
         ]
         if self.format is not None:
             parts += [',"format":', _compact(self.format), ',"notes":', _compact(list(self.notes))]
+            parts += [',"changes":', _compact(list(self.changes))]
         parts.append("}")
         return "".join(parts).encode()
 
@@ -71,7 +73,11 @@ def _compact(value: Any) -> str:
 
 
 def _prepared(
-    mission: Mission, max_json_bytes: int, fmt: str | None = None, notes: Any = ()
+    mission: Mission,
+    max_json_bytes: int,
+    fmt: str | None = None,
+    notes: Any = (),
+    changes: Any = (),
 ) -> Prepared:
     canonical = missionio.mission_json(mission)
     text = _compact(canonical)
@@ -83,6 +89,7 @@ def _prepared(
         _compact(missionio.estimate_of(mission)),
         fmt,
         tuple(notes),
+        tuple(changes),
     )
 
 
@@ -91,10 +98,17 @@ def prepare_body(raw: bytes, max_json_bytes: int) -> Prepared:
     return _prepared(strict_mission(_scanned(raw)), max_json_bytes)
 
 
-def prepare_file(data: bytes, filename: str, max_json_bytes: int) -> Prepared:
-    """Read an uploaded mission file in any format, then as :func:`prepare_body` (in a worker)."""
-    imported = missionio.read_upload(data, filename)
-    return _prepared(imported.mission, max_json_bytes, imported.format, imported.notes)
+def prepare_file(
+    data: bytes, filename: str, max_json_bytes: int, polygons: str = "obstacle"
+) -> Prepared:
+    """Read an uploaded mission file in any format, then as :func:`prepare_body` (in a worker).
+
+    ``polygons``: what a polygon without a weed role becomes (``obstacle`` or ``nogo``).
+    """
+    imported = missionio.read_upload(data, filename, polygons)
+    return _prepared(
+        imported.mission, max_json_bytes, imported.format, imported.notes, imported.changes
+    )
 
 
 def validate_raw(raw: bytes) -> dict[str, Any]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 import re
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Header, Path, Query, Request, Response
 
@@ -179,9 +179,20 @@ async def validate_mission(request: Request) -> dict[str, Any]:
     ),
 )
 async def import_mission(
-    request: Request, store: StoreDep, settings: SettingsDep, cache: CacheDep
+    request: Request,
+    store: StoreDep,
+    settings: SettingsDep,
+    cache: CacheDep,
+    polygons: Annotated[
+        Literal["obstacle", "nogo"],
+        Query(description="what a polygon without a weed role becomes (GeoJSON, KML)"),
+    ] = "obstacle",
 ) -> Response:
-    """Create a mission from an uploaded file in any supported format."""
+    """Create a mission from an uploaded file in any supported format.
+
+    The response's ``changes`` (and ``notes``, the same as text) say what the import changed,
+    dropped or interpreted, each with where it is in the file.
+    """
     upload = await receive_upload(request, settings.data_dir / "tmp")
     filename = upload.filename
     try:
@@ -195,7 +206,9 @@ async def import_mission(
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
     pool: ParsePool = request.app.state.parse_pool
-    prepared = await pool.run(prepare_file, data, filename, settings.max_mission_json_bytes)
+    prepared = await pool.run(
+        prepare_file, data, filename, settings.max_mission_json_bytes, polygons
+    )
     row = await asyncio.to_thread(
         store.create_mission_text, prepared.text, prepared.counts, source=filename
     )

@@ -177,7 +177,13 @@ def add_unknown_obstacles(mission: Mission, count: int, rng: np.random.Generator
             placed_geoms.append(cand)
             oid = _fresh_id(f"campaign-{kind}-{len(new) + 1}", ids)
             new.append(
-                Obstacle(id=oid, kind=kind, points=_ring(frame, cand), height_m=round(height, 2))  # type: ignore[arg-type]
+                Obstacle(  # type: ignore[arg-type]
+                    id=oid,
+                    kind=kind,
+                    points=_ring(frame, cand),
+                    height_m=round(height, 2),
+                    properties={},
+                )
             )
             break
         else:
@@ -222,7 +228,7 @@ def jitter_known_obstacles(mission: Mission, sigma_m: float, rng: np.random.Gene
             if not isinstance(ring, Polygon) or ring.is_empty:
                 continue
             outline = _ring(frame, ring)
-        mapped.append(NoGoArea.model_construct(id=nid, name=ob.name, points=outline))
+        mapped.append(NoGoArea.model_construct(id=nid, name=ob.name, points=outline, properties={}))
     world = mission.world.model_copy(update={"obstacles": (*mission.world.obstacles, *moved)})
     return mission.model_copy(
         update={"obstacles": (), "nogo": (*mission.nogo, *mapped), "world": world}
