@@ -112,7 +112,7 @@ class McapRecorder:
         run = {
             "format": tp.LOG_FORMAT,
             "format_version": str(tp.LOG_FORMAT_VERSION),
-            "seed": str(header.seed),
+            "seed": str(header.seed) if header.seed >= 0 else "",  # < 0: imported, no seed
             "origin_lat": repr(float(header.origin_lat)),
             "origin_lon": repr(float(header.origin_lon)),
             "source": header.source,
