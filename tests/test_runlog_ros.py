@@ -83,7 +83,7 @@ def test_rosbag2_db3_with_its_metadata_yaml(tmp_path: Path) -> None:
     db3 = next(bag.glob("*.db3"))
     assert detect(db3) == "sqlite"
     _check_drive(load_log(db3, metadata_yaml=(bag / "metadata.yaml").read_text()))
-    with pytest.raises(RunLogError, match="needs its metadata.yaml"):
+    with pytest.raises(RunLogError, match=r"needs its metadata\.yaml"):
         load_log(db3)
 
 

@@ -12,7 +12,7 @@ from fastapi import APIRouter, Body, Query, Request
 from fastapi.responses import FileResponse, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 
-from app import runfiles, runviews
+from app import runfiles, runimport, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
@@ -166,7 +166,8 @@ def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, 
     except ApiError:
         raise
     except Exception as exc:
-        raise ApiError(422, f"the log of run {run_id!r} cannot be read: {exc}") from exc
+        message = runimport.public_message(exc, path, settings.data_dir)
+        raise ApiError(422, f"the log of run {run_id!r} cannot be read: {message}") from exc
 
 
 def _mission_of(store: Store, run: dict[str, Any]) -> dict[str, Any] | None:
@@ -214,48 +215,50 @@ def track(
     "/runs/import",
     status_code=201,
     openapi_extra=multipart_openapi(
-        "an MCAP run log (from the simulator or a robot)",
-        {"mission_id": "optional: list the run under this mission"},
+        "a run log: our MCAP, a Foxglove MCAP, a ROS 2 MCAP (cdr), a zip of a rosbag2 folder, "
+        "a rosbag2 .db3 (with the metadata field) or a ROS 1 .bag",
+        {
+            "mission_id": "optional: list the run under this mission (and use its origin)",
+            "topics": "optional, ROS logs: role=topic pairs (roles gps, pose, tf, imu, range, "
+            "image), e.g. gps=/fix pose=/odom; default: topics found by type",
+            "metadata": "optional: the metadata.yaml text of an uploaded rosbag2 .db3",
+        },
     ),
 )
 async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
-    """Store an uploaded MCAP log as a run with status ``imported`` that replays like any run."""
+    """Store an uploaded log as a run with status ``imported`` that replays like any run."""
     upload = await receive_upload(request, settings.data_dir / "tmp")
     try:
         mission_id = upload.fields.get("mission_id") or None
+        mission = None
         if mission_id is not None:
             try:
-                await asyncio.to_thread(store.current_revision, mission_id)
+                row = await asyncio.to_thread(store.get_mission, mission_id)
             except NotFoundError:
                 raise not_found("mission", mission_id) from None
+            mission = row.body
         if upload.size == 0:
             raise _bad_log(upload.filename, "the file is empty")
         ident = new_id()
         dest = log_path(settings, ident)
-        upload.path.replace(dest)
-        try:
-            # Read through the cache: the browser asks for the views of this run next.
-            data = await asyncio.to_thread(runfiles.load_run, dest)
-            if len(data.t_s) == 0 and len(data.gps_t_s) == 0:
-                raise _bad_log(upload.filename, "the log has no poses and no GPS fixes")
-        except Exception as exc:
-            runfiles.forget(dest)
-            dest.unlink(missing_ok=True)
-            if isinstance(exc, ApiError):
-                raise
-            raise _bad_log(upload.filename, str(exc) or type(exc).__name__) from exc
+        data, notes = await asyncio.to_thread(
+            runimport.store_log,
+            upload.path,
+            dest,
+            upload.filename,
+            upload.fields,
+            mission,
+            settings.data_dir / "tmp",
+        )
     finally:
         upload.discard()
     run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
+    if notes is not None:
+        run["import"] = notes
     return run
 
 
-def _bad_log(filename: str, message: str) -> ApiError:
-    return ApiError(
-        422,
-        f"{filename} is not a readable run log: {message}",
-        problems=[{"file": filename, "item": "", "field": "", "message": message}],
-    )
+_bad_log = runimport.bad_log
 
 
 def _insert_imported(

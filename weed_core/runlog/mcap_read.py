@@ -48,11 +48,29 @@ from weed_core.runlog.mcap_records import (
 )
 
 MAX_FILE_BYTES = 4 * 1024**3
-MAX_CHUNK_BYTES = 256 * 1024**2
+# A chunk's decompressed size: ours are 64 KiB, the mcap and rosbag2 writers' about 1 MiB. The
+# walk over a chunk's records costs CPU per record, so this also bounds the time one chunk takes.
+MAX_CHUNK_BYTES = 64 * 1024**2
+MAX_DECOMPRESSED_BYTES = 4 * 1024**3  # all chunks decompressed by one McapFile together
 MAX_RECORD_BYTES = 256 * 1024**2  # anything outside chunks: attachments, summary, metadata
 _MSG_HEAD = 22  # channel id, sequence, log time, publish time
 # opcode, record length, then a message's channel id, sequence and log time (23 bytes)
 _RECORD_MSG = struct.Struct("<BQHIQ").unpack_from
+
+
+def _stray_record(path: str, offset: int, op: int) -> CorruptLogError:
+    """Refuse a record a chunk may not hold (a chunk of zeros is a run of opcode-0 records).
+
+    Only schemas, channels and messages belong in a chunk (MCAP spec); walking millions of
+    empty records of any other kind is how a small file would cost seconds of CPU.
+    """
+    return CorruptLogError(
+        path,
+        offset,
+        f"a record with opcode {op:#04x} inside a chunk (only schemas, channels "
+        "and messages belong there)",
+    )
+
 
 Window = tuple[int, int]  # log times lo <= t <= hi, ns
 Select = Callable[[ChannelInfo], "Window | None"]
@@ -87,9 +105,12 @@ class McapFile:
         path: str | Path,
         max_bytes: int = MAX_FILE_BYTES,
         max_chunk_bytes: int = MAX_CHUNK_BYTES,
+        max_decompressed_bytes: int = MAX_DECOMPRESSED_BYTES,
     ) -> None:
         self.path = str(path)
         self.max_chunk_bytes = max_chunk_bytes
+        self.max_decompressed_bytes = max_decompressed_bytes
+        self.decompressed_bytes = 0  # what the chunks read so far hold, decompressed
         try:
             self.size = os.stat(self.path).st_size
         except OSError as exc:
@@ -297,6 +318,25 @@ class McapFile:
         cur = Cursor(self.path, self._read_at(chunk.offset + 9, length), chunk.offset)
         cur.u64(), cur.u64()
         usize = cur.u64()
+        # the record, not the index, says what decompression will produce: check both
+        if usize > self.max_chunk_bytes:
+            raise LogTooLargeError(
+                self.path, f"the chunk at byte {chunk.offset}", usize, self.max_chunk_bytes
+            )
+        if usize != chunk.uncompressed_size:
+            raise CorruptLogError(
+                self.path,
+                chunk.offset,
+                f"the chunk says it holds {usize} bytes, its index says {chunk.uncompressed_size}",
+            )
+        if self.decompressed_bytes + usize > self.max_decompressed_bytes:
+            raise LogTooLargeError(
+                self.path,
+                "the decompressed content",
+                self.decompressed_bytes + usize,
+                self.max_decompressed_bytes,
+            )
+        self.decompressed_bytes += usize
         crc = cur.u32()
         compression = cur.string()
         packed = cur.raw(cur.u64())
@@ -378,6 +418,8 @@ class McapFile:
                     yield ch, t_ns, bytes(view[pos + 31 : end])
             elif op in (OP_SCHEMA, OP_CHANNEL):
                 keep.pop(self._define(op, view[pos + 9 : end], offset), None)
+            else:
+                raise _stray_record(self.path, offset, op)
             pos = end
 
     def iter_batches(self, select: Select, lo: int, hi: int) -> Iterator[Batch]:
@@ -450,6 +492,8 @@ class McapFile:
                 raise CorruptLogError(self.path, offset, "a message record is too short")
             if op in (OP_SCHEMA, OP_CHANNEL):
                 keep.pop(self._define(op, view[pos + 9 : end], offset), None)
+            else:
+                raise _stray_record(self.path, offset, op)
             pos = end
         return list(groups.values())
 

@@ -136,7 +136,7 @@ def _read_unpacked(
     if kind == "ros1-bag":
         link = tmp / "log.bag"  # rosbags tells ROS 1 from ROS 2 by the .bag suffix
         link.symlink_to(path.resolve())
-        return sources.rosbags_log(link, shown, wanted, "ROS 1 bag")
+        return sources.rosbags_log(link, shown, wanted, "ros1-bag")
     if kind == "sqlite":
         if not metadata_yaml:
             raise RunLogError(
@@ -191,7 +191,7 @@ def _read_folder(shown: str, folder: Path, wanted: dict[str, str], max_bytes: in
         raise RunLogError(
             shown, "compressed rosbag2 bags are not read: run `ros2 bag decompress` first"
         )
-    return sources.rosbags_log(folder, shown, wanted, "rosbag2 bag")
+    return sources.rosbags_log(folder, shown, wanted, "rosbag2-sqlite")
 
 
 def _states(track: Track) -> list[int]:
@@ -263,7 +263,8 @@ def record_track(
     }
     rec.begin(header)
     used = "; ".join(f"{role}: {', '.join(ts)}" for role, ts in sorted(got.chosen.items()))
-    text = f"imported from a {got.container}; topics read: {used or 'none'}"
+    label = sources.LABELS.get(got.container, got.container)
+    text = f"imported from a {label}; topics read: {used or 'none'}"
     rec.event(Event(0.0, "mission_start", text, data={"import": notes.as_dict()}))
     for _t, _order, emit in items:
         emit()

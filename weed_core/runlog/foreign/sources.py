@@ -25,7 +25,7 @@ MAX_MESSAGE_BYTES = 1024**3  # total payload bytes decoded per log
 class Collected:
     """The numbers a run is built from, with what the log held; times are log times in ns."""
 
-    container: str  # "ros2-mcap", "rosbag2", "ros1-bag"
+    container: str  # "ros2-mcap", "rosbag2-sqlite", "ros1-bag"
     topics: dict[str, tuple[str, int]] = field(default_factory=dict)  # topic -> (type, count)
     chosen: dict[str, list[str]] = field(default_factory=dict)  # role -> topics read
     gps: list[tuple[int, float, float, float]] = field(default_factory=list)  # t, lat, lon, sigma
@@ -175,15 +175,19 @@ def ros2_mcap(path: str, wanted: dict[str, str], max_bytes: int) -> Collected:
         return collect(f.path, out, messages())
 
 
+LABELS = {"rosbag2-sqlite": "rosbag2 bag", "ros1-bag": "ROS 1 bag", "ros2-mcap": "ROS 2 MCAP"}
+
+
 def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) -> Collected:
     """Read a rosbag2 folder or a ROS 1 ``.bag`` with ``rosbags``; ``shown`` names it in errors."""
     from rosbags.highlevel import AnyReader, AnyReaderError
 
+    label = LABELS[container]
     try:
         reader = AnyReader([path])
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError) as exc:
-        raise RunLogError(shown, f"not a readable {container}: {_clean(exc, path)}") from exc
+        raise RunLogError(shown, f"not a readable {label}: {_clean(exc, path)}") from exc
     try:
         out = Collected(container)
         infos = reader.topics
@@ -208,7 +212,7 @@ def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) 
     except RunLogError:
         raise
     except Exception as exc:  # a damaged database or bag raises from deep inside rosbags
-        raise RunLogError(shown, f"the {container} cannot be read: {_clean(exc, path)}") from exc
+        raise RunLogError(shown, f"the {label} cannot be read: {_clean(exc, path)}") from exc
     finally:
         reader.close()
 

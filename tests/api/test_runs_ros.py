@@ -1,0 +1,147 @@
+"""ROS logs uploaded to POST /api/runs/import over real HTTP: stored, viewed, replayable."""
+
+from __future__ import annotations
+
+import io
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+import pytest
+from api_server import Server
+
+from tests.rosbag_util import (
+    drive_messages,
+    truth,
+    truth_latlon,
+    write_mcap_ros2,
+    write_ros1,
+    write_rosbag2,
+    zip_folder,
+)
+from weed_core.geo import LocalFrame
+from weed_core.runlog import read_run
+
+
+def _upload(client: httpx.Client, name: str, data: bytes, **fields: str) -> httpx.Response:
+    return client.post("/api/runs/import", files={"file": (name, data)}, data=fields)
+
+
+def _track_error_m(client: httpx.Client, run_id: str) -> float:
+    """Largest distance between the served track (lat/lon) and the true drive."""
+    tr = client.get(f"/api/runs/{run_id}/track").json()
+    from tests.rosbag_util import ORIGIN
+
+    frame = LocalFrame(*ORIGIN)
+    x, y = frame.to_local_array(np.array(tr["lat"], float), np.array(tr["lon"], float))
+    want = np.array([truth(t)[:2] for t in tr["t_s"]])
+    return float(np.max(np.hypot(x - want[:, 0], y - want[:, 1])))
+
+
+def _check_imported(client: httpx.Client, r: httpx.Response, container: str) -> dict[str, Any]:
+    assert r.status_code == 201, r.text
+    run = r.json()
+    assert run["status"] == "imported" and run["source"] == container
+    assert run["sim_time_s"] == pytest.approx(60.0)
+    assert run["import"]["chosen"]["gps"] == ["/gps/fix"]
+    assert run["import"]["topics"]["/odom"] == {"type": "nav_msgs/msg/Odometry", "count": 601}
+    # track to 1e-8 deg (~1 mm): the served precision
+    assert _track_error_m(client, run["id"]) < 0.01
+    fc = client.get(f"/api/runs/{run['id']}/trajectory").json()
+    track = next(f for f in fc["features"] if f["properties"]["role"] == "track")
+    lon, lat = track["geometry"]["coordinates"][-1]
+    want_lat, want_lon = truth_latlon(60.0)
+    assert abs(lat - want_lat) < 1e-7 and abs(lon - want_lon) < 1e-7
+    series = client.get(f"/api/runs/{run['id']}/series").json()
+    assert series["points_original"] == 601
+    assert series["speed_mps"][100] == pytest.approx(1.0, abs=1e-3)
+    return run
+
+
+def test_ros2_mcap_upload_is_a_run_with_the_true_track(
+    server: Server, client: httpx.Client, tmp_path: Path
+) -> None:
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    run = _check_imported(
+        client, _upload(client, "drive.mcap", (tmp_path / "drive.mcap").read_bytes()), "ros2-mcap"
+    )
+    # the stored log is one of ours, readable alone
+    stored = read_run(server.data_dir / "runs" / f"{run['id']}.mcap")
+    assert len(stored.t_s) == 601 and stored.info.source == "ros2-mcap"
+
+
+def test_rosbag2_folder_zip_upload(client: httpx.Client, tmp_path: Path) -> None:
+    z = zip_folder(write_rosbag2(tmp_path / "bag", drive_messages()), tmp_path / "bag.zip")
+    _check_imported(client, _upload(client, "bag.zip", z.read_bytes()), "rosbag2-sqlite")
+
+
+def test_rosbag2_db3_with_metadata_field(client: httpx.Client, tmp_path: Path) -> None:
+    bag = write_rosbag2(tmp_path / "bag", drive_messages())
+    db3 = next(bag.glob("*.db3"))
+    meta = (bag / "metadata.yaml").read_text()
+    r = _upload(client, db3.name, db3.read_bytes(), metadata=meta)
+    _check_imported(client, r, "rosbag2-sqlite")
+    r = _upload(client, db3.name, db3.read_bytes())
+    assert r.status_code == 422 and "metadata.yaml" in r.json()["detail"]["message"]
+
+
+def test_ros1_bag_upload(client: httpx.Client, tmp_path: Path) -> None:
+    write_ros1(tmp_path / "drive.bag", drive_messages())
+    _check_imported(
+        client, _upload(client, "drive.bag", (tmp_path / "drive.bag").read_bytes()), "ros1-bag"
+    )
+
+
+def test_topics_field_chooses_and_is_checked(client: httpx.Client, tmp_path: Path) -> None:
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    data = (tmp_path / "drive.mcap").read_bytes()
+    r = _upload(client, "drive.mcap", data, topics="gps=/gps/fix pose=/odom")
+    assert r.status_code == 201, r.text
+    r = _upload(client, "drive.mcap", data, topics="gps=/nothing")
+    assert r.status_code == 422
+    detail = r.json()["detail"]
+    assert "no topic '/nothing' for gps" in detail["message"] and "/gps/fix" in detail["message"]
+    r = _upload(client, "drive.mcap", data, topics="speed=/x")
+    assert r.status_code == 422 and r.json()["detail"]["problems"][0]["field"] == "topics"
+
+
+def test_a_bag_without_positions_says_what_it_holds_and_leaks_no_path(
+    server: Server, client: httpx.Client, tmp_path: Path
+) -> None:
+    write_mcap_ros2(tmp_path / "imu.mcap", (m for m in drive_messages() if m[0] == "/imu/data"))
+    before = set((server.data_dir / "runs").iterdir())
+    r = _upload(client, "imu.mcap", (tmp_path / "imu.mcap").read_bytes())
+    assert r.status_code == 422
+    text = r.text
+    assert "/imu/data (sensor_msgs/msg/Imu, 601)" in text and "NavSatFix" in text
+    assert str(server.data_dir) not in text and "/tmp" not in text
+    assert set((server.data_dir / "runs").iterdir()) == before
+
+
+def _zip(entries: dict[str, bytes]) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in entries.items():
+            z.writestr(name, data)
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize(
+    ("entries", "words"),
+    [
+        ({"../../evil.txt": b"x"}, "points outside the bag folder"),
+        ({"/etc/evil": b"x"}, "points outside the bag folder"),
+        ({"notes.txt": b"hello"}, "no rosbag2 metadata.yaml (found: notes.txt)"),
+    ],
+)
+def test_hostile_or_empty_zips_are_refused(
+    server: Server, client: httpx.Client, entries: dict[str, bytes], words: str
+) -> None:
+    r = _upload(client, "bag.zip", _zip(entries))
+    assert r.status_code == 422, r.text
+    assert words in r.json()["detail"]["message"]
+    assert str(server.data_dir) not in r.text
+    assert not (server.data_dir.parent / "evil.txt").exists()
+    assert not list((server.data_dir / "tmp").glob("weed-bag-*"))
