@@ -145,3 +145,21 @@ def test_hostile_or_empty_zips_are_refused(
     assert str(server.data_dir) not in r.text
     assert not (server.data_dir.parent / "evil.txt").exists()
     assert not list((server.data_dir / "tmp").glob("weed-bag-*"))
+
+
+def test_hostile_mcap_uploads_are_refused_with_a_clear_422(
+    server: Server, client: httpx.Client, tmp_path: Path
+) -> None:
+    from tests.mcap_forge import record_claims_more_than_index, zstd_zero_chunk
+
+    record_claims_more_than_index(tmp_path / "liar.mcap")
+    zstd_zero_chunk(tmp_path / "bomb.mcap")
+    for name, words in (("liar.mcap", "1073741824 bytes"), ("bomb.mcap", "268435456 bytes")):
+        r = _upload(client, name, (tmp_path / name).read_bytes())
+        assert r.status_code == 422, r.text
+        detail = r.json()["detail"]
+        assert detail["message"].startswith(f"{name} is not a readable run log")
+        assert words in detail["message"] and "over the limit" in detail["message"]
+        assert str(server.data_dir) not in r.text
+    health = client.get("/api/health")
+    assert health.status_code == 200

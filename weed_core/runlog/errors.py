@@ -28,10 +28,12 @@ class NotMcapError(RunLogError):
 class LogTooLargeError(RunLogError):
     """The file (or a record in it) is larger than the reader accepts."""
 
-    def __init__(self, path: str | Path, what: str, size: int, limit: int) -> None:
+    def __init__(
+        self, path: str | Path, what: str, size: int, limit: int, unit: str = "bytes"
+    ) -> None:
         self.size = size
         self.limit = limit
-        super().__init__(path, f"{what} is {size} bytes, over the limit of {limit} bytes")
+        super().__init__(path, f"{what} is {size} {unit}, over the limit of {limit} {unit}")
 
 
 class CorruptLogError(RunLogError):

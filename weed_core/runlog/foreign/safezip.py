@@ -43,7 +43,9 @@ def unpack(shown: str, src: Path, dest: Path, max_total_bytes: int = MAX_TOTAL_B
     with zf:
         infos = zf.infolist()
         if len(infos) > MAX_ENTRIES:
-            raise LogTooLargeError(shown, "the zip's entry count", len(infos), MAX_ENTRIES)
+            raise LogTooLargeError(
+                shown, "the zip's entry count", len(infos), MAX_ENTRIES, "entries"
+            )
         for info in infos:
             rel = _safe_name(shown, info.filename)
             if stat.S_ISLNK(info.external_attr >> 16):

@@ -83,7 +83,9 @@ class _Budget:
         self.messages += 1
         self.bytes += n
         if self.messages > MAX_MESSAGES:
-            raise LogTooLargeError(self.path, "the number of messages", self.messages, MAX_MESSAGES)
+            raise LogTooLargeError(
+                self.path, "the number of messages", self.messages, MAX_MESSAGES, "messages"
+            )
         if self.bytes > MAX_MESSAGE_BYTES:
             raise LogTooLargeError(self.path, "the messages read", self.bytes, MAX_MESSAGE_BYTES)
 
