@@ -28,7 +28,7 @@ from weed_core.runlog.decode import BatchDecoder, Decoder, batch_decoder_for, de
 from weed_core.runlog.errors import EmptyLogError, RunLogError
 from weed_core.runlog.gps_only import gps_track
 from weed_core.runlog.mcap_read import MAX_FILE_BYTES, Batch, Group, McapFile, Window
-from weed_core.runlog.mcap_records import ChannelInfo
+from weed_core.runlog.mcap_records import ChannelInfo, SchemaInfo
 from weed_core.runlog.rows import RowFn, RowsFn
 
 _NS = 1e9
@@ -96,11 +96,47 @@ def run_info(f: McapFile) -> tuple[RunInfo | None, int]:
     return info, t0
 
 
-def _is_gps(channel: ChannelInfo, schema_name: str | None) -> bool:
-    if schema_name == "foxglove.LocationFix":
+_NOT_GPS = frozenset(tp.TOPICS.values()) - {"foxglove.LocationFix"}
+
+
+def _is_gps(channel: ChannelInfo, schema: SchemaInfo | None) -> bool:
+    """Tell whether a channel may hold GPS fixes, by schema name or else by message shape.
+
+    ``foxglove.LocationFix`` in any encoding; schemaless JSON, and JSON under a schema that is
+    empty or whose properties include ``latitude`` and ``longitude`` (foxglove-sdk's
+    ``foxglove.log(topic, dict)`` writes an empty ``jsonschema`` named ``schema-...``), decided
+    per message (a message without both is skipped); protobuf whose message type has both.
+    """
+    name = schema.name if schema is not None else None
+    if name == "foxglove.LocationFix":
         return True
-    # schemaless JSON on a GPS-sounding topic: decided per message (needs latitude/longitude)
-    return schema_name is None and channel.message_encoding == "json" and channel.schema_id == 0
+    if name in _NOT_GPS:
+        return False
+    if channel.message_encoding == "json":
+        if schema is None or channel.schema_id == 0 or not schema.data.strip():
+            return True
+        if schema.encoding != "jsonschema":
+            return False
+        try:
+            doc = json.loads(schema.data)
+        except (ValueError, UnicodeDecodeError):
+            return False
+        props = doc.get("properties") if isinstance(doc, dict) else None
+        return isinstance(props, dict) and {"latitude", "longitude"} <= props.keys()
+    if channel.message_encoding == "protobuf" and schema is not None:
+        return _proto_has_lat_lon(schema)
+    return False
+
+
+def _proto_has_lat_lon(schema: SchemaInfo) -> bool:
+    from weed_core.runlog.proto_wire import ProtoDecoder, WireError
+
+    try:
+        table = ProtoDecoder(schema.data).tables.get(schema.name)
+    except WireError:
+        return False
+    names = {f[0] for f in table.values()} if table else set()
+    return {"latitude", "longitude"} <= names
 
 
 class _Topic(NamedTuple):
@@ -136,6 +172,7 @@ class _Reader:
         self.events: list[dict[str, Any]] = []
         self.modes: list[str] = []
         self.relevant: dict[int, bool] = {}
+        self.gps_channels: dict[int, bool] = {}
 
     def col(self, name: str, width: int) -> Columns:
         c = self.cols.get(name)
@@ -166,9 +203,16 @@ class _Reader:
         if ch.message_encoding != "json":
             return None
         fast = typed.TOPICS.get(ch.topic)
-        if fast is None and ch.topic not in _READ_TOPICS and _is_gps(ch, self.schema_name(ch)):
+        if fast is None and ch.topic not in _READ_TOPICS and self.is_gps(ch):
             fast = typed.FIX
         return fast
+
+    def is_gps(self, ch: ChannelInfo) -> bool:
+        """Tell (once per channel) whether the channel may hold GPS fixes (see ``_is_gps``)."""
+        hit = self.gps_channels.get(ch.id)
+        if hit is None:
+            hit = self.gps_channels[ch.id] = _is_gps(ch, self.f.contents.schemas.get(ch.schema_id))
+        return hit
 
     def schema_name(self, ch: ChannelInfo) -> str | None:
         s = self.f.contents.schemas.get(ch.schema_id)
@@ -181,7 +225,7 @@ class _Reader:
             if ch.topic in _READ_TOPICS:
                 w = ch.topic in self.topics
             else:
-                w = tp.GPS in self.topics and _is_gps(ch, self.schema_name(ch))
+                w = tp.GPS in self.topics and self.is_gps(ch)
             self.relevant[ch.id] = w
         return w
 
@@ -218,7 +262,7 @@ class _Reader:
             if values is not None:
                 cols.extend(times, values)
                 return
-        elif ch.topic not in _READ_TOPICS and _is_gps(ch, self.schema_name(ch)):
+        elif ch.topic not in _READ_TOPICS and self.is_gps(ch):
             values = rows.fix_rows(ms)
             if values is not None:
                 self.gps_cols(ch).extend(times, values)
@@ -247,7 +291,7 @@ class _Reader:
             )
         elif topic == tp.EVENTS:
             self.events.append(event_dict(t / _NS, m))
-        elif _is_gps(ch, self.schema_name(ch)):
+        elif self.is_gps(ch):
             fix = rows.fix_row(m)
             if fix is not None:
                 self.gps_cols(ch).add(t, fix)
@@ -409,7 +453,7 @@ def _origin_from_gps(f: McapFile, t0: int) -> RunInfo:
     """Take the first fix of the whole file as origin (the same whatever the window)."""
     probe = _Reader(f, t0)
     for ch, t_ns, data in f.iter_messages(None, None, None):
-        if ch.topic != tp.EVENTS and _is_gps(ch, probe.schema_name(ch)):
+        if ch.topic != tp.EVENTS and probe.is_gps(ch):
             probe.add(ch, t_ns, data)
             if probe.gps:
                 break
