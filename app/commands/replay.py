@@ -14,7 +14,18 @@ def register(sub: Any) -> None:
     p: argparse.ArgumentParser = sub.add_parser(
         "replay", help="replay a run log in 3D (viser, in the browser)"
     )
-    p.add_argument("log", nargs="?", help="the run log (.mcap); omit with --demo")
+    p.add_argument(
+        "log",
+        nargs="?",
+        help="the run log: our or a Foxglove MCAP, a ROS 2 MCAP, a rosbag2 folder, zip or .db3 "
+        "(its metadata.yaml beside it), or a ROS 1 .bag; omit with --demo",
+    )
+    p.add_argument(
+        "--topics",
+        metavar="ROLE=TOPIC",
+        help="ROS logs: which topic fills which role, e.g. 'gps=/fix pose=/odom' "
+        "(roles gps, pose, tf, imu, range, image; default: found by type)",
+    )
     p.add_argument("--port", type=int, default=8081, help="port to serve on (default 8081)")
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
     p.add_argument("--demo", action="store_true", help="replay a synthetic run instead of a log")
@@ -32,11 +43,36 @@ def _load(args: argparse.Namespace) -> tuple[str, Any]:
     if not args.log:
         raise SystemExit("weed replay: give a run log (RUN.mcap) or --demo")
     path = Path(args.log)
-    if not path.is_file():
+    if not path.exists():
         raise SystemExit(f"weed replay: {path}: no such file")
-    from app.replay.service import load_run_file
+    return path.stem, load_any_log(path, getattr(args, "topics", None))
 
-    return path.stem, load_run_file(path)
+
+def load_any_log(path: Path, topics: str | None = None) -> Any:
+    """Read a log of any kind ``weed replay`` takes (see the ``log`` argument) into RunData.
+
+    Raises ValueError (with the reader's message) for a log that cannot be read.
+    """
+    from weed_core.runlog import RunLogError
+    from weed_core.runlog.foreign import detect, load_log, parse_topic_choice
+
+    try:
+        choice = parse_topic_choice(topics)
+        metadata = None
+        if path.is_dir():  # a rosbag2 folder: its database and metadata.yaml
+            dbs = sorted(path.glob("*.db3")) + sorted(path.glob("*.mcap"))
+            if not dbs or not (path / "metadata.yaml").is_file():
+                raise ValueError("not a rosbag2 folder (no metadata.yaml and .db3/.mcap)")
+            path, metadata = dbs[0], (path / "metadata.yaml").read_text()
+        elif path.suffix == ".db3" and (path.parent / "metadata.yaml").is_file():
+            metadata = (path.parent / "metadata.yaml").read_text()
+        if detect(path) == "mcap" and not choice:
+            from app.replay.service import load_run_file
+
+            return load_run_file(path)
+        return load_log(path, topics=choice, metadata_yaml=metadata)
+    except RunLogError as exc:
+        raise ValueError(exc.problem) from exc
 
 
 def run(args: argparse.Namespace) -> int:
