@@ -12,10 +12,11 @@ own origin is its first fix compares the same as a simulation. Definitions:
 - **stops**: spans of at least ``stop_min_s`` during which the robot moved less than
   ``stop_radius_m`` from where the span started (GPS jitter while standing is not motion),
   each marked when it lies within the waypoint radius of a waypoint (a planned pause or scan);
-- **zig-zag index** (the paper's QE1 lesson: the robot weaved along straight roads): on each
-  leg, away from its ends (outside the arrival radius of both), the RMS in degrees of the course over ground (direction of travel over steps of at
-  least 0.5 m) against the leg's bearing, and how often the track crosses the leg's line per
-  100 m driven. A robot that tracks the line well scores a few degrees and few crossings.
+- **zig-zag index** (the paper's QE1 lesson: the robot weaved along straight roads): on the
+  straight part of each leg (outside the arrival radius of both ends), the RMS in degrees of
+  the course over ground (direction of travel over steps of at least 0.5 m) against the leg's
+  bearing, and how often the track crosses the leg's line per 100 m driven. A robot that
+  tracks the line well scores a few degrees and few crossings.
 """
 
 from __future__ import annotations
