@@ -230,3 +230,50 @@ def compare_run(
             else None,
         },
     }
+
+
+def _mission_xy(run: RunData, frame: LocalFrame) -> tuple[F64, F64, F64]:
+    ok = np.isfinite(run.x_m) & np.isfinite(run.y_m)
+    lat, lon = LocalFrame(run.info.origin_lat, run.info.origin_lon).to_geodetic_array(
+        run.x_m[ok], run.y_m[ok]
+    )
+    x, y = frame.to_local_array(lat, lon)
+    return run.t_s[ok], x, y
+
+
+def compare_runs(
+    run: RunData, other: RunData, mission: dict[str, Any], *, route: str | int | None = None
+) -> dict[str, Any]:
+    """Compare two runs of one mission (a real one and its rehearsal) with the plan and each other.
+
+    ``divergence_m``: each sample of ``run``'s distance to ``other``'s track (mean, p95, max);
+    ``departs``: the first sample of ``run`` farther than twice the waypoint radius from
+    ``other``'s track (where reality left the rehearsal), or None.
+    """
+    a = compare_run(run, mission, route=route)
+    b = compare_run(other, mission, route=route)
+    origin = mission.get("origin") or {}
+    first = (mission.get("routes") or [{}])[0].get("waypoints") or [{"lat": 0.0, "lon": 0.0}]
+    frame = LocalFrame(
+        float(origin.get("lat", first[0]["lat"])), float(origin.get("lon", first[0]["lon"]))
+    )
+    ta, xa, ya = _mission_xy(run, frame)
+    _, xb, yb = _mission_xy(other, frame)
+    if len(xb) < 2 or len(xa) < 1:
+        raise CompareError("both runs need at least two positions")
+    d = shapely.distance(shapely.points(xa, ya), LineString(np.column_stack([xb, yb])))
+    d = np.asarray(d, dtype=np.float64)
+    far = np.flatnonzero(d > 2 * a["waypoint_radius_m"])
+    departs = None
+    if len(far):
+        i = int(far[0])
+        lat, lon = frame.to_geodetic(float(xa[i]), float(ya[i]))
+        departs = {
+            "t_s": round(float(ta[i]), 3),
+            "x_m": round(float(xa[i]), 3),
+            "y_m": round(float(ya[i]), 3),
+            "lat": round(lat, 8),
+            "lon": round(lon, 8),
+            "distance_m": round(float(d[i]), 3),
+        }
+    return {"run": a, "other": b, "divergence_m": _stats(d), "departs": departs}
