@@ -48,6 +48,23 @@ def truth_latlon(t_s: float) -> tuple[float, float]:
     return LocalFrame(*ORIGIN).to_geodetic(x, y)
 
 
+def drive_mission() -> dict[str, Any]:
+    """Return the plan the drive follows (its three corners) as a native mission."""
+    frame = LocalFrame(*ORIGIN)
+    h1 = math.radians(120)
+    p1 = (START[0] + 30 * math.cos(HEADING0), START[1] + 30 * math.sin(HEADING0))
+    p2 = (p1[0] + 20 * math.cos(h1), p1[1] + 20 * math.sin(h1))
+    wps = [dict(zip(("lat", "lon"), frame.to_geodetic(*p), strict=True)) for p in (START, p1, p2)]
+    return {
+        "format": "weed-mission",
+        "version": 1,
+        "name": "ros drive",
+        "origin": {"lat": ORIGIN[0], "lon": ORIGIN[1]},
+        "routes": [{"id": "primary", "name": "primary", "waypoints": wps}],
+        "settings": {"time_budget_s": 600},
+    }
+
+
 def _quat(yaw: float) -> dict[str, float]:
     return {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}
 

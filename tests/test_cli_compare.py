@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -11,33 +10,17 @@ import pytest
 
 from app.cli import main
 from tests.rosbag_util import (
-    HEADING0,
-    ORIGIN,
-    START,
     drive_messages,
+    drive_mission,
     write_mcap_ros2,
     write_rosbag2,
     zip_folder,
 )
-from weed_core.geo import LocalFrame
 
 
 def _drive_mission(path: Path) -> Path:
     """Write the plan the ROS drive follows as a native mission file."""
-    frame = LocalFrame(*ORIGIN)
-    h1 = math.radians(120)
-    p1 = (START[0] + 30 * math.cos(HEADING0), START[1] + 30 * math.sin(HEADING0))
-    p2 = (p1[0] + 20 * math.cos(h1), p1[1] + 20 * math.sin(h1))
-    wps = [dict(zip(("lat", "lon"), frame.to_geodetic(*p), strict=True)) for p in (START, p1, p2)]
-    mission = {
-        "format": "weed-mission",
-        "version": 1,
-        "name": "ros drive",
-        "origin": {"lat": ORIGIN[0], "lon": ORIGIN[1]},
-        "routes": [{"id": "primary", "name": "primary", "waypoints": wps}],
-        "settings": {"time_budget_s": 600},
-    }
-    path.write_text(json.dumps(mission))
+    path.write_text(json.dumps(drive_mission()))
     return path
 
 

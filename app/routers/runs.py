@@ -16,6 +16,7 @@ from app import runfiles, runimport, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
+from app.jsonsafe import json_safe
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
 from app.uploads import Upload, multipart_openapi, receive_upload
@@ -209,6 +210,39 @@ def track(
     """Time, latitude, longitude and yaw, for the time slider."""
     _, data = _run_data(store, settings, run_id)
     return runviews.track(data, max_points)
+
+
+@router.get("/runs/{run_id}/comparison")
+def comparison(
+    run_id: str,
+    store: StoreDep,
+    settings: SettingsDep,
+    route: Annotated[str | None, Query(max_length=200, description="route id or index")] = None,
+    other: Annotated[
+        str | None,
+        Query(alias="with", max_length=100, description="a second run of the mission"),
+    ] = None,
+) -> dict[str, Any]:
+    """The run against its plan: cross-track error, time per leg, stops, zig-zag index.
+
+    With ``with=<run id>`` both runs side by side (a real run and its simulation), and how far
+    and where the first departs from the second.
+    """
+    from weed_core.runlog.compare import CompareError, compare_run, compare_runs
+
+    run, data = _run_data(store, settings, run_id)
+    mission = _mission_of(store, run) or data.info.mission
+    if not mission or not mission.get("routes"):
+        raise ApiError(
+            409, f"run {run_id!r} has no plan to compare with: import it under a mission"
+        )
+    try:
+        if other is None:
+            return json_safe(compare_run(data, mission, route=route))  # type: ignore[no-any-return]
+        _, second = _run_data(store, settings, other)
+        return json_safe(compare_runs(data, second, mission, route=route))  # type: ignore[no-any-return]
+    except CompareError as exc:
+        raise ApiError(422, f"run {run_id!r}: {exc}") from None
 
 
 @router.post(

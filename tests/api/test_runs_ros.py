@@ -163,3 +163,53 @@ def test_hostile_mcap_uploads_are_refused_with_a_clear_422(
         assert str(server.data_dir) not in r.text
     health = client.get("/api/health")
     assert health.status_code == 200
+
+
+def _wait(client: httpx.Client, run_id: str, timeout_s: float = 60.0) -> dict[str, Any]:
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        run: dict[str, Any] = client.get(f"/api/runs/{run_id}").json()
+        if run["status"] not in ("queued", "running"):
+            return run
+        time.sleep(0.2)
+    raise AssertionError(f"run {run_id} did not finish")
+
+
+def test_plan_comparison_of_a_bag_and_of_its_simulation_side_by_side(
+    client: httpx.Client, tmp_path: Path
+) -> None:
+    from tests.rosbag_util import drive_mission
+
+    plan = drive_mission()
+    mid = client.post("/api/missions", json=plan).json()["id"]
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    r = _upload(client, "drive.mcap", (tmp_path / "drive.mcap").read_bytes(), mission_id=mid)
+    real = r.json()
+    assert r.status_code == 201 and real["mission_id"] == mid
+    c = client.get(f"/api/runs/{real['id']}/comparison").json()
+    assert c["cross_track_m"]["max"] < 0.01 and c["waypoints_reached"] == 3
+    assert [leg["time_s"] for leg in c["legs"]] == [
+        pytest.approx(27.0, abs=0.15),
+        pytest.approx(30.0, abs=0.15),
+    ]
+    assert c["stops"]["items"][0]["at_waypoint"] == 1
+    sim = client.post(f"/api/missions/{mid}/runs", json={"seed": 5})
+    assert sim.status_code == 202
+    done = _wait(client, sim.json()["id"])
+    assert done["status"] == "completed", done
+    both = client.get(f"/api/runs/{real['id']}/comparison", params={"with": done["id"]}).json()
+    assert both["other"]["waypoints_reached"] == 3 and both["other"]["legs"][0]["from"] == "origin"
+    assert both["divergence_m"]["p95"] < 3.0
+    r = client.get(f"/api/runs/{real['id']}/comparison", params={"route": "nope"})
+    assert r.status_code == 422 and "no route 'nope'" in r.text
+    r = client.get(f"/api/runs/{real['id']}/comparison", params={"with": "missing"})
+    assert r.status_code == 404
+
+
+def test_comparison_of_a_run_without_a_plan_is_409(client: httpx.Client, tmp_path: Path) -> None:
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    run = _upload(client, "drive.mcap", (tmp_path / "drive.mcap").read_bytes()).json()
+    r = client.get(f"/api/runs/{run['id']}/comparison")
+    assert r.status_code == 409 and "no plan" in r.text
