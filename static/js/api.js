@@ -134,12 +134,15 @@ export const api = {
     getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
   track: (runId, maxPoints = 5000) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
-  async importRun(file, missionId) {
+  async importRun(file, missionId, topics) {
     const form = new FormData();
     form.append("file", file, file.name);
     if (missionId) form.append("mission_id", missionId);
+    if (topics) form.append("topics", topics);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
+  comparison: (runId, withId) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`),
   openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,

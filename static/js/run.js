@@ -4,6 +4,7 @@
 
 import { api } from "./api.js";
 import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
+import { ComparePanel } from "./compare.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
 
@@ -31,12 +32,14 @@ export class RunPanel {
     this.eventsEl = h("div", { class: "run-events", id: "run-events" });
     this.showResults = h("input", { type: "checkbox", checked: true, id: "run-show", onchange: (e) => this.overlay.setVisible(e.target.checked) });
     this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
-    const upload = h("input", { type: "file", accept: ".mcap", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
+    this.compare = new ComparePanel();
+    const upload = h("input", { type: "file", accept: ".mcap,.zip,.db3,.bag", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
+    this.topicsInput = h("input", { type: "text", id: "run-upload-topics", placeholder: "topics, e.g. gps=/fix pose=/odom", title: "ROS logs: which topic is which (roles gps, pose, tf, imu, range, image); empty: found by type" });
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
-      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.playButton, this.slider, this.speedSelect), h("div", {}, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.eventsEl, this.plotsEl),
-      h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload an MCAP log to replay"))),
+      h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.playButton, this.slider, this.speedSelect), h("div", {}, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.compare.el, this.eventsEl, this.plotsEl),
+      h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload a robot log to replay: MCAP (ours, Foxglove, ROS 2), a zip of a rosbag2 folder, a ROS 1 .bag")), h("label", { class: "field small" }, h("span", {}, "ROS topics (optional)"), this.topicsInput)),
     );
   }
 
@@ -44,6 +47,7 @@ export class RunPanel {
     this.overlay.clear();
     this.current = null;
     this.plots.clear();
+    this.compare.clear();
     setChildren(this.summaryEl);
     setChildren(this.eventsEl);
     this.slider.disabled = true;
@@ -201,6 +205,8 @@ export class RunPanel {
     }
     this._replayButton(runId);
     this.refresh();
+    const others = run.mission_id ? await api.listRuns(run.mission_id).catch(() => []) : [];
+    this.compare.show(run, Array.isArray(others) ? others : others.runs ?? []);
   }
 
   /** Play the run from the slider's time at the chosen speed; again pauses. */
@@ -313,7 +319,7 @@ export class RunPanel {
     const file = files?.[0];
     if (!file) return;
     try {
-      const run = await api.importRun(file, this.app.ui.missionId);
+      const run = await api.importRun(file, this.app.ui.missionId, this.topicsInput.value.trim());
       toast(`Uploaded ${file.name}`, "ok");
       await this.open(run.id);
     } catch (err) {

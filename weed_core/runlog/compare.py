@@ -175,8 +175,9 @@ def compare_run(
         if i0 is not None and i1 is not None and i1 > i0:
             seg = slice(i0, i1 + 1)
             sx, sy = x[seg], y[seg]
-            seg_line = LineString([a, b]) if length > 0 else None
-            d = shapely.distance(shapely.points(sx, sy), seg_line) if seg_line else np.zeros(0)
+            # to the whole route, as the run's figure: within the arrival radius of a corner
+            # the robot is already on the next leg, and its distance to this one is no error
+            d = np.asarray(xte, dtype=np.float64)[seg]
             # the straight part only: not within the arrival radius of either end, where the
             # robot is still turning from the leg before or already towards the next
             mid = (np.hypot(sx - a[0], sy - a[1]) > reach) & (

@@ -1,0 +1,86 @@
+// The plan comparison of a run (GET /api/runs/{id}/comparison): cross-track error, time per
+// leg, stops and the zig-zag index, and optionally the same beside a second run of the mission
+// (a real run beside its simulation), with where the first left the second's track.
+
+import { api } from "./api.js";
+import { fmt, h, setChildren } from "./dom.js";
+
+const m = (v, d = 2) => (v === null || v === undefined ? "—" : `${fmt(v, d)} m`);
+const s = (v) => (v === null || v === undefined ? "—" : `${fmt(v, 1)} s`);
+const deg = (v) => (v === null || v === undefined ? "—" : `${fmt(v, 1)}°`);
+
+function summaryRows(c) {
+  const x = c.cross_track_m;
+  return [
+    ["route", `${c.route.name || c.route.id || c.route.index} · ${c.waypoints_reached}/${c.waypoints} waypoints`],
+    ["cross-track error", `mean ${m(x.mean)} · p95 ${m(x.p95)} · max ${m(x.max)}`],
+    ["zig-zag", `${deg(c.zigzag.index_deg)} RMS course error · ${c.zigzag.crossings_per_100m ?? "—"} crossings / 100 m`],
+    ["stops", `${c.stops.count} (${s(c.stops.total_s)})`],
+    ["driven / planned", `${m(c.distance_m, 0)} / ${m(c.planned_m, 0)}`],
+  ];
+}
+
+function legTable(c) {
+  return h("table", { class: "list compare-legs" },
+    h("thead", {}, h("tr", {}, ["leg", "length", "time", "xte mean", "xte max", "zig-zag"].map((t) => h("th", {}, t)))),
+    h("tbody", {}, c.legs.map((leg) => h("tr", {},
+      h("td", {}, `${leg.from} → ${leg.to}`),
+      h("td", {}, m(leg.length_m, 1)),
+      h("td", {}, s(leg.time_s)),
+      h("td", {}, m(leg.cross_track_m.mean)),
+      h("td", {}, m(leg.cross_track_m.max)),
+      h("td", {}, deg(leg.zigzag_deg)),
+    ))));
+}
+
+function block(c, title) {
+  return h("div", { class: "compare-run" }, title ? h("h3", {}, title) : null,
+    h("table", { class: "kv" }, h("tbody", {}, summaryRows(c).map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, v))))),
+    legTable(c));
+}
+
+export class ComparePanel {
+  constructor() {
+    this.el = h("div", { id: "run-compare", class: "run-compare" });
+  }
+
+  clear() {
+    setChildren(this.el);
+  }
+
+  /** Show run's comparison; `others` are runs of the same mission it may be set beside. */
+  async show(run, others) {
+    let c;
+    try {
+      c = await api.comparison(run.id);
+    } catch (err) {
+      setChildren(this.el, h("p", { class: "hint" }, `No plan comparison: ${err.message}`));
+      return;
+    }
+    const choices = (others || []).filter((o) => o.id !== run.id);
+    const select = h("select", { id: "compare-with", title: "set this run beside another run of the mission (e.g. its simulation)" },
+      h("option", { value: "" }, "— beside another run —"),
+      choices.map((o) => h("option", { value: o.id }, `#${o.id.slice(0, 10)} ${o.status}${o.seed !== null && o.seed !== undefined ? ` seed ${o.seed}` : ""}`)));
+    const body = h("div", { id: "compare-body" }, block(c));
+    select.onchange = () => this._beside(run.id, select.value, body, c);
+    setChildren(this.el, h("details", { open: true }, h("summary", {}, "Plan comparison"), choices.length ? select : null, body));
+  }
+
+  async _beside(runId, otherId, body, alone) {
+    if (!otherId) {
+      setChildren(body, block(alone));
+      return;
+    }
+    try {
+      const both = await api.comparison(runId, otherId);
+      const d = both.divergence_m;
+      const dep = both.departs;
+      setChildren(body,
+        h("p", { id: "compare-divergence" }, `Distance from the other run's track: mean ${m(d.mean)}, max ${m(d.max)}. `,
+          dep ? `It first leaves it at t = ${fmt(dep.t_s, 1)} s (${m(dep.distance_m, 1)} away).` : "It never leaves it."),
+        h("div", { class: "compare-side" }, block(both.run, "this run"), block(both.other, `#${otherId.slice(0, 10)}`)));
+    } catch (err) {
+      setChildren(body, h("p", { class: "error" }, `Cannot compare: ${err.message}`));
+    }
+  }
+}

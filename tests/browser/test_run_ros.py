@@ -1,0 +1,50 @@
+"""A ROS 2 bag uploaded in the Run tab: its track on the map and its plan comparison."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+from tests.rosbag_util import drive_messages, drive_mission, write_rosbag2, zip_folder
+
+
+def test_upload_a_rosbag2_zip_and_see_its_track_and_plan_comparison(
+    page: Any, api: httpx.Client, tmp_path: Path
+) -> None:
+    created = api.post("/api/missions", json=drive_mission()).json()
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    bag = zip_folder(write_rosbag2(tmp_path / "field_run", drive_messages()), tmp_path / "run.zip")
+    page.keyboard.press("4")
+    page.fill("#run-upload-topics", "gps=/gps/fix pose=/odom")
+    page.set_input_files("#run-upload", str(bag))
+    page.locator("path.run-track").wait_for()
+    assert "imported" in page.inner_text("#run-summary")
+    panel = page.locator("#run-compare")
+    panel.locator("table.compare-legs").wait_for()
+    text = panel.inner_text()
+    assert "3/3 waypoints" in text and "max 0.00 m" in text
+    legs = panel.locator("table.compare-legs tbody tr")
+    assert legs.count() == 2
+    # 3 m arrival radius: waypoint 1 at 27 s, waypoint 2 30 s later (to the 0.1 s of the odometry)
+    assert re.search(r"\t(27\.[01]) s\t", legs.nth(0).inner_text())
+    assert re.search(r"\t(29\.9|30\.[01]) s\t", legs.nth(1).inner_text())
+    run = page.evaluate("window.weedApp.run.current")
+    assert run["source"] == "rosbag2-sqlite" and run["mission_id"] == created["id"]
+
+
+def test_a_bag_with_a_wrong_topic_choice_is_refused_naming_the_topic(
+    page: Any, tmp_path: Path
+) -> None:
+    bag = zip_folder(write_rosbag2(tmp_path / "b", drive_messages()), tmp_path / "b.zip")
+    page.keyboard.press("4")
+    page.fill("#run-upload-topics", "gps=/odom")
+    page.set_input_files("#run-upload", str(bag))
+    box = page.locator("#run-summary .error-box")
+    box.wait_for()
+    text = box.inner_text()
+    assert "b.zip" in text and "'/odom' for gps is nav_msgs/msg/Odometry" in text
