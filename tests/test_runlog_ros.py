@@ -190,3 +190,47 @@ def test_not_a_log(tmp_path: Path) -> None:
     path.write_text("hello")
     with pytest.raises(RunLogError, match="not a log this reader knows"):
         load_log(path)
+
+
+def _as_tf(msgs: object) -> object:
+    """Turn the drive's odometry into TF (odom -> base_link) and PoseStamped messages."""
+    for topic, typ, t, m in msgs:  # type: ignore[attr-defined]
+        if topic != "/odom":
+            yield topic, typ, t, m
+            continue
+        p = m["pose"]["pose"]
+        tr = {
+            "header": m["header"],
+            "child_frame_id": "base_link",
+            "transform": {"translation": p["position"], "rotation": p["orientation"]},
+        }
+        other = {**tr, "header": {**m["header"], "frame_id": "map"}}  # a second, unused tree
+        yield "/tf", "tf2_msgs/msg/TFMessage", t, {"transforms": [other, tr]}
+
+
+def test_tf_odom_to_base_link_gives_the_track_when_there_is_no_odometry_topic(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "tf.mcap"
+    write_mcap_ros2(path, _as_tf(drive_messages()))  # type: ignore[arg-type]
+    data = load_log(path)
+    assert len(data.t_s) == 601 and track_error_m(data) < 1e-3
+
+
+def test_pose_stamped_topic(tmp_path: Path) -> None:
+    path = tmp_path / "pose.mcap"
+    msgs = (
+        (
+            "/pose",
+            "geometry_msgs/msg/PoseStamped",
+            t,
+            {"header": m["header"], "pose": m["pose"]["pose"]},
+        )
+        if topic == "/odom"
+        else (topic, typ, t, m)
+        for topic, typ, t, m in drive_messages()
+    )
+    write_mcap_ros2(path, msgs)
+    _, got = read_foreign(path)
+    assert got.chosen["pose"] == ["/pose"]
+    assert track_error_m(load_log(path)) < 1e-3
