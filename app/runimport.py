@@ -62,7 +62,8 @@ def store_log(
     try:
         kind = detect(src)
         notes = None
-        if kind == "mcap":
+        # a .mcap that is no MCAP at all: the MCAP reader's message says what it starts with
+        if kind == "mcap" or (kind == "unknown" and filename.lower().endswith(".mcap")):
             if topics:
                 raise bad_log(filename, "topics= applies to ROS logs only", "topics")
             src.replace(dest)

@@ -66,7 +66,11 @@ def load_any_log(path: Path, topics: str | None = None) -> Any:
             path, metadata = dbs[0], (path / "metadata.yaml").read_text()
         elif path.suffix == ".db3" and (path.parent / "metadata.yaml").is_file():
             metadata = (path.parent / "metadata.yaml").read_text()
-        if detect(path) == "mcap" and not choice:
+        kind = detect(path)
+        # a .mcap that is no MCAP at all: the MCAP reader's message says what it starts with
+        if (
+            kind == "mcap" or (kind == "unknown" and path.suffix.lower() == ".mcap")
+        ) and not choice:
             from app.replay.service import load_run_file
 
             return load_run_file(path)
