@@ -65,6 +65,11 @@ def drive_mission() -> dict[str, Any]:
     }
 
 
+def image_bytes(t_s: float) -> bytes:
+    """Return the (tiny, JPEG-framed) picture the drive's camera takes at ``t_s``."""
+    return b"\xff\xd8\xff" + f"picture at {t_s:.1f} s".encode() + b"\xff\xd9"
+
+
 def _quat(yaw: float) -> dict[str, float]:
     return {"x": 0.0, "y": 0.0, "z": math.sin(yaw / 2), "w": math.cos(yaw / 2)}
 
@@ -124,7 +129,8 @@ def drive_messages(
             }
             yield "/sonar/front", "sensor_msgs/msg/Range", t_ns, rng
         if images and i % 100 == 50:
-            img = {"header": _header(t_ns, "camera"), "format": "jpeg", "data": b"\xff\xd8\xff\xd9"}
+            data = image_bytes(t)
+            img = {"header": _header(t_ns, "camera"), "format": "jpeg", "data": data}
             yield "/camera/image/compressed", "sensor_msgs/msg/CompressedImage", t_ns, img
 
 

@@ -8,11 +8,11 @@ import secrets
 from collections.abc import AsyncIterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Query, Request
-from fastapi.responses import FileResponse, StreamingResponse
+from fastapi import APIRouter, Body, Path, Query, Request
+from fastapi.responses import FileResponse, Response, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field
 
-from app import runfiles, runimport, runviews
+from app import runfiles, runimages, runimport, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
@@ -210,6 +210,28 @@ def track(
     """Time, latitude, longitude and yaw, for the time slider."""
     _, data = _run_data(store, settings, run_id)
     return runviews.track(data, max_points)
+
+
+@router.get("/runs/{run_id}/images")
+def list_images(run_id: str, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
+    """The camera images of an imported log, each with where it was taken (lat, lon, heading)."""
+    _, data = _run_data(store, settings, run_id)
+    base = f"/api/runs/{run_id}/images"
+    origin = (data.info.origin_lat, data.info.origin_lon)
+    return {"images": runimages.list_images(log_path(settings, run_id), origin, base)}
+
+
+@router.get("/runs/{run_id}/images/{n}", response_class=Response)
+def get_image(
+    run_id: str, n: Annotated[int, Path(ge=0, le=100_000)], store: StoreDep, settings: SettingsDep
+) -> Response:
+    """One camera image of the run, as it was logged (JPEG, PNG, ...)."""
+    run = _run(store, run_id)
+    path = log_path(settings, run_id)
+    if not path.is_file():
+        raise ApiError(404, f"run {run_id!r} ({run['status']}) has no log")
+    media_type, data = runimages.image(path, n)
+    return Response(data, media_type=media_type, headers={"Cache-Control": "max-age=86400"})
 
 
 @router.get("/runs/{run_id}/comparison")

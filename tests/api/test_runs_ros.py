@@ -213,3 +213,25 @@ def test_comparison_of_a_run_without_a_plan_is_409(client: httpx.Client, tmp_pat
     run = _upload(client, "drive.mcap", (tmp_path / "drive.mcap").read_bytes()).json()
     r = client.get(f"/api/runs/{run['id']}/comparison")
     assert r.status_code == 409 and "no plan" in r.text
+
+
+def test_camera_images_of_a_bag_are_served_where_they_were_taken(
+    client: httpx.Client, tmp_path: Path
+) -> None:
+    from tests.rosbag_util import image_bytes
+
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    run = _upload(client, "drive.mcap", (tmp_path / "drive.mcap").read_bytes()).json()
+    assert run["import"]["counts"]["images_kept"] == 6
+    images = client.get(f"/api/runs/{run['id']}/images").json()["images"]
+    assert [im["t_s"] for im in images] == [5.0, 15.0, 25.0, 35.0, 45.0, 55.0]
+    for im in images:
+        lat, lon = truth_latlon(im["t_s"])
+        assert abs(im["lat"] - lat) < 1e-7 and abs(im["lon"] - lon) < 1e-7
+        _x, _y, yaw = truth(im["t_s"])
+        assert im["heading_deg"] == pytest.approx((90 - np.degrees(yaw)) % 360, abs=0.01)
+        r = client.get(im["url"])
+        assert r.status_code == 200 and r.headers["content-type"] == "image/jpeg"
+        assert r.content == image_bytes(im["t_s"])
+    assert client.get(f"/api/runs/{run['id']}/images/6").status_code == 404
+    assert client.get(f"/api/runs/{run['id']}/images/-1").status_code == 422

@@ -24,6 +24,7 @@ import zstandard
 
 from weed_core.runlog.errors import CorruptLogError, LogTooLargeError, NotMcapError, RunLogError
 from weed_core.runlog.mcap_records import (
+    IMAGE_PREFIX,
     MAGIC,
     MSG,
     OP_ATTACHMENT,
@@ -206,7 +207,13 @@ class McapFile:
             elif op == OP_METADATA_INDEX:
                 meta_offsets.append(cur.u64())
             elif op == OP_ATTACHMENT_INDEX:
-                attach_offsets.append(cur.u64())
+                at_offset = cur.u64()
+                cur.u64(), cur.u64(), cur.u64(), cur.u64()  # length, times, data size
+                name = cur.string()
+                if name.startswith(IMAGE_PREFIX):
+                    c.images[name] = at_offset
+                else:
+                    attach_offsets.append(at_offset)
             pos += 9 + length
         has_messages = c.message_counts is None or sum(c.message_counts.values()) > 0
         if (has_messages and not c.chunks) or (c.chunks and not c.channels):
@@ -237,7 +244,20 @@ class McapFile:
         elif op == OP_ATTACHMENT:
             cur.u64(), cur.u64()
             name, media_type = cur.string(), cur.string()
-            self.contents.attachments[name] = (media_type, cur.raw(cur.u64()))
+            if name.startswith(IMAGE_PREFIX):
+                self.contents.images[name] = offset
+            else:
+                self.contents.attachments[name] = (media_type, cur.raw(cur.u64()))
+
+    def attachment_at(self, offset: int) -> tuple[str, str, bytes]:
+        """Return (name, media type, data) of the attachment record at ``offset``."""
+        op, length = self._record_header(offset, MAX_RECORD_BYTES)
+        if op != OP_ATTACHMENT:
+            raise CorruptLogError(self.path, offset, f"opcode {op} where an attachment should be")
+        cur = Cursor(self.path, self._read_at(offset + 9, length), offset)
+        cur.u64(), cur.u64()
+        name, media_type = cur.string(), cur.string()
+        return name, media_type, cur.raw(cur.u64())
 
     def _schema(self, cur: Cursor) -> SchemaInfo:
         sid = cur.u16()

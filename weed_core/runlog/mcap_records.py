@@ -58,6 +58,9 @@ class ChunkInfo:
     channels: frozenset[int] | None
 
 
+IMAGE_PREFIX = "weed.image/"
+
+
 @dataclass
 class Contents:
     """What the file holds, from its summary or a linear scan."""
@@ -69,6 +72,9 @@ class Contents:
     chunks: list[ChunkInfo] = field(default_factory=list)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     attachments: dict[str, tuple[str, bytes]] = field(default_factory=dict)  # name: type, data
+    # camera images kept as attachments (``IMAGE_PREFIX`` names): name -> record offset; their
+    # data is read only when asked for (McapFile.attachment_at), not with the summary
+    images: dict[str, int] = field(default_factory=dict)
     message_counts: dict[int, int] | None = None  # from statistics
     start_ns: int | None = None
     end_ns: int | None = None

@@ -173,6 +173,16 @@ class McapRecorder:
         self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
         self.close()
 
+    def attach(self, name: str, media_type: str, data: bytes, t_s: float) -> None:
+        """Write an attachment (e.g. a camera image of an imported log, ``weed.image/...``)."""
+        self._encoder()
+        self._writer.add_attachment(name, media_type, data, round(t_s * _NS))
+
+    def metadata(self, name: str, values: dict[str, str]) -> None:
+        """Write a metadata record (strings only, as MCAP has them)."""
+        self._encoder()
+        self._writer.add_metadata(name, values)
+
     # --- lifecycle -----------------------------------------------------------------------------
 
     def close(self) -> None:

@@ -10,6 +10,7 @@ themselves are not copied), and a ``mission_start`` event that lists the topics 
 
 from __future__ import annotations
 
+import json
 import math
 import shutil
 import tempfile
@@ -27,6 +28,8 @@ from weed_core.runlog.foreign import safezip, sources
 from weed_core.runlog.foreign.fuse import Track, fuse
 from weed_core.runlog.foreign.sources import Collected
 from weed_core.runlog.mcap_read import MAX_FILE_BYTES
+from weed_core.runlog.mcap_records import IMAGE_PREFIX
+from weed_core.runlog.writer import McapRecorder
 from weed_core.sim.recorder import (
     CameraFrame,
     CompassReading,
@@ -38,6 +41,7 @@ from weed_core.sim.recorder import (
     StateSample,
 )
 
+META_IMAGES = "weed.images"  # metadata: {"json": [{name, t_s, x_m, y_m, yaw_rad, format}]}
 MAX_STATE_HZ = 20.0  # odometry at 100 Hz is thinned to this rate for the run's states [Hz]
 _NAN3 = (math.nan,) * 3
 _NAN6 = (math.nan,) * 6
@@ -62,6 +66,15 @@ class ImportNotes:
             "anchor": self.anchor,
             "counts": self.counts,
         }
+
+
+def media_type(fmt: str) -> str:
+    """Return the media type of a CompressedImage ``format`` ("jpeg", "bgr8; jpeg compressed")."""
+    f = fmt.lower()
+    for key, mt in (("jpeg", "image/jpeg"), ("jpg", "image/jpeg"), ("png", "image/png")):
+        if key in f:
+            return mt
+    return "image/webp" if "webp" in f else "application/octet-stream"
 
 
 def detect(path: str | Path) -> str:
@@ -245,14 +258,20 @@ def record_track(
     for t_ns, index, r in got.ranges:
         rd = SonarReading((t_ns - t0) / 1e9, index % 6, 0.0, r if math.isfinite(r) else None)
         items.append((rd.t_s, 3, partial(rec.sonar, rd)))
+    frames: list[dict[str, Any]] = []
     if len(track.t_s):
-        for t_ns, _fmt in got.images:
+        for t_ns, fmt, data in got.images:
             t = (t_ns - t0) / 1e9
             x = float(np.interp(t, track.t_s, track.x_m))
             y = float(np.interp(t, track.t_s, track.y_m))
             yaw = float(np.interp(t, track.t_s, np.unwrap(track.yaw_rad)))
             fr = CameraFrame(t, x, y, yaw, hfov, math.nan, None, ())
             items.append((t, 4, partial(rec.camera, fr)))
+            if data is not None and isinstance(rec, McapRecorder):
+                name = f"{IMAGE_PREFIX}{len(frames):04d}"
+                frames.append({"name": name, "t_s": t, "x_m": x, "y_m": y, "yaw_rad": yaw})
+                frames[-1]["format"] = fmt
+                items.append((t, 5, partial(rec.attach, name, media_type(fmt), data, t)))
     items.sort(key=lambda it: (it[0], it[1]))
     notes.counts = {
         "states": len(idx),
@@ -260,6 +279,7 @@ def record_track(
         "compass": sum(1 for it in items if it[1] == 2),
         "ranges": len(got.ranges),
         "images": len(got.images),
+        "images_kept": sum(1 for im in got.images if im[2] is not None),
     }
     rec.begin(header)
     used = "; ".join(f"{role}: {', '.join(ts)}" for role, ts in sorted(got.chosen.items()))
@@ -268,6 +288,8 @@ def record_track(
     rec.event(Event(0.0, "mission_start", text, data={"import": notes.as_dict()}))
     for _t, _order, emit in items:
         emit()
+    if frames and isinstance(rec, McapRecorder):
+        rec.metadata(META_IMAGES, {"json": json.dumps(frames)})
     rec.end({"status": "imported", "reason": got.container, "import": notes.as_dict()})
     return notes
 
@@ -276,8 +298,6 @@ def convert_log(
     path: str | Path, dest: str | Path, *, mission: dict[str, Any] | None = None, **kw: Any
 ) -> ImportNotes:
     """Read a ROS log (see :func:`read_foreign` for ``kw``) and write it to ``dest`` as our MCAP."""
-    from weed_core.runlog.writer import McapRecorder
-
     track, got = read_foreign(path, **kw)
     with McapRecorder(dest, background=False) as rec:
         return record_track(track, got, rec, mission=mission)

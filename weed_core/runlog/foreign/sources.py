@@ -19,6 +19,10 @@ from weed_core.runlog.foreign import kinds as k
 
 MAX_MESSAGES = 5_000_000  # decoded messages per log
 MAX_MESSAGE_BYTES = 1024**3  # total payload bytes decoded per log
+# camera images kept in an imported run (the rest keep their pose, not their picture)
+MAX_IMAGES = 500
+MAX_IMAGE_BYTES = 4 * 1024**2
+MAX_IMAGES_BYTES = 128 * 1024**2
 
 
 @dataclass
@@ -33,7 +37,8 @@ class Collected:
     pose_frame: str = ""
     imu: list[tuple[int, float, float]] = field(default_factory=list)  # t, yaw, gyro z
     ranges: list[tuple[int, int, float]] = field(default_factory=list)  # t, sensor index, m
-    images: list[tuple[int, str]] = field(default_factory=list)  # t, format
+    images: list[tuple[int, str, bytes | None]] = field(default_factory=list)  # t, format, data
+    image_bytes: int = 0  # of the images whose data is kept
     tf: list[tuple[int, str, str, float, float, float]] = field(default_factory=list)
 
     def found(self) -> str:
@@ -110,7 +115,14 @@ def collect(path: str, out: Collected, messages: Iterator[tuple[str, int, Any]])
             elif role == "range":
                 out.ranges.append((t_ns, range_index[topic], k.range_row(m)))
             elif role == "image":
-                out.images.append((t_ns, k.image_row(m)[0]))
+                fmt, data = k.image_row(m)
+                keep = (
+                    len(out.images) < MAX_IMAGES
+                    and len(data) <= MAX_IMAGE_BYTES
+                    and out.image_bytes + len(data) <= MAX_IMAGES_BYTES
+                )
+                out.image_bytes += len(data) if keep else 0
+                out.images.append((t_ns, fmt, data if keep else None))
             elif role == "tf":
                 out.tf.extend((t_ns, *row) for row in k.tf_rows(m))
         except (AttributeError, TypeError, ValueError, IndexError) as exc:
