@@ -66,8 +66,15 @@ def drive_mission() -> dict[str, Any]:
 
 
 def image_bytes(t_s: float) -> bytes:
-    """Return the (tiny, JPEG-framed) picture the drive's camera takes at ``t_s``."""
-    return b"\xff\xd8\xff" + f"picture at {t_s:.1f} s".encode() + b"\xff\xd9"
+    """Return the picture the drive's camera takes at ``t_s``: a 64 x 48 JPEG, by Pillow."""
+    import io
+
+    from PIL import Image
+
+    shade = int(t_s * 4) % 256
+    buf = io.BytesIO()
+    Image.new("RGB", (64, 48), (shade, 128, 255 - shade)).save(buf, format="JPEG", quality=80)
+    return buf.getvalue()
 
 
 def _quat(yaw: float) -> dict[str, float]:

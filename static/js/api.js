@@ -141,6 +141,7 @@ export const api = {
     if (topics) form.append("topics", topics);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
+  images: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/images`),
   comparison: (runId, withId) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`),
   openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),

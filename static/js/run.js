@@ -5,6 +5,7 @@
 import { api } from "./api.js";
 import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { ComparePanel } from "./compare.js";
+import { RunImages } from "./images.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
 
@@ -33,6 +34,7 @@ export class RunPanel {
     this.showResults = h("input", { type: "checkbox", checked: true, id: "run-show", onchange: (e) => this.overlay.setVisible(e.target.checked) });
     this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
     this.compare = new ComparePanel();
+    this.images = new RunImages(app.map, (t) => this.seek(t));
     const upload = h("input", { type: "file", accept: ".mcap,.zip,.db3,.bag", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     this.topicsInput = h("input", { type: "text", id: "run-upload-topics", placeholder: "topics, e.g. gps=/fix pose=/odom", title: "ROS logs: which topic is which (roles gps, pose, tf, imu, range, image); empty: found by type" });
     setChildren(
@@ -48,6 +50,7 @@ export class RunPanel {
     this.current = null;
     this.plots.clear();
     this.compare.clear();
+    this.images.clear();
     setChildren(this.summaryEl);
     setChildren(this.eventsEl);
     this.slider.disabled = true;
@@ -200,6 +203,7 @@ export class RunPanel {
       this.playButton.disabled = n === 0;
       if (series) this.plots.show(series);
       this._slide(0);
+      this.images.show(runId);
     } catch (err) {
       setChildren(this.summaryEl, h("p", { class: "error" }, `Run ${runId}: ${err.message}`));
     }

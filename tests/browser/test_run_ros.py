@@ -35,6 +35,21 @@ def test_upload_a_rosbag2_zip_and_see_its_track_and_plan_comparison(
     assert re.search(r"\t(29\.9|30\.[01]) s\t", legs.nth(1).inner_text())
     run = page.evaluate("window.weedApp.run.current")
     assert run["source"] == "rosbag2-sqlite" and run["mission_id"] == created["id"]
+    # the camera's pictures on the map where they were taken, loaded, and larger in a popup
+    thumbs = page.locator(".run-thumb-icon img.run-thumb")
+    thumbs.first.wait_for()
+    assert thumbs.count() == 6
+    page.wait_for_function(
+        "() => [...document.querySelectorAll('img.run-thumb')].every(i => i.naturalWidth === 64)"
+    )
+    page.locator(".run-thumb-icon").nth(2).click()
+    popup = page.locator(".run-thumb-popup")
+    popup.wait_for()
+    assert "t = 25.0 s" in popup.inner_text()
+    page.wait_for_function(
+        "() => document.querySelector('.run-thumb-popup img').naturalWidth === 64"
+    )
+    assert "t = 25.0 s" in page.inner_text("#run-time")  # the slider moved to the picture
 
 
 def test_a_bag_with_a_wrong_topic_choice_is_refused_naming_the_topic(

@@ -1,0 +1,52 @@
+// Camera images of an imported robot log (GET /api/runs/{id}/images), shown where they were
+// taken: a thumbnail on the map at the pose, pointing the way the camera looked; its popup
+// shows the picture larger with the time, and moves the run's slider there.
+
+import { api } from "./api.js";
+
+/* global L */
+
+export class RunImages {
+  constructor(map, onSeek) {
+    this.map = map;
+    this.onSeek = onSeek;
+    this.layer = L.layerGroup();
+    this.images = [];
+  }
+
+  clear() {
+    this.layer.clearLayers();
+    this.layer.remove();
+    this.images = [];
+  }
+
+  async show(runId) {
+    this.clear();
+    let images = [];
+    try {
+      images = (await api.images(runId)).images || [];
+    } catch {
+      return 0; // a run without a readable log: its other views say why
+    }
+    this.images = images;
+    for (const im of images) {
+      const html = `<img class="run-thumb" src="${im.url}" alt="camera at ${im.t_s} s" loading="lazy">`
+        + `<span class="run-thumb-dir" style="transform: rotate(${im.heading_deg}deg)">▲</span>`;
+      const icon = L.divIcon({ className: "run-thumb-icon", html, iconSize: [48, 36], iconAnchor: [24, 18] });
+      const popup = document.createElement("div");
+      popup.className = "run-thumb-popup";
+      const big = document.createElement("img");
+      big.src = im.url;
+      big.alt = `camera at ${im.t_s} s`;
+      const caption = document.createElement("div");
+      caption.textContent = `camera · t = ${im.t_s.toFixed(1)} s · heading ${Math.round(im.heading_deg)}°`;
+      popup.append(big, caption);
+      L.marker([im.lat, im.lon], { icon, pane: "runPane", keyboard: false, title: `camera at ${im.t_s} s` })
+        .bindPopup(popup, { maxWidth: 360 })
+        .on("click", () => this.onSeek?.(im.t_s))
+        .addTo(this.layer);
+    }
+    if (images.length) this.layer.addTo(this.map);
+    return images.length;
+  }
+}
