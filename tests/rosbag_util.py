@@ -193,13 +193,20 @@ def write_rosbag2(
     return folder
 
 
-def write_ros1(path: Path, messages: Iterator[tuple[str, str, int, dict[str, Any]]]) -> None:
-    """Write a ROS 1 bag with ``rosbags.rosbag1.Writer`` (Noetic types, bytes via cdr_to_ros1)."""
+def write_ros1(
+    path: Path,
+    messages: Iterator[tuple[str, str, int, dict[str, Any]]],
+    compression: Any = None,
+) -> None:
+    """Write a ROS 1 bag with ``rosbags.rosbag1.Writer`` (Noetic types; optionally compressed)."""
     from rosbags.rosbag1 import Writer
 
     ser = _Serialiser(Stores.ROS1_NOETIC)
     conns: dict[str, Any] = {}
-    with Writer(path) as w:
+    w = Writer(path)
+    if compression is not None:
+        w.set_compression(compression)
+    with w:
         for topic, typ, t_ns, msg in messages:
             if topic not in conns:
                 conns[topic] = w.add_connection(topic, typ, typestore=ser.ts)

@@ -234,3 +234,23 @@ def test_pose_stamped_topic(tmp_path: Path) -> None:
     _, got = read_foreign(path)
     assert got.chosen["pose"] == ["/pose"]
     assert track_error_m(load_log(path)) < 1e-3
+
+
+def test_a_compressed_ros1_bag_reads_and_an_lz4_bomb_in_one_is_stopped(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from rosbags.rosbag1 import Writer
+
+    from weed_core.runlog.foreign import sources
+
+    path = tmp_path / "lz4.bag"
+    write_ros1(path, drive_messages(), compression=Writer.CompressionFormat.LZ4)
+    assert track_error_m(load_log(path)) < 1e-3
+    bomb = tmp_path / "bomb.bag"
+    big = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "c"}, "format": "jpeg"}
+    msgs = [("/img", "sensor_msgs/msg/CompressedImage", 10**18, {**big, "data": bytes(4 * 2**20)})]
+    write_ros1(bomb, iter(msgs), compression=Writer.CompressionFormat.LZ4)
+    assert bomb.stat().st_size < 100_000
+    monkeypatch.setattr(sources, "MAX_ROS1_CHUNK_BYTES", 2**20)
+    with pytest.raises(RunLogError, match=r"inflates to more than 1048576 bytes"):
+        load_log(bomb)

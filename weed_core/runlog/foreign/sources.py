@@ -189,6 +189,50 @@ def ros2_mcap(path: str, wanted: dict[str, str], max_bytes: int) -> Collected:
         return collect(f.path, out, messages())
 
 
+MAX_ROS1_CHUNK_BYTES = 64 * 1024**2  # a ROS 1 chunk's decompressed size, as for MCAP chunks
+
+
+class _ChunkTooLargeError(ValueError):
+    """A ROS 1 bag chunk inflates past MAX_ROS1_CHUNK_BYTES."""
+
+
+def _bounded_bz2(data: bytes) -> bytes:
+    import bz2
+
+    d = bz2.BZ2Decompressor()
+    out = d.decompress(data, max_length=MAX_ROS1_CHUNK_BYTES + 1)
+    if len(out) > MAX_ROS1_CHUNK_BYTES or not d.eof:
+        raise _ChunkTooLargeError(_too_large())
+    return out
+
+
+def _bounded_lz4(data: bytes) -> bytes:
+    import lz4.frame  # type: ignore[import-untyped]
+
+    d = lz4.frame.LZ4FrameDecompressor()
+    out: bytes = d.decompress(data, max_length=MAX_ROS1_CHUNK_BYTES + 1)
+    if len(out) > MAX_ROS1_CHUNK_BYTES or not d.eof:
+        raise _ChunkTooLargeError(_too_large())
+    return out
+
+
+def _too_large() -> str:
+    return f"a chunk inflates to more than {MAX_ROS1_CHUNK_BYTES} bytes, over the limit"
+
+
+def _bound_ros1_decompression() -> None:
+    """Make rosbags' ROS 1 reader stop inflating a chunk at the cap (it trusts the data).
+
+    rosbags picks a chunk's decompressor from its module-level table when it reads the chunk
+    index; replacing the bz2 and lz4 entries bounds every chunk it will decompress, however
+    small the chunk claims to be. (Checked in tests/test_runlog_ros.py with a lz4 bomb.)
+    """
+    from rosbags.rosbag1 import reader as r1
+
+    r1.decompressors["bz2"] = _bounded_bz2
+    r1.decompressors["lz4"] = _bounded_lz4
+
+
 LABELS = {"rosbag2-sqlite": "rosbag2 bag", "ros1-bag": "ROS 1 bag", "ros2-mcap": "ROS 2 MCAP"}
 
 
@@ -197,6 +241,8 @@ def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) 
     from rosbags.highlevel import AnyReader, AnyReaderError
 
     label = LABELS[container]
+    if container == "ros1-bag":
+        _bound_ros1_decompression()
     try:
         reader = AnyReader([path])
         reader.open()
