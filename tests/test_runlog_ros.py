@@ -254,3 +254,22 @@ def test_a_compressed_ros1_bag_reads_and_an_lz4_bomb_in_one_is_stopped(
     monkeypatch.setattr(sources, "MAX_ROS1_CHUNK_BYTES", 2**20)
     with pytest.raises(RunLogError, match=r"inflates to more than 1048576 bytes"):
         load_log(bomb)
+
+
+def test_decoding_stops_at_the_message_and_cpu_caps(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from weed_core.runlog import LogTooLargeError
+    from weed_core.runlog.foreign import sources
+
+    path = tmp_path / "drive.mcap"
+    write_mcap_ros2(path, drive_messages())
+    monkeypatch.setattr(sources, "MAX_MESSAGES", 1000)
+    with pytest.raises(LogTooLargeError, match="1001 messages, over the limit of 1000"):
+        load_log(path)
+    monkeypatch.setattr(sources, "MAX_MESSAGES", 10**7)
+    monkeypatch.setattr(sources, "MAX_CPU_S", -1)  # any CPU time at all is over
+    big = tmp_path / "big.mcap"
+    write_mcap_ros2(big, drive_messages(duration_s=500.0))  # 5,000 odometry messages and more
+    with pytest.raises(LogTooLargeError, match="CPU seconds"):
+        load_log(big)

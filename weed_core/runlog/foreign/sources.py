@@ -9,6 +9,7 @@ type unless the user names them, and the counts of messages and bytes are capped
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,8 @@ from typing import Any
 from weed_core.runlog.errors import EmptyLogError, LogTooLargeError, RunLogError
 from weed_core.runlog.foreign import kinds as k
 
-MAX_MESSAGES = 5_000_000  # decoded messages per log
+MAX_MESSAGES = 2_000_000  # decoded messages of the chosen topics per log
+MAX_CPU_S = 120  # CPU seconds (of the whole process) one log's decoding may take
 MAX_MESSAGE_BYTES = 1024**3  # total payload bytes decoded per log
 # camera images kept in an imported run (the rest keep their pose, not their picture)
 MAX_IMAGES = 500
@@ -79,14 +81,19 @@ def choose_topics(
 
 
 class _Budget:
-    """Count decoded messages and bytes against the caps."""
+    """Count decoded messages, bytes and CPU seconds against the caps."""
 
     def __init__(self, path: str) -> None:
         self.path, self.messages, self.bytes = path, 0, 0
+        self.cpu0 = time.process_time()
 
     def take(self, n: int) -> None:
         self.messages += 1
         self.bytes += n
+        if not self.messages & 0xFFF:  # every 4096 messages: the clock costs a system call
+            used = time.process_time() - self.cpu0
+            if used > MAX_CPU_S:
+                raise LogTooLargeError(self.path, "decoding", round(used), MAX_CPU_S, "CPU seconds")
         if self.messages > MAX_MESSAGES:
             raise LogTooLargeError(
                 self.path, "the number of messages", self.messages, MAX_MESSAGES, "messages"
