@@ -19,7 +19,7 @@ from weed_core.runlog.errors import EmptyLogError, LogTooLargeError, RunLogError
 from weed_core.runlog.foreign import kinds as k
 
 MAX_MESSAGES = 2_000_000  # decoded messages of the chosen topics per log
-MAX_CPU_S = 120  # CPU seconds (of the whole process) one log's decoding may take
+MAX_CPU_S = 120  # CPU seconds (of the decoding thread) one log may take
 MAX_MESSAGE_BYTES = 1024**3  # total payload bytes decoded per log
 # camera images kept in an imported run (the rest keep their pose, not their picture)
 MAX_IMAGES = 500
@@ -85,13 +85,13 @@ class _Budget:
 
     def __init__(self, path: str) -> None:
         self.path, self.messages, self.bytes = path, 0, 0
-        self.cpu0 = time.process_time()
+        self.cpu0 = time.thread_time()
 
     def take(self, n: int) -> None:
         self.messages += 1
         self.bytes += n
         if not self.messages & 0xFFF:  # every 4096 messages: the clock costs a system call
-            used = time.process_time() - self.cpu0
+            used = time.thread_time() - self.cpu0
             if used > MAX_CPU_S:
                 raise LogTooLargeError(self.path, "decoding", round(used), MAX_CPU_S, "CPU seconds")
         if self.messages > MAX_MESSAGES:
