@@ -86,9 +86,16 @@ def _header(t_ns: int, frame: str) -> dict[str, Any]:
 
 
 def drive_messages(
-    duration_s: float = 60.0, *, gps_every_s: float = 5.0, images: bool = True
+    duration_s: float = 60.0,
+    *,
+    gps_every_s: float = 5.0,
+    images: bool = True,
+    odom_scale: float = 1.0,
 ) -> Iterator[tuple[str, str, int, dict[str, Any]]]:
-    """Yield (topic, type, log time ns, message dict) of the drive, in time order."""
+    """Yield (topic, type, log time ns, message dict) of the drive, in time order.
+
+    ``odom_scale`` scales the odometry's distances (a wrong wheel radius: it drifts).
+    """
     c, s = math.cos(-HEADING0), math.sin(-HEADING0)
     for i in range(int(duration_s * 10) + 1):
         t = i / 10
@@ -96,6 +103,7 @@ def drive_messages(
         x, y, yaw = truth(t)
         dx, dy = x - START[0], y - START[1]
         ox, oy = c * dx - s * dy, s * dx + c * dy  # the odometry frame: x along the start heading
+        ox, oy = ox * odom_scale, oy * odom_scale
         odom = {
             "header": _header(t_ns, "odom"),
             "child_frame_id": "base_link",

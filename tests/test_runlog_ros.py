@@ -273,3 +273,24 @@ def test_decoding_stops_at_the_message_and_cpu_caps(
     write_mcap_ros2(big, drive_messages(duration_s=500.0))  # 5,000 odometry messages and more
     with pytest.raises(LogTooLargeError, match="CPU seconds"):
         load_log(big)
+
+
+def test_odometry_drift_is_taken_out_by_the_fixes(tmp_path: Path) -> None:
+    path = tmp_path / "drift.mcap"
+    write_mcap_ros2(path, drive_messages(odom_scale=1.04))  # wheels 4 % too large: 2 m by the end
+    track, _ = read_foreign(path)
+    a = track.anchor
+    assert a.drift_window_s == 30.0 and a.rms_rigid_m > 0.3
+    assert a.rms_m < a.rms_rigid_m / 2
+    corrected = track_error_m(load_log(path))
+    from tests.rosbag_util import truth
+    from weed_core.geo import LocalFrame
+    from weed_core.runlog.foreign.fuse import fuse
+    from weed_core.runlog.foreign.sources import ros2_mcap
+
+    rigid = fuse(str(path), ros2_mcap(str(path), {}, 2**32), drift_window_s=0)
+    lat, lon = rigid.frame.to_geodetic_array(rigid.x_m, rigid.y_m)
+    x, y = LocalFrame(*ORIGIN).to_local_array(lat, lon)
+    want = np.array([truth(t)[:2] for t in rigid.t_s])
+    rigid_err = float(np.max(np.hypot(x - want[:, 0], y - want[:, 1])))
+    assert rigid_err > 0.8 and corrected < rigid_err / 2

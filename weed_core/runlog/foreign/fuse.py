@@ -3,7 +3,9 @@
 Odometry (or a pose or TF topic) is smooth and dense but lives in its own frame, whose x axis is
 wherever the robot faced at start-up; GPS fixes are on the map but sparse and noisy. The track is
 the odometry moved onto the map by the 2D rigid transform (rotation and translation, Kabsch)
-that best fits the odometry, interpolated at the fix times, to the fixes. With fixes too close
+that best fits the odometry, interpolated at the fix times, to the fixes; what drift is left
+(wheel slip, a wrong wheel radius) is then taken out by the fixes' residuals averaged over
+30 s windows, so GPS noise is not copied into the track. With fixes too close
 together to tell a rotation, the IMU's yaw (ENU by REP 145) against the odometry's yaw gives it;
 with no odometry the fixes are the track. The local frame's origin is the first fix (or the
 origin the caller gives: the mission's).
@@ -12,7 +14,7 @@ origin the caller gives: the mission's).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -25,6 +27,7 @@ from weed_core.runlog.foreign.sources import Collected
 
 F64 = npt.NDArray[np.float64]
 MIN_SPREAD_M = 5.0  # fixes closer together than this cannot tell the odometry's rotation [m]
+DRIFT_WINDOW_S = 30.0  # odometry drift is corrected by the fixes averaged over this span [s]
 
 
 @dataclass(frozen=True)
@@ -35,8 +38,10 @@ class Anchor:
     dx_m: float
     dy_m: float
     fixes_used: int
-    rms_m: float  # residual of the fixes against the anchored odometry
-    how: str  # "gps", "gps+imu", "gps-only", "origin"
+    rms_m: float  # residual of the fixes against the anchored (and drift-corrected) odometry
+    how: str  # "gps", "gps+imu", "gps-translation", "gps-only", "origin"
+    drift_window_s: float = 0.0  # > 0: drift corrected over this window (see _correct_drift)
+    rms_rigid_m: float = math.nan  # the residual of the rigid fit alone, before that
 
     def as_dict(self) -> dict[str, Any]:
         """Return the anchor as JSON-ready numbers for the run's notes."""
@@ -47,6 +52,8 @@ class Anchor:
             "fixes_used": self.fixes_used,
             "rms_m": round(self.rms_m, 3) if math.isfinite(self.rms_m) else None,
             "how": self.how,
+            "drift_window_s": self.drift_window_s,
+            "rms_rigid_m": round(self.rms_rigid_m, 3) if math.isfinite(self.rms_rigid_m) else None,
         }
 
 
@@ -95,7 +102,12 @@ def _unwrap_interp(t: F64, tp: F64, yaw: F64) -> F64:
     return np.interp(t, tp, np.unwrap(yaw))
 
 
-def fuse(path: str, got: Collected, origin: tuple[float, float] | None = None) -> Track:
+def fuse(
+    path: str,
+    got: Collected,
+    origin: tuple[float, float] | None = None,
+    drift_window_s: float = DRIFT_WINDOW_S,
+) -> Track:
     """Build the run's track from the collected messages (see the module docstring)."""
     pose = sorted(got.pose) or sorted(_pose_from_tf(got))
     gps = sorted(got.gps)
@@ -132,7 +144,33 @@ def fuse(path: str, got: Collected, origin: tuple[float, float] | None = None) -
     x = c * p[:, 1] - s * p[:, 2] + anchor.dx_m
     y = s * p[:, 1] + c * p[:, 2] + anchor.dy_m
     yaw = np.remainder(p[:, 3] + anchor.rotation_rad + math.pi, 2 * math.pi) - math.pi
+    if drift_window_s > 0 and len(gt) >= 3:
+        x, y, anchor = _correct_drift(pt, x, y, gt, gx, gy, anchor, drift_window_s)
     return Track(t0, frame, pt, x, y, yaw, gps_arr, imu, anchor)
+
+
+def _correct_drift(
+    pt: F64, x: F64, y: F64, gt: F64, gx: F64, gy: F64, anchor: Anchor, window_s: float
+) -> tuple[F64, F64, Anchor]:
+    """Pull the anchored odometry onto the fixes where it drifted away from them.
+
+    The residual at each fix (fix minus anchored odometry) is averaged over the fixes within
+    ``window_s`` (so GPS noise is smoothed, not copied into the track) and interpolated over
+    the poses' times; before the first and after the last fix it is held.
+    """
+    inside = (gt >= pt[0]) & (gt <= pt[-1])
+    if inside.sum() < 3:
+        return x, y, anchor
+    t = gt[inside]
+    rx = gx[inside] - np.interp(t, pt, x)
+    ry = gy[inside] - np.interp(t, pt, y)
+    near = np.abs(t[:, None] - t[None, :]) <= window_s / 2
+    sx = (near * rx[None, :]).sum(axis=1) / near.sum(axis=1)
+    sy = (near * ry[None, :]).sum(axis=1) / near.sum(axis=1)
+    x2, y2 = x + np.interp(pt, t, sx), y + np.interp(pt, t, sy)
+    res = np.hypot(gx[inside] - np.interp(t, pt, x2), gy[inside] - np.interp(t, pt, y2))
+    rms = float(np.sqrt(np.mean(res**2)))
+    return x2, y2, replace(anchor, rms_m=rms, drift_window_s=window_s, rms_rigid_m=anchor.rms_m)
 
 
 def _anchor(
