@@ -217,8 +217,7 @@ def list_images(run_id: str, store: StoreDep, settings: SettingsDep) -> dict[str
     """The camera images of an imported log, each with where it was taken (lat, lon, heading)."""
     _, data = _run_data(store, settings, run_id)
     base = f"/api/runs/{run_id}/images"
-    origin = (data.info.origin_lat, data.info.origin_lon)
-    return {"images": runimages.list_images(log_path(settings, run_id), origin, base)}
+    return {"images": runimages.list_images(log_path(settings, run_id), data, base)}
 
 
 @router.get("/runs/{run_id}/images/{n}", response_class=Response)

@@ -235,3 +235,37 @@ def test_camera_images_of_a_bag_are_served_where_they_were_taken(
         assert r.content == image_bytes(im["t_s"])
     assert client.get(f"/api/runs/{run['id']}/images/6").status_code == 404
     assert client.get(f"/api/runs/{run['id']}/images/-1").status_code == 422
+
+
+def test_images_of_a_foxglove_log_are_placed_at_the_pose_of_their_time(
+    client: httpx.Client, tmp_path: Path
+) -> None:
+    import foxglove
+    from foxglove.channels import CompressedImageChannel, LocationFixChannel
+    from foxglove.messages import CompressedImage, LocationFix
+
+    from tests.rosbag_util import image_bytes
+
+    path = tmp_path / "fox.mcap"
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(str(path), context=ctx)
+    fixes, cam = (
+        LocationFixChannel("/fix", context=ctx),
+        CompressedImageChannel("/cam", context=ctx),
+    )
+    t0 = 1_765_000_000 * 10**9
+    for i in range(41):  # 0.25 s apart, 1.1 m north each
+        fixes.log(
+            LocationFix(latitude=51.18 + i * 1e-5, longitude=-2.03), log_time=t0 + i * 250_000_000
+        )
+        if i in (10, 30):
+            img = CompressedImage(data=image_bytes(i / 4), format="jpeg", frame_id="cam")
+            cam.log(img, log_time=t0 + i * 250_000_000 + 125_000_000)  # between two fixes
+    writer.close()
+    run = _upload(client, "fox.mcap", path.read_bytes()).json()
+    images = client.get(f"/api/runs/{run['id']}/images").json()["images"]
+    assert [im["t_s"] for im in images] == [2.625, 7.625]
+    assert images[0]["lat"] == pytest.approx(51.18 + 10.5e-5, abs=1e-9)
+    assert images[0]["heading_deg"] == pytest.approx(0.0, abs=0.01)  # north, the course
+    assert client.get(images[1]["url"]).content == image_bytes(30 / 4)
+    assert client.get(f"/api/runs/{run['id']}/images/2").status_code == 404
