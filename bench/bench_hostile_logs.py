@@ -5,7 +5,8 @@ memory is the peak minus the child's RSS right before the read. Cases (issue 12 
 zip uploads of ROS bags): a chunk record claiming 1 GiB over an index of 64 KiB, an MCAP of
 one zstd chunk of 256 MiB of zeros without an index, the same with 60 MiB (under the chunk cap),
 a zip bomb (64 MiB of zeros in a few KiB), a zip of 5,000 entries, and for scale a valid
-ROS 2 MCAP of a 60 s and a 10 min drive (about 13,000 messages). Target: each refused in under 1 s with under 100 MB extra.
+ROS 2 MCAP of a 60 s and a 10 min drive (about 13,000 messages). Target: each refused in
+under 1 s with under 100 MB extra.
 
 Run: ``WEED_PURE_PYTHON=1 PYTHONPATH=. .venv/bin/python bench/bench_hostile_logs.py``.
 """
