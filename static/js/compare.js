@@ -39,17 +39,47 @@ function block(c, title) {
     legTable(c));
 }
 
+/* global L */
+
 export class ComparePanel {
-  constructor() {
+  constructor(map) {
+    this.map = map;
     this.el = h("div", { id: "run-compare", class: "run-compare" });
+    this.layer = map ? L.layerGroup() : null; // the other run's track and where they part
   }
 
   clear() {
     setChildren(this.el);
+    this.layer?.clearLayers();
+    this.layer?.remove();
+  }
+
+  /** Draw the other run's track (dashed) and the point where this run departs from it. */
+  async _drawOther(otherId, departs) {
+    if (!this.layer) return;
+    this.layer.clearLayers();
+    try {
+      const fc = await api.trajectory(otherId);
+      const track = (fc.features || []).filter((f) => f.properties?.role === "track");
+      L.geoJSON({ type: "FeatureCollection", features: track }, {
+        pane: "runPane",
+        style: () => ({ className: "compare-other-track", color: "#e67e22", weight: 3, dashArray: "6 6", opacity: 0.9 }),
+      }).addTo(this.layer);
+    } catch {
+      /* the numbers are shown; the line is a bonus */
+    }
+    if (departs) {
+      const icon = L.divIcon({ className: "compare-departs", html: "<span>⤳</span>", iconSize: [20, 20] });
+      L.marker([departs.lat, departs.lon], { icon, pane: "runPane", title: `departs from the other run at ${departs.t_s} s` })
+        .bindPopup(`This run leaves the other run's track here, t = ${fmt(departs.t_s, 1)} s (${m(departs.distance_m, 1)} away).`)
+        .addTo(this.layer);
+    }
+    this.layer.addTo(this.map);
   }
 
   /** Show run's comparison; `others` are runs of the same mission it may be set beside. */
   async show(run, others) {
+    this.layer?.clearLayers();
     let c;
     try {
       c = await api.comparison(run.id);
@@ -69,6 +99,7 @@ export class ComparePanel {
   async _beside(runId, otherId, body, alone) {
     if (!otherId) {
       setChildren(body, block(alone));
+      this.layer?.clearLayers();
       return;
     }
     try {
@@ -79,6 +110,7 @@ export class ComparePanel {
         h("p", { id: "compare-divergence" }, `Distance from the other run's track: mean ${m(d.mean)}, max ${m(d.max)}. `,
           dep ? `It first leaves it at t = ${fmt(dep.t_s, 1)} s (${m(dep.distance_m, 1)} away).` : "It never leaves it."),
         h("div", { class: "compare-side" }, block(both.run, "this run"), block(both.other, `#${otherId.slice(0, 10)}`)));
+      this._drawOther(otherId, dep);
     } catch (err) {
       setChildren(body, h("p", { class: "error" }, `Cannot compare: ${err.message}`));
     }

@@ -63,3 +63,32 @@ def test_a_bag_with_a_wrong_topic_choice_is_refused_naming_the_topic(
     box.wait_for()
     text = box.inner_text()
     assert "b.zip" in text and "'/odom' for gps is nav_msgs/msg/Odometry" in text
+
+
+def test_a_real_run_beside_its_simulation_on_the_map(
+    page: Any, api: httpx.Client, tmp_path: Path
+) -> None:
+    import time
+
+    created = api.post("/api/missions", json=drive_mission()).json()
+    bag = zip_folder(write_rosbag2(tmp_path / "real", drive_messages()), tmp_path / "real.zip")
+    with bag.open("rb") as f:
+        real = api.post(
+            "/api/runs/import", files={"file": ("real.zip", f)}, data={"mission_id": created["id"]}
+        ).json()
+    sim = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 2}).json()
+    deadline = time.monotonic() + 120
+    while api.get(f"/api/runs/{sim['id']}").json()["status"] in ("queued", "running"):
+        assert time.monotonic() < deadline
+        time.sleep(0.3)
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("4")
+    page.evaluate(f"window.weedApp.run.open({real['id']!r})")
+    page.locator("#compare-with").wait_for()
+    page.select_option("#compare-with", sim["id"])
+    page.locator("#compare-divergence").wait_for()
+    assert "Distance from the other run's track" in page.inner_text("#compare-divergence")
+    assert page.locator("#run-compare .compare-side .compare-run").count() == 2
+    page.locator("path.compare-other-track").wait_for()  # the simulation's track, dashed
