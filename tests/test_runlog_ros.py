@@ -270,7 +270,7 @@ def test_decoding_stops_at_the_message_and_cpu_caps(
     monkeypatch.setattr(sources, "MAX_MESSAGES", 10**7)
     monkeypatch.setattr(sources, "MAX_CPU_S", -1)  # any CPU time at all is over
     big = tmp_path / "big.mcap"
-    write_mcap_ros2(big, drive_messages(duration_s=500.0))  # 5,000 odometry messages and more
+    write_mcap_ros2(big, drive_messages(duration_s=250.0))  # 5,500 messages: past one check
     with pytest.raises(LogTooLargeError, match="CPU seconds"):
         load_log(big)
 
