@@ -8,14 +8,15 @@ import secrets
 from collections.abc import AsyncIterator
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Body, Query, Request
-from fastapi.responses import FileResponse, StreamingResponse
+from fastapi import APIRouter, Body, Path, Query, Request
+from fastapi.responses import FileResponse, Response, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field, StrictInt
 
-from app import runfiles, runviews
+from app import runfiles, runimages, runimport, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
-from app.errors import ApiError, describe, not_found
+from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
+from app.jsonsafe import json_safe
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
 from app.uploads import Upload, multipart_openapi, receive_upload
@@ -169,7 +170,8 @@ def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, 
     except ApiError:
         raise
     except Exception as exc:
-        raise ApiError(422, f"the log of run {run_id!r} cannot be read: {exc}") from exc
+        message = runimport.public_message(exc, path, settings.data_dir)
+        raise ApiError(422, f"the log of run {run_id!r} cannot be read: {message}") from exc
 
 
 def _mission_of(store: Store, run: dict[str, Any]) -> dict[str, Any] | None:
@@ -213,52 +215,108 @@ def track(
     return runviews.track(data, max_points)
 
 
+@router.get("/runs/{run_id}/images")
+def list_images(run_id: str, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
+    """The camera images of an imported log, each with where it was taken (lat, lon, heading)."""
+    _, data = _run_data(store, settings, run_id)
+    base = f"/api/runs/{run_id}/images"
+    return {"images": runimages.list_images(log_path(settings, run_id), data, base)}
+
+
+@router.get("/runs/{run_id}/images/{n}", response_class=Response)
+def get_image(
+    run_id: str, n: Annotated[int, Path(ge=0, le=100_000)], store: StoreDep, settings: SettingsDep
+) -> Response:
+    """One camera image of the run, as it was logged (JPEG, PNG, ...)."""
+    run = _run(store, run_id)
+    path = log_path(settings, run_id)
+    if not path.is_file():
+        raise ApiError(404, f"run {run_id!r} ({run['status']}) has no log")
+    media_type, data = runimages.image(path, n)
+    return Response(data, media_type=media_type, headers={"Cache-Control": "max-age=86400"})
+
+
+@router.get("/runs/{run_id}/comparison")
+def comparison(
+    run_id: str,
+    store: StoreDep,
+    settings: SettingsDep,
+    route: Annotated[str | None, Query(max_length=200, description="route id or index")] = None,
+    other: Annotated[
+        str | None,
+        Query(alias="with", max_length=100, description="a second run of the mission"),
+    ] = None,
+) -> dict[str, Any]:
+    """The run against its plan: cross-track error, time per leg, stops, zig-zag index.
+
+    With ``with=<run id>`` both runs side by side (a real run and its simulation), and how far
+    and where the first departs from the second.
+    """
+    from weed_core.runlog.compare import CompareError, compare_run, compare_runs
+
+    run, data = _run_data(store, settings, run_id)
+    mission = _mission_of(store, run) or data.info.mission
+    if not mission or not mission.get("routes"):
+        raise ApiError(
+            409, f"run {run_id!r} has no plan to compare with: import it under a mission"
+        )
+    try:
+        if other is None:
+            return json_safe(compare_run(data, mission, route=route))  # type: ignore[no-any-return]
+        _, second = _run_data(store, settings, other)
+        return json_safe(compare_runs(data, second, mission, route=route))  # type: ignore[no-any-return]
+    except CompareError as exc:
+        raise ApiError(422, f"run {run_id!r}: {exc}") from None
+
+
 @router.post(
     "/runs/import",
     status_code=201,
     openapi_extra=multipart_openapi(
-        "an MCAP run log (from the simulator or a robot)",
-        {"mission_id": "optional: list the run under this mission"},
+        "a run log: our MCAP, a Foxglove MCAP, a ROS 2 MCAP (cdr), a zip of a rosbag2 folder, "
+        "a rosbag2 .db3 (with the metadata field) or a ROS 1 .bag",
+        {
+            "mission_id": "optional: list the run under this mission (and use its origin)",
+            "topics": "optional, ROS logs: role=topic pairs (roles gps, pose, tf, imu, range, "
+            "image), e.g. gps=/fix pose=/odom; default: topics found by type",
+            "metadata": "optional: the metadata.yaml text of an uploaded rosbag2 .db3",
+        },
     ),
 )
 async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
-    """Store an uploaded MCAP log as a run with status ``imported`` that replays like any run."""
+    """Store an uploaded log as a run with status ``imported`` that replays like any run."""
     upload = await receive_upload(request, settings.data_dir / "tmp")
     try:
         mission_id = upload.fields.get("mission_id") or None
+        mission = None
         if mission_id is not None:
             try:
-                await asyncio.to_thread(store.current_revision, mission_id)
+                row = await asyncio.to_thread(store.get_mission, mission_id)
             except NotFoundError:
                 raise not_found("mission", mission_id) from None
+            mission = row.body
         if upload.size == 0:
             raise _bad_log(upload.filename, "the file is empty")
         ident = new_id()
         dest = log_path(settings, ident)
-        upload.path.replace(dest)
-        try:
-            # Read through the cache: the browser asks for the views of this run next.
-            data = await asyncio.to_thread(runfiles.load_run, dest)
-            if len(data.t_s) == 0 and len(data.gps_t_s) == 0:
-                raise _bad_log(upload.filename, "the log has no poses and no GPS fixes")
-        except Exception as exc:
-            runfiles.forget(dest)
-            dest.unlink(missing_ok=True)
-            if isinstance(exc, ApiError):
-                raise
-            raise _bad_log(upload.filename, describe(exc)) from exc
+        data, notes = await asyncio.to_thread(
+            runimport.store_log,
+            upload.path,
+            dest,
+            upload.filename,
+            upload.fields,
+            mission,
+            settings.data_dir / "tmp",
+        )
     finally:
         upload.discard()
     run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
+    if notes is not None:
+        run["import"] = notes
     return run
 
 
-def _bad_log(filename: str, message: str) -> ApiError:
-    return ApiError(
-        422,
-        f"{filename} is not a readable run log: {message}",
-        problems=[{"file": filename, "item": "", "field": "", "message": message}],
-    )
+_bad_log = runimport.bad_log
 
 
 def _insert_imported(

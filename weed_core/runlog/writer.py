@@ -112,7 +112,7 @@ class McapRecorder:
         run = {
             "format": tp.LOG_FORMAT,
             "format_version": str(tp.LOG_FORMAT_VERSION),
-            "seed": str(header.seed),
+            "seed": str(header.seed) if header.seed >= 0 else "",  # < 0: imported, no seed
             "origin_lat": repr(float(header.origin_lat)),
             "origin_lon": repr(float(header.origin_lon)),
             "source": header.source,
@@ -172,6 +172,16 @@ class McapRecorder:
         self._encoder()
         self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
         self.close()
+
+    def attach(self, name: str, media_type: str, data: bytes, t_s: float) -> None:
+        """Write an attachment (e.g. a camera image of an imported log, ``weed.image/...``)."""
+        self._encoder()
+        self._writer.add_attachment(name, media_type, data, round(t_s * _NS))
+
+    def metadata(self, name: str, values: dict[str, str]) -> None:
+        """Write a metadata record (strings only, as MCAP has them)."""
+        self._encoder()
+        self._writer.add_metadata(name, values)
 
     # --- lifecycle -----------------------------------------------------------------------------
 
