@@ -6,9 +6,10 @@ In one benchmark run it times:
 - a campaign of ``--runs`` runs (seeds S..S+N-1) on the local engine with 1 worker, then 2;
 
 and prints runs/s of each, the 2-worker/1-worker ratio (target >= 1.7x) and the per-run overhead
-of the 1-worker campaign against a bare run (spawn, mission transfer, preparing the run, the row
-and aggregation; target < 5 %), by wall time and by CPU time (this process plus its workers:
-steadier than wall time on a shared machine). The load average before and after is printed.
+of the 1-worker campaign against bare runs (spawn, mission transfer, preparing the run, the row
+and aggregation; target < 5 %), per simulated second (runs of different seeds differ in length),
+by wall time and by CPU time (this process plus its workers: steadier than wall time on a
+shared machine). The load average before and after is printed.
 
 Usage: ``python bench/bench_campaign.py [--runs 200] [--quick]`` (``--quick``: 20 runs). The
 compiled hot path runs unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which).
@@ -66,17 +67,18 @@ def main() -> int:
     print(f"mission: {where}; build: {build}; {n} runs per campaign; cpus: {os.cpu_count()}")
     print(f"load average before: {_load()}")
 
-    walls, cpus = [], []
+    walls, cpus, sims = [], [], []
     for i in range(args.bare):
         c0, t0 = time.process_time(), time.perf_counter()
         r = run(mission, seed=args.seed + i)
         walls.append(time.perf_counter() - t0)
         cpus.append(time.process_time() - c0)
-    bare_wall, bare_cpu = statistics.median(walls), statistics.median(cpus)
-    sim_s = r.summary["sim_time_s"]
+        sims.append(float(r.summary["sim_time_s"]))
+    # Runs of different seeds differ in length, so costs are compared per simulated second.
+    bare_wall, bare_cpu, bare_sim = sum(walls), sum(cpus), sum(sims)
     print(
-        f"bare run: {bare_wall:.3f} s wall, {bare_cpu:.3f} s CPU (median of {args.bare}),"
-        f" {sim_s:.0f} s simulated, {sim_s / bare_cpu:.0f}x real time per CPU second"
+        f"bare runs: {statistics.median(walls):.3f} s wall, {statistics.median(cpus):.3f} s CPU"
+        f" (median of {args.bare}), {bare_sim / bare_cpu:.0f}x real time per CPU second"
     )
 
     spec = CampaignSpec(runs=n, seed=args.seed)
@@ -86,11 +88,12 @@ def main() -> int:
     print(f"2 workers: {n / w2:.3f} runs/s ({w2:.1f} s wall, {c2:.1f} s CPU), load {_load()}")
     assert s1["rows"] == s2["rows"], "1 and 2 workers gave different rows"
     print(f"ratio 2/1 workers: {w1 / w2:.2f}x (target >= 1.7x)")
-    over_wall = (w1 / n - bare_wall) / bare_wall
-    over_cpu = (c1 / n - bare_cpu) / bare_cpu
+    sim1 = sum(row["sim_time_s"] for row in s1["rows"])
+    over_wall = (w1 / sim1) / (bare_wall / bare_sim) - 1.0
+    over_cpu = (c1 / sim1) / (bare_cpu / bare_sim) - 1.0
     print(
-        f"per-run overhead vs a bare run: {over_wall:+.1%} by wall time, {over_cpu:+.1%} by CPU"
-        " time (target < 5 %)"
+        f"per-run overhead vs bare runs (per simulated second): {over_wall:+.1%} by wall time,"
+        f" {over_cpu:+.1%} by CPU time (target < 5 %)"
     )
     print(f"success rate {s1['success_rate']}, outcomes {s1['outcomes']}")
     print(f"load average after: {_load()}")
