@@ -1,10 +1,10 @@
 """The Dask engine: runs spread over a ``distributed`` cluster (``dask worker`` processes).
 
 The mission is scattered to every worker once (broadcast) and each task carries only the spec
-and its run index. At most ``window`` runs are submitted at a time, so the scheduler's and our
-memory stay bounded for any campaign size. A task whose worker died comes back as an error
-(Dask's ``KilledWorker`` once its own allowed failures are spent); it is submitted once more,
-then reported as an ``error`` row.
+and its run index. At most ``window`` runs (one per worker thread) are submitted at a time, so
+the scheduler's and our memory stay bounded for any campaign size. A task whose worker died
+comes back as an error (Dask's ``KilledWorker`` once its own allowed failures are spent); it is
+submitted once more, then reported as an ``error`` row.
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ class DaskEngine:
 
     address: str
     task: Task = simulate_run
-    window: int | None = None  # runs in flight; default twice the cluster's threads
+    window: int | None = None  # runs in flight; default one per thread of the cluster
     connect_timeout_s: float = CONNECT_TIMEOUT_S
     name: str = field(default="dask", init=False)
 
@@ -68,7 +68,10 @@ class DaskEngine:
         attempts: dict[int, int] = {}
         try:
             threads = sum(client.nthreads().values()) or 1
-            window = self.window or max(2, 2 * threads)
+            # One run per thread: a task queued behind another on a worker that dies is
+            # counted by Dask as lost with it, so more in flight would fail innocent runs. The
+            # idle gap this leaves is one scheduler round trip per run, against runs of seconds.
+            window = self.window or threads
             mission = client.scatter(mission_json, broadcast=True, hash=False)
 
             def submit() -> None:
