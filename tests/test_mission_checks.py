@@ -56,7 +56,7 @@ def test_close_waypoints_warn_with_position_between_them() -> None:
     (w,) = check_mission(m)
     assert (w.code, w.item, w.field) == (
         "close_waypoints",
-        "routes[0] 'primary' waypoints[1]",
+        "route 'primary' waypoint 2",
         "lat/lon",
     )
     assert "3.0 m" in w.message and "zig-zag" in w.message
@@ -84,7 +84,7 @@ def test_over_budget_names_where_time_runs_out() -> None:
     m = _mission(route, settings=Settings(time_budget_s=600))  # about 1002 s at 0.8 m/s
     (w,) = check_mission(m)
     assert (w.code, w.item, w.field) == ("over_budget", "settings", "time_budget_s")
-    assert "near waypoints[2]" in w.message
+    assert "near waypoint 3 of route 'primary'" in w.message
     tight = _mission(route, settings=Settings(time_budget_s=1100))
     assert _codes(tight) == ["tight_budget"]
 
@@ -99,11 +99,13 @@ def test_leg_through_obstacle_and_nogo_warns_at_the_crossing() -> None:
     )
     warnings = check_mission(m)
     assert [(w.code, w.item) for w in warnings] == [
-        ("crosses_obstacle", "routes[0] 'primary' waypoints[1]"),
-        ("crosses_nogo", "routes[0] 'primary' waypoints[2]"),
-        ("crosses_obstacle", "routes[1] 'backup' waypoints[1]"),
+        ("crosses_obstacle", "route 'primary' waypoint 2"),
+        ("crosses_nogo", "route 'primary' waypoint 3"),
+        ("crosses_obstacle", "route 'backup' waypoint 2"),
     ]
-    assert "obstacles[0] 'house'" in warnings[0].message
+    assert "the leg to waypoint 2 passes through obstacle 'house'" in warnings[0].message
+    assert {w.severity for w in warnings} == {"error"}
+    assert (warnings[0].route, warnings[0].waypoint) == (0, 1)
     house = box(50, 0, 10, 10)
     assert house[0].lat <= warnings[0].lat <= house[2].lat
 
@@ -119,8 +121,9 @@ def test_line_obstacle_counts_with_its_width() -> None:
 def test_leaving_the_geofence_warns() -> None:
     m = clean().model_copy(update={"geofence": Geofence(points=box(50, 20, 200, 100))})
     w, backup = check_mission(m)
-    assert (w.code, w.item) == ("leaves_geofence", "routes[0] 'primary' waypoints[2]")
-    assert (backup.code, backup.item) == ("leaves_geofence", "routes[1] 'backup' waypoints[2]")
+    assert (w.code, w.item) == ("leaves_geofence", "route 'primary' waypoint 3")
+    assert (backup.code, backup.item) == ("leaves_geofence", "route 'backup' waypoint 3")
+    assert w.severity == backup.severity == "error"
     edge = ll(100, 70)  # where the leg north crosses the fence's north edge
     assert w.lat == pytest.approx(edge.lat, abs=1e-7) and w.lon == pytest.approx(edge.lon, abs=1e-7)
 
@@ -132,7 +135,8 @@ def test_backup_that_does_not_connect_warns_at_both_ends() -> None:
     warnings = check_mission(m)
     assert [w.code for w in warnings] == ["backup_start", "backup_end"]
     assert "starts 80 m from route 'primary'" in warnings[0].message
-    assert warnings[1].item == "routes[1] 'backup' waypoints[1]"
+    assert warnings[1].item == "route 'backup' waypoint 2"
+    assert {w.severity for w in warnings} == {"warning"}
 
 
 def test_leg_time_is_trapezoidal_or_triangular() -> None:
@@ -160,3 +164,18 @@ def test_estimate_adds_legs_pauses_scans_and_speed_changes() -> None:
     assert est.arrival_times_s[0] == 10.0
     assert estimate_mission(m).total_time_s == pytest.approx(128.0, abs=0.01)
     assert estimate_mission(m).budget_fraction == pytest.approx(128.0 / 3600, abs=1e-5)
+
+
+def test_names_the_user_sees_and_errors_come_first() -> None:
+    m = clean()
+    primary = m.routes[0].model_copy(update={"id": "primary-1", "name": "Primary"})
+    barn = Obstacle(id="obs-1", name="barn", points=box(50, 0, 10, 10))
+    m = m.model_copy(update={"routes": (primary, m.routes[1]), "obstacles": (barn,)})
+    m = m.model_copy(update={"settings": Settings(time_budget_s=300)})
+    warnings = check_mission(m)
+    severities = [w.severity for w in warnings]
+    assert severities == sorted(severities, key=lambda s: s != "error") and "warning" in severities
+    crossing = next(w for w in warnings if w.code == "crosses_obstacle")
+    assert crossing.item == "route 'Primary' (primary-1) waypoint 2"
+    assert "obstacle 'barn' (obs-1)" in crossing.message
+    assert str(crossing).startswith("error: route 'Primary'")

@@ -24,7 +24,7 @@ from pathlib import Path
 import viser
 
 from app.replay.model import prepare_run
-from app.replay.scene import build_robot, build_static, overview_camera
+from app.replay.scene import build_robot, build_static, clip_planes, overview_camera
 from app.replay.timeline import pose_at
 from weed_core.runlog.data import RunData
 
@@ -50,6 +50,7 @@ def record_replay(
         pos, look = overview_camera(run)
         server.initial_camera.position = pos
         server.initial_camera.look_at = look
+        server.initial_camera.near, server.initial_camera.far = clip_planes(run)
         build_static(server.scene, run)
         robot = build_robot(server.scene, run)
         serializer = server.get_scene_serializer()

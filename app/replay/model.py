@@ -21,12 +21,17 @@ from weed_core.mission.model import Mission, Obstacle
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog.data import RunData
 
+# The editor's route colours (static/js/routes.js ROUTE_COLOURS), so a route looks the same in
+# the map and in the replay: primary blue, backup 1 orange, backup 2 green, ...
 ROUTE_COLOURS: tuple[tuple[int, int, int], ...] = (
-    (40, 110, 255),  # primary: blue
-    (0, 170, 120),
-    (200, 120, 0),
-    (170, 60, 200),
-    (0, 160, 190),
+    (21, 101, 192),
+    (239, 108, 0),
+    (46, 125, 50),
+    (142, 36, 170),
+    (0, 131, 143),
+    (109, 76, 65),
+    (194, 24, 91),
+    (84, 110, 122),
 )
 KIND_COLOURS: dict[str, tuple[int, int, int]] = {
     "building": (150, 140, 130),
@@ -38,6 +43,11 @@ KIND_COLOURS: dict[str, tuple[int, int, int]] = {
 }
 DEFAULT_OBSTACLE_COLOUR = (120, 120, 120)
 WORLD_COLOUR = (230, 60, 60)  # world-only items: what the planner did not know
+NOGO_COLOUR = (255, 80, 80)
+GEOFENCE_COLOUR = (255, 0, 0)
+HAZARD_COLOUR = (160, 90, 30)
+TARGET_FOUND_COLOUR = (255, 200, 0)
+TARGET_MISSED_COLOUR = (150, 0, 200)
 # Event kinds worth a label; scan frames are drawn as frustums instead.
 LABELLED_EVENTS = frozenset(
     {
@@ -56,9 +66,29 @@ LABELLED_EVENTS = frozenset(
         "mission_end",
     }
 )
-MAX_EVENT_LABELS = 200
-EVENT_LABEL_CELL_M = 3.0  # events closer than this share a label
+# Frequent events that on a large scene would bury the robot and the track under labels; there
+# they are only stops of the Previous/Next event buttons.
+FREQUENT_EVENTS = frozenset({"waypoint_reached", "scan_start", "mission_start"})
+LARGE_SCENE_M = 300.0
+MAX_EVENT_LABELS = 60
+EVENT_LABEL_CELL_M = 3.0  # events closer than this share a label (small scenes)
+# On a large scene labels a few metres apart overlap into a smear at overview distance: the
+# cell grows with the scene so labels stay about a label's width apart on screen.
+EVENT_LABEL_CELL_FRACTION = 1.0 / 12.0
 MAX_WORLD_LABELS = 100
+
+
+# What the legend lists after the track, the robot and the routes: (colour, meaning).
+LEGEND_ITEMS: tuple[tuple[tuple[int, int, int], str], ...] = (
+    (GEOFENCE_COLOUR, "geofence"),
+    (NOGO_COLOUR, "no-go area"),
+    (KIND_COLOURS["building"], "known obstacle (by kind)"),
+    (WORLD_COLOUR, "world only: obstacle the planner did not know"),
+    (HAZARD_COLOUR, "world only: hazard"),
+    (TARGET_FOUND_COLOUR, "target identified"),
+    (TARGET_MISSED_COLOUR, "target not identified"),
+    ((130, 130, 150), "camera frames (red: a target in view)"),
+)
 
 
 @dataclass(frozen=True)
@@ -159,12 +189,12 @@ def _mission_geometry(run: ReplayRun, frame: LocalFrame, mission: Mission) -> No
         text = f"world only: {ob.kind} {ob.name or ob.id}"
         run.labels.append(Label(text, (float(c[0]), float(c[1]), ob.height_m + 0.5)))
     hazards = [_flat(frame, hz.points, 0.01) for hz in world.hazards]
-    run.meshes.append(MeshGroup("hazards", g.Mesh.merge(hazards), (160, 90, 30), 0.5))
+    run.meshes.append(MeshGroup("hazards", g.Mesh.merge(hazards), HAZARD_COLOUR, 0.5))
     for hz in world.hazards[:MAX_WORLD_LABELS]:
         c = _xy(frame, hz.points).mean(axis=0)
         run.labels.append(Label(f"world only: {hz.kind} {hz.name or hz.id}", (c[0], c[1], 0.5)))
     nogo = [_flat(frame, n.points, 0.005) for n in mission.nogo]
-    run.meshes.append(MeshGroup("nogo", g.Mesh.merge(nogo), (255, 80, 80), 0.3))
+    run.meshes.append(MeshGroup("nogo", g.Mesh.merge(nogo), NOGO_COLOUR, 0.3))
     identified = {tid for ids in run.data.frame_targets for tid in ids}
     found: list[g.Mesh] = []
     missed: list[g.Mesh] = []
@@ -175,8 +205,8 @@ def _mission_geometry(run: ReplayRun, frame: LocalFrame, mission: Mission) -> No
         (found if tg.id in identified else missed).append(part)
         state = "identified" if tg.id in identified else "not identified"
         run.labels.append(Label(f"target {tg.name or tg.id} ({state})", (x, y, s + 1.0)))
-    run.meshes.append(MeshGroup("targets/identified", g.Mesh.merge(found), (255, 200, 0)))
-    run.meshes.append(MeshGroup("targets/missed", g.Mesh.merge(missed), (150, 0, 200)))
+    run.meshes.append(MeshGroup("targets/identified", g.Mesh.merge(found), TARGET_FOUND_COLOUR))
+    run.meshes.append(MeshGroup("targets/missed", g.Mesh.merge(missed), TARGET_MISSED_COLOUR))
     for i, route in enumerate(mission.routes):
         xy = _xy(frame, route.waypoints)
         seg = g.polyline_segments(xy[:, 0], xy[:, 1], 0.05)
@@ -185,7 +215,8 @@ def _mission_geometry(run: ReplayRun, frame: LocalFrame, mission: Mission) -> No
     if mission.geofence is not None:
         xy = _xy(frame, mission.geofence.points)
         xy = np.concatenate([xy, xy[:1]])
-        run.routes.append(("geofence", g.polyline_segments(xy[:, 0], xy[:, 1], 0.05), (255, 0, 0)))
+        fence = g.polyline_segments(xy[:, 0], xy[:, 1], 0.05)
+        run.routes.append(("geofence", fence, GEOFENCE_COLOUR))
 
 
 def _extent(data: RunData, run: ReplayRun) -> tuple[float, float, float, float]:
@@ -208,22 +239,59 @@ def position_at(data: RunData, t_s: float) -> tuple[float, float]:
     return (float(np.interp(t_s, data.t_s, data.x_m)), float(np.interp(t_s, data.t_s, data.y_m)))
 
 
-def _event_labels(data: RunData, events: list[dict[str, Any]]) -> list[Label]:
-    """One label per place: events within a few metres share it (laps, scans at a corner)."""
+def _event_labels(data: RunData, events: list[dict[str, Any]], span_m: float) -> list[Label]:
+    """One label per place: events close together share it (laps, scans at a corner).
+
+    "Close" is a cell of a few metres, or a 12th of the scene's span when that is larger.
+    """
+    cell = max(EVENT_LABEL_CELL_M, span_m * EVENT_LABEL_CELL_FRACTION)
     groups: dict[tuple[int, int], list[tuple[float, float, dict[str, Any]]]] = {}
     for ev in events:
         x, y = position_at(data, float(ev["t_s"]))
-        key = (round(x / EVENT_LABEL_CELL_M), round(y / EVENT_LABEL_CELL_M))
+        key = (round(x / cell), round(y / cell))
         groups.setdefault(key, []).append((x, y, ev))
     labels: list[Label] = []
     for items in list(groups.values())[:MAX_EVENT_LABELS]:
         x, y, ev = items[0]
-        text = f"{float(ev['t_s']):.0f} s {ev['kind']}: {str(ev.get('message', ''))[:60]}"
-        kinds = {str(e["kind"]) for _, _, e in items[1:]}
+        kind = str(ev["kind"]).replace("_", " ")
+        text = f"{float(ev['t_s']):.0f} s {kind}: {str(ev.get('message', ''))[:30]}"
         if len(items) > 1:
-            text += f" (+{len(items) - 1} more: {', '.join(sorted(kinds))})"
+            kinds = sorted({str(e["kind"]).replace("_", " ") for _, _, e in items[1:]})
+            text += f" (+{len(items) - 1} more: {', '.join(kinds)})"
         labels.append(Label(text, (x, y, 1.2)))
     return labels
+
+
+def _declutter(labels: list[Label], cell_m: float) -> list[Label]:
+    """Merge labels that share a cell of cell_m into the first one, "(+n more)" added.
+
+    Target and world labels come before event labels, so where they meet the item keeps its
+    name and the events become a count.
+    """
+    groups: dict[tuple[int, int], list[Label]] = {}
+    for label in labels:
+        x, y, _ = label.position_m
+        groups.setdefault((round(x / cell_m), round(y / cell_m)), []).append(label)
+    out = []
+    for items in groups.values():
+        first = items[0]
+        extra = sum(_count(label) for label in items[1:])
+        text = _strip_count(first.text)
+        total = _count(first) - 1 + extra
+        out.append(Label(f"{text} (+{total} more)" if total else text, first.position_m))
+    return out
+
+
+def _count(label: Label) -> int:
+    """How many labels one label stands for (itself plus its "(+n more...)")."""
+    _, sep, tail = label.text.rpartition(" (+")
+    number = tail.split(" ", 1)[0]
+    return 1 + int(number) if sep and number.isdigit() and " more" in tail else 1
+
+
+def _strip_count(text: str) -> str:
+    head, sep, tail = text.rpartition(" (+")
+    return head if sep and " more" in tail else text
 
 
 def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayRun:
@@ -251,10 +319,15 @@ def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayR
             data.frame_x_m[hit], data.frame_y_m[hit], data.frame_yaw_rad[hit],
             data.frame_hfov_rad[hit],
         )  # fmt: skip
-    labelled = [e for e in data.events if e.get("kind") in LABELLED_EVENTS]
-    run.labels += _event_labels(data, labelled)
-    run.event_times_s = np.unique(np.array([float(e["t_s"]) for e in labelled], np.float64))
     run.extent_m = _extent(data, run)
+    labelled = [e for e in data.events if e.get("kind") in LABELLED_EVENTS]
+    x0, y0, x1, y1 = run.extent_m
+    span = max(x1 - x0, y1 - y0)
+    shown = [e for e in labelled if span < LARGE_SCENE_M or e.get("kind") not in FREQUENT_EVENTS]
+    run.labels += _event_labels(data, shown, span)
+    if span >= LARGE_SCENE_M:
+        run.labels = _declutter(run.labels, span * EVENT_LABEL_CELL_FRACTION)
+    run.event_times_s = np.unique(np.array([float(e["t_s"]) for e in labelled], np.float64))
     return run
 
 

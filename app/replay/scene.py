@@ -8,16 +8,19 @@ quaternions of four frames, never geometry.
 
 from __future__ import annotations
 
+import html
 import math
 from dataclasses import dataclass, field
 from typing import Any
 
 from app.replay import geometry as g
-from app.replay.model import ReplayRun, grid_size_m
+from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, ReplayRun, grid_size_m
 from app.replay.timeline import Pose
 
 ROOT = "/run"
-TRACK_COLOUR = (255, 120, 0)
+# The track is near-black as on the editor's map: no route colour is near it.
+TRACK_COLOUR = (17, 17, 17)
+ROBOT_MARKER_COLOUR = (230, 0, 200)  # magenta: in no route, item or track
 FRUSTUM_COLOUR = (130, 130, 150)
 FRUSTUM_HIT_COLOUR = (255, 0, 60)
 BODY_COLOUR = (60, 60, 70)
@@ -25,7 +28,9 @@ MODULE_COLOURS = ((230, 70, 70), (70, 180, 70), (70, 110, 230))  # modules 1, 2,
 WHEEL_COLOUR = (25, 25, 25)
 BODY_BOTTOM_M = 0.14  # body plate height above ground (above the wheels)
 BODY_TOP_M = 0.19
-ARROW_LENGTH_M = 2.0
+ARROW_LENGTH_M = 2.0  # shortest robot marker; larger scenes get a larger one
+ARROW_SCENE_FRACTION = 1.0 / 25.0  # marker length per metre of scene span, to see it overall
+LABEL_LIFT_FRACTION = 1.0 / 40.0  # label height above its place per metre of scene span
 
 
 @dataclass
@@ -110,10 +115,15 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
             f"{ROOT}/frustums/identified", run.frustums_hit, FRUSTUM_HIT_COLOUR, thickness=2.5,
             thickness_units="screen",
         )  # fmt: skip
+    # Labels float above their place like pins (anchored at their bottom edge): drawn over
+    # everything, a label at its place would hide the robot whenever it stands at an event.
+    lift = max(0.0, scene_span_m(run) * LABEL_LIFT_FRACTION)
     for i, label in enumerate(run.labels):
+        x, y, z = label.position_m
         h[f"label/{i}"] = scene.add_label(
-            f"{ROOT}/labels/{i}", label.text, position=label.position_m, font_screen_scale=0.7
-        )
+            f"{ROOT}/labels/{i}", label.text, position=(x, y, z + lift), font_screen_scale=0.7,
+            anchor="bottom-left",
+        )  # fmt: skip
     return nodes
 
 
@@ -156,12 +166,53 @@ def build_robot(scene: Any, run: ReplayRun) -> RobotNodes:
             )
     # A flat translucent arrow under the robot so a 0.4 m robot can be found on a 2 km map;
     # it is a child of the body frame, so it moves with the pose at no extra cost.
-    arrow = g.heading_arrow(ARROW_LENGTH_M)
+    length = max(ARROW_LENGTH_M, scene_span_m(run) * ARROW_SCENE_FRACTION)
+    # Lifted with its size: at overview distance the depth buffer cannot tell a centimetre
+    # above the ground from the ground, and the marker would flicker under the grid.
+    arrow = g.heading_arrow(length, z_m=max(0.01, length * 0.04))
     scene.add_mesh_simple(
-        f"{ROOT}/robot/heading_marker", arrow.vertices, arrow.faces, color=(255, 60, 0),
-        opacity=0.45, side="double",
+        f"{ROOT}/robot/heading_marker", arrow.vertices, arrow.faces, color=ROBOT_MARKER_COLOUR,
+        side="double",
     )  # fmt: skip
     return RobotNodes(body_frame, body, frames, modules, wheels)
+
+
+def _swatch(colour: tuple[int, int, int], text: str) -> str:
+    r, g_, b = colour
+    box = "display:inline-block;width:14px;height:10px;margin-right:6px;"
+    box += f"background:rgb({r},{g_},{b})"
+    return f'<div><span style="{box}"></span>{html.escape(text)}</div>'
+
+
+def legend_html(run: ReplayRun) -> str:
+    """Return the legend of a run's scene as HTML: each colour and what it stands for."""
+    rows = [_swatch(TRACK_COLOUR, "track (where the robot went)")]
+    rows.append(_swatch(ROBOT_MARKER_COLOUR, "robot (arrow points ahead)"))
+    routes = run.mission.routes if run.mission is not None else ()
+    for i, route in enumerate(routes):
+        role = "primary" if i == 0 else f"backup {i}"
+        colour = ROUTE_COLOURS[i % len(ROUTE_COLOURS)]
+        rows.append(_swatch(colour, f"{route.name or route.id} ({role})"))
+    for colour, text in LEGEND_ITEMS:
+        rows.append(_swatch(colour, text))
+    return '<div style="font-size:12px"><b>Legend</b>' + "".join(rows) + "</div>"
+
+
+def scene_span_m(run: ReplayRun) -> float:
+    """Return the larger side of the run's extent, m (at least 10)."""
+    x0, y0, x1, y1 = run.extent_m
+    return max(x1 - x0, y1 - y0, 10.0)
+
+
+def clip_planes(run: ReplayRun) -> tuple[float, float]:
+    """Return camera (near, far) clipping distances, m, that hold the whole scene.
+
+    viser's default far plane is 1000 m: the overview camera of a 2 km mission sits beyond it
+    and the tab opened white. Far covers the overview distance several times over (zooming
+    out); near grows with it so depth precision stays enough for flat items 5 mm apart.
+    """
+    far = max(1000.0, scene_span_m(run) * 6.0)
+    return max(0.01, far / 200_000.0), far
 
 
 def overview_camera(
@@ -170,7 +221,6 @@ def overview_camera(
     """Return a camera (position, look-at) that shows the whole run from the south, above."""
     x0, y0, x1, y1 = run.extent_m
     cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
-    span = max(x1 - x0, y1 - y0, 10.0)
-    dist = span * 0.9
+    dist = scene_span_m(run) * 0.9
     pos = (cx, cy - dist * math.cos(math.radians(50)), dist * math.sin(math.radians(50)))
     return pos, (cx, cy, 0.0)

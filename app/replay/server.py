@@ -12,6 +12,7 @@ replay port; a process-per-run design would need a port range and buys nothing h
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 import urllib.parse
@@ -41,6 +42,18 @@ def _request_path(server: viser.ViserServer, client_id: int) -> str | None:
         return str(request.path) if request is not None else None
     except AttributeError:
         return None
+
+
+def start_time_from_path(path: str | None) -> float | None:
+    """Extract the opening time ``t`` (s) from a websocket path ``/run/<id>?t=12.5``, else None."""
+    if not path or "?" not in path:
+        return None
+    values = urllib.parse.parse_qs(path.partition("?")[2]).get("t")
+    try:
+        t_s = float(values[0]) if values else math.nan
+    except ValueError:
+        return None
+    return t_s if math.isfinite(t_s) and t_s >= 0.0 else None
 
 
 def run_id_from_path(path: str | None) -> str | None:
@@ -117,13 +130,19 @@ class ReplayServer:
             return run_id in self._runs
 
     def url_for(
-        self, run_id: str | None = None, host: str | None = None, base: str | None = None
+        self,
+        run_id: str | None = None,
+        host: str | None = None,
+        base: str | None = None,
+        t_s: float | None = None,
     ) -> str:
         """Return the page URL that opens a run.
 
         ``host`` is the name the browser reaches this machine by (default: our bind address,
         or 127.0.0.1 when bound to every interface); ``base`` (``http://name:port``) replaces
-        host and port altogether, for a replay published behind another address.
+        host and port altogether, for a replay published behind another address. ``t_s`` is
+        the time (s from the run's start) the tab opens at; it rides in the websocket path's
+        query, the only part of the URL the server sees.
         """
         if base:
             page = base.rstrip("/") + "/"
@@ -134,17 +153,23 @@ class ReplayServer:
             return page
         ws = "ws" + page[len("http") :] if page.startswith("http") else page
         run_path = RUN_PATH_PREFIX + urllib.parse.quote(run_id, safe="")
-        return f"{page}?websocket={ws.rstrip('/')}{run_path}"
+        socket = f"{ws.rstrip('/')}{run_path}"
+        if t_s is not None and math.isfinite(t_s):
+            # Encoded so that the page's query keeps one parameter, websocket=...
+            socket += urllib.parse.quote(f"?t={max(t_s, 0.0):.1f}", safe="")
+        return f"{page}?websocket={socket}"
 
     # --- clients -----------------------------------------------------------------------------
 
     def _on_connect(self, client: Any) -> None:
-        wanted = run_id_from_path(_request_path(self._server, client.client_id))
+        path = _request_path(self._server, client.client_id)
+        wanted = run_id_from_path(path)
         with self._lock:
             run = self._runs.get(wanted) if wanted else None
             if run is None and self._runs:
                 run = next(reversed(self._runs.values()))
-        view = ClientView(client, self.runs, run)
+        start = start_time_from_path(path) if run is not None and run.run_id == wanted else None
+        view = ClientView(client, self.runs, run, start_s=start or 0.0)
         if wanted and (run is None or run.run_id != wanted):
             client.add_notification(
                 title="Run not loaded",

@@ -70,14 +70,15 @@ def replay_url(
     log_path: Path,
     browser_host: str | None = None,
     base: str | None = None,
+    t_s: float | None = None,
 ) -> str:
     """Load a run's log into the replay (first time only) and return the URL that opens it.
 
     ``browser_host`` is the host name the user's browser reached the web app with, so the
     link works through Docker port mappings and LAN addresses; ``base`` (the app's
-    ``replay_url`` setting) overrides it. Raises ValueError naming the file when the log
-    cannot be read.
+    ``replay_url`` setting) overrides it; ``t_s`` is the time the tab opens at. Raises
+    ValueError naming the file when the log cannot be read.
     """
     if not server.has_run(run_id):
         server.open(run_id, load_run_file(log_path))
-    return server.url_for(run_id, host=browser_host, base=base)
+    return server.url_for(run_id, host=browser_host, base=base, t_s=t_s)

@@ -14,7 +14,15 @@ from collections.abc import Callable
 from typing import Any
 
 from app.replay.model import ReplayRun
-from app.replay.scene import RobotNodes, StaticNodes, build_robot, build_static, overview_camera
+from app.replay.scene import (
+    RobotNodes,
+    StaticNodes,
+    build_robot,
+    build_static,
+    clip_planes,
+    legend_html,
+    overview_camera,
+)
 from app.replay.timeline import (
     SPEEDS,
     Pose,
@@ -38,6 +46,7 @@ class ClientView:
         client: Any,
         runs: Callable[[], dict[str, ReplayRun]],
         run: ReplayRun | None,
+        start_s: float = 0.0,
     ) -> None:
         self.client = client
         self._runs = runs
@@ -52,7 +61,7 @@ class ClientView:
         self.pose: Pose | None = None
         self._build_gui()
         if run is not None:
-            self.select(run)
+            self.select(run, start_s)
 
     # --- GUI ---------------------------------------------------------------------------------
 
@@ -68,6 +77,7 @@ class ClientView:
         )
         self.gui_events = gui.add_button_group("Event", ("Previous", "Next"))
         self.gui_follow = gui.add_checkbox("Follow robot", initial_value=False)
+        self.gui_legend = gui.add_html("")
 
         self.gui_run.on_update(self._on_run)
         self.gui_time.on_update(self._on_time)
@@ -120,8 +130,8 @@ class ClientView:
 
     # --- server-side API ---------------------------------------------------------------------
 
-    def select(self, run: ReplayRun) -> None:
-        """Show a run in this client only: rebuild its scene, reset its clock."""
+    def select(self, run: ReplayRun, start_s: float = 0.0) -> None:
+        """Show a run in this client only: rebuild its scene, set its clock to start_s."""
         with self._lock:
             self._clear()
             self.run = run
@@ -131,10 +141,12 @@ class ClientView:
                 self.robot = build_robot(self.client.scene, run)
                 self.gui_time.max = max(run.duration_s, 0.1)
                 self.gui_run.value = f"{run.run_id}: {run.title}"
+                self.gui_legend.content = legend_html(run)
                 pos, look = overview_camera(run)
+                self.client.camera.near, self.client.camera.far = clip_planes(run)
                 self.client.camera.position = pos
                 self.client.camera.look_at = look
-            self.seek(0.0)
+            self.seek(start_s)
 
     def _clear(self) -> None:
         self.playing = False

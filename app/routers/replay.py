@@ -10,9 +10,9 @@ import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, FastAPI, Request
+from fastapi import APIRouter, FastAPI, Query, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import RedirectResponse, Response
 
@@ -74,9 +74,13 @@ def _public_base(settings: Settings) -> str | None:
 
 @router.get("/runs/{run_id}/replay", response_model=None)
 async def open_replay(
-    run_id: str, request: Request, store: StoreDep, settings: SettingsDep
+    run_id: str,
+    request: Request,
+    store: StoreDep,
+    settings: SettingsDep,
+    t: Annotated[float | None, Query(ge=0.0, le=1e7, description="opening time, s")] = None,
 ) -> dict[str, Any] | RedirectResponse:
-    """Load the run into the 3D replay and return ``{"url": ...}`` that opens it.
+    """Load the run into the 3D replay and return ``{"url": ...}`` that opens it (at time t).
 
     A browser following a link here (it asks for HTML, not JSON) is redirected to the replay.
     """
@@ -86,7 +90,7 @@ async def open_replay(
         raise ApiError(503, "the 3D replay server is not running")
     try:
         url = await run_in_threadpool(
-            replay_url, server, run_id, path, request.url.hostname, _public_base(settings)
+            replay_url, server, run_id, path, request.url.hostname, _public_base(settings), t
         )
     except ValueError as exc:
         raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None

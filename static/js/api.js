@@ -140,7 +140,7 @@ export const api = {
     if (missionId) form.append("mission_id", missionId);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
-  openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),
+  openReplay: (runId, tS = null) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay${Number.isFinite(tS) ? `?t=${tS.toFixed(1)}` : ""}`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,
 };

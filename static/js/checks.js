@@ -12,6 +12,9 @@ const L = window.L;
 const VALIDATE_DELAY_MS = 400;
 const MAX_WARNING_MARKERS = 2000;
 const WAYPOINT_ITEM = /routes\[(\d+)\].*waypoints\[(\d+)\]/;
+// Rings on the map: red for errors, a dashed yellow for warnings (no route uses either).
+const RING_ERROR = "#d50000";
+const RING_WARNING = "#f9c800";
 
 const PROFILE_SPEED_MPS = { conservative: 0.8, maximum: 2.0 }; // DESIGN body speed profiles
 
@@ -72,6 +75,11 @@ export class Checks {
     await this._pending;
   }
 
+  /** The planner warnings of severity "error" in the latest answer (no-go, geofence, obstacle). */
+  errors() {
+    return (this.result?.warnings || []).filter((w) => w.severity === "error");
+  }
+
   setVisible(visible) {
     if (visible) this.layer.addTo(this.map);
     else this.layer.remove();
@@ -112,18 +120,22 @@ export class Checks {
     // in the list and in the tooltip of the waypoint they name.
     const byWaypoint = new Map();
     for (const w of warnings.slice(0, MAX_WARNING_MARKERS)) {
-      const m = WAYPOINT_ITEM.exec(w.item || "");
+      // The service names the route and waypoint by index; older answers only in the text.
+      const m = Number.isInteger(w.waypoint) ? [null, w.route ?? 0, w.waypoint] : WAYPOINT_ITEM.exec(w.item || "");
       if (m) {
         const key = `${m[1]}/${m[2]}`;
         byWaypoint.set(key, [...(byWaypoint.get(key) || []), w.message]);
       }
       if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
-      L.circleMarker([w.lat, w.lon], { renderer: this.renderer, radius: 11, weight: 3, color: "#ef8f00", fill: false, interactive: false, className: "warning-ring" }).addTo(this.layer);
+      const error = w.severity === "error";
+      L.circleMarker([w.lat, w.lon], { renderer: this.renderer, radius: 11, weight: 3, color: error ? RING_ERROR : RING_WARNING, dashArray: error ? null : "4 3", fill: false, interactive: false, className: error ? "error-ring" : "warning-ring" }).addTo(this.layer);
     }
     this.onWarnings?.(byWaypoint);
+    const errors = warnings.filter((w) => w.severity === "error");
     const items = [
       ...problems.map((p) => this._entry("problem", p)),
-      ...warnings.map((w) => this._entry("warning", w)),
+      ...errors.map((w) => this._entry("error", w)),
+      ...warnings.filter((w) => w.severity !== "error").map((w) => this._entry("warning", w)),
     ];
     setChildren(
       this.el.list,
@@ -134,9 +146,10 @@ export class Checks {
           : h("p", { class: "ok" }, "✓ No problems or warnings."),
     );
     const badge = this.el.badge;
-    badge.textContent = problems.length ? String(problems.length) : warnings.length ? String(warnings.length) : "";
-    badge.className = `badge ${problems.length ? "bad" : warnings.length ? "warn" : ""}`;
-    badge.title = `${problems.length} problems, ${warnings.length} warnings`;
+    const bad = problems.length + errors.length;
+    badge.textContent = bad ? String(bad) : warnings.length ? String(warnings.length) : "";
+    badge.className = `badge ${bad ? "bad" : warnings.length ? "warn" : ""}`;
+    badge.title = `${problems.length} problems, ${errors.length} errors, ${warnings.length - errors.length} warnings`;
     this._renderEstimate();
   }
 
@@ -149,7 +162,7 @@ export class Checks {
         title: locatable ? "show on the map" : "",
         onclick: locatable ? () => this.onLocate(p.lat, p.lon) : null,
       },
-      h("span", { class: "kind" }, kind === "problem" ? "✕" : "!"),
+      h("span", { class: "kind", title: kind }, kind === "warning" ? "!" : "✕"),
       h("span", { class: "where" }, [p.item, p.field].filter(Boolean).join(" · ")),
       h("span", { class: "msg" }, p.message),
     );

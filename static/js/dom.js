@@ -13,6 +13,8 @@ export function h(tag, attrs = {}, ...children) {
       Object.assign(el.dataset, value);
     } else if (key === "style" && typeof value === "object") {
       Object.assign(el.style, value);
+    } else if (key === "value" && tag === "textarea") {
+      el.value = value; // a textarea has no value attribute: its text is its content
     } else if (key in el && typeof value !== "string") {
       el[key] = value;
     } else {

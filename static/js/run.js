@@ -84,7 +84,18 @@ export class RunPanel {
 
   async start() {
     const app = this.app;
-    if (app.history.dirty && !(await app.session.save())) return;
+    if (app.history.dirty) {
+      // Saving makes a revision: say so rather than doing it behind the user's back.
+      if (!window.confirm("The mission has unsaved changes. Save them as a new revision and run it?")) return;
+      if (!(await app.session.save())) return;
+    }
+    await app.checks.settle();
+    const errors = app.checks.errors();
+    if (errors.length) {
+      const list = errors.slice(0, 5).map((w) => `• ${w.item}: ${w.message}`).join("\n");
+      const more = errors.length > 5 ? `\n… and ${errors.length - 5} more` : "";
+      if (!window.confirm(`This mission has ${errors.length} error${errors.length > 1 ? "s" : ""} (see the Checks tab):\n${list}${more}\n\nRun it anyway?`)) return;
+    }
     if (!app.ui.missionId) return;
     const seed = Number(this.seedInput.value) || 0;
     try {
@@ -233,6 +244,14 @@ export class RunPanel {
     this._playing = requestAnimationFrame(step);
   }
 
+  /** The slider's time, s from the run's first sample (the replay's clock), or null. */
+  sliderTime() {
+    const t = this.overlay.track?.t_s;
+    if (!t?.length) return null;
+    const v = t[Number(this.slider.value)] - t[0];
+    return Number.isFinite(v) ? Math.max(0, v) : null;
+  }
+
   seek(tS) {
     const i = this.overlay.indexAt(tS);
     this.slider.value = i;
@@ -291,7 +310,8 @@ export class RunPanel {
       const tab = window.open("about:blank", "_blank"); // opened now, before the await, so no popup blocker
       note.textContent = "starting the 3D replay…";
       try {
-        const { url } = await api.openReplay(runId);
+        // The replay opens at the time the slider shows, not at the start.
+        const { url } = await api.openReplay(runId, this.sliderTime());
         note.textContent = "";
         if (tab) tab.location.href = url;
         else window.open(url, "_blank");

@@ -190,7 +190,8 @@ def test_checks_warn_with_a_position_and_the_estimate_has_the_budget(
     warnings = body["checks"]["warnings"]
     assert warnings, body["checks"]
     w = warnings[0]
-    assert w["item"].startswith("routes[0]") and w["message"]
+    assert w["item"].startswith("route 'primary'") and w["message"]
+    assert (w["route"], w["waypoint"], w["severity"]) == (0, 1, "warning")
     assert abs(w["lat"] - 51.18) < 0.01 and abs(w["lon"] + 2.03) < 0.01
     assert body["estimate"]["budget_s"] == 600
     assert body["estimate"]["total_time_s"] > 0

@@ -77,7 +77,7 @@ def test_scene_holds_robot_track_and_frustums_for_a_known_run(
         assert "routes/0_primary" in static.handles and "routes/1_backup" in static.handles
         texts = [h.text for k, h in static.handles.items() if k.startswith("label/")]
         assert any(t.startswith("world only: fence") for t in texts)
-        assert any("target_identified" in t for t in texts)
+        assert any("target identified" in t for t in texts)
         assert len(static.handles) < 400  # batched: hundreds of nodes, not thousands
     finally:
         client.close()

@@ -1,7 +1,11 @@
 """Planner warnings: the paper's lessons (section 6) as checks on a mission before it runs.
 
-Warnings are not errors: a mission with warnings is still valid and can be simulated. Each
-names the item and field it is about and carries a position (lat/lon) for the map:
+A mission with warnings is still valid and can be simulated, but some are ``severity="error"``:
+a leg into a known obstacle or no-go area, or out of the geofence, is a plan that breaks a rule
+of the field, and the editor asks before running it. Each names the item and field it is about
+in the words the user sees (route names, waypoints numbered from 1 as in the table, ids in
+brackets) and carries a position (lat/lon) for the map and the 0-based route and waypoint
+indices for tools:
 
 - ``close_waypoints``: consecutive waypoints closer than a few GPS sigmas; the robot chases
   noise between them and zig-zags (qualifying 1).
@@ -46,9 +50,16 @@ TIGHT_BUDGET_FRACTION = 0.8  # an estimate above this share leaves little margin
 BACKUP_CONNECT_M = 25.0  # a backup must start this close to the route it backs up
 
 
+ERROR_CODES = frozenset({"crosses_obstacle", "crosses_nogo", "leaves_geofence"})
+
+
 @dataclass(frozen=True)
 class MissionWarning:
-    """A planner warning: what (code, message), where (item, field) and where on the map."""
+    """A planner warning: what (code, message), where (item, field) and where on the map.
+
+    ``route`` and ``waypoint`` are 0-based indices (None when the warning is not about one);
+    the texts number waypoints from 1. ``severity`` is "error" for the codes in ERROR_CODES.
+    """
 
     code: str
     item: str
@@ -56,13 +67,37 @@ class MissionWarning:
     message: str
     lat: float
     lon: float
+    route: int | None = None
+    waypoint: int | None = None
+    severity: str = "warning"
+
+    def __post_init__(self) -> None:
+        if self.code in ERROR_CODES:
+            object.__setattr__(self, "severity", "error")
 
     def __str__(self) -> str:
-        return f"{self.item}: {self.field or '-'}: {self.message} [{self.code}]"
+        return f"{self.severity}: {self.item}: {self.field or '-'}: {self.message} [{self.code}]"
+
+
+def route_label(route: Route) -> str:
+    """Name a route as the user sees it, with its id in brackets when the two differ."""
+    if route.name and route.name != route.id:
+        return f"route {route.name!r} ({route.id})"
+    return f"route {route.id!r}"
 
 
 def _route_item(index: int, route: Route) -> str:
-    return f"routes[{index}] {route.id!r}"
+    return route_label(route)
+
+
+def _wp_item(route: Route, i: int) -> str:
+    return f"{route_label(route)} waypoint {i + 1}"
+
+
+def _area_label(kind: str, item_id: str, name: str | None) -> str:
+    if name and name != item_id:
+        return f"{kind} {name!r} ({item_id})"
+    return f"{kind} {item_id!r}"
 
 
 class _Geometry:
@@ -72,12 +107,14 @@ class _Geometry:
         self.frame = LocalFrame(mission.origin.lat, mission.origin.lon)
         self.radius_m = robot_radius_m
         self.areas: list[tuple[str, str, BaseGeometry]] = []
-        for i, ob in enumerate(mission.obstacles):
+        for ob in mission.obstacles:
             shape = self._shape(ob.points, ob.shape == "line", ob.width_m)
-            self.areas.append(("crosses_obstacle", f"obstacles[{i}] {ob.id!r}", shape))
-        for i, area in enumerate(mission.nogo):
+            what = _area_label("obstacle", ob.id, ob.name)
+            self.areas.append(("crosses_obstacle", what, shape))
+        for area in mission.nogo:
             shape = self._shape(area.points, False, 0.0)
-            self.areas.append(("crosses_nogo", f"nogo[{i}] {area.id!r}", shape))
+            what = _area_label("no-go area", area.id, area.name)
+            self.areas.append(("crosses_nogo", what, shape))
         self.tree = STRtree([g for _, _, g in self.areas]) if self.areas else None
         self.fence = self._shape(mission.geofence.points, False, 0.0) if mission.geofence else None
 
@@ -107,12 +144,14 @@ def _close_waypoints(mission: Mission, config: RobotConfig) -> list[MissionWarni
                 out.append(
                     MissionWarning(
                         "close_waypoints",
-                        f"{_route_item(r, route)} waypoints[{i}]",
+                        _wp_item(route, i),
                         "lat/lon",
-                        f"{d:.1f} m from waypoints[{i - 1}], under {GPS_SIGMAS:.0f} GPS sigmas "
+                        f"{d:.1f} m from waypoint {i}, under {GPS_SIGMAS:.0f} GPS sigmas "
                         f"({limit:.1f} m): the robot may zig-zag chasing GPS noise",
                         (a.lat + b.lat) / 2.0,
                         (a.lon + b.lon) / 2.0,
+                        r,
+                        i,
                     )
                 )
     return out
@@ -134,6 +173,7 @@ def _budget(mission: Mission, estimate: MissionEstimate) -> list[MissionWarning]
                 f"{100 * est.scan_time_s / budget:.0f}% of the {budget:.0f} s budget",
                 scanning[0].lat,
                 scanning[0].lon,
+                0,
             )
         )
     total = est.total_time_s
@@ -146,9 +186,11 @@ def _budget(mission: Mission, estimate: MissionEstimate) -> list[MissionWarning]
                 "settings",
                 "time_budget_s",
                 f"estimated {total:.0f} s is over the {budget:.0f} s budget; "
-                f"time runs out near waypoints[{index}]",
+                f"time runs out near waypoint {index + 1} of {route_label(route)}",
                 wp.lat,
                 wp.lon,
+                0,
+                index,
             )
         )
     elif total > TIGHT_BUDGET_FRACTION * budget:
@@ -176,7 +218,7 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
             legs = [(0, Point(xy[0]))]
         for i, leg in legs:
             swept = leg.buffer(geo.radius_m)
-            item = f"{_route_item(r, route)} waypoints[{i}]"
+            item = _wp_item(route, i)
             hits = geo.tree.query(swept, predicate="intersects") if geo.tree is not None else []
             for k in sorted(int(h) for h in hits):
                 code, what, area = geo.areas[k]
@@ -187,9 +229,11 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
                         code,
                         item,
                         "lat/lon",
-                        f"the leg to waypoints[{i}] {verb} {what}",
+                        f"the leg to waypoint {i + 1} {verb} {what}",
                         lat,
                         lon,
+                        r,
+                        i,
                     )
                 )
             if geo.fence is not None and not geo.fence.contains(leg):
@@ -199,9 +243,11 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
                         "leaves_geofence",
                         item,
                         "lat/lon",
-                        f"the leg to waypoints[{i}] leaves the geofence",
+                        f"the leg to waypoint {i + 1} leaves the geofence",
                         lat,
                         lon,
+                        r,
+                        i,
                     )
                 )
     return out
@@ -226,17 +272,18 @@ def _backups(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
         path = LineString(path_xy) if len(path_xy) > 1 else Point(path_xy[0])
         start = route.waypoints[0]
         gap = path.distance(Point(geo.local(start.lat, start.lon)))
-        item = _route_item(r, route)
         if gap > BACKUP_CONNECT_M:
             out.append(
                 MissionWarning(
                     "backup_start",
-                    f"{item} waypoints[0]",
+                    _wp_item(route, 0),
                     "lat/lon",
-                    f"starts {gap:.0f} m from route {backed.id!r} it backs up (over "
+                    f"starts {gap:.0f} m from {route_label(backed)} it backs up (over "
                     f"{BACKUP_CONNECT_M:.0f} m): the robot would cross unplanned ground",
                     start.lat,
                     start.lon,
+                    r,
+                    0,
                 )
             )
         end = route.waypoints[-1]
@@ -245,11 +292,13 @@ def _backups(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
             out.append(
                 MissionWarning(
                     "backup_end",
-                    f"{item} waypoints[{len(route.waypoints) - 1}]",
+                    _wp_item(route, len(route.waypoints) - 1),
                     "lat/lon",
                     f"ends {miss:.0f} m from the primary route's goal",
                     end.lat,
                     end.lon,
+                    r,
+                    len(route.waypoints) - 1,
                 )
             )
     return out
@@ -265,4 +314,5 @@ def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[M
     warnings += _budget(mission, estimate)
     warnings += _crossings(mission, geo)
     warnings += _backups(mission, geo)
-    return warnings
+    # Errors first: they are what must be fixed before a run.
+    return sorted(warnings, key=lambda w: w.severity != "error")

@@ -1,0 +1,89 @@
+"""The finale (a 2 x 2 km mission) in the live 3D replay: what the first screenshot shows."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from app.replay.model import ROUTE_COLOURS
+from app.replay.scene import ROBOT_MARKER_COLOUR, TRACK_COLOUR
+from app.replay.server import ReplayServer
+from app.replay.service import load_run_file
+from weed_core.runlog.data import RunData
+
+from .test_browser import _canvas_pixels, browser  # noqa: F401 - the module's Chromium fixture
+
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
+
+REPO = Path(__file__).resolve().parents[2]
+FINALE = REPO / "missions" / "mod-finale.mission.json"
+
+
+@pytest.fixture(scope="module")
+def finale_run(tmp_path_factory: pytest.TempPathFactory) -> RunData:
+    """The finale simulated once through the CLI (about 10 s) and read back from its MCAP log."""
+    out = tmp_path_factory.mktemp("finale") / "finale.mcap"
+    cmd = [sys.executable, "-m", "app.cli", "simulate", str(FINALE), "--out", str(out)]
+    subprocess.run([*cmd, "--seed", "1", "--quiet"], check=True, cwd=REPO, timeout=300)
+    return load_run_file(out)
+
+
+def _near(pixels: np.ndarray, colour: tuple[int, int, int], tol: int) -> int:
+    """Count pixels within tol (per channel) of a colour."""
+    return int((np.abs(pixels - np.array(colour)).max(axis=2) <= tol).sum())
+
+
+def _first_scene(page: Any, seconds: float = 90.0) -> np.ndarray:
+    # The scene streams in after the page loads; the first screenshot that is not one flat
+    # colour is the first thing the user sees. No wheel, drag or click happens here.
+    deadline = time.monotonic() + seconds
+    pixels = _canvas_pixels(page)
+    while float(pixels.std()) < 3.0 and time.monotonic() < deadline:
+        time.sleep(1.0)
+        pixels = _canvas_pixels(page)
+    return pixels
+
+
+def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
+    browser: Any,  # noqa: F811 - the fixture imported above
+    finale_run: RunData,
+    tmp_path: Path,
+) -> None:
+    server = ReplayServer(host="127.0.0.1", port=0)
+    try:
+        server.open("finale", finale_run)
+        page = browser.new_page(viewport={"width": 900, "height": 640})
+        page.goto(server.url_for("finale", t_s=600.0))
+        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+        # The tab opens at the time chosen in the app, not at t = 0.
+        assert view.t_s == pytest.approx(600.0, abs=0.2)
+        pixels = _first_scene(page)
+        from PIL import Image
+
+        Image.fromarray(pixels.astype(np.uint8)).save(tmp_path / "finale-first.png")
+        white = (pixels.min(axis=2) >= 245).mean()
+        assert white < 0.97, f"{white:.1%} of the first screenshot is white: the scene is clipped"
+        assert _near(pixels, TRACK_COLOUR, 40) > 50, "the track is not in the first screenshot"
+        assert _near(pixels, ROUTE_COLOURS[0], 40) > 50, "the primary route is not visible"
+        # The robot's marker is scaled to the scene, so it shows at overview distance. It is
+        # lit, so its shade varies: count magenta pixels (red and blue high, green low).
+        r, g, b = pixels[:, :, 0], pixels[:, :, 1], pixels[:, :, 2]
+        magenta = int(((r > 200) & (b > 170) & (g < 150)).sum())
+        assert ROBOT_MARKER_COLOUR == (230, 0, 200)
+        assert magenta > 20, "the robot is not visible"
+        # The legend names what each colour is.
+        page.evaluate('() => document.getElementById("only-canvas").remove()')
+        legend = page.get_by_text("Legend", exact=False).first
+        legend.wait_for(timeout=60_000)
+        text = page.inner_text("body")
+        for what in ("track", "primary", "robot"):
+            assert what in text.lower()
+        page.close()
+    finally:
+        server.stop()
