@@ -93,7 +93,9 @@ export class FeatureLayers {
   _clear(group) {
     for (const [key, layer] of this.byKey) {
       if (key.startsWith(`${group}/`)) {
-        layer.remove();
+        // From its group, not from the map: while the world is hidden its layers are off the
+        // map but still in the group, and layer.remove() would leave them to come back.
+        this._container(group).removeLayer(layer);
         this.byKey.delete(key);
       }
     }

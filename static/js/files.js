@@ -48,6 +48,12 @@ export class FilesPanel {
     );
   }
 
+  /** Forget what belonged to the previous mission: its revisions and its export note. */
+  missionChanged() {
+    this.revisionsEl.replaceChildren();
+    this.exportNote.replaceChildren();
+  }
+
   async refresh() {
     let missions;
     try {

@@ -41,6 +41,19 @@ export class RunPanel {
   }
 
   missionChanged() {
+    if (this._missionId !== this.app.ui.missionId) {
+      // Another mission: nothing of the previous one's run may stay on this tab.
+      this._missionId = this.app.ui.missionId;
+      this.runningId = null;
+      this.stream?.close();
+      this.stream = null;
+      this.progress.hidden = true;
+      this.progress.value = 0;
+      this.cancelButton.hidden = true;
+      this.status.textContent = "";
+      this.status.className = "run-status";
+      this._openLatest = true;
+    }
     this.overlay.clear();
     this.current = null;
     this.plots.clear();
@@ -65,18 +78,24 @@ export class RunPanel {
     try {
       let runs = await api.listRuns(id);
       if (!Array.isArray(runs)) runs = runs.runs ?? [];
+      if (id !== this.app.ui.missionId) return; // the user moved on while we asked
       setChildren(
         this.listEl,
         runs.length
           ? h("table", { class: "list" }, h("tbody", {}, runs.map((run) =>
               h("tr", { class: run.id === this.current?.id ? "current" : "", dataset: { run: run.id } },
-                h("td", {}, h("a", { href: "#", onclick: (e) => { e.preventDefault(); this.open(run.id); } }, `#${run.id}`.slice(0, 14))),
+                h("td", {}, h("a", { href: "#", title: `run ${run.id}`, onclick: (e) => { e.preventDefault(); this.open(run.id); } }, runName(run))),
                 h("td", { class: `st st-${run.status}` }, run.status),
-                h("td", { class: "hint" }, run.seed !== undefined && run.seed !== null ? `seed ${run.seed}` : run.source || ""),
-                h("td", { class: "hint" }, run.created_at ? new Date(run.created_at).toLocaleString() : ""),
               ))))
           : h("p", { class: "hint" }, "No runs yet."),
       );
+      // Reopening a mission shows its latest finished run, as it was left.
+      const latest = runs.find((run) => FINISHED.has(run.status) && run.status !== "cancelled");
+      if (this._openLatest && !this.current && latest) {
+        this._openLatest = false;
+        await this.open(latest.id);
+      }
+      this._openLatest = false;
     } catch (err) {
       setChildren(this.listEl, h("p", { class: "error" }, `Cannot list runs: ${err.message}`));
     }
@@ -126,12 +145,21 @@ export class RunPanel {
     this.runButton.disabled = true;
     this.status.className = "run-status";
     this.status.textContent = "Queued…";
+    let lastStatus = "queued";
     const onUpdate = (data) => {
+      if (this.runningId !== runId) return; // a stream of a run this tab no longer follows
       const p = Number(data.progress);
-      if (Number.isFinite(p)) this.progress.value = p > 1 ? p / 100 : p;
       const status = data.status || "running";
+      // A cancelled run stopped short: its "progress" is not a share of the mission done.
+      const stopped = status === "cancelled" || status === "canceled" || status === "failed";
+      const showP = Number.isFinite(p) && !stopped;
+      if (showP) this.progress.value = p > 1 ? p / 100 : p;
       const simT = data.sim_time_s ?? data.t_s;
-      this.status.textContent = `${status}${Number.isFinite(p) ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : ""}`;
+      this.status.textContent = `${status}${showP ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : ""}`;
+      if (status !== lastStatus) {
+        lastStatus = status;
+        if (!FINISHED.has(status)) this.refresh(); // the list says "running", not "queued"
+      }
       if (FINISHED.has(status)) this._finished(runId, status);
     };
     const source = new EventSource(api.runStreamUrl(runId));
@@ -341,6 +369,13 @@ export class RunPanel {
       setChildren(this.summaryEl, h("div", { class: "error-box" }, `Cannot read ${file.name}: ${err.message}`));
     }
   }
+}
+
+/** Name a run as a user tells runs apart: when it was made and with which seed. */
+function runName(run) {
+  const when = run.created_at ? new Date(run.created_at).toLocaleString([], { dateStyle: "short", timeStyle: "short" }) : "";
+  const how = run.seed !== undefined && run.seed !== null ? `seed ${run.seed}` : run.source || "imported";
+  return [when, how].filter(Boolean).join(" · ") || `run ${String(run.id).slice(0, 8)}`;
 }
 
 /** A count or a {route: count} object as text. */

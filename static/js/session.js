@@ -22,6 +22,7 @@ export class Session {
     const hash = ui.missionId ? `#mission=${encodeURIComponent(ui.missionId)}` : " ";
     history.replaceState(null, "", hash.trim() ? hash : location.pathname);
     this.app.run?.missionChanged();
+    this.app.files?.missionChanged?.();
   }
 
   confirmDiscard() {

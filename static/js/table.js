@@ -110,6 +110,7 @@ export class WaypointTable {
           if (result.error) {
             e.target.classList.add("invalid");
             e.target.title = result.error;
+            row.wp = null; // the next redraw (an undo, any edit) puts the stored value back
             this.handlers.onError?.(`Waypoint ${i + 1}: ${result.error}`);
             return;
           }

@@ -224,7 +224,7 @@ def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: http
     page.reload()
     page.wait_for_selector("body.ready")
     page.keyboard.press("3")
-    warning = page.locator("#check-list .issue.warning", has_text="waypoints[2]")
+    warning = page.locator("#check-list .issue.warning", has_text="waypoint 3")
     warning.first.wait_for()
     assert "GPS" in warning.first.inner_text()
     assert page.evaluate("window.weedApp.checks.layer.getLayers().length") >= 1  # ring on the map

@@ -1,0 +1,137 @@
+"""Nothing of an earlier mission, cell value or run stays on screen when it no longer applies."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+from .conftest import small_mission
+from .test_run import RUN_TIMEOUT_S, _simulator_available
+
+FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
+# Every map layer's tooltip text: what hovering the map can name.
+TOOLTIPS = """() => { const out = []; window.weedApp.map.eachLayer(l => {
+    const t = l.getTooltip && l.getTooltip(); if (t) out.push(String(t.getContent())); });
+    return out; }"""
+
+
+def _open(page: Any, mission_id: str) -> None:
+    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+
+
+def _open_from_files(page: Any, name: str) -> None:
+    page.keyboard.press("5")
+    page.locator("#mission-list a", has_text=name).first.click()
+    page.wait_for_function(f"() => window.weedApp.history.mission.name === {json.dumps(name)}")
+
+
+def test_items_of_an_earlier_mission_leave_the_map(page: Any, api: httpx.Client) -> None:
+    """Item 2: the finale's targets and fence go with it, also while the world was hidden."""
+    finale = json.loads(FINALE.read_text())
+    created = api.post("/api/missions", json=finale).json()
+    api.post("/api/missions", json=small_mission("plain field", 3))
+    _open(page, created["id"])
+    assert any("unexpected fence" in t for t in page.evaluate(TOOLTIPS))
+    page.keyboard.press("w")  # hide the world layer, then open another mission
+    _open_from_files(page, "plain field")
+    page.keyboard.press("w")  # and show the world again
+    tips = page.evaluate(TOOLTIPS)
+    assert not any("unexpected fence" in t or "IED" in t for t in tips), tips
+    assert page.locator(".target-icon").count() == 0
+    # New, then F (fit) and adding points: no finale waypoint or item comes back.
+    _open(page, created["id"])
+    page.keyboard.press("w")
+    page.click("#btn-new")
+    page.keyboard.press("w")
+    page.keyboard.press("f")
+    assert page.evaluate(TOOLTIPS) == []
+    assert page.evaluate("window.weedApp.routes.views.map(v => v.markers.length)") == [0]
+
+
+def test_a_rejected_cell_value_goes_after_undo(page: Any, api: httpx.Client) -> None:
+    """Item 8: a value the table refused does not stay in its cell after an undo."""
+    created = api.post("/api/missions", json=small_mission("cells", 3)).json()
+    _open(page, created["id"])
+    page.keyboard.press("2")
+    pause = page.locator(".wp-row:not(.wp-head) input.c-pause").nth(0)
+    pause.fill("4")
+    pause.press("Enter")
+    speed = page.locator(".wp-row:not(.wp-head) input.c-speed").nth(1)
+    speed.fill("99")
+    speed.press("Enter")
+    assert "invalid" in (speed.get_attribute("class") or "")
+    page.locator("#map").click(position={"x": 5, "y": 400})
+    page.keyboard.press("Control+z")  # undoes the pause; the refused speed must go too
+    assert pause.input_value() == ""
+    assert speed.input_value() == ""
+    assert "invalid" not in (speed.get_attribute("class") or "")
+
+
+def test_boxes_of_an_earlier_mission_go_when_another_opens(page: Any, api: httpx.Client) -> None:
+    """Item 8: the revisions list of one mission does not stay under another."""
+    first = api.post("/api/missions", json=small_mission("first of two", 3)).json()
+    api.post("/api/missions", json=small_mission("second of two", 3))
+    _open(page, first["id"])
+    page.keyboard.press("5")
+    page.locator(f"#mission-list tr[data-id='{first['id']}'] button[title=revisions]").click()
+    page.locator("#revisions tr").first.wait_for()
+    _open_from_files(page, "second of two")
+    assert page.locator("#revisions tr").count() == 0
+
+
+def _wait_run(api: httpx.Client, run_id: str) -> dict[str, Any]:
+    deadline = time.monotonic() + RUN_TIMEOUT_S
+    while time.monotonic() < deadline:
+        run: dict[str, Any] = api.get(f"/api/runs/{run_id}").json()
+        if run["status"] not in ("queued", "running"):
+            return run
+        time.sleep(0.3)
+    raise AssertionError(f"run {run_id} did not finish")
+
+
+def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
+    page: Any, api: httpx.Client
+) -> None:
+    """Item 8: the latest run is shown at once; runs are named by time and seed, not hex."""
+    _simulator_available(api)
+    mission = small_mission("ran before", 2)
+    mission["settings"] = {"perfect_sensing": True}
+    created = api.post("/api/missions", json=mission).json()
+    run = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 5}).json()
+    assert _wait_run(api, run["id"])["status"] == "completed"
+    _open(page, created["id"])
+    page.keyboard.press("4")
+    page.locator("path.run-track").wait_for()
+    assert page.evaluate("window.weedApp.run.current.id") == run["id"]
+    link = page.locator(f"#run-list tr[data-run='{run['id']}'] a")
+    assert "seed 5" in link.inner_text() and run["id"][:8] not in link.inner_text()
+
+
+def test_a_run_of_another_mission_does_not_show_on_a_new_one(page: Any, api: httpx.Client) -> None:
+    """Item 8: a running run is listed as running; a new mission's Run tab starts clean."""
+    _simulator_available(api)
+    mission = small_mission("long one", 2)
+    mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
+    created = api.post("/api/missions", json=mission).json()
+    _open(page, created["id"])
+    page.keyboard.press("4")
+    page.click("#btn-run")
+    page.wait_for_function(
+        "() => /running/.test(document.getElementById('run-status').textContent)",
+        timeout=RUN_TIMEOUT_S * 1000,
+    )
+    page.locator("#run-list td.st-running").wait_for()
+    run_id = page.evaluate("window.weedApp.run.runningId")
+    page.on("dialog", lambda d: d.accept())
+    page.click("#btn-new")
+    page.keyboard.press("4")
+    assert page.inner_text("#run-status") == ""
+    assert page.locator("#run-progress").is_hidden()
+    assert page.locator("#btn-cancel-run").is_hidden()
+    api.post(f"/api/runs/{run_id}/cancel")
