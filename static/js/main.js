@@ -12,6 +12,7 @@ import { MetricGrid } from "./grid.js";
 import { MissionHistory } from "./history.js";
 import { installKeyboard } from "./keyboard.js";
 import { Legend } from "./legend.js";
+import { StartMarker, WaypointNumbers } from "./markers.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
@@ -42,6 +43,8 @@ class App {
       onDragMove: (r, i, latlng, e) => this.timed("drag-move", () => {}, e),
       onDragEnd: (r, i, lat, lon) => this.timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
     });
+    this.numbers = new WaypointNumbers(this.map, this.routes);
+    this.startMarker = new StartMarker(this.map, (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "move start"));
     this.features = new FeatureLayers(this.map, {
       onItemClick: (group, id, layer, e) => this._itemClick(group, id, layer, e),
       onShapeEdit: (group, id, points) =>
@@ -229,8 +232,17 @@ class App {
     if (this.ui.active >= routes.length) this.ui.active = Math.max(0, routes.length - 1);
     const sel = this.ui.selected;
     if (sel && (sel.r !== this.ui.active || sel.i >= (routes[sel.r]?.waypoints.length ?? 0))) this.ui.selected = null;
-    if (!previous || previous.origin !== mission.origin) this.grid.setOrigin(mission.origin);
+    if (!previous || previous.origin !== mission.origin) {
+      this.grid.setOrigin(mission.origin);
+      this.startMarker.setOrigin(mission.origin);
+      // A typed origin (or an undo of one) far off screen: go there, or the rulers read
+      // "145 km W" over an empty map. Opening a mission fits its routes instead.
+      if (previous && reason !== "reset" && !this.map.getBounds().contains([mission.origin.lat, mission.origin.lon])) {
+        this.map.setView([mission.origin.lat, mission.origin.lon], this.map.getZoom());
+      }
+    }
     this.routes.update(mission, this.ui.active, this.ui.selected);
+    this.numbers.redraw();
     this.features.update(mission);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
     this._renderWpHeader();
@@ -249,6 +261,7 @@ class App {
 
   _renderSelection() {
     this.routes.setActive(this.ui.active);
+    this.numbers.redraw();
     this.routes.setSelected(this.ui.selected);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
     this._renderWpHeader();

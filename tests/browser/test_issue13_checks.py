@@ -103,3 +103,30 @@ def test_run_with_unsaved_edits_asks_before_saving_a_revision(page: Any, api: ht
     page.wait_for_timeout(500)
     assert api.get(f"/api/missions/{created['id']}").json()["mission"]["name"] == "dirty run"
     assert page.evaluate("window.weedApp.history.dirty") is True
+
+
+def test_a_typed_origin_moves_the_map_and_markers_carry_numbers(
+    page: Any, api: httpx.Client
+) -> None:
+    """Item 5: a new origin brings the map there; a start marker; numbered waypoints."""
+    created = api.post("/api/missions", json=small_mission("numbered", 3)).json()
+    _open(page, created["id"])
+    start = page.locator(".start-icon")
+    assert start.count() == 1 and "start" in start.inner_text()
+    drawn = page.evaluate("window.weedApp.numbers.drawn()")
+    assert [n for _, n in drawn] == [1, 2, 3]
+    inked = page.evaluate(
+        """() => { const c = document.querySelector('canvas.wp-numbers');
+                   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+                   let n = 0; for (let i = 3; i < d.length; i += 4) if (d[i] > 0) n++;
+                   return n; }"""
+    )
+    assert inked > 30  # the digits are really painted
+    lat = page.locator("#mission-settings label.field", has_text="origin lat").locator("input")
+    lat.fill("52.2")
+    lat.press("Enter")
+    page.wait_for_function("() => Math.abs(window.weedApp.map.getCenter().lat - 52.2) < 0.01")
+    box = start.bounding_box()
+    map_box = page.locator("#map").bounding_box()
+    assert map_box["x"] < box["x"] < map_box["x"] + map_box["width"]
+    assert map_box["y"] < box["y"] < map_box["y"] + map_box["height"]
