@@ -56,6 +56,16 @@ export class MissionHistory {
     this._emit(previous, "reset");
   }
 
+  /** The snapshot last loaded or saved (the base of a merge). */
+  get saved() {
+    return this._saved;
+  }
+
+  /** Make mission the saved state without touching the current one (after a merge). */
+  rebase(mission) {
+    this._saved = mission;
+  }
+
   /** Mark the current snapshot as saved (after a successful PUT). */
   markSaved(mission = this._current) {
     if (mission !== this._current) {

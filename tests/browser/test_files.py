@@ -97,7 +97,7 @@ def test_a_lossy_download_says_what_it_dropped(page: Any, api: httpx.Client) -> 
     assert note.locator("li").count() >= 1
 
 
-def test_a_stale_save_is_refused_with_a_clear_conflict_message(
+def test_a_stale_save_of_unrelated_edits_is_merged_and_keeps_both(
     page: Any, api: httpx.Client
 ) -> None:
     mission_id = _open(page, api, "conflict")
@@ -111,15 +111,15 @@ def test_a_stale_save_is_refused_with_a_clear_conflict_message(
     page.keyboard.press("a")
     click_map(page, 300, 300)
     page.keyboard.press("Control+s")
-    banner = page.locator("#banner .conflict-msg")
-    banner.wait_for()
-    assert "Someone else saved revision 2" in banner.inner_text()
-    assert api.get(f"/api/missions/{mission_id}").json()["revision"] == 2  # nothing lost
-    page.click("#banner button.danger")  # overwrite with mine
-    page.wait_for_function("() => document.getElementById('banner').hidden")
+    # Their description and my waypoint touch different things: merged and saved, no choice.
+    page.locator(".toast", has_text="Merged revision 2").wait_for()
+    page.wait_for_function(
+        "() => /^rev 3$/.test(document.getElementById('save-state').textContent)"
+    )
     stored = api.get(f"/api/missions/{mission_id}").json()
     assert stored["revision"] == 3
     assert len(stored["mission"]["routes"][0]["waypoints"]) == 4
+    assert stored["mission"]["description"] == "their change"
     revisions = api.get(f"/api/missions/{mission_id}/revisions").json()
     assert [r["revision"] for r in revisions][:3] == [3, 2, 1]  # theirs is kept in the history
 

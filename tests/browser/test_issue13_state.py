@@ -135,3 +135,57 @@ def test_a_run_of_another_mission_does_not_show_on_a_new_one(page: Any, api: htt
     assert page.locator("#run-progress").is_hidden()
     assert page.locator("#btn-cancel-run").is_hidden()
     api.post(f"/api/runs/{run_id}/cancel")
+
+
+def _save(page: Any, revision: int) -> None:
+    page.keyboard.press("Control+s")
+    page.wait_for_function(
+        f"() => /^rev {revision}$/.test(document.getElementById('save-state').textContent)"
+    )
+
+
+def _budget(page: Any, minutes: str) -> None:
+    box = page.locator("#mission-settings label.field", has_text="time budget").locator("input")
+    box.fill(minutes)
+    box.press("Enter")
+    page.locator("#map").click(position={"x": 5, "y": 400})
+
+
+def test_two_tabs_merge_field_wise_and_choose_where_they_collide(
+    page: Any, api: httpx.Client
+) -> None:
+    """Item 6: unrelated edits of two tabs merge; a collision shows a diff; newer is noticed."""
+    created = api.post("/api/missions", json=small_mission("two tabs", 3)).json()
+    _open(page, created["id"])
+    other = page.context.new_page()
+    other.goto(page.url)
+    other.wait_for_selector("body.ready")
+    # Tab 2 sets the budget to 45 min and saves; tab 1 hears of it at once.
+    _budget(other, "45")
+    _save(other, 2)
+    page.locator("#banner .newer-msg", has_text="Revision 2").wait_for()
+    # Tab 1 renames the mission (unrelated) and saves: both changes are kept.
+    page.fill("#mission-name", "two tabs renamed")
+    page.press("#mission-name", "Enter")
+    page.locator("#map").click(position={"x": 5, "y": 400})
+    _save(page, 3)
+    stored = api.get(f"/api/missions/{created['id']}").json()["mission"]
+    assert stored["settings"]["time_budget_s"] == 45 * 60
+    assert stored["name"] == "two tabs renamed"
+    # Both change the budget: tab 2 (still at revision 2) gets a diff and keeps its own.
+    _budget(page, "30")
+    _save(page, 4)
+    _budget(other, "50")
+    other.keyboard.press("Control+s")
+    row = other.locator("#banner tr.diff-row", has_text="settings.time_budget_s")
+    row.wait_for()
+    assert "1800" in row.inner_text() and "3000" in row.inner_text()
+    assert api.get(f"/api/missions/{created['id']}").json()["revision"] == 4  # nothing lost
+    other.click("#btn-save-merged")
+    other.wait_for_function(
+        "() => /^rev 5$/.test(document.getElementById('save-state').textContent)"
+    )
+    stored = api.get(f"/api/missions/{created['id']}").json()["mission"]
+    assert stored["settings"]["time_budget_s"] == 50 * 60
+    assert stored["name"] == "two tabs renamed"  # tab 1's rename survived tab 2's save
+    other.close()
