@@ -146,9 +146,19 @@ export const api = {
 };
 
 /** Describe a problem as "item · field: message" for lists. */
+// Validation wording of the service's model library, in the words of a planner.
+const PLAIN_WORDS = [
+  [/^(List|Tuple) should have at least 1 item.*$/i, "needs at least one entry"],
+  [/^(List|Tuple) should have at least (\d+) items.*$/i, "needs at least $2 entries"],
+  [/^Field required$/i, "is missing"],
+];
+
+/** A service problem as one readable line: where (file · item · field) and what. */
 export function describeProblem(problem) {
   const where = [problem.file, problem.item, problem.field].filter(Boolean).join(" · ");
-  return where ? `${where}: ${problem.message}` : String(problem.message ?? problem);
+  let message = String(problem.message ?? problem);
+  for (const [pattern, plain] of PLAIN_WORDS) message = message.replace(pattern, plain);
+  return where ? `${where}: ${message}` : message;
 }
 
 /** The X-Weed-Dropped header (a JSON list, or plain text) as a list of readable strings. */

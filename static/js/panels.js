@@ -181,5 +181,6 @@ export function itemForm(app, group, id, close) {
     fields.push(field("size, m", numberInput(item.size_m ?? 2, (v) => patch({ size_m: v }, "target size"), { min: 0.01 })));
   }
   const world = group.startsWith("world.") ? h("p", { class: "hint world" }, "World only: the simulator sees it, the planner does not.") : null;
-  return h("div", { class: "item-form" }, h("h3", {}, `${groupLabel(group)} · ${item.id}`), world, ...fields, actions);
+  const title = item.name && item.name !== item.id ? `${item.name} (${item.id})` : item.id;
+  return h("div", { class: "item-form" }, h("h3", {}, `${groupLabel(group)} · ${title}`), world, ...fields, actions);
 }

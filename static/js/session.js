@@ -56,6 +56,15 @@ export class Session {
     const mission = app.history.mission;
     const body = forServer(mission);
     const ui = app.ui;
+    if (!mission.routes.some((route) => route.waypoints.length)) {
+      this.showBanner(
+        "error",
+        h("strong", {}, "Not saved: the mission has no waypoints yet."),
+        " Press A and click the map to place the primary route's waypoints, then save.",
+        h("button", { onclick: () => this.hideBanner() }, "Dismiss"),
+      );
+      return false;
+    }
     try {
       let record;
       if (!ui.missionId) {

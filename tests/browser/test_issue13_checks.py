@@ -130,3 +130,50 @@ def test_a_typed_origin_moves_the_map_and_markers_carry_numbers(
     map_box = page.locator("#map").bounding_box()
     assert map_box["x"] < box["x"] < map_box["x"] + map_box["width"]
     assert map_box["y"] < box["y"] < map_box["y"] + map_box["height"]
+
+
+def test_checks_popups_and_events_use_the_names_and_numbers_the_user_sees(
+    page: Any, api: httpx.Client
+) -> None:
+    """Item 4: one 1-based numbering and user-visible names in checks, popups and run events."""
+    mission = small_mission("named", 3)
+    route = mission["routes"][0]
+    route["id"], route["name"] = "primary-1", "Primary"
+    route["waypoints"][0]["scan"] = {"sweep_deg": 90, "rate_deg_s": 30}  # a scan event to read
+    barn = _nogo_across(mission)
+    mission["obstacles"] = [
+        {"id": "obs-1", "name": "barn", "kind": "building", "points": barn["points"]}
+    ]
+    created = api.post("/api/missions", json=mission).json()
+    _open(page, created["id"])
+    page.keyboard.press("3")
+    issue = page.locator("#check-list .issue.error").first
+    issue.wait_for()
+    text = issue.inner_text()
+    # The leg into the barn ends at the table's waypoint 2 of the route named Primary.
+    assert "route 'Primary' (primary-1) waypoint 2" in text
+    assert "obstacle 'barn' (obs-1)" in text
+    assert "routes[0]" not in text and "waypoints[1]" not in text
+    page.evaluate("window.weedApp.focusItem('obstacles', 'obs-1')")
+    assert "barn (obs-1)" in page.locator(".leaflet-popup .item-form h3").inner_text()
+    # The simulator's events count waypoints the same way.
+    run = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 1}).json()
+    deadline = 120
+    while api.get(f"/api/runs/{run['id']}").json()["status"] in ("queued", "running"):
+        page.wait_for_timeout(300)
+        deadline -= 0.3
+        assert deadline > 0
+    page.keyboard.press("4")
+    page.locator("#run-events li").first.wait_for()
+    events = page.inner_text("#run-events")
+    assert "scan at Primary (primary-1) waypoint 1" in events, events
+    assert "primary-1:0" not in events and "waypoint 0" not in events
+
+
+def test_saving_an_empty_mission_says_what_to_do(page: Any) -> None:
+    """Item 4: no raw validation text ("Tuple should have at least 1 item") for an empty save."""
+    page.keyboard.press("Control+s")
+    banner = page.locator("#banner")
+    banner.wait_for()
+    assert "no waypoints" in banner.inner_text()
+    assert "Tuple" not in banner.inner_text() and "at least 1 item" not in banner.inner_text()

@@ -123,7 +123,8 @@ class Executive:
         self.travel_rad = self.leg.track_rad
         self.mode = "leg"
         data = {"route": self.route.id, "index": self.wp, "length_m": round(self.leg.length_m, 2)}
-        self.emit("leg_start", f"leg to {self.route.id}[{self.wp}]", 1, data)
+        # Texts number waypoints from 1 as the editor's table does; data keeps the 0-based index.
+        self.emit("leg_start", f"leg to {self.route.label} waypoint {self.wp + 1}", 1, data)
 
     def _sonar_k(self, ranges: list[float | None], yaw: float) -> tuple[float, float]:
         """Return (k, nearest range ahead) from the sonars facing the travel direction."""
@@ -168,7 +169,7 @@ class Executive:
         self.out.waypoints_reached[self.route.id] += 1
         self.emit(
             "waypoint_reached",
-            f"reached {self.route.id}[{self.wp}] {w.name}".rstrip(),
+            f"reached {self.route.label} waypoint {self.wp + 1} {w.name}".rstrip(),
             INFO,
             {"route": self.route.id, "index": self.wp, "name": w.name},
         )
@@ -184,7 +185,8 @@ class Executive:
                 centre = compass_deg_to_enu_rad(sc.center_deg) if sc.center_deg is not None else yaw
                 self.scan_start_yaw = wrap_pi(centre + math.radians(sc.sweep_deg) / 2.0)
             self.scan_prev_yaw = yaw
-            self.emit("scan_start", f"scan at {self.scan_id}", INFO, {"scan_id": self.scan_id})
+            where = f"{self.route.label} waypoint {self.wp + 1}"
+            self.emit("scan_start", f"scan at {where}", INFO, {"scan_id": self.scan_id})
             return
         self._after_scan(x, y, yaw, t)
 
@@ -210,7 +212,7 @@ class Executive:
         goal = self.route.waypoints[min(self.wp, len(self.route.waypoints) - 1)]
         self.emit(
             "progress_timeout",
-            f"no progress on {self.route.id}",
+            f"no progress on {self.route.label} towards waypoint {self.wp + 1}",
             WARNING,
             {"route": self.route.id, "index": self.wp},
         )
@@ -227,7 +229,7 @@ class Executive:
         self.out.route_switches.append({**sw, "rejoin_index": self.wp})
         self.emit(
             "route_switch",
-            f"switching {old.id} -> {self.route.id} at waypoint {self.wp}",
+            f"switching {old.label} -> {self.route.label}, rejoining at waypoint {self.wp + 1}",
             WARNING,
             {**sw, "rejoin_index": self.wp},
         )

@@ -33,6 +33,12 @@ class LocalRoute:
     heading: HeadingMode
     speed_mps: float
     waypoints: tuple[LocalWaypoint, ...]
+    name: str = ""  # the name the user sees; events say it, with the id
+
+    @property
+    def label(self) -> str:
+        """Name the route as the user sees it, its id in brackets when the two differ."""
+        return f"{self.name} ({self.id})" if self.name and self.name != self.id else self.id
 
 
 def local_routes(mission: Mission, frame: LocalFrame, config: RobotConfig) -> list[LocalRoute]:
@@ -48,7 +54,7 @@ def local_routes(mission: Mission, frame: LocalFrame, config: RobotConfig) -> li
             speed = w.speed_mps or speed
             x, y = frame.to_local(w.lat, w.lon)
             wps.append(LocalWaypoint(x, y, w.name, w.pause_s, w.scan, heading, speed))
-        out.append(LocalRoute(i, r.id, first[0], first[1], tuple(wps)))
+        out.append(LocalRoute(i, r.id, first[0], first[1], tuple(wps), name=r.name))
     return out
 
 

@@ -96,6 +96,10 @@ class Loop:
         self.identified: dict[str, dict[str, Any]] = {}
         self.status = "running"
         self.reason = ""
+        self._target_names = {
+            t.id: f"{t.name!r} ({t.id})" if t.name and t.name != t.id else t.id
+            for t in mission.world.targets
+        }
         self.body_radius_m = cfg.pivot_radius_m + BODY_RADIUS_MARGIN_M
         self._progress_f = 0.0
 
@@ -116,7 +120,8 @@ class Loop:
             if tid not in self.identified:
                 pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
                 self.identified[tid] = {"id": tid, "t_s": round(self.t, 3), "pose": pose}
-                self.emit("target_identified", f"identified {tid}", WARNING, {"id": tid, **pose})
+                what = self._target_names.get(tid, tid)
+                self.emit("target_identified", f"identified {what}", WARNING, {"id": tid, **pose})
         rec = self.rec
         if rec is not None and (scan_id is not None or seen):
             rec.camera(
@@ -268,10 +273,12 @@ class Loop:
                 self._state(x, y, yaw, cmd.k, "done")
                 break
         self.t = self.steps * dt
-        msg = f"mission {self.status}: {self.reason}"
-        self.emit("mission_end", msg, INFO if self.status == "completed" else ERROR, {})
+        if self.reason != "cancelled":  # a cancel already recorded its mission_end
+            msg = f"mission {self.status}: {self.reason}"
+            self.emit("mission_end", msg, INFO if self.status == "completed" else ERROR, {})
         if progress is not None:
-            progress(1.0, self.t)
+            # A run that stopped short reports how far it got, not 100 %.
+            progress(1.0 if self.status == "completed" else self._fraction(), self.t)
 
     def _derate_event(self, factor: float, before: float) -> None:
         temps = self.robot.thermal.temps_c
