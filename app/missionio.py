@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from dataclasses import dataclass
+from pathlib import PurePath
 from types import ModuleType
 from typing import Any, Final
 
@@ -21,6 +22,9 @@ from app.jsonsafe import json_safe
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError, problems_from_validation
 from weed_core.mission.formats import FORMATS, import_mission, write_mission
+
+DEFAULT_NAME: Final = "untitled"  # the model's name of a mission that has none
+MAX_NAME_CHARS: Final = 200  # the model's Name limit
 
 EXPORT_FORMATS: Final = tuple(FORMATS)
 
@@ -98,7 +102,13 @@ def read_upload(data: bytes, filename: str) -> Imported:
     except MissionError as exc:
         problems = problem_dicts(exc)
         raise ApiError(422, summarize(problems, filename), problems=problems) from exc
-    return Imported(result.mission, result.format, list(result.notes))
+    mission = result.mission
+    if mission.name.strip() in ("", DEFAULT_NAME):
+        # Most formats carry no mission name: the file's own name says more than "untitled".
+        stem = PurePath(filename).name.split(".", 1)[0].strip()
+        if stem:
+            mission = mission.model_copy(update={"name": stem[:MAX_NAME_CHARS]})
+    return Imported(mission, result.format, list(result.notes))
 
 
 @dataclass(frozen=True)

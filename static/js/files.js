@@ -23,7 +23,7 @@ export class FilesPanel {
     this.listEl = h("div", { class: "mission-list", id: "mission-list" });
     this.revisionsEl = h("div", { class: "revisions", id: "revisions" });
     this.fileInput = h("input", { type: "file", accept: IMPORT_ACCEPT, id: "import-file", onchange: (e) => this.importFiles(e.target.files) });
-    this.formatSelect = h("select", { id: "export-format", title: "file format" }, EXPORT_FORMATS.map(([v, label]) => h("option", { value: v }, label)));
+    this.formatSelect = h("select", { id: "export-format", title: "file format", onchange: () => this.previewDropped() }, EXPORT_FORMATS.map(([v, label]) => h("option", { value: v }, label)));
     const drop = h(
       "label",
       { class: "dropzone", title: "drop a mission file here or click to choose one" },
@@ -64,6 +64,7 @@ export class FilesPanel {
     }
     if (!Array.isArray(missions)) missions = missions.missions ?? missions.items ?? [];
     const current = this.app.ui.missionId;
+    const head = h("thead", {}, h("tr", {}, ["Mission", "Revision", "Routes · waypoints", "Saved", ""].map((t) => h("th", {}, t))));
     const rows = missions.map((m) =>
       h(
         "tr",
@@ -72,10 +73,10 @@ export class FilesPanel {
         h("td", { title: "revision" }, `r${m.revision}`),
         h("td", { class: "hint", title: "routes · waypoints" }, `${m.route_count ?? "?"} · ${m.waypoint_count ?? "?"}`),
         h("td", { class: "hint" }, m.updated_at ? new Date(m.updated_at).toLocaleString() : ""),
-        h("td", {}, h("button", { class: "icon", title: "revisions", onclick: () => this.showRevisions(m.id, m.name) }, "⟲"), h("button", { class: "icon danger", title: "delete this mission", onclick: () => this.remove(m) }, "✕")),
+        h("td", { class: "m-actions" }, h("button", { title: "revisions", onclick: () => this.showRevisions(m.id, m.name) }, "⟲ Revisions"), h("button", { class: "danger", title: "delete this mission", onclick: () => this.remove(m) }, "✕ Delete")),
       ),
     );
-    setChildren(this.listEl, rows.length ? h("table", { class: "list" }, h("tbody", {}, rows)) : h("p", { class: "hint" }, "No missions saved yet."));
+    setChildren(this.listEl, rows.length ? h("table", { class: "list" }, head, h("tbody", {}, rows)) : h("p", { class: "hint" }, "No missions saved yet."));
   }
 
   async open(id) {
@@ -156,6 +157,32 @@ export class FilesPanel {
     }
   }
 
+  /** Say what the chosen format would drop, before anything is downloaded. */
+  async previewDropped() {
+    const id = this.app.ui.missionId;
+    const format = this.formatSelect.value;
+    if (!id) {
+      setChildren(this.exportNote, h("p", { class: "hint" }, "Save the mission first: downloads are made from the saved revision."));
+      return;
+    }
+    try {
+      const { dropped } = await api.exportMission(id, format);
+      if (this.formatSelect.value !== format) return; // the user chose again meanwhile
+      this._showDropped(EXPORT_FORMATS.find(([v]) => v === format)?.[1] ?? format, dropped, "would drop");
+    } catch (err) {
+      setChildren(this.exportNote, h("p", { class: "error" }, `Cannot check ${format}: ${err.message}`));
+    }
+  }
+
+  _showDropped(name, dropped, verb = "dropped") {
+    setChildren(
+      this.exportNote,
+      dropped.length
+        ? h("div", { class: "warn-box" }, h("strong", {}, `${name}: this format cannot hold everything. ${verb === "dropped" ? "Dropped" : "It would drop"}:`), h("ul", {}, dropped.map((d) => h("li", {}, d))))
+        : h("p", { class: "ok" }, `✓ ${name}: nothing ${verb === "dropped" ? "dropped" : "would be dropped"}.`),
+    );
+  }
+
   async exportCurrent() {
     const app = this.app;
     const id = app.ui.missionId;
@@ -175,12 +202,7 @@ export class FilesPanel {
       link.click();
       link.remove();
       setTimeout(() => URL.revokeObjectURL(url), 10_000);
-      setChildren(
-        this.exportNote,
-        dropped.length
-          ? h("div", { class: "warn-box" }, h("strong", {}, `${name}: this format cannot hold everything. Dropped:`), h("ul", {}, dropped.map((d) => h("li", {}, d))))
-          : h("p", { class: "ok" }, `✓ ${name}: nothing dropped.`),
-      );
+      this._showDropped(name, dropped);
     } catch (err) {
       setChildren(this.exportNote, h("p", { class: "error" }, `Download failed: ${err.message}`));
     }

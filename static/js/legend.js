@@ -40,6 +40,12 @@ export class Legend {
       h("div", { class: "key-row world" }, h("span", { class: "key target" }, "◎"), "target (world)"),
       h("div", { class: "key-row" }, h("span", { class: "key scan" }), "scan sector"),
       h("div", { class: "key-row" }, h("span", { class: "key warn" }), "check warning (see its waypoint's tooltip)"),
+      h("div", { class: "key-row" }, h("span", { class: "key error-ring" }), "check error: no-go, geofence, obstacle"),
+      h("div", { class: "key-row" }, h("span", { class: "key start" }, "⌂"), "start (home): the mission origin"),
+      h("div", { class: "key-row run" }, h("span", { class: "key track" }), "run: actual track"),
+      h("div", { class: "key-row run" }, h("span", { class: "key estimate" }), "run: the robot's own estimate"),
+      h("div", { class: "key-row run" }, h("span", { class: "key robot" }, "▲"), "run: robot at the slider's time"),
+      h("div", { class: "key-row run" }, h("span", { class: "key events" }, "⚑"), "run: events (click for details; the Run tab lists them)"),
     );
     this.el.append(this.routesEl, this.keyEl, this.layersEl);
     this._renderLayers();

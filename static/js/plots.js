@@ -5,7 +5,9 @@ import uPlot from "/vendor/uplot/dist/uPlot.esm.js";
 import { h } from "./dom.js";
 
 const MODULE_COLOURS = ["#1565c0", "#ef6c00", "#2e7d32"];
-const DRIVER_COLOURS = ["#b71c1c", "#e53935", "#6a1b9a", "#8e24aa", "#0d47a1", "#42a5f5"];
+// Six hues apart, one per driver (module 1 left, right, module 2 left, ...): the former two
+// shades of three hues could not be told apart in a legend.
+const DRIVER_COLOURS = ["#d32f2f", "#f9a825", "#2e7d32", "#00c8c8", "#1565c0", "#8e24aa"];
 
 /** Turn per-sample rows ([[a,b,c], ...]) or per-channel columns into columns of numbers. */
 export function columns(data, length) {

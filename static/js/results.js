@@ -65,6 +65,7 @@ export class RunOverlay {
     this.layer.addTo(this.map);
     const features = geojson?.features ?? [];
     const eventCounts = {};
+    const stacked = new Map(); // "lat,lon" at ~1 m -> events already drawn there
     this.events = [];
     for (const f of features) {
       const props = f.properties || {};
@@ -86,7 +87,12 @@ export class RunOverlay {
         const kind = props.kind || props.role || "event";
         const [cls, glyph, label] = eventStyle(kind, props.category);
         eventCounts[label] = (eventCounts[label] || 0) + 1;
-        const icon = L.divIcon({ className: `event-icon ev-${cls}`, html: `<span>${glyph}</span>`, iconSize: [20, 20] });
+        // Events at one spot (a scan and the target it found, a stall and the switch it caused)
+        // fan out sideways instead of stacking, so each icon can be seen and clicked.
+        const spot = `${lat.toFixed(5)},${lon.toFixed(5)}`;
+        const k = stacked.get(spot) ?? 0;
+        stacked.set(spot, k + 1);
+        const icon = L.divIcon({ className: `event-icon ev-${cls}`, html: `<span>${glyph}</span>`, iconSize: [20, 20], iconAnchor: [10 - 22 * k, 10] });
         const time = Number.isFinite(props.t_s) ? `t = ${props.t_s.toFixed(1)} s` : "";
         const marker = L.marker([lat, lon], { icon, pane: "runPane", keyboard: false })
           .bindPopup(`<strong>${label}</strong><br>${time}<br>${escapeHtml(props.message || "")}`)
