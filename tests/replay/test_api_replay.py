@@ -95,6 +95,12 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
             assert client.saw("/run/routes/0_primary")  # the mission came with the log
         finally:
             client.close()
+        # The app's link can carry the slider's time: the replay tab opens there.
+        at = c.get(f"/api/runs/{run['id']}/replay", params={"t": 12.5}).json()["url"]
+        ws_at = urllib.parse.parse_qs(urllib.parse.urlparse(at).query)["websocket"][0]
+        assert ws_at.endswith("?t=12.5")
+        bad = c.get(f"/api/runs/{run['id']}/replay", params={"t": -3})
+        assert bad.status_code == 422 and "Traceback" not in bad.text
         page = c.get(f"/api/runs/{run['id']}/replay.html")
         assert page.status_code == 200
         assert "__VISER_EMBED_DATA__" in page.text

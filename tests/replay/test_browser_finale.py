@@ -84,6 +84,16 @@ def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
         text = page.inner_text("body")
         for what in ("track", "primary", "robot"):
             assert what in text.lower()
+        # The time box applies what is typed (viser commits it as it is typed; Enter too).
+        box = page.locator("input[inputmode=decimal]").first
+        box.click()
+        box.press("Control+a")
+        box.type("900")
+        box.press("Enter")
+        deadline = time.monotonic() + 10
+        while abs(view.t_s - 900.0) > 0.2 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert view.t_s == pytest.approx(900.0, abs=0.2)
         page.close()
     finally:
         server.stop()
