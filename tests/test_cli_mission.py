@@ -78,12 +78,14 @@ def test_info_lists_routes_estimate_and_warnings(tmp_path: Path) -> None:
     src.write_bytes(write_mission(rich_mission(), "json").data)
     run = weed("info", src)
     assert run.returncode == 0, run.stderr
-    assert "primary 'primary': 4 waypoints, 1 scans" in run.stdout
+    assert "primary 'Main road' (primary): 4 waypoints, 1 scans" in run.stdout
     assert "backup 1 'backup-a'" in run.stdout and "budget" in run.stdout
     as_json = json.loads(weed("info", src, "--json").stdout)
     assert [r["id"] for r in as_json["routes"]] == ["primary", "backup-a", "backup-b"]
     assert as_json["estimated_time_s"] > 0
-    assert all({"item", "field", "lat", "lon"} <= set(w) for w in as_json["warnings"])
+    assert all({"item", "field", "lat", "lon", "severity"} <= set(w) for w in as_json["warnings"])
+    lines = [ln.strip() for ln in run.stdout.splitlines()]
+    assert all(ln.startswith(("warning: ", "error: ")) for ln in lines if "[" in ln and "]" in ln)
 
 
 def test_schema_command_prints_the_committed_schema() -> None:

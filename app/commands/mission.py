@@ -118,6 +118,9 @@ def run_info(args: argparse.Namespace) -> int:
             "warnings": [
                 {
                     "code": w.code,
+                    "severity": w.severity,
+                    "route": w.route,
+                    "waypoint": w.waypoint,
                     "item": w.item,
                     "field": w.field,
                     "message": w.message,
@@ -134,7 +137,8 @@ def run_info(args: argparse.Namespace) -> int:
         role = "primary" if i == 0 else f"backup {i}"
         scans = sum(1 for w in route.waypoints if w.scan is not None)
         print(
-            f"  {role} {route.id!r}: {len(route.waypoints)} waypoints, {scans} scans, "
+            f"  {role} {_named(route.name, route.id)}: {len(route.waypoints)} waypoints, "
+            f"{scans} scans, "
             f"{est.distance_m:.0f} m, {est.total_time_s:.0f} s "
             f"(drive {est.drive_time_s:.0f}, pauses {est.pause_time_s:.0f}, "
             f"scans {est.scan_time_s:.0f})"
@@ -150,10 +154,15 @@ def run_info(args: argparse.Namespace) -> int:
         f"({100 * estimate.budget_fraction:.0f}%)"
     )
     for warning in warnings:
-        print(f"  warning: {warning}")
+        print(f"  {warning}")  # "error: ..." or "warning: ...", names with ids in brackets
     if not warnings:
         print("  no warnings")
     return 0
+
+
+def _named(name: str, item_id: str) -> str:
+    """Name an item as the user sees it, with its id in brackets when the two differ."""
+    return f"{name!r} ({item_id})" if name and name != item_id else repr(item_id)
 
 
 def run_schema(args: argparse.Namespace) -> int:
