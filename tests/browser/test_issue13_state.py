@@ -189,3 +189,29 @@ def test_two_tabs_merge_field_wise_and_choose_where_they_collide(
     assert stored["settings"]["time_budget_s"] == 50 * 60
     assert stored["name"] == "two tabs renamed"  # tab 1's rename survived tab 2's save
     other.close()
+
+
+def test_a_cancelled_run_reads_how_far_it_got_and_ends_once(page: Any, api: httpx.Client) -> None:
+    """Item 8: a cancelled run does not read "100 %" nor count two mission ends."""
+    _simulator_available(api)
+    mission = small_mission("cancel me", 2)
+    mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
+    created = api.post("/api/missions", json=mission).json()
+    _open(page, created["id"])
+    page.keyboard.press("4")
+    page.click("#btn-run")
+    page.wait_for_function(
+        "() => /running/.test(document.getElementById('run-status').textContent)",
+        timeout=RUN_TIMEOUT_S * 1000,
+    )
+    page.click("#btn-cancel-run")
+    page.wait_for_function(
+        "() => /cancel/.test(document.getElementById('run-status').textContent)",
+        timeout=RUN_TIMEOUT_S * 1000,
+    )
+    assert "100 %" not in page.inner_text("#run-status")
+    run_id = api.get(f"/api/missions/{created['id']}/runs").json()[0]["id"]
+    page.evaluate("id => window.weedApp.run.open(id)", run_id)
+    chip = page.locator("#event-legend .chip", has_text="mission end")
+    chip.wait_for()
+    assert chip.inner_text() == "mission end × 1"
