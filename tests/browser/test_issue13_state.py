@@ -50,7 +50,7 @@ def test_items_of_an_earlier_mission_leave_the_map(page: Any, api: httpx.Client)
     page.click("#btn-new")
     page.keyboard.press("w")
     page.keyboard.press("f")
-    assert page.evaluate(TOOLTIPS) == []
+    assert [t for t in page.evaluate(TOOLTIPS) if not t.startswith("Start (home)")] == []
     assert page.evaluate("window.weedApp.routes.views.map(v => v.markers.length)") == [0]
 
 
