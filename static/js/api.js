@@ -155,15 +155,25 @@ export const api = {
   images: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/images`),
   comparison: (runId, withId) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`),
-  openReplay: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay`),
+  openReplay: (runId, tS = null) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay${Number.isFinite(tS) ? `?t=${tS.toFixed(1)}` : ""}`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,
 };
 
 /** Describe a problem as "item · field: message" for lists. */
+// Validation wording of the service's model library, in the words of a planner.
+const PLAIN_WORDS = [
+  [/^(List|Tuple) should have at least 1 item.*$/i, "needs at least one entry"],
+  [/^(List|Tuple) should have at least (\d+) items.*$/i, "needs at least $2 entries"],
+  [/^Field required$/i, "is missing"],
+];
+
+/** A service problem as one readable line: where (file · item · field) and what. */
 export function describeProblem(problem) {
   const where = [problem.file, problem.item, problem.field].filter(Boolean).join(" · ");
-  return where ? `${where}: ${problem.message}` : String(problem.message ?? problem);
+  let message = String(problem.message ?? problem);
+  for (const [pattern, plain] of PLAIN_WORDS) message = message.replace(pattern, plain);
+  return where ? `${where}: ${message}` : message;
 }
 
 /** The X-Weed-Dropped header (a JSON list, or plain text) as a list of readable strings. */
