@@ -1,8 +1,12 @@
 """Motor-driver heating and graded derating (paper, section 6, lesson ii)."""
 
+import math
+from typing import cast
+
 import pytest
 
 from weed_core.robot import DriverThermal, Robot, RobotConfig, wheel_currents_a
+from weed_core.robot.kinematics import Float6
 
 CONFIG = RobotConfig()
 TH = CONFIG.thermal
@@ -90,3 +94,63 @@ def test_conservative_speed_never_derates_within_an_hour() -> None:
         peak = max(peak, *th.temps_c)
         assert th.derate_factor == 1.0
     assert peak < STEPS[0][0] - 10.0  # a clear margin, not a near miss
+
+
+def _wobble_mps(t_s: float) -> float:
+    """Return a wheel speed with the quick ripple of closed-loop control on top of a cruise."""
+    return 1.5 + 0.15 * math.sin(math.tau * t_s / 0.7) + 0.05 * math.sin(math.tau * t_s / 0.23)
+
+
+def _exact(dt_s: float, advance_every: int, duration_s: float = 600.0) -> list[float]:
+    """Return the temperatures after loading every ``dt_s`` and advancing every few loads."""
+    th = DriverThermal(CONFIG)
+    n = round(duration_s / dt_s)
+    for i in range(n):
+        v = _wobble_mps(i * dt_s)
+        th.load((v, v, v, v, v, v), dt_s)
+        if (i + 1) % advance_every == 0:
+            th.advance()
+    th.advance()
+    return th.temps_c
+
+
+def _sampled(period_s: float, duration_s: float = 600.0) -> list[float]:
+    """Return the temperatures of the old scheme: one step per period, speeds of that instant."""
+    th = DriverThermal(CONFIG)
+    for i in range(round(duration_s / period_s)):
+        v = _wobble_mps(i * period_s)
+        th.step((v, v, v, v, v, v), period_s)
+    return th.temps_c
+
+
+def test_the_simulator_and_the_calibration_share_one_current_formula() -> None:
+    th = DriverThermal(CONFIG)
+    dt = CONFIG.dt_s
+    before: Float6 = (0.0, 0.5, 1.0, -1.0, 2.0, -2.0)
+    after: Float6 = (0.01, 0.52, 0.98, -1.03, 2.0, -1.99)
+    th.load(before, dt)
+    th.load(after, dt)
+    accels = cast(Float6, tuple((a - b) / dt for a, b in zip(after, before, strict=True)))
+    assert tuple(th.currents_a) == wheel_currents_a(CONFIG, after, accels)
+
+
+def test_exact_heating_does_not_depend_on_how_often_temperatures_advance() -> None:
+    every_step = _exact(0.02, 1)
+    for every in (10, 50, 250):  # 0.2 s (the simulator), 1 s, 5 s
+        for a, b in zip(_exact(0.02, every), every_step, strict=True):
+            assert a == pytest.approx(b, abs=0.02)
+    assert every_step[0] > TH.ambient_c + 10.0  # it did heat: the comparison means something
+
+
+def test_exact_heating_converges_with_the_control_step() -> None:
+    fine = _exact(0.005, 40)[0]
+    assert _exact(0.01, 20)[0] == pytest.approx(fine, abs=0.05)
+    assert _exact(0.02, 10)[0] == pytest.approx(fine, abs=0.2)
+
+
+def test_old_sampled_stepping_misses_acceleration_heat_and_agrees_as_its_step_shrinks() -> None:
+    exact = _exact(0.005, 40)[0]
+    errors = [abs(_sampled(p)[0] - exact) for p in (0.2, 0.1, 0.02, 0.005)]
+    assert errors[0] > 0.5  # at 5 Hz the ripple's acceleration current is averaged away
+    assert errors == sorted(errors, reverse=True)
+    assert errors[-1] < 0.05  # at the same step both are the same formulation

@@ -23,7 +23,8 @@ the drivers' derating factor; a world-frame velocity is rotated into the body fr
 with :func:`body_from_world` (best with the mid-step yaw, ``yaw + w dt / 2``, where the plant
 integrates). Braked modules (``plant.set_brake``) are not steered. ``robot.step``
 accepts ``measured_angles_rad`` (noisy potentiometers) and ``thermal=False`` (then call
-``robot.thermal.step(wheel_speeds, dt)`` at a lower rate yourself).
+``robot.thermal.load(wheel_speeds, dt)`` every step and ``robot.thermal.advance()`` at a lower
+rate yourself).
 
 The pieces, usable alone:
 

@@ -16,7 +16,8 @@ sustained maximum speed (2.0 m/s) on rough ground reaches the first derating ste
 * driver dissipation: ``idle_heat_w + heat_per_amp2_w * I^2`` (a lumped figure for conduction
   and switching losses of an old H-bridge in a closed body);
 * one thermal mass per driver, ``heat_capacity_jpk``, losing heat to ambient through
-  ``thermal_resistance_kpw``; integrated exactly for a constant input over the step.
+  ``thermal_resistance_kpw``; the current's square is summed over every control step and
+  applied as the mean dissipation of the span (see :class:`DriverThermal`).
 
 With the defaults: at 2.0 m/s the current is about 2.6 A, the dissipation 6.5 W and the
 temperature would settle near 112 C (time constant 20 min); at 0.8 m/s about 1.4 A, 2.1 W, 50 C.
@@ -42,45 +43,83 @@ GRAVITY_MPS2 = 9.80665
 _ROLL_SMOOTH_MPS = 0.02  # rolling resistance fades in over this speed (no force at rest)
 
 
+def motor_current_a(
+    v_mps: float, accel_mps2: float, share_kg: float, c0: float, c1: float, amps_per_n: float
+) -> float:
+    """Return one motor's current (A) at wheel speed ``v_mps`` and acceleration ``accel_mps2``.
+
+    ``c0 + c1 * |v|`` is the rolling-resistance force per kg (g times the coefficient), faded in
+    over the first 2 cm/s so that a wheel at rest draws nothing; ``amps_per_n`` turns wheel
+    force into motor current. The simulator and :func:`wheel_currents_a` both call this.
+    """
+    speed = v_mps if v_mps >= 0.0 else -v_mps
+    direction = v_mps / _ROLL_SMOOTH_MPS
+    direction = 1.0 if direction > 1.0 else (-1.0 if direction < -1.0 else direction)
+    force = share_kg * ((c0 + c1 * speed) * direction + accel_mps2)
+    return (force if force >= 0.0 else -force) * amps_per_n
+
+
 def wheel_currents_a(
     config: RobotConfig,
     wheel_speeds_mps: Float6,
     wheel_accels_mps2: Float6,
 ) -> Float6:
     """Return each motor's current (A) for wheel speeds and accelerations on rough ground."""
+    share, c0, c1, amps_per_n = _load_constants(config)
+    v, a = wheel_speeds_mps, wheel_accels_mps2
+    return (
+        motor_current_a(v[0], a[0], share, c0, c1, amps_per_n),
+        motor_current_a(v[1], a[1], share, c0, c1, amps_per_n),
+        motor_current_a(v[2], a[2], share, c0, c1, amps_per_n),
+        motor_current_a(v[3], a[3], share, c0, c1, amps_per_n),
+        motor_current_a(v[4], a[4], share, c0, c1, amps_per_n),
+        motor_current_a(v[5], a[5], share, c0, c1, amps_per_n),
+    )
+
+
+def _load_constants(config: RobotConfig) -> tuple[float, float, float, float]:
+    """Return (mass share per wheel kg, rolling c0 N/kg, rough drag c1 N s/(kg m), A per N)."""
     t = config.thermal
-    share_kg = config.mass_kg / 6.0
-    radius_m = config.wheel_diameter_m / 2.0
-    amps_per_n = radius_m / (t.gear_ratio * t.gear_efficiency * t.torque_constant_nmpa)
-    out = [0.0] * 6
-    for j in range(6):
-        v = wheel_speeds_mps[j]
-        coeff = t.rolling_resistance + t.rough_drag_per_mps * abs(v)
-        direction = max(-1.0, min(1.0, v / _ROLL_SMOOTH_MPS))
-        force = share_kg * (GRAVITY_MPS2 * coeff * direction + wheel_accels_mps2[j])
-        out[j] = abs(force) * amps_per_n
-    return (out[0], out[1], out[2], out[3], out[4], out[5])
+    amps_per_n = (config.wheel_diameter_m / 2.0) / (
+        t.gear_ratio * t.gear_efficiency * t.torque_constant_nmpa
+    )
+    return (
+        config.mass_kg / 6.0,
+        t.rolling_resistance * GRAVITY_MPS2,
+        t.rough_drag_per_mps * GRAVITY_MPS2,
+        amps_per_n,
+    )
 
 
 class DriverThermal:
     """Temperatures of the six motor drivers and the derating they impose.
+
+    Heat goes in at the control rate and the temperatures move when asked:
+    :meth:`load` adds one control step's ``I^2 dt`` per motor (acceleration from the change of
+    wheel speed since the previous load), :meth:`advance` integrates what was loaded since its
+    last call with the mean dissipation over that span, exactly for a first-order mass. The
+    energy put in is therefore the same whether :meth:`advance` runs every step or every 0.2 s;
+    only the timing of the heat within one span is averaged (an error of order span / (R C),
+    1e-4 at 0.2 s). :meth:`step` is both at once.
 
     Attributes
     ----------
     temps_c : list of 6 floats
         Driver temperatures, deg C (paper wheel numbering).
     currents_a : list of 6 floats
-        Motor currents of the last step, A.
+        Motor currents of the last loaded step, A.
     levels : list of 6 ints
         0 = full power, 1..len(derate_steps) = derating step, len+1 = shut down.
     """
 
     __slots__ = (
-        "_amps_per_n",
         "_config",
+        "_consts",
         "_decay",
         "_factors",
+        "_heat",
         "_last_speeds",
+        "_loaded_s",
         "_thresholds",
         "currents_a",
         "levels",
@@ -90,15 +129,15 @@ class DriverThermal:
     def __init__(self, config: RobotConfig, temps_c: Float6 | None = None) -> None:
         self._config = config
         t = config.thermal
-        self._amps_per_n = (config.wheel_diameter_m / 2.0) / (
-            t.gear_ratio * t.gear_efficiency * t.torque_constant_nmpa
-        )
+        self._consts = _load_constants(config)
         self._thresholds = [s[0] for s in t.derate_steps] + [t.shutdown_c]
         self._factors = [1.0] + [s[1] for s in t.derate_steps] + [0.0]
-        self._decay = (-1.0, 1.0)  # (dt, exp(-dt / (R C))) for the last dt
+        self._decay = (-1.0, 1.0)  # (span, exp(-span / (R C))) for the last span
         self.temps_c = list(temps_c) if temps_c is not None else [t.ambient_c] * 6
         self.currents_a = [0.0] * 6
         self.levels = [self._level(0, temp) for temp in self.temps_c]
+        self._heat = [0.0] * 6  # sum of I^2 dt since the last advance, A^2 s
+        self._loaded_s = 0.0
         self._last_speeds: Float6 | None = None
 
     @property
@@ -121,48 +160,55 @@ class DriverThermal:
             level -= 1
         return level
 
-    def step(self, wheel_speeds_mps: Float6, dt_s: float) -> float:
-        """Heat or cool every driver over ``dt_s`` at these wheel speeds; return the factor.
+    def load(self, wheel_speeds_mps: Float6, dt_s: float) -> None:
+        """Add one control step of ``dt_s`` at these wheel speeds to the heat not yet applied.
 
-        Accelerations come from the change since the previous call, so call it at a steady
-        rate (any rate: the integration is exact for a constant input).
+        The acceleration is the change since the previous load over ``dt_s``, so load every
+        control step (the first load after construction counts no acceleration).
         """
-        c = self._config
-        t = c.thermal
-        if dt_s != self._decay[0]:
-            self._decay = (dt_s, math.exp(-dt_s / (t.thermal_resistance_kpw * t.heat_capacity_jpk)))
-        decay = self._decay[1]
+        share, c0, c1, amps_per_n = self._consts
         last = self._last_speeds
         inv_dt = 1.0 / dt_s if last is not None and dt_s > 0.0 else 0.0
-        share = c.mass_kg / 6.0
-        c0, c1 = t.rolling_resistance * GRAVITY_MPS2, t.rough_drag_per_mps * GRAVITY_MPS2
-        idle, per_a2, rth, amb = (
-            t.idle_heat_w,
-            t.heat_per_amp2_w,
-            t.thermal_resistance_kpw,
-            t.ambient_c,
-        )
-        amps_per_n = self._amps_per_n
-        temps, currents, levels = self.temps_c, self.currents_a, self.levels
+        currents, heat = self.currents_a, self._heat
+        for j in range(6):
+            v = wheel_speeds_mps[j]
+            accel = (v - last[j]) * inv_dt if last is not None else 0.0
+            amps = motor_current_a(v, accel, share, c0, c1, amps_per_n)
+            currents[j] = amps
+            heat[j] += amps * amps * dt_s
+        self._loaded_s += dt_s
+        self._last_speeds = wheel_speeds_mps
+
+    def advance(self) -> float:
+        """Heat or cool every driver by what was loaded since the last call; return the factor."""
+        span = self._loaded_s
+        if span <= 0.0:
+            return self._factors[max(self.levels)]
+        t = self._config.thermal
+        if span != self._decay[0]:
+            self._decay = (span, math.exp(-span / (t.thermal_resistance_kpw * t.heat_capacity_jpk)))
+        decay = self._decay[1]
+        per_a2_mean = t.heat_per_amp2_w / span
+        idle, rth, amb = t.idle_heat_w, t.thermal_resistance_kpw, t.ambient_c
+        temps, levels, heat = self.temps_c, self.levels, self._heat
         thresholds = self._thresholds
         n_levels = len(thresholds)
         for j in range(6):
-            v = wheel_speeds_mps[j]
-            speed = v if v >= 0.0 else -v
-            direction = v / _ROLL_SMOOTH_MPS
-            direction = 1.0 if direction > 1.0 else (-1.0 if direction < -1.0 else direction)
-            accel = (v - last[j]) * inv_dt if last is not None else 0.0
-            force = share * ((c0 + c1 * speed) * direction + accel)
-            amps = (force if force >= 0.0 else -force) * amps_per_n
-            currents[j] = amps
-            settle = amb + (idle + per_a2 * amps * amps) * rth
+            # The mean dissipation over the span, held constant: exact for a first-order mass.
+            settle = amb + (idle + per_a2_mean * heat[j]) * rth
             temp = settle + (temps[j] - settle) * decay
             temps[j] = temp
+            heat[j] = 0.0
             level = levels[j]
             # Fast path: most steps stay inside the current band.
             if (level < n_levels and temp >= thresholds[level]) or (
                 level > 0 and temp < thresholds[level - 1] - t.hysteresis_c
             ):
                 levels[j] = self._level(level, temp)
-        self._last_speeds = wheel_speeds_mps
+        self._loaded_s = 0.0
         return self._factors[max(levels)]
+
+    def step(self, wheel_speeds_mps: Float6, dt_s: float) -> float:
+        """Load one step of ``dt_s`` at these wheel speeds and advance; return the factor."""
+        self.load(wheel_speeds_mps, dt_s)
+        return self.advance()

@@ -36,9 +36,8 @@ from weed_core.world.model import GeofenceWatch, WorldModel
 from weed_core.world.raycast import EdgeCache
 
 STATE_RATE_HZ = 10.0  # state samples to the recorder
-# The drivers' thermal time constant is ~20 min, so their model is stepped at 5 Hz with the
-# wheel speeds of that instant (the core's integration is exact for a constant input); this
-# saves a fifth of the drive's cost per control step.
+# The drivers' heat (each motor's I^2 dt) is loaded every control step; their temperatures and
+# derating levels move at 5 Hz (time constant ~20 min: the span's mean power is exact enough).
 THERMAL_PERIOD_S = 0.2
 MOVING_FRAME_PERIOD_S = 1.0  # the camera also looks while the robot moves
 GEOFENCE_PERIOD_S = 0.5
@@ -150,7 +149,6 @@ class Loop:
         has_sonar = cfg.sonar.count > 0
         refresh2 = cache.refresh_m * cache.refresh_m
         thermal_every = max(1, round(THERMAL_PERIOD_S / dt))
-        thermal_dt = thermal_every * dt
         body_r = self.body_radius_m
         watch = CLEARANCE_WATCH_M + body_r
         last_ranges = sonar.last_m
@@ -226,10 +224,10 @@ class Loop:
                 tw = plant.twist
                 est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
             # --- drivers ---------------------------------------------------------------
+            ws = plant.wheel_speeds_mps
+            thermal.load((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), dt)
             if i % thermal_every == 0:
-                ws = plant.wheel_speeds_mps
-                thermal.step((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), thermal_dt)
-                derate = thermal.derate_factor
+                derate = thermal.advance()
                 if derate != derate_level:
                     self._derate_event(derate, derate_level)
                     derate_level = derate
