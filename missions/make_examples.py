@@ -99,14 +99,23 @@ def qe2_technical() -> Mission:
     area = (0.0, 0.0, 500.0, 500.0)
     lay.scatter("tree", 60, area, 3.0, lay.tree, (5.0, 12.0))
     lay.scatter("vegetation", 40, area, 2.5, lay.shrub, (0.8, 1.8))
+    # The copse: a screen of trees south of the truck hides it from the track that runs north
+    # to the last waypoint (a 5.5 x 2.6 m truck is identified from about 190 m); the opening
+    # faces that waypoint. Fixed sizes, placed last: the scattered items keep their places.
+    for k in range(8):
+        a = math.radians(228.0 + 7.0 * k)
+        lay.obstacle(
+            "tree", lay.round_shape(335 + 9 * math.cos(a), 405 + 9 * math.sin(a), 2.0), 9.0
+        )
     lay.nogo("pond", lay.round_shape(420, 120, 25, 12))
     lay.geofence(-10, -10, 510, 510)
     return lay.finish(
         "Qualifying event 2: a 0.5 x 0.5 km area of dirt tracks with several turns among "
         "trees, shrubs, telegraph poles and abandoned cars. The technical (a truck with a "
         "mounted gun) stands in the copse at the north-east, 29 m from the last waypoint, "
-        "which does a full scan. Intended outcome: completes, and the camera identifies the "
-        "technical during the final scan (it is outside the 60 deg view while driving in)."
+        "which does a full scan; trees screen it from the track to the south. Intended "
+        "outcome: completes, and the camera identifies the technical during the final scan "
+        "(driving in, the trees hide it and it is outside the 60 deg view for the last metres)."
     )
 
 

@@ -14,6 +14,7 @@ from weed_core.mission.checks import check_mission, estimate_mission
 from weed_core.mission.formats import FORMATS, load_mission, read_mission, write_mission
 from weed_core.mission.model import Mission
 from weed_core.robot.config import RobotConfig
+from weed_core.sensors.camera import johnson_range_m
 
 MISSIONS = Path(__file__).resolve().parents[1] / "missions"
 FILES = sorted(MISSIONS.glob("*.mission.json"))
@@ -98,7 +99,7 @@ def test_qe1_scans_variant_has_about_20_full_scans_that_delay_it() -> None:
 def test_qe2_technical_is_in_camera_range_of_a_scan() -> None:
     m = load_mission(MISSIONS / "mod-qe2-technical.mission.json")
     (truck,) = [t for t in m.world.targets if t.kind == "technical"]
-    reach = RobotConfig().camera.identify_range_m
+    reach = johnson_range_m(RobotConfig().camera, truck.size_m, truck.height_m, 12.0)
     gaps = [distance_m(p.waypoint.lat, p.waypoint.lon, truck.lat, truck.lon) for p in m.scan_points]
     assert min(gaps) < reach
     kinds = {o.kind for o in m.obstacles}

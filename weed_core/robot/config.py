@@ -140,8 +140,17 @@ class CameraConfig(_Frozen):
     """Sony HQ1 bullet camera fixed to the body, looking along +x."""
 
     hfov_deg: float = Field(60.0, gt=0, lt=180)
+    width_px: int = Field(640, gt=0, description="horizontal resolution across hfov_deg")
+    identify_px: float = Field(
+        12.0, gt=0, description="Johnson: pixels across sqrt(size*height) to identify"
+    )
+    detect_px: float = Field(
+        2.0, gt=0, description="Johnson: pixels across sqrt(size*height) to detect"
+    )
     identify_range_m: float = Field(
-        40.0, gt=0, description="targets further away are not identified"
+        200.0,
+        gt=0,
+        description="nothing further is identified or detected, whatever its size (the lens)",
     )
     frame_step_deg: float = Field(15.0, gt=0, description="scan frame every this many degrees")
 

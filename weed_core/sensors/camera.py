@@ -1,4 +1,12 @@
-"""The bullet camera fixed to the body along +x: field of view, identify range, line of sight."""
+"""The bullet camera fixed to the body along +x: field of view, Johnson ranges, line of sight.
+
+A target is identified in a frame when it is in the field of view (widened by its angular
+size), in line of sight, and spans at least ``identify_px`` pixels across its critical dimension
+``sqrt(size_m * height_m)`` (the Johnson criteria: 12 pixels, 6 line pairs); it is detected (seen,
+not identified) from ``detect_px`` pixels. Pixels across ``c`` at distance ``d`` are
+``2 atan(c / 2d) / ifov`` with ``ifov = hfov / width_px``, so each target has a fixed identify
+and detect range, computed once. ``identify_range_m`` caps both.
+"""
 
 from __future__ import annotations
 
@@ -9,23 +17,44 @@ from weed_core.robot.config import CameraConfig
 from weed_core.world.model import WorldModel
 
 
+def johnson_range_m(cfg: CameraConfig, size_m: float, height_m: float, pixels: float) -> float:
+    """Return the distance within which a target spans ``pixels`` across its critical size."""
+    critical_m = math.sqrt(max(0.0, size_m) * max(0.0, height_m))
+    ifov_rad = math.radians(cfg.hfov_deg) / cfg.width_px
+    half = pixels * ifov_rad / 2.0
+    if critical_m <= 0.0 or half >= math.pi / 2:
+        return 0.0
+    return critical_m / (2.0 * math.tan(half))
+
+
 class Camera:
-    """Identify targets in a frame taken at a pose."""
+    """Identify and detect targets in a frame taken at a pose."""
 
     def __init__(self, cfg: CameraConfig, world: WorldModel) -> None:
         self.hfov_rad = math.radians(cfg.hfov_deg)
         self.range_m = cfg.identify_range_m
         self.world = world
+        cap = cfg.identify_range_m
+        # Per target: (identify range, detect range), each capped by the lens.
+        self.ranges_m = [
+            (
+                min(cap, johnson_range_m(cfg, t.size_m, t.height_m, cfg.identify_px)),
+                min(cap, johnson_range_m(cfg, t.size_m, t.height_m, cfg.detect_px)),
+            )
+            for t in world.targets
+        ]
 
-    def look(self, x_m: float, y_m: float, yaw_rad: float) -> tuple[str, ...]:
-        """Return the ids of targets inside the field of view, in range and in sight."""
-        seen = []
-        r2 = self.range_m * self.range_m
+    def look(
+        self, x_m: float, y_m: float, yaw_rad: float
+    ) -> tuple[tuple[str, ...], tuple[str, ...]]:
+        """Return (ids identified, ids detected but not identified) in a frame at this pose."""
+        identified: list[str] = []
+        detected: list[str] = []
         half = self.hfov_rad / 2.0
-        for t in self.world.targets:
+        for t, (r_id, r_det) in zip(self.world.targets, self.ranges_m, strict=True):
             dx, dy = t.x_m - x_m, t.y_m - y_m
             d2 = dx * dx + dy * dy
-            if d2 > r2:
+            if d2 > r_det * r_det:
                 continue
             d = math.sqrt(d2)
             # The target counts as in view when any part of it is: widen by its angular size.
@@ -35,5 +64,5 @@ class Camera:
             # Sight ends at the target's near side, so a truck parked against a wall still shows.
             f = max(0.0, 1.0 - (t.size_m / 2.0) / d) if d > 0 else 0.0
             if self.world.line_of_sight(x_m, y_m, x_m + f * dx, y_m + f * dy):
-                seen.append(t.id)
-        return tuple(seen)
+                (identified if d <= r_id else detected).append(t.id)
+        return tuple(identified), tuple(detected)

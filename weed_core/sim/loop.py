@@ -93,6 +93,7 @@ class Loop:
         self.derated_s = 0.0
         self.blocked_s = 0.0
         self.identified: dict[str, dict[str, Any]] = {}
+        self.detected: set[str] = set()
         self.status = "running"
         self.reason = ""
         self.body_radius_m = cfg.pivot_radius_m + BODY_RADIUS_MARGIN_M
@@ -110,12 +111,18 @@ class Loop:
 
     def _frame(self, x: float, y: float, yaw: float, scan_id: str | None) -> None:
         yaw = math.remainder(yaw, math.tau)  # the plant's yaw keeps counting turns
-        seen = self.camera.look(x, y, yaw)
+        seen, glimpsed = self.camera.look(x, y, yaw)
         for tid in seen:
             if tid not in self.identified:
                 pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
                 self.identified[tid] = {"id": tid, "t_s": round(self.t, 3), "pose": pose}
                 self.emit("target_identified", f"identified {tid}", WARNING, {"id": tid, **pose})
+        for tid in glimpsed:
+            # Detected (too few pixels to say what it is): logged once, before any identification.
+            if tid not in self.detected and tid not in self.identified:
+                self.detected.add(tid)
+                pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
+                self.emit("target_detected", f"detected {tid}", INFO, {"id": tid, **pose})
         rec = self.rec
         if rec is not None and (scan_id is not None or seen):
             rec.camera(

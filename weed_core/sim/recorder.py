@@ -22,6 +22,7 @@ EventKind = Literal[
     "scan_frame",
     "scan_end",
     "target_identified",
+    "target_detected",
     "sonar_slow",
     "avoidance_start",
     "avoidance_end",
