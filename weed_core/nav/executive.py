@@ -24,7 +24,13 @@ from weed_core.sim.recorder import INFO, WARNING, EventKind
 K_MIN = 0.2  # the sonar speed scale never falls below this while a leg runs
 AVOID_SPEED_MPS = 0.5  # avoidance moves are slow: they happen next to something
 SCAN_ALIGN_TOL_RAD = math.radians(2.0)
-FRONT_HALF_ANGLE_RAD = math.radians(80.0)  # sonars this far off the travel direction count
+FRONT_HALF_ANGLE_RAD = math.radians(80.0)  # sonars this far off the leg's track count
+# ... and keep counting until 10 deg further off: the body's heading wanders by a few degrees,
+# and a side obstacle must not flip the speed scale with it.
+FRONT_RELEASE_ANGLE_RAD = math.radians(90.0)
+# Slowed below slow_range_m, released only from this much further (the state and its events);
+# k itself is continuous in the range, 1 at slow_range_m, so it cannot jump at either edge.
+SLOW_RELEASE_M = 0.5
 K_TRAVEL_TOL_RAD = math.radians(3.0)  # k is recomputed when travel or body turn this much
 
 Emit = Callable[[EventKind, str, int, dict[str, Any]], None]
@@ -92,6 +98,7 @@ class Executive:
         self.until_s = 0.0
         self.avoid_dir = (0.0, 0.0)
         self.slowed = False
+        self._front = [False] * len(sonar_bearings_rad)  # sonar counted as facing the travel
         self.travel_rad = 0.0
         # scan state
         self.scan_id: str | None = None
@@ -125,17 +132,42 @@ class Executive:
         data = {"route": self.route.id, "index": self.wp, "length_m": round(self.leg.length_m, 2)}
         self.emit("leg_start", f"leg to {self.route.id}[{self.wp}]", 1, data)
 
-    def _sonar_k(self, ranges: list[float | None], yaw: float) -> tuple[float, float]:
-        """Return (k, nearest range ahead) from the sonars facing the travel direction."""
+    def _near_ahead(self, ranges: list[float | None], yaw: float) -> float:
+        """Return the nearest range from the sonars facing the leg's track (inf: none).
+
+        A sonar joins the front sector within 80 deg of the track and leaves it beyond 90 deg
+        (hysteresis). The track, not the commanded direction: slowing down shifts the command
+        towards the cross-track correction, which would swing a side sonar in and out.
+        """
         near = math.inf
-        if ranges.count(None) == len(ranges):  # no echo at all (list.count: no Python loop)
-            return 1.0, near
-        for b, r in zip(self.bearings, ranges, strict=True):
-            if r is not None and r < near:
-                off = wrap_pi(yaw + b - self.travel_rad)
-                if abs(off) <= FRONT_HALF_ANGLE_RAD:
-                    near = r
-        if near >= self.slow_m:
+        front = self._front
+        travel = self.leg.track_rad if self.leg is not None else self.travel_rad
+        for i, b in enumerate(self.bearings):
+            off = abs(wrap_pi(yaw + b - travel))
+            inside = off <= (FRONT_RELEASE_ANGLE_RAD if front[i] else FRONT_HALF_ANGLE_RAD)
+            front[i] = inside
+            r = ranges[i]
+            if inside and r is not None and r < near:
+                near = r
+        return near
+
+    def _sonar_k(self, ranges: list[float | None], yaw: float) -> tuple[float, float]:
+        """Return (k, nearest range ahead); enter or leave the slowed state with hysteresis.
+
+        Slowed from below ``slow_range_m``, released from ``SLOW_RELEASE_M`` further; while
+        slowed k = (r - avoid) / (slow - avoid) within [``K_MIN``, 1]. An event marks each
+        change of state.
+        """
+        near = self._near_ahead(ranges, yaw)
+        release = self.slow_m + SLOW_RELEASE_M
+        if self.slowed and near >= release:
+            self.slowed = False
+            r = None if math.isinf(near) else round(near, 3)
+            self.emit("sonar_clear", "path clear: full speed", 1, {"range_m": r})
+        elif not self.slowed and near < self.slow_m:
+            self.slowed = True
+            self.emit("sonar_slow", f"obstacle at {near:.2f} m", 1, {"range_m": near})
+        if not self.slowed:
             return 1.0, near
         k = (near - self.avoid_m) / (self.slow_m - self.avoid_m)
         return max(K_MIN, min(1.0, k)), near
@@ -277,9 +309,6 @@ class Executive:
                 self._k_val = self._sonar_k(ranges, yaw)
                 self._k_key = (sonar_version, self.travel_rad, yaw)
             k, near = self._k_val
-            if k < 1.0 and not self.slowed:
-                self.emit("sonar_slow", f"obstacle at {near:.2f} m", 1, {"range_m": near})
-            self.slowed = k < 1.0
             if near < self.avoid_m:
                 self._start_avoid(ranges, yaw, t)
                 mode = "avoid"

@@ -24,6 +24,7 @@ EventKind = Literal[
     "target_identified",
     "target_detected",
     "sonar_slow",
+    "sonar_clear",
     "avoidance_start",
     "avoidance_end",
     "progress_timeout",
