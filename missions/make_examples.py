@@ -102,8 +102,8 @@ def qe2_technical() -> Mission:
     # The copse: a screen of trees south of the truck hides it from the track that runs north
     # to the last waypoint (a 5.5 x 2.6 m truck is identified from about 190 m); the opening
     # faces that waypoint. Fixed sizes, placed last: the scattered items keep their places.
-    for k in range(8):
-        a = math.radians(228.0 + 7.0 * k)
+    for k in range(5):  # centres 245..273 deg from the truck: they hide 232..286 deg
+        a = math.radians(245.0 + 7.0 * k)
         lay.obstacle(
             "tree", lay.round_shape(335 + 9 * math.cos(a), 405 + 9 * math.sin(a), 2.0), 9.0
         )

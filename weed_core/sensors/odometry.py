@@ -1,5 +1,8 @@
 """Wheel encoders and module potentiometers, and the odometry twist they give.
 
+The potentiometer readings (:meth:`Odometry.pots`) are what the robot knows of its module
+angles: the steering controller and the odometry both use them.
+
 The odometry twist is the least-squares body twist from the three module pivot velocities
 (module speed = mean of its two wheels, along the potentiometer angle). For pivots on an
 equilateral triangle about the centroid the normal matrix is diagonal, diag(3, 3, 3 r^2),
@@ -27,26 +30,37 @@ class Odometry:
         self.pivots = [(float(px), float(py)) for px, py in pivots_m]
         self._inv_rr = 1.0 / sum(px * px + py * py for px, py in self.pivots)
 
-    def twist(
-        self, wheel_speeds_mps: Sequence[float], module_angles_rad: Sequence[float]
-    ) -> tuple[float, float, float]:
-        """Return the body twist (vx m/s, vy m/s, w rad/s) measured from wheels and pots."""
-        f = self.frac
-        ps = self.pot_sigma
-        v = wheel_speeds_mps
+    def pots(self, module_angles_rad: Sequence[float]) -> tuple[float, float, float]:
+        """Return the three potentiometer readings (rad) of the true module angles, with noise.
+
+        One reading per control step serves both the steering controller and the odometry.
+        """
         a = module_angles_rad
         noise = self.noise
+        if not noise.enabled:
+            return a[0], a[1], a[2]
+        if len(noise.normals) < 3:
+            noise.refill()
+        pop, ps = noise.pop, self.pot_sigma
+        return a[0] + ps * pop(), a[1] + ps * pop(), a[2] + ps * pop()
+
+    def twist(
+        self, wheel_speeds_mps: Sequence[float], pot_angles_rad: Sequence[float]
+    ) -> tuple[float, float, float]:
+        """Return the body twist (vx m/s, vy m/s, w rad/s) from noisy encoders and these pots."""
+        f = self.frac
+        v = wheel_speeds_mps
+        a0, a1, a2 = pot_angles_rad[0], pot_angles_rad[1], pot_angles_rad[2]
+        noise = self.noise
         if noise.enabled:
-            if len(noise.normals) < 9:
+            if len(noise.normals) < 6:
                 noise.refill()
             pop = noise.pop
             s0 = 0.5 * (v[0] * (1.0 + f * pop()) + v[1] * (1.0 + f * pop()))
             s1 = 0.5 * (v[2] * (1.0 + f * pop()) + v[3] * (1.0 + f * pop()))
             s2 = 0.5 * (v[4] * (1.0 + f * pop()) + v[5] * (1.0 + f * pop()))
-            a0, a1, a2 = a[0] + ps * pop(), a[1] + ps * pop(), a[2] + ps * pop()
         else:
             s0, s1, s2 = 0.5 * (v[0] + v[1]), 0.5 * (v[2] + v[3]), 0.5 * (v[4] + v[5])
-            a0, a1, a2 = a[0], a[1], a[2]
         u0x, u0y = s0 * math.cos(a0), s0 * math.sin(a0)
         u1x, u1y = s1 * math.cos(a1), s1 * math.sin(a1)
         u2x, u2y = s2 * math.cos(a2), s2 * math.sin(a2)

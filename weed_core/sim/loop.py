@@ -175,9 +175,11 @@ class Loop:
             # --- sensors and estimator ---------------------------------------------------
             tw = plant.twist
             gyro_w = tw.w_radps
+            pots: tuple[float, float, float] | None = None  # perfect sensing: the true angles
             if not perfect:
                 v = plant.wheel_speeds_mps
-                ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
+                pots = odo.pots(plant.module_angles_rad)
+                ovx, ovy, ow = odo.twist(v, pots)
                 gyro_w = gyro.measure(gyro_w)
                 est.predict(ovx, ovy, ow, gyro_w, dt)
             if t + 1e-9 >= gps.next_t_s:
@@ -209,7 +211,7 @@ class Loop:
                 self._state(x, y, yaw, cmd.k, cmd.mode)
                 break
             # --- robot -----------------------------------------------------------------
-            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, thermal=False)
+            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, 1.0, pots, thermal=False)
             nx, ny = plant.x_m, plant.y_m
             ddx, ddy = nx - cache.cx, ny - cache.cy
             moved2 = ddx * ddx + ddy * ddy
