@@ -92,6 +92,8 @@ class Loop:
         self.peak_temp_c = cfg.thermal.ambient_c
         self.derated_s = 0.0
         self.blocked_s = 0.0
+        self.contacts = 0
+        self._touching = False
         self.identified: dict[str, dict[str, Any]] = {}
         self.detected: set[str] = set()
         self.status = "running"
@@ -219,14 +221,21 @@ class Loop:
                 cache.update(nx, ny)
                 moved2 = 0.0
             bound = cache.nearest_m - math.sqrt(moved2)  # lower bound on the clearance
+            touching = False
             if bound < watch and (bound < body_r + 0.1 or i % state_every == 0):
                 d = cache.distance(nx, ny)
-                if d < body_r:  # the robot cannot enter an obstacle: it stops at the boundary
-                    plant.x_m, plant.y_m = x, y
-                    nx, ny = x, y
+                if d < body_r:  # the robot cannot enter an obstacle: it slides along it
+                    nx, ny, d = self._contact(x, y, nx, ny)
+                    plant.x_m, plant.y_m = nx, ny
                     self.blocked_s += dt
-                    d = cache.distance(x, y)
+                    touching = True
                 self.min_clearance_m = min(self.min_clearance_m, d - body_r)
+            if touching != self._touching:
+                self._touching = touching
+                if touching:
+                    self.contacts += 1
+                    pos = {"x_m": round(nx, 2), "y_m": round(ny, 2)}
+                    self.emit("contact", "touched an obstacle", WARNING, pos)
             self.distance_m += math.hypot(nx - x, ny - y)
             x, y, yaw = nx, ny, plant.yaw_rad
             if perfect:
@@ -279,6 +288,35 @@ class Loop:
         self.emit("mission_end", msg, INFO if self.status == "completed" else ERROR, {})
         if progress is not None:
             progress(1.0, self.t)
+
+    def _contact(self, x: float, y: float, nx: float, ny: float) -> tuple[float, float, float]:
+        """Return where a step from (x, y) to (nx, ny) ends against an obstacle, and clearance.
+
+        The part of the step into the obstacle (along the normal from its nearest point) is
+        removed, so the body slides along it; if the slide still ends inside the body radius (a
+        corner, a bend), it is pushed out along the normal there, else the step is undone.
+        """
+        cache, r = self.cache, self.body_radius_m
+        d, px, py = cache.nearest_point(nx, ny)
+        ux, uy = (nx - px, ny - py) if d > 1e-9 else (x - px, y - py)
+        n = math.hypot(ux, uy)
+        if n < 1e-12:
+            return x, y, cache.distance(x, y)
+        ux, uy = ux / n, uy / n
+        mx, my = nx - x, ny - y
+        into = mx * ux + my * uy
+        if into < 0.0:
+            mx, my = mx - into * ux, my - into * uy
+        sx, sy = x + mx, y + my
+        ds, qx, qy = cache.nearest_point(sx, sy)
+        if ds < r:
+            if ds > 1e-9:
+                sx += (r - ds) * (sx - qx) / ds
+                sy += (r - ds) * (sy - qy) / ds
+                ds = cache.distance(sx, sy)
+            if ds < r - 1e-9:
+                return x, y, cache.distance(x, y)
+        return sx, sy, ds
 
     def _derate_event(self, factor: float, before: float) -> None:
         temps = self.robot.thermal.temps_c
@@ -360,4 +398,5 @@ class Loop:
             "peak_driver_temp_c": round(self.peak_temp_c, 2),
             "derated_time_s": round(self.derated_s, 3),
             "blocked_time_s": round(self.blocked_s, 3),
+            "contacts": self.contacts,
         }

@@ -31,6 +31,7 @@ EventKind = Literal[
     "route_switch",
     "derate",
     "shutdown",
+    "contact",
     "disabled",
     "geofence_breach",
     "budget_exceeded",

@@ -85,6 +85,19 @@ class EdgeCache:
         at = np.clip((apx * self.dx + apy * self.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
         return float(np.sqrt(np.min((at * self.dx - apx) ** 2 + (at * self.dy - apy) ** 2)))
 
+    def nearest_point(self, x_m: float, y_m: float) -> tuple[float, float, float]:
+        """Return (distance, x, y) of the nearest point on a cached edge (inf, x, y if none)."""
+        if self.count == 0:
+            return math.inf, x_m, y_m
+        apx, apy = x_m - self.x1, y_m - self.y1
+        all_ = self.dx * self.dx + self.dy * self.dy
+        at = np.clip((apx * self.dx + apy * self.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
+        d2 = (at * self.dx - apx) ** 2 + (at * self.dy - apy) ** 2
+        j = int(np.argmin(d2))
+        px = float(self.x1[j] + at[j] * self.dx[j])
+        py = float(self.y1[j] + at[j] * self.dy[j])
+        return math.sqrt(float(d2[j])), px, py
+
 
 def cast_rays(
     cache: EdgeCache,
