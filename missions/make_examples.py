@@ -42,8 +42,10 @@ def _road_hedges(lay: Layout) -> None:
 QE1_DESCRIPTION = (
     "Qualifying event 1: drive down a straight road for about 500 m, then turn right into a "
     "side road for 40 m. Hedges line both roads and two cars are parked on the verge. "
-    "Intended outcome: completes at the conservative speed in about {t:.0f} s with no "
-    "warnings and no sonar avoidance (the road is 10 m wide)."
+    "Intended outcome: completes at the conservative speed with no planning warnings, in "
+    "about {t:.0f} s as planned plus a minute or two: the GPS error (1.5 m bias, 2 m noise) "
+    "lets the robot wander up to 3-4 m off the centre line of the 10 m road, so the sonar "
+    "slows it now and then and may start an avoidance beside a parked car or a hedge."
 )
 
 

@@ -69,10 +69,9 @@ def test_simulate_bad_file_names_the_problem(
 def test_simulate_out_writes_a_log_that_reads_back(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    runlog = pytest.importorskip("weed_core.runlog")
-    if not hasattr(runlog, "McapRecorder"):
-        pytest.skip("weed_core.runlog.McapRecorder is not merged yet")
     from mcap.reader import make_reader
+
+    import weed_core.runlog as runlog
 
     m = mission([route("p", [(0, 0), (30, 0)])], name="cli-log")
     path = tmp_path / "m.json"

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from shapely.geometry import LineString, Polygon
+from shapely.geometry import LineString, Point, Polygon
 
 from weed_core.geo import LocalFrame
 from weed_core.mission.formats import load_mission
@@ -25,10 +25,13 @@ MISSIONS = Path(__file__).resolve().parent.parent / "missions"
 
 
 def _load(name: str) -> Mission:
-    path = MISSIONS / f"{name}.mission.json"
-    if not path.exists():
-        pytest.skip(f"{path.name} is not in missions/ yet")
-    return load_mission(path)
+    return load_mission(MISSIONS / f"{name}.mission.json")
+
+
+def _at(rec: MemoryRecorder, t_s: float) -> tuple[float, float]:
+    """Return the true position of the last state sample at or before ``t_s``."""
+    before = [st for st in rec.states if st.t_s <= t_s + 1e-9]
+    return before[-1].x_m, before[-1].y_m
 
 
 def _variant(m: Mission, **changes: Any) -> Mission:
@@ -90,18 +93,68 @@ def test_finale_at_conservative_speed_does_not_derate() -> None:
     assert s["peak_driver_temp_c"] < 70.0
 
 
-def test_qualifying_2_identifies_the_technical() -> None:
+@pytest.mark.parametrize("seed", [1, 2])
+def test_qualifying_2_identifies_the_technical_in_a_frame_of_the_final_scan(seed: int) -> None:
     m = _load("mod-qe2-technical")
-    s = run(m, seed=1).summary
-    assert s["status"] == "completed"
-    technicals = {t.id for t in m.world.targets if t.kind == "technical"}
-    assert technicals & {t["id"] for t in s["targets_identified"]}
+    rec = MemoryRecorder()
+    s = run(m, seed=seed, recorder=rec).summary
+    assert s["status"] == "completed", s
+    (truck,) = [t.id for t in m.world.targets if t.kind == "technical"]
+    final_scan = f"primary:{len(m.routes[0].waypoints) - 1}"
+    (found,) = [t for t in s["targets_identified"] if t["id"] == truck]
+    frames = [f for f in rec.frames if f.scan_id == final_scan and truck in f.targets_in_view]
+    assert frames and abs(frames[0].t_s - found["t_s"]) < 1e-3
+    # Driving in, the copse's trees and the field of view kept it unseen, not even detected.
+    scan_start = next(
+        e.t_s for e in rec.events if e.kind == "scan_start" and e.data["scan_id"] == final_scan
+    )
+    sightings = [e for e in rec.events if e.kind.startswith("target_") and e.data["id"] == truck]
+    assert all(e.t_s >= scan_start for e in sightings)
 
 
-def test_qualifying_3_ends_disabled_at_the_bank() -> None:
+@pytest.fixture(scope="module")
+def qe3() -> tuple[Mission, dict[str, Any], MemoryRecorder]:
     m = _load("mod-qe3-village")
-    s = run(m, seed=1).summary
+    rec = MemoryRecorder()
+    s = run(m, seed=1, recorder=rec).summary
+    return m, s, rec
+
+
+def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(
+    qe3: tuple[Mission, dict[str, Any], MemoryRecorder],
+) -> None:
+    m, s, rec = qe3
     assert (s["status"], s["reason"]) == ("failed", "disabled")
+    (bank,) = m.world.hazards
+    (disabled,) = [e for e in rec.events if e.kind == "disabled"]
+    assert bank.id in disabled.message
+    frame = LocalFrame(m.origin.lat, m.origin.lon)
+    wps = m.routes[0].waypoints
+    leg = LineString([frame.to_local(w.lat, w.lon) for w in (wps[4], wps[5])])
+    end = Point(_at(rec, disabled.t_s))
+    assert 0.3 < leg.project(end) / leg.length < 0.7
+    assert leg.distance(end) < 8.0
+    # It was on that leg: waypoints[4] had been reached.
+    assert s["waypoints_reached"]["primary"] == 5
+
+
+def test_qualifying_3_slows_for_and_avoids_the_unknown_car_before_the_bank(
+    qe3: tuple[Mission, dict[str, Any], MemoryRecorder],
+) -> None:
+    m, _, rec = qe3
+    frame = LocalFrame(m.origin.lat, m.origin.lon)
+    (car,) = m.world.obstacles
+    car_poly = Polygon([frame.to_local(p.lat, p.lon) for p in car.points])
+    disabled_t = next(e.t_s for e in rec.events if e.kind == "disabled")
+    near_car = [
+        e
+        for e in rec.events
+        if e.kind == "avoidance_start" and car_poly.distance(Point(_at(rec, e.t_s))) < 3.0
+    ]
+    assert near_car and near_car[0].t_s < disabled_t
+    slowed = [e.t_s for e in rec.events if e.kind == "sonar_slow" and e.t_s <= near_car[0].t_s]
+    assert slowed and near_car[0].t_s - slowed[-1] < 30.0  # the sonar slowed it on the way in
+    assert not [e for e in rec.events if e.kind == "contact"]  # avoided, not hit
 
 
 def test_qualifying_3_route_that_avoids_the_bank_is_not_disabled() -> None:

@@ -16,9 +16,6 @@ from api_samples import small_mission
 from api_server import Server
 from mcap.reader import make_reader
 
-pytest.importorskip("weed_core.sim.runner", reason="the simulator has not landed")
-pytest.importorskip("weed_core.runlog.reader", reason="the run log reader has not landed")
-
 LAT0, LON0 = 51.18, -2.03
 
 

@@ -5,35 +5,17 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
 import httpx
-import pytest
 
 from .conftest import small_mission
 
 RUN_TIMEOUT_S = 120.0
 
 
-def _simulator_available(api: httpx.Client) -> None:
-    """Skip (naming why) while the simulator is not merged: its runs fail on import."""
-    mission_id = api.post("/api/missions", json=small_mission("probe", 2)).json()["id"]
-    run_id = api.post(f"/api/missions/{mission_id}/runs", json={"seed": 1}).json()["id"]
-    deadline = time.monotonic() + RUN_TIMEOUT_S
-    while time.monotonic() < deadline:
-        run = api.get(f"/api/runs/{run_id}").json()
-        if run["status"] not in ("queued", "running"):
-            break
-        time.sleep(0.3)
-    error = str(run.get("error") or "")
-    if run["status"] == "failed" and ("ImportError" in error or "ModuleNotFoundError" in error):
-        pytest.skip(f"simulator not on this branch yet: {error[:160]}")
-
-
 def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Client) -> None:
-    _simulator_available(api)
     mission = small_mission("run me", 3)
     mission["settings"] = {"perfect_sensing": True, "time_budget_s": 600}
     created = api.post("/api/missions", json=mission).json()
@@ -77,7 +59,6 @@ def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Cli
 def test_upload_an_mcap_log_and_open_its_3d_replay(
     page: Any, api: httpx.Client, tmp_path: Path
 ) -> None:
-    _simulator_available(api)
     mission_file = tmp_path / "walk.json"
     mission_file.write_text(json.dumps(small_mission("walk", 2)))
     log = tmp_path / "walk.mcap"
@@ -114,7 +95,6 @@ def test_a_broken_mcap_log_is_refused_with_its_name(page: Any, tmp_path: Path) -
 
 
 def test_cancel_a_running_simulation(page: Any, api: httpx.Client) -> None:
-    _simulator_available(api)
     # A long straight route: minutes of simulated time, so there is time to cancel it.
     mission = small_mission("long walk", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}

@@ -65,11 +65,7 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
         mission = c.post("/api/missions", json=small_mission("replay api")).json()
         run = c.post(f"/api/missions/{mission['id']}/runs", json={"seed": 3}).json()
         state = _wait_finished(c, run["id"])
-        if state["status"] != "completed":
-            r = c.get(f"/api/runs/{run['id']}/replay")
-            assert r.status_code == 409 and "has no log" in r.json()["detail"]["message"]
-            # Until the simulator and the MCAP writer are merged the worker cannot make a log.
-            pytest.skip(f"no simulated log in this build: {state.get('error')}")
+        assert state["status"] == "completed", state
         r = c.get(f"/api/runs/{run['id']}/replay")
         assert r.status_code == 200, r.text
         url = r.json()["url"]

@@ -13,15 +13,10 @@ from app.replay.headless import HeadlessClient
 from app.replay.server import ReplayServer
 from app.replay.service import load_run_file
 
-needs_mcap = pytest.mark.skipif(
-    not (hasattr(runlog, "read_run") and hasattr(runlog, "McapRecorder")),
-    reason="the MCAP writer and reader (weed_core.runlog) are not in this build yet",
-)
-
 
 def _write_log(path: Path, duration_s: float = 60.0) -> None:
     rec = demo_recorder(duration_s, 10.0, 20.0, 0.8)
-    writer = runlog.McapRecorder(path)  # type: ignore[attr-defined]
+    writer = runlog.McapRecorder(path)
     assert rec.header is not None
     writer.begin(rec.header)
     for s in rec.states:
@@ -36,7 +31,6 @@ def _write_log(path: Path, duration_s: float = 60.0) -> None:
         close()
 
 
-@needs_mcap
 def test_a_logged_run_replays_with_its_mission_from_the_log_alone(
     tmp_path: Path, server: ReplayServer
 ) -> None:
@@ -58,7 +52,6 @@ def test_a_logged_run_replays_with_its_mission_from_the_log_alone(
         client.close()
 
 
-@needs_mcap
 def test_a_file_that_is_not_a_log_is_refused_naming_it(tmp_path: Path) -> None:
     bad = tmp_path / "holiday.mcap"
     bad.write_bytes(b"these are not the bytes you are looking for")
