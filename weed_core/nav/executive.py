@@ -17,9 +17,9 @@ from weed_core.mission.model import Mission, compass_deg_to_enu_rad
 from weed_core.nav.leg import Leg
 from weed_core.nav.progress import make_checker
 from weed_core.nav.routes import LocalRoute, rejoin_index
+from weed_core.records import INFO, WARNING, EventKind
 from weed_core.robot.config import RobotConfig
 from weed_core.sensors.noise import Noise
-from weed_core.sim.recorder import INFO, WARNING, EventKind
 
 K_MIN = 0.2  # the sonar speed scale never falls below this while a leg runs
 AVOID_SPEED_MPS = 0.5  # avoidance moves are slow: they happen next to something

@@ -32,10 +32,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from weed_core.records import INFO, Event, Recorder, RunHeader, StateSample
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.drive import Robot
 from weed_core.robot.kinematics import body_from_world
-from weed_core.sim.recorder import INFO, Event, Recorder, RunHeader, StateSample
 
 F64 = npt.NDArray[np.float64]
 

@@ -7,18 +7,22 @@ internals.
 
 from __future__ import annotations
 
-from typing import Any, Protocol
+from collections.abc import Sequence
+from typing import Protocol
 
 from weed_core.robot.config import RobotConfig
-from weed_core.robot.drive import Robot
+from weed_core.robot.drive import DriveOutput, Robot
+from weed_core.robot.kinematics import BodyTwist
+from weed_core.robot.plant import RobotPlant
+from weed_core.robot.thermal import DriverThermal
 
 
 class DriveLike(Protocol):
     """What the runner reads and calls on the robot."""
 
-    plant: Any  # x_m, y_m, yaw_rad, module_angles_rad, wheel_speeds_mps, twist
-    thermal: Any  # temps_c, derate_factor, shutdown
-    last_output: Any  # target_angles_rad
+    plant: RobotPlant
+    thermal: DriverThermal
+    last_output: DriveOutput | None
 
     def step(
         self,
@@ -27,9 +31,9 @@ class DriveLike(Protocol):
         w_radps: float,
         dt_s: float,
         speed_limit_factor: float = 1.0,
-        measured_angles_rad: tuple[float, float, float] | None = None,
+        measured_angles_rad: Sequence[float] | None = None,
         thermal: bool = True,
-    ) -> Any:
+    ) -> BodyTwist:
         """Run one control step with a body twist command."""
 
 
