@@ -130,7 +130,7 @@ def test_the_simulator_and_the_calibration_share_one_current_formula() -> None:
     after: Float6 = (0.01, 0.52, 0.98, -1.03, 2.0, -1.99)
     th.load(before, dt)
     th.load(after, dt)
-    accels = cast(Float6, tuple((a - b) / dt for a, b in zip(after, before, strict=True)))
+    accels = cast(Float6, tuple((a - b) * (1.0 / dt) for a, b in zip(after, before, strict=True)))
     assert tuple(th.currents_a) == wheel_currents_a(CONFIG, after, accels)
 
 
