@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import importlib
-import inspect
 import os
 import threading
 import time
@@ -57,10 +56,7 @@ def _exit_with_parent() -> None:
 def warm_up() -> bool:
     """Import the simulator ahead of the first run so it does not pay the import time."""
     for name in ("weed_core.sim", "weed_core.runlog"):
-        try:
-            importlib.import_module(name)
-        except ImportError:
-            return False
+        importlib.import_module(name)  # both ship with the app: a failure here is a real error
     return True
 
 
@@ -105,34 +101,22 @@ def execute(task: str, run_id: str, slot: int, spec: dict[str, Any]) -> dict[str
 def simulate(spec: dict[str, Any], progress: ProgressFn, cancel: CancelFlag) -> dict[str, Any]:
     """Simulate ``spec["mission"]`` with ``spec["seed"]``, logging to ``spec["log_path"]``."""
     from weed_core.mission import Mission
-    from weed_core.runlog import McapRecorder  # type: ignore[attr-defined]
-    from weed_core.sim import run  # type: ignore[attr-defined]
+    from weed_core.runlog import McapRecorder
+    from weed_core.sim import run
 
     mission = Mission.model_validate(spec["mission"])
     log_path = Path(spec["log_path"])
     log_path.parent.mkdir(parents=True, exist_ok=True)
-    budget_s = mission.settings.time_budget_s
 
-    def on_progress(*args: Any, **kwargs: Any) -> None:
-        # Accept progress(fraction), progress(fraction, sim_time_s) or keyword forms.
-        values = [*args, *kwargs.values()]
-        fraction = float(values[0]) if values else 0.0
-        sim_time_s = float(values[1]) if len(values) > 1 else fraction * budget_s
+    def on_progress(fraction: float, sim_time_s: float) -> None:
         progress(min(max(fraction, 0.0), 1.0), sim_time_s)
 
     recorder = McapRecorder(log_path)
-    params = inspect.signature(run).parameters
-    # run() applies the mission's robot overrides to the default config itself.
-    kwargs: dict[str, Any] = {"seed": int(spec["seed"]), "recorder": recorder}
-    if "progress" in params:
-        kwargs["progress"] = on_progress
-    if "cancel" in params:
-        kwargs["cancel"] = cancel
     try:
-        result = run(mission, **kwargs)
+        # run() applies the mission's robot overrides to the default config itself.
+        result = run(
+            mission, seed=int(spec["seed"]), recorder=recorder, progress=on_progress, cancel=cancel
+        )
     finally:
-        close = getattr(recorder, "close", None)
-        if callable(close):
-            close()
-    summary = getattr(result, "summary", result)
-    return dict(summary) if isinstance(summary, dict) else {"result": str(summary)}
+        recorder.close()
+    return dict(result.summary)
