@@ -42,8 +42,10 @@ def _road_hedges(lay: Layout) -> None:
 QE1_DESCRIPTION = (
     "Qualifying event 1: drive down a straight road for about 500 m, then turn right into a "
     "side road for 40 m. Hedges line both roads and two cars are parked on the verge. "
-    "Intended outcome: completes at the conservative speed in about {t:.0f} s with no "
-    "warnings and no sonar avoidance (the road is 10 m wide)."
+    "Intended outcome: completes at the conservative speed with no planning warnings, in "
+    "about {t:.0f} s as planned plus a minute or two: the GPS error (1.5 m bias, 2 m noise) "
+    "lets the robot wander up to 3-4 m off the centre line of the 10 m road, so the sonar "
+    "slows it now and then and may start an avoidance beside a parked car or a hedge."
 )
 
 
@@ -99,14 +101,23 @@ def qe2_technical() -> Mission:
     area = (0.0, 0.0, 500.0, 500.0)
     lay.scatter("tree", 60, area, 3.0, lay.tree, (5.0, 12.0))
     lay.scatter("vegetation", 40, area, 2.5, lay.shrub, (0.8, 1.8))
+    # The copse: a screen of trees south of the truck hides it from the track that runs north
+    # to the last waypoint (a 5.5 x 2.6 m truck is identified from about 190 m); the opening
+    # faces that waypoint. Fixed sizes, placed last: the scattered items keep their places.
+    for k in range(5):  # centres 245..273 deg from the truck: they hide 232..286 deg
+        a = math.radians(245.0 + 7.0 * k)
+        lay.obstacle(
+            "tree", lay.round_shape(335 + 9 * math.cos(a), 405 + 9 * math.sin(a), 2.0), 9.0
+        )
     lay.nogo("pond", lay.round_shape(420, 120, 25, 12))
     lay.geofence(-10, -10, 510, 510)
     return lay.finish(
         "Qualifying event 2: a 0.5 x 0.5 km area of dirt tracks with several turns among "
         "trees, shrubs, telegraph poles and abandoned cars. The technical (a truck with a "
         "mounted gun) stands in the copse at the north-east, 29 m from the last waypoint, "
-        "which does a full scan. Intended outcome: completes, and the camera identifies the "
-        "technical during the final scan (it is outside the 60 deg view while driving in)."
+        "which does a full scan; trees screen it from the track to the south. Intended "
+        "outcome: completes, and the camera identifies the technical during the final scan "
+        "(driving in, the trees hide it and it is outside the 60 deg view for the last metres)."
     )
 
 

@@ -36,9 +36,8 @@ from weed_core.world.model import GeofenceWatch, WorldModel
 from weed_core.world.raycast import EdgeCache
 
 STATE_RATE_HZ = 10.0  # state samples to the recorder
-# The drivers' thermal time constant is ~20 min, so their model is stepped at 5 Hz with the
-# wheel speeds of that instant (the core's integration is exact for a constant input); this
-# saves a fifth of the drive's cost per control step.
+# The drivers' heat (each motor's I^2 dt) is loaded every control step; their temperatures and
+# derating levels move at 5 Hz (time constant ~20 min: the span's mean power is exact enough).
 THERMAL_PERIOD_S = 0.2
 MOVING_FRAME_PERIOD_S = 1.0  # the camera also looks while the robot moves
 GEOFENCE_PERIOD_S = 0.5
@@ -93,7 +92,10 @@ class Loop:
         self.peak_temp_c = cfg.thermal.ambient_c
         self.derated_s = 0.0
         self.blocked_s = 0.0
+        self.contacts = 0
+        self._touching = False
         self.identified: dict[str, dict[str, Any]] = {}
+        self.detected: set[str] = set()
         self.status = "running"
         self.reason = ""
         self._target_names = {
@@ -115,13 +117,20 @@ class Loop:
 
     def _frame(self, x: float, y: float, yaw: float, scan_id: str | None) -> None:
         yaw = math.remainder(yaw, math.tau)  # the plant's yaw keeps counting turns
-        seen = self.camera.look(x, y, yaw)
+        seen, glimpsed = self.camera.look(x, y, yaw)
         for tid in seen:
             if tid not in self.identified:
                 pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
                 self.identified[tid] = {"id": tid, "t_s": round(self.t, 3), "pose": pose}
                 what = self._target_names.get(tid, tid)
                 self.emit("target_identified", f"identified {what}", WARNING, {"id": tid, **pose})
+        for tid in glimpsed:
+            # Detected (too few pixels to say what it is): logged once, before any identification.
+            if tid not in self.detected and tid not in self.identified:
+                self.detected.add(tid)
+                pose = {"x_m": round(x, 3), "y_m": round(y, 3), "yaw_rad": round(yaw, 4)}
+                what = self._target_names.get(tid, tid)
+                self.emit("target_detected", f"detected {what}", INFO, {"id": tid, **pose})
         rec = self.rec
         if rec is not None and (scan_id is not None or seen):
             rec.camera(
@@ -155,7 +164,6 @@ class Loop:
         has_sonar = cfg.sonar.count > 0
         refresh2 = cache.refresh_m * cache.refresh_m
         thermal_every = max(1, round(THERMAL_PERIOD_S / dt))
-        thermal_dt = thermal_every * dt
         body_r = self.body_radius_m
         watch = CLEARANCE_WATCH_M + body_r
         last_ranges = sonar.last_m
@@ -175,9 +183,11 @@ class Loop:
             # --- sensors and estimator ---------------------------------------------------
             tw = plant.twist
             gyro_w = tw.w_radps
+            pots: tuple[float, float, float] | None = None  # perfect sensing: the true angles
             if not perfect:
                 v = plant.wheel_speeds_mps
-                ovx, ovy, ow = odo.twist(v, plant.module_angles_rad)
+                pots = odo.pots(plant.module_angles_rad)
+                ovx, ovy, ow = odo.twist(v, pots)
                 gyro_w = gyro.measure(gyro_w)
                 est.predict(ovx, ovy, ow, gyro_w, dt)
             if t + 1e-9 >= gps.next_t_s:
@@ -209,7 +219,7 @@ class Loop:
                 self._state(x, y, yaw, cmd.k, cmd.mode)
                 break
             # --- robot -----------------------------------------------------------------
-            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, thermal=False)
+            robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, dt, 1.0, pots, thermal=False)
             nx, ny = plant.x_m, plant.y_m
             ddx, ddy = nx - cache.cx, ny - cache.cy
             moved2 = ddx * ddx + ddy * ddy
@@ -217,24 +227,31 @@ class Loop:
                 cache.update(nx, ny)
                 moved2 = 0.0
             bound = cache.nearest_m - math.sqrt(moved2)  # lower bound on the clearance
+            touching = False
             if bound < watch and (bound < body_r + 0.1 or i % state_every == 0):
                 d = cache.distance(nx, ny)
-                if d < body_r:  # the robot cannot enter an obstacle: it stops at the boundary
-                    plant.x_m, plant.y_m = x, y
-                    nx, ny = x, y
+                if d < body_r:  # the robot cannot enter an obstacle: it slides along it
+                    nx, ny, d = self._contact(x, y, nx, ny)
+                    plant.x_m, plant.y_m = nx, ny
                     self.blocked_s += dt
-                    d = cache.distance(x, y)
+                    touching = True
                 self.min_clearance_m = min(self.min_clearance_m, d - body_r)
+            if touching != self._touching:
+                self._touching = touching
+                if touching:
+                    self.contacts += 1
+                    pos = {"x_m": round(nx, 2), "y_m": round(ny, 2)}
+                    self.emit("contact", "touched an obstacle", WARNING, pos)
             self.distance_m += math.hypot(nx - x, ny - y)
             x, y, yaw = nx, ny, plant.yaw_rad
             if perfect:
                 tw = plant.twist
                 est.set_truth(x, y, yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)  # type: ignore[union-attr]
             # --- drivers ---------------------------------------------------------------
+            ws = plant.wheel_speeds_mps
+            thermal.load((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), dt)
             if i % thermal_every == 0:
-                ws = plant.wheel_speeds_mps
-                thermal.step((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), thermal_dt)
-                derate = thermal.derate_factor
+                derate = thermal.advance()
                 if derate != derate_level:
                     self._derate_event(derate, derate_level)
                     derate_level = derate
@@ -279,6 +296,35 @@ class Loop:
         if progress is not None:
             # A run that stopped short reports how far it got, not 100 %.
             progress(1.0 if self.status == "completed" else self._fraction(), self.t)
+
+    def _contact(self, x: float, y: float, nx: float, ny: float) -> tuple[float, float, float]:
+        """Return where a step from (x, y) to (nx, ny) ends against an obstacle, and clearance.
+
+        The part of the step into the obstacle (along the normal from its nearest point) is
+        removed, so the body slides along it; if the slide still ends inside the body radius (a
+        corner, a bend), it is pushed out along the normal there, else the step is undone.
+        """
+        cache, r = self.cache, self.body_radius_m
+        d, px, py = cache.nearest_point(nx, ny)
+        ux, uy = (nx - px, ny - py) if d > 1e-9 else (x - px, y - py)
+        n = math.hypot(ux, uy)
+        if n < 1e-12:
+            return x, y, cache.distance(x, y)
+        ux, uy = ux / n, uy / n
+        mx, my = nx - x, ny - y
+        into = mx * ux + my * uy
+        if into < 0.0:
+            mx, my = mx - into * ux, my - into * uy
+        sx, sy = x + mx, y + my
+        ds, qx, qy = cache.nearest_point(sx, sy)
+        if ds < r:
+            if ds > 1e-9:
+                sx += (r - ds) * (sx - qx) / ds
+                sy += (r - ds) * (sy - qy) / ds
+                ds = cache.distance(sx, sy)
+            if ds < r - 1e-9:
+                return x, y, cache.distance(x, y)
+        return sx, sy, ds
 
     def _derate_event(self, factor: float, before: float) -> None:
         temps = self.robot.thermal.temps_c
@@ -360,4 +406,5 @@ class Loop:
             "peak_driver_temp_c": round(self.peak_temp_c, 2),
             "derated_time_s": round(self.derated_s, 3),
             "blocked_time_s": round(self.blocked_s, 3),
+            "contacts": self.contacts,
         }
