@@ -20,9 +20,10 @@ from app.examples import load_examples
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
-from app.routers import health, missions, replay, runs, static
+from app.routers import health, missions, places, replay, runs, static, tiles
 from app.settings import Settings
 from app.store import Store
+from app.tileregistry import TileRegistry, split_tiles_setting
 from weed_core import __version__
 
 log = logging.getLogger("weed.app")
@@ -35,6 +36,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     data_dir.mkdir(parents=True, exist_ok=True)
     settings = settings.model_copy(update={"data_dir": data_dir})
     settings.runs_dir.mkdir(parents=True, exist_ok=True)
+    # Opened before serving: a bad --tiles file stops the start with its message (TilePackError).
+    tile_packs = TileRegistry(settings.tiles_dir)
+    tile_packs.load_given(split_tiles_setting(settings.tiles))
+    tile_packs.load_uploaded()
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -72,6 +77,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             await jobs.stop()
             store.close()
+            tile_packs.close()
 
     app = WeedApp(
         title="weed mission planner",
@@ -81,12 +87,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.cache = ResponseCache()
+    app.state.tiles = tile_packs
     install_handlers(app)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)
     app.include_router(missions.router)
     app.include_router(runs.router)
     app.include_router(replay.router)
+    app.include_router(tiles.router)
+    app.include_router(places.router)
     app.include_router(static.router)
     static_dir = Path(settings.static_dir)
     if static_dir.is_dir():
@@ -117,6 +126,8 @@ def _limits(settings: Settings) -> Callable[[str], int]:
     def limit_for(path: str) -> int:
         if path == "/api/runs/import":
             return settings.max_log_upload_bytes
+        if path == "/api/tiles":
+            return settings.max_tile_upload_bytes
         if path == "/api/missions/import":
             return settings.max_mission_upload_bytes
         return settings.max_body_bytes

@@ -38,6 +38,12 @@ class Settings(BaseSettings):
         description="the job a run executes, 'module:function' (fn(spec, progress, cancel))",
     )
 
+    tiles: str = Field(
+        "", description="offline imagery packs (MBTiles, PMTiles), separated by ',' or os.pathsep"
+    )
+    max_tile_upload_bytes: int = Field(
+        2 * 1024 * 1024 * 1024, gt=0, description="largest imagery pack upload, bytes"
+    )
     tile_url: str = Field("", description="online imagery template, e.g. https://.../{z}/{x}/{y}")
     replay_port: int = Field(8080, ge=1, le=65535, description="port of the 3D replay (viser)")
     replay_url: str = Field("", description="full replay URL; empty: http://<host>:<replay_port>")
@@ -56,6 +62,11 @@ class Settings(BaseSettings):
     def runs_dir(self) -> Path:
         """Where run logs (MCAP) are written."""
         return self.data_dir / "runs"
+
+    @property
+    def tiles_dir(self) -> Path:
+        """Where uploaded imagery packs are kept."""
+        return self.data_dir / "tiles"
 
     def resolved_replay_url(self) -> str:
         """The replay URL the browser should open."""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,13 @@ def register(sub: Any) -> None:
     p.add_argument("--port", type=int, help="port (default 8000, or WEED_PORT)")
     p.add_argument("--data", type=Path, help="data folder (default ./data, or WEED_DATA_DIR)")
     p.add_argument("--workers", type=int, help="simulation worker processes (WEED_WORKERS)")
+    p.add_argument(
+        "--tiles",
+        action="append",
+        type=Path,
+        metavar="FILE",
+        help="offline imagery pack, MBTiles or PMTiles (repeatable; or WEED_TILES)",
+    )
     p.add_argument("--log-level", default="info", help="uvicorn log level (default info)")
     p.set_defaults(func=run)
 
@@ -36,11 +44,21 @@ def run(args: argparse.Namespace) -> int:
         overrides["data_dir"] = args.data
     if args.workers is not None:
         overrides["workers"] = args.workers
+    if args.tiles:
+        # Given packs join those of WEED_TILES rather than replace them.
+        given = [str(p) for p in args.tiles]
+        overrides["tiles"] = ",".join([Settings().tiles, *given]).strip(",")
     settings = Settings(**overrides)
     # No log format of the service prints the thread or process; finding them out for every
     # record (a getpid system call among them) was a tenth of a cached read's CPU time.
     logging.logThreads = logging.logProcesses = logging.logMultiprocessing = False
-    app = create_app(settings)
+    from app.tilepacks import TilePackError
+
+    try:
+        app = create_app(settings)
+    except TilePackError as exc:
+        print(f"weed serve: imagery pack refused: {exc}", file=sys.stderr)
+        return 2
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
     # Open progress streams would otherwise hold a stop until their runs end.
     uvicorn.run(

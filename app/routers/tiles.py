@@ -1,0 +1,109 @@
+"""Offline imagery: list, upload and delete packs; serve their tiles and PMTiles files."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Depends, Request, Response
+from fastapi.responses import FileResponse
+from starlette.concurrency import run_in_threadpool
+
+from app.deps import SettingsDep
+from app.errors import ApiError
+from app.tilepacks import CONTENT_TYPES, TilePack, TilePackError
+from app.tileregistry import TileRegistry
+from app.uploads import multipart_openapi, receive_upload
+
+router = APIRouter(tags=["imagery"])
+
+# Tiles of a pack never change under the same name (an upload gets a fresh name), so the
+# browser may keep them a day; revalidation is by ETag (format, name, size and mtime).
+TILE_CACHE = "public, max-age=86400"
+
+
+async def get_tiles(request: Request) -> TileRegistry:
+    """The imagery packs."""
+    registry: TileRegistry = request.app.state.tiles
+    return registry
+
+
+TilesDep = Annotated[TileRegistry, Depends(get_tiles)]
+
+
+def _pack(tiles: TileRegistry, name: str) -> TilePack:
+    pack = tiles.get(name)
+    if pack is None:
+        known = ", ".join(p.info.name for p in tiles.all()) or "none"
+        raise ApiError(404, f"no imagery pack {name!r}; packs: {known}")
+    return pack
+
+
+@router.get("/api/tiles")
+async def list_packs(tiles: TilesDep) -> dict[str, Any]:
+    """List the imagery packs with name, format, bounds, zoom range and attribution."""
+    return {"packs": [p.info.as_json() for p in tiles.all()]}
+
+
+@router.post(
+    "/api/tiles",
+    status_code=201,
+    openapi_extra=multipart_openapi("an MBTiles or PMTiles file of raster tiles"),
+)
+async def upload_pack(request: Request, tiles: TilesDep, settings: SettingsDep) -> dict[str, Any]:
+    """Store an uploaded MBTiles or PMTiles pack in the data folder and list it."""
+    upload = await receive_upload(request, settings.data_dir / "tmp")
+    try:
+        pack = await run_in_threadpool(tiles.add_upload, upload.path, upload.filename)
+    except TilePackError as exc:
+        raise ApiError(
+            422,
+            f"{exc.file} is not a usable imagery pack: {exc.reason}",
+            problems=[{"file": exc.file, "item": "pack", "field": "file", "message": exc.reason}],
+        ) from None
+    finally:
+        upload.discard()
+    return pack.info.as_json()
+
+
+@router.delete("/api/tiles/{name}", status_code=204)
+async def delete_pack(name: str, tiles: TilesDep) -> Response:
+    """Delete an uploaded pack (packs given with --tiles stay)."""
+    pack = _pack(tiles, name)
+    if not pack.info.uploaded:
+        raise ApiError(
+            409, f"pack {name!r} was given at start (--tiles); it cannot be deleted here"
+        )
+    await run_in_threadpool(tiles.delete, name)
+    return Response(status_code=204)
+
+
+@router.api_route("/tiles/{name}/{z}/{x}/{y}.{ext}", methods=["GET", "HEAD"])
+async def tile(
+    name: str, z: int, x: int, y: int, ext: str, request: Request, tiles: TilesDep
+) -> Response:
+    """Serve one tile of a pack (XYZ scheme, rows from the north); 404 where there is none."""
+    pack = _pack(tiles, name)
+    if ext != pack.info.tile_type:
+        raise ApiError(404, f"pack {name!r} holds .{pack.info.tile_type} tiles, not .{ext}")
+    etag = f'"{name}-{z}-{x}-{y}-{pack.path.stat().st_mtime_ns:x}"'
+    headers = {"Cache-Control": TILE_CACHE, "ETag": etag}
+    if request.headers.get("if-none-match") == etag:
+        return Response(status_code=304, headers=headers)
+    data = await run_in_threadpool(pack.tile, z, x, y)
+    if data is None:
+        raise ApiError(404, f"pack {name!r} has no tile {z}/{x}/{y}")
+    return Response(data, media_type=CONTENT_TYPES[ext], headers=headers)
+
+
+@router.api_route("/tiles/{name}.pmtiles", methods=["GET", "HEAD"])
+async def pmtiles_file(name: str, tiles: TilesDep) -> FileResponse:
+    """Serve a PMTiles pack whole, with range requests, for readers in the browser."""
+    pack = _pack(tiles, name)
+    if pack.info.format != "pmtiles":
+        raise ApiError(404, f"pack {name!r} is {pack.info.format}, not pmtiles")
+    return FileResponse(
+        pack.path,
+        media_type="application/vnd.pmtiles",
+        headers={"Cache-Control": TILE_CACHE},
+        filename=None,
+    )
