@@ -102,7 +102,10 @@ def _from_utm(zone: int, letter: str, easting: float, northing: float) -> Place:
         raise PlaceError(f"UTM northing {northing:.0f} m is outside 0-10000000 m")
     lat, lon = utm_to_latlon(zone, letter >= "N", easting, northing)
     band = _band_of(lat)
-    if band == letter or (band, letter) in (("W", "X"), ("X", "W")):
+    low = -80.0 + 8 * _BANDS.index(letter)
+    high = 84.0 if letter == "X" else low + 8
+    # Half a degree of slack: a point on a band's edge is written with either letter.
+    if low - 0.5 <= lat <= high + 0.5:
         return Place(lat, lon, "utm")
     if letter in "NS":
         # "30N 585000 5670000": N/S as the hemisphere rather than the band N (0-8 N) or S.
