@@ -2,6 +2,7 @@
 // selected waypoint, tool) and re-renders the parts that depend on the mission after each edit.
 
 import { api } from "./api.js";
+import { Basemap } from "./basemap.js";
 import { Checks } from "./checks.js";
 import { Drafts } from "./drafts.js";
 import { h, toast } from "./dom.js";
@@ -13,6 +14,7 @@ import { MissionHistory } from "./history.js";
 import { installKeyboard } from "./keyboard.js";
 import { Legend } from "./legend.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
+import { PlaceSearch } from "./placesearch.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
 import { Session } from "./session.js";
@@ -66,6 +68,10 @@ class App {
 
     this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)), this.routes.lineRenderer, (byWp) => (this.routes.warnings = byWp));
     this.legend = new Legend(this);
+    this.basemap = new Basemap(this.map);
+    this.places = new PlaceSearch(this.map, {
+      onOrigin: (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "origin"),
+    });
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i) => this.select(this.ui.active, i, { pan: true }),
       onPatch: (i, patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, i, patch), label),
@@ -96,6 +102,7 @@ class App {
       toast("Server config unavailable: offline grid only", "warn");
     }
     this.legend.setTileUrl(this.config.tile_url);
+    await this.basemap.load().catch((err) => toast(`Imagery packs unavailable: ${err.message}`, "warn"));
     const fromHash = new URLSearchParams(location.hash.slice(1)).get("mission");
     const draft = this.drafts.read();
     if (!(fromHash && (await this.session.open(fromHash, { quiet: true })))) this.newMission();
