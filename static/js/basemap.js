@@ -31,7 +31,12 @@ export class Basemap {
         return div;
       },
     });
-    this.control = new Control({ position: "topright" }).addTo(map);
+    // Bottom right, above the legend: the top edge belongs to the drawing toolbar.
+    this.control = new Control({ position: "bottomright" }).addTo(map);
+    if (!map.getPane("imageryPane")) {
+      // Under the metric grid (150), so the grid and its labels stay readable on imagery.
+      map.createPane("imageryPane").style.zIndex = 140;
+    }
     this.el = this.control.getContainer();
     this.select = h("select", {
       id: "basemap-select",
@@ -91,8 +96,8 @@ export class Basemap {
         bounds: L.latLngBounds([s, w], [n, e]),
         attribution: pack.attribution || pack.title,
         className: `basemap-${pack.name}`,
+        pane: "imageryPane",
       }).addTo(this.map);
-      this.layer.bringToBack();
     }
     if (remember) localStorage.setItem(CHOICE_KEY, this.current);
     this.select.value = this.current;

@@ -39,8 +39,13 @@ def _map_pixels(page: Any) -> list[tuple[int, int, int]]:
     """Colours of a few points of the map away from controls and the origin mark."""
     shot = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
     w, ht = shot.size
-    points = [(int(w * fx), int(ht * fy)) for fx, fy in ((0.3, 0.6), (0.6, 0.3), (0.7, 0.7))]
-    return [shot.getpixel(p) for p in points]  # type: ignore[misc]
+    colours = []
+    for fx, fy in ((0.3, 0.6), (0.6, 0.3), (0.2, 0.8)):
+        # The commonest colour of a 24 px patch: the metric grid's lines cross the imagery.
+        x, y = int(w * fx), int(ht * fy)
+        patch = shot.crop((x, y, x + 24, y + 24)).getcolors(24 * 24) or []
+        colours.append(max(patch)[1])
+    return colours
 
 
 def _loaded_tiles(page: Any, pack: str) -> list[str]:
