@@ -62,7 +62,9 @@ export class Checks {
   /** Note a new mission: update the local estimate now and validate on the server soon. */
   update(mission) {
     this.mission = mission;
-    this._renderEstimate();
+    // Off screen, the estimate waits for the validation answer (its _render draws it): a
+    // thousand-waypoint route made it a tenth of an edit's script time for nothing seen.
+    if (!this.el.estimate.closest("[hidden]")) this._renderEstimate();
     this.validateSoon();
   }
 

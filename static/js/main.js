@@ -277,6 +277,10 @@ class App {
   _renderWpHeader() {
     const m = this.history.mission;
     const container = $("wp-route");
+    // Rebuilt only when what it shows changed: replacing it on every edit restyled the panel.
+    const key = [this.ui.active, this.route?.waypoints.length, ...m.routes.map((r) => r.name || r.id)].join("\u0000");
+    if (key === this._wpHeaderKey) return;
+    this._wpHeaderKey = key;
     container.replaceChildren(
       h("label", { class: "field" }, h("span", {}, "route"),
         h("select", { onchange: (e) => this.setActive(Number(e.target.value)) },
