@@ -52,6 +52,8 @@ export class Checks {
     this.el = elements;
     this.onLocate = onLocate;
     this.layer = L.layerGroup().addTo(map);
+    this.rings = new Map(); // "lat,lon" -> the warning ring drawn there
+    this._listStale = false;
     this.result = null;
     this.mission = null;
     this._abort = null;
@@ -108,21 +110,56 @@ export class Checks {
 
   _render() {
     const { problems = [], warnings = [] } = this.result || {};
-    this.layer.clearLayers();
     // Warnings are rings drawn under the waypoint markers on a canvas that takes no pointer
     // events: a thousand of them stay cheap and none hides a waypoint from a drag. Their text is
     // in the list and in the tooltip of the waypoint they name.
     const byWaypoint = new Map();
+    const wanted = new Set();
     for (const w of warnings.slice(0, MAX_WARNING_MARKERS)) {
       const m = WAYPOINT_ITEM.exec(w.item || "");
       if (m) {
         const key = `${m[1]}/${m[2]}`;
         byWaypoint.set(key, [...(byWaypoint.get(key) || []), w.message]);
       }
-      if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
-      L.circleMarker([w.lat, w.lon], { renderer: this.renderer, radius: 11, weight: 3, color: "#ef8f00", fill: false, interactive: false, className: "warning-ring" }).addTo(this.layer);
+      if (Number.isFinite(w.lat) && Number.isFinite(w.lon)) wanted.add(`${w.lat},${w.lon}`);
     }
+    this._updateRings(wanted);
     this.onWarnings?.(byWaypoint);
+    this._renderBadge(problems, warnings);
+    // A thousand-entry list off screen is built when the browser is idle or the tab opens
+    // (showing()), not in the frame of the edit that asked.
+    this._listStale = true;
+    if (!this.el.list.closest("[hidden]")) this._renderList();
+    else requestIdleCallback(() => this.showing(), { timeout: 1000 });
+    this._renderEstimate();
+  }
+
+  /** Bring the rings in line with the warned places: only new places get a ring, gone ones lose it. */
+  _updateRings(wanted) {
+    // Redrawing all rings after every answer repainted the whole canvas at 1000 warnings; an
+    // edit changes one or two of them.
+    for (const [key, ring] of this.rings) {
+      if (!wanted.has(key)) {
+        ring.remove();
+        this.rings.delete(key);
+      }
+    }
+    for (const key of wanted) {
+      if (this.rings.has(key)) continue;
+      const [lat, lon] = key.split(",").map(Number);
+      const ring = L.circleMarker([lat, lon], { renderer: this.renderer, radius: 11, weight: 3, color: "#ef8f00", fill: false, interactive: false, className: "warning-ring" });
+      this.rings.set(key, ring.addTo(this.layer));
+    }
+  }
+
+  /** The checks tab opened: build the list if answers came while it was hidden. */
+  showing() {
+    if (this._listStale) this._renderList();
+  }
+
+  _renderList() {
+    const { problems = [], warnings = [] } = this.result || {};
+    this._listStale = false;
     const items = [
       ...problems.map((p) => this._entry("problem", p)),
       ...warnings.map((w) => this._entry("warning", w)),
@@ -135,11 +172,13 @@ export class Checks {
           ? h("p", { class: "ok" }, "✓ The mission is valid. (The server's planner warnings are not available.)")
           : h("p", { class: "ok" }, "✓ No problems or warnings."),
     );
+  }
+
+  _renderBadge(problems, warnings) {
     const badge = this.el.badge;
     badge.textContent = problems.length ? String(problems.length) : warnings.length ? String(warnings.length) : "";
     badge.className = `badge ${problems.length ? "bad" : warnings.length ? "warn" : ""}`;
     badge.title = `${problems.length} problems, ${warnings.length} warnings`;
-    this._renderEstimate();
   }
 
   _entry(kind, p) {

@@ -322,6 +322,7 @@ class App {
     for (const tab of document.querySelectorAll("[data-tab]")) tab.setAttribute("aria-selected", String(tab.dataset.tab === name));
     for (const body of document.querySelectorAll("[data-panel]")) body.hidden = body.dataset.panel !== name;
     this.table.setVisible(name === "waypoints");
+    if (name === "checks") this.checks.showing();
     if (name === "files") this.files.refresh();
     if (name === "run") this.run.refresh();
   }

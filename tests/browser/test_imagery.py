@@ -27,7 +27,7 @@ def watched(browser: Any, base_url: str) -> Iterator[tuple[Any, list[str]]]:
     page = context.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda exc: errors.append(str(exc)))
-    page.set_default_timeout(15_000)
+    page.set_default_timeout(30_000)  # a loaded 2-core machine: tiles and fades are slow
     page.goto(base_url + "/")
     page.wait_for_selector("body.ready")
     yield page, urls
@@ -37,6 +37,12 @@ def watched(browser: Any, base_url: str) -> Iterator[tuple[Any, list[str]]]:
 
 def _map_pixels(page: Any) -> list[tuple[int, int, int]]:
     """Colours of a few points of the map away from controls and the origin mark."""
+    # Leaflet fades tiles in: wait until every drawn tile and its layer are fully opaque.
+    page.wait_for_function(
+        """() => [...document.querySelectorAll(
+                   '.leaflet-imageryPane-pane img, .leaflet-imageryPane-pane .leaflet-layer')]
+                 .every(el => getComputedStyle(el).opacity === '1')"""
+    )
     shot = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
     w, ht = shot.size
     colours = []
