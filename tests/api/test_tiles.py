@@ -204,3 +204,20 @@ def test_serve_refuses_a_bad_tiles_file_with_its_name(tmp_path: Path) -> None:
     )
     assert done.returncode == 2
     assert "notes.mbtiles: neither an MBTiles (SQLite) nor a PMTiles file" in done.stderr
+
+
+def test_upload_over_the_size_cap_is_a_413_and_nothing_is_kept(tmp_path: Path) -> None:
+    src = tmp_path / "big.mbtiles"
+    make_mbtiles(src, (5, 5, 5))
+    server = start_server(tmp_path / "data", {"WEED_MAX_TILE_UPLOAD_BYTES": "20000"})
+    try:
+        with server.client() as c:
+            assert src.stat().st_size > 20000
+            r = c.post("/api/tiles", files={"file": ("big.mbtiles", src.read_bytes())})
+            assert r.status_code == 413, r.text
+            assert c.get("/api/tiles").json() == {"packs": []}
+        kept = server.data_dir / "tiles"
+        assert not kept.exists() or not any(kept.iterdir())
+        assert not list((server.data_dir / "tmp").glob("*.part"))
+    finally:
+        server.stop()
