@@ -26,9 +26,21 @@ from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.openapi import fallback, openapi_document
 from app.parsepool import ParsePool
-from app.routers import auth, campaigns, health, missions, replay, replay_proxy, runs, static
+from app.routers import (
+    auth,
+    campaigns,
+    health,
+    missions,
+    places,
+    replay,
+    replay_proxy,
+    runs,
+    static,
+    tiles,
+)
 from app.settings import Settings
 from app.store import Store
+from app.tileregistry import TileRegistry, split_tiles_setting
 from weed_core import __version__
 
 log = logging.getLogger("weed.app")
@@ -42,6 +54,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings.model_copy(update={"data_dir": data_dir})
     settings.runs_dir.mkdir(parents=True, exist_ok=True)
     access = resolve_access(settings)  # before serving: a bad token setting stops the start
+    # Opened before serving: a bad --tiles file stops the start with its message (TilePackError).
+    tile_packs = TileRegistry(settings.tiles_dir)
+    tile_packs.load_given(split_tiles_setting(settings.tiles))
+    tile_packs.load_uploaded()
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
@@ -86,6 +102,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await jobs.stop()
             app.state.parse_pool.close()
             store.close()
+            tile_packs.close()
 
     app = WeedApp(
         title="weed mission planner",
@@ -97,6 +114,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.access = access
     app.guard()
     app.state.cache = ResponseCache()
+    app.state.tiles = tile_packs
     install_handlers(app)
     app.add_middleware(BodyLimitMiddleware, limit_for=_limits(settings))
     app.include_router(health.router)
@@ -106,6 +124,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(replay.router)
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)
+    app.include_router(tiles.router)
+    app.include_router(places.router)
     app.include_router(static.router)
     app.include_router(fallback)  # /api paths no route took: 405 or 404, not the static files
     static_dir = Path(settings.static_dir)
@@ -146,6 +166,8 @@ def _limits(settings: Settings) -> Callable[[str], int]:
     def limit_for(path: str) -> int:
         if path == "/api/runs/import":
             return settings.max_log_upload_bytes
+        if path == "/api/tiles":
+            return settings.max_tile_upload_bytes
         if path == "/api/missions/import":
             return settings.max_mission_upload_bytes
         return settings.max_body_bytes

@@ -55,6 +55,8 @@ export class Checks {
     this.el = elements;
     this.onLocate = onLocate;
     this.layer = L.layerGroup().addTo(map);
+    this.rings = new Map(); // "lat,lon" -> the warning ring drawn there
+    this._listStale = false;
     this.result = null;
     this.mission = null;
     this._abort = null;
@@ -65,7 +67,9 @@ export class Checks {
   /** Note a new mission: update the local estimate now and validate on the server soon. */
   update(mission) {
     this.mission = mission;
-    this._renderEstimate();
+    // Off screen, the estimate waits for the validation answer (its _render draws it): a
+    // thousand-waypoint route made it a tenth of an edit's script time for nothing seen.
+    if (!this.el.estimate.closest("[hidden]")) this._renderEstimate();
     this.validateSoon();
   }
 
@@ -114,11 +118,11 @@ export class Checks {
 
   _render() {
     const { problems = [], warnings = [] } = this.result || {};
-    this.layer.clearLayers();
     // Warnings are rings drawn under the waypoint markers on a canvas that takes no pointer
     // events: a thousand of them stay cheap and none hides a waypoint from a drag. Their text is
     // in the list and in the tooltip of the waypoint they name.
     const byWaypoint = new Map();
+    const wanted = new Set();
     for (const w of warnings.slice(0, MAX_WARNING_MARKERS)) {
       // The service names the route and waypoint by index; older answers only in the text.
       const m = Number.isInteger(w.waypoint) ? [null, w.route ?? 0, w.waypoint] : WAYPOINT_ITEM.exec(w.item || "");
@@ -126,11 +130,46 @@ export class Checks {
         const key = `${m[1]}/${m[2]}`;
         byWaypoint.set(key, [...(byWaypoint.get(key) || []), w.message]);
       }
-      if (!Number.isFinite(w.lat) || !Number.isFinite(w.lon)) continue;
-      const error = w.severity === "error";
-      L.circleMarker([w.lat, w.lon], { renderer: this.renderer, radius: 11, weight: 3, color: error ? RING_ERROR : RING_WARNING, dashArray: error ? null : "4 3", fill: false, interactive: false, className: error ? "error-ring" : "warning-ring" }).addTo(this.layer);
+      if (Number.isFinite(w.lat) && Number.isFinite(w.lon)) wanted.add(`${w.lat},${w.lon},${w.severity === "error" ? "e" : "w"}`);
     }
+    this._updateRings(wanted);
     this.onWarnings?.(byWaypoint);
+    this._renderBadge(problems, warnings);
+    // A thousand-entry list off screen is built when the browser is idle or the tab opens
+    // (showing()), not in the frame of the edit that asked.
+    this._listStale = true;
+    if (!this.el.list.closest("[hidden]")) this._renderList();
+    else requestIdleCallback(() => this.showing(), { timeout: 1000 });
+    this._renderEstimate();
+  }
+
+  /** Bring the rings in line with the warned places: only new places get a ring, gone ones lose it. */
+  _updateRings(wanted) {
+    // Redrawing all rings after every answer repainted the whole canvas at 1000 warnings; an
+    // edit changes one or two of them. A key is "lat,lon,e" (error) or "lat,lon,w" (warning).
+    for (const [key, ring] of this.rings) {
+      if (!wanted.has(key)) {
+        ring.remove();
+        this.rings.delete(key);
+      }
+    }
+    for (const key of wanted) {
+      if (this.rings.has(key)) continue;
+      const [lat, lon] = key.split(",").slice(0, 2).map(Number);
+      const error = key.endsWith(",e");
+      const ring = L.circleMarker([lat, lon], { renderer: this.renderer, radius: 11, weight: 3, color: error ? RING_ERROR : RING_WARNING, dashArray: error ? null : "4 3", fill: false, interactive: false, className: error ? "error-ring" : "warning-ring" });
+      this.rings.set(key, ring.addTo(this.layer));
+    }
+  }
+
+  /** The checks tab opened: build the list if answers came while it was hidden. */
+  showing() {
+    if (this._listStale) this._renderList();
+  }
+
+  _renderList() {
+    const { problems = [], warnings = [] } = this.result || {};
+    this._listStale = false;
     const errors = warnings.filter((w) => w.severity === "error");
     const items = [
       ...problems.map((p) => this._entry("problem", p)),
@@ -145,12 +184,15 @@ export class Checks {
           ? h("p", { class: "ok" }, "✓ The mission is valid. (The server's planner warnings are not available.)")
           : h("p", { class: "ok" }, "✓ No problems or warnings."),
     );
+  }
+
+  _renderBadge(problems, warnings) {
     const badge = this.el.badge;
+    const errors = warnings.filter((w) => w.severity === "error");
     const bad = problems.length + errors.length;
     badge.textContent = bad ? String(bad) : warnings.length ? String(warnings.length) : "";
     badge.className = `badge ${bad ? "bad" : warnings.length ? "warn" : ""}`;
     badge.title = `${problems.length} problems, ${errors.length} errors, ${warnings.length - errors.length} warnings`;
-    this._renderEstimate();
   }
 
   _entry(kind, p) {

@@ -3,6 +3,7 @@
 
 import { AnalysisPanel } from "./analysis.js";
 import { api } from "./api.js";
+import { Basemap } from "./basemap.js";
 import { Checks } from "./checks.js";
 import { Drafts } from "./drafts.js";
 import { h, toast } from "./dom.js";
@@ -16,6 +17,7 @@ import { Legend } from "./legend.js";
 import { PoiLayer, poiToScanStop } from "./pois.js";
 import { StartMarker, WaypointNumbers } from "./markers.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
+import { PlaceSearch } from "./placesearch.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
 import { Session } from "./session.js";
@@ -74,6 +76,10 @@ class App {
 
     this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)), this.routes.lineRenderer, (byWp) => (this.routes.warnings = byWp));
     this.legend = new Legend(this);
+    this.basemap = new Basemap(this.map);
+    this.places = new PlaceSearch(this.map, {
+      onOrigin: (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "origin"),
+    });
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i) => this.select(this.ui.active, i, { pan: true }),
       onPatch: (i, patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, i, patch), label),
@@ -105,6 +111,7 @@ class App {
       toast("Server config unavailable: offline grid only", "warn");
     }
     this.legend.setTileUrl(this.config.tile_url);
+    await this.basemap.load().catch((err) => toast(`Imagery packs unavailable: ${err.message}`, "warn"));
     const fromHash = new URLSearchParams(location.hash.slice(1)).get("mission");
     const draft = this.drafts.read();
     if (!(fromHash && (await this.session.open(fromHash, { quiet: true })))) this.newMission();
@@ -290,6 +297,10 @@ class App {
   _renderWpHeader() {
     const m = this.history.mission;
     const container = $("wp-route");
+    // Rebuilt only when what it shows changed: replacing it on every edit restyled the panel.
+    const key = [this.ui.active, this.route?.waypoints.length, ...m.routes.map((r) => r.name || r.id)].join("\u0000");
+    if (key === this._wpHeaderKey) return;
+    this._wpHeaderKey = key;
     container.replaceChildren(
       h("label", { class: "field" }, h("span", {}, "route"),
         h("select", { onchange: (e) => this.setActive(Number(e.target.value)) },
@@ -331,6 +342,7 @@ class App {
     for (const tab of document.querySelectorAll("[data-tab]")) tab.setAttribute("aria-selected", String(tab.dataset.tab === name));
     for (const body of document.querySelectorAll("[data-panel]")) body.hidden = body.dataset.panel !== name;
     this.table.setVisible(name === "waypoints");
+    if (name === "checks") this.checks.showing();
     if (name === "files") this.files.refresh();
     if (name === "run") this.run.refresh();
     this.analysis?.tabShown(name === "analysis");

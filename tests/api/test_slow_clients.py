@@ -75,7 +75,7 @@ def test_half_a_request_line_is_dropped(slow_server: Server) -> None:
 
 
 def test_headers_trickled_a_byte_at_a_time_do_not_extend_the_deadline(slow_server: Server) -> None:
-    request = b"GET /api/health HTTP/1.1\r\nHost: x\r\nX-Slow: " + b"a" * 200
+    request = b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Slow: " + b"a" * 200
     with _connect(slow_server) as sock:
         start = time.monotonic()
         closed = False
@@ -96,7 +96,7 @@ def test_headers_trickled_a_byte_at_a_time_do_not_extend_the_deadline(slow_serve
 
 def test_a_stalled_body_is_dropped(slow_server: Server) -> None:
     head = (
-        b"POST /api/missions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        b"POST /api/missions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
         b"Content-Length: 1000\r\n\r\n"
     )
     with _connect(slow_server) as sock:
@@ -109,7 +109,7 @@ def test_a_stalled_body_is_dropped(slow_server: Server) -> None:
 def test_a_slow_but_steady_body_is_not_dropped(slow_server: Server) -> None:
     body = b"x" * 12
     head = (
-        b"POST /api/missions/validate HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        b"POST /api/missions/validate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
         b"Connection: close\r\nContent-Length: " + str(len(body)).encode() + b"\r\n\r\n"
     )
     with _connect(slow_server) as sock:
@@ -125,7 +125,7 @@ def test_a_slow_but_steady_body_is_not_dropped(slow_server: Server) -> None:
 
 def test_an_idle_keep_alive_connection_is_closed(slow_server: Server) -> None:
     with _connect(slow_server) as sock:
-        sock.sendall(b"GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n")
+        sock.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n")
         received, took = _read_until_closed(sock)
     assert received.startswith(b"HTTP/1.1 200")
     assert b'"status":"ok"' in received
@@ -146,6 +146,6 @@ def test_connections_per_address_are_capped(slow_server: Server) -> None:
             sock.close()
     time.sleep(0.3)  # the slots are free again once those close
     with _connect(slow_server) as sock:
-        sock.sendall(b"GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")
+        sock.sendall(b"GET /api/health HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n")
         received, _ = _read_until_closed(sock)
     assert received.startswith(b"HTTP/1.1 200")
