@@ -109,7 +109,8 @@ def test_a_stalled_body_is_dropped(slow_server: Server) -> None:
 def test_a_slow_but_steady_body_is_not_dropped(slow_server: Server) -> None:
     body = b"x" * 12
     head = (
-        b"POST /api/missions/validate HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+        b"POST /api/missions/validate HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+        b"Content-Type: application/json\r\n"
         b"Connection: close\r\nContent-Length: " + str(len(body)).encode() + b"\r\n\r\n"
     )
     with _connect(slow_server) as sock:
