@@ -7,7 +7,6 @@ from typing import Any
 import httpx
 
 from .conftest import FIXTURES, small_mission
-from .test_run import _simulator_available
 
 
 def test_key_help_and_files_list_say_what_things_are(page: Any, api: httpx.Client) -> None:
@@ -63,7 +62,6 @@ def test_temperature_lines_have_six_distinct_hues(page: Any) -> None:
 
 def test_events_at_one_spot_fan_out_instead_of_stacking(page: Any, api: httpx.Client) -> None:
     """Item 9: the start and a scan at the first waypoint are two icons side by side."""
-    _simulator_available(api)
     mission = small_mission("stacked events", 2)
     mission["routes"][0]["waypoints"][0]["scan"] = {"sweep_deg": 90, "rate_deg_s": 30}
     mission["settings"] = {"perfect_sensing": True}

@@ -10,7 +10,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
-from .test_run import RUN_TIMEOUT_S, _simulator_available
+from .test_run import RUN_TIMEOUT_S
 
 FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
 # Every map layer's tooltip text: what hovering the map can name.
@@ -99,7 +99,6 @@ def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
     page: Any, api: httpx.Client
 ) -> None:
     """Item 8: the latest run is shown at once; runs are named by time and seed, not hex."""
-    _simulator_available(api)
     mission = small_mission("ran before", 2)
     mission["settings"] = {"perfect_sensing": True}
     created = api.post("/api/missions", json=mission).json()
@@ -115,7 +114,6 @@ def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
 
 def test_a_run_of_another_mission_does_not_show_on_a_new_one(page: Any, api: httpx.Client) -> None:
     """Item 8: a running run is listed as running; a new mission's Run tab starts clean."""
-    _simulator_available(api)
     mission = small_mission("long one", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
     created = api.post("/api/missions", json=mission).json()
@@ -193,7 +191,6 @@ def test_two_tabs_merge_field_wise_and_choose_where_they_collide(
 
 def test_a_cancelled_run_reads_how_far_it_got_and_ends_once(page: Any, api: httpx.Client) -> None:
     """Item 8: a cancelled run does not read "100 %" nor count two mission ends."""
-    _simulator_available(api)
     mission = small_mission("cancel me", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
     created = api.post("/api/missions", json=mission).json()
