@@ -15,7 +15,8 @@ MAX_VARY = 16  # varied keys per campaign: more than a person can read in a sens
 class CampaignRequest(BaseModel):
     """What a new campaign specifies."""
 
-    model_config = ConfigDict(extra="forbid")
+    # Strict: "3" or 3.0 is not a run count; the schema says integer.
+    model_config = ConfigDict(extra="forbid", strict=True)
 
     runs: int = Field(ge=1, description="how many runs (the server's limit applies)")
     seed: int = Field(0, ge=0, lt=2**62, description="run i uses seed + i")

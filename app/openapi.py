@@ -21,6 +21,7 @@ from fastapi.responses import JSONResponse
 from fastapi.routing import APIRoute, APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
+from app.guard import OPEN_PATHS, SAFE_METHODS, SESSION_COOKIE
 from app.schemas import Problem
 from weed_core.mission.formats import FORMATS
 
@@ -43,21 +44,25 @@ class ErrorBody(BaseModel):
 
 
 _REASONS: Final = {
-    400: "malformed request (a body that is not JSON, an unknown format)",
-    404: "no such mission, revision or run",
+    400: "malformed request (no Host header, a body that is not JSON, an unknown format)",
+    401: "sign-in required: no credential, or one that is not valid (access control on)",
+    403: "refused: a read-only token writing, or a cross-site browser request",
+    404: "no such mission, revision, run, campaign, image or imagery pack",
     409: "the request conflicts with the resource's state",
     412: "If-Match names a revision that is not the current one",
     413: "a body, upload or mission over its size or count limit",
     415: "a body of the wrong media type",
     422: "the input is invalid; problems name item and field",
+    421: "the Host header names a host this service does not answer for",
     428: "If-Match is required",
-    503: "busy (the run queue or the upload parsers are full); see Retry-After",
+    429: "too many at once (campaigns, failed sign-ins); see Retry-After",
+    503: "busy (the run queue or the upload parsers are full) or stopping; see Retry-After",
 }
 
 # Operations whose errors go past the rules below, keyed by (method, path).
 _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("put", "/api/missions/{mission_id}"): {412, 428},
-    ("post", "/api/missions/{mission_id}/revisions/{revision}/restore"): {412, 428},
+    ("post", "/api/missions/{mission_id}/revisions/{revision}/restore"): {412, 413, 428},
     ("delete", "/api/missions/{mission_id}"): {412},
     ("post", "/api/runs/{run_id}/cancel"): {409},
     ("get", "/api/missions/{mission_id}/export"): {400},
@@ -65,10 +70,26 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("post", "/api/missions/{mission_id}/runs"): {503},
     ("post", "/api/missions/validate"): {503},
     ("post", "/api/runs/import"): {404},
+    ("get", "/api/runs/{run_id}/comparison"): {409},
+    ("post", "/api/missions/{mission_id}/campaigns"): {429, 503},
+    ("post", "/api/campaigns/{campaign_id}/cancel"): {409},
+    ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
+    ("delete", "/api/tiles/{name}"): {409},
+    ("post", "/api/auth/login"): {401, 429},
 }
 _BINARY: Final = {"schema": {"type": "string", "format": "binary"}}
+_TILE: Final = "/tiles/{name}/{z}/{x}/{y}.{ext}"
+_TILE_TYPES: Final = {media: _BINARY for media in ("image/png", "image/jpeg", "image/webp")}
+_PMTILES: Final = "/tiles/{name}.pmtiles"
+_PMTILES_TYPES: Final = {"application/vnd.pmtiles": _BINARY}
 # Successful answers that are not JSON, keyed by (method, path).
 _CONTENT: Final[dict[tuple[str, str], dict[str, Any]]] = {
+    **{(method, _TILE): _TILE_TYPES for method in ("get", "head")},
+    **{(method, _PMTILES): _PMTILES_TYPES for method in ("get", "head")},
+    ("get", "/api/runs/{run_id}/images/{n}"): {
+        **_TILE_TYPES,
+        "application/octet-stream": _BINARY,
+    },
     ("get", "/api/runs/{run_id}/log.mcap"): {"application/octet-stream": _BINARY},
     ("get", "/api/runs/{run_id}/replay.viser"): {"application/octet-stream": _BINARY},
     ("get", "/api/runs/{run_id}/replay.html"): {"text/html": {"schema": {"type": "string"}}},
@@ -81,8 +102,17 @@ _CONTENT: Final[dict[tuple[str, str], dict[str, Any]]] = {
 _IF_MATCH_REQUIRED: Final = {code for code, codes in _EXTRA.items() if 428 in codes}
 
 
-def _errors_of(method: str, path: str, operation: dict[str, Any]) -> set[int]:
-    codes = {422} if operation.get("parameters") or operation.get("requestBody") else set()
+def _errors_of(method: str, path: str, operation: dict[str, Any], signed_in: bool) -> set[int]:
+    # The guard (app.guard) answers ahead of the routes: 400 without Host, 421 for a foreign
+    # Host, 401 without a credential (access control on), 403 for a viewer's or a cross-site
+    # browser's write.
+    codes = {400, 421}
+    if signed_in and path not in OPEN_PATHS:
+        codes.add(401)
+    if method.upper() not in SAFE_METHODS:
+        codes.add(403)
+    if operation.get("parameters") or operation.get("requestBody"):
+        codes.add(422)
     if "{" in path:
         codes.add(404)
     if "requestBody" in operation:
@@ -93,14 +123,38 @@ def _errors_of(method: str, path: str, operation: dict[str, Any]) -> set[int]:
     return codes | _EXTRA.get((method, path), set())
 
 
-def _declare_errors(doc: dict[str, Any]) -> None:
+def _security(doc: dict[str, Any], signed_in: bool) -> None:
+    """Declare the bearer token and the session cookie; optional when access control is off."""
+    doc["components"]["securitySchemes"] = {
+        "bearerToken": {
+            "type": "http",
+            "scheme": "bearer",
+            "description": "WEED_AUTH_TOKEN (planner) or WEED_READ_TOKEN (viewer, reads only)",
+        },
+        "sessionCookie": {
+            "type": "apiKey",
+            "in": "cookie",
+            "name": SESSION_COOKIE,
+            "description": "set by POST /api/auth/login",
+        },
+    }
+    required: list[dict[str, list[str]]] = [{"bearerToken": []}, {"sessionCookie": []}]
+    for path, item in doc.get("paths", {}).items():
+        for operation in item.values():
+            if path in OPEN_PATHS:
+                operation["security"] = []
+            else:
+                operation["security"] = required if signed_in else [*required, {}]
+
+
+def _declare_errors(doc: dict[str, Any], signed_in: bool) -> None:
     ref = {"$ref": "#/components/schemas/ErrorBody"}
     for path, item in doc.get("paths", {}).items():
-        if not path.startswith("/api/"):
+        if not path.startswith(("/api/", "/tiles/")):
             continue
         for method, operation in item.items():
             responses = operation.setdefault("responses", {})
-            for code in sorted(_errors_of(method, path, operation)):
+            for code in sorted(_errors_of(method, path, operation, signed_in)):
                 responses[str(code)] = {
                     "description": _REASONS[code],
                     "content": {"application/json": {"schema": ref}},
@@ -114,6 +168,17 @@ def _declare_errors(doc: dict[str, Any]) -> None:
                     if param.get("in") == "header" and param.get("name") == "if-match":
                         param["required"] = True
                         param["schema"] = {"type": "string", "minLength": 1}
+            if path == _TILE:
+                responses["304"] = {"description": "the tile is unchanged (If-None-Match)"}
+            if path == _PMTILES:
+                responses["206"] = {
+                    "description": "the requested byte range (Range), or ranges as multipart",
+                    "content": {**_PMTILES_TYPES, "multipart/byteranges": _BINARY},
+                }
+                responses["416"] = {
+                    "description": "the range is outside the file",
+                    "content": {"application/json": {"schema": ref}},
+                }
 
 
 def _require_union_tags(schemas: dict[str, Any]) -> None:
@@ -142,7 +207,9 @@ def openapi_document(app: FastAPI) -> dict[str, Any]:
         for sub, sub_schema in body.pop("$defs", {}).items():
             schemas.setdefault(sub, sub_schema)
         schemas[name] = body
-    _declare_errors(doc)
+    signed_in = bool(getattr(app.state, "access", None) and app.state.access.enabled)
+    _security(doc, signed_in)
+    _declare_errors(doc, signed_in)
     _require_union_tags(schemas)
     app.openapi_schema = doc
     return doc
@@ -156,6 +223,25 @@ _METHODS: Final = ["GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"]
 @fallback.api_route("/api/{rest:path}", methods=_METHODS)
 async def no_such_endpoint(request: Request, rest: str) -> JSONResponse:
     """405 with ``Allow`` when the path exists with other methods, else 404."""
+    return _refuse(request)
+
+
+async def wrong_method(request: Request) -> JSONResponse:
+    """405 with ``Allow``, on a literal path a templated sibling would otherwise take."""
+    return _refuse(request)
+
+
+def refuse_other_methods(router: APIRouter, path: str, allowed: set[str]) -> None:
+    """Answer 405 on ``path`` for every method but ``allowed``.
+
+    Add it ahead of the sibling template: without it ``GET /api/missions/import`` is taken
+    by ``GET /api/missions/{mission_id}`` and answers 404 for a mission called "import".
+    """
+    methods = [m for m in _METHODS if m not in allowed]
+    router.add_api_route(path, wrong_method, methods=methods, include_in_schema=False)
+
+
+def _refuse(request: Request) -> JSONResponse:
     allowed = _allowed_methods(request)
     if allowed:
         methods = ", ".join(allowed)
@@ -178,7 +264,7 @@ def _api_routes(routes: list[Any]) -> list[APIRoute]:
             continue
         if inner is not None:
             found.extend(_api_routes(inner.routes))
-        elif isinstance(route, APIRoute):
+        elif isinstance(route, APIRoute) and route.endpoint is not wrong_method:
             found.append(route)
     return found
 

@@ -15,8 +15,10 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "api"))
+# tests.rosbag_util and tests.tilepack_util write the seed log and imagery pack.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from api_server import start_server
-from schema_fuzz import run_schemathesis, still_up
+from schema_fuzz import FUZZ_ENV, run_schemathesis, still_up
 
 
 def main() -> int:
@@ -26,11 +28,10 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=None, help="seed (default: random)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        env = {"WEED_LOAD_EXAMPLES": "false", "WEED_WORKERS": "1"}
-        server = start_server(Path(tmp) / "data", env)
+        server = start_server(Path(tmp) / "data", FUZZ_ENV)
         try:
             start = time.perf_counter()
-            result = run_schemathesis(server, args.examples, args.seed)
+            result = run_schemathesis(server, Path(tmp), args.examples, args.seed)
             took = time.perf_counter() - start
             up = still_up(server)
         finally:

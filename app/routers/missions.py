@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import json
 import re
 from typing import Annotated, Any, Literal
@@ -20,13 +21,18 @@ from app.bodies import (
 from app.cache import Current, ResponseCache, json_headers
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import ApiError, not_found
+from app.limits import check_mission_size
+from app.openapi import refuse_other_methods
 from app.parsepool import ParsePool
 from app.schemas import MissionOut, MissionSummary
-from app.store import MissionRow, NotFoundError, StaleRevisionError, Store
+from app.store import MissionRow, NotFoundError, StaleRevisionError, Store, mission_counts
 from app.uploads import multipart_openapi, receive_upload
 from weed_core.mission import Mission
 
 router = APIRouter(prefix="/api/missions", tags=["missions"])
+# Ahead of /{mission_id}, which would take GET /api/missions/import as a mission id.
+refuse_other_methods(router, "/import", {"POST"})
+refuse_other_methods(router, "/validate", {"POST"})
 
 SQLITE_INT_MAX = 2**63 - 1  # the largest integer SQLite binds; a larger one raised OverflowError
 
@@ -313,18 +319,23 @@ def restore_revision(
     revision: Revision,
     store: StoreDep,
     cache: CacheDep,
+    settings: SettingsDep,
     if_match: IfMatch = None,
 ) -> Response:
-    """Save an old revision again as the newest one."""
+    """Save an old revision again as the newest one (413 if it is over today's size limit)."""
     expected = _expected_revision(mission_id, _require_if_match(if_match), store)
     try:
         body = store.get_revision(mission_id, revision)
     except NotFoundError:
         raise ApiError(404, f"mission {mission_id!r} has no revision {revision}") from None
+    text = json.dumps(body, separators=(",", ":"))
+    # The limit may have been lowered since the revision was saved: keep the size policy.
+    check_mission_size(len(text.encode()), settings.max_mission_json_bytes)
     try:
-        row = store.save_mission(mission_id, expected, body)
+        row = store.save_mission_text(mission_id, expected, text, mission_counts(body))
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected) from None
+    row = dataclasses.replace(row, body=body)
     return json_response(payload_bytes(cache, row), row)
 
 

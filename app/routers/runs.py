@@ -17,12 +17,15 @@ from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
 from app.jsonsafe import json_safe
+from app.openapi import refuse_other_methods
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
 from app.uploads import Upload, multipart_openapi, receive_upload
 from weed_core.runlog import RunData
 
 router = APIRouter(prefix="/api", tags=["runs"])
+# Ahead of /runs/{run_id}, which would take GET /api/runs/import as a run id.
+refuse_other_methods(router, "/runs/import", {"POST"})
 
 
 class RunRequest(BaseModel):

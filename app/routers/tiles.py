@@ -7,6 +7,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Depends, Request, Response
 from fastapi.responses import FileResponse
 from starlette.concurrency import run_in_threadpool
+from starlette.responses import MalformedRangeHeader, RangeNotSatisfiable
 
 from app.deps import SettingsDep
 from app.errors import ApiError
@@ -96,14 +97,32 @@ async def tile(
 
 
 @router.api_route("/tiles/{name}.pmtiles", methods=["GET", "HEAD"])
-async def pmtiles_file(name: str, tiles: TilesDep) -> FileResponse:
+async def pmtiles_file(name: str, request: Request, tiles: TilesDep) -> FileResponse:
     """Serve a PMTiles pack whole, with range requests, for readers in the browser."""
     pack = _pack(tiles, name)
     if pack.info.format != "pmtiles":
         raise ApiError(404, f"pack {name!r} is {pack.info.format}, not pmtiles")
+    _check_range(request.headers.get("range"), pack.path.stat().st_size, name)
     return FileResponse(
         pack.path,
         media_type="application/vnd.pmtiles",
         headers={"Cache-Control": TILE_CACHE},
         filename=None,
     )
+
+
+def _check_range(header: str | None, size: int, name: str) -> None:
+    """Refuse a Range the file cannot answer with the error shape (Starlette's is plain text)."""
+    if header is None:
+        return
+    try:
+        FileResponse._parse_range_header(header, size)  # the check it will make
+    except MalformedRangeHeader as exc:
+        problem = exc.content.rstrip(".")
+        raise ApiError(400, f"the Range header {header[:80]!r} cannot be read: {problem}") from None
+    except RangeNotSatisfiable:
+        raise ApiError(
+            416,
+            f"the Range header {header[:80]!r} is outside {name}.pmtiles ({size} bytes)",
+            headers={"Content-Range": f"bytes */{size}"},
+        ) from None

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import httpx
@@ -43,8 +44,31 @@ CHECKS = [
 ]
 
 
-def seed_resources(server: Server) -> dict[str, Any]:
-    """A mission and a finished run on ``server``: the ids the fuzzer is given."""
+# The fuzzer's server: one worker, and campaigns too small to load the machine (the fuzzer
+# starts them with any run count the schema allows).
+FUZZ_ENV = {
+    "WEED_LOAD_EXAMPLES": "false",
+    "WEED_WORKERS": "1",
+    "WEED_CAMPAIGN_MAX_RUNS": "3",
+    "WEED_CAMPAIGNS_AT_ONCE": "1",
+}
+
+
+def _wait(c: httpx.Client, url: str, what: str) -> None:
+    deadline = time.monotonic() + 120
+    while c.get(url).json()["status"] in ("queued", "running"):
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"the seed {what} did not finish")
+        time.sleep(0.2)
+
+
+def seed_resources(server: Server, scratch: Path) -> dict[str, Any]:
+    """A mission, a finished run and campaign, an imagery pack and an imported ROS log with
+    camera images on ``server``: the ids the fuzzer is given (``scratch``: a folder for files).
+    """
+    from tests.rosbag_util import drive_messages, write_mcap_ros2
+    from tests.tilepack_util import make_pmtiles
+
     with server.client() as c:
         created = c.post("/api/missions", json=small_mission("fuzzed"))
         created.raise_for_status()
@@ -52,12 +76,27 @@ def seed_resources(server: Server) -> dict[str, Any]:
         run = c.post(f"/api/missions/{mission_id}/runs", json={"seed": 1})
         run.raise_for_status()
         run_id = run.json()["id"]
-        deadline = time.monotonic() + 120
-        while c.get(f"/api/runs/{run_id}").json()["status"] in ("queued", "running"):
-            if time.monotonic() > deadline:
-                raise RuntimeError("the seed run did not finish")
-            time.sleep(0.2)
-    return {"mission_id": mission_id, "run_id": run_id}
+        _wait(c, f"/api/runs/{run_id}", "run")
+        campaign = c.post(f"/api/missions/{mission_id}/campaigns", json={"runs": 2})
+        campaign.raise_for_status()
+        campaign_id = campaign.json()["id"]
+        _wait(c, f"/api/campaigns/{campaign_id}", "campaign")
+        tiles = make_pmtiles(scratch / "fuzz.pmtiles", (40, 160, 40), name="Fuzz")
+        pack = c.post(
+            "/api/tiles", files={"file": ("fuzz.pmtiles", (scratch / "fuzz.pmtiles").read_bytes())}
+        )
+        pack.raise_for_status()
+        z, x, y = min(tiles)
+        write_mcap_ros2(scratch / "drive.mcap", drive_messages(20.0))
+        log = c.post(
+            "/api/runs/import",
+            files={"file": ("drive.mcap", (scratch / "drive.mcap").read_bytes())},
+            data={"mission_id": mission_id},
+        )
+        log.raise_for_status()
+    ids = {"mission_id": mission_id, "run_id": run_id, "campaign_id": campaign_id}
+    tile = {"name": pack.json()["name"], "z": z, "x": x, "y": y, "ext": "png"}
+    return {"global": ids, "tiles": tile, "imported_run": log.json()["id"]}
 
 
 @dataclass
@@ -69,9 +108,11 @@ class FuzzResult:
     errors: list[str] = field(default_factory=list)
 
 
-def run_schemathesis(server: Server, examples: int, seed: int | None = 1) -> FuzzResult:
+def run_schemathesis(
+    server: Server, scratch: Path, examples: int, seed: int | None = 1
+) -> FuzzResult:
     """Run the examples, coverage and fuzzing phases; every failure and error, described."""
-    ids = seed_resources(server)
+    ids = seed_resources(server, scratch)
     generation: dict[str, Any] = {"max-examples": examples}
     seeding: dict[str, Any] = {}
     if seed is not None:
@@ -83,7 +124,7 @@ def run_schemathesis(server: Server, examples: int, seed: int | None = 1) -> Fuz
             "base-url": server.url,
             "request-timeout": 30,
             "workers": 1,
-            "parameters": ids,
+            "parameters": ids["global"],
             "generation": generation,
             "phases": {"stateful": {"enabled": False}},
             "checks": {
@@ -92,7 +133,16 @@ def run_schemathesis(server: Server, examples: int, seed: int | None = 1) -> Fuz
                 "missing_required_header": {"expected-statuses": MISSING_HEADER_ANSWERS},
             },
             # The event stream of a live run would not end.
-            "operations": [{"include-path-regex": "/stream$", "enabled": False}],
+            "operations": [
+                {"include-path-regex": "/stream$", "enabled": False},
+                # The tiles of the pack, and the camera images of the imported log.
+                {"include-path-regex": "^/tiles/", "parameters": ids["tiles"]},
+                {
+                    "include-path-regex": "^/api/tiles/",
+                    "parameters": {"name": ids["tiles"]["name"]},
+                },
+                {"include-path-regex": "/images", "parameters": {"run_id": ids["imported_run"]}},
+            ],
         }
     )
     schema = schemathesis.openapi.from_url(f"{server.url}/openapi.json", config=config)

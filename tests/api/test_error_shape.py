@@ -95,6 +95,10 @@ def test_wrong_methods_on_api_paths_are_405_with_allow(client: httpx.Client) -> 
         ("PUT", "/api/missions"): "GET, POST",
         ("PATCH", "/api/missions/abc"): "GET, PUT, DELETE",
         ("PUT", "/api/runs/import"): "POST",
+        # Literal paths that a templated sibling took for an id (404 "no mission 'import'").
+        ("GET", "/api/missions/import"): "POST",
+        ("DELETE", "/api/missions/validate"): "POST",
+        ("GET", "/api/runs/import"): "POST",
         ("DELETE", "/api/runs/abc/log.mcap"): "GET",
     }
     for (method, path), allow in cases.items():

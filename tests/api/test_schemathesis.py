@@ -8,25 +8,23 @@ with ``Allow``. ``bench/bench_schemathesis.py`` runs the same with many more exa
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 from api_server import Server, start_server
-from schema_fuzz import run_schemathesis, still_up
+from schema_fuzz import FUZZ_ENV, run_schemathesis, still_up
 
 
 @pytest.fixture(scope="module")
 def fuzz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server of its own: the fuzzer deletes and overwrites what it finds."""
-    srv = start_server(
-        tmp_path_factory.mktemp("fuzz") / "data",
-        {"WEED_LOAD_EXAMPLES": "false", "WEED_WORKERS": "1"},
-    )
+    srv = start_server(tmp_path_factory.mktemp("fuzz") / "data", FUZZ_ENV)
     yield srv
     srv.stop()
 
 
-def test_api_answers_as_its_schema_says(fuzz_server: Server) -> None:
-    result = run_schemathesis(fuzz_server, examples=2)
+def test_api_answers_as_its_schema_says(fuzz_server: Server, tmp_path: Path) -> None:
+    result = run_schemathesis(fuzz_server, tmp_path, examples=2)
     assert result.scenarios >= 25  # every operation but the event stream, in each phase
     assert not result.errors, "\n".join(result.errors)
     assert not result.failures, "\n\n".join(result.failures)

@@ -118,6 +118,52 @@ def test_saving_a_mission_past_the_limit_keeps_the_stored_one(small_limits: Serv
         assert len(kept.json()["mission"]["routes"][0]["waypoints"]) == 3
 
 
+def test_restoring_a_revision_over_a_lowered_limit_is_refused(
+    tmp_path_factory: pytest.TempPathFactory,
+) -> None:
+    """A revision saved under a larger limit is not brought back past today's one."""
+    data = tmp_path_factory.mktemp("lowered") / "data"
+    larger = {
+        **ENV,
+        "WEED_MAX_MISSION_JSON_BYTES": str(2 * MISSION_LIMIT),
+        "WEED_MAX_BODY_BYTES": str(5 * MISSION_LIMIT),
+        "WEED_MAX_MISSION_UPLOAD_BYTES": str(10 * MISSION_LIMIT),
+    }
+    n = len(_largest_mission()["routes"][0]["waypoints"])
+    big = small_mission("was allowed", n + 20, 1e-6)
+    assert MISSION_LIMIT < _stored_size(big) <= 2 * MISSION_LIMIT
+    srv = start_server(data, larger)
+    try:
+        with srv.client() as c:
+            created = c.post("/api/missions", json=big)
+            assert created.status_code == 201, created.text[:300]
+            ident = created.json()["id"]
+            saved = c.put(
+                f"/api/missions/{ident}",
+                json=small_mission("small now"),
+                headers={"If-Match": created.headers["etag"]},
+            )
+            assert saved.status_code == 200
+    finally:
+        srv.stop()
+    srv = start_server(data, ENV)  # the same data, the limit lowered
+    try:
+        with srv.client() as c:
+            tag = c.get(f"/api/missions/{ident}").headers["etag"]
+            r = c.post(f"/api/missions/{ident}/revisions/1/restore", headers={"If-Match": tag})
+            assert r.status_code == 413, r.text[:300]
+            detail = r.json()["detail"]
+            assert f"the limit is {MISSION_LIMIT} bytes" in detail["message"]
+            assert detail["size"] > MISSION_LIMIT
+            kept = c.get(f"/api/missions/{ident}").json()
+            assert (kept["revision"], kept["mission"]["name"]) == (2, "small now")
+            # A revision within the limit is still restored.
+            r = c.post(f"/api/missions/{ident}/revisions/2/restore", headers={"If-Match": tag})
+            assert r.status_code == 200 and r.json()["revision"] == 3
+    finally:
+        srv.stop()
+
+
 def test_settings_refuse_limits_that_could_not_round_trip() -> None:
     from pydantic import ValidationError
 
