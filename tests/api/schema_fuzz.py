@@ -22,8 +22,9 @@ from schemathesis.engine import Status, events, from_schema
 
 # Valid by the schema is not always valid by the mission's rules (a self-crossing polygon,
 # duplicate ids) nor possible in the resource's state (a run that already ended, a stale
-# If-Match, a full queue): those answers are declared per operation.
-STATEFUL_ANSWERS = ["2XX", "400", "404", "409", "412", "413", "422", "428", "503"]
+# If-Match, a full queue, WEED_CAMPAIGNS_AT_ONCE campaigns already running): those answers
+# are declared per operation.
+STATEFUL_ANSWERS = ["2XX", "400", "404", "409", "412", "413", "422", "428", "429", "503"]
 # RFC 6585: a write without the required If-Match is 428 Precondition Required.
 MISSING_HEADER_ANSWERS = ["400", "401", "403", "406", "415", "422", "428"]
 

@@ -346,3 +346,34 @@ def test_on_loopback_without_a_token_cross_site_writes_and_foreign_hosts_still_f
     assert len(client.get("/api/missions").json()) == before + 1
     assert client.get(f"/api/missions/{ident}/runs").json() == []
     assert client.get("/api/auth/session").json() == {"auth_required": False, "role": "planner"}
+
+
+def test_openapi_declares_the_credentials_and_the_guards_answers(guarded: Server) -> None:
+    with guarded.client(headers=bearer(VIEWER)) as c:
+        doc = c.get("/openapi.json").json()
+    schemes = doc["components"]["securitySchemes"]
+    assert schemes["bearerToken"] == {**schemes["bearerToken"], "type": "http", "scheme": "bearer"}
+    assert (schemes["sessionCookie"]["in"], schemes["sessionCookie"]["name"]) == (
+        "cookie",
+        "weed_session",
+    )
+    error = "#/components/schemas/ErrorBody"
+    for path, item in doc["paths"].items():
+        for method, op in item.items():
+            codes = op["responses"]
+            assert codes["421"]["content"]["application/json"]["schema"]["$ref"] == error
+            assert ("403" in codes) == (method not in ("get", "head")), (method, path)
+            if path in ("/api/health", "/api/auth/login", "/api/auth/logout", "/api/auth/session"):
+                assert op["security"] == [], path
+                # Open: only sign-in itself answers 401, for a token that is not valid.
+                assert ("401" in codes) == (path == "/api/auth/login"), path
+            else:
+                # Access control is on here: a credential is required, not optional ({}).
+                assert op["security"] == [{"bearerToken": []}, {"sessionCookie": []}], path
+                assert "401" in codes, (method, path)
+    login = doc["paths"]["/api/auth/login"]["post"]["responses"]
+    assert {"401", "429"} <= set(login)
+    # What the document declares is what the guard does.
+    with guarded.client() as c:
+        assert_error(c.get("/api/places", params={"q": "51 N 7 E"}), 401, "sign in required")
+        assert c.get("/api/health", headers={"Host": "evil.example"}).status_code == 421

@@ -233,6 +233,15 @@ def test_openapi_declares_the_campaign_responses(c: httpx.Client) -> None:
     fails = paths["/api/campaigns/{campaign_id}/failures"]["get"]["responses"]["200"]
     assert fails["content"]["application/json"]["schema"]["$ref"].endswith("/FailureCollection")
     assert "eta_s" in spec["components"]["schemas"]["CampaignProgress"]["properties"]
+    error = {"$ref": "#/components/schemas/ErrorBody"}
+    for path, method, codes in (
+        ("/api/missions/{mission_id}/campaigns", "post", ("404", "422", "429", "503")),
+        ("/api/campaigns/{campaign_id}/cancel", "post", ("404", "409")),
+        ("/api/campaigns/{campaign_id}/runs/{index}/replay", "post", ("404", "409", "503")),
+    ):
+        declared = paths[path][method]["responses"]
+        for code in codes:
+            assert declared[code]["content"]["application/json"]["schema"] == error, (path, code)
 
 
 def test_deleting_the_mission_stops_its_running_campaign(srv: Server, c: httpx.Client) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 
 import httpx
+from api_samples import small_mission
 from api_server import Server
 
 from weed_core import _native
@@ -116,3 +117,14 @@ def test_wrong_method_is_a_405_with_a_message(client: httpx.Client) -> None:
     r = client.patch("/api/health")
     assert r.status_code == 405
     assert r.json()["detail"]["message"]
+
+
+def test_openapi_says_a_credential_is_optional_when_access_control_is_off(
+    client: httpx.Client,
+) -> None:
+    doc = client.get("/openapi.json").json()
+    op = doc["paths"]["/api/missions"]["post"]
+    assert op["security"] == [{"bearerToken": []}, {"sessionCookie": []}, {}]
+    assert "401" not in op["responses"]  # the guard cannot answer it
+    assert {"403", "421"} <= set(op["responses"])
+    assert client.post("/api/missions", json=small_mission()).status_code == 201

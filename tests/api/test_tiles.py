@@ -108,6 +108,29 @@ def test_pmtiles_file_answers_range_requests(http: httpx.Client, packs: dict[str
     assert http.get("/tiles/farm-ortho.pmtiles").status_code == 404
 
 
+def test_a_range_the_file_cannot_answer_gets_the_error_shape(
+    http: httpx.Client, packs: dict[str, Path]
+) -> None:
+    size = packs["survey"].stat().st_size
+    r = http.get("/tiles/survey.pmtiles", headers={"Range": f"bytes={size + 5}-"})
+    assert r.status_code == 416 and r.headers["content-range"] == f"bytes */{size}"
+    assert f"outside survey.pmtiles ({size} bytes)" in r.json()["detail"]["message"]
+    r = http.get("/tiles/survey.pmtiles", headers={"Range": "lines=1-2"})
+    assert r.status_code == 400 and "Only support bytes range" in r.json()["detail"]["message"]
+
+
+def test_openapi_declares_the_tile_answers(http: httpx.Client) -> None:
+    paths = http.get("/openapi.json").json()["paths"]
+    tile = paths["/tiles/{name}/{z}/{x}/{y}.{ext}"]["get"]["responses"]
+    assert set(tile["200"]["content"]) == {"image/png", "image/jpeg", "image/webp"}
+    assert {"304", "404"} <= set(tile)
+    whole = paths["/tiles/{name}.pmtiles"]["get"]["responses"]
+    assert set(whole["200"]["content"]) == {"application/vnd.pmtiles"}
+    assert "multipart/byteranges" in whole["206"]["content"] and {"404", "416"} <= set(whole)
+    assert {"404", "409"} <= set(paths["/api/tiles/{name}"]["delete"]["responses"])
+    assert {"413", "415", "422"} <= set(paths["/api/tiles"]["post"]["responses"])
+
+
 def test_upload_is_listed_served_and_deleted(
     http: httpx.Client, srv: Server, tmp_path: Path
 ) -> None:
