@@ -4,8 +4,12 @@ FastAPI's generated document declared only 200 and a 422 whose ``detail`` is an 
 while every error here is ``{"detail": {"message", "problems", ...}}`` (:mod:`app.errors`)
 and routes also answer 400, 404, 409, 412, 413, 415, 428 and 503. :func:`openapi_document`
 takes FastAPI's document and declares, per operation, the errors it can answer with the
-one error shape; marks ``If-Match`` required where the route answers 428 without it; and
-removes the default of the union tag ``mode`` of headings, which the server requires.
+one error shape, those the guard (:mod:`app.guard`) answers ahead of the routes included
+(400/421 on Host, 401 without a credential, 403 on writes); declares the bearer token and
+the session cookie as security schemes, required only while access control is on; gives the
+media types of answers that are not JSON (tiles, images, PMTiles with 206 ranges, logs);
+marks ``If-Match`` required where the route answers 428 without it; and removes the default
+of the union tag ``mode`` of headings, which the server requires.
 
 :data:`fallback` answers any ``/api/...`` path that no route took: 405 with the ``Allow``
 the path's routes have, or 404; without it such requests fell through to the static files.

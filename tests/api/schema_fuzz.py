@@ -143,6 +143,15 @@ def run_schemathesis(
                     "parameters": {"name": ids["tiles"]["name"]},
                 },
                 {"include-path-regex": "/images", "parameters": {"run_id": ids["imported_run"]}},
+                # The imported drive against its plan and against the simulated run.
+                {
+                    "include-path-regex": "/comparison$",
+                    "parameters": {
+                        "run_id": ids["imported_run"],
+                        "with": ids["global"]["run_id"],
+                        "route": "primary",
+                    },
+                },
             ],
         }
     )
