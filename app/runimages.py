@@ -103,12 +103,34 @@ def _from_messages(path: Path, run: RunData) -> list[dict[str, Any]]:
     return items
 
 
-def list_images(path: Path, run: RunData, base_url: str) -> list[dict[str, Any]]:
-    """Return the run's images: index, t_s, lat, lon, heading_deg (compass), format, url."""
+def local_images(path: Path, run: RunData) -> list[dict[str, Any]]:
+    """Return the run's images in the local frame: t_s, x_m, y_m, yaw_rad, format (by index)."""
     with McapFile(path) as f:
         items = _index(f)
-    if not items:
-        items = _from_messages(path, run)
+    return items or _from_messages(path, run)
+
+
+def image_data(path: Path, indices: list[int]) -> dict[int, tuple[str, bytes]]:
+    """Return (media type, data) of several images by index, reading the log once."""
+    out: dict[int, tuple[str, bytes]] = {}
+    with McapFile(path) as f:
+        items = _index(f)
+        if items:
+            for n in indices:
+                if 0 <= n < len(items):
+                    _name, media_type, data = f.attachment_at(f.contents.images[items[n]["name"]])
+                    out[n] = (media_type, data)
+            return out
+        logged = _logged_images(f)
+    for n in indices:
+        if 0 <= n < len(logged):
+            out[n] = (media_type_of(logged[n][1]), logged[n][2])
+    return out
+
+
+def list_images(path: Path, run: RunData, base_url: str) -> list[dict[str, Any]]:
+    """Return the run's images: index, t_s, lat, lon, heading_deg (compass), format, url."""
+    items = local_images(path, run)
     frame = LocalFrame(run.info.origin_lat, run.info.origin_lon)
     out = []
     for n, item in enumerate(items):

@@ -79,6 +79,16 @@ def load_any_log(path: Path, topics: str | None = None) -> Any:
         raise ValueError(exc.problem) from exc
 
 
+def _pictures(args: argparse.Namespace, data: Any) -> list[Any]:
+    """Camera pictures of an MCAP log for its frustums (a bag read in place has none stored)."""
+    path = Path(args.log) if args.log and not args.demo else None
+    if path is None or not path.is_file() or path.suffix.lower() != ".mcap":
+        return []
+    from app.replay.pictures import load_pictures
+
+    return load_pictures(path, data)
+
+
 def run(args: argparse.Namespace) -> int:
     """Serve the replay until interrupted (or export it to a file)."""
     try:
@@ -86,16 +96,17 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         print(f"weed replay: {args.log}: {exc}", file=sys.stderr)
         return 2
+    pictures = _pictures(args, data)
     if args.export:
         from app.replay.export import write_replay_file
 
-        out = write_replay_file(data, Path(args.export), title=run_id)
+        out = write_replay_file(data, Path(args.export), title=run_id, pictures=pictures)
         print(f"wrote {out}")
         return 0
     from app.replay.server import ReplayServer
 
     server = ReplayServer(host=args.host, port=args.port)
-    server.open(run_id, data)
+    server.open(run_id, data, pictures=pictures)
     if server.port != args.port:
         print(f"port {args.port} is busy; using {server.port}", file=sys.stderr)
     print(server.url_for(run_id), flush=True)

@@ -24,6 +24,7 @@ from pathlib import Path
 import viser
 
 from app.replay.model import prepare_run
+from app.replay.pictures import Picture
 from app.replay.scene import build_robot, build_static, clip_planes, overview_camera
 from app.replay.timeline import pose_at
 from weed_core.runlog.data import RunData
@@ -37,11 +38,12 @@ def record_replay(
     title: str | None = None,
     fps: float = DEFAULT_FPS,
     max_length_s: float = DEFAULT_MAX_LENGTH_S,
+    pictures: list[Picture] | None = None,
 ) -> bytes:
     """Record a run as a ``.viser`` file (bytes): the whole scene, then the robot moving."""
     if fps <= 0 or max_length_s <= 0:
         raise ValueError(f"fps ({fps}) and max_length_s ({max_length_s}) must be positive")
-    run = prepare_run("export", data, title)
+    run = prepare_run("export", data, title, pictures)
     # A private server on an ephemeral loopback port: recording goes through its shared scene,
     # which no browser is looking at.
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
@@ -79,12 +81,14 @@ def replay_html(recording: bytes, title: str = "weed replay") -> str:
     return page[:head_end] + inject + page[head_end:]
 
 
-def write_replay_file(data: RunData, path: Path, title: str | None = None) -> Path:
+def write_replay_file(
+    data: RunData, path: Path, title: str | None = None, pictures: list[Picture] | None = None
+) -> Path:
     """Write a replay to ``path``: ``.viser`` (recording) or ``.html`` (self-contained page)."""
     suffix = path.suffix.lower()
     if suffix not in (".viser", ".html"):
         raise ValueError(f"{path}: replay files are .viser or .html, not {suffix or 'no suffix'}")
-    recording = record_replay(data, title)
+    recording = record_replay(data, title, pictures=pictures)
     if suffix == ".viser":
         path.write_bytes(recording)
     else:

@@ -54,6 +54,20 @@ def yaw_wxyz(yaw_rad: float) -> tuple[float, float, float, float]:
     return (math.cos(yaw_rad / 2.0), 0.0, 0.0, math.sin(yaw_rad / 2.0))
 
 
+def camera_wxyz(yaw_rad: float) -> tuple[float, float, float, float]:
+    """Return the quaternion (w, x, y, z) of a camera on a body at yaw, looking along body +x.
+
+    viser's frustum is an OpenCV camera (+z ahead, +x right, +y down): its +z goes to the
+    body's +x, +x to the body's -y (right) and +y to -z (down), then the body turns by yaw.
+    """
+    # the camera-to-body rotation as a quaternion: (w, x, y, z) = (1/2, -1/2, 1/2, -1/2)
+    cam = (0.5, -0.5, 0.5, -0.5)
+    yw, yz = math.cos(yaw_rad / 2.0), math.sin(yaw_rad / 2.0)
+    w, x, y, z = cam
+    # yaw (about +z) times cam: (yw + yz k)(w + x i + y j + z k)
+    return (yw * w - yz * z, yw * x - yz * y, yw * y + yz * x, yw * z + yz * w)
+
+
 def prism(polygon: Polygon, z0_m: float, z1_m: float) -> Mesh:
     """Extrude a polygon (holes allowed) from z0 to z1: top cap, bottom cap and side walls."""
     if polygon.is_empty or polygon.area <= 0:

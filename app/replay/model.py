@@ -16,6 +16,7 @@ import numpy as np
 from shapely.geometry import Polygon
 
 from app.replay import geometry as g
+from app.replay.pictures import Picture
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import Mission, Obstacle
 from weed_core.robot.config import RobotConfig
@@ -88,6 +89,7 @@ LEGEND_ITEMS: tuple[tuple[tuple[int, int, int], str], ...] = (
     (TARGET_FOUND_COLOUR, "target identified"),
     (TARGET_MISSED_COLOUR, "target not identified"),
     ((130, 130, 150), "camera frames (red: a target in view)"),
+    ((40, 40, 40), "camera pictures of the log, in their frustums"),
 )
 
 
@@ -125,6 +127,7 @@ class ReplayRun:
     frustums: g.F32 = field(default_factory=lambda: np.zeros((0, 2, 3), np.float32))
     frustums_hit: g.F32 = field(default_factory=lambda: np.zeros((0, 2, 3), np.float32))
     labels: list[Label] = field(default_factory=list)
+    pictures: list[Picture] = field(default_factory=list)  # textured frustums, see pictures.py
     event_times_s: g.F64 = field(default_factory=lambda: np.zeros(0))
     t0_s: float = 0.0
 
@@ -294,8 +297,14 @@ def _strip_count(text: str) -> str:
     return head if sep and " more" in tail else text
 
 
-def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayRun:
-    """Compute a run's static replay geometry (done once when a run is opened)."""
+def prepare_run(
+    run_id: str, data: RunData, title: str | None = None, pictures: list[Picture] | None = None
+) -> ReplayRun:
+    """Compute a run's static replay geometry (done once when a run is opened).
+
+    ``pictures`` are the log's camera pictures (:func:`app.replay.pictures.load_pictures`),
+    drawn as frustums showing what the camera saw.
+    """
     mission = _mission(data)
     frame = LocalFrame(data.info.origin_lat, data.info.origin_lon)
     run = ReplayRun(
@@ -306,6 +315,7 @@ def prepare_run(run_id: str, data: RunData, title: str | None = None) -> ReplayR
         mission=mission,
         extent_m=(0.0, 0.0, 0.0, 0.0),
         t0_s=float(data.t_s[0]) if len(data.t_s) else 0.0,
+        pictures=list(pictures or []),
     )
     if mission is not None:
         _mission_geometry(run, frame, mission)

@@ -15,6 +15,7 @@ from typing import Any
 
 from app.replay import geometry as g
 from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, ReplayRun, grid_size_m
+from app.replay.pictures import JPEG_QUALITY
 from app.replay.timeline import Pose
 
 ROOT = "/run"
@@ -23,6 +24,9 @@ TRACK_COLOUR = (17, 17, 17)
 ROBOT_MARKER_COLOUR = (230, 0, 200)  # magenta: in no route, item or track
 FRUSTUM_COLOUR = (130, 130, 150)
 FRUSTUM_HIT_COLOUR = (255, 0, 60)
+PICTURE_COLOUR = (40, 40, 40)
+PICTURE_DEPTH_M = 1.0  # drawn depth of a picture's frustum on a small scene
+PICTURE_SCENE_FRACTION = 1.0 / 80.0  # ... and per metre of scene span, to see it overall
 BODY_COLOUR = (60, 60, 70)
 MODULE_COLOURS = ((230, 70, 70), (70, 180, 70), (70, 110, 230))  # modules 1, 2, 3
 WHEEL_COLOUR = (25, 25, 25)
@@ -115,6 +119,7 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
             f"{ROOT}/frustums/identified", run.frustums_hit, FRUSTUM_HIT_COLOUR, thickness=2.5,
             thickness_units="screen",
         )  # fmt: skip
+    add_pictures(scene, run, h)
     # Labels float above their place like pins (anchored at their bottom edge): drawn over
     # everything, a label at its place would hide the robot whenever it stands at an event.
     lift = max(0.0, scene_span_m(run) * LABEL_LIFT_FRACTION)
@@ -125,6 +130,21 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
             anchor="bottom-left",
         )  # fmt: skip
     return nodes
+
+
+def add_pictures(scene: Any, run: ReplayRun, handles: dict[str, Any]) -> None:
+    """Add one frustum per camera picture, at its pose, showing the picture (sent once)."""
+    hfov = math.radians(run.config.camera.hfov_deg)
+    depth = max(PICTURE_DEPTH_M, scene_span_m(run) * PICTURE_SCENE_FRACTION)
+    for i, pic in enumerate(run.pictures):
+        # viser's fov is the vertical one; the config gives the horizontal one.
+        vfov = 2.0 * math.atan(math.tan(hfov / 2.0) / pic.aspect)
+        handles[f"picture/{i}"] = scene.add_camera_frustum(
+            f"{ROOT}/pictures/{i}", fov=vfov, aspect=pic.aspect, scale=depth,
+            color=PICTURE_COLOUR, image=pic.rgb, format="jpeg", jpeg_quality=JPEG_QUALITY,
+            wxyz=g.camera_wxyz(pic.yaw_rad), position=(pic.x_m, pic.y_m, g.CAMERA_HEIGHT_M),
+            thickness=1.5, thickness_units="screen", cast_shadow=False, receive_shadow=False,
+        )  # fmt: skip
 
 
 def build_robot(scene: Any, run: ReplayRun) -> RobotNodes:

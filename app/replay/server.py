@@ -22,6 +22,7 @@ from typing import Any
 import viser
 
 from app.replay.model import ReplayRun, prepare_run
+from app.replay.pictures import Picture
 from app.replay.view import ClientView
 from weed_core.runlog.data import RunData
 
@@ -95,12 +96,18 @@ class ReplayServer:
 
     # --- runs --------------------------------------------------------------------------------
 
-    def open(self, run_id: str, data: RunData, title: str | None = None) -> str:
+    def open(
+        self,
+        run_id: str,
+        data: RunData,
+        title: str | None = None,
+        pictures: list[Picture] | None = None,
+    ) -> str:
         """Load a run (replacing one with the same id); return the path that selects it.
 
         The returned path (``/run/<id>``) is what :meth:`url_for` wraps into a page URL.
         """
-        run = prepare_run(run_id, data, title)
+        run = prepare_run(run_id, data, title, pictures)
         with self._lock:
             self._runs.pop(run_id, None)
             self._runs[run_id] = run

@@ -13,6 +13,7 @@ import inspect
 from pathlib import Path
 from typing import Any
 
+from app.replay.pictures import load_pictures
 from app.replay.server import ReplayServer
 from weed_core.runlog.data import RunData
 
@@ -80,5 +81,6 @@ def replay_url(
     ValueError naming the file when the log cannot be read.
     """
     if not server.has_run(run_id):
-        server.open(run_id, load_run_file(log_path))
+        data = load_run_file(log_path)
+        server.open(run_id, data, pictures=load_pictures(log_path, data))
     return server.url_for(run_id, host=browser_host, base=base, t_s=t_s)

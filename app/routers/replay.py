@@ -19,6 +19,7 @@ from fastapi.responses import RedirectResponse, Response
 from app.deps import SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.replay.export import record_replay, replay_html
+from app.replay.pictures import load_pictures
 from app.replay.server import ReplayServer
 from app.replay.service import load_run_file, replay_url, start_replay_server
 from app.routers.replay_proxy import is_proxied, proxied_replay_url
@@ -114,7 +115,10 @@ async def _recording(store: Store, settings: Settings, run_id: str) -> bytes:
     path = _log_file(store, settings, run_id)
     try:
         data = await run_in_threadpool(load_run_file, path)
-        recording: bytes = await run_in_threadpool(record_replay, data, run_id)
+        pictures = await run_in_threadpool(load_pictures, path, data)
+        recording: bytes = await run_in_threadpool(
+            lambda: record_replay(data, run_id, pictures=pictures)
+        )
     except ValueError as exc:
         raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
     return recording
