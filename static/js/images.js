@@ -1,10 +1,15 @@
 // Camera images of an imported robot log (GET /api/runs/{id}/images), shown where they were
 // taken: a thumbnail on the map at the pose, pointing the way the camera looked; its popup
-// shows the picture larger with the time, and moves the run's slider there.
+// shows the picture larger with the time, and moves the run's slider there. An event's popup
+// on the map shows the picture nearest the event (nearest).
 
 import { api } from "./api.js";
 
 /* global L */
+
+// An event's popup shows a picture taken this close to it (a robot at 1 m/s has moved a few
+// metres by then, still in view of the same spot); farther off the picture is of elsewhere.
+export const NEAREST_PICTURE_S = 3;
 
 export class RunImages {
   constructor(map, onSeek) {
@@ -12,6 +17,15 @@ export class RunImages {
     this.onSeek = onSeek;
     this.layer = L.layerGroup();
     this.images = [];
+  }
+
+  /** The picture taken nearest t_s, if one was taken within NEAREST_PICTURE_S of it. */
+  nearest(tS, withinS = NEAREST_PICTURE_S) {
+    let best = null;
+    for (const im of this.images) {
+      if (Math.abs(im.t_s - tS) <= withinS && (!best || Math.abs(im.t_s - tS) < Math.abs(best.t_s - tS))) best = im;
+    }
+    return best;
   }
 
   clear() {

@@ -44,6 +44,7 @@ export class RunOverlay {
     this.robot = null;
     this.track = null;
     this.events = [];
+    this.pictureAt = null; // (t_s) => the camera picture nearest that time, or null
   }
 
   clear() {
@@ -94,8 +95,10 @@ export class RunOverlay {
         stacked.set(spot, k + 1);
         const icon = L.divIcon({ className: `event-icon ev-${cls}`, html: `<span>${glyph}</span>`, iconSize: [20, 20], iconAnchor: [10 - 22 * k, 10] });
         const time = Number.isFinite(props.t_s) ? `t = ${props.t_s.toFixed(1)} s` : "";
+        const text = `<strong>${label}</strong><br>${time}<br>${escapeHtml(props.message || "")}`;
+        // Built when opened: the run's camera pictures arrive after its events.
         const marker = L.marker([lat, lon], { icon, pane: "runPane", keyboard: false })
-          .bindPopup(`<strong>${label}</strong><br>${time}<br>${escapeHtml(props.message || "")}`)
+          .bindPopup(() => this._popup(text, props.t_s), { maxWidth: 280 })
           .addTo(this.layer);
         this.events.push({ t_s: props.t_s, label, cls, glyph, message: props.message || "", marker });
       }
@@ -108,6 +111,31 @@ export class RunOverlay {
       this.setIndex(0);
     }
     return eventCounts;
+  }
+
+  /** An event's popup: its text, and the camera picture taken nearest its time, if any. */
+  _popup(text, tS) {
+    const el = document.createElement("div");
+    el.className = "event-popup";
+    el.innerHTML = text;
+    const im = Number.isFinite(tS) ? this.pictureAt?.(tS) : null;
+    if (im) {
+      const link = document.createElement("a");
+      link.className = "event-picture";
+      link.href = im.url;
+      link.target = "_blank";
+      link.rel = "noopener";
+      link.title = "open the full picture";
+      const img = document.createElement("img");
+      img.src = im.url;
+      img.alt = `camera at ${im.t_s} s`;
+      const caption = document.createElement("div");
+      const dt = im.t_s - tS;
+      caption.textContent = `camera, t = ${im.t_s.toFixed(1)} s (${dt >= 0 ? "+" : "−"}${Math.abs(dt).toFixed(1)} s)`;
+      link.append(img);
+      el.append(link, caption);
+    }
+    return el;
   }
 
   bounds() {

@@ -35,6 +35,7 @@ export class RunPanel {
     this.plots = new RunPlots(this.plotsEl, (t) => this.seek(t));
     this.compare = new ComparePanel(app.map);
     this.images = new RunImages(app.map, (t) => this.seek(t));
+    this.overlay.pictureAt = (t) => this.images.nearest(t);
     const upload = h("input", { type: "file", accept: ".mcap,.zip,.db3,.bag", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     this.topicsInput = h("input", { type: "text", id: "run-upload-topics", placeholder: "topics, e.g. gps=/fix pose=/odom", title: "ROS logs: which topic is which (roles gps, pose, tf, imu, range, image); empty: found by type" });
     setChildren(
