@@ -110,3 +110,40 @@ def _wait_finished(c: httpx.Client, run_id: str) -> dict[str, Any]:
             return state
         time.sleep(0.2)
     raise AssertionError(f"run {run_id} did not finish")
+
+
+def test_an_imported_log_replays_with_its_pictures_in_the_frustums(
+    served: tuple[Server, int], tmp_path: Path
+) -> None:
+    import io
+
+    from PIL import Image
+
+    from tests.replay.test_export import _decode
+    from tests.rosbag_util import drive_messages, write_mcap_ros2
+
+    write_mcap_ros2(tmp_path / "drive.mcap", drive_messages())
+    srv, _port = served
+    with srv.client() as c:
+        files = {"file": ("drive.mcap", (tmp_path / "drive.mcap").read_bytes())}
+        run = c.post("/api/runs/import", files=files).json()
+        url = c.get(f"/api/runs/{run['id']}/replay").json()["url"]
+        ws = urllib.parse.parse_qs(urllib.parse.urlparse(url).query)["websocket"][0]
+        client = HeadlessClient(ws)
+        try:
+            deadline = time.monotonic() + 20
+            while not client.saw("/run/pictures/5"):
+                assert time.monotonic() < deadline, "the pictures' frustums did not arrive"
+                time.sleep(0.05)
+            assert client.types["CameraFrustumMessage"] >= 6
+        finally:
+            client.close()
+        recording = c.get(f"/api/runs/{run['id']}/replay.viser")
+        assert recording.status_code == 200
+    messages = _decode(recording.content)["messages"]
+    assert isinstance(messages, list)
+    frustums = [m for _, m in messages if m["type"] == "CameraFrustumMessage"]
+    assert len(frustums) == 6
+    for m in frustums:
+        image = Image.open(io.BytesIO(m["props"]["_image_data"]))
+        assert image.size == (64, 48)
