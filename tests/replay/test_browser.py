@@ -124,3 +124,39 @@ def test_offline_html_replay_renders_without_a_server(
     page.goto(out.as_uri())
     _assert_rendered(_settle(page))
     page.close()
+
+
+def _cyan(pixels: np.ndarray) -> int:
+    r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return int(((r < 90) & (g > 170) & (b > 170)).sum())
+
+
+def test_offline_html_replay_draws_the_pictures_in_their_frustums(
+    browser: Any, small_run: RunData, tmp_path: Path
+) -> None:
+    from app.replay.pictures import Picture
+
+    # Five cyan pictures (a colour nothing else in the scene has) in a row across the middle
+    # of the square, taken looking north: the overview camera, south of the scene, sees them
+    # as the robot's camera did.
+    cyan = np.zeros((240, 320, 3), np.uint8)
+    cyan[...] = (0, 255, 255)
+    pics = [Picture(1.0 + k, 6.0 + 2.0 * k, 10.0, np.pi / 2, rgb=cyan) for k in range(5)]
+    counts = []
+    for name, pictures in (("plain", None), ("pictures", pics)):
+        out = tmp_path / f"{name}.html"
+        recording = record_replay(small_run, max_length_s=5.0, pictures=pictures)
+        out.write_text(replay_html(recording), encoding="utf-8")
+        page = browser.new_page(viewport={"width": 640, "height": 420})
+        page.goto(out.as_uri())
+        pixels = _settle(page)
+        _assert_rendered(pixels)
+        # Textures are decoded after the scene's geometry is drawn: give them a moment.
+        deadline = time.monotonic() + (30.0 if pictures else 3.0)
+        while _cyan(pixels) < 200 and time.monotonic() < deadline:
+            time.sleep(1.0)
+            pixels = _canvas_pixels(page)
+        counts.append(_cyan(pixels))
+        page.close()
+    plain, textured = counts
+    assert plain < 20 and textured > plain + 200, counts
