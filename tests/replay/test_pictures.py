@@ -144,3 +144,15 @@ def test_a_log_without_pictures_has_none(tmp_path: Path) -> None:
     assert prepare_run("r", data).pictures == []
     one = Picture(0.0, 0.0, 0.0, 0.0, rgb=np.zeros((30, 40, 3), np.uint8))
     assert prepare_run("r", data, pictures=[one]).pictures == [one]
+
+
+def test_weed_replay_export_of_an_imported_log_keeps_its_pictures(
+    imported: tuple[Path, RunData], tmp_path: Path
+) -> None:
+    from app.cli import main
+
+    path, _data = imported
+    out = tmp_path / "drive.viser"
+    assert main(["replay", str(path), "--export", str(out)]) == 0
+    names = [str(m["name"]) for m in _picture_messages(out.read_bytes())]
+    assert sorted(names) == [f"/run/pictures/{i}" for i in range(6)]
