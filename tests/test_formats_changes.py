@@ -116,7 +116,7 @@ def test_the_origin_leg_is_checked_for_obstacles() -> None:
 
     warnings = check_mission(Mission.model_validate(data))
     assert [w.message for w in warnings if w.code == "crosses_obstacle"] == [
-        "the leg from the origin to waypoints[0] passes through obstacles[0] 'wall'"
+        "the leg from the origin to waypoint 1 passes through obstacle 'wall'"
     ]
 
 

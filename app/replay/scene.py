@@ -188,8 +188,9 @@ def build_robot(scene: Any, run: ReplayRun) -> RobotNodes:
     # it is a child of the body frame, so it moves with the pose at no extra cost.
     length = max(ARROW_LENGTH_M, scene_span_m(run) * ARROW_SCENE_FRACTION)
     # Lifted with its size: at overview distance the depth buffer cannot tell a centimetre
-    # above the ground from the ground, and the marker would flicker under the grid.
-    arrow = g.heading_arrow(length, z_m=max(0.01, length * 0.04))
+    # above the ground from the ground, and the marker would flicker under the grid; high
+    # enough, it is also drawn over the track and route lines it sits on.
+    arrow = g.heading_arrow(length, z_m=max(0.01, length * 0.1))
     scene.add_mesh_simple(
         f"{ROOT}/robot/heading_marker", arrow.vertices, arrow.faces, color=ROBOT_MARKER_COLOUR,
         side="double",

@@ -85,8 +85,11 @@ def test_a_real_run_beside_its_simulation_on_the_map(
     page.reload()
     page.wait_for_selector("body.ready")
     page.keyboard.press("4")
-    page.evaluate(f"window.weedApp.run.open({real['id']!r})")
+    # Opening a mission shows its latest run (the simulation): let that land first, or it can
+    # replace the imported run opened below.
     page.locator("#compare-with").wait_for()
+    page.evaluate(f"window.weedApp.run.open({real['id']!r})")
+    page.wait_for_selector(f"#compare-with option[value='{sim['id']}']", state="attached")
     page.select_option("#compare-with", sim["id"])
     page.locator("#compare-divergence").wait_for()
     assert "Distance from the other run's track" in page.inner_text("#compare-divergence")

@@ -70,7 +70,8 @@ def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
         white = (pixels.min(axis=2) >= 245).mean()
         assert white < 0.97, f"{white:.1%} of the first screenshot is white: the scene is clipped"
         assert _near(pixels, TRACK_COLOUR, 40) > 50, "the track is not in the first screenshot"
-        assert _near(pixels, ROUTE_COLOURS[0], 40) > 50, "the primary route is not visible"
+        # The robot drove most of the primary, so the track covers it: its undriven parts show.
+        assert _near(pixels, ROUTE_COLOURS[0], 40) > 15, "the primary route is not visible"
         # The robot's marker is scaled to the scene, so it shows at overview distance. It is
         # lit, so its shade varies: count magenta pixels (red and blue high, green low).
         r, g, b = pixels[:, :, 0], pixels[:, :, 1], pixels[:, :, 2]

@@ -31,6 +31,10 @@ def attach_scan(
     For a file that says the point is a scan (the version-0 draft's ``scan_points``);
     ``waypoints`` are plain dicts with ``lat`` and ``lon``, changed in place.
     """
+    if not waypoints:
+        # A route without waypoints is refused by validation, which names the field; a scan has
+        # nowhere to go before that.
+        return
     placer = PointPlacer({"waypoints": waypoints}, [], [])
     point = {"lat": lat, "lon": lon, "scan": scan, "name": name}
     placer.add(point, marked="scan", where="", report=False)
@@ -66,6 +70,8 @@ class PointPlacer:
         x = dlon * (_M_PER_DEG_LON * math.cos(math.radians(lat)))
         y = (self.lats - lat) * _M_PER_DEG_LAT
         vertex = np.hypot(x, y)
+        if len(x) == 0:  # a route without waypoints (validation refuses it later)
+            return math.inf, 0, 0.0, vertex
         if len(x) == 1:
             return float(vertex[0]), 0, 1.0, vertex
         ax, ay, dx, dy = x[:-1], y[:-1], np.diff(x), np.diff(y)
@@ -95,6 +101,8 @@ class PointPlacer:
         name = str(point.get("name") or "")
         scan = point.get("scan")
         gap, leg, t, vertex = self._measure(lat, lon)
+        if len(vertex) == 0:
+            marked = "poi"  # no waypoint to stop at: keep the point, the route is refused anyway
         if marked == "scan" or (marked is None and gap <= ATTACH_M):
             self._stop(lat, lon, dict(scan or {}), name, leg, t, vertex)
             if report:
