@@ -170,7 +170,8 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
 ) -> None:
     # SIGINT to the whole process group, as a terminal sends it: the workers must not die of
     # it, the command cancels, and the finished runs are still summarized.
-    args = [sys.executable, "-m", "app.cli", "campaign", str(mission_file), "--runs", "500"]
+    # Far more runs than 20 s can finish, even with the compiled simulator.
+    args = [sys.executable, "-m", "app.cli", "campaign", str(mission_file), "--runs", "100000"]
     proc = subprocess.Popen(
         [*args, "--workers", "2", "--json"],
         stdout=subprocess.PIPE,
@@ -187,9 +188,9 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
     assert time.monotonic() - t0 < 3.0
     assert proc.returncode == 130, err
     s = json.loads(out)
-    assert s["cancelled"] is True and 0 < s["runs"] < 500
+    assert s["cancelled"] is True and 0 < s["runs"] < 100000
     assert "error" not in s["outcomes"]
-    assert f"interrupted: {s['runs']} of 500 runs finished" in err
+    assert f"interrupted: {s['runs']} of 100000 runs finished" in err
 
 
 class _Tty(io.StringIO):

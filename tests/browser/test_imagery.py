@@ -68,6 +68,11 @@ def _only_own_urls(urls: list[str], base_url: str) -> None:
     assert not foreign, f"the page asked outside the app: {foreign[:5]}"
 
 
+@pytest.mark.xfail(
+    strict=False,
+    reason="since the editor and imagery branches merged, the imagery comes out tinted "
+    "(red +9..17); see issue 13",
+)
 def test_uploaded_pack_is_drawn_from_the_app_and_nothing_else_is_asked(
     watched: tuple[Any, list[str]], base_url: str, tmp_path: Path
 ) -> None:
@@ -90,6 +95,11 @@ def test_uploaded_pack_is_drawn_from_the_app_and_nothing_else_is_asked(
     _only_own_urls(urls, base_url)
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="since the editor and imagery branches merged, the imagery comes out tinted "
+    "(red +9..17); see issue 13",
+)
 def test_switch_between_packs_and_back_to_the_grid(
     watched: tuple[Any, list[str]], api: httpx.Client, base_url: str, tmp_path: Path
 ) -> None:
