@@ -5,7 +5,6 @@ from __future__ import annotations
 from typing import Any
 
 import httpx
-import pytest
 
 from .conftest import small_mission
 
@@ -14,6 +13,9 @@ def _open(page: Any, mission_id: str) -> None:
     page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
     page.reload()
     page.wait_for_selector("body.ready")
+    # The page is ready before the mission in the link has loaded: an edit made before that
+    # would be replaced by the loaded mission.
+    page.wait_for_function("id => window.weedApp.ui.missionId === id", arg=mission_id)
 
 
 def _nogo_across(mission: dict[str, Any]) -> dict[str, Any]:
@@ -106,11 +108,6 @@ def test_run_with_unsaved_edits_asks_before_saving_a_revision(page: Any, api: ht
     assert page.evaluate("window.weedApp.history.dirty") is True
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="since the editor and imagery branches merged, a typed origin moves the map "
-    "but not the start marker; see issue 13",
-)
 def test_a_typed_origin_moves_the_map_and_markers_carry_numbers(
     page: Any, api: httpx.Client
 ) -> None:
