@@ -18,23 +18,22 @@ import threading
 from collections import OrderedDict
 from typing import NamedTuple
 
-JSON = b"application/json"
+from app.conditional import body_etag
+
+
+class Tagged(NamedTuple):
+    """A response body and its ETag (sent by :func:`app.conditional.answer`)."""
+
+    body: bytes
+    etag: str
 
 
 class Current(NamedTuple):
-    """A mission's current revision and its response, ready to send."""
+    """A mission's current revision and its response body with the revision's ETag."""
 
     revision: int
     body: bytes
-    headers: list[tuple[bytes, bytes]]
-    """The ASGI response headers: ETag, Content-Length, Content-Type."""
-
-
-def json_headers(body: bytes, etag: str | None = None) -> list[tuple[bytes, bytes]]:
-    """The ASGI headers of a JSON response (the ones Starlette's ``Response`` would send)."""
-    headers = [(b"etag", etag.encode())] if etag is not None else []
-    headers += [(b"content-length", str(len(body)).encode()), (b"content-type", JSON)]
-    return headers
+    etag: str
 
 
 class ResponseCache:
@@ -44,7 +43,7 @@ class ResponseCache:
         self.size = size
         self._lock = threading.Lock()
         self._items: OrderedDict[tuple[str, int], bytes] = OrderedDict()
-        self._list: tuple[int, bytes, list[tuple[bytes, bytes]]] | None = None
+        self._list: tuple[int, Tagged] | None = None
         self._current: dict[str, Current] = {}
         self._current_generation = -1
 
@@ -90,21 +89,18 @@ class ResponseCache:
                 while len(self._current) > self.size:
                     del self._current[next(iter(self._current))]
 
-    def get_list(self, generation: int) -> bytes | None:
-        """The mission list as of the store's write ``generation``, or None."""
-        entry = self.get_list_headers(generation)
-        return None if entry is None else entry[0]
-
-    def get_list_headers(self, generation: int) -> tuple[bytes, list[tuple[bytes, bytes]]] | None:
-        """The mission list and its ASGI headers as of ``generation``, or None."""
+    def get_list(self, generation: int) -> Tagged | None:
+        """The mission list and its ETag as of the store's write ``generation``, or None."""
         with self._lock:
             entry = self._list
         if entry is not None and entry[0] == generation:
-            return entry[1], entry[2]
+            return entry[1]
         return None
 
-    def put_list(self, generation: int, body: bytes) -> None:
-        """Keep the mission list of one write generation."""
+    def put_list(self, generation: int, body: bytes) -> Tagged:
+        """Keep the mission list of one write generation; return it with its ETag."""
+        tagged = Tagged(body, body_etag(body))
         with self._lock:
             if self._list is None or self._list[0] <= generation:
-                self._list = (generation, body, json_headers(body))
+                self._list = (generation, tagged)
+        return tagged

@@ -6,20 +6,20 @@ body is a cached byte string (bench/bench_api.py); uvicorn's own work per reques
 30 us. :class:`HotReads` sits in front of the whole middleware stack (see
 ``app.main.WeedApp``) and sends the cached bytes itself, in a few microseconds, when the
 cache has an entry for the store's current write generation (:mod:`app.cache`), with the
-status, headers and body the routes send. Everything else, a cache miss or a request with a
-body included, goes on to the app, whose routes fill the cache: they stay the one definition
-of these responses (and of the OpenAPI schema).
+status, headers and body the routes send: both make them with :func:`app.conditional.answer`
+(ETag, ``Cache-Control``, ``304 Not Modified`` for ``If-None-Match``). Everything else, a cache
+miss or a request with a body included, goes on to the app, whose routes fill the cache (and
+define the OpenAPI schema).
 """
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from starlette.datastructures import State
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from app.cache import json_headers
+from app.conditional import Answer, answer, json_bytes
 from weed_core import __version__, _native
 
 MISSIONS = "/api/missions"
@@ -28,7 +28,7 @@ HEALTH = "/api/health"
 
 
 def health_payload(running: int, queued: int) -> dict[str, Any]:
-    """What ``GET /api/health`` says (the route and the cached answer both use this)."""
+    """What ``GET /api/health`` says."""
     return {
         "status": "ok",
         "version": __version__,
@@ -39,18 +39,21 @@ def health_payload(running: int, queued: int) -> dict[str, Any]:
     }
 
 
-def health_body(running: int, queued: int) -> bytes:
-    """The body of ``GET /api/health``, as FastAPI's JSONResponse would encode it."""
-    payload = health_payload(running, queued)
-    return json.dumps(payload, ensure_ascii=False, separators=(",", ":")).encode()
+def health_answer(running: int, queued: int) -> Answer:
+    """The answer to ``GET /api/health`` (the route and the memory answer both send this)."""
+    return answer(json_bytes(health_payload(running, queued)), None)
 
 
-def _has_body(scope: Scope) -> bool:
-    """Whether the request says a body follows (the app's body limit then has its say)."""
+def _request_headers(scope: Scope) -> tuple[bool, str | None]:
+    """Whether the request says a body follows (the app's body limit then has its say), and
+    its If-None-Match."""
+    has_body, if_none_match = False, None
     for name, value in scope["headers"]:
         if (name == b"content-length" and value != b"0") or name == b"transfer-encoding":
-            return True
-    return False
+            has_body = True
+        elif name == b"if-none-match":
+            if_none_match = value.decode("latin-1")
+    return has_body, if_none_match
 
 
 class HotReads:
@@ -59,45 +62,46 @@ class HotReads:
     def __init__(self, app: ASGIApp, state: State) -> None:
         self.app = app
         self.state = state
-        self._health: dict[tuple[int, int], tuple[bytes, list[tuple[bytes, bytes]]]] = {}
+        self._health: dict[tuple[int, int], Answer] = {}
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http" and scope["method"] == "GET" and not scope.get("root_path"):
             try:
-                answer = None if _has_body(scope) else self._answer(scope["path"])
+                has_body, if_none_match = _request_headers(scope)
+                parts = None if has_body else self._answer(scope["path"], if_none_match)
             except Exception:  # outside the error handlers: let the app answer (and log) it
-                answer = None
-            if answer is not None:
-                body, headers = answer
-                await send({"type": "http.response.start", "status": 200, "headers": headers})
-                await send({"type": "http.response.body", "body": body})
+                parts = None
+            if parts is not None:
+                start = {"type": "http.response.start", "status": parts.status}
+                await send({**start, "headers": parts.headers})
+                await send({"type": "http.response.body", "body": parts.body})
                 return
         await self.app(scope, receive, send)
 
-    def _answer(self, path: str) -> tuple[bytes, list[tuple[bytes, bytes]]] | None:
-        """The body and headers for ``path`` if they are in memory, else None."""
+    def _answer(self, path: str, if_none_match: str | None) -> Answer | None:
+        """The answer for ``path`` if its body is in memory, else None."""
         state = self.state
         if path == HEALTH:
             jobs = getattr(state, "jobs", None)
             if jobs is None:  # the service has not started: the app answers
                 return None
             key = (jobs.running, jobs.queued)
-            answer = self._health.get(key)
-            if answer is None:
+            parts = self._health.get(key)
+            if parts is None:
                 if len(self._health) > 64:
                     self._health.clear()
-                body = health_body(*key)
-                answer = self._health[key] = (body, json_headers(body))
-            return answer
+                parts = self._health[key] = health_answer(*key)
+            return parts
         if not path.startswith(MISSIONS):
             return None
         store = getattr(state, "store", None)
         if store is None:
             return None
         if path == MISSIONS:
-            return state.cache.get_list_headers(store.generation)  # type: ignore[no-any-return]
+            listed = state.cache.get_list(store.generation)
+            return None if listed is None else answer(listed.body, listed.etag, if_none_match)
         ident = path[len(MISSION_PREFIX) :]
         if not path.startswith(MISSION_PREFIX) or not ident or "/" in ident:
             return None
         current = state.cache.get_current(ident, store.generation)
-        return None if current is None else (current.body, current.headers)
+        return None if current is None else answer(current.body, current.etag, if_none_match)

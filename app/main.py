@@ -112,6 +112,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.access = access
+    if settings.fast_reads:
+        app.hot_reads()
     app.guard()
     app.state.cache = ResponseCache()
     app.state.tiles = tile_packs
@@ -138,7 +140,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
 
 
 class WeedApp(FastAPI):
-    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it, and the access
+    """FastAPI with :class:`app.hotreads.HotReads` in front of all of it (unless the setting
+    ``fast_reads`` is off), and the access
     :class:`app.guard.Guard` in front of that (so the fast answers are checked too).
 
     What FastAPI does before its routes (its telemetry check reads the environment on every
@@ -148,7 +151,11 @@ class WeedApp(FastAPI):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self._front: ASGIApp = HotReads(super().__call__, self.state)
+        self._front: ASGIApp = super().__call__
+
+    def hot_reads(self) -> None:
+        """Answer the polled reads from memory ahead of FastAPI (before :meth:`guard`)."""
+        self._front = HotReads(self._front, self.state)
 
     def guard(self) -> None:
         """Put the access checks in front of everything (once ``state.access`` is set)."""

@@ -52,6 +52,11 @@ class Settings(BaseSettings):
         2, ge=1, le=32, description="processes that parse and validate uploads off the event loop"
     )
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
+    fast_reads: bool = Field(
+        True,
+        description="answer the polled reads from memory ahead of FastAPI (app.hotreads) and "
+        "write the access log in batches (app.accesslog); off only to measure what they save",
+    )
 
     campaign_max_runs: int = Field(
         5000, ge=1, le=100_000, description="most runs one campaign may ask for"

@@ -7,11 +7,14 @@ Starts ``weed serve`` on a free port against a temporary data folder, then
    ``--rate`` requests/s on a fixed schedule, latency counted from the scheduled time) and a
    closed loop (each client sends again as soon as it has its answer: saturation, where the
    latency is 50 / throughput by Little's law and says more about the machine than the app);
+   Then the same open loop with ``If-None-Match`` (answered ``304 Not Modified``), as a
+   browser that already holds the answer polls;
 2. GET /api/health while two simulations run in the worker pool, target p99 < 50 ms: one
    client polling like the browser does, then the same two loads.
 
 Prints p50/p95/p99/max in milliseconds and the request rate. Usage:
-``python bench/bench_api.py [--requests N] [--clients C]``.
+``python bench/bench_api.py [--requests N] [--clients C] [--plain]``; ``--plain`` turns off
+the memory answers and the batched access log (``WEED_FAST_READS=0``) to measure what they save.
 """
 
 from __future__ import annotations
@@ -71,8 +74,10 @@ class Connection:
         reader, writer = await asyncio.open_connection(host, int(port))
         return cls(reader, writer)
 
-    async def get(self, path: str) -> tuple[int, bytes]:
-        self.writer.write(f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n".encode())
+    async def get(self, path: str, etag: str | None = None) -> tuple[int, bytes]:
+        """GET ``path`` (with If-None-Match when ``etag``); the status and the body."""
+        extra = f"If-None-Match: {etag}\r\n" if etag else ""
+        self.writer.write(f"GET {path} HTTP/1.1\r\nHost: 127.0.0.1\r\n{extra}\r\n".encode())
         head = await self.reader.readuntil(b"\r\n\r\n")
         status = int(head.split(b" ", 2)[1])
         length = 0
@@ -87,7 +92,7 @@ class Connection:
 
 
 async def closed_loop(
-    url: str, paths: list[str], clients: int, total: int
+    url: str, paths: list[str], clients: int, total: int, tags: dict[str, str] | None = None
 ) -> tuple[list[float], float]:
     """``clients`` concurrent clients send ``total`` requests; return latencies and wall time."""
     latencies: list[float] = []
@@ -103,9 +108,9 @@ async def closed_loop(
             remaining -= 1
             path = paths[i % len(paths)]
             t0 = time.perf_counter()
-            status, body = await conn.get(path)
+            status, body = await conn.get(path, tags.get(path) if tags else None)
             latencies.append(time.perf_counter() - t0)
-            if status != 200:
+            if status != (304 if tags else 200):
                 raise RuntimeError(f"{path}: {status} {body[:200]!r}")
             i += 1
 
@@ -118,7 +123,12 @@ async def closed_loop(
 
 
 async def open_loop(
-    url: str, paths: list[str], clients: int, rate_per_client: float, duration_s: float
+    url: str,
+    paths: list[str],
+    clients: int,
+    rate_per_client: float,
+    duration_s: float,
+    tags: dict[str, str] | None = None,
 ) -> tuple[list[float], float]:
     """``clients`` clients each send ``rate_per_client`` requests/s on a fixed schedule.
 
@@ -138,9 +148,10 @@ async def open_loop(
             delay = due - time.perf_counter()
             if delay > 0:
                 await asyncio.sleep(delay)
-            status, _ = await conn.get(paths[(k + i) % len(paths)])
+            path = paths[(k + i) % len(paths)]
+            status, _ = await conn.get(path, tags.get(path) if tags else None)
             latencies.append(time.perf_counter() - due)
-            if status != 200:
+            if status != (304 if tags else 200):
                 raise RuntimeError(f"status {status}")
 
     t0 = time.perf_counter()
@@ -247,10 +258,16 @@ def main() -> int:
     ap.add_argument("--rate", type=float, default=500.0, help="open loop: requests/s in all")
     ap.add_argument("--seconds", type=float, default=6.0, help="open loop: duration")
     ap.add_argument("--health-seconds", type=float, default=6.0)
+    ap.add_argument(
+        "--plain",
+        action="store_true",
+        help="plain FastAPI routes: no memory answers (app.hotreads), uvicorn's access log",
+    )
     args = ap.parse_args()
+    env = {"WEED_WORKERS": "2", "WEED_FAST_READS": "0" if args.plain else "1"}
 
     with tempfile.TemporaryDirectory() as tmp:
-        server: Server = start_server(Path(tmp) / "data", {"WEED_WORKERS": "2"})
+        server: Server = start_server(Path(tmp) / "data", env)
         try:
             with server.client() as c:
                 ids = []
@@ -262,7 +279,8 @@ def main() -> int:
             load = os.getloadavg()[0]
             print(
                 f"server {server.url}, {count} missions, {args.clients} concurrent clients, "
-                f"{os.cpu_count()} CPUs, load average {load:.1f} before the run"
+                f"{os.cpu_count()} CPUs, load average {load:.1f} before the run, "
+                + ("plain FastAPI" if args.plain else "memory answers (app.hotreads)")
             )
 
             paths = [f"/api/missions/{i}" for i in ids]
@@ -279,6 +297,17 @@ def main() -> int:
                 cpu = CpuMeter(server.proc.pid)
                 lat, wall = asyncio.run(closed_loop(server.url, urls, args.clients, args.requests))
                 report(f"{label}, closed loop", lat, wall, 20, cpu)
+                # What a polling browser sends once it holds the answer: If-None-Match, 304.
+                with server.client() as c:
+                    tags = {u: c.get(u).headers.get("etag", "") for u in urls}
+                if all(tags.values()):
+                    cpu = CpuMeter(server.proc.pid)
+                    lat, wall = asyncio.run(
+                        open_loop(server.url, urls, args.clients, rate / args.clients, secs, tags)
+                    )
+                    report(f"{label}, 304s, {rate:.0f} req/s open loop", lat, wall, 20, cpu)
+                else:
+                    print(f"{label}: no ETag, no If-None-Match measurement")
 
             with server.client() as c:
                 long = c.post("/api/missions", json=mission("long", 2, 0.05)).json()["id"]

@@ -72,7 +72,8 @@ def run(args: argparse.Namespace) -> int:
         host=settings.host,
         port=settings.port,
         log_level=args.log_level,
-        log_config=log_config(),
+        # fast_reads off: uvicorn's own access log too (bench/bench_api.py --plain compares)
+        log_config=log_config() if settings.fast_reads else uvicorn.config.LOGGING_CONFIG,
         timeout_graceful_shutdown=3,
         # Slow or idle clients lose their connection (app.slowclients); the service keeps its.
         http=guarded_protocol(

@@ -18,7 +18,8 @@ from app.bodies import (
     read_mission,
     validate_request,
 )
-from app.cache import Current, ResponseCache, json_headers
+from app.cache import Current, ResponseCache
+from app.conditional import AnswerResponse, answer, json_bytes
 from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import ApiError, not_found
 from app.limits import check_mission_size
@@ -144,12 +145,12 @@ async def list_missions(request: Request) -> Response:
     """Every mission: id, name, revision, updated_at, route and waypoint counts."""
     store, cache = await get_store(request), await get_cache(request)  # hot path: app.deps
     generation = store.generation
-    body = cache.get_list(generation)
-    if body is None:
+    listed = cache.get_list(generation)
+    if listed is None:
         # One indexed scan of a small table: cheaper inline than a hop to the thread pool.
-        body = json.dumps(store.list_missions(), separators=(",", ":")).encode()
-        cache.put_list(generation, body)
-    return Response(body, media_type="application/json")
+        listed = cache.put_list(generation, json_bytes(store.list_missions()))
+    # app.hotreads answers the next GETs from the cache until the next write, with answer() too.
+    return AnswerResponse(answer(listed.body, listed.etag, request.headers.get("if-none-match")))
 
 
 @router.post("", status_code=201, openapi_extra=MISSION_REQUEST_BODY, response_model=MissionOut)
@@ -235,8 +236,8 @@ async def get_mission(mission_id: str, request: Request) -> Response:
         body = await asyncio.to_thread(payload_bytes, cache, row)
     tag = etag(mission_id, revision)
     # app.hotreads answers the next GETs of this revision from here until the next write.
-    cache.put_current(mission_id, generation, Current(revision, body, json_headers(body, tag)))
-    return Response(body, media_type="application/json", headers={"ETag": tag})
+    cache.put_current(mission_id, generation, Current(revision, body, tag))
+    return AnswerResponse(answer(body, tag, request.headers.get("if-none-match")))
 
 
 @router.put("/{mission_id}", openapi_extra=MISSION_REQUEST_BODY, response_model=MissionOut)
