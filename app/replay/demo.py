@@ -23,8 +23,9 @@ from weed_core.sim.recorder import (
     RunHeader,
     StateSample,
 )
+from weed_core.site import DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON
 
-ORIGIN = (51.18, -2.03)  # Copehill Down, approximately
+ORIGIN = (DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON)
 
 
 def _ll(frame: LocalFrame, x: float, y: float) -> dict[str, float]:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, get_args
 
 import numpy as np
 from shapely.geometry import Polygon
@@ -19,6 +19,7 @@ from app.replay import geometry as g
 from app.replay.pictures import Picture
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import Mission, Obstacle
+from weed_core.records import EventKind
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog.data import RunData
 
@@ -49,24 +50,18 @@ GEOFENCE_COLOUR = (255, 0, 0)
 HAZARD_COLOUR = (160, 90, 30)
 TARGET_FOUND_COLOUR = (255, 200, 0)
 TARGET_MISSED_COLOUR = (150, 0, 200)
-# Event kinds worth a label; scan frames are drawn as frustums instead.
-LABELLED_EVENTS = frozenset(
-    {
-        "waypoint_reached",
-        "scan_start",
-        "target_identified",
-        "avoidance_start",
-        "progress_timeout",
-        "route_switch",
-        "derate",
-        "shutdown",
-        "disabled",
-        "geofence_breach",
-        "budget_exceeded",
-        "mission_start",
-        "mission_end",
-    }
-)
+# The simulator's event kinds that get no label, and why; every other EventKind is labelled, so
+# a kind added to weed_core.records is shown until someone decides otherwise.
+UNLABELLED_EVENTS: dict[str, str] = {
+    "leg_start": "every leg starts where a waypoint_reached is labelled",
+    "scan_frame": "drawn as frustums",
+    "scan_end": "the scan_start label marks the scan",
+    "target_detected": "seen, not identified: the target's colour says it was not identified",
+    "sonar_slow": "many a minute when near obstacles; the speed plot shows them",
+    "sonar_clear": "the end of a sonar_slow",
+    "avoidance_end": "the avoidance_start label marks the avoidance",
+}
+LABELLED_EVENTS = frozenset(get_args(EventKind)) - UNLABELLED_EVENTS.keys()
 # Frequent events that on a large scene would bury the robot and the track under labels; there
 # they are only stops of the Previous/Next event buttons.
 FREQUENT_EVENTS = frozenset({"waypoint_reached", "scan_start", "mission_start"})

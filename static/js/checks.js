@@ -2,10 +2,10 @@
 // problems, warnings and the time estimate come back to the Checks tab and the map. Distances
 // are also computed here at once, so the budget bar moves while the server is still thinking.
 
-import { api, describeProblem } from "./api.js";
+import { api } from "./api.js";
 import { debounce, fmtDistance, fmtDuration, h, setChildren } from "./dom.js";
 import { forServer } from "./edits.js";
-import { pathLengthM } from "./geo.js";
+import { missionRobot, routeEstimate } from "./estimate.js";
 import { routeColour } from "./routes.js";
 
 const L = window.L;
@@ -16,33 +16,18 @@ const WAYPOINT_ITEM = /routes\[(\d+)\].*waypoints\[(\d+)\]/;
 const RING_ERROR = "#d50000";
 const RING_WARNING = "#f9c800";
 
-const PROFILE_SPEED_MPS = { conservative: 0.8, maximum: 2.0 }; // DESIGN body speed profiles
+const localCache = new WeakMap(); // route snapshot -> {key, distance_m, time_s}
 
-/** A quick time estimate of a route, s: legs at cruise speed plus pauses and scan sweeps. */
-const localCache = new WeakMap(); // route snapshot -> {distance_m, time_s}
-
-/** Distance and local time of a route, computed once per route snapshot. */
-function routeFigures(route) {
+/** Distance and local time of a route, computed once per route snapshot and robot numbers. */
+function routeFigures(route, robot, origin) {
+  const key = robot ? `${robot.conservative_speed_mps},${robot.maximum_speed_mps},${robot.max_body_accel_mps2}` : "";
+  const where = origin ? `${origin.lat},${origin.lon}` : "";
   let figures = localCache.get(route);
-  if (!figures) {
-    figures = { distance_m: pathLengthM(route.waypoints), time_s: localTimeS(route) };
+  if (!figures || figures.key !== key || figures.where !== where) {
+    figures = { key, where, ...routeEstimate(route, robot, origin) };
     localCache.set(route, figures);
   }
   return figures;
-}
-
-export function localTimeS(route) {
-  const wps = route.waypoints;
-  let speed = typeof route.speed === "number" ? route.speed : PROFILE_SPEED_MPS[route.speed ?? "conservative"];
-  let total = 0;
-  for (let i = 0; i < wps.length; i++) {
-    const wp = wps[i];
-    total += wp.pause_s || 0;
-    if (wp.scan) total += wp.scan.sweep_deg / wp.scan.rate_deg_s;
-    if (wp.speed_mps) speed = wp.speed_mps;
-    if (i + 1 < wps.length) total += pathLengthM([wp, wps[i + 1]]) / speed;
-  }
-  return total;
 }
 
 export class Checks {
@@ -62,6 +47,7 @@ export class Checks {
     this._abort = null;
     this._seq = 0;
     this.validateSoon = debounce(() => this._validate(), VALIDATE_DELAY_MS);
+    this.robotDefaults = null; // /api/config "robot": the local estimate's numbers
   }
 
   /** Note a new mission: update the local estimate now and validate on the server soon. */
@@ -215,11 +201,12 @@ export class Checks {
     if (!mission) return;
     const server = this.result?.estimate;
     const budget = server?.budget_s ?? mission.settings?.time_budget_s ?? 3600;
+    const robot = missionRobot(this.robotDefaults, mission);
     const rows = mission.routes.map((route, r) => {
-      const est = server?.routes?.find((e) => e.id === route.id);
-      const local = routeFigures(route);
-      const distance = local.distance_m;
-      const time = est?.time_s ?? local.time_s;
+      const est = server?.routes?.find((e) => e.route_id === route.id);
+      const local = est ? null : routeFigures(route, robot, r === 0 ? mission.origin : null);
+      const distance = est?.distance_m ?? local.distance_m;
+      const time = est?.total_time_s ?? local.time_s;
       const share = time ? Math.min(1, time / budget) : 0;
       return h(
         "div",
@@ -236,7 +223,7 @@ export class Checks {
       this.el.estimate,
       h("div", { class: "est-head" }, `Budget ${fmtDuration(budget)}`, total !== undefined ? ` · estimated ${fmtDuration(total)}` : ""),
       rows,
-      server ? null : h("p", { class: "hint", id: "estimate-source" }, "Times are the editor's own estimate (cruise at the route's speed, plus pauses and scans); the server's planner estimate is not available."),
+      server ? null : h("p", { class: "hint", id: "estimate-source" }, "Times are the editor's own estimate (the planner's legs at the mission's robot speeds, plus pauses and scans); the server's planner estimate is not available."),
     );
   }
 }

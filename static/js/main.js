@@ -26,7 +26,6 @@ import { Tools } from "./tools.js";
 import { renderWaypointForm } from "./wpform.js";
 
 const L = window.L;
-const DEFAULT_ORIGIN = { lat: 51.18, lon: -2.03 }; // Copehill Down, the paper's competition site
 const $ = (id) => document.getElementById(id);
 
 class App {
@@ -37,10 +36,10 @@ class App {
     window.__weedPerf = this.perf;
     this.config = { tile_url: null, replay_url: null, limits: {} };
 
-    this.map = L.map("map", { center: [DEFAULT_ORIGIN.lat, DEFAULT_ORIGIN.lon], zoom: 17, maxZoom: 24, zoomSnap: 0.5, boxZoom: true });
+    this.map = L.map("map", { center: [0, 0], zoom: 2, maxZoom: 24, zoomSnap: 0.5, boxZoom: true });
     this.map.attributionControl.setPrefix(false);
     L.control.scale({ imperial: false, maxWidth: 160, position: "bottomleft" }).addTo(this.map);
-    this.grid = new MetricGrid({ origin: DEFAULT_ORIGIN }).addTo(this.map);
+    this.grid = new MetricGrid({ origin: { lat: 0, lon: 0 } }).addTo(this.map);
 
     this.routes = new RouteLayers(this.map, {
       onWaypointClick: (r, i) => this.select(r, i),
@@ -110,6 +109,11 @@ class App {
     } catch {
       toast("Server config unavailable: offline grid only", "warn");
     }
+    // The server's numbers, defined once (weed_core): where a new mission starts, the robot's
+    // speeds for the quick estimate. The map waits at 0,0 until then.
+    const origin = this.config.default_origin;
+    if (origin) this.map.setView([origin.lat, origin.lon], 17);
+    this.checks.robotDefaults = this.config.robot ?? null;
     this.legend.setTileUrl(this.config.tile_url);
     await this.basemap.load().catch((err) => toast(`Imagery packs unavailable: ${err.message}`, "warn"));
     const fromHash = new URLSearchParams(location.hash.slice(1)).get("mission");

@@ -2,6 +2,7 @@
 
 import { h, setChildren, fmtDistance } from "./dom.js";
 import * as E from "./edits.js";
+import { missionRobot, speedTitle } from "./estimate.js";
 import { pathLengthM } from "./geo.js";
 import { routeColour } from "./routes.js";
 
@@ -59,7 +60,7 @@ export function renderRoutes(container, app) {
       h(
         "select",
         {
-          title: "speed profile: conservative 0.8 m/s, maximum 2.0 m/s (heats the drivers), or a number in m/s",
+          title: speedTitle(missionRobot(app.config?.robot, mission)),
           onchange: (e) => {
             const v = e.target.value;
             app.apply((m) => E.patchRoute(m, r, { speed: v === "custom" ? 1.2 : v }), "route speed");

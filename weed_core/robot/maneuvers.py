@@ -36,10 +36,11 @@ from weed_core.records import INFO, Event, Recorder, RunHeader, StateSample
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.drive import Robot
 from weed_core.robot.kinematics import body_from_world
+from weed_core.site import DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON
 
 F64 = npt.NDArray[np.float64]
 
-ORIGIN_LAT, ORIGIN_LON = 51.18, -2.03  # Copehill Down (DESIGN): where maneuver logs are placed
+ORIGIN_LAT, ORIGIN_LON = DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON  # where maneuver logs are placed
 
 
 @dataclass(frozen=True)

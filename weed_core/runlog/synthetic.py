@@ -26,8 +26,9 @@ from weed_core.sim.recorder import (
     SonarReading,
     StateSample,
 )
+from weed_core.site import DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON
 
-ORIGIN_LAT, ORIGIN_LON = 51.18, -2.03
+ORIGIN_LAT, ORIGIN_LON = DEFAULT_ORIGIN_LAT, DEFAULT_ORIGIN_LON
 
 
 def synthetic_header(seed: int = 0, with_geojson: bool = True) -> RunHeader:
