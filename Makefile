@@ -8,7 +8,7 @@ DATA   ?= data
 HOST   ?= 127.0.0.1
 PORT   ?= 8000
 
-.PHONY: run test test-fast install install-test lint typecheck pytest bench clean
+.PHONY: run test test-fast test-js install install-test lint typecheck pytest bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -40,9 +40,16 @@ install-test: install $(VENV)/.installed-test
 run: install
 	$(BIN)/weed serve --host $(HOST) --port $(PORT) --data $(DATA)
 
-lint: $(VENV)/.installed-test
+# ESLint (eslint.config.js) on the browser modules and their node tests; --cache keeps a re-run
+# to the files that changed.
+lint: $(VENV)/.installed-test node_modules/.installed
 	$(BIN)/ruff check weed_core app tests bench scripts setup.py
 	$(BIN)/ruff format --check weed_core app tests bench scripts setup.py
+	node_modules/.bin/eslint --cache --cache-location node_modules/.cache/eslint/ .
+
+# The browser's pure modules under Node alone (pytest runs them too: tests/js/test_node.py).
+test-js: node_modules/.installed
+	node --test tests/js/
 
 typecheck: $(VENV)/.installed-test
 	$(BIN)/mypy weed_core app
