@@ -83,6 +83,7 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
 }
 _BINARY: Final = {"schema": {"type": "string", "format": "binary"}}
 _TILE: Final = "/tiles/{name}/{z}/{x}/{y}.{ext}"
+_CONDITIONAL: Final = frozenset({"/api/missions", "/api/missions/{mission_id}"})
 _TILE_TYPES: Final = {media: _BINARY for media in ("image/png", "image/jpeg", "image/webp")}
 _PMTILES: Final = "/tiles/{name}.pmtiles"
 _PMTILES_TYPES: Final = {"application/vnd.pmtiles": _BINARY}
@@ -174,6 +175,8 @@ def _declare_errors(doc: dict[str, Any], signed_in: bool) -> None:
                         param["schema"] = {"type": "string", "minLength": 1}
             if path == _TILE:
                 responses["304"] = {"description": "the tile is unchanged (If-None-Match)"}
+            if method == "get" and path in _CONDITIONAL:  # app.conditional
+                responses["304"] = {"description": "unchanged since the ETag in If-None-Match"}
             if path == _PMTILES:
                 responses["206"] = {
                     "description": "the requested byte range (Range), or ranges as multipart",

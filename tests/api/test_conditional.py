@@ -104,3 +104,10 @@ def test_plain_routes_answer_exactly_as_memory_does(client: httpx.Client, plain:
         ]
         health = [_parts(c.get("/api/health")) for c in (client, client, p, p)]
         assert all(h == health[0] for h in health), health
+
+
+def test_openapi_says_the_polled_reads_may_answer_304(client: httpx.Client) -> None:
+    paths = client.get("/openapi.json").json()["paths"]
+    for path in ("/api/missions", "/api/missions/{mission_id}"):
+        assert "304" in paths[path]["get"]["responses"], path
+    assert "304" not in paths["/api/health"]["get"]["responses"]
