@@ -37,11 +37,16 @@ def watched(browser: Any, base_url: str) -> Iterator[tuple[Any, list[str]]]:
 
 def _map_pixels(page: Any) -> list[tuple[int, int, int]]:
     """Colours of a few points of the map away from controls and the origin mark."""
-    # Leaflet fades tiles in: wait until every drawn tile and its layer are fully opaque.
+    # Leaflet fades tiles in over 200 ms: wait until every drawn tile and its layer are fully
+    # opaque. The pane is taken from the map itself (Leaflet names it "leaflet-imagery-pane"):
+    # a selector that matches nothing would make this wait pass at once, and the screenshot
+    # would catch the tiles half faded, blended with the light background under them.
     page.wait_for_function(
-        """() => [...document.querySelectorAll(
-                   '.leaflet-imageryPane-pane img, .leaflet-imageryPane-pane .leaflet-layer')]
-                 .every(el => getComputedStyle(el).opacity === '1')"""
+        """() => { const pane = window.weedApp.map.getPane('imageryPane');
+                   const tiles = [...pane.querySelectorAll('img.leaflet-tile')];
+                   const layers = [...pane.querySelectorAll('.leaflet-layer')];
+                   return (tiles.length === 0 || tiles.some(t => t.complete))
+                     && [...tiles, ...layers].every(el => getComputedStyle(el).opacity === '1'); }"""
     )
     shot = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
     w, ht = shot.size
@@ -68,11 +73,6 @@ def _only_own_urls(urls: list[str], base_url: str) -> None:
     assert not foreign, f"the page asked outside the app: {foreign[:5]}"
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="since the editor and imagery branches merged, the imagery comes out tinted "
-    "(red +9..17); see issue 13",
-)
 def test_uploaded_pack_is_drawn_from_the_app_and_nothing_else_is_asked(
     watched: tuple[Any, list[str]], base_url: str, tmp_path: Path
 ) -> None:
@@ -95,11 +95,6 @@ def test_uploaded_pack_is_drawn_from_the_app_and_nothing_else_is_asked(
     _only_own_urls(urls, base_url)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="since the editor and imagery branches merged, the imagery comes out tinted "
-    "(red +9..17); see issue 13",
-)
 def test_switch_between_packs_and_back_to_the_grid(
     watched: tuple[Any, list[str]], api: httpx.Client, base_url: str, tmp_path: Path
 ) -> None:
