@@ -82,18 +82,52 @@ export class WaypointTable {
     const visible = Math.ceil((this.scroller.clientHeight || 600) / ROW_HEIGHT_PX) + 2 * OVERSCAN_ROWS;
     const last = Math.min(waypoints.length, first + visible);
     this.body.style.transform = `translateY(${first * ROW_HEIGHT_PX}px)`;
-    // Rows are recycled: a re-render only rewrites the values that changed.
+    // Rows are keyed by the waypoint they show (edits keep unchanged waypoints' objects): a
+    // scroll by one row refills one row and moves one element, an insert renumbers the rows
+    // below without rewriting their inputs. Rows that leave the window are detached for reuse.
     this.rows ??= [];
-    while (this.rows.length < last - first) {
-      const row = this._createRow();
-      this.rows.push(row);
-      this.body.append(row.el);
+    this.spare ??= [];
+    const byWp = new Map();
+    for (const row of this.rows) if (row.wp && !byWp.has(row.wp)) byWp.set(row.wp, row);
+    const ordered = new Array(last - first).fill(null);
+    for (let i = first; i < last; i++) {
+      const row = byWp.get(waypoints[i]);
+      if (row) {
+        ordered[i - first] = row;
+        byWp.delete(waypoints[i]);
+      }
     }
-    this.rows.forEach((row, k) => {
-      const i = first + k;
-      row.el.hidden = i >= last;
-      if (i < last) this._fillRow(row, i, waypoints[i], waypoints.length);
-    });
+    // A row whose value was refused (wp reset) keeps its place: detaching it would drop focus.
+    for (const row of this.rows) {
+      const k = row.index - first;
+      if (!row.wp && k >= 0 && k < ordered.length && !ordered[k]) ordered[k] = row;
+    }
+    const kept = new Set(ordered.filter(Boolean));
+    for (const row of this.rows) {
+      if (kept.has(row)) continue;
+      row.el.remove();
+      row.wp = null;
+      this.spare.push(row);
+    }
+    for (let k = 0; k < ordered.length; k++) {
+      ordered[k] ??= this.spare.pop() ?? this._createRow();
+      this._fillRow(ordered[k], first + k, waypoints[first + k], waypoints.length);
+    }
+    this._arrange(ordered);
+    this.rows = ordered;
+  }
+
+  /** Put the row elements in order with the fewest DOM moves (those off a longest run in order). */
+  _arrange(ordered) {
+    const position = new Map([...this.body.children].map((el, k) => [el, k]));
+    const seq = ordered.map((row) => position.get(row.el) ?? -1);
+    const stay = longestIncreasing(seq);
+    let next = null;
+    for (let k = ordered.length - 1; k >= 0; k--) {
+      const el = ordered[k].el;
+      if (!stay.has(k)) this.body.insertBefore(el, next);
+      next = el;
+    }
   }
 
   _createRow() {
@@ -169,14 +203,18 @@ export class WaypointTable {
 
   _fillRow(row, i, wp, count) {
     const selected = i === this.selected;
-    if (row.index === i && row.wp === wp && row.selected === selected && row.count === count) return;
-    row.index = i;
+    if (row.index !== i || row.selected !== selected || row.count !== count) {
+      row.index = i;
+      row.selected = selected;
+      row.count = count;
+      row.el.dataset.index = String(i);
+      row.el.classList.toggle("selected", selected);
+      row.label.textContent = String(i + 1);
+      row.up.disabled = i === 0;
+      row.down.disabled = i === count - 1;
+    }
+    if (row.wp === wp) return;
     row.wp = wp;
-    row.selected = selected;
-    row.count = count;
-    row.el.dataset.index = String(i);
-    row.el.classList.toggle("selected", selected);
-    row.label.textContent = String(i + 1);
     row.label.title = wp.name || "";
     const values = {
       lat: wp.lat.toFixed(7),
@@ -191,7 +229,26 @@ export class WaypointTable {
       if (el.value !== value && document.activeElement !== el) el.value = value;
       el.classList.remove("invalid");
     }
-    row.up.disabled = i === 0;
-    row.down.disabled = i === count - 1;
   }
+}
+
+/** Indices of a longest strictly increasing subsequence of seq, ignoring entries below 0. */
+function longestIncreasing(seq) {
+  const tails = []; // tails[l]: index in seq of the smallest tail of an increasing run of length l+1
+  const prev = new Array(seq.length).fill(-1);
+  for (let k = 0; k < seq.length; k++) {
+    if (seq[k] < 0) continue;
+    let lo = 0;
+    let hi = tails.length;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (seq[tails[mid]] < seq[k]) lo = mid + 1;
+      else hi = mid;
+    }
+    if (lo > 0) prev[k] = tails[lo - 1];
+    tails[lo] = k;
+  }
+  const out = new Set();
+  for (let k = tails.at(-1) ?? -1; k >= 0; k = prev[k]) out.add(k);
+  return out;
 }
