@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import base64
 import html
+import math
 from pathlib import Path
 
 import viser
 
+from app.replay.labels import OVERVIEW_VFOV_DEG
 from app.replay.model import prepare_run
 from app.replay.pictures import Picture
 from app.replay.scene import build_robot, build_static, clip_planes, overview_camera
@@ -53,6 +55,7 @@ def record_replay(
         server.initial_camera.position = pos
         server.initial_camera.look_at = look
         server.initial_camera.near, server.initial_camera.far = clip_planes(run)
+        server.initial_camera.fov = math.radians(OVERVIEW_VFOV_DEG)  # labels are spread for it
         build_static(server.scene, run)
         robot = build_robot(server.scene, run)
         serializer = server.get_scene_serializer()

@@ -278,21 +278,22 @@ def _declutter(labels: list[Label], cell_m: float) -> list[Label]:
     out = []
     for items in groups.values():
         first = items[0]
-        extra = sum(_count(label) for label in items[1:])
-        text = _strip_count(first.text)
-        total = _count(first) - 1 + extra
+        extra = sum(count_of(label) for label in items[1:])
+        text = strip_count(first.text)
+        total = count_of(first) - 1 + extra
         out.append(Label(f"{text} (+{total} more)" if total else text, first.position_m))
     return out
 
 
-def _count(label: Label) -> int:
+def count_of(label: Label) -> int:
     """How many labels one label stands for (itself plus its "(+n more...)")."""
     _, sep, tail = label.text.rpartition(" (+")
     number = tail.split(" ", 1)[0]
     return 1 + int(number) if sep and number.isdigit() and " more" in tail else 1
 
 
-def _strip_count(text: str) -> str:
+def strip_count(text: str) -> str:
+    """Return a label's text without its "(+n more...)" suffix."""
     head, sep, tail = text.rpartition(" (+")
     return head if sep and " more" in tail else text
 

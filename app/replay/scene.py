@@ -14,7 +14,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from app.replay import geometry as g
-from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, ReplayRun, grid_size_m
+from app.replay.labels import LABEL_FONT_SCREEN_SCALE, overview_label_camera, spread_labels
+from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, Label, ReplayRun, grid_size_m
 from app.replay.pictures import JPEG_QUALITY
 from app.replay.timeline import Pose
 
@@ -122,14 +123,19 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
     add_pictures(scene, run, h)
     # Labels float above their place like pins (anchored at their bottom edge): drawn over
     # everything, a label at its place would hide the robot whenever it stands at an event.
+    # At overview distance labels of nearby places would touch: they are spread on screen.
     lift = max(0.0, scene_span_m(run) * LABEL_LIFT_FRACTION)
-    for i, label in enumerate(run.labels):
-        x, y, z = label.position_m
+    for i, label in enumerate(placed_labels(run, lift)):
         h[f"label/{i}"] = scene.add_label(
-            f"{ROOT}/labels/{i}", label.text, position=(x, y, z + lift), font_screen_scale=0.7,
-            anchor="bottom-left",
+            f"{ROOT}/labels/{i}", label.text, position=label.position_m,
+            font_screen_scale=LABEL_FONT_SCREEN_SCALE, anchor="bottom-left",
         )  # fmt: skip
     return nodes
+
+
+def placed_labels(run: ReplayRun, lift_m: float) -> list[Label]:
+    """Return the run's labels where the scene draws them: lifted, and apart at the overview."""
+    return spread_labels(run.labels, overview_label_camera(*overview_camera(run)), lift_m)
 
 
 def add_pictures(scene: Any, run: ReplayRun, handles: dict[str, Any]) -> None:

@@ -13,6 +13,7 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from app.replay.labels import OVERVIEW_VFOV_DEG
 from app.replay.model import ReplayRun
 from app.replay.scene import (
     RobotNodes,
@@ -144,6 +145,8 @@ class ClientView:
                 self.gui_legend.content = legend_html(run)
                 pos, look = overview_camera(run)
                 self.client.camera.near, self.client.camera.far = clip_planes(run)
+                # The field of view the labels were spread for (app.replay.labels).
+                self.client.camera.fov = math.radians(OVERVIEW_VFOV_DEG)
                 self.client.camera.position = pos
                 self.client.camera.look_at = look
             self.seek(start_s)

@@ -98,3 +98,77 @@ def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
         page.close()
     finally:
         server.stop()
+
+
+# viser draws labels in WebGL, so their boxes are not in the DOM: they are rebuilt here the way
+# viser lays them out (a 12 px em times the screen scale, text width as Chromium measures it in
+# viser's font stack, a fifth of a line of padding), at the label positions the scene holds,
+# projected through the camera the browser reports.
+VISER_LABEL_FONT = (
+    '-apple-system, BlinkMacSystemFont, "Segoe UI", "Roboto", "Helvetica Neue", Arial, sans-serif'
+)
+MEASURE = """([texts, font]) => { const ctx = document.createElement('canvas').getContext('2d');
+    ctx.font = font; const m = ctx.measureText('Hg');
+    return { line: m.fontBoundingBoxAscent + m.fontBoundingBoxDescent,
+             widths: texts.map(t => ctx.measureText(t).width) }; }"""
+
+
+def _project(camera: Any, point: Any) -> tuple[float, float] | None:
+    """The screen pixel of a world point through the browser's camera (None behind it)."""
+    pos = np.asarray(camera.position, float)
+    fwd = np.asarray(camera.look_at, float) - pos
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, np.asarray(camera.up_direction, float))
+    right /= np.linalg.norm(right)
+    up = np.cross(right, fwd)
+    d = np.asarray(point, float) - pos
+    depth = float(d @ fwd)
+    if depth <= 0:
+        return None
+    w, h = camera.image_width, camera.image_height
+    focal = (h / 2) / np.tan(camera.fov / 2)
+    return w / 2 + focal * float(d @ right) / depth, h / 2 - focal * float(d @ up) / depth
+
+
+def test_finale_event_labels_do_not_touch_on_the_opening_view(
+    browser: Any,  # noqa: F811 - the fixture imported above
+    finale_run: RunData,
+) -> None:
+    """Item 1: at the opening overview no two labels' boxes touch on screen."""
+    server = ReplayServer(host="127.0.0.1", port=0)
+    try:
+        server.open("finale", finale_run)
+        page = browser.new_page(viewport={"width": 900, "height": 640})
+        page.goto(server.url_for("finale", t_s=600.0))
+        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+        _first_scene(page)
+        camera = view.client.camera
+        deadline = time.monotonic() + 10
+        while camera.image_height < 100 and time.monotonic() < deadline:
+            time.sleep(0.2)  # the browser reports its camera once it has drawn
+        labels = [(k, v) for k, v in view.static.handles.items() if k.startswith("label/")]
+        assert len(labels) >= 8, "the finale should carry its event and target labels"
+        em = 12 * 0.7
+        texts = [handle.text for _, handle in labels]
+        measured = page.evaluate(MEASURE, [texts, f"{em}px {VISER_LABEL_FONT}"])
+        pad = measured["line"] * 0.2
+        boxes = []
+        for (name, handle), width in zip(labels, measured["widths"], strict=True):
+            at = _project(camera, handle.position)
+            assert at is not None, f"{name} is behind the opening camera"
+            x, y = at
+            boxes.append((name, (x, y - measured["line"] - pad, x + width + pad, y)))
+        on_screen = [
+            (n, b) for n, b in boxes if b[2] > 0 and b[0] < camera.image_width and b[3] > 0
+        ]
+        assert len(on_screen) >= 8
+        touching = [
+            (a, b)
+            for i, (a, ba) in enumerate(on_screen)
+            for b, bb in on_screen[i + 1 :]
+            if ba[0] < bb[2] and bb[0] < ba[2] and ba[1] < bb[3] and bb[1] < ba[3]
+        ]
+        assert not touching, f"labels touching on screen: {touching}"
+        page.close()
+    finally:
+        server.stop()
