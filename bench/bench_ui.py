@@ -201,7 +201,10 @@ def run(url: str, n: int) -> None:
     print("renderer process CPU time from a trace (other processes cannot inflate it):")
     print(f"  per added waypoint   {cpu_add_ms:6.1f} ms")
     print(f"  per drag (10 moves)  {cpu_drag_ms:6.1f} ms")
-    worst = max(max(v) for v in by_kind.values())
+    every = sorted(ms for v in by_kind.values() for ms in v)
+    worst = every[-1]
+    p95 = every[min(len(every) - 1, round(0.95 * (len(every) - 1)))]
+    print(f"all edits  n={len(every)}  p95 {p95:.1f} ms")
     print(f"  worst {worst:.1f} ms (target < 50 ms): {'OK' if worst < 50 else 'OVER'}")
 
 

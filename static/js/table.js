@@ -81,7 +81,6 @@ export class WaypointTable {
     const first = Math.max(0, Math.floor(this.scroller.scrollTop / ROW_HEIGHT_PX) - OVERSCAN_ROWS);
     const visible = Math.ceil((this.scroller.clientHeight || 600) / ROW_HEIGHT_PX) + 2 * OVERSCAN_ROWS;
     const last = Math.min(waypoints.length, first + visible);
-    this.body.style.transform = `translateY(${first * ROW_HEIGHT_PX}px)`;
     // Rows are keyed by the waypoint they show (edits keep unchanged waypoints' objects): a
     // scroll by one row refills one row and moves one element, an insert renumbers the rows
     // below without rewriting their inputs. Rows that leave the window are detached for reuse.
@@ -208,6 +207,9 @@ export class WaypointTable {
       row.selected = selected;
       row.count = count;
       row.el.dataset.index = String(i);
+      // Each row sits at its own offset: a row that leaves or joins the window moves no other
+      // row, so a scroll repaints the one row that changed, not the whole table.
+      row.el.style.transform = `translateY(${i * ROW_HEIGHT_PX}px)`;
       row.el.classList.toggle("selected", selected);
       row.label.textContent = String(i + 1);
       row.up.disabled = i === 0;
