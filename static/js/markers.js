@@ -4,6 +4,7 @@
 const L = window.L;
 const NUMBER_MIN_GAP_PX = 16; // closer labels of one route are skipped rather than overlapped
 const NUMBER_MAX_ZOOM_OUT = 13; // below this zoom a route is a line; numbers would be noise
+const MAX_PARTIAL_LABELS = 64; // more changed numbers than this: one full redraw is cheaper
 
 /** A draggable start marker at the mission origin; dragging it moves the origin. */
 export class StartMarker {
@@ -39,6 +40,7 @@ export class WaypointNumbers {
     pane.style.pointerEvents = "none";
     this.canvas = L.DomUtil.create("canvas", "wp-numbers", pane);
     this._frame = null;
+    this.repaints = { full: 0, partial: 0 }; // how the canvas was repainted (for tests, benches)
     for (const ev of ["move", "zoom", "resize", "viewreset", "zoomend", "moveend"]) map.on(ev, () => this.redraw());
   }
 
@@ -61,26 +63,67 @@ export class WaypointNumbers {
     const size = map.getSize();
     const ratio = window.devicePixelRatio || 1;
     const canvas = this.canvas;
+    const corner = map.containerPointToLayerPoint([0, 0]);
+    const zoom = map.getZoom();
+    // The view a drawing is valid for: any move, zoom or resize means a full redraw.
+    const viewKey = `${size.x}x${size.y}@${zoom}:${corner.x},${corner.y}`;
     if (canvas.width !== size.x * ratio || canvas.height !== size.y * ratio) {
       canvas.width = size.x * ratio;
       canvas.height = size.y * ratio;
       canvas.style.width = `${size.x}px`;
       canvas.style.height = `${size.y}px`;
+      this._viewKey = null;
     }
-    L.DomUtil.setPosition(canvas, map.containerPointToLayerPoint([0, 0]));
+    L.DomUtil.setPosition(canvas, corner);
     const ctx = canvas.getContext("2d");
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
-    ctx.clearRect(0, 0, size.x, size.y);
-    this._drawn = [];
-    if (map.getZoom() < NUMBER_MAX_ZOOM_OUT) return;
+    const labels = zoom < NUMBER_MAX_ZOOM_OUT ? [] : this._labels();
+    this._drawn = labels.map((l) => [l.r, l.n]);
+    const keyed = new Map(labels.map((l) => [l.key, l]));
+    let dirty = null;
+    if (viewKey === this._viewKey && this._keyed) {
+      // An edit in a still view changes a few numbers: repaint only their boxes. Drawing a
+      // thousand numbers' text again on every edit was most of an edit's canvas time.
+      dirty = [];
+      for (const [key, l] of this._keyed) if (!keyed.has(key)) dirty.push(l);
+      for (const [key, l] of keyed) if (!this._keyed.has(key)) dirty.push(l);
+      if (dirty.length > MAX_PARTIAL_LABELS) dirty = null;
+    }
+    this._viewKey = viewKey;
+    this._keyed = keyed;
+    if (dirty && !dirty.length) return;
+    this.repaints[dirty ? "partial" : "full"]++;
+    ctx.save();
+    if (dirty) {
+      ctx.beginPath();
+      for (const l of dirty) ctx.rect(...labelBox(l));
+      ctx.clip();
+      for (const l of dirty) ctx.clearRect(...labelBox(l));
+    } else {
+      ctx.clearRect(0, 0, size.x, size.y);
+    }
     ctx.font = "bold 11px system-ui, sans-serif";
     ctx.textBaseline = "middle";
     ctx.lineWidth = 3;
     ctx.strokeStyle = "rgba(255,255,255,0.95)";
+    const boxes = dirty?.map(labelBox);
+    for (const l of labels) {
+      if (boxes && !boxes.some((b) => overlaps(b, labelBox(l)))) continue;
+      ctx.fillStyle = l.active ? "#111" : "#555";
+      ctx.strokeText(l.text, l.x, l.y);
+      ctx.fillText(l.text, l.x, l.y);
+    }
+    ctx.restore();
+  }
+
+  /** The numbers to draw in this view: {r, n, text, x, y, active, key}, gaps already skipped. */
+  _labels() {
+    const map = this.map;
     const bounds = map.getBounds().pad(0.05);
+    const out = [];
     this.routes.views.forEach((view, r) => {
       const latlngs = view.line.latlngs;
-      ctx.fillStyle = view.r === this.routes.active ? "#111" : "#555";
+      const active = view.r === this.routes.active;
       let last = null;
       for (let i = 0; i < latlngs.length; i++) {
         if (!bounds.contains(latlngs[i])) continue;
@@ -88,10 +131,20 @@ export class WaypointNumbers {
         if (last && Math.abs(p.x - last.x) + Math.abs(p.y - last.y) < NUMBER_MIN_GAP_PX && i !== latlngs.length - 1) continue;
         last = p;
         const text = String(i + 1);
-        ctx.strokeText(text, p.x + 8, p.y - 8);
-        ctx.fillText(text, p.x + 8, p.y - 8);
-        this._drawn.push([r, i + 1]);
+        const x = p.x + 8;
+        const y = p.y - 8;
+        out.push({ r, n: i + 1, text, x, y, active, key: `${r}:${text}:${x.toFixed(1)}:${y.toFixed(1)}:${active}` });
       }
     });
+    return out;
   }
+}
+
+/** The box a number covers on the canvas (its white outline included), as [x, y, w, h]. */
+function labelBox(l) {
+  return [l.x - 3, l.y - 9, l.text.length * 8 + 6, 18];
+}
+
+function overlaps(a, b) {
+  return a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3];
 }

@@ -6,6 +6,7 @@ import itertools
 from typing import Any
 
 from .conftest import small_mission
+from .helpers import click_map
 
 # The rows (by data-index after the change) whose DOM changed while fn ran, seen by a
 # MutationObserver on the table body: a rewritten label, index or position shows there.
@@ -49,3 +50,36 @@ def test_scrolling_the_table_by_a_row_rewrites_one_row_and_keeps_the_order(page:
         assert label == str(i + 1) and float(lat) == round(waypoints[i]["lat"], 7)
     tops = [r[3] for r in rows]
     assert all(b - a == 30 for a, b in itertools.pairwise(tops)), tops
+
+
+NUMBERS_PIXELS = """() => { const c = document.querySelector('canvas.wp-numbers');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let h = 0, n = 0;
+    for (let k = 3; k < d.length; k += 4) if (d[k]) { n++; h = (h * 31 + k + d[k]) % 1000000007; }
+    return [n, h]; }"""
+FULL_REDRAW = """() => new Promise(done => { const numbers = window.weedApp.numbers;
+    numbers._viewKey = null; numbers.redraw(); requestAnimationFrame(() => done()); })"""
+
+
+def test_waypoint_numbers_repainted_in_part_match_a_full_redraw(page: Any) -> None:
+    """Edits repaint only the numbers that changed; the canvas must equal a full repaint."""
+    page.evaluate("m => window.weedApp.load(m)", small_mission("numbers", 40))
+    page.wait_for_timeout(300)
+    page.evaluate("window.weedApp.select(0, 37)")
+    page.keyboard.press("Delete")  # numbers 38-40 shift by one
+    page.keyboard.press("Control+z")
+    page.keyboard.press("Delete")
+    page.keyboard.press("a")
+    page.wait_for_timeout(200)
+    before = page.evaluate("({...window.weedApp.numbers.repaints})")
+    for k in range(3):
+        click_map(page, 300 + 60 * k, 150)
+    page.wait_for_timeout(200)
+    after = page.evaluate("({...window.weedApp.numbers.repaints})")
+    # Each add repainted only its new number's box, in a view that did not move.
+    assert after["full"] == before["full"] and after["partial"] >= before["partial"] + 3, after
+    partial = page.evaluate(NUMBERS_PIXELS)
+    assert partial[0] > 500, "numbers are drawn"
+    page.evaluate(FULL_REDRAW)
+    page.wait_for_timeout(100)
+    assert page.evaluate(NUMBERS_PIXELS) == partial
