@@ -45,8 +45,9 @@ def _map_pixels(page: Any) -> list[tuple[int, int, int]]:
         """() => { const pane = window.weedApp.map.getPane('imageryPane');
                    const tiles = [...pane.querySelectorAll('img.leaflet-tile')];
                    const layers = [...pane.querySelectorAll('.leaflet-layer')];
+                   const opaque = el => getComputedStyle(el).opacity === '1';
                    return (tiles.length === 0 || tiles.some(t => t.complete))
-                     && [...tiles, ...layers].every(el => getComputedStyle(el).opacity === '1'); }"""
+                     && [...tiles, ...layers].every(opaque); }"""
     )
     shot = Image.open(io.BytesIO(page.locator("#map").screenshot())).convert("RGB")
     w, ht = shot.size

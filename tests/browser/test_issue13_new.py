@@ -6,6 +6,7 @@ lists can still be painted), not in a tooltip.
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 from typing import Any
@@ -25,15 +26,18 @@ LAYERS = """() => { const out = {kinds: {}, tips: []}; const app = window.weedAp
         : l instanceof L.LayerGroup ? 'group' : l instanceof L.Renderer ? 'renderer' : 'other';
       out.kinds[kind] = (out.kinds[kind] || 0) + 1;
       const t = l.getTooltip && l.getTooltip();
-      if (t) out.tips.push(String(typeof t._content === 'function' ? t._content(l) : t.getContent()));
+      const text = t && (typeof t._content === 'function' ? t._content(l) : t.getContent());
+      if (t) out.tips.push(String(text));
     });
     return out; }"""
 
 # Painted pixels of each canvas in the map's overlay panes, given as container points, so a
 # test can tell whether anything is drawn away from the new waypoints and their legs.
-PAINTED = """() => { const map = window.weedApp.map; const mapBox = map.getContainer().getBoundingClientRect();
+PAINTED = """() => { const map = window.weedApp.map;
+    const mapBox = map.getContainer().getBoundingClientRect();
     const out = {};
-    for (const name of ['routesPane', 'routeLinesPane', 'wpNumbersPane', 'overlayPane', 'checksPane']) {
+    const panes = ['routesPane', 'routeLinesPane', 'wpNumbersPane', 'overlayPane', 'checksPane'];
+    for (const name of panes) {
       const pane = map.getPane(name); if (!pane) continue;
       const pts = [];
       for (const canvas of pane.querySelectorAll('canvas')) {
@@ -54,7 +58,7 @@ PAINTED = """() => { const map = window.weedApp.map; const mapBox = map.getConta
 def _distance_to_polyline(p: list[float], line: list[tuple[float, float]]) -> float:
     """The distance in pixels from point p to the nearest segment of line."""
     best = float("inf")
-    for (ax, ay), (bx, by) in zip(line, line[1:], strict=False):
+    for (ax, ay), (bx, by) in itertools.pairwise(line):
         dx, dy = bx - ax, by - ay
         t = max(0.0, min(1.0, ((p[0] - ax) * dx + (p[1] - ay) * dy) / (dx * dx + dy * dy)))
         best = min(best, ((p[0] - ax - t * dx) ** 2 + (p[1] - ay - t * dy) ** 2) ** 0.5)
