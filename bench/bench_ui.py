@@ -181,6 +181,7 @@ def run(url: str, n: int) -> None:
             page.wait_for_timeout(30)
         page.wait_for_timeout(200)
         perf = page.evaluate("window.__weedPerf")
+        repaints = page.evaluate("window.weedApp.numbers.repaints ?? null")
         total = page.evaluate("window.weedApp.history.mission.routes[0].waypoints.length")
         browser.close()
     by_kind: dict[str, list[float]] = {}
@@ -201,6 +202,9 @@ def run(url: str, n: int) -> None:
     print("renderer process CPU time from a trace (other processes cannot inflate it):")
     print(f"  per added waypoint   {cpu_add_ms:6.1f} ms")
     print(f"  per drag (10 moves)  {cpu_drag_ms:6.1f} ms")
+    if repaints:
+        partial, full = repaints["partial"], repaints["full"]
+        print(f"  waypoint numbers canvas: {partial} partial, {full} full repaints")
     every = sorted(ms for v in by_kind.values() for ms in v)
     worst = every[-1]
     p95 = every[min(len(every) - 1, round(0.95 * (len(every) - 1)))]

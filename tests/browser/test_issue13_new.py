@@ -101,6 +101,7 @@ def test_after_new_no_finale_waypoint_stays_reappears_on_f_or_survives_adding(
     assert layers["kinds"].get("circle", 0) == len(NEW_POINTS), layers["kinds"]
     assert layers["kinds"].get("polygon", 0) == 0, layers["kinds"]  # no fence, no-go, obstacle
     assert layers["kinds"].get("marker", 0) == 1, layers["kinds"]  # the start (home) alone
+    assert layers["kinds"].get("polyline", 0) == 1, layers["kinds"]  # the new route's one leg chunk
     stray = [t for t in layers["tips"] if not t.startswith(("Start (home)", "Primary · #"))]
     assert stray == [], stray
     assert page.evaluate("window.weedApp.routes.views.map(v => v.markers.length)") == [3]
