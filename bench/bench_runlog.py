@@ -1,6 +1,9 @@
 """Benchmark the run log: write cost per simulated second, bytes per hour, read times, memory.
 
-Usage: python bench/bench_runlog.py [--hours H] [--repeat N]
+Usage: python bench/bench_runlog.py [--hours H] [--repeat N] [--finale]
+
+``--finale`` measures the finale (seed 1) of the real simulator instead: the run with and
+without the log attached (the ratio the web app pays), then the log's size, write and read cost.
 
 Times are process CPU seconds (``time.process_time``), not wall time: the machine is shared.
 
@@ -53,6 +56,12 @@ print(before, after, peak, arrays)
 """
 
 
+ENCODINGS: list[tuple[str, dict[str, Any]]] = [
+    ("json", {}),
+    ("protobuf", {"encoding": "protobuf"}),
+]
+
+
 def calls_in_time_order(
     mem: MemoryRecorder, rec: McapRecorder
 ) -> list[tuple[Callable[[Any], None], Any]]:
@@ -91,12 +100,68 @@ def time_write(mem: MemoryRecorder, path: Path, **options: Any) -> tuple[float, 
     return time.thread_time() - t0, time.process_time() - p0, len(calls)
 
 
+def cpu_of(fn: Callable[[], Any], repeat: int) -> tuple[float, float]:
+    """Return the best (thread CPU s, process CPU s) of ``repeat`` calls of ``fn``."""
+    best_thread, best_proc = float("inf"), float("inf")
+    for _ in range(repeat):
+        gc.collect()
+        t0, p0 = time.thread_time(), time.process_time()
+        fn()
+        best_thread = min(best_thread, time.thread_time() - t0)
+        best_proc = min(best_proc, time.process_time() - p0)
+    return best_thread, best_proc
+
+
+def finale(repeat: int) -> None:
+    """Print the finale's figures: run with and without the log, and the log itself."""
+    sys.path.insert(0, str(Path(__file__).parent))
+    from bench_simulator import load_finale
+
+    from weed_core import _native
+    from weed_core.sim import run
+
+    mission, source = load_finale()
+    print(f"finale: {source}, seed 1, build: {_native.mode()}")
+    print(f"load average {os.getloadavg()[0]:.1f}")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "finale.mcap"
+        sim_s = float(run(mission, seed=1).summary["sim_time_s"])
+        bare = cpu_of(lambda: run(mission, seed=1), repeat)
+        logged = cpu_of(lambda: run(mission, seed=1, recorder=McapRecorder(path)), repeat)
+        print(
+            f"run without log: {sim_s / bare[1]:.0f}x real time per CPU s ({bare[1]:.2f} s); "
+            f"with McapRecorder: {sim_s / logged[1]:.0f}x ({logged[1]:.2f} s process CPU, "
+            f"{logged[0]:.2f} s on the simulating thread); "
+            f"ratio {logged[1] / bare[1]:.2f} (thread only {logged[0] / bare[1]:.2f})"
+        )
+        print(f"  log {path.stat().st_size / 1e6:.2f} MB for {sim_s:.0f} simulated s")
+        print(f"load average {os.getloadavg()[0]:.1f}")
+        mem = MemoryRecorder()
+        run(mission, seed=1, recorder=mem)
+        replay = {tp.POSE, tp.MODULES, tp.STATUS, tp.CAMERA, tp.EVENTS}
+        for label, options in ENCODINGS:
+            writes = [time_write(mem, path, **options) for _ in range(repeat)]
+            caller, proc = min(w[0] for w in writes), min(w[1] for w in writes)
+            full = cpu_of(lambda: read_run(path), repeat)[1]
+            some = cpu_of(lambda: read_run(path, topics=replay), repeat)[1]
+            print(
+                f"{label}: {path.stat().st_size / 1e6:.2f} MB; write {caller:.2f} s caller CPU "
+                f"({proc:.2f} s with the compression thread); read_run {full:.2f} s, "
+                f"replay's five topics {some:.2f} s (CPU, best of {repeat})"
+            )
+        print(f"load average {os.getloadavg()[0]:.1f}")
+
+
 def main() -> None:
     """Print the figures."""
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--hours", type=float, default=1.0)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--finale", action="store_true", help="the finale of the real simulator")
     args = ap.parse_args()
+    if args.finale:
+        finale(args.repeat)
+        return
     sim_s = 3600.0 * args.hours
 
     mem = MemoryRecorder()
