@@ -56,9 +56,10 @@ print(before, after, peak, arrays)
 """
 
 
+# Protobuf was measured here too before it was deleted (docs/runlog.md has the figures).
 ENCODINGS: list[tuple[str, dict[str, Any]]] = [
     ("json", {}),
-    ("protobuf", {"encoding": "protobuf"}),
+    ("json, compression inline", {"background": False}),
 ]
 
 
@@ -181,7 +182,6 @@ def main() -> None:
         variants = [
             ("json (default)", {}),
             ("json, compression inline", {"background": False}),
-            ("protobuf", {"encoding": "protobuf"}),
         ]
         for label, options in reversed(variants):  # the default last: it is read below
             best, best_proc, calls = float("inf"), float("inf"), 0

@@ -2,7 +2,7 @@
 
 ``read_run`` decodes each channel's messages of a chunk together (``_read(batched=True)``);
 ``_read(batched=False)`` is the message-wise reference. Every RunData field must agree bit for
-bit (NaN where NaN), for our logs in both encodings, compressions, windows, a crashed log,
+bit (NaN where NaN), for our logs in every compression, windows, a crashed log,
 foxglove-sdk and hand-written logs, and logs with irregular messages.
 """
 
@@ -60,7 +60,6 @@ WINDOWS = [(None, None), (0.0, 0.0), (30.0, 42.5), (59.95, None), (None, 3.0), (
     "options",
     [
         {},
-        {"encoding": "protobuf"},
         {"compression": "lz4"},
         {"compression": "none", "chunk_size": 4096},
     ],

@@ -11,7 +11,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import pytest
 from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -32,16 +31,15 @@ class Slow(McapRecorder):
             print("past60", flush=True)
             time.sleep(0.001)
 
-synthetic_run(Slow(sys.argv[1], encoding=sys.argv[2]), 3600.0)
+synthetic_run(Slow(sys.argv[1]), 3600.0)
 print("finished", flush=True)
 """
 
 
-@pytest.mark.parametrize("encoding", ["json", "protobuf"])
-def test_killed_writer_leaves_a_readable_log(tmp_path: Path, encoding: str) -> None:
+def test_killed_writer_leaves_a_readable_log(tmp_path: Path) -> None:
     path = tmp_path / "crash.mcap"
     proc = subprocess.Popen(
-        [sys.executable, "-c", WRITER, str(path), encoding], stdout=subprocess.PIPE, text=True
+        [sys.executable, "-c", WRITER, str(path)], stdout=subprocess.PIPE, text=True
     )
     assert proc.stdout is not None
     deadline = time.monotonic() + 60

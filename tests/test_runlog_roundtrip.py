@@ -13,10 +13,9 @@ from weed_core.runlog import McapRecorder, read_run, topics
 from weed_core.runlog.synthetic import synthetic_header, synthetic_run
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
-def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path, encoding: str) -> None:
+def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=90.0, encoding=encoding)
+    want = write_synthetic(path, duration_s=90.0)
     got = read_run(path)
     assert len(got.t_s) == 901
     assert_same_run(got, want)
@@ -64,12 +63,11 @@ def test_chunk_size_and_compression_are_settings(tmp_path: Path) -> None:
     assert len(read_run(path).t_s) == 601
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
 def test_time_window_returns_only_that_window_and_reads_fewer_bytes(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, encoding: str
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=300.0, encoding=encoding)
+    want = write_synthetic(path, duration_s=300.0)
     import weed_core.runlog.mcap_read as mr
 
     read_bytes = {"n": 0}
@@ -105,8 +103,7 @@ def test_status_carries_into_a_window_that_starts_after_the_change(tmp_path: Pat
     assert part.mode == [m for m, k in zip(want.mode, inside, strict=True) if k]
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
-def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -> None:
+def test_non_finite_values_come_back_non_finite(tmp_path: Path) -> None:
     from dataclasses import replace
 
     from weed_core.sim.recorder import MemoryRecorder
@@ -114,7 +111,7 @@ def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -
     mem = MemoryRecorder()
     synthetic_run(mem, 2.0)
     path = tmp_path / "nan.mcap"
-    with McapRecorder(path, encoding=encoding) as rec:  # type: ignore[arg-type]
+    with McapRecorder(path) as rec:  # type: ignore[arg-type]
         rec.begin(synthetic_header())
         for s in mem.states:
             rec.state(
@@ -129,12 +126,10 @@ def test_non_finite_values_come_back_non_finite(tmp_path: Path, encoding: str) -
         rec.end({})
     run = read_run(path)
     assert np.all(np.isnan(run.est_x_m)) and np.all(np.isnan(run.est_yaw_rad))
-    assert np.all(np.isnan(run.module_angles_rad[:, 0])) == (encoding == "json")
+    assert np.all(np.isnan(run.module_angles_rad[:, 0]))
     assert np.allclose(run.module_angles_rad[:, 1], 0.1)
-    # protobuf doubles keep inf; JSON has no inf, so it is written as null and read as NaN
-    assert np.all(
-        run.derate_factor == np.inf if encoding == "protobuf" else np.isnan(run.derate_factor)
-    )
+    # JSON has no inf: it is written as null and read as NaN
+    assert np.all(np.isnan(run.derate_factor))
     assert np.allclose(run.x_m, [s.x_m for s in mem.states], atol=1e-4)
 
 
@@ -151,17 +146,16 @@ def test_writing_to_a_stream_and_the_topic_list(tmp_path: Path) -> None:
     assert got == topics.TOPICS
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
 def test_same_run_gives_the_same_bytes_whether_compressed_inline_or_off_thread(
-    tmp_path: Path, encoding: str
+    tmp_path: Path,
 ) -> None:
     a, b, c = (tmp_path / f"{n}.mcap" for n in "abc")
-    write_synthetic(a, duration_s=60.0, encoding=encoding)
-    write_synthetic(b, duration_s=60.0, encoding=encoding)
-    write_synthetic(c, duration_s=60.0, encoding=encoding, background=False)
+    write_synthetic(a, duration_s=60.0)
+    write_synthetic(b, duration_s=60.0)
+    write_synthetic(c, duration_s=60.0, background=False)
     assert a.read_bytes() == b.read_bytes() == c.read_bytes()
     d = tmp_path / "d.mcap"
-    write_synthetic(d, duration_s=60.0, seed=1, encoding=encoding)
+    write_synthetic(d, duration_s=60.0, seed=1)
     assert d.read_bytes() != a.read_bytes()  # a different seed is a different run
 
 
@@ -171,8 +165,8 @@ def test_bad_settings_are_refused_before_a_file_is_created(tmp_path: Path) -> No
         McapRecorder(path, compression="brotli")
     with pytest.raises(ValueError, match="chunk_size"):
         McapRecorder(path, chunk_size=10)
-    with pytest.raises(ValueError, match="encoding"):
-        McapRecorder(path, encoding="xml")  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="encoding"):
+        McapRecorder(path, encoding="protobuf")  # type: ignore[call-arg]
     assert not path.exists()
 
 

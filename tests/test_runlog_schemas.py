@@ -6,8 +6,6 @@ import json
 from pathlib import Path
 
 import jsonschema
-import pytest
-from google.protobuf.descriptor_pb2 import FileDescriptorSet
 from google.protobuf.json_format import MessageToDict
 from google.protobuf.timestamp_pb2 import Timestamp
 from mcap.reader import make_reader
@@ -15,16 +13,13 @@ from mcap_protobuf.decoder import DecoderFactory
 from runlog_util import write_synthetic
 
 from weed_core.runlog import iter_events, summarize_log, topics
-from weed_core.runlog.proto_schemas import file_descriptor_set
-from weed_core.runlog.proto_wire import ProtoDecoder
+from weed_core.runlog.decode import decoder_for
+from weed_core.runlog.mcap_records import ChannelInfo, SchemaInfo
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
-def test_foxglove_topics_use_the_well_known_names_and_weed_topics_ours(
-    tmp_path: Path, encoding: str
-) -> None:
+def test_foxglove_topics_use_the_well_known_names_and_weed_topics_ours(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=5.0, encoding=encoding)
+    write_synthetic(path, duration_s=5.0)
     with path.open("rb") as f:
         summary = make_reader(f).get_summary()
     assert summary is not None
@@ -39,14 +34,8 @@ def test_foxglove_topics_use_the_well_known_names_and_weed_topics_ours(
         assert name.startswith(("foxglove.", "weed.")), topic
         channel = summary.channels[_cid(summary, topic)]
         schema = summary.schemas[channel.schema_id]
-        if encoding == "json":
-            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
-            assert json.loads(schema.data)["title"] == name  # foxglove-sdk takes the name from it
-        else:
-            assert schema.encoding == "protobuf" and channel.message_encoding == "protobuf"
-            fds = FileDescriptorSet.FromString(schema.data)
-            defined = {f"{fd.package}.{m.name}" for fd in fds.file for m in fd.message_type}
-            assert name in defined
+        assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+        assert json.loads(schema.data)["title"] == name  # foxglove-sdk takes the name from it
 
 
 def _cid(summary: object, topic: str) -> int:
@@ -55,7 +44,7 @@ def _cid(summary: object, topic: str) -> int:
 
 def test_every_json_message_validates_against_its_embedded_schema(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=40.0, encoding="json")
+    write_synthetic(path, duration_s=40.0)
     seen: dict[str, int] = {}
     validators: dict[int, jsonschema.protocols.Validator] = {}
     with path.open("rb") as f:
@@ -70,29 +59,59 @@ def test_every_json_message_validates_against_its_embedded_schema(tmp_path: Path
     assert set(seen) == set(topics.TOPICS)  # every topic was written and checked
 
 
-def test_every_protobuf_message_decodes_with_the_protobuf_library_as_our_reader_does(
+def _sdk_protobuf_log(path: Path) -> None:
+    """Write a log of the well-known types as foxglove-sdk does (protobuf), fields filled."""
+    import foxglove
+    from foxglove import channels as fc
+    from foxglove import messages as fm
+
+    ctx = foxglove.Context()
+    writer = foxglove.open_mcap(str(path), context=ctx)
+    stamp = fm.Timestamp(sec=12, nsec=5_000_000)
+    pose = fm.Pose(position=fm.Vector3(x=1.5, y=-2.25, z=0.0), orientation=fm.Quaternion(w=1.0))
+    fc.PoseInFrameChannel("/a", context=ctx).log(
+        fm.PoseInFrame(timestamp=stamp, frame_id="map", pose=pose), log_time=1
+    )
+    frame = fm.FrameTransform(parent_frame_id="map", child_frame_id="base_link")
+    fc.FrameTransformsChannel("/b", context=ctx).log(
+        fm.FrameTransforms(transforms=[frame, frame]), log_time=2
+    )
+    fix = fm.LocationFix(
+        latitude=51.18,
+        longitude=6.5,
+        position_covariance=[0.1] * 9,
+        position_covariance_type=fm.LocationFixPositionCovarianceType.DiagonalKnown,
+    )
+    fc.LocationFixChannel("/c", context=ctx).log(fix, log_time=3)
+    fc.LogChannel("/d", context=ctx).log(
+        fm.Log(timestamp=stamp, level=fm.LogLevel.Warning, message="hot", name="n"), log_time=4
+    )
+    fc.GeoJsonChannel("/e", context=ctx).log(fm.GeoJson(geojson="{}"), log_time=5)
+    writer.close()
+
+
+def test_foreign_protobuf_messages_decode_as_the_protobuf_library_reads_them(
     tmp_path: Path,
 ) -> None:
-    path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=40.0, encoding="protobuf")
-    seen: dict[str, int] = {}
-    ours: dict[int, ProtoDecoder] = {}
+    path = tmp_path / "sdk.mcap"
+    _sdk_protobuf_log(path)
+    seen: set[str] = set()
     with path.open("rb") as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         for schema, channel, message, decoded in reader.iter_decoded_messages():
-            assert schema is not None
+            assert schema is not None and channel.message_encoding == "protobuf"
             ref = MessageToDict(
                 decoded, preserving_proto_field_name=True, use_integers_for_enums=True
             )
-            if schema.id not in ours:
-                ours[schema.id] = ProtoDecoder(schema.data)
-            got = ours[schema.id].decode(message.data, schema.name)
+            info = ChannelInfo(channel.id, schema.id, channel.topic, channel.message_encoding, {})
+            ours = decoder_for(
+                "sdk.mcap", info, SchemaInfo(schema.id, schema.name, schema.encoding, schema.data)
+            )
+            assert ours is not None
+            got = ours(message.data)
             _assert_subset(ref, got, channel.topic)
-            if "timestamp" in got:  # the stamp inside the message is the log time
-                stamp = got["timestamp"]
-                assert stamp["seconds"] * 10**9 + stamp["nanos"] == message.log_time
-            seen[channel.topic] = seen.get(channel.topic, 0) + 1
-    assert set(seen) == set(topics.TOPICS)
+            seen.add(channel.topic)
+    assert seen == {"/a", "/b", "/c", "/d", "/e"}
 
 
 def _assert_subset(ref: object, got: object, where: str) -> None:
@@ -115,48 +134,9 @@ def _assert_subset(ref: object, got: object, where: str) -> None:
         assert ref == got, f"{where}: {ref!r} != {got!r}"
 
 
-def test_our_foxglove_descriptors_match_the_ones_foxglove_sdk_writes(tmp_path: Path) -> None:
-    import foxglove
-    from foxglove import channels as fc
-    from foxglove import messages as fm
-
-    path = tmp_path / "sdk.mcap"
-    ctx = foxglove.Context()
-    writer = foxglove.open_mcap(str(path), context=ctx)
-    fc.PoseInFrameChannel("/a", context=ctx).log(fm.PoseInFrame(), log_time=1)
-    fc.FrameTransformsChannel("/b", context=ctx).log(fm.FrameTransforms(), log_time=1)
-    fc.LocationFixChannel("/c", context=ctx).log(fm.LocationFix(), log_time=1)
-    fc.LogChannel("/d", context=ctx).log(fm.Log(), log_time=1)
-    fc.GeoJsonChannel("/e", context=ctx).log(fm.GeoJson(), log_time=1)
-    writer.close()
-    with path.open("rb") as f:
-        summary = make_reader(f).get_summary()
-    assert summary is not None
-    checked = 0
-    for schema in summary.schemas.values():
-        theirs = _fields(schema.data)
-        ours = _fields(file_descriptor_set(schema.name))
-        for message, fields in ours.items():
-            for name, spec in fields.items():
-                assert theirs[message][name] == spec, f"{message}.{name}"
-                checked += 1
-    assert checked > 30
-
-
-def _fields(data: bytes) -> dict[str, dict[str, tuple[int, int, int, str]]]:
-    fds = FileDescriptorSet.FromString(data)
-    return {
-        f"{fd.package}.{m.name}": {
-            fl.name: (fl.number, fl.type, fl.label, fl.type_name) for fl in m.field
-        }
-        for fd in fds.file
-        for m in fd.message_type
-    }
-
-
 def test_transforms_chain_body_modules_and_camera(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=3.0, encoding="json")
+    want = write_synthetic(path, duration_s=3.0)
     with path.open("rb") as f:
         msgs = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/tf"])]
     assert len(msgs) == len(want.t_s)
@@ -175,7 +155,7 @@ def test_transforms_chain_body_modules_and_camera(tmp_path: Path) -> None:
 
 def test_mission_geojson_and_embedded_records(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=3.0, encoding="json")
+    write_synthetic(path, duration_s=3.0)
     with path.open("rb") as f:
         reader = make_reader(f)
         geo = [m for _, _, m in reader.iter_messages(topics=["/mission/geojson"])]
@@ -192,10 +172,9 @@ def test_mission_geojson_and_embedded_records(tmp_path: Path) -> None:
     assert attachments["weed.robot_config"].media_type == "application/json"
 
 
-@pytest.mark.parametrize("encoding", ["protobuf", "json"])
-def test_events_carry_kind_level_and_data(tmp_path: Path, encoding: str) -> None:
+def test_events_carry_kind_level_and_data(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=60.0, encoding=encoding)
+    write_synthetic(path, duration_s=60.0)
     events = list(iter_events(path))
     switch = next(e for e in events if e["kind"] == "route_switch")
     assert switch["data"] == {"from": "primary", "to": "backup", "reason": "timeout"}

@@ -1,9 +1,10 @@
-"""Turn raw message bytes into plain dicts: JSON (ours, schemaless) and protobuf (foxglove-sdk).
+"""Turn raw message bytes into plain dicts: JSON (ours, schemaless) and protobuf (foreign logs).
 
-Our logs are protobuf by default, and a robot's own log may be written by ``foxglove-sdk``, whose
-well-known types are protobuf too; both are decoded by :mod:`weed_core.runlog.proto_wire` from
-the schema's FileDescriptorSet into the same dict shape as our JSON (field names as keys), so
-the reader has one code path per schema.
+We write JSON only, but a robot's own log may be written by ``foxglove-sdk`` or another tool
+whose well-known types are protobuf. Those are parsed by ``mcap-protobuf-support`` (the message
+classes built from the schema's FileDescriptorSet, parsed by protobuf's C core) and turned into
+the same dict shape as our JSON (field names as keys), so the reader has one code path per
+schema.
 """
 
 from __future__ import annotations
@@ -13,9 +14,11 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from mcap.records import Schema
+from mcap_protobuf.decoder import DecoderFactory
+
 from weed_core.runlog.errors import RunLogError
 from weed_core.runlog.mcap_records import ChannelInfo, SchemaInfo
-from weed_core.runlog.proto_wire import ProtoDecoder, WireError
 
 Decoder = Callable[[bytes], dict[str, Any]]
 BatchDecoder = Callable[[list[bytes]], list[dict[str, Any]]]
@@ -38,22 +41,57 @@ def _json_decoder(path: str, channel: ChannelInfo) -> Decoder:
     return decode
 
 
+def protobuf_class(schema: SchemaInfo) -> Any:
+    """Return the protobuf message class a schema record defines; ValueError if it has none."""
+    record = Schema(id=schema.id, name=schema.name, encoding=schema.encoding, data=schema.data)
+    try:
+        # the factory's decoder parses into a fresh instance of the generated class
+        decode = DecoderFactory().decoder_for("protobuf", record)
+        if decode is None:
+            raise ValueError(f"schema encoding {schema.encoding!r} is not protobuf")
+        return type(decode(b""))
+    except Exception as exc:  # DecodeError, McapError, TypeError of a bad descriptor
+        raise ValueError(str(exc) or type(exc).__name__) from exc
+
+
+def message_dict(msg: Any) -> dict[str, Any]:
+    """Return a protobuf message as a dict of field names, like our JSON.
+
+    Enums stay numbers and 64-bit integers ints; scalars without presence take their proto3
+    default when absent; fields with presence (sub-messages, ``optional``) are left out.
+    """
+    out: dict[str, Any] = {}
+    for field in msg.DESCRIPTOR.fields:
+        name = field.name
+        if field.has_presence and not msg.HasField(name):
+            continue
+        value = getattr(msg, name)
+        sub = field.message_type
+        if sub is not None and sub.GetOptions().map_entry:
+            inner = sub.fields_by_name["value"].message_type is not None
+            out[name] = {k: message_dict(v) if inner else v for k, v in value.items()}
+        elif field.is_repeated:
+            out[name] = [message_dict(v) for v in value] if sub is not None else list(value)
+        else:
+            out[name] = message_dict(value) if sub is not None else value
+    return out
+
+
 def _protobuf_decoder(path: str, channel: ChannelInfo, schema: SchemaInfo) -> Decoder:
     try:
-        proto = ProtoDecoder(schema.data)
-    except WireError as exc:
+        cls = protobuf_class(schema)
+    except ValueError as exc:
         raise RunLogError(
             path, f"the protobuf schema of {channel.topic} is unusable: {exc}"
         ) from exc
-    if schema.name not in proto.tables:
-        raise RunLogError(path, f"the schema of {channel.topic} does not define {schema.name}")
-    name = schema.name
 
     def decode(data: bytes) -> dict[str, Any]:
+        msg = cls()
         try:
-            return proto.decode(data, name)
-        except WireError as exc:
+            msg.ParseFromString(data)
+        except Exception as exc:  # protobuf's DecodeError
             raise RunLogError(path, f"a message on {channel.topic} does not decode: {exc}") from exc
+        return message_dict(msg)
 
     return decode
 

@@ -1,11 +1,11 @@
-"""JSON encoding of our topics (``encoding="json"``): readable, and checked by JSON Schema.
+"""JSON encoding of our topics: readable, and checked by JSON Schema.
 
 Messages are formatted from fixed ``%`` templates rather than ``json.dumps`` (about 1 us against
 6 us a message). Precision: positions 0.1 mm, quaternions 1e-7, other angles 1e-6 rad, speeds
 1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10 deg. NaN and inf become ``null``
-(JSON has neither). This is the default encoding: with that fixed precision a log compresses to
-about three quarters of the protobuf one (:mod:`weed_core.runlog.encode_pb`), which is cheaper to
-write but carries full doubles.
+(JSON has neither). The only encoding we write: with that fixed precision a log compresses to
+about four fifths of a protobuf one of full doubles and reads 2.5 times faster (msgspec), for
+the same write cost (``bench/bench_runlog.py --finale``; figures in ``docs/runlog.md``).
 """
 
 from __future__ import annotations

@@ -129,13 +129,12 @@ def _is_gps(channel: ChannelInfo, schema: SchemaInfo | None) -> bool:
 
 
 def _proto_has_lat_lon(schema: SchemaInfo) -> bool:
-    from weed_core.runlog.proto_wire import ProtoDecoder, WireError
+    from weed_core.runlog.decode import protobuf_class
 
     try:
-        table = ProtoDecoder(schema.data).tables.get(schema.name)
-    except WireError:
+        names: set[str] = set(protobuf_class(schema).DESCRIPTOR.fields_by_name)
+    except ValueError:
         return False
-    names = {f[0] for f in table.values()} if table else set()
     return {"latitude", "longitude"} <= names
 
 

@@ -58,6 +58,6 @@ META_SUMMARY: Final = "weed.summary"  # metadata at end: {"json": <simulate --js
 ATTACH_MISSION: Final = "weed.mission"  # attachment, application/json: native mission JSON
 ATTACH_ROBOT: Final = "weed.robot_config"  # attachment, application/json: RobotConfig JSON
 
-PROFILE: Final = ""  # no ROS profile: plain JSON/protobuf channels
+PROFILE: Final = ""  # no ROS profile: plain JSON channels
 LOG_FORMAT: Final = "weed-runlog"
 LOG_FORMAT_VERSION: Final = 2  # 2: the status is repeated in every chunk

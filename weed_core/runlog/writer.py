@@ -2,10 +2,9 @@
 
 The recorder owns the file's life: header, schemas and channels, the embedded mission, robot
 configuration and summary, and the status-on-change logic. Encoding a sample into messages is
-the job of an encoder: :class:`~weed_core.runlog.encode_json.JsonEncoder` (default) or
-:class:`~weed_core.runlog.encode_pb.ProtoEncoder`. Both write the same topics with
-the same field names (see ``docs/runlog.md``). Log time is simulation time in integer
-nanoseconds, never the wall clock.
+the job of :class:`~weed_core.runlog.encode_json.JsonEncoder` (the one encoding we write; see
+``docs/runlog.md`` for why). Log time is simulation time in integer nanoseconds, never the wall
+clock.
 """
 
 from __future__ import annotations
@@ -13,14 +12,13 @@ from __future__ import annotations
 import io
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal
+from typing import IO, Any
 
 from mcap.writer import CompressionType
 
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog import topics as tp
 from weed_core.runlog.encode_json import JsonEncoder, dumps
-from weed_core.runlog.encode_pb import ProtoEncoder
 from weed_core.runlog.mcap_write import ChunkedWriter
 from weed_core.sim.recorder import (
     CameraFrame,
@@ -53,10 +51,6 @@ class McapRecorder:
     chunk_size : int
         Uncompressed bytes per chunk; 64 KiB keeps time-window reads fast.
     compression : "zstd", "lz4", "none" or mcap's ``CompressionType``
-    encoding : "json" (default) or "protobuf"
-        JSON: smaller files (fixed precision compresses better: 16 against 21 MB per simulated
-        hour), faster reads, messages checked by JSON Schema. Protobuf: about a quarter
-        cheaper to write. Both hold the same fields; the reader reads either.
     zstd_level : int
     background : bool
         Compress and write full chunks in a worker thread (zstd releases the GIL).
@@ -72,13 +66,9 @@ class McapRecorder:
         chunk_size: int = 64 * 1024,
         compression: str | CompressionType = CompressionType.ZSTD,
         *,
-        encoding: Literal["json", "protobuf"] = "json",
         zstd_level: int = 3,
         background: bool = True,
     ) -> None:
-        if encoding not in ("protobuf", "json"):
-            raise ValueError(f"encoding must be 'protobuf' or 'json', not {encoding!r}")
-        self.encoding = encoding
         # check the settings before a file is created
         writer_args = (chunk_size, _compression_name(compression), zstd_level, background)
         ChunkedWriter(io.BytesIO(), *writer_args)
@@ -90,7 +80,7 @@ class McapRecorder:
             self._owns_stream = False
         self._writer = ChunkedWriter(self._stream, *writer_args)
         self._ch: dict[str, int] = {}
-        self._enc: ProtoEncoder | JsonEncoder | None = None
+        self._enc: JsonEncoder | None = None
         self._status: tuple[int, str] | None = None
         self._status_chunk = -1
         self._closed = False
@@ -101,7 +91,7 @@ class McapRecorder:
         """Write the header, the schemas and channels, the mission and config, and t=0 messages."""
         if self._enc is not None:
             raise RuntimeError("McapRecorder.begin called twice")
-        cls = ProtoEncoder if self.encoding == "protobuf" else JsonEncoder
+        cls = JsonEncoder
         w = self._writer
         w.start(tp.PROFILE, LIBRARY)
         schema_ids: dict[str, int] = {}
@@ -129,7 +119,7 @@ class McapRecorder:
         if header.mission_geojson is not None:
             self._enc.geojson(0, dumps(header.mission_geojson))
 
-    def _encoder(self) -> ProtoEncoder | JsonEncoder:
+    def _encoder(self) -> JsonEncoder:
         if self._enc is None:
             raise RuntimeError("McapRecorder: begin must be called before samples")
         return self._enc
