@@ -20,13 +20,47 @@ ATOL = {"default": 1e-4, "driver_temps_c": 1e-3, "gps_lat": 1e-9, "gps_lon": 1e-
 ANGLES = {"yaw_rad", "est_yaw_rad", "compass_yaw_rad", "frame_yaw_rad"}
 
 
+# The fields of the slow state topics (/robot/pose_estimate, /robot/wheels, /robot/drivers),
+# which the log keeps every 0.2 s and the reader holds in between (docs/runlog.md).
+SLOW_FIELDS = (
+    "est_x_m",
+    "est_y_m",
+    "est_yaw_rad",
+    "wheel_speeds_mps",
+    "body_vx_mps",
+    "body_vy_mps",
+    "body_w_radps",
+    "slip_mps",
+    "driver_temps_c",
+    "derate_factor",
+    "speed_scale_k",
+)
+
+
+def slow_states(t_s: np.ndarray) -> np.ndarray:
+    """Return, per state, the index of the state whose slow topics the log holds for it."""
+    held = np.zeros(len(t_s), dtype=np.int64)
+    last, next_t = 0, -np.inf
+    for i, t in enumerate(t_s):
+        if t >= next_t - 1e-9:  # a slow state: 0.15 s after the last (every other at 10 Hz)
+            last, next_t = i, t + 0.15
+        held[i] = last
+    return held
+
+
+def as_logged(run: RunData) -> RunData:
+    """Return ``run`` as its log keeps it: the slow state fields held from the last 5 Hz state."""
+    held = slow_states(run.t_s)
+    return dataclasses.replace(run, **{f: getattr(run, f)[held] for f in SLOW_FIELDS})
+
+
 def write_synthetic(path: Path, duration_s: float = 60.0, seed: int = 0, **kw: object) -> RunData:
-    """Write a synthetic run to ``path`` and return the same run as from_memory sees it."""
+    """Write a synthetic run to ``path``; return that run as its log keeps it (as_logged)."""
     mem = MemoryRecorder()
     synthetic_run(mem, duration_s, seed)
     with McapRecorder(path, **kw) as rec:  # type: ignore[arg-type]
         synthetic_run(rec, duration_s, seed)
-    return from_memory(mem)
+    return as_logged(from_memory(mem))
 
 
 def assert_same_run(got: RunData, want: RunData) -> None:

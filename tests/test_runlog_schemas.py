@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import jsonschema
+import pytest
 from google.protobuf.json_format import MessageToDict
 from google.protobuf.timestamp_pb2 import Timestamp
 from mcap.reader import make_reader
@@ -139,8 +140,10 @@ def test_transforms_chain_body_modules_and_camera(tmp_path: Path) -> None:
     want = write_synthetic(path, duration_s=3.0)
     with path.open("rb") as f:
         msgs = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/tf"])]
-    assert len(msgs) == len(want.t_s)
-    tf = {t["child_frame_id"]: t for t in msgs[10]["transforms"]}
+    # 5 Hz: every other state of the 10 Hz run, from the first
+    stamps = [m["transforms"][0]["timestamp"] for m in msgs]
+    assert [s["sec"] + s["nsec"] / 1e9 for s in stamps] == pytest.approx(want.t_s[::2].tolist())
+    tf = {t["child_frame_id"]: t for t in msgs[5]["transforms"]}
     assert tf["base_link"]["parent_frame_id"] == "local_enu"
     assert {tf[f"module_{i}"]["parent_frame_id"] for i in (1, 2, 3)} == {"base_link"}
     assert abs(tf["module_1"]["translation"]["x"] - 0.4 / 3**0.5) < 1e-5  # pivot radius

@@ -2,8 +2,10 @@
 
 Each topic's messages go into an ``array('q')`` of log times and an ``array('d')`` of values
 (a few bytes per number, not a Python object per message). State topics written at the same
-instant as ``/robot/pose`` are joined to it by exact log time, so a sample missing from one topic
-(a crash between two messages of one state) becomes NaN rather than shifting the others.
+instant as ``/robot/pose`` are joined to it by log time: ``/robot/modules`` exactly (a sample
+missing, e.g. a crash between two messages of one state, becomes NaN rather than shifting the
+others); the slow state topics, written every 0.2 s, hold their latest sample at or before each
+pose for at most ``topics.SLOW_STATE_HOLD_NS`` (NaN beyond).
 """
 
 from __future__ import annotations
@@ -75,15 +77,29 @@ def align(t_main: I64, cols: Columns | None, width: int) -> F64:
     return out
 
 
+def hold(t_main: I64, cols: Columns | None, width: int, max_age_ns: int) -> F64:
+    """Return the latest row of ``cols`` at or before each of ``t_main``, at most that old."""
+    out = np.full((len(t_main), width), np.nan)
+    if cols is None or not len(cols.t):
+        return out
+    t, v = sort_ns(cols)
+    idx = np.searchsorted(t, t_main, side="right") - 1
+    idx_c = np.maximum(idx, 0)
+    hit = (idx >= 0) & (t_main - t[idx_c] <= max_age_ns)
+    out[hit] = v[idx_c[hit]]
+    return out
+
+
 def build_state(
     cols: dict[str, Columns], status_cols: Columns | None, modes: list[str]
 ) -> dict[str, Any]:
     """Assemble the state-sample fields of RunData from the columns of the state topics."""
     t_ns, pose = sort_ns(cols[tp.POSE])  # x, y, then the orientation quaternion
-    est = align(t_ns, cols.get(tp.POSE_ESTIMATE), 6)
+    age = tp.SLOW_STATE_HOLD_NS
+    est = hold(t_ns, cols.get(tp.POSE_ESTIMATE), 6, age)
     mod = align(t_ns, cols.get(tp.MODULES), 6)
-    wheels = align(t_ns, cols.get(tp.WHEELS), 10)
-    drivers = align(t_ns, cols.get(tp.DRIVERS), 8)
+    wheels = hold(t_ns, cols.get(tp.WHEELS), 10, age)
+    drivers = hold(t_ns, cols.get(tp.DRIVERS), 8, age)
     route = np.full(len(t_ns), -1, dtype=np.int64)
     mode = [""] * len(t_ns)
     if status_cols is not None and len(status_cols.t):

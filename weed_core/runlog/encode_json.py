@@ -143,20 +143,19 @@ class JsonEncoder:
         """Return the schema record's data for a schema name."""
         return json.dumps(SCHEMAS[name]).encode()
 
-    def state(self, s: StateSample, t_ns: int) -> None:
-        """Write pose, estimate, transforms, modules, wheels and drivers of one state."""
+    def state(self, s: StateSample, t_ns: int, slow: bool) -> None:
+        """Write one state: pose and modules always; estimate, transforms, wheels, drivers if slow.
+
+        ``slow`` marks the states on which the slow state topics are written too (the recorder
+        decides, by time: ``docs/runlog.md`` has the rates).
+        """
         ts = _TIME % divmod(t_ns, _NS)
         ch = self._ch
         msg = self._msg
         fin = _same if _all_finite(s) else _finite
         qz, qw, ez, ew, m1z, m1w, m2z, m2w, m3z, m3w = rotations(s)
         msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
-        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
         a1, a2, a3 = s.module_angles_rad
-        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
-            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
-        )
-        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
         v = s.wheel_speeds_mps
         msg(
             ch[tp.MODULES],
@@ -175,6 +174,13 @@ class JsonEncoder:
                 )
             ),
         )
+        if not slow:
+            return
+        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
+        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
+            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
+        )
+        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
         msg(ch[tp.WHEELS], t_ns, fin(_WHEELS % (ts, *v, s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps)))
         msg(
             ch[tp.DRIVERS],

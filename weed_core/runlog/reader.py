@@ -387,20 +387,32 @@ def _holds_poses(f: McapFile) -> bool:
     )
 
 
+_SLOW = frozenset({tp.POSE_ESTIMATE, tp.TF, tp.WHEELS, tp.DRIVERS})
+
+
+def _slow_from(lo: int | None) -> int | None:
+    """Return where to start reading the slow state topics: their last value before ``lo``."""
+    return None if lo is None else max(0, lo - tp.SLOW_STATE_HOLD_NS)
+
+
 def _read_batches(f: McapFile, r: _Reader, lo: int | None, hi: int | None) -> None:
     """Read the wanted messages chunk by chunk, a channel's messages of a chunk at once."""
     lo_, hi_ = -1 if lo is None else lo, 2**64 if hi is None else hi
     # the status is written on change and repeated in each chunk: read it from a little
-    # before the window to know its value at the window's start
+    # before the window to know its value at the window's start; so for the slow topics
     status_from = _status_from(f, lo)
     status_lo = -1 if status_from is None else status_from
+    slow_from = _slow_from(lo)
+    slow_lo = -1 if slow_from is None else slow_from
 
     def select(ch: ChannelInfo) -> Window | None:
         if not r.wanted(ch):
             return None
-        return (status_lo, hi_) if ch.topic == tp.STATUS else (lo_, hi_)
+        if ch.topic == tp.STATUS:
+            return (status_lo, hi_)
+        return (slow_lo, hi_) if ch.topic in _SLOW else (lo_, hi_)
 
-    for batch in f.iter_batches(select, min(lo_, status_lo), hi_):
+    for batch in f.iter_batches(select, min(lo_, status_lo, slow_lo), hi_):
         topics = [g.channel.topic for g in batch.groups]
         if len(set(topics)) == len(topics):
             for g in batch.groups:
@@ -425,8 +437,8 @@ def _read_messages(f: McapFile, r: _Reader, lo: int | None, hi: int | None) -> N
     if f.contents.indexed:  # the channels are known: leave chunks of other topics unread
         topics = {ch.topic for ch in f.contents.channels.values() if r.wanted(ch)}
         topics.discard(tp.STATUS)
-    for ch, t_ns, data in f.iter_messages(topics, lo, hi):
-        if ch.topic != tp.STATUS:
+    for ch, t_ns, data in f.iter_messages(topics, _slow_from(lo), hi):
+        if ch.topic != tp.STATUS and (lo is None or t_ns >= lo or ch.topic in _SLOW):
             r.add(ch, t_ns, data)
     for ch, t_ns, data in f.iter_messages({tp.STATUS}, _status_from(f, lo), hi):
         if ch.topic == tp.STATUS:

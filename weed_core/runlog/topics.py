@@ -60,4 +60,9 @@ ATTACH_ROBOT: Final = "weed.robot_config"  # attachment, application/json: Robot
 
 PROFILE: Final = ""  # no ROS profile: plain JSON channels
 LOG_FORMAT: Final = "weed-runlog"
-LOG_FORMAT_VERSION: Final = 2  # 2: the status is repeated in every chunk
+# 2: the status is repeated in every chunk; 3: the slow state topics at 5 Hz
+LOG_FORMAT_VERSION: Final = 3
+# /robot/pose_estimate, /tf, /robot/wheels and /robot/drivers: every 0.2 s of the states (the
+# reader holds their last value in between, for at most SLOW_STATE_HOLD_NS)
+SLOW_STATE_PERIOD_NS: Final = 200_000_000
+SLOW_STATE_HOLD_NS: Final = 250_000_000

@@ -10,6 +10,7 @@ clock.
 from __future__ import annotations
 
 import io
+from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -32,6 +33,14 @@ from weed_core.sim.recorder import (
 
 LIBRARY = "weed-runlog/1"
 _NS = 1_000_000_000
+# The slow state topics (estimate, /tf, wheels, drivers) are written on a state at least this
+# long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
+# "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
+SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
+# Queued samples are encoded in a burst at the first state this much simulated time after the
+# last burst (or at PENDING samples): what a killed process loses grows by at most this.
+FLUSH_NS = 2_000_000_000
+PENDING = 1024
 
 
 def _compression_name(compression: str | CompressionType) -> str:
@@ -83,6 +92,9 @@ class McapRecorder:
         self._enc: JsonEncoder | None = None
         self._status: tuple[int, str] | None = None
         self._status_chunk = -1
+        self._next_slow_ns = -(2**63)
+        self._pending: list[tuple[Callable[[Any], None], Any]] = []
+        self._flush_s = FLUSH_NS / _NS
         self._closed = False
 
     # --- Recorder protocol -------------------------------------------------------------------
@@ -124,11 +136,58 @@ class McapRecorder:
             raise RuntimeError("McapRecorder: begin must be called before samples")
         return self._enc
 
+    # The simulator's calls only queue their sample; the queue is encoded in bursts of
+    # PENDING samples. Encoding interleaved with the simulation step by step cost about twice
+    # as much CPU (each evicts the other's working set from the caches); the bytes are the same.
+
+    def _queue(self, write: Callable[[Any], None], sample: Any) -> None:
+        if self._enc is None:
+            raise RuntimeError("McapRecorder: begin must be called before samples")
+        pending = self._pending
+        pending.append((write, sample))
+        if len(pending) >= PENDING:
+            self.flush()
+
+    def flush(self) -> None:
+        """Encode the queued samples into the open chunk (full chunks go to the worker)."""
+        pending, self._pending = self._pending, []
+        for write, sample in pending:
+            write(sample)
+
     def state(self, s: StateSample) -> None:
-        """Write truth and estimated pose, transforms, modules, wheels, drivers (and status)."""
-        enc = self._enc or self._encoder()
+        """Log a state: pose and modules; at 5 Hz estimate, transforms, wheels, drivers."""
+        self._queue(self._state, s)
+        if s.t_s >= self._flush_s:
+            self._flush_s = s.t_s + FLUSH_NS / _NS
+            self.flush()
+
+    def gps(self, f: GpsFix) -> None:
+        """Log a GPS fix as foxglove.LocationFix."""
+        self._queue(self._gps, f)
+
+    def compass(self, c: CompassReading) -> None:
+        """Log a compass reading."""
+        self._queue(self._compass, c)
+
+    def sonar(self, r: SonarReading) -> None:
+        """Log one sonar ranging."""
+        self._queue(self._sonar, r)
+
+    def camera(self, f: CameraFrame) -> None:
+        """Log a camera frame with its pose, field of view, scan id and targets."""
+        self._queue(self._camera, f)
+
+    def event(self, e: Event) -> None:
+        """Log an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
+        self._queue(self._event, e)
+
+    def _state(self, s: StateSample) -> None:
+        enc = self._encoder()
         t_ns = round(s.t_s * _NS)
-        enc.state(s, t_ns)
+        slow = t_ns >= self._next_slow_ns
+        if slow:
+            self._next_slow_ns = t_ns + SLOW_PERIOD_NS
+        enc.state(s, t_ns, slow)
         status = (s.route_index, s.mode)
         # on change, and again in every chunk, so a time-window read finds the value nearby
         if status != self._status or self._writer.chunks_closed != self._status_chunk:
@@ -136,41 +195,39 @@ class McapRecorder:
             self._status_chunk = self._writer.chunks_closed
             enc.status(t_ns, s.route_index, s.mode)
 
-    def gps(self, f: GpsFix) -> None:
-        """Write a GPS fix as foxglove.LocationFix."""
-        (self._enc or self._encoder()).gps(f, round(f.t_s * _NS))
+    def _gps(self, f: GpsFix) -> None:
+        self._encoder().gps(f, round(f.t_s * _NS))
 
-    def compass(self, c: CompassReading) -> None:
-        """Write a compass reading."""
-        (self._enc or self._encoder()).compass(c, round(c.t_s * _NS))
+    def _compass(self, c: CompassReading) -> None:
+        self._encoder().compass(c, round(c.t_s * _NS))
 
-    def sonar(self, r: SonarReading) -> None:
-        """Write one sonar ranging."""
-        (self._enc or self._encoder()).sonar(r, round(r.t_s * _NS))
+    def _sonar(self, r: SonarReading) -> None:
+        self._encoder().sonar(r, round(r.t_s * _NS))
 
-    def camera(self, f: CameraFrame) -> None:
-        """Write a camera frame with its pose, field of view, scan id and targets."""
-        (self._enc or self._encoder()).camera(f, round(f.t_s * _NS))
+    def _camera(self, f: CameraFrame) -> None:
+        self._encoder().camera(f, round(f.t_s * _NS))
 
-    def event(self, e: Event) -> None:
-        """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
-        enc = self._enc or self._encoder()
+    def _event(self, e: Event) -> None:
+        enc = self._encoder()
         enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
 
     def end(self, summary: dict[str, Any]) -> None:
         """Write the summary as metadata and finish the file (index, summary section, footer)."""
         self._encoder()
+        self.flush()
         self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
         self.close()
 
     def attach(self, name: str, media_type: str, data: bytes, t_s: float) -> None:
         """Write an attachment (e.g. a camera image of an imported log, ``weed.image/...``)."""
         self._encoder()
+        self.flush()
         self._writer.add_attachment(name, media_type, data, round(t_s * _NS))
 
     def metadata(self, name: str, values: dict[str, str]) -> None:
         """Write a metadata record (strings only, as MCAP has them)."""
         self._encoder()
+        self.flush()
         self._writer.add_metadata(name, values)
 
     # --- lifecycle -----------------------------------------------------------------------------
@@ -181,7 +238,10 @@ class McapRecorder:
             return
         self._closed = True
         if self._enc is not None:
-            self._writer.finish()
+            try:
+                self.flush()
+            finally:
+                self._writer.finish()
         if self._owns_stream:
             self._stream.close()
         else:
