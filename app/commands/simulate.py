@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import sys
 import time
@@ -99,21 +98,16 @@ def run(args: argparse.Namespace) -> int:
     except (MissionError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    recorder = None
-    if args.out:
-        runlog = importlib.import_module("weed_core.runlog")
-        if not hasattr(runlog, "McapRecorder"):
-            print("error: --out needs weed_core.runlog.McapRecorder", file=sys.stderr)
-            return 2
-        recorder = runlog.McapRecorder(args.out)
+    from weed_core.runlog import McapRecorder  # here: the other commands need no MCAP stack
+
+    recorder = McapRecorder(args.out) if args.out else None
     bar = ProgressBar(not args.quiet)
     try:
         result = simulate(mission, seed=seed, config=config, recorder=recorder, progress=bar)
     finally:
         bar.close()
-        close = getattr(recorder, "close", None)
-        if close is not None:  # after end() this does nothing; after a crash it seals the log
-            close()
+        if recorder is not None:  # after end() this does nothing; after a crash it seals the log
+            recorder.close()
     s = result.summary
     if args.json:
         print(json.dumps(s))

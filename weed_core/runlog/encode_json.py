@@ -17,7 +17,7 @@ from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog import topics as tp
-from weed_core.runlog.rotations import rotations
+from weed_core.runlog.rotations import half
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -70,33 +70,6 @@ def _finite(data: bytes) -> bytes:
     if b"nan" in data or b"inf" in data:
         return _NONFINITE.sub(b"null", data)
     return data
-
-
-def _same(data: bytes) -> bytes:
-    return data
-
-
-def _all_finite(s: StateSample) -> bool:
-    """Tell whether every float of a state sample is finite (one sum: NaN and inf propagate)."""
-    total = (
-        s.x_m
-        + s.y_m
-        + s.yaw_rad
-        + s.est_x_m
-        + s.est_y_m
-        + s.est_yaw_rad
-        + s.vx_mps
-        + s.vy_mps
-        + s.w_radps
-        + sum(s.module_angles_rad)
-        + sum(s.module_target_angles_rad)
-        + sum(s.wheel_speeds_mps)
-        + sum(s.driver_temps_c)
-        + s.derate_factor
-        + s.speed_scale_k
-        + s.slip_mps
-    )
-    return math.isfinite(total)
 
 
 def _json_safe(value: Any) -> Any:
@@ -152,8 +125,8 @@ class JsonEncoder:
         ts = _TIME % divmod(t_ns, _NS)
         ch = self._ch
         msg = self._msg
-        fin = _same if _all_finite(s) else _finite
-        qz, qw, ez, ew, m1z, m1w, m2z, m2w, m3z, m3w = rotations(s)
+        fin = _finite  # two substring scans a message: cheaper than testing the sample's floats
+        qz, qw = half(s.yaw_rad)
         msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
         a1, a2, a3 = s.module_angles_rad
         v = s.wheel_speeds_mps
@@ -176,6 +149,8 @@ class JsonEncoder:
         )
         if not slow:
             return
+        ez, ew = half(s.est_yaw_rad)
+        (m1z, m1w), (m2z, m2w), (m3z, m3w) = half(a1), half(a2), half(a3)
         msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
         tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
             self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)

@@ -10,7 +10,6 @@ clock.
 from __future__ import annotations
 
 import io
-from collections.abc import Callable
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
@@ -37,10 +36,6 @@ _NS = 1_000_000_000
 # long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
 # "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
 SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
-# Queued samples are encoded in a burst at the first state this much simulated time after the
-# last burst (or at PENDING samples): what a killed process loses grows by at most this.
-FLUSH_NS = 2_000_000_000
-PENDING = 1024
 
 
 def _compression_name(compression: str | CompressionType) -> str:
@@ -93,8 +88,6 @@ class McapRecorder:
         self._status: tuple[int, str] | None = None
         self._status_chunk = -1
         self._next_slow_ns = -(2**63)
-        self._pending: list[tuple[Callable[[Any], None], Any]] = []
-        self._flush_s = FLUSH_NS / _NS
         self._closed = False
 
     # --- Recorder protocol -------------------------------------------------------------------
@@ -136,53 +129,30 @@ class McapRecorder:
             raise RuntimeError("McapRecorder: begin must be called before samples")
         return self._enc
 
-    # The simulator's calls only queue their sample; the queue is encoded in bursts of
-    # PENDING samples. Encoding interleaved with the simulation step by step cost about twice
-    # as much CPU (each evicts the other's working set from the caches); the bytes are the same.
-
-    def _queue(self, write: Callable[[Any], None], sample: Any) -> None:
-        if self._enc is None:
-            raise RuntimeError("McapRecorder: begin must be called before samples")
-        pending = self._pending
-        pending.append((write, sample))
-        if len(pending) >= PENDING:
-            self.flush()
-
-    def flush(self) -> None:
-        """Encode the queued samples into the open chunk (full chunks go to the worker)."""
-        pending, self._pending = self._pending, []
-        for write, sample in pending:
-            write(sample)
-
-    def state(self, s: StateSample) -> None:
-        """Log a state: pose and modules; at 5 Hz estimate, transforms, wheels, drivers."""
-        self._queue(self._state, s)
-        if s.t_s >= self._flush_s:
-            self._flush_s = s.t_s + FLUSH_NS / _NS
-            self.flush()
-
     def gps(self, f: GpsFix) -> None:
-        """Log a GPS fix as foxglove.LocationFix."""
-        self._queue(self._gps, f)
+        """Write a GPS fix as foxglove.LocationFix."""
+        self._encoder().gps(f, round(f.t_s * _NS))
 
     def compass(self, c: CompassReading) -> None:
-        """Log a compass reading."""
-        self._queue(self._compass, c)
+        """Write a compass reading."""
+        self._encoder().compass(c, round(c.t_s * _NS))
 
     def sonar(self, r: SonarReading) -> None:
-        """Log one sonar ranging."""
-        self._queue(self._sonar, r)
+        """Write one sonar ranging."""
+        self._encoder().sonar(r, round(r.t_s * _NS))
 
     def camera(self, f: CameraFrame) -> None:
-        """Log a camera frame with its pose, field of view, scan id and targets."""
-        self._queue(self._camera, f)
+        """Write a camera frame with its pose, field of view, scan id and targets."""
+        self._encoder().camera(f, round(f.t_s * _NS))
 
     def event(self, e: Event) -> None:
-        """Log an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
-        self._queue(self._event, e)
-
-    def _state(self, s: StateSample) -> None:
+        """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
         enc = self._encoder()
+        enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
+
+    def state(self, s: StateSample) -> None:
+        """Write pose and modules; at 5 Hz also estimate, transforms, wheels, drivers (+status)."""
+        enc = self._enc or self._encoder()
         t_ns = round(s.t_s * _NS)
         slow = t_ns >= self._next_slow_ns
         if slow:
@@ -195,39 +165,20 @@ class McapRecorder:
             self._status_chunk = self._writer.chunks_closed
             enc.status(t_ns, s.route_index, s.mode)
 
-    def _gps(self, f: GpsFix) -> None:
-        self._encoder().gps(f, round(f.t_s * _NS))
-
-    def _compass(self, c: CompassReading) -> None:
-        self._encoder().compass(c, round(c.t_s * _NS))
-
-    def _sonar(self, r: SonarReading) -> None:
-        self._encoder().sonar(r, round(r.t_s * _NS))
-
-    def _camera(self, f: CameraFrame) -> None:
-        self._encoder().camera(f, round(f.t_s * _NS))
-
-    def _event(self, e: Event) -> None:
-        enc = self._encoder()
-        enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
-
     def end(self, summary: dict[str, Any]) -> None:
         """Write the summary as metadata and finish the file (index, summary section, footer)."""
         self._encoder()
-        self.flush()
         self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
         self.close()
 
     def attach(self, name: str, media_type: str, data: bytes, t_s: float) -> None:
         """Write an attachment (e.g. a camera image of an imported log, ``weed.image/...``)."""
         self._encoder()
-        self.flush()
         self._writer.add_attachment(name, media_type, data, round(t_s * _NS))
 
     def metadata(self, name: str, values: dict[str, str]) -> None:
         """Write a metadata record (strings only, as MCAP has them)."""
         self._encoder()
-        self.flush()
         self._writer.add_metadata(name, values)
 
     # --- lifecycle -----------------------------------------------------------------------------
@@ -238,10 +189,7 @@ class McapRecorder:
             return
         self._closed = True
         if self._enc is not None:
-            try:
-                self.flush()
-            finally:
-                self._writer.finish()
+            self._writer.finish()
         if self._owns_stream:
             self._stream.close()
         else:
