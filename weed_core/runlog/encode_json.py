@@ -17,7 +17,6 @@ from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog import topics as tp
-from weed_core.runlog.rotations import half
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -63,6 +62,18 @@ _CAMERA = (
     b'"hfov_rad":%.6f,"range_m":%.4f,"scan_id":%b,"targets":%b}'
 )
 _NONFINITE = re.compile(rb"-?\b(?:nan|inf)\b")
+
+
+def half(angle_rad: float) -> tuple[float, float]:
+    """Return (z, w) of the quaternion of a rotation by ``angle_rad`` about +z.
+
+    An infinite angle (which ``math.sin`` refuses) gives NaN components, so a broken sample is
+    still logged rather than stopping the run.
+    """
+    if math.isinf(angle_rad):
+        return math.nan, math.nan
+    h = 0.5 * angle_rad
+    return math.sin(h), math.cos(h)
 
 
 def _finite(data: bytes) -> bytes:
