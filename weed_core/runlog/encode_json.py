@@ -1,11 +1,11 @@
-"""JSON encoding of our topics (``encoding="json"``): readable, and checked by JSON Schema.
+"""JSON encoding of our topics: readable, and checked by JSON Schema.
 
 Messages are formatted from fixed ``%`` templates rather than ``json.dumps`` (about 1 us against
 6 us a message). Precision: positions 0.1 mm, quaternions 1e-7, other angles 1e-6 rad, speeds
 1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10 deg. NaN and inf become ``null``
-(JSON has neither). This is the default encoding: with that fixed precision a log compresses to
-about three quarters of the protobuf one (:mod:`weed_core.runlog.encode_pb`), which is cheaper to
-write but carries full doubles.
+(JSON has neither). The only encoding we write: with that fixed precision a log compresses to
+about four fifths of a protobuf one of full doubles and reads 2.5 times faster (msgspec), for
+the same write cost (``bench/bench_runlog.py --finale``; figures in ``docs/runlog.md``).
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog import topics as tp
-from weed_core.runlog.rotations import rotations
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -65,38 +64,23 @@ _CAMERA = (
 _NONFINITE = re.compile(rb"-?\b(?:nan|inf)\b")
 
 
+def half(angle_rad: float) -> tuple[float, float]:
+    """Return (z, w) of the quaternion of a rotation by ``angle_rad`` about +z.
+
+    An infinite angle (which ``math.sin`` refuses) gives NaN components, so a broken sample is
+    still logged rather than stopping the run.
+    """
+    if math.isinf(angle_rad):
+        return math.nan, math.nan
+    h = 0.5 * angle_rad
+    return math.sin(h), math.cos(h)
+
+
 def _finite(data: bytes) -> bytes:
     """Replace the ``nan``/``inf`` that ``%f`` prints by JSON ``null`` (no key of ours has them)."""
     if b"nan" in data or b"inf" in data:
         return _NONFINITE.sub(b"null", data)
     return data
-
-
-def _same(data: bytes) -> bytes:
-    return data
-
-
-def _all_finite(s: StateSample) -> bool:
-    """Tell whether every float of a state sample is finite (one sum: NaN and inf propagate)."""
-    total = (
-        s.x_m
-        + s.y_m
-        + s.yaw_rad
-        + s.est_x_m
-        + s.est_y_m
-        + s.est_yaw_rad
-        + s.vx_mps
-        + s.vy_mps
-        + s.w_radps
-        + sum(s.module_angles_rad)
-        + sum(s.module_target_angles_rad)
-        + sum(s.wheel_speeds_mps)
-        + sum(s.driver_temps_c)
-        + s.derate_factor
-        + s.speed_scale_k
-        + s.slip_mps
-    )
-    return math.isfinite(total)
 
 
 def _json_safe(value: Any) -> Any:
@@ -143,20 +127,19 @@ class JsonEncoder:
         """Return the schema record's data for a schema name."""
         return json.dumps(SCHEMAS[name]).encode()
 
-    def state(self, s: StateSample, t_ns: int) -> None:
-        """Write pose, estimate, transforms, modules, wheels and drivers of one state."""
+    def state(self, s: StateSample, t_ns: int, slow: bool) -> None:
+        """Write one state: pose and modules always; estimate, transforms, wheels, drivers if slow.
+
+        ``slow`` marks the states on which the slow state topics are written too (the recorder
+        decides, by time: ``docs/runlog.md`` has the rates).
+        """
         ts = _TIME % divmod(t_ns, _NS)
         ch = self._ch
         msg = self._msg
-        fin = _same if _all_finite(s) else _finite
-        qz, qw, ez, ew, m1z, m1w, m2z, m2w, m3z, m3w = rotations(s)
+        fin = _finite  # two substring scans a message: cheaper than testing the sample's floats
+        qz, qw = half(s.yaw_rad)
         msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
-        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
         a1, a2, a3 = s.module_angles_rad
-        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
-            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
-        )
-        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
         v = s.wheel_speeds_mps
         msg(
             ch[tp.MODULES],
@@ -175,6 +158,15 @@ class JsonEncoder:
                 )
             ),
         )
+        if not slow:
+            return
+        ez, ew = half(s.est_yaw_rad)
+        (m1z, m1w), (m2z, m2w), (m3z, m3w) = half(a1), half(a2), half(a3)
+        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
+        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
+            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
+        )
+        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
         msg(ch[tp.WHEELS], t_ns, fin(_WHEELS % (ts, *v, s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps)))
         msg(
             ch[tp.DRIVERS],

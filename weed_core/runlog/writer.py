@@ -2,10 +2,9 @@
 
 The recorder owns the file's life: header, schemas and channels, the embedded mission, robot
 configuration and summary, and the status-on-change logic. Encoding a sample into messages is
-the job of an encoder: :class:`~weed_core.runlog.encode_json.JsonEncoder` (default) or
-:class:`~weed_core.runlog.encode_pb.ProtoEncoder`. Both write the same topics with
-the same field names (see ``docs/runlog.md``). Log time is simulation time in integer
-nanoseconds, never the wall clock.
+the job of :class:`~weed_core.runlog.encode_json.JsonEncoder` (the one encoding we write; see
+``docs/runlog.md`` for why). Log time is simulation time in integer nanoseconds, never the wall
+clock.
 """
 
 from __future__ import annotations
@@ -13,14 +12,13 @@ from __future__ import annotations
 import io
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any, Literal
+from typing import IO, Any
 
 from mcap.writer import CompressionType
 
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog import topics as tp
 from weed_core.runlog.encode_json import JsonEncoder, dumps
-from weed_core.runlog.encode_pb import ProtoEncoder
 from weed_core.runlog.mcap_write import ChunkedWriter
 from weed_core.sim.recorder import (
     CameraFrame,
@@ -34,6 +32,10 @@ from weed_core.sim.recorder import (
 
 LIBRARY = "weed-runlog/1"
 _NS = 1_000_000_000
+# The slow state topics (estimate, /tf, wheels, drivers) are written on a state at least this
+# long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
+# "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
+SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
 
 
 def _compression_name(compression: str | CompressionType) -> str:
@@ -53,10 +55,6 @@ class McapRecorder:
     chunk_size : int
         Uncompressed bytes per chunk; 64 KiB keeps time-window reads fast.
     compression : "zstd", "lz4", "none" or mcap's ``CompressionType``
-    encoding : "json" (default) or "protobuf"
-        JSON: smaller files (fixed precision compresses better: 16 against 21 MB per simulated
-        hour), faster reads, messages checked by JSON Schema. Protobuf: about a quarter
-        cheaper to write. Both hold the same fields; the reader reads either.
     zstd_level : int
     background : bool
         Compress and write full chunks in a worker thread (zstd releases the GIL).
@@ -72,13 +70,9 @@ class McapRecorder:
         chunk_size: int = 64 * 1024,
         compression: str | CompressionType = CompressionType.ZSTD,
         *,
-        encoding: Literal["json", "protobuf"] = "json",
         zstd_level: int = 3,
         background: bool = True,
     ) -> None:
-        if encoding not in ("protobuf", "json"):
-            raise ValueError(f"encoding must be 'protobuf' or 'json', not {encoding!r}")
-        self.encoding = encoding
         # check the settings before a file is created
         writer_args = (chunk_size, _compression_name(compression), zstd_level, background)
         ChunkedWriter(io.BytesIO(), *writer_args)
@@ -90,9 +84,10 @@ class McapRecorder:
             self._owns_stream = False
         self._writer = ChunkedWriter(self._stream, *writer_args)
         self._ch: dict[str, int] = {}
-        self._enc: ProtoEncoder | JsonEncoder | None = None
+        self._enc: JsonEncoder | None = None
         self._status: tuple[int, str] | None = None
         self._status_chunk = -1
+        self._next_slow_ns = -(2**63)
         self._closed = False
 
     # --- Recorder protocol -------------------------------------------------------------------
@@ -101,7 +96,7 @@ class McapRecorder:
         """Write the header, the schemas and channels, the mission and config, and t=0 messages."""
         if self._enc is not None:
             raise RuntimeError("McapRecorder.begin called twice")
-        cls = ProtoEncoder if self.encoding == "protobuf" else JsonEncoder
+        cls = JsonEncoder
         w = self._writer
         w.start(tp.PROFILE, LIBRARY)
         schema_ids: dict[str, int] = {}
@@ -129,43 +124,46 @@ class McapRecorder:
         if header.mission_geojson is not None:
             self._enc.geojson(0, dumps(header.mission_geojson))
 
-    def _encoder(self) -> ProtoEncoder | JsonEncoder:
+    def _encoder(self) -> JsonEncoder:
         if self._enc is None:
             raise RuntimeError("McapRecorder: begin must be called before samples")
         return self._enc
 
+    def gps(self, f: GpsFix) -> None:
+        """Write a GPS fix as foxglove.LocationFix."""
+        self._encoder().gps(f, round(f.t_s * _NS))
+
+    def compass(self, c: CompassReading) -> None:
+        """Write a compass reading."""
+        self._encoder().compass(c, round(c.t_s * _NS))
+
+    def sonar(self, r: SonarReading) -> None:
+        """Write one sonar ranging."""
+        self._encoder().sonar(r, round(r.t_s * _NS))
+
+    def camera(self, f: CameraFrame) -> None:
+        """Write a camera frame with its pose, field of view, scan id and targets."""
+        self._encoder().camera(f, round(f.t_s * _NS))
+
+    def event(self, e: Event) -> None:
+        """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
+        enc = self._encoder()
+        enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
+
     def state(self, s: StateSample) -> None:
-        """Write truth and estimated pose, transforms, modules, wheels, drivers (and status)."""
+        """Write pose and modules; at 5 Hz also estimate, transforms, wheels, drivers (+status)."""
         enc = self._enc or self._encoder()
         t_ns = round(s.t_s * _NS)
-        enc.state(s, t_ns)
+        slow = t_ns >= self._next_slow_ns
+        if slow:
+            self._next_slow_ns = t_ns + SLOW_PERIOD_NS
+        enc.state(s, t_ns, slow)
         status = (s.route_index, s.mode)
         # on change, and again in every chunk, so a time-window read finds the value nearby
         if status != self._status or self._writer.chunks_closed != self._status_chunk:
             self._status = status
             self._status_chunk = self._writer.chunks_closed
             enc.status(t_ns, s.route_index, s.mode)
-
-    def gps(self, f: GpsFix) -> None:
-        """Write a GPS fix as foxglove.LocationFix."""
-        (self._enc or self._encoder()).gps(f, round(f.t_s * _NS))
-
-    def compass(self, c: CompassReading) -> None:
-        """Write a compass reading."""
-        (self._enc or self._encoder()).compass(c, round(c.t_s * _NS))
-
-    def sonar(self, r: SonarReading) -> None:
-        """Write one sonar ranging."""
-        (self._enc or self._encoder()).sonar(r, round(r.t_s * _NS))
-
-    def camera(self, f: CameraFrame) -> None:
-        """Write a camera frame with its pose, field of view, scan id and targets."""
-        (self._enc or self._encoder()).camera(f, round(f.t_s * _NS))
-
-    def event(self, e: Event) -> None:
-        """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
-        enc = self._enc or self._encoder()
-        enc.log(round(e.t_s * _NS), int(e.level), f"{e.message}\n{dumps(e.data)}", e.kind)
 
     def end(self, summary: dict[str, Any]) -> None:
         """Write the summary as metadata and finish the file (index, summary section, footer)."""
