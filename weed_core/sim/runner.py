@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
 from typing import Any
 
 from weed_core.estimation.ekf import PoseFilter, TruthEstimator
@@ -22,15 +21,12 @@ from weed_core.nav.routes import local_routes
 from weed_core.robot.config import RobotConfig
 from weed_core.sensors import Camera, Compass, Gps, Gyro, Noise, Odometry, SonarRing
 from weed_core.sim.drive import make_robot
-from weed_core.sim.loop import Loop
+from weed_core.sim.loop import CancelFn, Loop, ProgressFn
 from weed_core.sim.recorder import Recorder, RunHeader
 from weed_core.sim.result import RunResult
 from weed_core.world.geoapprox import GeoApprox
 from weed_core.world.model import build_world
 from weed_core.world.raycast import EdgeCache
-
-ProgressFn = Callable[[float, float], None]
-CancelFn = Callable[[], bool]
 
 
 def effective_config(mission: Mission, config: RobotConfig | None) -> RobotConfig:
