@@ -12,7 +12,8 @@ The factor is given per wall second and per CPU second of this process: on a loa
 the second is the steadier figure (the load average is printed too).
 
 Targets (issue 4): >= 1000x real time, < 300 MB peak, < 20 MB of log per simulated hour.
-Usage: ``python bench/bench_simulator.py [--repeat N] [--profile]``; the compiled hot path runs
+Usage: ``python bench/bench_simulator.py [--repeat N] [--profile] [--quick]``; the compiled
+hot path runs
 unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which ran).
 """
 
@@ -26,6 +27,7 @@ import statistics
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -35,7 +37,7 @@ from finale_synth import finale_mission
 from weed_core import _native
 from weed_core.mission.model import Mission
 from weed_core.sim import run
-from weed_core.sim.recorder import MemoryRecorder, NullRecorder
+from weed_core.sim.recorder import MemoryRecorder, NullRecorder, Recorder
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -57,6 +59,9 @@ def main() -> int:
     ap.add_argument("--profile", action="store_true", help="cProfile one run, top 25 by self time")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=5, help="runs per case (best and median)")
+    ap.add_argument(
+        "--quick", action="store_true", help="only the run without recorder (A/B of two trees)"
+    )
     args = ap.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})  # one core
@@ -71,11 +76,12 @@ def main() -> int:
         cProfile.runctx("run(mission, seed=args.seed)", globals(), locals(), "/tmp/sim.prof")
         pstats.Stats("/tmp/sim.prof").sort_stats("tottime").print_stats(25)
         return 0
-    for label, make in (
+    recorders: list[tuple[str, Callable[[], Recorder | None]]] = [
         ("no recorder", lambda: None),
         ("NullRecorder", NullRecorder),
         ("MemoryRecorder", MemoryRecorder),
-    ):
+    ]
+    for label, make in recorders[:1] if args.quick else recorders:
         # Each case runs --repeat times: the best is the figure least stretched by whatever
         # else the machine does, the median says how steady it was.
         walls, cpus = [], []
@@ -97,6 +103,9 @@ def main() -> int:
             f"switches {len(s['route_switches'])}, targets {len(s['targets_identified'])}, "
             f"peak {s['peak_driver_temp_c']:.1f} C, derated {s['derated_time_s']:.0f} s"
         )
+    if args.quick:
+        print(f"load average {os.getloadavg()[0]:.1f} after the runs")
+        return 0
     # Where the time goes: the robot core's drive step, timed inside one more run.
     from weed_core.robot.drive import Robot
 

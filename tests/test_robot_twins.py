@@ -1,19 +1,22 @@
-"""The hot path's unrolled twins agree with the readable kinematics they stand in for.
+"""The control step's per-module helpers agree bit for bit with the kinematics they restate.
 
-``robot/drive.py``'s ``_module`` is ``kinematics.module_targets`` for one module, unrolled for
-the control step; ``DriverThermal.load`` computes the currents ``wheel_currents_a`` states.
+``DriveController.step`` calls ``kinematics.module_command`` once per module (it replaced an
+unrolled twin, ``drive._module``, once measured to cost nothing compiled: bench/bench_twins.py);
+``module_command`` must give ``module_targets``' angle, flip and speed exactly, and the drive
+speed along the measured axis. ``DriverThermal.load`` computes the currents
+``wheel_currents_a`` states.
 """
 
 from __future__ import annotations
 
 import math
 
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weed_core.robot import DriverThermal, RobotConfig, module_targets, wheel_currents_a
-from weed_core.robot.drive import _module
-from weed_core.robot.kinematics import Float3, Float6, geometry_of
+from weed_core.robot.drive import DriveController
+from weed_core.robot.kinematics import Float3, Float6, geometry_of, module_command
 
 CONFIG = RobotConfig()
 GEOM = geometry_of(CONFIG)
@@ -27,22 +30,36 @@ FAST = settings(max_examples=200, deadline=None)
 
 @FAST
 @given(speed, speed, rate, st.tuples(angle, angle, angle))
-def test_unrolled_module_targets_match_the_kinematics_bit_for_bit(
+def test_module_command_is_module_targets_per_module_bit_for_bit(
     vx: float, vy: float, w: float, measured: Float3
 ) -> None:
     px, py = GEOM.pivots_x_m, GEOM.pivots_y_m
-    lim, flip_lim = LIM, LIM + GEOM.flip_hysteresis_rad
     ref = module_targets(CONFIG, vx, vy, w, measured)
     for i in range(3):
         ux, uy = vx - w * py[i], vy + w * px[i]
-        # The two differ only in how they call a pivot at rest (|ux|+|uy| vs hypot below 1e-9).
-        assume(math.hypot(ux, uy) > 1e-8)
-        a, flipped, _, target_speed = _module(ux, uy, measured[i], lim, flip_lim)
-        assert a == ref.angles_rad[i]
-        assert flipped == ref.flipped[i]
-        # Unclamped, the twin takes the pivot speed's magnitude where the kinematics project
-        # it on the target axis: the same number up to rounding.
-        assert math.isclose(target_speed, ref.speeds_mps[i], rel_tol=1e-12, abs_tol=1e-12)
+        a, flipped, drive, target_speed = module_command(
+            ux, uy, measured[i], LIM, GEOM.flip_hysteresis_rad
+        )
+        assert (a, flipped, target_speed) == (
+            ref.angles_rad[i],
+            ref.flipped[i],
+            ref.speeds_mps[i],
+        )
+        moving = math.hypot(ux, uy) >= 1e-9
+        phi = measured[i]
+        assert drive == (ux * math.cos(phi) + uy * math.sin(phi) if moving else 0.0)
+
+
+@FAST
+@given(speed, speed, rate, st.tuples(angle, angle, angle))
+def test_the_control_steps_targets_are_the_kinematics_targets(
+    vx: float, vy: float, w: float, measured: Float3
+) -> None:
+    ref = module_targets(CONFIG, vx, vy, w, measured)
+    out = DriveController(CONFIG).step(vx, vy, w, measured, CONFIG.dt_s)
+    assert out.target_angles_rad == ref.angles_rad
+    assert out.target_speeds_mps == ref.speeds_mps
+    assert out.flipped == ref.flipped
 
 
 @FAST

@@ -17,7 +17,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -29,14 +28,13 @@ from weed_core.robot.kinematics import (
     Float6,
     desaturate,
     geometry_of,
+    module_command,
     module_targets,
 )
 from weed_core.robot.plant import RobotPlant
 from weed_core.robot.steering import SteeringController
 from weed_core.robot.thermal import DriverThermal
 
-_ZERO_SPEED_MPS = 1e-9
-_PI = math.pi
 _MAX_FEEDFORWARD_JUMP_RAD = 0.5  # a bigger step between targets is a flip, not a rate
 
 
@@ -107,18 +105,16 @@ class DriveController:
         """
         g = self._geometry
         px, py = g.pivots_x_m, g.pivots_y_m
-        lim = g.angle_limit_rad
-        flip_lim = lim + g.flip_hysteresis_rad
+        lim, hys = g.angle_limit_rad, g.flip_hysteresis_rad
         m0, m1, m2 = measured_angles_rad
-        # One call per module, unrolled: the loop's indexing was a fifth of this step.
-        a0, f0, s0, v0 = _module(
-            vx_mps - w_radps * py[0], vy_mps + w_radps * px[0], m0, lim, flip_lim
+        a0, f0, s0, v0 = module_command(
+            vx_mps - w_radps * py[0], vy_mps + w_radps * px[0], m0, lim, hys
         )
-        a1, f1, s1, v1 = _module(
-            vx_mps - w_radps * py[1], vy_mps + w_radps * px[1], m1, lim, flip_lim
+        a1, f1, s1, v1 = module_command(
+            vx_mps - w_radps * py[1], vy_mps + w_radps * px[1], m1, lim, hys
         )
-        a2, f2, s2, v2 = _module(
-            vx_mps - w_radps * py[2], vy_mps + w_radps * px[2], m2, lim, flip_lim
+        a2, f2, s2, v2 = module_command(
+            vx_mps - w_radps * py[2], vy_mps + w_radps * px[2], m2, lim, hys
         )
         t3: Float3 = (a0, a1, a2)
         f3: Bool3 = (f0, f1, f2)
@@ -163,56 +159,24 @@ class DriveController:
         return _new_output(DriveOutput, (wheels, t3, (v0, v1, v2), rates, f3, k))
 
 
-def _module(
-    ux: float, uy: float, phi: float, lim: float, flip_lim: float
-) -> tuple[float, bool, float, float]:
-    """Return one module's (target angle, flipped, drive speed, target speed).
-
-    ``(ux, uy)`` is the commanded pivot velocity in the body frame, ``phi`` the measured angle.
-    The representation nearer the measured angle is kept unless it lies past the limit plus
-    hysteresis; the target is then clamped to the limit. The drive speed is the pivot velocity
-    along the *measured* axis, the target speed along the target axis.
-    """
-    if abs(ux) + abs(uy) < _ZERO_SPEED_MPS:
-        return phi, False, 0.0, 0.0
-    a = math.atan2(uy, ux)
-    b = a - _PI if a > 0.0 else a + _PI
-    if abs(a - phi) <= abs(b - phi):
-        angle, flipped = (a, False) if abs(a) <= flip_lim else (b, True)
-    else:
-        angle, flipped = (b, True) if abs(b) <= flip_lim else (a, False)
-    d = ux * math.cos(phi) + uy * math.sin(phi)
-    if angle > lim:
-        angle = lim
-    elif angle < -lim:
-        angle = -lim
-    else:  # unclamped: the target axis is the pivot velocity's own, +- its magnitude
-        v = math.hypot(ux, uy)
-        return angle, flipped, d, (-v if flipped else v)
-    return angle, flipped, d, ux * math.cos(angle) + uy * math.sin(angle)
-
-
 def _lead(wanted: Float6, last: Float6, gain: float, cap: float, limit: float) -> Float6:
     """Return ``wanted`` led by ``gain * (wanted - last)``, the lead capped, within +-limit."""
-    w0, w1, w2, w3, w4, w5 = wanted
-    l0, l1, l2, l3, l4, l5 = last
-    d0, d1, d2 = gain * (w0 - l0), gain * (w1 - l1), gain * (w2 - l2)
-    d3, d4, d5 = gain * (w3 - l3), gain * (w4 - l4), gain * (w5 - l5)
-    ncap, nlim = -cap, -limit
-    c0 = w0 + (cap if d0 > cap else (ncap if d0 < ncap else d0))
-    c1 = w1 + (cap if d1 > cap else (ncap if d1 < ncap else d1))
-    c2 = w2 + (cap if d2 > cap else (ncap if d2 < ncap else d2))
-    c3 = w3 + (cap if d3 > cap else (ncap if d3 < ncap else d3))
-    c4 = w4 + (cap if d4 > cap else (ncap if d4 < ncap else d4))
-    c5 = w5 + (cap if d5 > cap else (ncap if d5 < ncap else d5))
+    w, p = wanted, last
     return (
-        limit if c0 > limit else (nlim if c0 < nlim else c0),
-        limit if c1 > limit else (nlim if c1 < nlim else c1),
-        limit if c2 > limit else (nlim if c2 < nlim else c2),
-        limit if c3 > limit else (nlim if c3 < nlim else c3),
-        limit if c4 > limit else (nlim if c4 < nlim else c4),
-        limit if c5 > limit else (nlim if c5 < nlim else c5),
+        _led(w[0], p[0], gain, cap, limit),
+        _led(w[1], p[1], gain, cap, limit),
+        _led(w[2], p[2], gain, cap, limit),
+        _led(w[3], p[3], gain, cap, limit),
+        _led(w[4], p[4], gain, cap, limit),
+        _led(w[5], p[5], gain, cap, limit),
     )
+
+
+def _led(wanted: float, last: float, gain: float, cap: float, limit: float) -> float:
+    """Return one wheel's command led by ``gain`` times its change, lead within +-cap."""
+    d = gain * (wanted - last)
+    c = wanted + (cap if d > cap else (-cap if d < -cap else d))
+    return limit if c > limit else (-limit if c < -limit else c)
 
 
 class Robot:

@@ -249,6 +249,23 @@ def module_targets(
     )
 
 
+def module_command(
+    ux: float, uy: float, measured_rad: float, limit_rad: float, hysteresis_rad: float
+) -> tuple[float, bool, float, float]:
+    """Return one module's (target angle, flipped, drive speed, target speed) for the control.
+
+    ``(ux, uy)`` is the commanded pivot velocity (body frame, m/s), ``measured_rad`` the
+    potentiometer angle. Angle, flip and target speed are :func:`module_targets`' for this
+    module; the drive speed is the pivot velocity along the *measured* axis, what the wheels
+    push while the module is still turning.
+    """
+    if math.hypot(ux, uy) < _ZERO_SPEED_MPS:
+        return measured_rad, False, 0.0, 0.0
+    angle, flipped = choose_angle(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
+    drive = ux * math.cos(measured_rad) + uy * math.sin(measured_rad)
+    return angle, flipped, drive, ux * math.cos(angle) + uy * math.sin(angle)
+
+
 def wheel_speeds(
     config: RobotConfig | DriveGeometry,
     module_speeds_mps: Float3,

@@ -98,22 +98,14 @@ class RobotPlant:
         alpha = self._alpha_dt[1]
         dv_max = self._max_dv_per_s * dt_s
         vmax = g.max_wheel_speed_mps
-        # The six motor lags unrolled: the loop's indexing was a third of this step.
         c0, c1, c2, c3, c4, c5 = wheel_commands_mps
         v0, v1, v2, v3, v4, v5 = self.wheel_speeds_mps
-        nv, nd = -vmax, -dv_max
-        dv = ((vmax if c0 > vmax else (nv if c0 < nv else c0)) - v0) * alpha
-        v0 += dv_max if dv > dv_max else (nd if dv < nd else dv)
-        dv = ((vmax if c1 > vmax else (nv if c1 < nv else c1)) - v1) * alpha
-        v1 += dv_max if dv > dv_max else (nd if dv < nd else dv)
-        dv = ((vmax if c2 > vmax else (nv if c2 < nv else c2)) - v2) * alpha
-        v2 += dv_max if dv > dv_max else (nd if dv < nd else dv)
-        dv = ((vmax if c3 > vmax else (nv if c3 < nv else c3)) - v3) * alpha
-        v3 += dv_max if dv > dv_max else (nd if dv < nd else dv)
-        dv = ((vmax if c4 > vmax else (nv if c4 < nv else c4)) - v4) * alpha
-        v4 += dv_max if dv > dv_max else (nd if dv < nd else dv)
-        dv = ((vmax if c5 > vmax else (nv if c5 < nv else c5)) - v5) * alpha
-        v5 += dv_max if dv > dv_max else (nd if dv < nd else dv)
+        v0 = _lag(c0, v0, alpha, dv_max, vmax)
+        v1 = _lag(c1, v1, alpha, dv_max, vmax)
+        v2 = _lag(c2, v2, alpha, dv_max, vmax)
+        v3 = _lag(c3, v3, alpha, dv_max, vmax)
+        v4 = _lag(c4, v4, alpha, dv_max, vmax)
+        v5 = _lag(c5, v5, alpha, dv_max, vmax)
         self.wheel_speeds_mps = [v0, v1, v2, v3, v4, v5]
         wheels = (v0, v1, v2, v3, v4, v5)
         phi = self.module_angles_rad
@@ -155,33 +147,13 @@ class RobotPlant:
                 if locked[i]:
                     rates[i] = 0.0
                     continue
-                rate = wheel_yaw[i] - w
-                a = phi[i] + rate * dt_s
-                if a > lim:
-                    rate, a = (lim - phi[i]) / dt_s, lim
-                elif a < -lim:
-                    rate, a = (-lim - phi[i]) / dt_s, -lim
-                rates[i] = rate
-                phi[i] = a
+                rates[i], phi[i] = _turn(phi[i], wheel_yaw[i] - w, lim, dt_s)
         else:
             # No brake and no module at a stop: each angle integrates its rate, clamped.
             w = twist.w_radps
-            r0, r1, r2 = y0 - w, y1 - w, y2 - w
-            a0, a1, a2 = p0 + r0 * dt_s, p1 + r1 * dt_s, p2 + r2 * dt_s
-            if a0 > lim:
-                r0, a0 = (lim - p0) / dt_s, lim
-            elif a0 < -lim:
-                r0, a0 = (-lim - p0) / dt_s, -lim
-            if a1 > lim:
-                r1, a1 = (lim - p1) / dt_s, lim
-            elif a1 < -lim:
-                r1, a1 = (-lim - p1) / dt_s, -lim
-            if a2 > lim:
-                r2, a2 = (lim - p2) / dt_s, lim
-            elif a2 < -lim:
-                r2, a2 = (-lim - p2) / dt_s, -lim
-            rates[0], rates[1], rates[2] = r0, r1, r2
-            phi[0], phi[1], phi[2] = a0, a1, a2
+            rates[0], phi[0] = _turn(p0, y0 - w, lim, dt_s)
+            rates[1], phi[1] = _turn(p1, y1 - w, lim, dt_s)
+            rates[2], phi[2] = _turn(p2, y2 - w, lim, dt_s)
         yaw_mid = self.yaw_rad + 0.5 * w * dt_s
         c, s = math.cos(yaw_mid), math.sin(yaw_mid)
         self.x_m += (twist.vx_mps * c - twist.vy_mps * s) * dt_s
@@ -200,3 +172,23 @@ class RobotPlant:
             (x + c * px[0] - s * py[0], x + c * px[1] - s * py[1], x + c * px[2] - s * py[2]),
             (y + s * px[0] + c * py[0], y + s * px[1] + c * py[1], y + s * px[2] + c * py[2]),
         )
+
+
+def _lag(command: float, speed: float, alpha: float, dv_max: float, vmax: float) -> float:
+    """Return a wheel's next speed: a first-order lag to its command (within +-vmax), rate-limited.
+
+    ``alpha`` is ``1 - exp(-dt/tau)`` and ``dv_max`` the largest change in one step, m/s.
+    """
+    c = vmax if command > vmax else (-vmax if command < -vmax else command)
+    dv = (c - speed) * alpha
+    return speed + (dv_max if dv > dv_max else (-dv_max if dv < -dv_max else dv))
+
+
+def _turn(angle: float, rate: float, lim: float, dt_s: float) -> tuple[float, float]:
+    """Return a free module's (rate, new angle) after ``dt_s``, stopped at +-lim."""
+    a = angle + rate * dt_s
+    if a > lim:
+        return (lim - angle) / dt_s, lim
+    if a < -lim:
+        return (-lim - angle) / dt_s, -lim
+    return rate, a

@@ -43,10 +43,13 @@ class SteeringController:
     does not kick).
     """
 
-    __slots__ = ("_config", "_integral", "_last_measured")
+    __slots__ = ("_config", "_integral", "_kp", "_last_measured", "_p_law", "_vmax")
 
     def __init__(self, config: SteeringConfig) -> None:
         self._config = config
+        # Plain floats read every step: a pydantic model's attributes are Python lookups.
+        self._kp, self._vmax = config.kp_per_s, config.max_rate_radps
+        self._p_law = config.mode == "p"
         self._integral = [0.0, 0.0, 0.0]
         self._last_measured: list[float] | None = None
 
@@ -63,9 +66,8 @@ class SteeringController:
         feedforward_radps: Float3 = (0.0, 0.0, 0.0),
     ) -> Float3:
         """Return the three steering rates for this control step."""
-        c = self._config
-        kp, vmax = c.kp_per_s, c.max_rate_radps
-        if c.mode == "p":
+        kp, vmax = self._kp, self._vmax
+        if self._p_law:
             # p_steer_rate inlined (three calls were most of the cost of this method).
             r0 = kp * (targets_rad[0] - measured_rad[0]) + feedforward_radps[0]
             r1 = kp * (targets_rad[1] - measured_rad[1]) + feedforward_radps[1]
@@ -75,6 +77,7 @@ class SteeringController:
                 vmax if r1 > vmax else (-vmax if r1 < -vmax else r1),
                 vmax if r2 > vmax else (-vmax if r2 < -vmax else r2),
             )
+        c = self._config
         last = self._last_measured
         out = [0.0, 0.0, 0.0]
         i_max = vmax / c.ki_per_s2 if c.ki_per_s2 > 0.0 else 0.0

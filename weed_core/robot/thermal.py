@@ -35,6 +35,7 @@ cools below ``shutdown_c - hysteresis_c``. The robot's factor is the lowest of t
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.kinematics import Float6
@@ -120,6 +121,7 @@ class DriverThermal:
         "_heat",
         "_last_speeds",
         "_loaded_s",
+        "_started",
         "_thresholds",
         "currents_a",
         "levels",
@@ -138,7 +140,8 @@ class DriverThermal:
         self.levels = [self._level(0, temp) for temp in self.temps_c]
         self._heat = [0.0] * 6  # sum of I^2 dt since the last advance, A^2 s
         self._loaded_s = 0.0
-        self._last_speeds: Float6 | None = None
+        self._last_speeds = [0.0] * 6  # the speeds of the previous load, once started
+        self._started = False
 
     @property
     def derate_factor(self) -> float:
@@ -160,24 +163,27 @@ class DriverThermal:
             level -= 1
         return level
 
-    def load(self, wheel_speeds_mps: Float6, dt_s: float) -> None:
+    def load(self, wheel_speeds_mps: Sequence[float], dt_s: float) -> None:
         """Add one control step of ``dt_s`` at these wheel speeds to the heat not yet applied.
 
         The acceleration is the change since the previous load over ``dt_s``, so load every
         control step (the first load after construction counts no acceleration).
         """
         share, c0, c1, amps_per_n = self._consts
-        last = self._last_speeds
-        inv_dt = 1.0 / dt_s if last is not None and dt_s > 0.0 else 0.0
-        currents, heat = self.currents_a, self._heat
+        started = self._started
+        inv_dt = 1.0 / dt_s if started and dt_s > 0.0 else 0.0
+        currents, heat, last = self.currents_a, self._heat, self._last_speeds
+        # Lists and a sequence, indexed in the loop: a tuple indexed by a variable would be
+        # boxed whole at every index in the compiled build.
         for j in range(6):
             v = wheel_speeds_mps[j]
-            accel = (v - last[j]) * inv_dt if last is not None else 0.0
+            accel = (v - last[j]) * inv_dt if started else 0.0
             amps = motor_current_a(v, accel, share, c0, c1, amps_per_n)
             currents[j] = amps
             heat[j] += amps * amps * dt_s
+            last[j] = v
         self._loaded_s += dt_s
-        self._last_speeds = wheel_speeds_mps
+        self._started = True
 
     def advance(self) -> float:
         """Heat or cool every driver by what was loaded since the last call; return the factor."""
@@ -208,7 +214,7 @@ class DriverThermal:
         self._loaded_s = 0.0
         return self._factors[max(levels)]
 
-    def step(self, wheel_speeds_mps: Float6, dt_s: float) -> float:
+    def step(self, wheel_speeds_mps: Sequence[float], dt_s: float) -> float:
         """Load one step of ``dt_s`` at these wheel speeds and advance; return the factor."""
         self.load(wheel_speeds_mps, dt_s)
         return self.advance()

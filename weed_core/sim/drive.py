@@ -37,7 +37,6 @@ class DriveLike(Protocol):
         """Run one control step with a body twist command."""
 
 
-def make_robot(config: RobotConfig, x_m: float, y_m: float, yaw_rad: float) -> DriveLike:
-    """Build the robot at a pose with its modules straight."""
-    robot: DriveLike = Robot(config, x_m, y_m, yaw_rad)
-    return robot
+def make_robot(config: RobotConfig, x_m: float, y_m: float, yaw_rad: float) -> Robot:
+    """Build the robot at a pose with its modules straight (a :class:`DriveLike`)."""
+    return Robot(config, x_m, y_m, yaw_rad)

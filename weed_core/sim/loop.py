@@ -17,10 +17,10 @@ from weed_core.estimation.ekf import PoseFilter, TruthEstimator
 from weed_core.mission.model import Mission
 from weed_core.nav.executive import Command, Executive
 from weed_core.robot.config import RobotConfig
+from weed_core.robot.drive import Robot
 from weed_core.robot.kinematics import Float3
 from weed_core.sensors import Camera, Compass, Gps, Gyro, Noise, Odometry, SonarRing
 from weed_core.sim.contact import slide
-from weed_core.sim.drive import DriveLike
 from weed_core.sim.recorder import (
     ERROR,
     FATAL,
@@ -71,7 +71,7 @@ class Loop:
         cfg: RobotConfig,
         world: WorldModel,
         geo: GeoApprox,
-        robot: DriveLike,
+        robot: Robot,
         noise: Noise,
         sonar: SonarRing,
         gps: Gps,
@@ -130,7 +130,8 @@ class Loop:
         self.inside_fence = True
         # The stages' shared state: the true pose after contact, the drivers' power factor
         # and the gyro rate of this step (the compass record carries it).
-        plant = robot.plant
+        plant = self.plant = robot.plant  # typed, native: read directly by compiled stages
+        self.thermal = robot.thermal
         self.x, self.y, self.yaw = plant.x_m, plant.y_m, plant.yaw_rad
         self.derate = robot.thermal.derate_factor
         self._gyro_w = 0.0
@@ -178,11 +179,11 @@ class Loop:
 
         With perfect sensing nothing is measured (None: the controller reads the true angles).
         """
-        gyro_w = self.robot.plant.twist.w_radps
+        gyro_w = self.plant.twist.w_radps
         self._gyro_w = gyro_w
         if self.truth is not None:
             return None
-        plant = self.robot.plant
+        plant = self.plant
         odo = self.odometry
         pots = odo.pots(plant.module_angles_rad)
         ovx, ovy, ow = odo.twist(plant.wheel_speeds_mps, pots)
@@ -235,7 +236,11 @@ class Loop:
         return self.status != "running"
 
     def _act(self, cmd: Command, pots: Float3 | None) -> None:
-        """Step the robot core (controller and plant; the loop heats the drivers itself)."""
+        """Step the robot core (controller and plant; the loop heats the drivers itself).
+
+        ``self.robot`` is the concrete ``Robot``, not the ``DriveLike`` protocol: compiled,
+        the call is then a direct C call instead of a Python method call with boxed floats.
+        """
         self.robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, self.dt, 1.0, pots, thermal=False)
 
     def _move(self) -> None:
@@ -245,7 +250,7 @@ class Loop:
         within the watch distance, and then every step when touching is possible, else at the
         state rate.
         """
-        plant, cache, body_r = self.robot.plant, self.cache, self.body_radius_m
+        plant, cache, body_r = self.plant, self.cache, self.body_radius_m
         x, y = self.x, self.y
         nx, ny = plant.x_m, plant.y_m
         ddx, ddy = nx - cache.cx, ny - cache.cy
@@ -278,9 +283,8 @@ class Loop:
 
     def _heat(self) -> None:
         """Load the drivers with this step's currents; move their temperatures at 5 Hz."""
-        thermal = self.robot.thermal
-        ws = self.robot.plant.wheel_speeds_mps
-        thermal.load((ws[0], ws[1], ws[2], ws[3], ws[4], ws[5]), self.dt)
+        thermal = self.thermal
+        thermal.load(self.plant.wheel_speeds_mps, self.dt)
         if self.steps % self.thermal_every == 0:
             derate = thermal.advance()
             if derate != self.derate:
@@ -334,7 +338,7 @@ class Loop:
             progress(1.0 if self.status == "completed" else self._fraction(), self.t)
 
     def _derate_event(self, factor: float, before: float) -> None:
-        temps = self.robot.thermal.temps_c
+        temps = self.thermal.temps_c
         self.emit(
             "derate",
             f"drivers derated to {factor:.0%}" if factor < before else f"power {factor:.0%}",
@@ -356,7 +360,7 @@ class Loop:
 
     def _state(self, x: float, y: float, yaw: float, k: float, mode: str) -> None:
         """Track the drivers' peak temperature; record a state sample when logging."""
-        temps = self.robot.thermal.temps_c
+        temps = self.thermal.temps_c
         peak = max(temps)
         if peak > self.peak_temp_c:
             self.peak_temp_c = peak
