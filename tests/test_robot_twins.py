@@ -15,8 +15,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weed_core.robot import DriverThermal, RobotConfig, module_targets, wheel_currents_a
-from weed_core.robot.drive import DriveController
-from weed_core.robot.kinematics import Float3, Float6, geometry_of, module_command
+from weed_core.robot.drive import DriveController, _lead
+from weed_core.robot.kinematics import (
+    Float3,
+    Float6,
+    fit_rolling_only,
+    forward_kinematics,
+    geometry_of,
+    module_command,
+)
 
 CONFIG = RobotConfig()
 GEOM = geometry_of(CONFIG)
@@ -81,3 +88,25 @@ def test_the_thermal_models_currents_are_the_calibrated_formula(
         (after[5] - before[5]) * inv_dt,
     )
     assert tuple(th.currents_a) == wheel_currents_a(CONFIG, after, accels)
+
+
+@FAST
+@given(st.tuples(*[wheel] * 6), st.tuples(angle, angle, angle))
+def test_the_unrolled_rolling_fit_is_the_general_fit_bit_for_bit(
+    wheels: Float6, angles: Float3
+) -> None:
+    # fit_rolling_only stays unrolled (the plant calls it every step): it must be
+    # forward_kinematics without yaw-rate rows, to the last bit.
+    general = forward_kinematics(GEOM, wheels, angles, yaw_rows=(False, False, False))
+    assert fit_rolling_only(GEOM, wheels, angles) == general
+
+
+@FAST
+@given(st.tuples(*[wheel] * 6), st.tuples(*[wheel] * 6), st.floats(0.0, 0.5), st.floats(0.1, 3.0))
+def test_the_lead_of_each_wheel_is_capped_then_limited(
+    wanted: Float6, last: Float6, cap: float, limit: float
+) -> None:
+    gain = 6.0
+    led = _lead(wanted, last, gain, cap, limit)
+    for w, p, out in zip(wanted, last, led, strict=True):
+        assert out == min(limit, max(-limit, w + min(cap, max(-cap, gain * (w - p)))))

@@ -190,26 +190,40 @@ def choose_angle(
 
     The two representations are ``direction`` (drive forwards) and ``direction -+ 180 deg``
     (drive backwards). With a current potentiometer reading, keep the one nearer to it as long as
-    it lies within ``limit + hysteresis``, so a command dithering across +-90 deg does not make
-    the module sweep 180 deg back and forth; the result is clamped to ``+-limit``. Without a
-    reading, take the one within the limit (forwards on a tie).
+    it lies within ``limit + hysteresis`` (:func:`choose_angle_near`); without a reading, take
+    the one within the limit (forwards on a tie). The result is clamped to ``+-limit``.
+    """
+    if current_rad is not None:
+        return choose_angle_near(direction_rad, current_rad, limit_rad, hysteresis_rad)
+    a = direction_rad
+    b = a - _PI if a > 0.0 else a + _PI
+    angle, flipped = (a, False) if abs(a) <= limit_rad else (b, True)
+    return _clamp(angle, limit_rad), flipped
+
+
+def choose_angle_near(
+    direction_rad: float, current_rad: float, limit_rad: float, hysteresis_rad: float
+) -> tuple[float, bool]:
+    """Pick the module angle nearer the current reading; return (angle, flipped).
+
+    Keeping the nearer representation (unless past ``limit + hysteresis``) means a command
+    dithering across +-90 deg does not make the module sweep 180 deg back and forth. A plain
+    float reading (no ``None``): the control step calls this without boxing it.
     """
     a = direction_rad
     b = a - _PI if a > 0.0 else a + _PI
-    if current_rad is None:
-        angle, flipped = (a, False) if abs(a) <= limit_rad else (b, True)
+    if abs(a - current_rad) <= abs(b - current_rad):
+        angle, flipped = a, False
     else:
-        if abs(a - current_rad) <= abs(b - current_rad):
-            angle, flipped = a, False
-        else:
-            angle, flipped = b, True
-        if abs(angle) > limit_rad + hysteresis_rad:
-            angle, flipped = (b, True) if not flipped else (a, False)
-    if angle > limit_rad:
-        angle = limit_rad
-    elif angle < -limit_rad:
-        angle = -limit_rad
-    return angle, flipped
+        angle, flipped = b, True
+    if abs(angle) > limit_rad + hysteresis_rad:
+        angle, flipped = (b, True) if not flipped else (a, False)
+    return _clamp(angle, limit_rad), flipped
+
+
+def _clamp(angle: float, limit: float) -> float:
+    """Return ``angle`` within +-limit."""
+    return limit if angle > limit else (-limit if angle < -limit else angle)
 
 
 def module_targets(
@@ -261,7 +275,7 @@ def module_command(
     """
     if math.hypot(ux, uy) < _ZERO_SPEED_MPS:
         return measured_rad, False, 0.0, 0.0
-    angle, flipped = choose_angle(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
+    angle, flipped = choose_angle_near(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
     drive = ux * math.cos(measured_rad) + uy * math.sin(measured_rad)
     return angle, flipped, drive, ux * math.cos(angle) + uy * math.sin(angle)
 

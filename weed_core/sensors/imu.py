@@ -45,4 +45,4 @@ class Gyro:
             return w_radps
         if not noise.normals:
             noise.refill()
-        return w_radps + self.bias + self.sigma * noise.pop()
+        return w_radps + self.bias + self.sigma * noise.normals.pop()

@@ -41,8 +41,9 @@ class Odometry:
             return a[0], a[1], a[2]
         if len(noise.normals) < 3:
             noise.refill()
-        pop, ps = noise.pop, self.pot_sigma
-        return a[0] + ps * pop(), a[1] + ps * pop(), a[2] + ps * pop()
+        # list.pop() on the typed list: a C primitive when compiled (a bound method is not).
+        nd, ps = noise.normals, self.pot_sigma
+        return a[0] + ps * nd.pop(), a[1] + ps * nd.pop(), a[2] + ps * nd.pop()
 
     def twist(
         self, wheel_speeds_mps: Sequence[float], pot_angles_rad: Sequence[float]
@@ -55,10 +56,10 @@ class Odometry:
         if noise.enabled:
             if len(noise.normals) < 6:
                 noise.refill()
-            pop = noise.pop
-            s0 = 0.5 * (v[0] * (1.0 + f * pop()) + v[1] * (1.0 + f * pop()))
-            s1 = 0.5 * (v[2] * (1.0 + f * pop()) + v[3] * (1.0 + f * pop()))
-            s2 = 0.5 * (v[4] * (1.0 + f * pop()) + v[5] * (1.0 + f * pop()))
+            nd = noise.normals
+            s0 = 0.5 * (v[0] * (1.0 + f * nd.pop()) + v[1] * (1.0 + f * nd.pop()))
+            s1 = 0.5 * (v[2] * (1.0 + f * nd.pop()) + v[3] * (1.0 + f * nd.pop()))
+            s2 = 0.5 * (v[4] * (1.0 + f * nd.pop()) + v[5] * (1.0 + f * nd.pop()))
         else:
             s0, s1, s2 = 0.5 * (v[0] + v[1]), 0.5 * (v[2] + v[3]), 0.5 * (v[4] + v[5])
         u0x, u0y = s0 * math.cos(a0), s0 * math.sin(a0)
