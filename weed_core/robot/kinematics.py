@@ -273,7 +273,9 @@ def module_command(
     module; the drive speed is the pivot velocity along the *measured* axis, what the wheels
     push while the module is still turning.
     """
-    if math.hypot(ux, uy) < _ZERO_SPEED_MPS:
+    # hypot >= (|ux| + |uy|) / 2, so only a pivot this slow can be at rest; compiled, the test
+    # saves a Python call of math.hypot on nearly every step (atan2 has no C primitive either).
+    if abs(ux) + abs(uy) < 4.0 * _ZERO_SPEED_MPS and math.hypot(ux, uy) < _ZERO_SPEED_MPS:
         return measured_rad, False, 0.0, 0.0
     angle, flipped = choose_angle_near(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
     drive = ux * math.cos(measured_rad) + uy * math.sin(measured_rad)

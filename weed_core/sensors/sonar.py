@@ -57,8 +57,10 @@ class SonarRing:
             self.last_m[i] = None
             self.version += 1
             return i, b, None
-        cos_d = [ca * c - sa * s for c, s in zip(self._co, self._so, strict=True)]
-        sin_d = [sa * c + ca * s for c, s in zip(self._co, self._so, strict=True)]
+        # Indexed, not zipped: compiled, list indexing is a C primitive and zip is not.
+        co, so = self._co, self._so
+        cos_d = [ca * co[k] - sa * so[k] for k in range(len(co))]
+        sin_d = [sa * co[k] + ca * so[k] for k in range(len(co))]
         hit = cast_rays(cache, ox, oy, cos_d, sin_d, cfg.max_range_m)
         if hit is not None:
             hit += cfg.noise_sigma_m * self.noise.normal()

@@ -78,7 +78,8 @@ class EdgeCache:
                 t = ((x_m - x1) * dx + (y_m - y1) * dy) / ll if ll > 0 else 0.0
                 t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
                 d2 = (x1 + t * dx - x_m) ** 2 + (y1 + t * dy - y_m) ** 2
-                best = min(best, d2)
+                if d2 < best:  # min() of two floats is a Python call when compiled
+                    best = d2
             return math.sqrt(best)
         apx, apy = x_m - self.x1, y_m - self.y1
         all_ = self.dx * self.dx + self.dy * self.dy
@@ -112,9 +113,11 @@ def cast_rays(
         return None
     best = math.inf
     if cache.count <= _PY_EDGES:
+        n = len(cos_dirs)
         for x1, y1, ex, ey in cache.py:
             qx, qy = x1 - ox, y1 - oy
-            for cx, sy in zip(cos_dirs, sin_dirs, strict=True):
+            for k in range(n):  # indexed, not zipped: a C loop when compiled
+                cx, sy = cos_dirs[k], sin_dirs[k]
                 den = cx * ey - sy * ex
                 if den == 0.0:
                     continue
