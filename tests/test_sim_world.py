@@ -119,3 +119,24 @@ def test_geo_approx_matches_pyproj() -> None:
         lat, lon = g.to_geodetic(float(x), float(y))
         rx, ry = FRAME.to_local(lat, lon)
         assert math.hypot(rx - x, ry - y) < 1e-3
+
+
+_coord = st.floats(-20.0, 20.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(_coord, _coord, _coord, _coord), min_size=7, max_size=64), _coord, _coord)
+def test_clearance_of_a_few_dozen_edges_has_the_bits_of_the_numpy_formula(
+    edges: list[tuple[float, float, float, float]], x: float, y: float
+) -> None:
+    # Up to 64 cached edges the distance is a scalar loop (faster compiled); it must give
+    # numpy's result to the last bit, so a run does not depend on which path measured it.
+    a = np.array(edges, dtype=np.float64).reshape(-1, 4)
+    cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
+    cache.update(0.0, 0.0)
+    assert cache.count == len(edges)
+    apx, apy = x - cache.x1, y - cache.y1
+    all_ = cache.dx * cache.dx + cache.dy * cache.dy
+    at = np.clip((apx * cache.dx + apy * cache.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
+    want = float(np.sqrt(np.min((at * cache.dx - apx) ** 2 + (at * cache.dy - apy) ** 2)))
+    assert cache.distance(x, y) == want

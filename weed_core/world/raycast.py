@@ -18,6 +18,10 @@ F64 = npt.NDArray[np.float64]
 
 # Below this many edges a plain-Python loop beats numpy's per-call overhead.
 _PY_EDGES = 6
+# Compiled, a scalar loop beats numpy's per-call overhead up to many more edges; this one does
+# numpy's arithmetic in numpy's order, so the distance has the same bits either way
+# (tests/test_sim_world.py proves it), and the run does not depend on which path ran.
+_SCALAR_EDGES = 64
 
 
 class EdgeCache:
@@ -81,6 +85,8 @@ class EdgeCache:
                 if d2 < best:  # min() of two floats is a Python call when compiled
                     best = d2
             return math.sqrt(best)
+        if self.count <= _SCALAR_EDGES:
+            return _numpy_formula_scalar(self.py, x_m, y_m)
         apx, apy = x_m - self.x1, y_m - self.y1
         all_ = self.dx * self.dx + self.dy * self.dy
         at = np.clip((apx * self.dx + apy * self.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
@@ -98,6 +104,27 @@ class EdgeCache:
         px = float(self.x1[j] + at[j] * self.dx[j])
         py = float(self.y1[j] + at[j] * self.dy[j])
         return math.sqrt(float(d2[j])), px, py
+
+
+def _numpy_formula_scalar(
+    edges: list[tuple[float, float, float, float]], x: float, y: float
+) -> float:
+    """Return the distance to the nearest edge with :meth:`EdgeCache.distance`'s numpy formula.
+
+    ``edges`` are (x1, y1, dx, dy); the same operations in the same order as the array
+    expression (``a ** 2`` on an array is ``a * a``), one edge at a time.
+    """
+    best = math.inf
+    for x1, y1, dx, dy in edges:
+        apx, apy = x - x1, y - y1
+        ll = dx * dx + dy * dy
+        t = (apx * dx + apy * dy) / (ll if ll > 0 else 1.0)
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        ex, ey = t * dx - apx, t * dy - apy
+        d2 = ex * ex + ey * ey
+        if d2 < best:
+            best = d2
+    return math.sqrt(best)
 
 
 def cast_rays(
