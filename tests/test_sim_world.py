@@ -140,3 +140,31 @@ def test_clearance_of_a_few_dozen_edges_has_the_bits_of_the_numpy_formula(
     at = np.clip((apx * cache.dx + apy * cache.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
     want = float(np.sqrt(np.min((at * cache.dx - apx) ** 2 + (at * cache.dy - apy) ** 2)))
     assert cache.distance(x, y) == want
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.tuples(_coord, _coord, _coord, _coord), min_size=7, max_size=64),
+    _coord,
+    _coord,
+    st.floats(-math.pi, math.pi, allow_nan=False),
+)
+def test_ray_fan_over_a_few_dozen_edges_hits_where_the_numpy_formula_does(
+    edges: list[tuple[float, float, float, float]], ox: float, oy: float, heading: float
+) -> None:
+    a = np.array(edges, dtype=np.float64).reshape(-1, 4)
+    cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
+    cache.update(0.0, 0.0)
+    offs = [-0.4, -0.2, 0.0, 0.2, 0.4]
+    cos_d = [math.cos(heading + o) for o in offs]
+    sin_d = [math.sin(heading + o) for o in offs]
+    got = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
+    dxs, dys = np.asarray(cos_d)[:, None], np.asarray(sin_d)[:, None]
+    aqx, aqy = cache.x1 - ox, cache.y1 - oy
+    aden = dxs * cache.dy - dys * cache.dx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at = (aqx * cache.dy - aqy * cache.dx) / aden
+        au = (aqx * dys - aqy * dxs) / aden
+    ok = (aden != 0.0) & (at >= 0.0) & (au >= 0.0) & (au <= 1.0)
+    want = float(np.min(at[ok])) if ok.any() else None
+    assert got == want

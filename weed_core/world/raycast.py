@@ -139,7 +139,9 @@ def cast_rays(
     if cache.count == 0 or cache.clearance_bound(ox, oy) > max_range_m:
         return None
     best = math.inf
-    if cache.count <= _PY_EDGES:
+    # The scalar loop finds the same minimum as the array expression (same operations per ray
+    # and edge; min over the hits): used up to _SCALAR_EDGES, where it is faster compiled.
+    if cache.count <= _SCALAR_EDGES:
         n = len(cos_dirs)
         for x1, y1, ex, ey in cache.py:
             qx, qy = x1 - ox, y1 - oy
