@@ -106,7 +106,20 @@ def main() -> int:
     if args.quick:
         print(f"load average {os.getloadavg()[0]:.1f} after the runs")
         return 0
-    # Where the time goes: the robot core's drive step, timed inside one more run.
+    # Where the time goes: the robot core's drive step, timed inside one more run. Compiled, the
+    # loop calls Robot.step directly (C to C), so patching the class cannot time it.
+    if build == "compiled":
+        print("split           not measurable by patching in the compiled build: use callgrind")
+    else:
+        split_robot_core(mission, args.seed)
+    report_mcap(mission, args.seed)
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak memory (max RSS): {peak_mb:.0f} MB")
+    return 0
+
+
+def split_robot_core(mission: Mission, seed: int) -> None:
+    """Print the robot core's share of a run's CPU time (plain-Python build only)."""
     from weed_core.robot.drive import Robot
 
     inner = Robot.step
@@ -120,19 +133,23 @@ def main() -> int:
 
     Robot.step = timed  # type: ignore[method-assign]
     c0 = time.process_time()
-    r = run(mission, seed=args.seed)
+    r = run(mission, seed=seed)
     cpu = time.process_time() - c0
     Robot.step = inner  # type: ignore[method-assign]
     print(
         f"split           robot core drive {spent[0] / r.steps * 1e6:.1f} us/step, "
         f"everything else {(cpu - spent[0]) / r.steps * 1e6:.1f} us/step (CPU time)"
     )
+
+
+def report_mcap(mission: Mission, seed: int) -> None:
+    """Print the factor and log size of a run with the MCAP recorder, when there is one."""
     runlog = importlib.import_module("weed_core.runlog")
     if hasattr(runlog, "McapRecorder"):
         with tempfile.TemporaryDirectory() as d:
             path = Path(d) / "finale.mcap"
             t0, c0 = time.perf_counter(), time.process_time()
-            r = run(mission, seed=args.seed, recorder=runlog.McapRecorder(path))
+            r = run(mission, seed=seed, recorder=runlog.McapRecorder(path))
             wall, cpu = time.perf_counter() - t0, time.process_time() - c0
             size = path.stat().st_size
             sim = r.summary["sim_time_s"]
@@ -143,9 +160,6 @@ def main() -> int:
             )
     else:
         print("McapRecorder: not available (weed_core.runlog has no McapRecorder yet)")
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"peak memory (max RSS): {peak_mb:.0f} MB")
-    return 0
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,7 +14,7 @@ from simkit import FRAME, box, line, mission, poly, route
 
 from weed_core.robot.config import SonarConfig
 from weed_core.sensors import Noise, SonarRing
-from weed_core.world import EdgeCache, GeoApprox, WorldModel, build_world, cast_rays
+from weed_core.world import EdgeCache, GeoApprox, WorldModel, build_world, cast_rays, raycast
 
 
 def _world() -> WorldModel:
@@ -135,11 +136,13 @@ def test_clearance_of_a_few_dozen_edges_has_the_bits_of_the_numpy_formula(
     cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
     cache.update(0.0, 0.0)
     assert cache.count == len(edges)
+    scalar = raycast._numpy_formula_scalar(cache.py, x, y)
     apx, apy = x - cache.x1, y - cache.y1
     all_ = cache.dx * cache.dx + cache.dy * cache.dy
     at = np.clip((apx * cache.dx + apy * cache.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
     want = float(np.sqrt(np.min((at * cache.dx - apx) ** 2 + (at * cache.dy - apy) ** 2)))
-    assert cache.distance(x, y) == want
+    assert scalar == want
+    assert cache.distance(x, y) == want  # whichever path this build takes
 
 
 @settings(max_examples=200, deadline=None)
@@ -158,7 +161,9 @@ def test_ray_fan_over_a_few_dozen_edges_hits_where_the_numpy_formula_does(
     offs = [-0.4, -0.2, 0.0, 0.2, 0.4]
     cos_d = [math.cos(heading + o) for o in offs]
     sin_d = [math.sin(heading + o) for o in offs]
-    got = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(raycast, "_SCALAR_EDGES", 64)  # the scalar loop, as the compiled build runs
+        got = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
     dxs, dys = np.asarray(cos_d)[:, None], np.asarray(sin_d)[:, None]
     aqx, aqy = cache.x1 - ox, cache.y1 - oy
     aden = dxs * cache.dy - dys * cache.dx
