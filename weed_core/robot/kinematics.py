@@ -12,9 +12,8 @@ One general form holds every mode of the paper: the pivot velocity of module ``i
 speed ``s_i``. The module's yaw rate in the world is ``w + phi_dot_i`` (body rate plus steering
 rate), so its wheels run at ``v_L,R = s_i -/+ (D/2)(w + phi_dot_i)``.
 
-Everything here is a pure function over plain floats and tuples: on three modules, plain-Python
-arithmetic costs a few microseconds where numpy's per-call overhead costs tens
-(``bench/bench_control_step.py`` prints both).
+Pure functions over plain floats and tuples: on three modules numpy's per-call overhead costs
+tens of microseconds where plain arithmetic costs a few (``bench/bench_control_step.py``).
 """
 
 from __future__ import annotations
@@ -28,7 +27,6 @@ from weed_core.robot.config import RobotConfig
 Float3 = tuple[float, float, float]
 Float6 = tuple[float, float, float, float, float, float]
 Bool3 = tuple[bool, bool, bool]
-
 _PI = math.pi
 _ZERO_SPEED_MPS = 1e-9  # below this a module keeps its angle (WPILib: do not snap to 0 deg)
 
@@ -181,49 +179,37 @@ def body_from_world(
 
 
 def choose_angle(
-    direction_rad: float,
-    current_rad: float | None,
-    limit_rad: float,
-    hysteresis_rad: float,
+    direction_rad: float, current_rad: float | None, limit_rad: float, hysteresis_rad: float
 ) -> tuple[float, bool]:
     """Pick the module angle for a pivot-velocity direction; return (angle, flipped).
 
     The two representations are ``direction`` (drive forwards) and ``direction -+ 180 deg``
-    (drive backwards). With a current potentiometer reading, keep the one nearer to it as long as
-    it lies within ``limit + hysteresis`` (:func:`choose_angle_near`); without a reading, take
-    the one within the limit (forwards on a tie). The result is clamped to ``+-limit``.
+    (drive backwards). With a current potentiometer reading, see :func:`choose_angle_near`;
+    without one, take the one within the limit (forwards on a tie), clamped to ``+-limit``.
     """
     if current_rad is not None:
         return choose_angle_near(direction_rad, current_rad, limit_rad, hysteresis_rad)
     a = direction_rad
-    b = a - _PI if a > 0.0 else a + _PI
-    angle, flipped = (a, False) if abs(a) <= limit_rad else (b, True)
-    return _clamp(angle, limit_rad), flipped
+    angle, flipped = (a, False) if abs(a) <= limit_rad else (a - _PI if a > 0.0 else a + _PI, True)
+    lim = limit_rad
+    return (lim if angle > lim else (-lim if angle < -lim else angle)), flipped
 
 
 def choose_angle_near(
     direction_rad: float, current_rad: float, limit_rad: float, hysteresis_rad: float
 ) -> tuple[float, bool]:
-    """Pick the module angle nearer the current reading; return (angle, flipped).
+    """Pick the representation nearer the reading; return (angle, flipped), within +-limit.
 
-    Keeping the nearer representation (unless past ``limit + hysteresis``) means a command
-    dithering across +-90 deg does not make the module sweep 180 deg back and forth. A plain
-    float reading (no ``None``): the control step calls this without boxing it.
+    It is kept unless past ``limit + hysteresis``, so a command dithering across +-90 deg does
+    not make the module sweep 180 deg back and forth. The reading is a plain float (no boxing).
     """
     a = direction_rad
     b = a - _PI if a > 0.0 else a + _PI
-    if abs(a - current_rad) <= abs(b - current_rad):
-        angle, flipped = a, False
-    else:
-        angle, flipped = b, True
+    angle, flipped = (a, False) if abs(a - current_rad) <= abs(b - current_rad) else (b, True)
     if abs(angle) > limit_rad + hysteresis_rad:
         angle, flipped = (b, True) if not flipped else (a, False)
-    return _clamp(angle, limit_rad), flipped
-
-
-def _clamp(angle: float, limit: float) -> float:
-    """Return ``angle`` within +-limit."""
-    return limit if angle > limit else (-limit if angle < -limit else angle)
+    lim = limit_rad
+    return (lim if angle > lim else (-lim if angle < -lim else angle)), flipped
 
 
 def module_targets(
@@ -273,8 +259,7 @@ def module_command(
     module; the drive speed is the pivot velocity along the *measured* axis, what the wheels
     push while the module is still turning.
     """
-    # hypot >= (|ux| + |uy|) / 2, so only a pivot this slow can be at rest; compiled, the test
-    # saves a Python call of math.hypot on nearly every step (atan2 has no C primitive either).
+    # hypot >= (|ux| + |uy|) / 2: math.hypot (a Python call when compiled) only near rest.
     if abs(ux) + abs(uy) < 4.0 * _ZERO_SPEED_MPS and math.hypot(ux, uy) < _ZERO_SPEED_MPS:
         return measured_rad, False, 0.0, 0.0
     angle, flipped = choose_angle_near(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)

@@ -20,7 +20,6 @@ from weed_core.robot.config import RobotConfig
 from weed_core.robot.drive import Robot
 from weed_core.robot.kinematics import Float3
 from weed_core.sensors import Camera, Compass, Gps, Gyro, Noise, Odometry, SonarRing
-from weed_core.sim.contact import slide
 from weed_core.sim.recorder import (
     ERROR,
     FATAL,
@@ -37,7 +36,7 @@ from weed_core.sim.sightings import Sightings
 from weed_core.sim.state import state_sample
 from weed_core.world.geoapprox import GeoApprox
 from weed_core.world.model import GeofenceWatch, WorldModel
-from weed_core.world.raycast import EdgeCache
+from weed_core.world.raycast import EdgeCache, slide
 
 STATE_RATE_HZ = 10.0  # state samples to the recorder
 # The drivers' heat (each motor's I^2 dt) is loaded every control step; their temperatures and
