@@ -1,19 +1,29 @@
-"""The hot path's unrolled twins agree with the readable kinematics they stand in for.
+"""The control step's per-module helpers agree bit for bit with the kinematics they restate.
 
-``robot/drive.py``'s ``_module`` is ``kinematics.module_targets`` for one module, unrolled for
-the control step; ``DriverThermal.load`` computes the currents ``wheel_currents_a`` states.
+``DriveController.step`` calls ``kinematics.module_command`` once per module (it replaced an
+unrolled twin, ``drive._module``, once measured to cost nothing compiled: bench/bench_twins.py);
+``module_command`` must give ``module_targets``' angle, flip and speed exactly, and the drive
+speed along the measured axis. ``DriverThermal.load`` computes the currents
+``wheel_currents_a`` states.
 """
 
 from __future__ import annotations
 
 import math
 
-from hypothesis import assume, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from weed_core.robot import DriverThermal, RobotConfig, module_targets, wheel_currents_a
-from weed_core.robot.drive import _module
-from weed_core.robot.kinematics import Float3, Float6, geometry_of
+from weed_core.robot.drive import DriveController, _lead
+from weed_core.robot.kinematics import (
+    Float3,
+    Float6,
+    fit_rolling_only,
+    forward_kinematics,
+    geometry_of,
+    module_command,
+)
 
 CONFIG = RobotConfig()
 GEOM = geometry_of(CONFIG)
@@ -27,22 +37,36 @@ FAST = settings(max_examples=200, deadline=None)
 
 @FAST
 @given(speed, speed, rate, st.tuples(angle, angle, angle))
-def test_unrolled_module_targets_match_the_kinematics_bit_for_bit(
+def test_module_command_is_module_targets_per_module_bit_for_bit(
     vx: float, vy: float, w: float, measured: Float3
 ) -> None:
     px, py = GEOM.pivots_x_m, GEOM.pivots_y_m
-    lim, flip_lim = LIM, LIM + GEOM.flip_hysteresis_rad
     ref = module_targets(CONFIG, vx, vy, w, measured)
     for i in range(3):
         ux, uy = vx - w * py[i], vy + w * px[i]
-        # The two differ only in how they call a pivot at rest (|ux|+|uy| vs hypot below 1e-9).
-        assume(math.hypot(ux, uy) > 1e-8)
-        a, flipped, _, target_speed = _module(ux, uy, measured[i], lim, flip_lim)
-        assert a == ref.angles_rad[i]
-        assert flipped == ref.flipped[i]
-        # Unclamped, the twin takes the pivot speed's magnitude where the kinematics project
-        # it on the target axis: the same number up to rounding.
-        assert math.isclose(target_speed, ref.speeds_mps[i], rel_tol=1e-12, abs_tol=1e-12)
+        a, flipped, drive, target_speed = module_command(
+            ux, uy, measured[i], LIM, GEOM.flip_hysteresis_rad
+        )
+        assert (a, flipped, target_speed) == (
+            ref.angles_rad[i],
+            ref.flipped[i],
+            ref.speeds_mps[i],
+        )
+        moving = math.hypot(ux, uy) >= 1e-9
+        phi = measured[i]
+        assert drive == (ux * math.cos(phi) + uy * math.sin(phi) if moving else 0.0)
+
+
+@FAST
+@given(speed, speed, rate, st.tuples(angle, angle, angle))
+def test_the_control_steps_targets_are_the_kinematics_targets(
+    vx: float, vy: float, w: float, measured: Float3
+) -> None:
+    ref = module_targets(CONFIG, vx, vy, w, measured)
+    out = DriveController(CONFIG).step(vx, vy, w, measured, CONFIG.dt_s)
+    assert out.target_angles_rad == ref.angles_rad
+    assert out.target_speeds_mps == ref.speeds_mps
+    assert out.flipped == ref.flipped
 
 
 @FAST
@@ -64,3 +88,25 @@ def test_the_thermal_models_currents_are_the_calibrated_formula(
         (after[5] - before[5]) * inv_dt,
     )
     assert tuple(th.currents_a) == wheel_currents_a(CONFIG, after, accels)
+
+
+@FAST
+@given(st.tuples(*[wheel] * 6), st.tuples(angle, angle, angle))
+def test_the_unrolled_rolling_fit_is_the_general_fit_bit_for_bit(
+    wheels: Float6, angles: Float3
+) -> None:
+    # fit_rolling_only stays unrolled (the plant calls it every step): it must be
+    # forward_kinematics without yaw-rate rows, to the last bit.
+    general = forward_kinematics(GEOM, wheels, angles, yaw_rows=(False, False, False))
+    assert fit_rolling_only(GEOM, wheels, angles) == general
+
+
+@FAST
+@given(st.tuples(*[wheel] * 6), st.tuples(*[wheel] * 6), st.floats(0.0, 0.5), st.floats(0.1, 3.0))
+def test_the_lead_of_each_wheel_is_capped_then_limited(
+    wanted: Float6, last: Float6, cap: float, limit: float
+) -> None:
+    gain = 6.0
+    led = _lead(wanted, last, gain, cap, limit)
+    for w, p, out in zip(wanted, last, led, strict=True):
+        assert out == min(limit, max(-limit, w + min(cap, max(-cap, gain * (w - p)))))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,7 +14,7 @@ from simkit import FRAME, box, line, mission, poly, route
 
 from weed_core.robot.config import SonarConfig
 from weed_core.sensors import Noise, SonarRing
-from weed_core.world import EdgeCache, GeoApprox, WorldModel, build_world, cast_rays
+from weed_core.world import EdgeCache, GeoApprox, WorldModel, build_world, cast_rays, raycast
 
 
 def _world() -> WorldModel:
@@ -119,3 +120,56 @@ def test_geo_approx_matches_pyproj() -> None:
         lat, lon = g.to_geodetic(float(x), float(y))
         rx, ry = FRAME.to_local(lat, lon)
         assert math.hypot(rx - x, ry - y) < 1e-3
+
+
+_coord = st.floats(-20.0, 20.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(_coord, _coord, _coord, _coord), min_size=7, max_size=64), _coord, _coord)
+def test_clearance_of_a_few_dozen_edges_has_the_bits_of_the_numpy_formula(
+    edges: list[tuple[float, float, float, float]], x: float, y: float
+) -> None:
+    # Up to 64 cached edges the distance is a scalar loop (faster compiled); it must give
+    # numpy's result to the last bit, so a run does not depend on which path measured it.
+    a = np.array(edges, dtype=np.float64).reshape(-1, 4)
+    cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
+    cache.update(0.0, 0.0)
+    assert cache.count == len(edges)
+    scalar = raycast._numpy_formula_scalar(cache.py, x, y)
+    apx, apy = x - cache.x1, y - cache.y1
+    all_ = cache.dx * cache.dx + cache.dy * cache.dy
+    at = np.clip((apx * cache.dx + apy * cache.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
+    want = float(np.sqrt(np.min((at * cache.dx - apx) ** 2 + (at * cache.dy - apy) ** 2)))
+    assert scalar == want
+    assert cache.distance(x, y) == want  # whichever path this build takes
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.tuples(_coord, _coord, _coord, _coord), min_size=7, max_size=64),
+    _coord,
+    _coord,
+    st.floats(-math.pi, math.pi, allow_nan=False),
+)
+def test_ray_fan_over_a_few_dozen_edges_hits_where_the_numpy_formula_does(
+    edges: list[tuple[float, float, float, float]], ox: float, oy: float, heading: float
+) -> None:
+    a = np.array(edges, dtype=np.float64).reshape(-1, 4)
+    cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
+    cache.update(0.0, 0.0)
+    offs = [-0.4, -0.2, 0.0, 0.2, 0.4]
+    cos_d = [math.cos(heading + o) for o in offs]
+    sin_d = [math.sin(heading + o) for o in offs]
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(raycast, "_SCALAR_EDGES", 64)  # the scalar loop, as the compiled build runs
+        got = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
+    dxs, dys = np.asarray(cos_d)[:, None], np.asarray(sin_d)[:, None]
+    aqx, aqy = cache.x1 - ox, cache.y1 - oy
+    aden = dxs * cache.dy - dys * cache.dx
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at = (aqx * cache.dy - aqy * cache.dx) / aden
+        au = (aqx * dys - aqy * dxs) / aden
+    ok = (aden != 0.0) & (at >= 0.0) & (au >= 0.0) & (au <= 1.0)
+    want = float(np.min(at[ok])) if ok.any() else None
+    assert got == want

@@ -12,9 +12,8 @@ One general form holds every mode of the paper: the pivot velocity of module ``i
 speed ``s_i``. The module's yaw rate in the world is ``w + phi_dot_i`` (body rate plus steering
 rate), so its wheels run at ``v_L,R = s_i -/+ (D/2)(w + phi_dot_i)``.
 
-Everything here is a pure function over plain floats and tuples: on three modules, plain-Python
-arithmetic costs a few microseconds where numpy's per-call overhead costs tens
-(``bench/bench_control_step.py`` prints both).
+Pure functions over plain floats and tuples: on three modules numpy's per-call overhead costs
+tens of microseconds where plain arithmetic costs a few (``bench/bench_control_step.py``).
 """
 
 from __future__ import annotations
@@ -28,7 +27,6 @@ from weed_core.robot.config import RobotConfig
 Float3 = tuple[float, float, float]
 Float6 = tuple[float, float, float, float, float, float]
 Bool3 = tuple[bool, bool, bool]
-
 _PI = math.pi
 _ZERO_SPEED_MPS = 1e-9  # below this a module keeps its angle (WPILib: do not snap to 0 deg)
 
@@ -181,35 +179,37 @@ def body_from_world(
 
 
 def choose_angle(
-    direction_rad: float,
-    current_rad: float | None,
-    limit_rad: float,
-    hysteresis_rad: float,
+    direction_rad: float, current_rad: float | None, limit_rad: float, hysteresis_rad: float
 ) -> tuple[float, bool]:
     """Pick the module angle for a pivot-velocity direction; return (angle, flipped).
 
     The two representations are ``direction`` (drive forwards) and ``direction -+ 180 deg``
-    (drive backwards). With a current potentiometer reading, keep the one nearer to it as long as
-    it lies within ``limit + hysteresis``, so a command dithering across +-90 deg does not make
-    the module sweep 180 deg back and forth; the result is clamped to ``+-limit``. Without a
-    reading, take the one within the limit (forwards on a tie).
+    (drive backwards). With a current potentiometer reading, see :func:`choose_angle_near`;
+    without one, take the one within the limit (forwards on a tie), clamped to ``+-limit``.
+    """
+    if current_rad is not None:
+        return choose_angle_near(direction_rad, current_rad, limit_rad, hysteresis_rad)
+    a = direction_rad
+    angle, flipped = (a, False) if abs(a) <= limit_rad else (a - _PI if a > 0.0 else a + _PI, True)
+    lim = limit_rad
+    return (lim if angle > lim else (-lim if angle < -lim else angle)), flipped
+
+
+def choose_angle_near(
+    direction_rad: float, current_rad: float, limit_rad: float, hysteresis_rad: float
+) -> tuple[float, bool]:
+    """Pick the representation nearer the reading; return (angle, flipped), within +-limit.
+
+    It is kept unless past ``limit + hysteresis``, so a command dithering across +-90 deg does
+    not make the module sweep 180 deg back and forth. The reading is a plain float (no boxing).
     """
     a = direction_rad
     b = a - _PI if a > 0.0 else a + _PI
-    if current_rad is None:
-        angle, flipped = (a, False) if abs(a) <= limit_rad else (b, True)
-    else:
-        if abs(a - current_rad) <= abs(b - current_rad):
-            angle, flipped = a, False
-        else:
-            angle, flipped = b, True
-        if abs(angle) > limit_rad + hysteresis_rad:
-            angle, flipped = (b, True) if not flipped else (a, False)
-    if angle > limit_rad:
-        angle = limit_rad
-    elif angle < -limit_rad:
-        angle = -limit_rad
-    return angle, flipped
+    angle, flipped = (a, False) if abs(a - current_rad) <= abs(b - current_rad) else (b, True)
+    if abs(angle) > limit_rad + hysteresis_rad:
+        angle, flipped = (b, True) if not flipped else (a, False)
+    lim = limit_rad
+    return (lim if angle > lim else (-lim if angle < -lim else angle)), flipped
 
 
 def module_targets(
@@ -247,6 +247,24 @@ def module_targets(
         (speeds[0], speeds[1], speeds[2]),
         (flips[0], flips[1], flips[2]),
     )
+
+
+def module_command(
+    ux: float, uy: float, measured_rad: float, limit_rad: float, hysteresis_rad: float
+) -> tuple[float, bool, float, float]:
+    """Return one module's (target angle, flipped, drive speed, target speed) for the control.
+
+    ``(ux, uy)`` is the commanded pivot velocity (body frame, m/s), ``measured_rad`` the
+    potentiometer angle. Angle, flip and target speed are :func:`module_targets`' for this
+    module; the drive speed is the pivot velocity along the *measured* axis, what the wheels
+    push while the module is still turning.
+    """
+    # hypot >= (|ux| + |uy|) / 2: math.hypot (a Python call when compiled) only near rest.
+    if abs(ux) + abs(uy) < 4.0 * _ZERO_SPEED_MPS and math.hypot(ux, uy) < _ZERO_SPEED_MPS:
+        return measured_rad, False, 0.0, 0.0
+    angle, flipped = choose_angle_near(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
+    drive = ux * math.cos(measured_rad) + uy * math.sin(measured_rad)
+    return angle, flipped, drive, ux * math.cos(angle) + uy * math.sin(angle)
 
 
 def wheel_speeds(

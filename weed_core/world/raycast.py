@@ -18,6 +18,11 @@ F64 = npt.NDArray[np.float64]
 
 # Below this many edges a plain-Python loop beats numpy's per-call overhead.
 _PY_EDGES = 6
+# Compiled (this module is then an extension, not a .py file), a scalar loop beats numpy's
+# per-call overhead up to many more edges. The loops do numpy's arithmetic in numpy's order, so
+# the results have the same bits either way (tests/test_sim_world.py proves it): the run does
+# not depend on which path ran, and the plain-Python build keeps numpy above six edges.
+_SCALAR_EDGES = _PY_EDGES if __file__.endswith(".py") else 64
 
 
 class EdgeCache:
@@ -78,8 +83,11 @@ class EdgeCache:
                 t = ((x_m - x1) * dx + (y_m - y1) * dy) / ll if ll > 0 else 0.0
                 t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
                 d2 = (x1 + t * dx - x_m) ** 2 + (y1 + t * dy - y_m) ** 2
-                best = min(best, d2)
+                if d2 < best:  # min() of two floats is a Python call when compiled
+                    best = d2
             return math.sqrt(best)
+        if self.count <= _SCALAR_EDGES:
+            return _numpy_formula_scalar(self.py, x_m, y_m)
         apx, apy = x_m - self.x1, y_m - self.y1
         all_ = self.dx * self.dx + self.dy * self.dy
         at = np.clip((apx * self.dx + apy * self.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
@@ -99,6 +107,27 @@ class EdgeCache:
         return math.sqrt(float(d2[j])), px, py
 
 
+def _numpy_formula_scalar(
+    edges: list[tuple[float, float, float, float]], x: float, y: float
+) -> float:
+    """Return the distance to the nearest edge with :meth:`EdgeCache.distance`'s numpy formula.
+
+    ``edges`` are (x1, y1, dx, dy); the same operations in the same order as the array
+    expression (``a ** 2`` on an array is ``a * a``), one edge at a time.
+    """
+    best = math.inf
+    for x1, y1, dx, dy in edges:
+        apx, apy = x - x1, y - y1
+        ll = dx * dx + dy * dy
+        t = (apx * dx + apy * dy) / (ll if ll > 0 else 1.0)
+        t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+        ex, ey = t * dx - apx, t * dy - apy
+        d2 = ex * ex + ey * ey
+        if d2 < best:
+            best = d2
+    return math.sqrt(best)
+
+
 def cast_rays(
     cache: EdgeCache,
     ox: float,
@@ -111,10 +140,14 @@ def cast_rays(
     if cache.count == 0 or cache.clearance_bound(ox, oy) > max_range_m:
         return None
     best = math.inf
-    if cache.count <= _PY_EDGES:
+    # The scalar loop finds the same minimum as the array expression (same operations per ray
+    # and edge; min over the hits): used up to _SCALAR_EDGES, where it is faster compiled.
+    if cache.count <= _SCALAR_EDGES:
+        n = len(cos_dirs)
         for x1, y1, ex, ey in cache.py:
             qx, qy = x1 - ox, y1 - oy
-            for cx, sy in zip(cos_dirs, sin_dirs, strict=True):
+            for k in range(n):  # indexed, not zipped: a C loop when compiled
+                cx, sy = cos_dirs[k], sin_dirs[k]
                 den = cx * ey - sy * ex
                 if den == 0.0:
                     continue
@@ -136,3 +169,35 @@ def cast_rays(
         if ok.any():
             best = float(np.min(at[ok]))
     return best if best <= max_range_m else None
+
+
+def slide(
+    cache: EdgeCache, r: float, x: float, y: float, nx: float, ny: float
+) -> tuple[float, float, float]:
+    """Return where a step from (x, y) to (nx, ny) ends against an obstacle, and its clearance.
+
+    The body is a disc of radius ``r``: the part of the step into the obstacle (along the normal
+    from its nearest point) is removed, so the body slides along it; a slide that still ends
+    inside (a corner, a bend) is pushed out along the normal there, or the step is undone.
+    Local metres; the clearance is to the centre (not less ``r``), as ``distance`` gives it.
+    """
+    d, px, py = cache.nearest_point(nx, ny)
+    ux, uy = (nx - px, ny - py) if d > 1e-9 else (x - px, y - py)
+    n = math.hypot(ux, uy)
+    if n < 1e-12:
+        return x, y, cache.distance(x, y)
+    ux, uy = ux / n, uy / n
+    mx, my = nx - x, ny - y
+    into = mx * ux + my * uy
+    if into < 0.0:
+        mx, my = mx - into * ux, my - into * uy
+    sx, sy = x + mx, y + my
+    ds, qx, qy = cache.nearest_point(sx, sy)
+    if ds < r:
+        if ds > 1e-9:
+            sx += (r - ds) * (sx - qx) / ds
+            sy += (r - ds) * (sy - qy) / ds
+            ds = cache.distance(sx, sy)
+        if ds < r - 1e-9:
+            return x, y, cache.distance(x, y)
+    return sx, sy, ds
