@@ -95,7 +95,10 @@ class CampaignRunOut(BaseModel):
     targets_identified: list[str]
     peak_driver_c: float
     derated_s: float
-    within_budget: bool
+    within_budget: bool = Field(description="completed within this run's own time budget")
+    time_budget_s: float | None = Field(
+        None, description="this run's time budget, s (varied with settings.time_budget_s)"
+    )
     end_lon: float | None
     end_lat: float | None
     params: dict[str, float | str] = Field(description="the value of each varied key")

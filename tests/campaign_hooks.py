@@ -47,3 +47,27 @@ def whose(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
     """Return a completed row whose reason is the worker's pid (no simulation)."""
     time.sleep(0.2)
     return RunRow(index=index, seed=spec.seed + index, status="completed", reason=str(os.getpid()))
+
+
+def die_counting(folder: str, mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Leave one file per attempt of a run in ``folder``, then kill the worker on run 3."""
+    Path(folder, f"run-{index}-pid-{os.getpid()}-{time.monotonic_ns()}").touch()
+    if index == DIE_AT:
+        os._exit(7)
+    return simulate_run(mission_json, spec, index)
+
+
+def attempts_of(folder: str, index: int) -> int:
+    """How many times run ``index`` was started (files left by :func:`die_counting`)."""
+    return len(list(Path(folder).glob(f"run-{index}-pid-*")))
+
+
+def pools(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
+    """Return a row whose reason is the worker's BLAS/OpenMP thread settings and thread count."""
+    import numpy as np
+
+    np.ones((64, 64)) @ np.ones((64, 64))  # let a BLAS pool start, if one would
+    names = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+    threads = len(os.listdir(f"/proc/{os.getpid()}/task"))
+    reason = ",".join(os.environ.get(n, "-") for n in names) + f";{threads}"
+    return RunRow(index=index, seed=spec.seed + index, status="completed", reason=reason)

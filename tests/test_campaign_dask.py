@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import functools
 import threading
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
-from campaign_hooks import DIE_AT, die_at_three, sleepy
+from campaign_hooks import DIE_AT, attempts_of, die_at_three, die_counting, sleepy
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import (
@@ -30,20 +32,17 @@ M = mission(
 
 @pytest.fixture(scope="module")
 def scheduler() -> Iterator[str]:
-    import dask
-
-    # The scheduler runs in this process: with no failures of its own allowed, a task whose
-    # worker died comes straight back as KilledWorker, so the engine's one retry is what counts.
-    # The scheduler reads it when it starts, so the setting ends with this block.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
-        cluster = distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # a free port: other tests or clusters may hold 8787
-            host="127.0.0.1",
-            silence_logs=40,
-        )
+    # Dask's own setting (allowed-failures 3) on purpose: the engine must make its one retry
+    # the only one on a scheduler configured like any other.
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=":0",  # a free port: other tests or clusters may hold 8787
+        host="127.0.0.1",
+        silence_logs=40,
+    )
+    assert cluster.scheduler.allowed_failures == 3
     try:
         yield str(cluster.scheduler_address)
     finally:
@@ -94,6 +93,24 @@ def test_a_dask_worker_that_dies_loses_only_its_run_then_an_error_row(scheduler:
     for k, r in enumerate(rows):
         if k != DIE_AT:
             assert r["status"] != "error" or "lost on the cluster" in r["reason"], r
+
+
+@pytest.mark.slow
+def test_a_dask_run_that_kills_its_worker_is_tried_exactly_twice(
+    scheduler: str, tmp_path: Path
+) -> None:
+    task = functools.partial(die_counting, str(tmp_path))
+    engine = dask_engine(scheduler, task=task)
+    engine.window = 1  # one run in flight: no neighbour shares the dying worker
+    s = run_campaign(M, CampaignSpec(runs=5, seed=2), engine)
+    rows = s["rows"]
+    assert [r["status"] == "error" for r in rows] == [k == DIE_AT for k in range(5)], rows
+    assert "lost on the cluster" in rows[DIE_AT]["reason"]
+    assert attempts_of(str(tmp_path), DIE_AT) == 2  # the run and one retry, none by Dask
+    assert all(attempts_of(str(tmp_path), k) == 1 for k in range(5) if k != DIE_AT)
+    with distributed.Client(scheduler, set_as_default=False) as client:
+        # The scheduler's own setting is back once the campaign has ended.
+        assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures) == 3
 
 
 def test_an_unreachable_scheduler_is_a_clear_error() -> None:

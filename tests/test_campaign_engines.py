@@ -11,7 +11,16 @@ import time
 from pathlib import Path
 
 import pytest
-from campaign_hooks import DIE_AT, die_at_three, die_once, raising, sleepy, whose
+from campaign_hooks import (
+    DIE_AT,
+    attempts_of,
+    die_counting,
+    die_once,
+    pools,
+    raising,
+    sleepy,
+    whose,
+)
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import CampaignSpec, local_engine, parse_vary, run_campaign
@@ -49,9 +58,14 @@ def test_one_and_two_workers_give_identical_rows_and_a_seed_repeats() -> None:
     assert [r["params"] for r in _rows(other)] != [r["params"] for r in _rows(one)]
 
 
-def test_a_worker_that_dies_loses_only_its_run_retried_once_then_an_error_row() -> None:
+def test_a_worker_that_dies_loses_only_its_run_retried_once_then_an_error_row(
+    tmp_path: Path,
+) -> None:
     spec = CampaignSpec(runs=6, seed=1)
-    s = run_campaign(M, spec, local_engine(2, task=die_at_three))
+    task = functools.partial(die_counting, str(tmp_path))
+    s = run_campaign(M, spec, local_engine(2, task=task))
+    assert attempts_of(str(tmp_path), DIE_AT) == 2  # the run and exactly one retry
+    assert all(attempts_of(str(tmp_path), k) == 1 for k in range(6) if k != DIE_AT)
     rows = _rows(s)
     assert [r["index"] for r in rows] == list(range(6))
     dead = rows[DIE_AT]
@@ -59,6 +73,14 @@ def test_a_worker_that_dies_loses_only_its_run_retried_once_then_an_error_row() 
     assert "exit code 7" in str(dead["reason"])
     assert all(r["status"] != "error" for r in rows if r is not dead)
     assert s["outcomes"]["error"] == 1  # type: ignore[index]
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="counts threads in /proc")
+def test_workers_run_numpy_with_one_thread_and_the_parent_environment_is_untouched() -> None:
+    before = dict(os.environ)
+    rows = list(local_engine(2, task=pools).map_runs("{}", CampaignSpec(runs=2), range(2)))
+    assert [r.reason for r in rows] == ["1,1,1;1"] * 2
+    assert dict(os.environ) == before
 
 
 def test_a_run_whose_worker_died_once_succeeds_on_the_retry(tmp_path: Path) -> None:

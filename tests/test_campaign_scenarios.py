@@ -69,3 +69,28 @@ def test_random_unknown_obstacles_lower_the_success_rate_of_a_tight_corridor() -
     table = {e["value"]: e for e in s["sensitivity"][vary.key]}
     assert table[0.0]["success_rate"] == 1.0
     assert table[12.0]["success_rate"] < table[0.0]["success_rate"]
+
+
+def test_a_varied_budget_is_reported_per_run_and_each_run_is_held_to_its_own() -> None:
+    m = mission([route("p", [(0, 0), (40, 0)])], settings={"time_budget_s": 600})
+    vary = parse_vary("settings.time_budget_s=10,3600")
+    s = run_campaign(m, CampaignSpec(runs=6, seed=3, vary=(vary,)), ENGINE)
+    rows = s["rows"]
+    assert sorted({r["time_budget_s"] for r in rows}) == [10.0, 3600.0]
+    assert all(r["time_budget_s"] == r["params"][vary.key] for r in rows)
+    # A run is within budget against its own budget, not the mission's 600 s.
+    for r in rows:
+        assert r["within_budget"] == (r["time_budget_s"] == 3600.0), r
+    long = sum(r["time_budget_s"] == 3600.0 for r in rows)
+    assert 0 < long < 6
+    assert s["within_budget_rate"] == round(long / 6, 6)
+    assert s["time_budget_s"] is None and s["time_budget_varied"] is True
+    assert s["time_budget_range_s"] == [10.0, 3600.0]
+
+
+def test_a_fixed_budget_is_the_one_the_runs_had() -> None:
+    m = mission([route("p", [(0, 0), (40, 0)])], settings={"time_budget_s": 600})
+    s = run_campaign(m, CampaignSpec(runs=2, seed=3), ENGINE)
+    assert s["time_budget_s"] == 600.0 and s["time_budget_varied"] is False
+    assert s["time_budget_range_s"] == [600.0, 600.0]
+    assert all(r["time_budget_s"] == 600.0 for r in s["rows"])

@@ -27,6 +27,7 @@ CSV_COLUMNS = (
     "peak_driver_c",
     "derated_s",
     "within_budget",
+    "time_budget_s",
     "end_lat",
     "end_lon",
 )
@@ -94,6 +95,8 @@ def csv_record(row: RunRow, spec: CampaignSpec) -> list[Any]:
     d = row.to_dict()
     d["targets_identified"] = ";".join(row.targets_identified)
     d["reason"] = row.reason or ""
+    if d["time_budget_s"] is None:
+        d["time_budget_s"] = ""
     return [*(d[c] for c in CSV_COLUMNS), *(row.params.get(v.key, "") for v in spec.vary)]
 
 

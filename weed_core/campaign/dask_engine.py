@@ -2,28 +2,36 @@
 
 The mission is scattered to every worker once (broadcast) and each task carries only the spec
 and its run index. At most ``window`` runs (one per worker thread) are submitted at a time, so
-the scheduler's and our memory stay bounded for any campaign size. A task whose worker died
-comes back as an error (Dask's ``KilledWorker`` once its own allowed failures are spent); it is
-submitted once more, then reported as an ``error`` row.
+the scheduler's and our memory stay bounded for any campaign size.
+
+A run lost with its worker is retried exactly once, as on the local engine (the shared
+:class:`~weed_core.campaign.retry.Attempts`). Dask would retry it on its own first
+(``distributed.scheduler.allowed-failures``, 3 by default) before raising ``KilledWorker``, so
+while a campaign runs the engine sets the scheduler's allowed failures to 0 and puts the old
+value back when the last campaign on that scheduler ends: a crashing run then costs two workers,
+not eight.
 """
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import threading
 import time
 import uuid
-from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from weed_core.campaign.retry import Attempts
 from weed_core.campaign.run import RunRow, error_row, simulate_run
 from weed_core.campaign.spec import CampaignSpec
 
 Task = Callable[[str, CampaignSpec, int], RunRow]
 
+log = logging.getLogger("weed.campaign.dask")
+
 POLL_S = 0.05  # how often finished runs and cancel are looked at, s
-MAX_ATTEMPTS = 2
 CONNECT_TIMEOUT_S = 10.0
 
 
@@ -59,13 +67,13 @@ class DaskEngine:
         cancel: threading.Event | None = None,
     ) -> Iterator[RunRow]:
         """Yield the rows of the given runs as they finish (in any order)."""
-        todo = deque(indices)
+        todo = Attempts(indices)
         if not todo:
             return
         client = self._client()
+        stack = contextlib.ExitStack()
         tag = uuid.uuid4().hex[:12]
         live: dict[Any, int] = {}
-        attempts: dict[int, int] = {}
         try:
             threads = sum(client.nthreads().values()) or 1
             # One run per thread: a task queued behind another on a worker that dies is
@@ -73,12 +81,17 @@ class DaskEngine:
             # idle gap this leaves is one scheduler round trip per run, against runs of seconds.
             window = self.window or threads
             mission = client.scatter(mission_json, broadcast=True, hash=False)
+            stack.enter_context(_no_scheduler_retries(client))
 
             def submit() -> None:
+                nonlocal mission
+                if todo and mission.status != "finished":
+                    # Every worker that held the mission has died (a run that kills workers
+                    # does that): hand it out again, or every later run would be cancelled.
+                    mission = client.scatter(mission_json, broadcast=True, hash=False)
                 while todo and len(live) < window:
-                    i = todo.popleft()
-                    attempts[i] = attempts.get(i, 0) + 1
-                    key = f"weed-run-{tag}-{i}-{attempts[i]}"
+                    i = todo.take()
+                    key = f"weed-run-{tag}-{i}-{todo.tries(i)}"
                     live[client.submit(self.task, mission, spec, i, key=key, pure=False)] = i
 
             submit()
@@ -95,17 +108,62 @@ class DaskEngine:
                     i = live.pop(fut)
                     row = _result(fut)
                     if row is not None:
+                        todo.done(i)
                         yield row
-                    elif attempts[i] < MAX_ATTEMPTS:
-                        todo.appendleft(i)
-                    else:
+                    elif fut.status == "cancelled" and mission.status != "finished":
+                        todo.again(i)  # it lost its input, not its worker: not an attempt
+                    elif not todo.lost(i):
+                        todo.done(i)
                         yield error_row(spec, i, f"lost on the cluster: {_why(fut)}"[:500])
                     fut.release()
                 submit()
         finally:
             if live:
                 client.cancel(list(live))
+            stack.close()
             client.close()
+
+
+@contextlib.contextmanager
+def _no_scheduler_retries(client: Any) -> Iterator[None]:
+    """Hold the scheduler's allowed failures at 0 while this campaign runs (reference counted).
+
+    The functions run on the scheduler are closures, so cloudpickle sends their code: the
+    scheduler needs no copy of this project. A scheduler that refuses (pickling disabled) keeps
+    its own retries on top of ours, which the log says.
+    """
+
+    def hold(dask_scheduler: Any) -> int:
+        s = dask_scheduler
+        count = getattr(s, "_weed_campaigns", 0)
+        if count == 0:
+            s._weed_saved_allowed_failures = s.allowed_failures
+        s._weed_campaigns = count + 1
+        s.allowed_failures = 0
+        return int(s.allowed_failures)
+
+    def release(dask_scheduler: Any) -> int:
+        s = dask_scheduler
+        s._weed_campaigns = max(0, getattr(s, "_weed_campaigns", 1) - 1)
+        if s._weed_campaigns == 0:
+            s.allowed_failures = getattr(s, "_weed_saved_allowed_failures", s.allowed_failures)
+        return int(s.allowed_failures)
+
+    try:
+        client.run_on_scheduler(hold)
+    except Exception as exc:
+        log.warning(
+            "could not set the scheduler's allowed failures to 0 (%s): a lost run "
+            "may be retried by Dask as well",
+            exc,
+        )
+        yield
+        return
+    try:
+        yield
+    finally:
+        with contextlib.suppress(Exception):
+            client.run_on_scheduler(release)
 
 
 def _result(fut: Any) -> RunRow | None:

@@ -4,30 +4,60 @@ A process pool from the standard library will not do: ``concurrent.futures`` bre
 pool when one worker dies and ``multiprocessing.Pool`` never reports the lost task. So each
 worker here has its own pipe; the parent knows which run each worker holds, notices a death
 through the process sentinel, retries that run once on a fresh worker and then reports it as an
-``error`` row. The mission crosses to a worker once, when it starts, never per run.
+``error`` row (:mod:`weed_core.campaign.retry` keeps that count for both engines). The mission
+crosses to a worker once, when it starts, never per run.
+
+A worker is started with the BLAS/OpenMP thread pools of numpy limited to one thread: the
+simulator's matrices are tiny, and K workers each starting a pool per core would oversubscribe
+the CPUs the pool exists to fill (the variables must be set before numpy loads, so they travel
+in the environment of the spawned process).
 """
 
 from __future__ import annotations
 
 import contextlib
+import gc
 import multiprocessing as mp
 import os
 import signal
 import threading
-from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
 from typing import Any
 
+from weed_core.campaign.retry import Attempts
 from weed_core.campaign.run import RunRow, error_row, simulate_run
 from weed_core.campaign.spec import CampaignSpec
 
 Task = Callable[[str, CampaignSpec, int], RunRow]
 
 POLL_S = 0.1  # how often cancel is checked while runs are in flight, s
-MAX_ATTEMPTS = 2  # a run whose worker died is tried once more, then reported as an error
+# Thread pools a worker's numpy may start (OpenBLAS, OpenMP, MKL, Apple's Accelerate).
+ONE_THREAD = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "VECLIB_MAXIMUM_THREADS": "1",
+}
+_environ_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def _one_thread_pools() -> Iterator[None]:
+    """Set the pool variables to one thread while a worker is spawned, then put them back."""
+    with _environ_lock:
+        saved = {k: os.environ.get(k) for k in ONE_THREAD}
+        os.environ.update(ONE_THREAD)
+        try:
+            yield
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
 
 
 def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, nice: int) -> None:
@@ -38,6 +68,7 @@ def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, 
     if nice:
         with contextlib.suppress(OSError, AttributeError):
             os.nice(nice)
+    frozen = False
     while True:
         try:
             index = conn.recv()
@@ -53,6 +84,12 @@ def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, 
             conn.send(row)
         except (BrokenPipeError, OSError):
             return
+        if not frozen:
+            # After the first run every module, the parsed mission and the caches are loaded:
+            # moved out of the collector's sight, later full collections do not walk them.
+            gc.collect()
+            gc.freeze()
+            frozen = True
 
 
 @dataclass
@@ -90,11 +127,10 @@ class LocalEngine:
         cancel: threading.Event | None = None,
     ) -> Iterator[RunRow]:
         """Yield the rows of the given runs as they finish (in any order)."""
-        todo = deque(indices)
+        todo = Attempts(indices)
         if not todo:
             return
         ctx: Any = mp.get_context(self.start_method)
-        attempts: dict[int, int] = {}
         pool: list[_Worker] = []
 
         def spawn() -> _Worker:
@@ -105,21 +141,21 @@ class LocalEngine:
                 name="weed-campaign-worker",
                 daemon=True,
             )
-            proc.start()
+            with _one_thread_pools():
+                proc.start()
             child.close()  # so the worker's death closes the pipe for us
             return _Worker(proc, parent)
 
         def feed(w: _Worker) -> None:
             if todo:
-                w.index = todo.popleft()
-                attempts[w.index] = attempts.get(w.index, 0) + 1
+                w.index = todo.take()
                 # A worker that died while idle breaks the pipe: the run then counts as in
                 # flight on a dead worker, which the loop below notices and retries.
                 with contextlib.suppress(OSError):
                     w.conn.send(w.index)
 
         try:
-            pool = [spawn() for _ in range(min(self.size, len(todo)))]
+            pool = [spawn() for _ in range(min(self.size, len(todo.todo)))]
             for w in pool:
                 feed(w)
             while any(w.index is not None for w in pool):
@@ -134,6 +170,7 @@ class LocalEngine:
                         except (EOFError, OSError):
                             row = None  # type: ignore[assignment]
                         if row is not None:
+                            todo.done(row.index)
                             w.index = None
                             yield row
                             feed(w)
@@ -144,12 +181,10 @@ class LocalEngine:
                         code = w.proc.exitcode
                         w.conn.close()
                         pool.remove(w)
-                        if lost is not None:
-                            if attempts[lost] < MAX_ATTEMPTS:
-                                todo.appendleft(lost)
-                            else:
-                                msg = f"worker died twice running this run (exit code {code})"
-                                yield error_row(spec, lost, msg)
+                        if lost is not None and not todo.lost(lost):
+                            todo.done(lost)
+                            msg = f"worker died twice running this run (exit code {code})"
+                            yield error_row(spec, lost, msg)
                         if todo:
                             nw = spawn()
                             pool.append(nw)

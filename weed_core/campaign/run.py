@@ -56,7 +56,8 @@ class RunRow:
 
     ``status`` is completed, failed or error; ``reason`` why it failed (None when completed;
     the message for an error). Times in simulated seconds, distance in metres, temperatures
-    in degrees C; ``end_lon``/``end_lat`` where the robot stopped (None for an error).
+    in degrees C; ``end_lon``/``end_lat`` where the robot stopped (None for an error);
+    ``within_budget`` is against this run's own ``time_budget_s``.
     """
 
     index: int
@@ -70,6 +71,7 @@ class RunRow:
     peak_driver_c: float = 0.0
     derated_s: float = 0.0
     within_budget: bool = False
+    time_budget_s: float | None = None  # this run's own budget (it may be varied), s
     end_lon: float | None = None
     end_lat: float | None = None
     params: dict[str, Param] = field(default_factory=dict)
@@ -144,6 +146,7 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
         peak_driver_c=float(s["peak_driver_temp_c"]),
         derated_s=float(s["derated_time_s"]),
         within_budget=completed and s["sim_time_s"] <= m.settings.time_budget_s,
+        time_budget_s=float(m.settings.time_budget_s),
         end_lon=end_lon,
         end_lat=end_lat,
         params=prepared.params,

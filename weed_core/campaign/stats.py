@@ -105,6 +105,35 @@ def sensitivity(rows: Sequence[RunRow], spec: CampaignSpec) -> dict[str, list[di
     }
 
 
+BUDGET_KEY = "settings.time_budget_s"
+
+
+def budget_summary(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> dict[str, Any]:
+    """Return the budget the runs were held to: one figure, or the range it was varied over.
+
+    ``time_budget_s`` is the budget every run had, or None when it differed between runs;
+    ``time_budget_range_s`` the lowest and highest budget of the runs (the spec's range before
+    any run is in); ``time_budget_varied`` says which case it is.
+    """
+    vary = next((v for v in spec.vary if v.key == BUDGET_KEY), None)
+    if vary is None:
+        base = float(mission.settings.time_budget_s)
+        return {
+            "time_budget_s": base,
+            "time_budget_varied": False,
+            "time_budget_range_s": [base, base],
+        }
+    seen = [r.time_budget_s for r in rows if r.time_budget_s is not None]
+    numbers = seen or [float(v) for v in vary.values if isinstance(v, int | float)]
+    lo, hi = (round(min(numbers), 3), round(max(numbers), 3)) if numbers else (None, None)
+    varied = len(set(vary.values)) > 1
+    return {
+        "time_budget_s": None if varied or lo is None else lo,
+        "time_budget_varied": varied,
+        "time_budget_range_s": [lo, hi],
+    }
+
+
 def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> dict[str, Any]:
     """Return a campaign's summary: the DESIGN ``--json`` keys but engine and wall time."""
     n = len(rows)
@@ -123,7 +152,7 @@ def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> d
         "ci_method": "wilson",
         "outcomes": dict(sorted(outcomes.items(), key=lambda kv: (-kv[1], kv[0]))),
         "sim_time_s": percentiles([r.sim_time_s for r in done]),
-        "time_budget_s": mission.settings.time_budget_s,
+        **budget_summary(rows, spec, mission),
         "within_budget_rate": _rate(sum(r.within_budget for r in rows), n),
         "route_switch_rate": _rate(sum(r.route_switches > 0 for r in rows), n),
         "targets": {t: _rate(seen[t], n) for t in target_ids},

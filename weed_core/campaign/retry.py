@@ -1,0 +1,61 @@
+"""The retry bookkeeping both engines share: a run lost with its worker is tried once more.
+
+The contract is "a worker that dies loses only its in-flight runs, which are retried once and
+then reported as ``error`` rows". Keeping the count in one place is what makes the local pool
+and a Dask cluster agree on what "once" means.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+
+MAX_ATTEMPTS = 2  # the first try and one retry
+
+
+class Attempts:
+    """The runs still to simulate, in order, and how many times each has been started.
+
+    >>> a = Attempts([4, 5])
+    >>> a.take(), a.lost(4), a.take(), a.lost(4), a.take()
+    (4, True, 4, False, 5)
+    """
+
+    def __init__(self, indices: Iterable[int], max_attempts: int = MAX_ATTEMPTS) -> None:
+        self.todo: deque[int] = deque(indices)
+        self.max_attempts = max_attempts
+        self._tries: dict[int, int] = {}
+
+    def __bool__(self) -> bool:
+        """True while some run is waiting to be started."""
+        return bool(self.todo)
+
+    def take(self) -> int:
+        """Return the next run to start and count the attempt (IndexError when none waits)."""
+        index = self.todo.popleft()
+        self._tries[index] = self._tries.get(index, 0) + 1
+        return index
+
+    def tries(self, index: int) -> int:
+        """How many times run ``index`` has been started."""
+        return self._tries.get(index, 0)
+
+    def lost(self, index: int) -> bool:
+        """Record that run ``index`` was lost: True if it is queued again (first), False if spent.
+
+        A retried run goes to the front of the queue, so a campaign's last runs are not held up
+        behind it and its row arrives about when it would have.
+        """
+        if self.tries(index) < self.max_attempts:
+            self.todo.appendleft(index)
+            return True
+        return False
+
+    def again(self, index: int) -> None:
+        """Queue run ``index`` again without counting the attempt (it never ran: not its fault)."""
+        self._tries[index] = max(0, self.tries(index) - 1)
+        self.todo.appendleft(index)
+
+    def done(self, index: int) -> None:
+        """Forget run ``index`` (it has its row): memory stays flat over a long campaign."""
+        self._tries.pop(index, None)
