@@ -102,6 +102,9 @@ class CampaignRunOut(BaseModel):
     end_lon: float | None
     end_lat: float | None
     params: dict[str, float | str] = Field(description="the value of each varied key")
+    seq: int | None = Field(
+        None, description="the order rows were stored in: `?after=seq` gives those stored since"
+    )
 
 
 class CancelOut(BaseModel):

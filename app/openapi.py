@@ -77,6 +77,7 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("get", "/api/runs/{run_id}/comparison"): {409},
     ("post", "/api/missions/{mission_id}/campaigns"): {429, 503},
     ("post", "/api/campaigns/{campaign_id}/cancel"): {409},
+    ("delete", "/api/campaigns/{campaign_id}"): {409},
     ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
     ("delete", "/api/tiles/{name}"): {409},
     ("post", "/api/auth/login"): {401, 429},

@@ -157,14 +157,44 @@ class CampaignStore(Database):
         with self._tx() as db:
             db.executemany("INSERT OR REPLACE INTO campaign_runs VALUES (?, ?, ?, ?, ?, ?)", values)
 
-    def iter_campaign_rows(self, ident: str) -> Iterator[dict[str, Any]]:
-        """The campaign's stored runs in index order, one at a time (bounded memory)."""
-        cursor = self._conn().execute(
-            "SELECT row FROM campaign_runs WHERE campaign_id = ? ORDER BY idx", (ident,)
-        )
-        for (text,) in cursor:
+    def iter_campaign_rows(self, ident: str, after: int | None = None) -> Iterator[dict[str, Any]]:
+        """The campaign's stored runs, one at a time (bounded memory), each with its ``seq``.
+
+        ``seq`` is the row's SQLite rowid, which grows with every insert (a run stored again
+        gets a new one): rows come in index order, or with ``after`` only those stored after
+        that ``seq``, in the order they were stored, so a poller can fetch what is new.
+        """
+        if after is None:
+            cursor = self._conn().execute(
+                "SELECT rowid, row FROM campaign_runs WHERE campaign_id = ? ORDER BY idx",
+                (ident,),
+            )
+        else:
+            cursor = self._conn().execute(
+                "SELECT rowid, row FROM campaign_runs WHERE campaign_id = ? AND rowid > ?"
+                " ORDER BY rowid",
+                (ident, after),
+            )
+        for seq, text in cursor:
             row: dict[str, Any] = json.loads(text)
+            row["seq"] = int(seq)
             yield row
+
+    def delete_campaign(self, ident: str) -> bool:
+        """Delete an ended campaign and its rows; False (nothing deleted) while it is active.
+
+        NotFoundError when there is no such campaign. The check and the delete are one
+        transaction, so a campaign cannot start running in between.
+        """
+        with self._tx() as db:
+            found = db.execute("SELECT status FROM campaigns WHERE id = ?", (ident,)).fetchone()
+            if found is None:
+                raise NotFoundError(ident)
+            if found[0] in CAMPAIGN_ACTIVE:
+                return False
+            db.execute("DELETE FROM campaign_runs WHERE campaign_id = ?", (ident,))
+            db.execute("DELETE FROM campaigns WHERE id = ?", (ident,))
+        return True
 
     def campaign_row(self, ident: str, index: int) -> dict[str, Any]:
         """One stored run of a campaign."""

@@ -187,10 +187,18 @@ def campaign_runs(
     format: Annotated[Literal["json", "csv"], Query(description="json rows or a CSV file")] = (
         "json"
     ),
+    after: Annotated[
+        int | None,
+        Query(
+            ge=0,
+            description="only the rows stored after this `seq` (in the order stored), so a"
+            " poller fetches what is new: pass the largest `seq` it has",
+        ),
+    ] = None,
 ) -> list[CampaignRunOut]:
-    """The finished runs in index order; ``?format=csv`` gives the weed campaign runs.csv."""
+    """The finished runs in index order (``?after=SEQ``: those stored since); ``?format=csv``."""
     campaign = _campaign(store, campaign_id)
-    rows = store.iter_campaign_rows(campaign_id)
+    rows = store.iter_campaign_rows(campaign_id, after)
     if format == "csv":
         return _csv(campaign_id, rows, spec_from(campaign))  # type: ignore[return-value]
     return [CampaignRunOut.model_validate(r) for r in rows]
@@ -249,6 +257,26 @@ def cancel_campaign(campaign_id: str, store: StoreDep, runner: CampaignsDep) -> 
     if not runner.cancel(campaign_id):
         raise ApiError(409, f"campaign {campaign_id!r} is {campaign['status']}, not running")
     return CancelOut(id=campaign_id, status="cancelling")
+
+
+@router.delete(
+    "/campaigns/{campaign_id}",
+    status_code=204,
+    responses=_errors(e409="the campaign is queued or running: cancel it first"),
+)
+def delete_campaign(campaign_id: str, store: StoreDep) -> Response:
+    """Delete an ended campaign and its rows (runs replayed from it stay, as ordinary runs)."""
+    try:
+        deleted = store.delete_campaign(campaign_id)
+    except NotFoundError:
+        raise not_found("campaign", campaign_id) from None
+    if not deleted:
+        raise ApiError(
+            409,
+            f"campaign {campaign_id!r} is still running: cancel it first, then delete it"
+            " once it has stopped (within a second)",
+        )
+    return Response(status_code=204)
 
 
 @router.post(
