@@ -5,7 +5,7 @@
 // campaign of this or any other mission.
 
 import { fmt, fmtDuration, h, setChildren, toast } from "./dom.js";
-import { campaignApi, pct } from "./analysis_api.js";
+import { CampaignRows, campaignApi, failuresOf, pct } from "./analysis_api.js";
 import { outcomeBars, sensitivityChart, timeHistogram } from "./analysis_charts.js";
 import { compareView } from "./analysis_compare.js";
 import { FailureLayer } from "./analysis_map.js";
@@ -30,6 +30,7 @@ export class AnalysisPanel {
     this.missionId = null;
     this.current = null; // the campaign shown
     this.followId = null;
+    this.rows = new CampaignRows();
     this.failures = new FailureLayer(app.map, (i) => this.replay(i));
     this.runsInput = h("input", { type: "number", id: "campaign-runs-count", value: 50, min: 1, step: 1, title: "how many runs" });
     this.seedInput = h("input", { type: "number", id: "campaign-seed", value: 0, min: 0, step: 1, title: "run i uses seed + i" });
@@ -187,11 +188,12 @@ export class AnalysisPanel {
       const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
       this.status.textContent = `${c.status} · ${p.done} / ${p.runs} runs · success so far ${pct(p.success_rate)}${eta}`;
       if (ACTIVE.has(c.status)) {
-        // The results so far, every few seconds: a long campaign tells its story early. The
-        // rows are fetched whole, so the pause grows with them (5000 runs: every 25 s).
-        if (c.summary && Date.now() - (this._liveAt ?? 0) > Math.max(LIVE_MS, 5 * p.done)) {
+        // The results so far, every few seconds: a long campaign tells its story early. Only
+        // the new rows are fetched, but the charts and table are drawn from all of them, so
+        // the pause still grows a little with the count (5000 runs: every 5 s).
+        if (c.summary && Date.now() - (this._liveAt ?? 0) > Math.max(LIVE_MS, p.done)) {
           this._liveAt = Date.now();
-          this.show(id, { live: true });
+          this.show(id, { live: true, campaign: c });
         }
         this._poll = setTimeout(tick, POLL_MS);
         return;
@@ -208,13 +210,14 @@ export class AnalysisPanel {
     tick();
   }
 
-  /** Show a campaign's result: summary, charts, failure layer, runs. */
-  async show(id, { live = false } = {}) {
+  /** Show a campaign's result: summary, charts, failure layer, runs (a live one: `campaign` just polled). */
+  async show(id, { live = false, campaign = null } = {}) {
     try {
-      const [c, runs, failures] = await Promise.all([campaignApi.get(id), campaignApi.runs(id), campaignApi.failures(id)]);
+      const [c, runs] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
       this.current = c;
       if (live && this.followId !== id) return; // it ended meanwhile: the final show wins
-      this._renderResult(c, runs, failures);
+      // The failure points come from the rows the page has (the same GeoJSON as /failures).
+      this._renderResult(c, runs, failuresOf(runs));
       if (!live) await this._renderCompare();
       for (const tr of this.listEl.querySelectorAll("tr[data-campaign]")) tr.classList.toggle("current", tr.dataset.campaign === id);
     } catch (err) {
@@ -225,7 +228,11 @@ export class AnalysisPanel {
   _renderResult(c, runs, failures) {
     const s = c.summary || {};
     const done = c.progress.done;
-    const budget = s.time_budget_s ?? this.app.history.mission?.settings?.time_budget_s ?? null;
+    // A varied budget has no one line to draw: the runs were each held to their own.
+    const varied = Boolean(s.time_budget_varied);
+    const budget = varied ? null : s.time_budget_s ?? this.app.history.mission?.settings?.time_budget_s ?? null;
+    const range = s.time_budget_range_s;
+    const budgetText = varied && range ? `each run's own budget, varied ${fmtDuration(range[0])} – ${fmtDuration(range[1])}` : budget !== null ? fmtDuration(budget) : "—";
     const times = runs.filter((r) => r.status === "completed").map((r) => r.sim_time_s);
     const ci = s.success_ci95;
     const keys = c.vary.map((v) => v.split("=")[0]);
@@ -241,6 +248,7 @@ export class AnalysisPanel {
         h("span", { class: "hint", id: "campaign-ci" }, ci ? ` (95 % interval ${pct(ci[0])} – ${pct(ci[1])}, Wilson)` : ""),
         h("div", { class: "hint" }, `${done} of ${c.runs} runs · ${c.status} · engine ${c.engine || "—"}${s.runs_per_s ? ` · ${fmt(s.runs_per_s, 1)} runs/s` : ""}`)),
       h("table", { class: "kv" }, h("tbody", {},
+        kv("time budget", h("span", { id: "campaign-budget" }, budgetText)),
         kv("within the time budget", pct(s.within_budget_rate)),
         kv("needed a backup route", pct(s.route_switch_rate)),
         kv("time p10 / p50 / p90", s.sim_time_s ? ["p10", "p50", "p90"].map((q) => fmtDuration(s.sim_time_s[q])).join(" / ") : "—"),
@@ -253,9 +261,29 @@ export class AnalysisPanel {
       Object.entries(s.sensitivity || {}).map(([key, points]) => sensitivityChart(key, points)),
       h("div", { class: "row" },
         h("a", { class: "button small", href: campaignApi.csvUrl(c.id), download: `campaign-${c.id}-runs.csv` }, "⬇ runs.csv"),
-        h("button", { class: "small", id: "btn-campaign-pin", onclick: () => this.pin(c.id) }, pinned ? "★ pinned for comparison" : "☆ pin for comparison")),
+        h("button", { class: "small", id: "btn-campaign-pin", onclick: () => this.pin(c.id) }, pinned ? "★ pinned for comparison" : "☆ pin for comparison"),
+        h("button", { class: "small danger", id: "btn-campaign-delete", disabled: ACTIVE.has(c.status), title: ACTIVE.has(c.status) ? "cancel the campaign first" : "delete this campaign and its runs", onclick: () => this.remove(c) }, "🗑 Delete")),
       h("h3", {}, "Runs"), tableBox,
     );
+  }
+
+  /** Delete an ended campaign and its rows, after the user confirms. */
+  async remove(c) {
+    if (!window.confirm(`Delete this campaign (${c.progress.done} of ${c.runs} runs, ${c.vary.join(", ") || `seed ${c.seed}`}) and its results?`)) return;
+    try {
+      await campaignApi.remove(c.id);
+    } catch (err) {
+      toast(`Cannot delete the campaign: ${err.message}`, "error");
+      return;
+    }
+    if (localStorage.getItem(PIN_KEY) === c.id) localStorage.removeItem(PIN_KEY);
+    this.rows.clear();
+    this.current = null;
+    this.failures.clear();
+    setChildren(this.resultEl, h("p", { class: "hint" }, "Campaign deleted."));
+    setChildren(this.compareEl);
+    toast("Campaign deleted", "ok");
+    this.refresh();
   }
 
   pin(id) {
