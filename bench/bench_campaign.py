@@ -11,6 +11,12 @@ and aggregation; target < 5 %), per simulated second (runs of different seeds di
 by wall time and by CPU time (this process plus its workers: steadier than wall time on a
 shared machine). The load average before and after is printed.
 
+Like with like: the bare runs use the campaign's first seeds (S, S+1, ...) and the mission's own
+settings, as the campaign's runs do, and one untimed bare run first loads every module and
+cache, so the reference is a warm run (a worker's own start-up is overhead of the campaign and
+is counted there). Bare runs are simulated in this process, whose numpy thread pools are as the
+environment makes them; the workers' are limited to one thread (weed_core.campaign.local).
+
 Usage: ``python bench/bench_campaign.py [--runs 200] [--quick]`` (``--quick``: 20 runs). The
 compiled hot path runs unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which).
 """
@@ -67,6 +73,7 @@ def main() -> int:
     print(f"mission: {where}; build: {build}; {n} runs per campaign; cpus: {os.cpu_count()}")
     print(f"load average before: {_load()}")
 
+    run(mission, seed=args.seed)  # untimed: imports, caches and allocator warm-up
     walls, cpus, sims = [], [], []
     for i in range(args.bare):
         c0, t0 = time.process_time(), time.perf_counter()
@@ -94,6 +101,13 @@ def main() -> int:
     print(
         f"per-run overhead vs bare runs (per simulated second): {over_wall:+.1%} by wall time,"
         f" {over_cpu:+.1%} by CPU time (target < 5 %)"
+    )
+    per_run_cpu = c1 / n
+    bare_run_cpu = bare_cpu / args.bare
+    print(
+        f"CPU per run: campaign {per_run_cpu:.3f} s (1 worker, all costs),"
+        f" bare {bare_run_cpu:.3f} s;"
+        f" 2 workers {c2 / n:.3f} s (CPU grows when two processes share the cores)"
     )
     print(f"success rate {s1['success_rate']}, outcomes {s1['outcomes']}")
     print(f"load average after: {_load()}")

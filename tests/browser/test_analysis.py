@@ -46,8 +46,9 @@ def _start(page: Any, runs: int, seed: int) -> None:
     page.fill("#campaign-runs-count", str(runs))
     page.fill("#campaign-seed", str(seed))
     page.click("#btn-campaign-start")
+    # "of N runs": the status of an earlier campaign (of another size) must not pass for it.
     page.wait_for_function(
-        "() => /Campaign (completed|failed|cancelled)/.test("
+        f"() => /Campaign (completed|failed|cancelled): \\d+ of {runs} runs/.test("
         "document.getElementById('campaign-status').textContent)",
         timeout=CAMPAIGN_TIMEOUT_MS,
     )
@@ -92,7 +93,7 @@ def test_a_campaign_from_the_analysis_tab_shows_its_result_and_failures(
     page.click("#btn-campaign-pin")
     page.locator(".vary-row button").click()  # no variation this time
     _start(page, 2, 20)
-    page.locator("#campaign-compare-table").wait_for()
+    page.locator("#campaign-compare-table").wait_for(timeout=30_000)
     assert "success rate" in page.inner_text("#campaign-compare-table")
     assert len(api.get(f"/api/missions/{created['id']}/campaigns").json()) == 2
 
