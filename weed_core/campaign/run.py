@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -90,11 +90,14 @@ class RunRow:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> RunRow:
-        """Read back :meth:`to_dict`."""
-        data = dict(d)
+        """Read back :meth:`to_dict` (keys a store adds, such as ``seq``, are left out)."""
+        data = {k: v for k, v in d.items() if k in _ROW_FIELDS}
         data["targets_identified"] = tuple(data.get("targets_identified", ()))
         data["params"] = dict(data.get("params", {}))
         return cls(**data)
+
+
+_ROW_FIELDS = frozenset(f.name for f in fields(RunRow))
 
 
 def error_row(spec: CampaignSpec, index: int, message: str) -> RunRow:
