@@ -51,6 +51,8 @@ def test_a_campaign_on_the_dask_cluster_equals_the_local_simulation(
     mission_json = Mission.model_validate(stored).model_dump_json()
     spec = CampaignSpec(runs=4, seed=9, vary=tuple(parse_vary(v) for v in vary))
     expected = [simulate_run(mission_json, spec, i).to_dict() for i in range(4)]
+    # Each row also carries the order it was stored in (its seq), which the core knows nothing of.
+    assert len({r.pop("seq") for r in rows}) == 4
     assert rows == json.loads(json.dumps(expected))  # as JSON carries them: exactly
 
 
