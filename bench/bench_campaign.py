@@ -17,6 +17,11 @@ cache, so the reference is a warm run (a worker's own start-up is overhead of th
 is counted there). Bare runs are simulated in this process, whose numpy thread pools are as the
 environment makes them; the workers' are limited to one thread (weed_core.campaign.local).
 
+The steadiest overhead figure splits each campaign's CPU time into what its workers spent inside
+``sim.run`` (the bare run's work) and everything else, in the same processes at the same time
+(``campaign_probe.py``): comparing with bare runs measured minutes earlier mixes in the shared
+machine's drift (CPU seconds per unit of work vary by 20-50 % with the load of the others).
+
 Usage: ``python bench/bench_campaign.py [--runs 200] [--quick]`` (``--quick``: 20 runs). The
 compiled hot path runs unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" says which).
 """
@@ -24,16 +29,19 @@ compiled hot path runs unless ``WEED_PURE_PYTHON=1`` is set (the line "build:" s
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import resource
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
 from bench_simulator import load_finale
+from campaign_probe import probed, sim_cpu_s
 
 from weed_core import _native
 from weed_core.campaign import CampaignSpec, local_engine, run_campaign
@@ -49,14 +57,20 @@ def _load() -> str:
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def _campaign(mission: object, spec: CampaignSpec, workers: int) -> tuple[float, float, dict]:  # type: ignore[type-arg]
-    """Run a campaign; return (wall s, CPU s of this process and its workers, summary)."""
-    cpu0, kids0 = time.process_time(), _children_cpu_s()
-    t0 = time.perf_counter()
-    s = run_campaign(mission, spec, local_engine(workers))  # type: ignore[arg-type]
-    wall = time.perf_counter() - t0
-    cpu = time.process_time() - cpu0 + _children_cpu_s() - kids0
-    return wall, cpu, s
+def _campaign(
+    mission: object, spec: CampaignSpec, workers: int
+) -> tuple[float, float, float, dict]:  # type: ignore[type-arg]
+    """Run a campaign; return (wall s, CPU s of this process and its workers, CPU s inside
+    ``sim.run``, summary)."""
+    with tempfile.TemporaryDirectory() as folder:
+        task = functools.partial(probed, folder)
+        cpu0, kids0 = time.process_time(), _children_cpu_s()
+        t0 = time.perf_counter()
+        s = run_campaign(mission, spec, local_engine(workers, task=task))  # type: ignore[arg-type]
+        wall = time.perf_counter() - t0
+        cpu = time.process_time() - cpu0 + _children_cpu_s() - kids0
+        sim = sim_cpu_s(folder)
+    return wall, cpu, sim, s
 
 
 def main() -> int:
@@ -89,9 +103,9 @@ def main() -> int:
     )
 
     spec = CampaignSpec(runs=n, seed=args.seed)
-    w1, c1, s1 = _campaign(mission, spec, 1)
+    w1, c1, in1, s1 = _campaign(mission, spec, 1)
     print(f"1 worker : {n / w1:.3f} runs/s ({w1:.1f} s wall, {c1:.1f} s CPU), load {_load()}")
-    w2, c2, s2 = _campaign(mission, spec, 2)
+    w2, c2, in2, s2 = _campaign(mission, spec, 2)
     print(f"2 workers: {n / w2:.3f} runs/s ({w2:.1f} s wall, {c2:.1f} s CPU), load {_load()}")
     assert s1["rows"] == s2["rows"], "1 and 2 workers gave different rows"
     print(f"ratio 2/1 workers: {w1 / w2:.2f}x (target >= 1.7x)")
@@ -102,6 +116,13 @@ def main() -> int:
         f"per-run overhead vs bare runs (per simulated second): {over_wall:+.1%} by wall time,"
         f" {over_cpu:+.1%} by CPU time (target < 5 %)"
     )
+    # The steadiest figure: everything a campaign spends beyond its simulations, against them,
+    # measured in the same processes at the same time (see campaign_probe.py).
+    for label, total, inside in (("1 worker", c1, in1), ("2 workers", c2, in2)):
+        print(
+            f"overhead beyond sim.run, {label}: {total - inside:.2f} s CPU of {total:.1f} s"
+            f" = {(total - inside) / inside:+.2%} of the simulations (target < 5 %)"
+        )
     per_run_cpu = c1 / n
     bare_run_cpu = bare_cpu / args.bare
     print(
