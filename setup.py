@@ -51,7 +51,7 @@ def compiled_extensions() -> list[object]:
 
         extensions = mypycify(sources, group_name="weed_core_native")
     # Any failure of mypyc (it exits on a type error) leaves a working plain-Python install;
-    # tests/test_native_build.py fails on it, so CI does not miss it.
+    # tests/sim/test_native_build.py fails on it, so CI does not miss it.
     except (Exception, SystemExit) as error:
         print(
             f"weed: mypyc did not compile the hot path ({error}); plain Python runs",

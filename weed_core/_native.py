@@ -7,7 +7,7 @@ source was edited afterwards would silently run the old code. :func:`choose` (ca
 ``weed_core/__init__.py`` before any other ``weed_core`` module loads) prevents that: when the
 sources no longer match the build, or ``WEED_PURE_PYTHON=1`` is set, or the build record is
 missing, it installs an import hook that loads every ``weed_core`` module from its source.
-Compiled and plain-Python runs are bit-identical (tests/test_native_build.py), so the choice
+Compiled and plain-Python runs are bit-identical (tests/sim/test_native_build.py), so the choice
 changes speed, never results.
 
 This module is never compiled itself and imports nothing from ``weed_core``.

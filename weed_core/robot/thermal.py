@@ -21,7 +21,7 @@ sustained maximum speed (2.0 m/s) on rough ground reaches the first derating ste
 
 With the defaults: at 2.0 m/s the current is about 2.6 A, the dissipation 6.5 W and the
 temperature would settle near 112 C (time constant 20 min); at 0.8 m/s about 1.4 A, 2.1 W, 50 C.
-Measured in the closed loop (``tests/test_robot_thermal.py``): driving straight at 2.0 m/s the
+Measured in the closed loop (``tests/robot/test_robot_thermal.py``): driving straight at 2.0 m/s the
 first step (70 C) comes after 15.6 min; at 1.5 m/s after 33 min; at 1.2 m/s the drivers settle
 near 64 C and at 0.8 m/s near 48 C, so neither derates. Turning, strafing on rough ground and
 braking are not modelled beyond their wheel accelerations.

@@ -20,7 +20,7 @@ F64 = npt.NDArray[np.float64]
 _PY_EDGES = 6
 # Compiled (this module is then an extension, not a .py file), a scalar loop beats numpy's
 # per-call overhead up to many more edges. The loops do numpy's arithmetic in numpy's order, so
-# the results have the same bits either way (tests/test_sim_world.py proves it): the run does
+# the results have the same bits either way (tests/sim/test_sim_world.py proves it): the run does
 # not depend on which path ran, and the plain-Python build keeps numpy above six edges.
 _SCALAR_EDGES = _PY_EDGES if __file__.endswith(".py") else 64
 

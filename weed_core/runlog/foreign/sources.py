@@ -232,7 +232,7 @@ def _bound_ros1_decompression() -> None:
 
     rosbags picks a chunk's decompressor from its module-level table when it reads the chunk
     index; replacing the bz2 and lz4 entries bounds every chunk it will decompress, however
-    small the chunk claims to be. (Checked in tests/test_runlog_ros.py with a lz4 bomb.)
+    small the chunk claims to be. (Checked in tests/runlog/test_runlog_ros.py with a lz4 bomb.)
     """
     from rosbags.rosbag1 import reader as r1
 

@@ -1,6 +1,6 @@
 """Write the foreign-file corpus beside this script with the other tools' own libraries.
 
-Run: ``python tests/data/formats/foreign/make_corpus.py`` (``tests/test_formats_foreign.py``
+Run: ``python tests/data/formats/foreign/make_corpus.py`` (``tests/mission/test_formats_foreign.py``
 checks that the committed files are what this writes). GPX comes from gpxpy, KML from simplekml
 (MultiGeometry, gx:Track, gx:MultiTrack), GeoJSON geometries from shapely's ``mapping`` (every
 RFC 7946 kind), QGC plans in QGC's own key layout and default speeds (current and both older

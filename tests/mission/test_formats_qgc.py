@@ -12,7 +12,7 @@ from weed_core.geo import distance_m
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import import_mission, read_mission, write_mission
 
-DATA = Path(__file__).parent / "data" / "formats"
+DATA = Path(__file__).parents[1] / "data" / "formats"
 
 
 def test_plan_fixture_waypoints_pauses_speeds_and_survey() -> None:

@@ -11,7 +11,7 @@ from mission_samples import rich_mission
 
 from weed_core.mission.formats import load_mission, write_mission
 
-DATA = Path(__file__).parent / "data" / "formats"
+DATA = Path(__file__).parents[1] / "data" / "formats"
 
 
 def weed(*args: str | Path) -> subprocess.CompletedProcess[str]:
@@ -90,5 +90,5 @@ def test_info_lists_routes_estimate_and_warnings(tmp_path: Path) -> None:
 
 def test_schema_command_prints_the_committed_schema() -> None:
     run = weed("schema")
-    committed = (Path(__file__).parents[1] / "weed_core/schemas/mission.schema.json").read_text()
+    committed = (Path(__file__).parents[2] / "weed_core/schemas/mission.schema.json").read_text()
     assert run.returncode == 0 and run.stdout == committed

@@ -13,7 +13,7 @@ from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import FORMATS, load_mission, read_mission, write_mission
 
 MISSION = load_mission(
-    Path(__file__).resolve().parents[1] / "missions" / "mod-qe1-road.mission.json"
+    Path(__file__).resolve().parents[2] / "missions" / "mod-qe1-road.mission.json"
 )
 SAMPLES = {name: write_mission(MISSION, name) for name in FORMATS}
 V0 = {

@@ -9,7 +9,7 @@ from mission_samples import rich_mission
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import import_mission, read_mission, write_mission
 
-DATA = Path(__file__).parent / "data" / "formats"
+DATA = Path(__file__).parents[1] / "data" / "formats"
 
 
 def test_gpx_routes_tracks_and_waypoints() -> None:

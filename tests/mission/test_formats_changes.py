@@ -16,7 +16,7 @@ from weed_core.mission.formats._xml import local, parse_xml
 from weed_core.mission.model import Mission
 from weed_core.sim import run
 
-FOREIGN = Path(__file__).parent / "data" / "formats" / "foreign"
+FOREIGN = Path(__file__).parents[1] / "data" / "formats" / "foreign"
 PLAN = FOREIGN / "qgc-rover-default-speeds.plan"
 
 

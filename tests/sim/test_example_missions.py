@@ -16,7 +16,7 @@ from weed_core.mission.model import Mission
 from weed_core.robot.config import RobotConfig
 from weed_core.sensors.camera import johnson_range_m
 
-MISSIONS = Path(__file__).resolve().parents[1] / "missions"
+MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 FILES = sorted(MISSIONS.glob("*.mission.json"))
 EXPECTED = {
     "mod-qe1-road.mission.json",

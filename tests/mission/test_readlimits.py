@@ -15,7 +15,7 @@ from weed_core.mission.formats._readlimits import (
     scan_xml,
 )
 
-MISSIONS = sorted((Path(__file__).resolve().parents[1] / "missions").glob("*.mission.json"))
+MISSIONS = sorted((Path(__file__).resolve().parents[2] / "missions").glob("*.mission.json"))
 TIGHT = ReadLimits(max_depth=6, max_container_items=5, max_json_values=50, max_xml_elements=20)
 
 

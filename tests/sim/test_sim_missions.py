@@ -21,7 +21,7 @@ from weed_core.sim.recorder import MemoryRecorder
 # Each test simulates a whole example mission.
 pytestmark = pytest.mark.slow
 
-MISSIONS = Path(__file__).resolve().parent.parent / "missions"
+MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 
 
 def _load(name: str) -> Mission:

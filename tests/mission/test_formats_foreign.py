@@ -17,7 +17,7 @@ import pytest
 from weed_core.geo import distance_m
 from weed_core.mission.formats import ImportOptions, import_mission
 
-FOREIGN = Path(__file__).resolve().parent / "data" / "formats" / "foreign"
+FOREIGN = Path(__file__).resolve().parents[1] / "data" / "formats" / "foreign"
 
 
 def _corpus() -> ModuleType:
