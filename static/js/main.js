@@ -155,8 +155,10 @@ class App {
   fit() {
     const b = this.routes.bounds();
     const m = this.history.mission;
-    if (b) this.map.fitBounds(b.pad(0.15), { maxZoom: 20 });
-    else if (m) this.map.setView([m.origin.lat, m.origin.lon], Math.max(this.map.getZoom(), 17));
+    // No animation: a zoom animation still running when the user types a new origin would end
+    // by moving the map back to where it was heading (Leaflet finishes it after any setView).
+    if (b) this.map.fitBounds(b.pad(0.15), { maxZoom: 20, animate: false });
+    else if (m) this.map.setView([m.origin.lat, m.origin.lon], Math.max(this.map.getZoom(), 17), { animate: false });
   }
 
   setActive(r) {
@@ -255,7 +257,7 @@ class App {
       // A typed origin (or an undo of one) far off screen: go there, or the rulers read
       // "145 km W" over an empty map. Opening a mission fits its routes instead.
       if (previous && reason !== "reset" && !this.map.getBounds().contains([mission.origin.lat, mission.origin.lon])) {
-        this.map.setView([mission.origin.lat, mission.origin.lon], this.map.getZoom());
+        this.map.setView([mission.origin.lat, mission.origin.lon], this.map.getZoom(), { animate: false });
       }
     }
     this.routes.update(mission, this.ui.active, this.ui.selected);

@@ -184,7 +184,13 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
     assert proc.poll() is None
     os.killpg(proc.pid, signal.SIGINT)
     t0 = time.monotonic()
-    out, err = proc.communicate(timeout=30)
+    try:
+        out, err = proc.communicate(timeout=30)
+    except subprocess.TimeoutExpired:
+        # Say what the command was doing instead of only that it hung.
+        os.killpg(proc.pid, signal.SIGKILL)
+        out, err = proc.communicate()
+        raise AssertionError(f"no exit 30 s after Ctrl-C; stderr ends: {err[-2000:]!r}") from None
     assert time.monotonic() - t0 < 3.0
     assert proc.returncode == 130, err
     s = json.loads(out)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from mcap.reader import make_reader
@@ -15,6 +17,16 @@ from weed_core.sim import run
 from weed_core.sim.recorder import MemoryRecorder
 
 
+def _both(keep: Callable[[Any], None], write: Callable[[Any], None]) -> Callable[[Any], None]:
+    """One recorder method calling both recorders; returns None as the compiled loop checks."""
+
+    def call(x: Any) -> None:
+        keep(x)
+        write(x)
+
+    return call
+
+
 class Both(McapRecorder):
     """An McapRecorder that also keeps every sample in memory (the same run, both ways)."""
 
@@ -22,8 +34,7 @@ class Both(McapRecorder):
         super().__init__(path)
         self.mem = MemoryRecorder()
         for name in ("state", "gps", "compass", "sonar", "camera", "event"):
-            write, keep = getattr(self, name), getattr(self.mem, name)
-            setattr(self, name, lambda x, w=write, k=keep: (k(x), w(x)))
+            setattr(self, name, _both(getattr(self.mem, name), getattr(self, name)))
 
     def begin(self, header):  # type: ignore[no-untyped-def]
         self.mem.begin(header)
