@@ -23,8 +23,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "api"))
+from api_samples import create
 from api_server import start_server
-from campaign_samples import create, open_mission
+from campaign_samples import open_mission
 
 
 def rss_mb(pid: int) -> float:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import httpx
+
 ORIGIN = {"lat": 51.18, "lon": -2.03}
 
 
@@ -33,3 +35,11 @@ def with_waypoint_lat(mission: dict[str, Any], index: int, lat: Any) -> dict[str
     m = copy.deepcopy(mission)
     m["routes"][0]["waypoints"][index]["lat"] = lat
     return m
+
+
+def create(c: httpx.Client, mission: dict[str, Any]) -> str:
+    """Store a mission over HTTP; its id."""
+    r = c.post("/api/missions", json=mission)
+    assert r.status_code == 201, r.text
+    ident: str = r.json()["id"]
+    return ident

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import httpx
 
 from weed_core.geo import LocalFrame
+
+# A server for campaigns: no example missions, one worker for runs and two for campaign runs
+# (a module's `campaign_env` fixture adds its limits).
+CAMPAIGN_ENV = {"WEED_LOAD_EXAMPLES": "false", "WEED_WORKERS": "1", "WEED_CAMPAIGN_WORKERS": "2"}
 
 ORIGIN = (51.18, -2.03)
 FRAME = LocalFrame(*ORIGIN)
@@ -52,35 +55,20 @@ def walled_mission(name: str = "campaign walled") -> dict[str, Any]:
     return m
 
 
-def create(c: httpx.Client, mission: dict[str, Any]) -> str:
-    """Store a mission; its id."""
-    r = c.post("/api/missions", json=mission)
-    assert r.status_code == 201, r.text
+def start_campaign(
+    c: httpx.Client,
+    mission_id: str,
+    runs: int,
+    seed: int | None = None,
+    vary: list[str] | None = None,
+) -> str:
+    """Start a campaign of a stored mission (the server's default seed when None); its id."""
+    body: dict[str, Any] = {"runs": runs}
+    if seed is not None:
+        body["seed"] = seed
+    if vary is not None:
+        body["vary"] = vary
+    r = c.post(f"/api/missions/{mission_id}/campaigns", json=body)
+    assert r.status_code == 202, r.text
     ident: str = r.json()["id"]
     return ident
-
-
-def wait_campaign(
-    c: httpx.Client, ident: str, statuses: set[str], timeout_s: float = 120
-) -> dict[str, Any]:
-    """Poll a campaign until its status is one of ``statuses``."""
-    deadline = time.monotonic() + timeout_s
-    last: dict[str, Any] = {}
-    while time.monotonic() < deadline:
-        last = c.get(f"/api/campaigns/{ident}").json()
-        if last["status"] in statuses:
-            return last
-        time.sleep(0.1)
-    raise AssertionError(f"campaign {ident} never reached {statuses}: {last}")
-
-
-def wait_done(c: httpx.Client, ident: str, done: int, timeout_s: float = 120) -> dict[str, Any]:
-    """Poll a campaign until at least ``done`` of its runs have finished."""
-    deadline = time.monotonic() + timeout_s
-    last: dict[str, Any] = {}
-    while time.monotonic() < deadline:
-        last = c.get(f"/api/campaigns/{ident}").json()
-        if last["progress"]["done"] >= done:
-            return last
-        time.sleep(0.1)
-    raise AssertionError(f"campaign {ident} never had {done} runs done: {last}")

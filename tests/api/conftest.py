@@ -1,4 +1,4 @@
-"""Fixtures for the API tests: a real server over real HTTP against a temporary data folder."""
+"""Fixtures for the API tests: real servers over real HTTP against temporary data folders."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 from api_server import Server, start_server
+from campaign_samples import CAMPAIGN_ENV
 
 
 @pytest.fixture(scope="session")
@@ -21,4 +22,27 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 def client(server: Server) -> Iterator[httpx.Client]:
     """A client for the shared server."""
     with server.client() as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def campaign_env() -> dict[str, str]:
+    """The environment of the module's campaign server; a module overrides it to change limits."""
+    return dict(CAMPAIGN_ENV)
+
+
+@pytest.fixture(scope="module")
+def campaign_server(
+    tmp_path_factory: pytest.TempPathFactory, campaign_env: dict[str, str]
+) -> Iterator[Server]:
+    """A server of the module's own for campaigns, without the example missions."""
+    srv = start_server(tmp_path_factory.mktemp("campaigns") / "data", campaign_env)
+    yield srv
+    srv.stop()
+
+
+@pytest.fixture
+def campaign_client(campaign_server: Server) -> Iterator[httpx.Client]:
+    """A client for the module's campaign server."""
+    with campaign_server.client() as c:
         yield c

@@ -8,7 +8,6 @@ tried) with every built-in check on.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,6 +16,7 @@ import httpx
 import schemathesis
 from api_samples import small_mission
 from api_server import Server
+from api_wait import start_run, wait_campaign, wait_run
 from schemathesis.config import SchemathesisConfig
 from schemathesis.engine import Status, events, from_schema
 
@@ -55,14 +55,6 @@ FUZZ_ENV = {
 }
 
 
-def _wait(c: httpx.Client, url: str, what: str) -> None:
-    deadline = time.monotonic() + 120
-    while c.get(url).json()["status"] in ("queued", "running"):
-        if time.monotonic() > deadline:
-            raise RuntimeError(f"the seed {what} did not finish")
-        time.sleep(0.2)
-
-
 def seed_resources(server: Server, scratch: Path) -> dict[str, Any]:
     """A mission, a finished run and campaign, an imagery pack and an imported ROS log with
     camera images on ``server``: the ids the fuzzer is given (``scratch``: a folder for files).
@@ -74,14 +66,12 @@ def seed_resources(server: Server, scratch: Path) -> dict[str, Any]:
         created = c.post("/api/missions", json=small_mission("fuzzed"))
         created.raise_for_status()
         mission_id = created.json()["id"]
-        run = c.post(f"/api/missions/{mission_id}/runs", json={"seed": 1})
-        run.raise_for_status()
-        run_id = run.json()["id"]
-        _wait(c, f"/api/runs/{run_id}", "run")
+        run_id = start_run(c, mission_id, seed=1)
+        wait_run(c, run_id)
         campaign = c.post(f"/api/missions/{mission_id}/campaigns", json={"runs": 2})
         campaign.raise_for_status()
         campaign_id = campaign.json()["id"]
-        _wait(c, f"/api/campaigns/{campaign_id}", "campaign")
+        wait_campaign(c, campaign_id)
         tiles = make_pmtiles(scratch / "fuzz.pmtiles", (40, 160, 40), name="Fuzz")
         pack = c.post(
             "/api/tiles", files={"file": ("fuzz.pmtiles", (scratch / "fuzz.pmtiles").read_bytes())}

@@ -8,14 +8,15 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from api_samples import create
 from api_server import start_server
-from campaign_samples import create, wait_campaign, walled_mission
+from api_wait import wait_campaign
+from campaign_samples import start_campaign, walled_mission
 
 from weed_core.campaign import CampaignSpec, parse_vary, simulate_run
 from weed_core.mission import Mission
 
 ENV = {"WEED_LOAD_EXAMPLES": "false", "WEED_WORKERS": "1"}
-FINAL = {"completed", "cancelled", "interrupted", "failed"}
 
 
 @pytest.fixture(scope="module")
@@ -38,9 +39,7 @@ def test_a_campaign_on_the_dask_cluster_equals_the_local_simulation(
             body_mission = walled_mission("on dask")
             mid = create(c, body_mission)
             vary = ["world.unknown_obstacles=0,2", "robot.gps.sigma_m=0.5:2"]
-            r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 4, "seed": 9, "vary": vary})
-            assert r.status_code == 202, r.text
-            camp = wait_campaign(c, r.json()["id"], FINAL)
+            camp = wait_campaign(c, start_campaign(c, mid, 4, seed=9, vary=vary))
             assert camp["status"] == "completed", camp
             assert camp["engine"] == "dask" and camp["summary"]["engine"] == "dask"
             rows = c.get(f"/api/campaigns/{camp['id']}/runs").json()
@@ -62,9 +61,7 @@ def test_an_unreachable_scheduler_fails_the_campaign_with_a_message(tmp_path: Pa
     try:
         with srv.client() as c:
             mid = create(c, walled_mission("no cluster"))
-            r = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2})
-            assert r.status_code == 202
-            camp = wait_campaign(c, r.json()["id"], FINAL, timeout_s=90)
+            camp = wait_campaign(c, start_campaign(c, mid, 2), timeout_s=90)
             assert camp["status"] == "failed"
             assert "127.0.0.1:9" in camp["error"], camp["error"]
             assert c.get(f"/api/campaigns/{camp['id']}/runs").json() == []

@@ -2,28 +2,27 @@
 
 from __future__ import annotations
 
-import time
 from collections import Counter
 from pathlib import Path
 
 import httpx
 import pytest
+from api_samples import create
 from api_server import start_server
-from campaign_samples import create, open_mission, wait_campaign, walled_mission
+from api_wait import get_json, poll, wait_campaign, wait_run
+from campaign_samples import CAMPAIGN_ENV, open_mission, start_campaign, walled_mission
 from mcap.reader import make_reader
-
-ENV = {"WEED_LOAD_EXAMPLES": "false", "WEED_WORKERS": "1", "WEED_CAMPAIGN_WORKERS": "2"}
-FINAL = {"completed", "cancelled", "interrupted", "failed"}
 
 
 def _stored_rows(c: httpx.Client, ident: str, at_least: int, timeout_s: float = 90) -> int:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        n = len(c.get(f"/api/campaigns/{ident}/runs").json())
-        if n >= at_least:
-            return n
-        time.sleep(0.1)
-    raise AssertionError(f"campaign {ident} never stored {at_least} rows")
+    """Wait until the campaign has stored ``at_least`` rows; how many it has then."""
+    rows = poll(
+        lambda: get_json(c, f"/api/campaigns/{ident}/runs"),
+        lambda rows: len(rows) >= at_least,
+        f"campaign {ident} did not store {at_least} rows",
+        timeout_s,
+    )
+    return len(rows)
 
 
 @pytest.mark.slow
@@ -32,15 +31,15 @@ def test_a_restart_marks_the_campaign_interrupted_and_keeps_its_rows(
     tmp_path: Path, kill: bool
 ) -> None:
     data = tmp_path / "data"
-    first = start_server(data, ENV)
+    first = start_server(data, CAMPAIGN_ENV)
     try:
         with first.client() as c:
             mid = create(c, open_mission("restart", length_m=30))
-            ident = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 400}).json()["id"]
+            ident = start_campaign(c, mid, 400)
             stored = _stored_rows(c, ident, 3)
     finally:
         first.stop(kill=kill)
-    second = start_server(data, ENV)
+    second = start_server(data, CAMPAIGN_ENV)
     try:
         with second.client() as c:
             camp = c.get(f"/api/campaigns/{ident}").json()
@@ -56,36 +55,27 @@ def test_a_restart_marks_the_campaign_interrupted_and_keeps_its_rows(
             assert camp["summary"]["success_rate"] == 1.0
             assert c.post(f"/api/campaigns/{ident}/cancel").status_code == 409
             # And the service takes new campaigns again.
-            again = c.post(f"/api/missions/{mid}/campaigns", json={"runs": 2})
-            assert again.status_code == 202
-            assert wait_campaign(c, again.json()["id"], FINAL)["status"] == "completed"
+            again = start_campaign(c, mid, 2)
+            assert wait_campaign(c, again)["status"] == "completed"
     finally:
         second.stop()
 
 
 def test_replaying_a_campaign_run_gives_the_same_run_with_its_mcap_log(tmp_path: Path) -> None:
-    srv = start_server(tmp_path / "data", ENV)
+    srv = start_server(tmp_path / "data", CAMPAIGN_ENV)
     try:
         with srv.client() as c:
             # A random unknown obstacle per run: the replay must rebuild run i's world too.
             mid = create(c, walled_mission("replay"))
-            body = {
-                "runs": 4,
-                "seed": 11,
-                "vary": ["robot.gps.sigma_m=0.5:2", "world.unknown_obstacles=0,2"],
-            }
-            ident = c.post(f"/api/missions/{mid}/campaigns", json=body).json()["id"]
-            wait_campaign(c, ident, FINAL)
+            vary = ["robot.gps.sigma_m=0.5:2", "world.unknown_obstacles=0,2"]
+            ident = start_campaign(c, mid, 4, seed=11, vary=vary)
+            wait_campaign(c, ident)
             row = c.get(f"/api/campaigns/{ident}/runs").json()[2]
             r = c.post(f"/api/campaigns/{ident}/runs/2/replay")
             assert r.status_code == 202, r.text
             made = r.json()
             assert (made["seed"], made["index"], made["campaign_id"]) == (13, 2, ident)
-            deadline = time.monotonic() + 90
-            run = c.get(f"/api/runs/{made['id']}").json()
-            while run["status"] in ("queued", "running") and time.monotonic() < deadline:
-                time.sleep(0.1)
-                run = c.get(f"/api/runs/{made['id']}").json()
+            run = wait_run(c, made["id"], timeout_s=90)
             assert run["status"] == "completed", run
             assert run["mission_id"] == mid and run["seed"] == 13
             s = run["summary"]

@@ -10,8 +10,9 @@ from typing import Any
 
 import httpx
 import pytest
-from api_samples import small_mission
+from api_samples import create, small_mission
 from api_server import Server, start_server
+from api_wait import wait_run
 
 HERE = Path(__file__).resolve().parent
 ENV = {
@@ -33,22 +34,7 @@ def paced_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
 def _mission(c: httpx.Client, wall_s: float, name: str = "paced") -> str:
     m = small_mission(name)
     m["settings"]["time_budget_s"] = wall_s * 1000.0
-    r = c.post("/api/missions", json=m)
-    assert r.status_code == 201, r.text
-    ident: str = r.json()["id"]
-    return ident
-
-
-def _wait(
-    c: httpx.Client, run_id: str, statuses: set[str], timeout_s: float = 30
-) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        run: dict[str, Any] = c.get(f"/api/runs/{run_id}").json()
-        if run["status"] in statuses:
-            return run
-        time.sleep(0.05)
-    raise AssertionError(f"run {run_id} never reached {statuses}: {run}")
+    return create(c, m)
 
 
 def test_a_run_completes_in_a_worker_process(paced_server: Server) -> None:
@@ -57,7 +43,7 @@ def test_a_run_completes_in_a_worker_process(paced_server: Server) -> None:
         r = c.post(f"/api/missions/{mid}/runs", json={"seed": 7})
         assert r.status_code == 202
         assert r.json()["status"] == "queued"
-        run = _wait(c, r.json()["id"], {"completed", "failed"})
+        run = wait_run(c, r.json()["id"], {"completed", "failed"})
         assert run["status"] == "completed", run
         assert run["seed"] == 7 and run["mission_id"] == mid and run["mission_revision"] == 1
         assert run["progress"] == 1.0
@@ -72,7 +58,7 @@ def test_a_run_without_a_seed_gets_one(paced_server: Server) -> None:
         mid = _mission(c, 0.05)
         r = c.post(f"/api/missions/{mid}/runs")
         assert r.status_code == 202
-        run = _wait(c, r.json()["id"], {"completed"})
+        run = wait_run(c, r.json()["id"], {"completed"})
         assert isinstance(run["seed"], int)
 
 
@@ -103,7 +89,7 @@ def test_stream_of_a_finished_run_ends_at_once(paced_server: Server) -> None:
     with paced_server.client() as c:
         mid = _mission(c, 0.05)
         run_id = c.post(f"/api/missions/{mid}/runs").json()["id"]
-        _wait(c, run_id, {"completed"})
+        wait_run(c, run_id, {"completed"})
         r = c.get(f"/api/runs/{run_id}/stream")
         assert "event: end" in r.text
         assert '"completed"' in r.text
@@ -113,7 +99,7 @@ def test_a_failing_job_is_failed_with_its_error(paced_server: Server) -> None:
     with paced_server.client() as c:
         mid = _mission(c, 0.05, name="explode")
         run_id = c.post(f"/api/missions/{mid}/runs").json()["id"]
-        run = _wait(c, run_id, {"completed", "failed"})
+        run = wait_run(c, run_id, {"completed", "failed"})
         assert run["status"] == "failed"
         assert "on purpose" in run["error"]
         assert c.get("/api/health").json()["status"] == "ok"
@@ -124,14 +110,16 @@ def test_cancel_stops_a_running_and_a_queued_run(paced_server: Server) -> None:
         mid = _mission(c, 60)
         first = c.post(f"/api/missions/{mid}/runs").json()["id"]
         second = c.post(f"/api/missions/{mid}/runs").json()["id"]
-        _wait(c, first, {"running"})
+        wait_run(c, first, {"running"})
         health = c.get("/api/health").json()
         assert health["runs_running"] == 1 and health["queue"] == 1
         assert c.post(f"/api/runs/{second}/cancel").status_code == 200
         assert c.post(f"/api/runs/{first}/cancel").status_code == 200
         t0 = time.monotonic()
-        assert _wait(c, first, {"cancelled", "completed"}, 10)["status"] == "cancelled"
-        assert _wait(c, second, {"cancelled", "completed"}, 10)["status"] == "cancelled"
+        assert wait_run(c, first, {"cancelled", "completed"}, timeout_s=10)["status"] == "cancelled"
+        assert (
+            wait_run(c, second, {"cancelled", "completed"}, timeout_s=10)["status"] == "cancelled"
+        )
         assert time.monotonic() - t0 < 5
         again = c.post(f"/api/runs/{first}/cancel")
         assert again.status_code == 409
@@ -149,7 +137,7 @@ def test_a_full_queue_answers_503_and_frees_up(paced_server: Server) -> None:
         for run_id in ids:
             c.post(f"/api/runs/{run_id}/cancel")
         for run_id in ids:
-            _wait(c, run_id, {"cancelled"})
+            wait_run(c, run_id, {"cancelled"})
         short = _mission(c, 0.05)
         assert c.post(f"/api/missions/{short}/runs").status_code == 202
 
@@ -158,13 +146,13 @@ def test_health_answers_while_the_workers_are_busy(paced_server: Server) -> None
     with paced_server.client() as c:
         mid = _mission(c, 60)
         run_id = c.post(f"/api/missions/{mid}/runs").json()["id"]
-        _wait(c, run_id, {"running"})
+        wait_run(c, run_id, {"running"})
         t0 = time.monotonic()
         for _ in range(20):
             assert c.get("/api/health").status_code == 200
         assert time.monotonic() - t0 < 5
         c.post(f"/api/runs/{run_id}/cancel")
-        _wait(c, run_id, {"cancelled"})
+        wait_run(c, run_id, {"cancelled"})
 
 
 def _start_two(c: httpx.Client) -> tuple[str, str]:
@@ -172,7 +160,7 @@ def _start_two(c: httpx.Client) -> tuple[str, str]:
     mid = _mission(c, 120)
     running = c.post(f"/api/missions/{mid}/runs").json()["id"]
     queued = c.post(f"/api/missions/{mid}/runs").json()["id"]
-    _wait(c, running, {"running"})
+    wait_run(c, running, {"running"})
     return running, queued
 
 
@@ -223,7 +211,7 @@ def test_a_stop_does_not_wait_for_open_progress_streams(tmp_path: Path) -> None:
         with srv.client() as c:
             mid = _mission(c, 120)
             run_id = c.post(f"/api/missions/{mid}/runs").json()["id"]
-            _wait(c, run_id, {"running"})
+            wait_run(c, run_id, {"running"})
 
         def follow() -> None:
             try:

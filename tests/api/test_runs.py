@@ -6,7 +6,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import time
 from pathlib import Path
 from typing import Any
 
@@ -14,19 +13,10 @@ import httpx
 import pytest
 from api_samples import small_mission
 from api_server import Server
+from api_wait import start_run, wait_run
 from mcap.reader import make_reader
 
 LAT0, LON0 = 51.18, -2.03
-
-
-def _wait(c: httpx.Client, run_id: str, timeout_s: float = 60) -> dict[str, Any]:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        run: dict[str, Any] = c.get(f"/api/runs/{run_id}").json()
-        if run["status"] not in ("queued", "running"):
-            return run
-        time.sleep(0.05)
-    raise AssertionError(f"run {run_id} did not finish: {run}")
 
 
 @pytest.fixture(scope="module")
@@ -36,10 +26,7 @@ def finished(server: Server) -> dict[str, Any]:
     m["routes"][0]["waypoints"][1]["scan"] = {"sweep_deg": 90, "rate_deg_s": 90}
     with server.client() as c:
         mid = c.post("/api/missions", json=m).json()["id"]
-        r = c.post(f"/api/missions/{mid}/runs", json={"seed": 3})
-        assert r.status_code == 202, r.text
-        run = _wait(c, r.json()["id"])
-    return run
+        return wait_run(c, start_run(c, mid, seed=3), timeout_s=60)
 
 
 def test_a_simulated_run_completes_with_its_summary(finished: dict[str, Any]) -> None:
@@ -245,13 +232,10 @@ def test_a_long_simulation_can_be_cancelled(client: httpx.Client) -> None:
     m = small_mission("long run", n=2, step_deg=0.05)  # 3.5 km: minutes of simulated time
     m["settings"]["time_budget_s"] = 7200
     mid = client.post("/api/missions", json=m).json()["id"]
-    run_id = client.post(f"/api/missions/{mid}/runs").json()["id"]
-    deadline = time.monotonic() + 30
-    while client.get(f"/api/runs/{run_id}").json()["status"] != "running":
-        assert time.monotonic() < deadline
-        time.sleep(0.05)
+    run_id = start_run(client, mid)
+    wait_run(client, run_id, {"running"}, timeout_s=30, interval_s=0.05)
     assert client.post(f"/api/runs/{run_id}/cancel").status_code == 200
-    run = _wait(client, run_id, 20)
+    run = wait_run(client, run_id, timeout_s=20)
     assert run["status"] == "cancelled", run
     assert run["summary"]["reason"] == "cancelled"
     assert 0 < run["sim_time_s"] < 4000

@@ -11,6 +11,7 @@ import httpx
 import numpy as np
 import pytest
 from api_server import Server
+from api_wait import start_run, wait_run
 
 from tests.rosbag_util import (
     drive_messages,
@@ -165,18 +166,6 @@ def test_hostile_mcap_uploads_are_refused_with_a_clear_422(
     assert health.status_code == 200
 
 
-def _wait(client: httpx.Client, run_id: str, timeout_s: float = 60.0) -> dict[str, Any]:
-    import time
-
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        run: dict[str, Any] = client.get(f"/api/runs/{run_id}").json()
-        if run["status"] not in ("queued", "running"):
-            return run
-        time.sleep(0.2)
-    raise AssertionError(f"run {run_id} did not finish")
-
-
 def test_plan_comparison_of_a_bag_and_of_its_simulation_side_by_side(
     client: httpx.Client, tmp_path: Path
 ) -> None:
@@ -195,9 +184,7 @@ def test_plan_comparison_of_a_bag_and_of_its_simulation_side_by_side(
         pytest.approx(30.0, abs=0.15),
     ]
     assert c["stops"]["items"][0]["at_waypoint"] == 1
-    sim = client.post(f"/api/missions/{mid}/runs", json={"seed": 5})
-    assert sim.status_code == 202
-    done = _wait(client, sim.json()["id"])
+    done = wait_run(client, start_run(client, mid, seed=5), timeout_s=60)
     assert done["status"] == "completed", done
     both = client.get(f"/api/runs/{real['id']}/comparison", params={"with": done["id"]}).json()
     assert both["other"]["waypoints_reached"] == 3 and both["other"]["legs"][0]["from"] == "origin"

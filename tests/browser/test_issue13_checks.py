@@ -6,6 +6,8 @@ from typing import Any
 
 import httpx
 
+from tests.api.api_wait import start_run, wait_run
+
 from .conftest import small_mission
 
 
@@ -160,12 +162,7 @@ def test_checks_popups_and_events_use_the_names_and_numbers_the_user_sees(
     page.evaluate("window.weedApp.focusItem('obstacles', 'obs-1')")
     assert "barn (obs-1)" in page.locator(".leaflet-popup .item-form h3").inner_text()
     # The simulator's events count waypoints the same way.
-    run = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 1}).json()
-    deadline = 120
-    while api.get(f"/api/runs/{run['id']}").json()["status"] in ("queued", "running"):
-        page.wait_for_timeout(300)
-        deadline -= 0.3
-        assert deadline > 0
+    wait_run(api, start_run(api, created["id"], seed=1))
     page.keyboard.press("4")
     page.locator("#run-events li").first.wait_for()
     events = page.inner_text("#run-events")

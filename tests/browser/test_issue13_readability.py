@@ -6,6 +6,8 @@ from typing import Any
 
 import httpx
 
+from tests.api.api_wait import start_run, wait_run
+
 from .conftest import FIXTURES, small_mission
 
 
@@ -66,11 +68,7 @@ def test_events_at_one_spot_fan_out_instead_of_stacking(page: Any, api: httpx.Cl
     mission["routes"][0]["waypoints"][0]["scan"] = {"sweep_deg": 90, "rate_deg_s": 30}
     mission["settings"] = {"perfect_sensing": True}
     created = api.post("/api/missions", json=mission).json()
-    run = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 2}).json()
-    for _ in range(400):
-        if api.get(f"/api/runs/{run['id']}").json()["status"] not in ("queued", "running"):
-            break
-        page.wait_for_timeout(300)
+    run = wait_run(api, start_run(api, created["id"], seed=2))
     page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
     page.reload()
     page.wait_for_selector("body.ready")

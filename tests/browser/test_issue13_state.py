@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Any
 
 import httpx
+
+from tests.api.api_wait import start_run, wait_run
 
 from .conftest import small_mission
 from .test_run import RUN_TIMEOUT_S
@@ -85,16 +86,6 @@ def test_boxes_of_an_earlier_mission_go_when_another_opens(page: Any, api: httpx
     assert page.locator("#revisions tr").count() == 0
 
 
-def _wait_run(api: httpx.Client, run_id: str) -> dict[str, Any]:
-    deadline = time.monotonic() + RUN_TIMEOUT_S
-    while time.monotonic() < deadline:
-        run: dict[str, Any] = api.get(f"/api/runs/{run_id}").json()
-        if run["status"] not in ("queued", "running"):
-            return run
-        time.sleep(0.3)
-    raise AssertionError(f"run {run_id} did not finish")
-
-
 def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
     page: Any, api: httpx.Client
 ) -> None:
@@ -102,8 +93,8 @@ def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
     mission = small_mission("ran before", 2)
     mission["settings"] = {"perfect_sensing": True}
     created = api.post("/api/missions", json=mission).json()
-    run = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 5}).json()
-    assert _wait_run(api, run["id"])["status"] == "completed"
+    run = wait_run(api, start_run(api, created["id"], seed=5), timeout_s=RUN_TIMEOUT_S)
+    assert run["status"] == "completed", run
     _open(page, created["id"])
     page.keyboard.press("4")
     page.locator("path.run-track").wait_for()

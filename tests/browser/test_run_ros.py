@@ -8,6 +8,7 @@ from typing import Any
 
 import httpx
 
+from tests.api.api_wait import start_run, wait_run
 from tests.rosbag_util import drive_messages, drive_mission, write_rosbag2, zip_folder
 
 
@@ -68,19 +69,13 @@ def test_a_bag_with_a_wrong_topic_choice_is_refused_naming_the_topic(
 def test_a_real_run_beside_its_simulation_on_the_map(
     page: Any, api: httpx.Client, tmp_path: Path
 ) -> None:
-    import time
-
     created = api.post("/api/missions", json=drive_mission()).json()
     bag = zip_folder(write_rosbag2(tmp_path / "real", drive_messages()), tmp_path / "real.zip")
     with bag.open("rb") as f:
         real = api.post(
             "/api/runs/import", files={"file": ("real.zip", f)}, data={"mission_id": created["id"]}
         ).json()
-    sim = api.post(f"/api/missions/{created['id']}/runs", json={"seed": 2}).json()
-    deadline = time.monotonic() + 120
-    while api.get(f"/api/runs/{sim['id']}").json()["status"] in ("queued", "running"):
-        assert time.monotonic() < deadline
-        time.sleep(0.3)
+    sim = wait_run(api, start_run(api, created["id"], seed=2))
     page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
     page.reload()
     page.wait_for_selector("body.ready")

@@ -7,7 +7,6 @@ import time
 import urllib.parse
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
 
 import httpx
 import pytest
@@ -15,6 +14,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "api"))
 from api_samples import small_mission
 from api_server import Server, free_port, start_server
+from api_wait import start_run, wait_run
 
 from app.replay.headless import HeadlessClient
 
@@ -63,9 +63,8 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
     srv, port = served
     with srv.client() as c:
         mission = c.post("/api/missions", json=small_mission("replay api")).json()
-        run = c.post(f"/api/missions/{mission['id']}/runs", json={"seed": 3}).json()
-        state = _wait_finished(c, run["id"])
-        assert state["status"] == "completed", state
+        run = wait_run(c, start_run(c, mission["id"], seed=3))
+        assert run["status"] == "completed", run
         r = c.get(f"/api/runs/{run['id']}/replay")
         assert r.status_code == 200, r.text
         url = r.json()["url"]
@@ -100,16 +99,6 @@ def test_simulated_run_opens_in_the_replay(served: tuple[Server, int]) -> None:
         page = c.get(f"/api/runs/{run['id']}/replay.html")
         assert page.status_code == 200
         assert "__VISER_EMBED_DATA__" in page.text
-
-
-def _wait_finished(c: httpx.Client, run_id: str) -> dict[str, Any]:
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        state: dict[str, Any] = c.get(f"/api/runs/{run_id}").json()
-        if state["status"] in ("completed", "failed", "cancelled", "interrupted"):
-            return state
-        time.sleep(0.2)
-    raise AssertionError(f"run {run_id} did not finish")
 
 
 def test_an_imported_log_replays_with_its_pictures_in_the_frustums(
