@@ -24,8 +24,19 @@ pytestmark = pytest.mark.slow
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
 
 
+# A simulated mission: the mission, its summary, and the recorder holding its events and states.
+Simulated = tuple[Mission, dict[str, Any], MemoryRecorder]
+
+
 def _load(name: str) -> Mission:
     return load_mission(MISSIONS / f"{name}.mission.json")
+
+
+def _simulate(name: str, seed: int = 1) -> Simulated:
+    """Simulate an example mission of missions/ with everything recorded."""
+    m = _load(name)
+    rec = MemoryRecorder()
+    return m, run(m, seed=seed, recorder=rec).summary, rec
 
 
 def _at(rec: MemoryRecorder, t_s: float) -> tuple[float, float]:
@@ -34,22 +45,26 @@ def _at(rec: MemoryRecorder, t_s: float) -> tuple[float, float]:
     return before[-1].x_m, before[-1].y_m
 
 
-def _variant(m: Mission, **changes: Any) -> Mission:
+def _run_variant(m: Mission, **changes: Any) -> dict[str, Any]:
+    """Simulate (seed 1) a copy of ``m`` with top-level fields replaced; its summary."""
     data = m.model_dump(mode="json")
     data.update(changes)
-    return Mission.model_validate(data)
+    return run(Mission.model_validate(data), seed=1).summary
+
+
+def _local(m: Mission, points: Any) -> list[tuple[float, float]]:
+    """Points with ``lat`` and ``lon`` in the mission's local frame (x east, y north, metres)."""
+    frame = LocalFrame(m.origin.lat, m.origin.lon)
+    return [frame.to_local(p.lat, p.lon) for p in points]
 
 
 @pytest.fixture(scope="module")
-def finale() -> tuple[Mission, dict[str, Any], MemoryRecorder]:
-    m = _load("mod-finale")
-    rec = MemoryRecorder()
-    s = run(m, seed=1, recorder=rec).summary
-    return m, s, rec
+def finale() -> Simulated:
+    return _simulate("mod-finale")
 
 
 def test_finale_fence_stalls_the_primary_and_a_backup_completes(
-    finale: tuple[Mission, dict[str, Any], MemoryRecorder],
+    finale: Simulated,
 ) -> None:
     m, s, rec = finale
     assert s["status"] == "completed", s
@@ -69,7 +84,7 @@ def test_finale_fence_stalls_the_primary_and_a_backup_completes(
 
 
 def test_finale_maximum_speed_derates_the_drivers(
-    finale: tuple[Mission, dict[str, Any], MemoryRecorder],
+    finale: Simulated,
 ) -> None:
     _, s, rec = finale
     assert s["derated_time_s"] > 60.0
@@ -79,8 +94,7 @@ def test_finale_maximum_speed_derates_the_drivers(
 
 def test_finale_without_backups_fails_blocked_as_the_paper_did() -> None:
     m = _load("mod-finale")
-    primary_only = _variant(m, routes=[m.routes[0].model_dump(mode="json")])
-    s = run(primary_only, seed=1).summary
+    s = _run_variant(m, routes=[m.routes[0].model_dump(mode="json")])
     assert (s["status"], s["reason"]) == ("failed", "blocked")
     assert s["route_switches"] == []
 
@@ -88,16 +102,14 @@ def test_finale_without_backups_fails_blocked_as_the_paper_did() -> None:
 def test_finale_at_conservative_speed_does_not_derate() -> None:
     m = _load("mod-finale")
     routes = [{**r.model_dump(mode="json"), "speed": "conservative"} for r in m.routes]
-    s = run(_variant(m, routes=routes), seed=1).summary
+    s = _run_variant(m, routes=routes)
     assert s["derated_time_s"] == 0.0
     assert s["peak_driver_temp_c"] < 70.0
 
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_qualifying_2_identifies_the_technical_in_a_frame_of_the_final_scan(seed: int) -> None:
-    m = _load("mod-qe2-technical")
-    rec = MemoryRecorder()
-    s = run(m, seed=seed, recorder=rec).summary
+    m, s, rec = _simulate("mod-qe2-technical", seed)
     assert s["status"] == "completed", s
     (truck,) = [t.id for t in m.world.targets if t.kind == "technical"]
     final_scan = f"primary:{len(m.routes[0].waypoints) - 1}"
@@ -113,24 +125,20 @@ def test_qualifying_2_identifies_the_technical_in_a_frame_of_the_final_scan(seed
 
 
 @pytest.fixture(scope="module")
-def qe3() -> tuple[Mission, dict[str, Any], MemoryRecorder]:
-    m = _load("mod-qe3-village")
-    rec = MemoryRecorder()
-    s = run(m, seed=1, recorder=rec).summary
-    return m, s, rec
+def qe3() -> Simulated:
+    return _simulate("mod-qe3-village")
 
 
 def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(
-    qe3: tuple[Mission, dict[str, Any], MemoryRecorder],
+    qe3: Simulated,
 ) -> None:
     m, s, rec = qe3
     assert (s["status"], s["reason"]) == ("failed", "disabled")
     (bank,) = m.world.hazards
     (disabled,) = [e for e in rec.events if e.kind == "disabled"]
     assert bank.id in disabled.message
-    frame = LocalFrame(m.origin.lat, m.origin.lon)
     wps = m.routes[0].waypoints
-    leg = LineString([frame.to_local(w.lat, w.lon) for w in (wps[4], wps[5])])
+    leg = LineString(_local(m, wps[4:6]))
     end = Point(_at(rec, disabled.t_s))
     assert 0.3 < leg.project(end) / leg.length < 0.7
     assert leg.distance(end) < 8.0
@@ -139,12 +147,11 @@ def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(
 
 
 def test_qualifying_3_slows_for_and_avoids_the_unknown_car_before_the_bank(
-    qe3: tuple[Mission, dict[str, Any], MemoryRecorder],
+    qe3: Simulated,
 ) -> None:
     m, _, rec = qe3
-    frame = LocalFrame(m.origin.lat, m.origin.lon)
     (car,) = m.world.obstacles
-    car_poly = Polygon([frame.to_local(p.lat, p.lon) for p in car.points])
+    car_poly = Polygon(_local(m, car.points))
     disabled_t = next(e.t_s for e in rec.events if e.kind == "disabled")
     near_car = [
         e
@@ -159,17 +166,13 @@ def test_qualifying_3_slows_for_and_avoids_the_unknown_car_before_the_bank(
 
 def test_qualifying_3_route_that_avoids_the_bank_is_not_disabled() -> None:
     m = _load("mod-qe3-village")
-    frame = LocalFrame(m.origin.lat, m.origin.lon)
-    banks = [
-        Polygon([frame.to_local(p.lat, p.lon) for p in h.points]).buffer(10.0)
-        for h in m.world.hazards
-    ]
+    banks = [Polygon(_local(m, h.points)).buffer(10.0) for h in m.world.hazards]
     wps = list(m.routes[0].waypoints)
     # drop waypoints until no leg (nor the start) touches a bank
     changed = True
     while changed:
         changed = False
-        pts = [(0.0, 0.0)] + [frame.to_local(w.lat, w.lon) for w in wps]
+        pts = [(0.0, 0.0), *_local(m, wps)]
         for k in range(1, len(pts)):
             if any(LineString([pts[k - 1], pts[k]]).intersects(b) for b in banks):
                 del wps[k - 1]  # the waypoint this leg runs to
@@ -180,7 +183,7 @@ def test_qualifying_3_route_that_avoids_the_bank_is_not_disabled() -> None:
         **m.routes[0].model_dump(mode="json"),
         "waypoints": [w.model_dump(mode="json") for w in wps],
     }
-    s = run(_variant(m, routes=[route]), seed=1).summary
+    s = _run_variant(m, routes=[route])
     assert s["reason"] != "disabled", s
 
 
