@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from mission_samples import rich_mission
 
 from weed_core.mission.errors import MissionError
@@ -89,3 +90,31 @@ def test_kml_coordinate_out_of_range_names_the_placemark() -> None:
         assert str(exc) == "far.kml: Placemark[1]: coordinates[0]: latitude 97.5 is outside -90..90"
     else:
         raise AssertionError("an out-of-range latitude must be refused")
+
+
+@pytest.mark.parametrize(
+    ("fixture", "good", "bad", "expected"),
+    [
+        (
+            "field.kml",
+            "-2.0290,51.1800,0",
+            "-2.0290;51.1800,0",
+            "Placemark[0]: coordinates[1]: expected lon,lat[,alt], got '-2.0290;51.1800,0'",
+        ),
+        (
+            "foreign/simplekml-multigeometry.kml",
+            "-2.029 51.181 100.0",
+            "-2.029 north 100.0",
+            "Placemark[1]: gx:coord[1]: expected lon lat alt, got '-2.029 north 100.0'",
+        ),
+    ],
+    ids=["LineString", "gx:Track"],
+)
+def test_kml_unreadable_coordinate_names_the_placemark_and_the_tuple(
+    fixture: str, good: str, bad: str, expected: str
+) -> None:
+    text = (DATA / fixture).read_text()
+    assert good in text
+    with pytest.raises(MissionError) as caught:
+        read_mission(text.replace(good, bad, 1).encode(), "bad.kml")
+    assert str(caught.value) == f"bad.kml: {expected}"

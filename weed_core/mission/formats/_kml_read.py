@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any, Literal
 from xml.etree.ElementTree import Element
 
@@ -35,22 +36,43 @@ def _find_all(element: Element, name: str) -> list[Element]:
     return [e for e in element.iter() if local(e.tag) == name]
 
 
-def _coords(element: Element | None, file: str, label: str) -> list[tuple[float, float]]:
-    node = None if element is None else next(iter(_find_all(element, "coordinates")), None)
-    if node is None or not (node.text or "").strip():
-        raise MissionError.single(file, label, "coordinates", "missing coordinates")
+def _first(element: Element | None, name: str) -> Element | None:
+    """Return the first element named ``name`` at any depth below ``element`` (or None)."""
+    if element is None:
+        return None
+    return next((e for e in element.iter() if local(e.tag) == name), None)
+
+
+def _lat_lons(
+    tuples: Iterable[str], sep: str | None, where: tuple[str, str, str], form: str
+) -> list[tuple[float, float]]:
+    """Parse "lon<sep>lat[<sep>alt]" texts into checked (lat, lon) pairs.
+
+    ``where`` is (file, placemark label, field): an unreadable or out-of-range tuple is a
+    MissionError naming ``field[n]``; ``form`` says in the message what was expected.
+    """
+    file, label, field = where
     out = []
-    for n, tuple_text in enumerate((node.text or "").split()):
-        parts = tuple_text.split(",")
+    for n, text in enumerate(tuples):
+        parts = text.split(sep)
         try:
             lon, lat = float(parts[0]), float(parts[1])
         except (ValueError, IndexError) as exc:
             raise MissionError.single(
-                file, label, f"coordinates[{n}]", f"expected lon,lat[,alt], got {tuple_text[:40]!r}"
+                file, label, f"{field}[{n}]", f"expected {form}, got {text[:40]!r}"
             ) from exc
-        check_latlon(lat, lon, file, label, f"coordinates[{n}]")
+        check_latlon(lat, lon, file, label, f"{field}[{n}]")
         out.append((lat, lon))
     return out
+
+
+def _coords(element: Element | None, file: str, label: str) -> list[tuple[float, float]]:
+    """Read the ``coordinates`` below ``element``: whitespace-separated "lon,lat[,alt]"."""
+    node = _first(element, "coordinates")
+    text = "" if node is None else (node.text or "")
+    if not text.strip():
+        raise MissionError.single(file, label, "coordinates", "missing coordinates")
+    return _lat_lons(text.split(), ",", (file, label, "coordinates"), "lon,lat[,alt]")
 
 
 def _extended(placemark: Element) -> dict[str, Any]:
@@ -78,18 +100,8 @@ def _points(pairs: list[tuple[float, float]]) -> list[dict[str, float]]:
 
 def _track(track: Element, file: str, label: str) -> list[tuple[float, float]]:
     """Read a ``gx:Track``: its ``gx:coord`` elements, each "lon lat alt"."""
-    out = []
-    for n, node in enumerate(e for e in track if local(e.tag) == "coord"):
-        parts = (node.text or "").split()
-        try:
-            lon, lat = float(parts[0]), float(parts[1])
-        except (ValueError, IndexError) as exc:
-            raise MissionError.single(
-                file, label, f"gx:coord[{n}]", f"expected lon lat alt, got {node.text!r:.40}"
-            ) from exc
-        check_latlon(lat, lon, file, label, f"gx:coord[{n}]")
-        out.append((lat, lon))
-    return out
+    coords = [e.text or "" for e in track if local(e.tag) == "coord"]
+    return _lat_lons(coords, None, (file, label, "gx:coord"), "lon lat alt")
 
 
 class _Reader:
@@ -187,9 +199,9 @@ class _Reader:
         if polygons and role not in ("route", "scan", "poi", "target"):
             area_role = role or self.options.polygons
             for polygon in polygons:
-                outer = _child_geometry(polygon, "outerBoundaryIs")
+                outer = _first(polygon, "outerBoundaryIs")
                 pts = _points(_coords(outer, file, label))
-                if _child_geometry(polygon, "innerBoundaryIs") is not None:
+                if _first(polygon, "innerBoundaryIs") is not None:
                     self.notes.append(dropped("holes (only the outer boundary is kept)", label))
                 self.area(label, area_role, name, dict(data), pts, is_world)
             if role is None:
@@ -239,7 +251,7 @@ def read_kml(
             placer.add(point, marked=marked, where=where, report=role is None)
         placer.finish()
     first = routes[0]["waypoints"][0]
-    document = next(iter(_find_all(root, "Document")), None)
+    document = _first(root, "Document")
     doc_name = _child(document, "name") if document is not None else None
     return {
         "format": FORMAT_NAME,
@@ -251,10 +263,3 @@ def read_kml(
         "world": reader.world,
         "points_of_interest": pois,
     }
-
-
-def _child_geometry(element: Element | None, name: str) -> Element | None:
-    if element is None:
-        return None
-    found = _find_all(element, name)
-    return found[0] if found else None
