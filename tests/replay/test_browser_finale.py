@@ -5,6 +5,8 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +17,7 @@ from app.replay.model import ROUTE_COLOURS
 from app.replay.scene import ROBOT_MARKER_COLOUR, TRACK_COLOUR
 from app.replay.server import ReplayServer
 from app.replay.service import load_run_file
+from tests.api.api_wait import poll
 from weed_core.runlog.data import RunData
 
 from .test_browser import _canvas_pixels, browser  # noqa: F401 - the module's Chromium fixture
@@ -50,17 +53,27 @@ def _first_scene(page: Any, seconds: float = 90.0) -> np.ndarray:
     return pixels
 
 
+@contextmanager
+def _finale_tab(chromium: Any, finale_run: RunData) -> Iterator[tuple[Any, Any]]:
+    """Open the finale's replay at t = 600 s in a new tab: the page and its viser client."""
+    server = ReplayServer(host="127.0.0.1", port=0)
+    try:
+        server.open("finale", finale_run)
+        page = chromium.new_page(viewport={"width": 900, "height": 640})
+        page.goto(server.url_for("finale", t_s=600.0))
+        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+        yield page, view
+        page.close()
+    finally:
+        server.stop()
+
+
 def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
     browser: Any,  # noqa: F811 - the fixture imported above
     finale_run: RunData,
     tmp_path: Path,
 ) -> None:
-    server = ReplayServer(host="127.0.0.1", port=0)
-    try:
-        server.open("finale", finale_run)
-        page = browser.new_page(viewport={"width": 900, "height": 640})
-        page.goto(server.url_for("finale", t_s=600.0))
-        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+    with _finale_tab(browser, finale_run) as (page, view):
         # The tab opens at the time chosen in the app, not at t = 0.
         assert view.t_s == pytest.approx(600.0, abs=0.2)
         pixels = _first_scene(page)
@@ -91,13 +104,12 @@ def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
         box.press("Control+a")
         box.type("900")
         box.press("Enter")
-        deadline = time.monotonic() + 10
-        while abs(view.t_s - 900.0) > 0.2 and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert view.t_s == pytest.approx(900.0, abs=0.2)
-        page.close()
-    finally:
-        server.stop()
+        poll(
+            lambda: view.t_s,
+            lambda t_s: t_s == pytest.approx(900.0, abs=0.2),
+            "the replay did not move to the typed 900 s",
+            timeout_s=10,
+        )
 
 
 # viser draws labels in WebGL, so their boxes are not in the DOM: they are rebuilt here the way
@@ -135,17 +147,15 @@ def test_finale_event_labels_do_not_touch_on_the_opening_view(
     finale_run: RunData,
 ) -> None:
     """Item 1: at the opening overview no two labels' boxes touch on screen."""
-    server = ReplayServer(host="127.0.0.1", port=0)
-    try:
-        server.open("finale", finale_run)
-        page = browser.new_page(viewport={"width": 900, "height": 640})
-        page.goto(server.url_for("finale", t_s=600.0))
-        (view,) = server.wait_for_clients(1, timeout_s=30.0)
+    with _finale_tab(browser, finale_run) as (page, view):
         _first_scene(page)
         camera = view.client.camera
-        deadline = time.monotonic() + 10
-        while camera.image_height < 100 and time.monotonic() < deadline:
-            time.sleep(0.2)  # the browser reports its camera once it has drawn
+        poll(
+            lambda: camera.image_height,
+            lambda height: height >= 100,
+            "the browser did not report its camera",  # it does once it has drawn
+            timeout_s=10,
+        )
         labels = [(k, v) for k, v in view.static.handles.items() if k.startswith("label/")]
         assert len(labels) >= 8, "the finale should carry its event and target labels"
         em = 12 * 0.7
@@ -169,6 +179,3 @@ def test_finale_event_labels_do_not_touch_on_the_opening_view(
             if ba[0] < bb[2] and bb[0] < ba[2] and ba[1] < bb[3] and bb[1] < ba[3]
         ]
         assert not touching, f"labels touching on screen: {touching}"
-        page.close()
-    finally:
-        server.stop()
