@@ -7,7 +7,7 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -92,3 +92,14 @@ def start_server(
         time.sleep(0.1)
     server.stop(kill=True)
     raise RuntimeError(f"weed serve did not come up:\n{server.log()}")
+
+
+def serving(
+    data_dir: Path, env: dict[str, str] | None = None, args: Sequence[str] = ()
+) -> Iterator[Server]:
+    """Start a server for a fixture to ``yield from``; stop it when the fixture is torn down."""
+    server = start_server(data_dir, env, args)
+    try:
+        yield server
+    finally:
+        server.stop()

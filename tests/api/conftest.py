@@ -6,16 +6,14 @@ from collections.abc import Iterator
 
 import httpx
 import pytest
-from api_server import Server, start_server
+from api_server import Server, serving
 from campaign_samples import CAMPAIGN_ENV
 
 
 @pytest.fixture(scope="session")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """One server for the module's tests, with the example missions loaded."""
-    srv = start_server(tmp_path_factory.mktemp("api") / "data")
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("api") / "data")
 
 
 @pytest.fixture
@@ -36,9 +34,7 @@ def campaign_server(
     tmp_path_factory: pytest.TempPathFactory, campaign_env: dict[str, str]
 ) -> Iterator[Server]:
     """A server of the module's own for campaigns, without the example missions."""
-    srv = start_server(tmp_path_factory.mktemp("campaigns") / "data", campaign_env)
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("campaigns") / "data", campaign_env)
 
 
 @pytest.fixture

@@ -18,7 +18,7 @@ from pathlib import Path
 import httpx
 import pytest
 from api_samples import small_mission
-from api_server import Server, free_port, start_server
+from api_server import Server, free_port, serving, start_server
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -57,11 +57,9 @@ def _served_env() -> dict[str, str]:
 @pytest.fixture(scope="module")
 def deployed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """``weed serve --host 0.0.0.0`` with the compose file's environment and no token."""
-    srv = start_server(
+    yield from serving(
         tmp_path_factory.mktemp("deploy") / "data", env=_served_env(), args=["--host", "0.0.0.0"]
     )
-    yield srv
-    srv.stop()
 
 
 def _token(srv: Server) -> str:

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 import httpx
 import pytest
 from api_samples import small_mission
-from api_server import Server, start_server
+from api_server import Server, serving
 
 VARYING = {"date", "server"}  # added by uvicorn to every answer
 
@@ -20,9 +20,7 @@ VARYING = {"date", "server"}  # added by uvicorn to every answer
 @pytest.fixture(scope="module")
 def plain(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server without the memory answers: plain FastAPI routes."""
-    srv = start_server(tmp_path_factory.mktemp("plain") / "data", {"WEED_FAST_READS": "0"})
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("plain") / "data", {"WEED_FAST_READS": "0"})
 
 
 def _parts(r: httpx.Response) -> tuple[int, dict[str, str], bytes]:

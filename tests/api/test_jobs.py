@@ -11,7 +11,7 @@ from typing import Any
 import httpx
 import pytest
 from api_samples import create, small_mission
-from api_server import Server, start_server
+from api_server import Server, serving, start_server
 from api_wait import wait_run
 
 HERE = Path(__file__).resolve().parent
@@ -26,9 +26,7 @@ ENV = {
 
 @pytest.fixture(scope="module")
 def paced_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    srv = start_server(tmp_path_factory.mktemp("jobs") / "data", ENV)
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("jobs") / "data", ENV)
 
 
 def _mission(c: httpx.Client, wall_s: float, name: str = "paced") -> str:

@@ -11,16 +11,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from api_server import Server, start_server
+from api_server import Server, serving
 from schema_fuzz import FUZZ_ENV, run_schemathesis, still_up
 
 
 @pytest.fixture(scope="module")
 def fuzz_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server of its own: the fuzzer deletes and overwrites what it finds."""
-    srv = start_server(tmp_path_factory.mktemp("fuzz") / "data", FUZZ_ENV)
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("fuzz") / "data", FUZZ_ENV)
 
 
 def test_api_answers_as_its_schema_says(fuzz_server: Server, tmp_path: Path) -> None:

@@ -14,7 +14,7 @@ from typing import Any
 import httpx
 import pytest
 from api_samples import small_mission
-from api_server import Server, start_server
+from api_server import Server, serving, start_server
 
 from weed_core.mission import Mission
 from weed_core.mission.formats import FORMATS, write_mission
@@ -31,9 +31,7 @@ ENV = {
 @pytest.fixture(scope="module")
 def small_limits(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server whose stored missions are capped at 200 kB."""
-    srv = start_server(tmp_path_factory.mktemp("sizes") / "data", ENV)
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("sizes") / "data", ENV)
 
 
 def _stored_size(mission: dict[str, Any]) -> int:

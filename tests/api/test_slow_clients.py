@@ -12,7 +12,7 @@ import time
 from collections.abc import Iterator
 
 import pytest
-from api_server import Server, start_server
+from api_server import Server, serving
 
 HEADER_TIMEOUT_S = 1.0
 BODY_TIMEOUT_S = 1.5
@@ -29,9 +29,7 @@ ENV = {
 @pytest.fixture(scope="module")
 def slow_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server with short client timeouts and a small per-address cap."""
-    srv = start_server(tmp_path_factory.mktemp("slow") / "data", ENV)
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("slow") / "data", ENV)
 
 
 def _connect(server: Server) -> socket.socket:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import httpx
 import pytest
-from api_server import Server, start_server
+from api_server import Server, serving, start_server
 from pmtiles.tile import TileType
 from tilepack_util import make_mbtiles, make_pmtiles
 
@@ -39,9 +39,7 @@ def srv(
 ) -> Iterator[Server]:
     """A server given both packs in WEED_TILES (comma-separated)."""
     env = {"WEED_TILES": f"{packs['farm']},{packs['survey']}", "WEED_LOAD_EXAMPLES": "0"}
-    server = start_server(tmp_path_factory.mktemp("tiles") / "data", env)
-    yield server
-    server.stop()
+    yield from serving(tmp_path_factory.mktemp("tiles") / "data", env)
 
 
 @pytest.fixture

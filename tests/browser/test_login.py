@@ -13,7 +13,7 @@ import httpx
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "api"))
-from api_server import Server, start_server
+from api_server import Server, serving
 
 TOKEN = "browser-team-token-" + "q" * 20
 
@@ -21,9 +21,7 @@ TOKEN = "browser-team-token-" + "q" * 20
 @pytest.fixture(scope="module")
 def guarded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
     """A server on loopback that requires sign-in (a token is configured)."""
-    srv = start_server(tmp_path_factory.mktemp("login") / "data", env={"WEED_AUTH_TOKEN": TOKEN})
-    yield srv
-    srv.stop()
+    yield from serving(tmp_path_factory.mktemp("login") / "data", env={"WEED_AUTH_TOKEN": TOKEN})
 
 
 @pytest.fixture
