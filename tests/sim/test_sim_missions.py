@@ -15,6 +15,7 @@ from shapely.geometry import LineString, Point, Polygon
 from weed_core.geo import LocalFrame
 from weed_core.mission.formats import load_mission
 from weed_core.mission.model import Mission
+from weed_core.robot.config import RobotConfig
 from weed_core.sim import run
 from weed_core.sim.recorder import MemoryRecorder
 
@@ -22,6 +23,8 @@ from weed_core.sim.recorder import MemoryRecorder
 pytestmark = pytest.mark.slow
 
 MISSIONS = Path(__file__).resolve().parents[2] / "missions"
+# The drivers' first derating step (the finale keeps the default robot), deg C.
+FIRST_DERATE_C = RobotConfig().thermal.derate_steps[0][0]
 
 
 # A simulated mission: the mission, its summary, and the recorder holding its events and states.
@@ -63,9 +66,7 @@ def finale() -> Simulated:
     return _simulate("mod-finale")
 
 
-def test_finale_fence_stalls_the_primary_and_a_backup_completes(
-    finale: Simulated,
-) -> None:
+def test_finale_fence_stalls_the_primary_and_a_backup_completes(finale: Simulated) -> None:
     m, s, rec = finale
     assert s["status"] == "completed", s
     sw = s["route_switches"]
@@ -83,12 +84,10 @@ def test_finale_fence_stalls_the_primary_and_a_backup_completes(
     assert s["sim_time_s"] < m.settings.time_budget_s
 
 
-def test_finale_maximum_speed_derates_the_drivers(
-    finale: Simulated,
-) -> None:
+def test_finale_maximum_speed_derates_the_drivers(finale: Simulated) -> None:
     _, s, rec = finale
     assert s["derated_time_s"] > 60.0
-    assert s["peak_driver_temp_c"] >= 70.0
+    assert s["peak_driver_temp_c"] >= FIRST_DERATE_C
     assert any(e.kind == "derate" for e in rec.events)
 
 
@@ -104,7 +103,7 @@ def test_finale_at_conservative_speed_does_not_derate() -> None:
     routes = [{**r.model_dump(mode="json"), "speed": "conservative"} for r in m.routes]
     s = _run_variant(m, routes=routes)
     assert s["derated_time_s"] == 0.0
-    assert s["peak_driver_temp_c"] < 70.0
+    assert s["peak_driver_temp_c"] < FIRST_DERATE_C
 
 
 @pytest.mark.parametrize("seed", [1, 2])
@@ -129,9 +128,7 @@ def qe3() -> Simulated:
     return _simulate("mod-qe3-village")
 
 
-def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(
-    qe3: Simulated,
-) -> None:
+def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(qe3: Simulated) -> None:
     m, s, rec = qe3
     assert (s["status"], s["reason"]) == ("failed", "disabled")
     (bank,) = m.world.hazards
@@ -146,9 +143,7 @@ def test_qualifying_3_is_disabled_halfway_along_the_leg_into_the_park(
     assert s["waypoints_reached"]["primary"] == 5
 
 
-def test_qualifying_3_slows_for_and_avoids_the_unknown_car_before_the_bank(
-    qe3: Simulated,
-) -> None:
+def test_qualifying_3_slows_for_and_avoids_the_unknown_car_before_the_bank(qe3: Simulated) -> None:
     m, _, rec = qe3
     (car,) = m.world.obstacles
     car_poly = Polygon(_local(m, car.points))

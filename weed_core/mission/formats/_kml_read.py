@@ -37,21 +37,20 @@ def _find_all(element: Element, name: str) -> list[Element]:
 
 
 def _first(element: Element | None, name: str) -> Element | None:
-    """Return the first element named ``name`` at any depth below ``element`` (or None)."""
+    """Return the first element named ``name`` in ``element``'s subtree, itself included."""
     if element is None:
         return None
     return next((e for e in element.iter() if local(e.tag) == name), None)
 
 
 def _lat_lons(
-    tuples: Iterable[str], sep: str | None, where: tuple[str, str, str], form: str
+    tuples: Iterable[str], sep: str | None, file: str, label: str, field: str, form: str
 ) -> list[tuple[float, float]]:
     """Parse "lon<sep>lat[<sep>alt]" texts into checked (lat, lon) pairs.
 
-    ``where`` is (file, placemark label, field): an unreadable or out-of-range tuple is a
-    MissionError naming ``field[n]``; ``form`` says in the message what was expected.
+    An unreadable or out-of-range tuple is a MissionError naming the placemark ``label`` and
+    ``field[n]``; ``form`` says in its message what was expected.
     """
-    file, label, field = where
     out = []
     for n, text in enumerate(tuples):
         parts = text.split(sep)
@@ -72,7 +71,7 @@ def _coords(element: Element | None, file: str, label: str) -> list[tuple[float,
     text = "" if node is None else (node.text or "")
     if not text.strip():
         raise MissionError.single(file, label, "coordinates", "missing coordinates")
-    return _lat_lons(text.split(), ",", (file, label, "coordinates"), "lon,lat[,alt]")
+    return _lat_lons(text.split(), ",", file, label, "coordinates", "lon,lat[,alt]")
 
 
 def _extended(placemark: Element) -> dict[str, Any]:
@@ -101,7 +100,7 @@ def _points(pairs: list[tuple[float, float]]) -> list[dict[str, float]]:
 def _track(track: Element, file: str, label: str) -> list[tuple[float, float]]:
     """Read a ``gx:Track``: its ``gx:coord`` elements, each "lon lat alt"."""
     coords = [e.text or "" for e in track if local(e.tag) == "coord"]
-    return _lat_lons(coords, None, (file, label, "gx:coord"), "lon lat alt")
+    return _lat_lons(coords, None, file, label, "gx:coord", "lon lat alt")
 
 
 class _Reader:
