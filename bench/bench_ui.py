@@ -28,15 +28,8 @@ from pathlib import Path
 import httpx
 
 REPO = Path(__file__).resolve().parents[1]
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+sys.path.insert(0, str(REPO))  # tests.browser_flags: how the tests start Chromium
+from tests.browser_flags import CHROMIUM, CHROMIUM_ARGS  # noqa: E402
 
 
 def start_server(data: str) -> tuple[subprocess.Popen[bytes], str]:
@@ -110,7 +103,7 @@ def run(url: str, n: int) -> None:
 
     load_before = f"{os.getloadavg()[0]:.2f}"
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+        browser = pw.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         page = browser.new_page(viewport={"width": 1400, "height": 860})
         page.goto(url + "/")
         page.wait_for_selector("body.ready")

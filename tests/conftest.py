@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
+from tests.browser_flags import CHROMIUM
 
 
 @pytest.fixture(scope="session")

@@ -14,26 +14,15 @@ from PIL import Image
 
 from app.replay.export import record_replay, replay_html
 from app.replay.server import ReplayServer
+from tests.browser_flags import CHROMIUM, WEBGL_ARGS
 from weed_core.runlog.data import RunData
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-]
-
 
 @pytest.fixture(scope="module")
 def browser(playwright_driver: Any) -> Iterator[Any]:
-    b = playwright_driver.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+    b = playwright_driver.chromium.launch(executable_path=CHROMIUM, args=WEBGL_ARGS)
     try:
         yield b
     finally:
