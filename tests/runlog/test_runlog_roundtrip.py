@@ -133,6 +133,36 @@ def test_non_finite_values_come_back_non_finite(tmp_path: Path) -> None:
     assert np.allclose(run.x_m, [s.x_m for s in mem.states], atol=1e-4)
 
 
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_every_topic_writes_a_non_finite_value_as_json_null(tmp_path: Path, bad: float) -> None:
+    # The encoder checks a message's floats by their sum, not by scanning the text: a non-finite
+    # value in any field of any topic must still come out as valid JSON with null there.
+    import json
+
+    from weed_core.sim.recorder import CompassReading, GpsFix, SonarReading
+
+    path = tmp_path / "bad.mcap"
+    with McapRecorder(path) as rec:
+        rec.begin(synthetic_header())
+        rec.gps(GpsFix(1.0, bad, 10.0, 0.0, 0.0, 2.0))
+        rec.gps(GpsFix(1.25, 45.0, 10.0, 0.0, 0.0, bad))
+        rec.compass(CompassReading(1.0, bad, 0.0))
+        rec.compass(CompassReading(1.1, 0.3, bad))
+        rec.sonar(SonarReading(1.0, 2, bad, 1.5))
+        rec.sonar(SonarReading(1.1, 3, 0.2, bad))
+        rec.end({})
+    nulls = {}
+    with path.open("rb") as f:
+        for _schema, channel, message in make_reader(f).iter_messages():
+            if channel.topic in (topics.GPS, topics.COMPASS, topics.SONAR):
+                data = json.loads(message.data)  # valid JSON: no bare nan or inf
+                flat = json.dumps(data)
+                nulls.setdefault(channel.topic, []).append(flat.count("null"))
+    assert nulls[topics.GPS] == [1, 3]  # latitude; the three covariance terms
+    assert nulls[topics.COMPASS] == [2, 1]  # yaw and the heading made from it; the gyro rate
+    assert nulls[topics.SONAR] == [1, 1]  # bearing; range
+
+
 def test_writing_to_a_stream_and_the_topic_list(tmp_path: Path) -> None:
     path = tmp_path / "stream.mcap"
     with path.open("wb") as f:

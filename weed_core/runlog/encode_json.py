@@ -13,10 +13,10 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Callable
 from typing import Any
 
 from weed_core.runlog import topics as tp
+from weed_core.runlog.mcap_write import ChunkedWriter
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -99,7 +99,13 @@ def dumps(value: Any) -> str:
     return json.dumps(_json_safe(value), separators=(",", ":"), allow_nan=False, default=str)
 
 
-Msg = Callable[[int, int, bytes], None]
+SCHEMA_ENCODING = "jsonschema"
+MESSAGE_ENCODING = "json"
+
+
+def schema_data(name: str) -> bytes:
+    """Return the schema record's data for a schema name."""
+    return json.dumps(SCHEMAS[name]).encode()
 
 
 def _time_obj(t_ns: int) -> dict[str, int]:
@@ -108,24 +114,40 @@ def _time_obj(t_ns: int) -> dict[str, int]:
 
 
 class JsonEncoder:
-    """Write each sample as JSON messages on the recorder's channels."""
+    """Write each sample as JSON messages on the recorder's channels.
 
-    schema_encoding = "jsonschema"
-    message_encoding = "json"
+    Non-finite values are rare (a broken sample), so instead of scanning every message for the
+    ``nan``/``inf`` that ``%f`` prints, the floats of a message are summed: the sum is finite
+    whenever they all are, and only a non-finite sum (or an overflow) sends the text through
+    :func:`_finite`.
+    """
 
     def __init__(
-        self, msg: Msg, channels: dict[str, int], pivots_m: tuple[tuple[float, float], ...]
+        self,
+        writer: ChunkedWriter,
+        channels: dict[str, int],
+        pivots_m: tuple[tuple[float, float], ...],
     ) -> None:
-        self._msg = msg
+        self._w = writer
         self._ch = channels
+        self._pose = channels[tp.POSE]
+        self._pose_est = channels[tp.POSE_ESTIMATE]
+        self._tf = channels[tp.TF]
+        self._modules = channels[tp.MODULES]
+        self._wheels = channels[tp.WHEELS]
+        self._drivers = channels[tp.DRIVERS]
+        self._gps = channels[tp.GPS]
+        self._compass = channels[tp.COMPASS]
+        self._sonar = channels[tp.SONAR]
         self._tf_modules = b"".join(
             _TF_MODULE % (i + 1, px, py) for i, (px, py) in enumerate(pivots_m)
         )
 
-    @staticmethod
-    def schema_data(name: str) -> bytes:
-        """Return the schema record's data for a schema name."""
-        return json.dumps(SCHEMAS[name]).encode()
+    def _put(self, channel: int, t_ns: int, data: bytes, check: float) -> None:
+        """Write one message; ``check`` is the sum of its floats (non-finite: fix the text)."""
+        if check - check != 0.0:  # NaN or inf somewhere (inf - inf and nan - nan are NaN)
+            data = _finite(data)
+        self._w.message(channel, t_ns, data)
 
     def state(self, s: StateSample, t_ns: int, slow: bool) -> None:
         """Write one state: pose and modules always; estimate, transforms, wheels, drivers if slow.
@@ -133,69 +155,72 @@ class JsonEncoder:
         ``slow`` marks the states on which the slow state topics are written too (the recorder
         decides, by time: ``docs/runlog.md`` has the rates).
         """
-        ts = _TIME % divmod(t_ns, _NS)
-        ch = self._ch
-        msg = self._msg
-        fin = _finite  # two substring scans a message: cheaper than testing the sample's floats
+        sec, nsec = divmod(t_ns, _NS)
+        ts = _TIME % (sec, nsec)
+        x, y = s.x_m, s.y_m
         qz, qw = half(s.yaw_rad)
-        msg(ch[tp.POSE], t_ns, fin(_POSE % (ts, s.x_m, s.y_m, qz, qw)))
+        self._put(self._pose, t_ns, _POSE % (ts, x, y, qz, qw), x + y + qz + qw)
         a1, a2, a3 = s.module_angles_rad
-        v = s.wheel_speeds_mps
-        msg(
-            ch[tp.MODULES],
-            t_ns,
-            fin(
-                _MODULES
-                % (
-                    ts,
-                    a1,
-                    a2,
-                    a3,
-                    *s.module_target_angles_rad,
-                    0.5 * (v[0] + v[1]),
-                    0.5 * (v[2] + v[3]),
-                    0.5 * (v[4] + v[5]),
-                )
-            ),
-        )
+        t1, t2, t3 = s.module_target_angles_rad
+        v1, v2, v3, v4, v5, v6 = s.wheel_speeds_mps
+        m1, m2, m3 = 0.5 * (v1 + v2), 0.5 * (v3 + v4), 0.5 * (v5 + v6)
+        data = _MODULES % (ts, a1, a2, a3, t1, t2, t3, m1, m2, m3)
+        self._put(self._modules, t_ns, data, a1 + a2 + a3 + t1 + t2 + t3 + m1 + m2 + m3)
         if not slow:
             return
+        ex, ey = s.est_x_m, s.est_y_m
         ez, ew = half(s.est_yaw_rad)
-        (m1z, m1w), (m2z, m2w), (m3z, m3w) = half(a1), half(a2), half(a3)
-        msg(ch[tp.POSE_ESTIMATE], t_ns, fin(_POSE % (ts, s.est_x_m, s.est_y_m, ez, ew)))
-        tf = (_TF_BODY % (ts, s.x_m, s.y_m, qz, qw)) + (
-            self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w)
+        self._put(self._pose_est, t_ns, _POSE % (ts, ex, ey, ez, ew), ex + ey + ez + ew)
+        m1z, m1w = half(a1)
+        m2z, m2w = half(a2)
+        m3z, m3w = half(a3)
+        tf = (
+            (_TF_BODY % (ts, x, y, qz, qw))
+            + (self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w))
+            + (_TF_CAMERA % ts)
         )
-        msg(ch[tp.TF], t_ns, fin(tf + _TF_CAMERA % ts))
-        msg(ch[tp.WHEELS], t_ns, fin(_WHEELS % (ts, *v, s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps)))
-        msg(
-            ch[tp.DRIVERS],
-            t_ns,
-            fin(_DRIVERS % (ts, *s.driver_temps_c, s.derate_factor, s.speed_scale_k)),
-        )
+        self._put(self._tf, t_ns, tf, x + y + qz + qw + m1z + m1w + m2z + m2w + m3z + m3w)
+        vx, vy, w, slip = s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps
+        data = _WHEELS % (ts, v1, v2, v3, v4, v5, v6, vx, vy, w, slip)
+        self._put(self._wheels, t_ns, data, v1 + v2 + v3 + v4 + v5 + v6 + vx + vy + w + slip)
+        c1, c2, c3, c4, c5, c6 = s.driver_temps_c
+        d, k = s.derate_factor, s.speed_scale_k
+        data = _DRIVERS % (ts, c1, c2, c3, c4, c5, c6, d, k)
+        self._put(self._drivers, t_ns, data, c1 + c2 + c3 + c4 + c5 + c6 + d + k)
 
     def status(self, t_ns: int, route_index: int, mode: str) -> None:
         """Write the executive's route and mode."""
         data = {"timestamp": _time_obj(t_ns), "route_index": route_index, "mode": mode}
-        self._msg(self._ch[tp.STATUS], t_ns, dumps(data).encode())
+        self._w.message(self._ch[tp.STATUS], t_ns, dumps(data).encode())
 
     def gps(self, f: GpsFix, t_ns: int) -> None:
         """Write a GPS fix as foxglove.LocationFix (diagonal covariance from sigma)."""
         var = f.sigma_m * f.sigma_m
-        data = _GPS % (_TIME % divmod(t_ns, _NS), f.lat, f.lon, var, var, 4.0 * var)
-        self._msg(self._ch[tp.GPS], t_ns, _finite(data))
+        lat, lon = f.lat, f.lon
+        sec, nsec = divmod(t_ns, _NS)
+        data = _GPS % (_TIME % (sec, nsec), lat, lon, var, var, 4.0 * var)
+        self._put(self._gps, t_ns, data, lat + lon + 4.0 * var)
 
     def compass(self, c: CompassReading, t_ns: int) -> None:
         """Write a compass reading (ENU yaw and compass degrees) with the gyro rate."""
-        heading = math.degrees(math.pi / 2 - c.yaw_rad) % 360.0
-        data = _COMPASS % (_TIME % divmod(t_ns, _NS), c.yaw_rad, heading, c.gyro_radps)
-        self._msg(self._ch[tp.COMPASS], t_ns, _finite(data))
+        yaw, gyro = c.yaw_rad, c.gyro_radps
+        heading = math.degrees(math.pi / 2 - yaw) % 360.0
+        sec, nsec = divmod(t_ns, _NS)
+        data = _COMPASS % (_TIME % (sec, nsec), yaw, heading, gyro)
+        self._put(self._compass, t_ns, data, yaw + gyro)
 
     def sonar(self, r: SonarReading, t_ns: int) -> None:
         """Write one sonar ranging (range null when nothing echoed)."""
-        rng = b"null" if r.range_m is None else b"%.4f" % r.range_m
-        data = _SONAR % (_TIME % divmod(t_ns, _NS), r.index, r.bearing_body_rad, rng)
-        self._msg(self._ch[tp.SONAR], t_ns, _finite(data))
+        bearing = r.bearing_body_rad
+        rng = r.range_m
+        sec, nsec = divmod(t_ns, _NS)
+        ts = _TIME % (sec, nsec)
+        if rng is None:
+            data = _SONAR % (ts, r.index, bearing, b"null")
+            self._put(self._sonar, t_ns, data, bearing)
+        else:
+            data = _SONAR % (ts, r.index, bearing, b"%.4f" % rng)
+            self._put(self._sonar, t_ns, data, bearing + rng)
 
     def camera(self, f: CameraFrame, t_ns: int) -> None:
         """Write a camera frame with its pose, field of view, scan id and targets."""
@@ -209,7 +234,7 @@ class JsonEncoder:
             json.dumps(f.scan_id).encode(),
             json.dumps(list(f.targets_in_view)).encode(),
         )
-        self._msg(self._ch[tp.CAMERA], t_ns, _finite(data))
+        self._w.message(self._ch[tp.CAMERA], t_ns, _finite(data))
 
     def log(self, t_ns: int, level: int, message: str, name: str) -> None:
         """Write a foxglove.Log."""
@@ -221,9 +246,9 @@ class JsonEncoder:
             "file": "",
             "line": 0,
         }
-        self._msg(self._ch[tp.EVENTS], t_ns, dumps(data).encode())
+        self._w.message(self._ch[tp.EVENTS], t_ns, dumps(data).encode())
 
     def geojson(self, t_ns: int, text: str) -> None:
         """Write a foxglove.GeoJSON."""
         data = {"geojson": text}
-        self._msg(self._ch[tp.MISSION_GEOJSON], t_ns, dumps(data).encode())
+        self._w.message(self._ch[tp.MISSION_GEOJSON], t_ns, dumps(data).encode())

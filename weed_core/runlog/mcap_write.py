@@ -17,7 +17,6 @@ import queue
 import struct
 import threading
 import zlib
-from array import array
 from typing import IO
 
 import lz4.frame  # type: ignore[import-untyped]
@@ -85,7 +84,8 @@ class ChunkedWriter:
         self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
         self._pos = 0
         self._buf = bytearray()
-        self._index: array[int] = array("Q")
+        # (channel, offset, time) per message, flat; a list appends fastest from compiled code
+        self._index: list[int] = []
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
         self._chunk_indexes: list[ChunkIndex] = []
@@ -98,7 +98,7 @@ class ChunkedWriter:
         self.finished = False
         self.chunks_closed = 0  # lets the recorder repeat slow-changing state in each chunk
         self._background = background
-        self._queue: queue.Queue[tuple[bytes, array[int]] | None] = queue.Queue(maxsize=8)
+        self._queue: queue.Queue[tuple[bytes, list[int]] | None] = queue.Queue(maxsize=8)
         self._worker: threading.Thread | None = None
         self._error: BaseException | None = None
 
@@ -190,7 +190,10 @@ class ChunkedWriter:
         """Append one message to the open chunk (log time = publish time, integer ns)."""
         buf = self._buf
         # (channel, offset, time) per message; grouped into message indexes when the chunk closes
-        self._index.extend((channel_id, len(buf), log_time_ns))
+        index = self._index
+        index.append(channel_id)
+        index.append(len(buf))
+        index.append(log_time_ns)
         buf += _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
         buf += data
         if len(buf) >= self.chunk_size:
@@ -204,7 +207,7 @@ class ChunkedWriter:
             return
         raw, index = bytes(self._buf), self._index
         self._buf = bytearray()
-        self._index = array("Q")
+        self._index = []
         self.chunks_closed += 1
         if not self._background:
             self._write_chunk(raw, index)
@@ -241,7 +244,7 @@ class ChunkedWriter:
             self._worker.join()
             self._worker = None
 
-    def _write_chunk(self, raw: bytes, index_pairs: array[int]) -> None:
+    def _write_chunk(self, raw: bytes, index_pairs: list[int]) -> None:
         """Compress and write one chunk and its message indexes, and flush."""
         if self._zstd is not None:
             packed = self._zstd.compress(raw)
@@ -249,7 +252,7 @@ class ChunkedWriter:
             packed = lz4.frame.compress(raw)
         else:
             packed = raw
-        index = np.frombuffer(index_pairs, dtype=np.uint64).reshape(-1, 3)
+        index = np.array(index_pairs, dtype=np.uint64).reshape(-1, 3)
         times = index[:, 2]
         start_ns, end_ns = int(times.min()), int(times.max())
         comp = self.compression.encode()

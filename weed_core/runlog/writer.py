@@ -18,7 +18,13 @@ from mcap.writer import CompressionType
 
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog import topics as tp
-from weed_core.runlog.encode_json import JsonEncoder, dumps
+from weed_core.runlog.encode_json import (
+    MESSAGE_ENCODING,
+    SCHEMA_ENCODING,
+    JsonEncoder,
+    dumps,
+    schema_data,
+)
 from weed_core.runlog.mcap_write import ChunkedWriter
 from weed_core.sim.recorder import (
     CameraFrame,
@@ -96,14 +102,13 @@ class McapRecorder:
         """Write the header, the schemas and channels, the mission and config, and t=0 messages."""
         if self._enc is not None:
             raise RuntimeError("McapRecorder.begin called twice")
-        cls = JsonEncoder
         w = self._writer
         w.start(tp.PROFILE, LIBRARY)
         schema_ids: dict[str, int] = {}
         for name in dict.fromkeys(tp.TOPICS.values()):
-            schema_ids[name] = w.add_schema(name, cls.schema_encoding, cls.schema_data(name))
+            schema_ids[name] = w.add_schema(name, SCHEMA_ENCODING, schema_data(name))
         for topic, name in tp.TOPICS.items():
-            self._ch[topic] = w.add_channel(topic, cls.message_encoding, schema_ids[name], {})
+            self._ch[topic] = w.add_channel(topic, MESSAGE_ENCODING, schema_ids[name], {})
         run = {
             "format": tp.LOG_FORMAT,
             "format_version": str(tp.LOG_FORMAT_VERSION),
@@ -120,7 +125,7 @@ class McapRecorder:
         robot = dumps(header.robot_config).encode()
         w.add_attachment(tp.ATTACH_ROBOT, "application/json", robot, 0)
         pivots = RobotConfig.model_validate(header.robot_config).module_pivots_m
-        self._enc = cls(w.message, self._ch, pivots)
+        self._enc = JsonEncoder(w, self._ch, pivots)
         if header.mission_geojson is not None:
             self._enc.geojson(0, dumps(header.mission_geojson))
 
