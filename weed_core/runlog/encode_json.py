@@ -21,6 +21,10 @@ from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
 _NS = 1_000_000_000
+# The slow state topics (estimate, /tf, wheels, drivers) are written on a state at least this
+# long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
+# "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
+SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
 _TIME = b'{"sec":%d,"nsec":%d}'
 _POSE = (
     b'{"timestamp":%b,"frame_id":"local_enu","pose":{"position":{"x":%.4f,"y":%.4f,"z":0},'
@@ -139,6 +143,10 @@ class JsonEncoder:
         self._gps = channels[tp.GPS]
         self._compass = channels[tp.COMPASS]
         self._sonar = channels[tp.SONAR]
+        self._next_slow_ns = -(2**62)
+        self._status_route = -1
+        self._status_mode = ""
+        self._status_chunk = -1
         self._tf_modules = b"".join(
             _TF_MODULE % (i + 1, px, py) for i, (px, py) in enumerate(pivots_m)
         )
@@ -149,12 +157,22 @@ class JsonEncoder:
             data = _finite(data)
         self._w.message(channel, t_ns, data)
 
-    def state(self, s: StateSample, t_ns: int, slow: bool) -> None:
-        """Write one state: pose and modules always; estimate, transforms, wheels, drivers if slow.
+    def state(self, s: StateSample) -> None:
+        """Write one state: pose and modules; every 0.2 s also estimate, transforms, wheels and
+        drivers (``docs/runlog.md`` has the rates); the route and mode when they change, and
+        again in every chunk, so that a time-window read finds the value nearby."""
+        t_ns = round(s.t_s * _NS)
+        slow = t_ns >= self._next_slow_ns
+        if slow:
+            self._next_slow_ns = t_ns + SLOW_PERIOD_NS
+        self._state(s, t_ns, slow)
+        chunk = self._w.chunks_closed
+        route, mode = s.route_index, s.mode
+        if route != self._status_route or mode != self._status_mode or chunk != self._status_chunk:
+            self._status_route, self._status_mode, self._status_chunk = route, mode, chunk
+            self.status(t_ns, route, mode)
 
-        ``slow`` marks the states on which the slow state topics are written too (the recorder
-        decides, by time: ``docs/runlog.md`` has the rates).
-        """
+    def _state(self, s: StateSample, t_ns: int, slow: bool) -> None:
         sec, nsec = divmod(t_ns, _NS)
         ts = _TIME % (sec, nsec)
         x, y = s.x_m, s.y_m
@@ -193,24 +211,27 @@ class JsonEncoder:
         data = {"timestamp": _time_obj(t_ns), "route_index": route_index, "mode": mode}
         self._w.message(self._ch[tp.STATUS], t_ns, dumps(data).encode())
 
-    def gps(self, f: GpsFix, t_ns: int) -> None:
+    def gps(self, f: GpsFix) -> None:
         """Write a GPS fix as foxglove.LocationFix (diagonal covariance from sigma)."""
+        t_ns = round(f.t_s * _NS)
         var = f.sigma_m * f.sigma_m
         lat, lon = f.lat, f.lon
         sec, nsec = divmod(t_ns, _NS)
         data = _GPS % (_TIME % (sec, nsec), lat, lon, var, var, 4.0 * var)
         self._put(self._gps, t_ns, data, lat + lon + 4.0 * var)
 
-    def compass(self, c: CompassReading, t_ns: int) -> None:
+    def compass(self, c: CompassReading) -> None:
         """Write a compass reading (ENU yaw and compass degrees) with the gyro rate."""
+        t_ns = round(c.t_s * _NS)
         yaw, gyro = c.yaw_rad, c.gyro_radps
         heading = math.degrees(math.pi / 2 - yaw) % 360.0
         sec, nsec = divmod(t_ns, _NS)
         data = _COMPASS % (_TIME % (sec, nsec), yaw, heading, gyro)
         self._put(self._compass, t_ns, data, yaw + gyro)
 
-    def sonar(self, r: SonarReading, t_ns: int) -> None:
+    def sonar(self, r: SonarReading) -> None:
         """Write one sonar ranging (range null when nothing echoed)."""
+        t_ns = round(r.t_s * _NS)
         bearing = r.bearing_body_rad
         rng = r.range_m
         sec, nsec = divmod(t_ns, _NS)
@@ -222,8 +243,9 @@ class JsonEncoder:
             data = _SONAR % (ts, r.index, bearing, b"%.4f" % rng)
             self._put(self._sonar, t_ns, data, bearing + rng)
 
-    def camera(self, f: CameraFrame, t_ns: int) -> None:
+    def camera(self, f: CameraFrame) -> None:
         """Write a camera frame with its pose, field of view, scan id and targets."""
+        t_ns = round(f.t_s * _NS)
         data = _CAMERA % (
             _TIME % divmod(t_ns, _NS),
             f.x_m,

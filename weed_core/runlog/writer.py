@@ -38,10 +38,6 @@ from weed_core.sim.recorder import (
 
 LIBRARY = "weed-runlog/1"
 _NS = 1_000_000_000
-# The slow state topics (estimate, /tf, wheels, drivers) are written on a state at least this
-# long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
-# "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
-SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
 
 
 def _compression_name(compression: str | CompressionType) -> str:
@@ -62,6 +58,8 @@ class McapRecorder:
         Uncompressed bytes per chunk; 64 KiB keeps time-window reads fast.
     compression : "zstd", "lz4", "none" or mcap's ``CompressionType``
     zstd_level : int
+        1 by default: the finale's log is 3 % larger than at zstd's default 3 (6.08 against
+        5.91 MB) and costs about 0.06 s less CPU (``bench/bench_log_cost.py``).
     background : bool
         Compress and write full chunks in a worker thread (zstd releases the GIL).
 
@@ -76,7 +74,7 @@ class McapRecorder:
         chunk_size: int = 64 * 1024,
         compression: str | CompressionType = CompressionType.ZSTD,
         *,
-        zstd_level: int = 3,
+        zstd_level: int = 1,
         background: bool = True,
     ) -> None:
         # check the settings before a file is created
@@ -91,9 +89,6 @@ class McapRecorder:
         self._writer = ChunkedWriter(self._stream, *writer_args)
         self._ch: dict[str, int] = {}
         self._enc: JsonEncoder | None = None
-        self._status: tuple[int, str] | None = None
-        self._status_chunk = -1
-        self._next_slow_ns = -(2**63)
         self._closed = False
 
     # --- Recorder protocol -------------------------------------------------------------------
@@ -136,19 +131,19 @@ class McapRecorder:
 
     def gps(self, f: GpsFix) -> None:
         """Write a GPS fix as foxglove.LocationFix."""
-        self._encoder().gps(f, round(f.t_s * _NS))
+        self._encoder().gps(f)
 
     def compass(self, c: CompassReading) -> None:
         """Write a compass reading."""
-        self._encoder().compass(c, round(c.t_s * _NS))
+        self._encoder().compass(c)
 
     def sonar(self, r: SonarReading) -> None:
         """Write one sonar ranging."""
-        self._encoder().sonar(r, round(r.t_s * _NS))
+        self._encoder().sonar(r)
 
     def camera(self, f: CameraFrame) -> None:
         """Write a camera frame with its pose, field of view, scan id and targets."""
-        self._encoder().camera(f, round(f.t_s * _NS))
+        self._encoder().camera(f)
 
     def event(self, e: Event) -> None:
         """Write an event as foxglove.Log: name = kind, message = text, then a line of JSON data."""
@@ -157,18 +152,7 @@ class McapRecorder:
 
     def state(self, s: StateSample) -> None:
         """Write pose and modules; at 5 Hz also estimate, transforms, wheels, drivers (+status)."""
-        enc = self._enc or self._encoder()
-        t_ns = round(s.t_s * _NS)
-        slow = t_ns >= self._next_slow_ns
-        if slow:
-            self._next_slow_ns = t_ns + SLOW_PERIOD_NS
-        enc.state(s, t_ns, slow)
-        status = (s.route_index, s.mode)
-        # on change, and again in every chunk, so a time-window read finds the value nearby
-        if status != self._status or self._writer.chunks_closed != self._status_chunk:
-            self._status = status
-            self._status_chunk = self._writer.chunks_closed
-            enc.status(t_ns, s.route_index, s.mode)
+        (self._enc or self._encoder()).state(s)
 
     def end(self, summary: dict[str, Any]) -> None:
         """Write the summary as metadata and finish the file (index, summary section, footer)."""
