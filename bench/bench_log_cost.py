@@ -3,8 +3,8 @@
 The cases alternate within one process (``--repeat`` rounds), so drift of a shared machine's
 load falls on all of them alike, and the best CPU time of each case is printed with its ratio to
 the bare run (issue 11's target for the log: at most 2x). ``McapRecorder`` runs with chunk
-compression in the worker thread (the default), inline, at zstd level 3 (zstd's own default; ours is 1) and uncompressed, to
-show what compression adds; the log goes to memory, not to disk.
+compression in the worker thread (the default), inline, at zstd level 3 (zstd's own default;
+ours is 1) and uncompressed, to show what compression adds; the log goes to memory, not disk.
 
 Usage: ``python bench/bench_log_cost.py [--repeat 3]``; the compiled build runs unless
 ``WEED_PURE_PYTHON=1`` is set.
