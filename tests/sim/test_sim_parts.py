@@ -81,7 +81,7 @@ def test_noise_off_gives_exact_sensors() -> None:
     odo = Odometry(cfg.odometry, cfg.module_pivots_m, n)
     # pure translation at 45 deg: every module at 45 deg, both wheels at 1 m/s
     a = math.pi / 4
-    vx, vy, w = odo.twist([1.0] * 6, [a, a, a])
+    vx, vy, w = odo.twist((1.0,) * 6, (a, a, a))
     assert math.isclose(vx, math.cos(a)) and math.isclose(vy, math.sin(a)) and abs(w) < 1e-12
 
 

@@ -11,9 +11,11 @@ arithmetic (measured: ~1 us per numpy op against ~0.05 us per float op).
 from __future__ import annotations
 
 import math
-from typing import Protocol
+from typing import Final, Protocol
 
 from weed_core.geo import wrap_pi
+
+_hypot: Final = math.hypot  # no mypyc primitive: a static spares the lookup in math per call
 
 
 class PoseEstimator(Protocol):
@@ -82,7 +84,7 @@ class PoseFilter:
         self.yaw = wrap_pi(yaw) if (yaw > math.pi or yaw < -math.pi) else yaw
         a, b = -gy, gx  # d(x, y)/d(yaw) over the step
         p02, p12, p22 = self.p02, self.p12, self.p22
-        q = self.qp * (math.hypot(vx, vy) + 0.05) * dt_s
+        q = self.qp * (_hypot(vx, vy) + 0.05) * dt_s
         self.p00 += 2.0 * a * p02 + a * a * p22 + q
         self.p01 += a * p12 + b * p02 + a * b * p22
         self.p11 += 2.0 * b * p12 + b * b * p22 + q

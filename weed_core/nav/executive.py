@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Final
 
 from weed_core.geo import LocalFrame, wrap_pi
 from weed_core.mission.model import Mission, compass_deg_to_enu_rad
@@ -21,17 +21,19 @@ from weed_core.records import INFO, WARNING, EventKind
 from weed_core.robot.config import RobotConfig
 from weed_core.sensors.noise import Noise
 
-K_MIN = 0.2  # the sonar speed scale never falls below this while a leg runs
-AVOID_SPEED_MPS = 0.5  # avoidance moves are slow: they happen next to something
-SCAN_ALIGN_TOL_RAD = math.radians(2.0)
-FRONT_HALF_ANGLE_RAD = math.radians(80.0)  # sonars this far off the leg's track count
+# Final: compiled, constants or C statics (a plain module name is a dict lookup at each use).
+K_MIN: Final = 0.2  # the sonar speed scale never falls below this while a leg runs
+AVOID_SPEED_MPS: Final = 0.5  # avoidance moves are slow: they happen next to something
+SCAN_ALIGN_TOL_RAD: Final = math.radians(2.0)
+FRONT_HALF_ANGLE_RAD: Final = math.radians(80.0)  # sonars this far off the leg's track count
 # ... and keep counting until 10 deg further off: the body's heading wanders by a few degrees,
 # and a side obstacle must not flip the speed scale with it.
-FRONT_RELEASE_ANGLE_RAD = math.radians(90.0)
+FRONT_RELEASE_ANGLE_RAD: Final = math.radians(90.0)
 # Slowed below slow_range_m, released only from this much further (the state and its events);
 # k itself is continuous in the range, 1 at slow_range_m, so it cannot jump at either edge.
-SLOW_RELEASE_M = 0.5
-K_TRAVEL_TOL_RAD = math.radians(3.0)  # k is recomputed when travel or body turn this much
+SLOW_RELEASE_M: Final = 0.5
+K_TRAVEL_TOL_RAD: Final = math.radians(3.0)  # k is recomputed when travel or body turn this much
+_atan2: Final = math.atan2  # no mypyc primitive: a static spares the lookup in math per call
 
 Emit = Callable[[EventKind, str, int, dict[str, Any]], None]
 
@@ -319,7 +321,7 @@ class Executive:
                 scale = k if k <= derate else derate  # min() without the call
                 wx, wy, w, arrived = self.leg.step(x, y, yaw, scale, dt, max_w)
                 if wx or wy:
-                    self.travel_rad = math.atan2(wy, wx)
+                    self.travel_rad = _atan2(wy, wx)
                 if arrived:
                     self._arrive(x, y, yaw, t)
         if mode == "avoid":

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Final
 
 from weed_core.geo import LocalFrame, wrap_pi
 from weed_core.mission.model import (
@@ -15,7 +16,7 @@ from weed_core.mission.model import (
     compass_deg_to_enu_rad,
 )
 
-YAW_GAIN_PER_S = 2.0  # yaw-rate command per radian of heading error, 1/s
+YAW_GAIN_PER_S: Final = 2.0  # yaw-rate command per radian of heading error, 1/s
 
 
 class HeadingControl:
@@ -33,19 +34,23 @@ class HeadingControl:
         self._hold = (
             compass_deg_to_enu_rad(mode.heading_deg) if isinstance(mode, HeadingHold) else 0.0
         )
-        self._fixed: float | None = None
+        # A constant target over the leg (along_track, hold): a plain float and a flag, as an
+        # Optional float would be boxed in the compiled build.
+        self._has_fixed = False
+        self._fixed_rad = 0.0
         if isinstance(mode, HeadingAlongTrack):
-            self._fixed = wrap_pi(track_rad - math.radians(mode.offset_deg))
+            self._has_fixed = True
+            self._fixed_rad = wrap_pi(track_rad - math.radians(mode.offset_deg))
         elif isinstance(mode, HeadingHold):
-            self._fixed = self._hold
+            self._has_fixed = True
+            self._fixed_rad = self._hold
 
     def command(
         self, t_leg_s: float, dt_s: float, x_m: float, y_m: float, yaw_rad: float, max_w: float
     ) -> float:
         """Return the yaw-rate command (rad/s CCW) for this step."""
-        fixed = self._fixed
-        if fixed is not None:  # along_track and hold: a constant target over the leg
-            e = fixed - yaw_rad
+        if self._has_fixed:  # along_track and hold: a constant target over the leg
+            e = self._fixed_rad - yaw_rad
             if e > math.pi or e < -math.pi:
                 e = wrap_pi(e)
             w = YAW_GAIN_PER_S * e

@@ -10,15 +10,18 @@ so a robot held back by an obstacle is not chased by a reference that has run aw
 from __future__ import annotations
 
 import math
+from typing import Final
 
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import HeadingMode
 from weed_core.nav.heading import HeadingControl
-from weed_core.nav.lspb import Profile, profile, sample
+from weed_core.nav.lspb import Profile, profile, sample_at
 
-ALONG_GAIN_PER_S = 1.0  # along-track position error -> speed, 1/s
-CROSS_GAIN_PER_S = 1.0  # cross-track error -> lateral speed, 1/s
-MAX_LAG_M = 1.5  # the reference waits when the robot lags further than this, m
+# Final: compiled, constants (a plain module name is a dict lookup at each use).
+ALONG_GAIN_PER_S: Final = 1.0  # along-track position error -> speed, 1/s
+CROSS_GAIN_PER_S: Final = 1.0  # cross-track error -> lateral speed, 1/s
+MAX_LAG_M: Final = 1.5  # the reference waits when the robot lags further than this, m
+_hypot: Final = math.hypot  # no mypyc primitive: a static spares the lookup in math per call
 
 
 class Leg:
@@ -46,6 +49,9 @@ class Leg:
         self.track_rad = math.atan2(self.uy, self.ux)
         self.speed_mps = speed_mps
         self.profile: Profile = profile(self.length_m, speed_mps, accel_mps2)
+        # The profile's numbers as plain floats (compiled, a NamedTuple's fields are boxed).
+        p = self.profile
+        self._p = (p.duration_s, p.blend_s, p.peak_mps, p.length_m, p.accel_mps2)
         self.heading = HeadingControl(heading, self.track_rad, start_yaw_rad, frame)
         self.radius_m = radius_m
         self.tau_s = 0.0  # reference clock, runs at the speed scale
@@ -58,14 +64,15 @@ class Leg:
         px, py = x - self.sx, y - self.sy
         s_est = px * self.ux + py * self.uy
         e_cross = -px * self.uy + py * self.ux
-        s_ref, v_ref = sample(self.profile, self.tau_s)
+        duration, blend, peak, length, accel = self._p
+        s_ref, v_ref = sample_at(duration, blend, peak, length, accel, self.tau_s)
         if s_ref - s_est < MAX_LAG_M:
             self.tau_s += dt_s * scale
         self.t_s += dt_s
         vmax = self.speed_mps * scale
-        d_end = math.hypot(self.ex - x, self.ey - y)
-        done_ref = self.tau_s >= self.profile.duration_s
-        if done_ref and d_end <= self.radius_m:
+        done_ref = self.tau_s >= duration
+        # The distance to the end matters only once the reference is done (hypot is a call).
+        if done_ref and _hypot(self.ex - x, self.ey - y) <= self.radius_m:
             return 0.0, 0.0, 0.0, True
         if done_ref:
             v_al = ALONG_GAIN_PER_S * (self.length_m - s_est)
@@ -74,8 +81,12 @@ class Leg:
         v_cr = -CROSS_GAIN_PER_S * e_cross
         vx = v_al * self.ux - v_cr * self.uy
         vy = v_al * self.uy + v_cr * self.ux
-        v = math.hypot(vx, vy)
-        if v > vmax > 0.0:
-            vx, vy = vx * vmax / v, vy * vmax / v
+        # hypot(vx, vy) > vmax needs vx^2 + vy^2 > vmax^2 (1 - 1e-9) at least: below that the
+        # speed is surely within the limit and hypot (a Python call compiled) is not needed.
+        # (Below 1e-100 m/s the squares could underflow: hypot decides.)
+        if vmax > 0.0 and (vx * vx + vy * vy > vmax * vmax * (1.0 - 1e-9) or vmax < 1e-100):
+            v = _hypot(vx, vy)
+            if v > vmax:
+                vx, vy = vx * vmax / v, vy * vmax / v
         w = self.heading.command(self.t_s, dt_s, x, y, yaw, max_w)
         return vx, vy, w, False

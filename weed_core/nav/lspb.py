@@ -36,14 +36,26 @@ def profile(length_m: float, speed_mps: float, accel_mps2: float) -> Profile:
 
 def sample(p: Profile, t_s: float) -> tuple[float, float]:
     """Return (distance along the leg m, speed m/s) at time ``t_s`` since the leg started."""
+    return sample_at(p.duration_s, p.blend_s, p.peak_mps, p.length_m, p.accel_mps2, t_s)
+
+
+def sample_at(
+    duration_s: float,
+    blend_s: float,
+    peak_mps: float,
+    length_m: float,
+    accel_mps2: float,
+    t_s: float,
+) -> tuple[float, float]:
+    """Return :func:`sample` of a profile given by its fields (plain floats: no boxing)."""
     if t_s <= 0.0:
         return 0.0, 0.0
-    if t_s >= p.duration_s:
-        return p.length_m, 0.0
-    a, tb, vp = p.accel_mps2, p.blend_s, p.peak_mps
+    if t_s >= duration_s:
+        return length_m, 0.0
+    a, tb, vp = accel_mps2, blend_s, peak_mps
     if t_s < tb:
         return 0.5 * a * t_s * t_s, a * t_s
-    tr = p.duration_s - t_s
+    tr = duration_s - t_s
     if tr < tb:
-        return p.length_m - 0.5 * a * tr * tr, a * tr
+        return length_m - 0.5 * a * tr * tr, a * tr
     return 0.5 * a * tb * tb + vp * (t_s - tb), vp

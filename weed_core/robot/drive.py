@@ -18,7 +18,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.kinematics import (
@@ -35,7 +35,7 @@ from weed_core.robot.plant import RobotPlant
 from weed_core.robot.steering import SteeringController
 from weed_core.robot.thermal import DriverThermal
 
-_MAX_FEEDFORWARD_JUMP_RAD = 0.5  # a bigger step between targets is a flip, not a rate
+_MAX_FEEDFORWARD_JUMP_RAD: Final = 0.5  # a bigger step between targets is a flip, not a rate
 
 
 class DriveOutput(NamedTuple):
@@ -57,6 +57,9 @@ class DriveOutput(NamedTuple):
 
 _new_output = tuple.__new__  # skips the NamedTuple's Python-level __new__
 
+# DriveOutput's fields as a plain tuple: compiled, a C struct (the NamedTuple boxes each float).
+OutputTuple = tuple[Float6, Float3, Float3, Float3, Bool3, float]
+
 
 class DriveController:
     """Turn body-twist commands and measured module angles into six wheel commands."""
@@ -64,6 +67,7 @@ class DriveController:
     __slots__ = (
         "_feedforward",
         "_geometry",
+        "_has_last",
         "_last_flipped",
         "_last_targets",
         "_last_wheels",
@@ -76,17 +80,19 @@ class DriveController:
         self._geometry = geometry_of(config)
         self._steering = SteeringController(config.steering)
         self._feedforward = config.steering.target_rate_feedforward
-        self._last_targets: Float3 | None = None
+        # The last step's targets, flips and wheel commands (none yet while _has_last is
+        # False): plain tuples, not Optional ones, which compiled code would box.
+        self._has_last = False
+        self._last_targets: Float3 = (0.0, 0.0, 0.0)
         self._last_flipped: Bool3 = (False, False, False)
         self._lead_s = config.motor.time_constant_s if config.motor.lag_compensation else 0.0
         self._lead_max_mps = config.motor.time_constant_s * config.motor.max_accel_mps2
-        self._last_wheels: Float6 | None = None
+        self._last_wheels: Float6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def reset(self) -> None:
         """Forget the steering history (after a stop, a shutdown or a teleport)."""
         self._steering.reset()
-        self._last_targets = None
-        self._last_wheels = None
+        self._has_last = False
 
     def step(
         self,
@@ -103,6 +109,22 @@ class DriveController:
         A ``braked`` module is not steered (its wheels turn with the body); it still drives
         along its locked axis.
         """
+        m, b = measured_angles_rad, braked
+        m3, b3 = (m[0], m[1], m[2]), (b[0], b[1], b[2])
+        out = self.command(vx_mps, vy_mps, w_radps, m3, dt_s, speed_limit_factor, b3)
+        return _new_output(DriveOutput, out)
+
+    def command(
+        self,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        measured_angles_rad: Float3,
+        dt_s: float,
+        speed_limit_factor: float,
+        braked: Bool3,
+    ) -> OutputTuple:
+        """Return :meth:`step`'s output as a plain tuple (what :class:`Robot` steps with)."""
         g = self._geometry
         px, py = g.pivots_x_m, g.pivots_y_m
         lim, hys = g.angle_limit_rad, g.flip_hysteresis_rad
@@ -120,7 +142,7 @@ class DriveController:
         f3: Bool3 = (f0, f1, f2)
         last = self._last_targets
         ff0 = ff1 = ff2 = 0.0
-        if self._feedforward and last is not None and dt_s > 0.0:
+        if self._feedforward and self._has_last and dt_s > 0.0:
             # Unrolled (as below): the loops' indexing was a fifth of this step.
             lf = self._last_flipped
             jump = _MAX_FEEDFORWARD_JUMP_RAD
@@ -151,12 +173,14 @@ class DriveController:
         if k < 1.0:
             rates = (rates[0] * k, rates[1] * k, rates[2] * k)
         last_w = self._last_wheels
+        had_last = self._has_last
         self._last_wheels = wheels
-        if self._lead_s > 0.0 and last_w is not None and dt_s > 0.0:
+        self._has_last = True
+        if self._lead_s > 0.0 and had_last and dt_s > 0.0:
             # The motors lag their commands by a first-order tau: lead by tau * rate so the
             # wheels meet the twist instead of trailing it (bounded: a flip is not a rate).
             wheels = _lead(wheels, last_w, self._lead_s / dt_s, self._lead_max_mps, limit)
-        return _new_output(DriveOutput, (wheels, t3, (v0, v1, v2), rates, f3, k))
+        return wheels, t3, (v0, v1, v2), rates, f3, k
 
 
 def _lead(wanted: Float6, last: Float6, gain: float, cap: float, limit: float) -> Float6:
@@ -187,7 +211,7 @@ class Robot:
     until the drivers cool; ``derate_factor`` multiplies the wheel speed limit.
     """
 
-    __slots__ = ("config", "controller", "last_output", "plant", "thermal")
+    __slots__ = ("_has_out", "_out", "config", "controller", "plant", "thermal")
 
     def __init__(
         self,
@@ -201,17 +225,30 @@ class Robot:
         self.controller = DriveController(self.config)
         self.plant = RobotPlant(self.config, x_m, y_m, yaw_rad, module_angles_rad)
         self.thermal = DriverThermal(self.config)
-        self.last_output: DriveOutput | None = None
+        # The last step's output as a plain tuple (built as a DriveOutput only when read).
+        self._has_out = False
+        self._out: OutputTuple = (
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (0.0, 0.0, 0.0),
+            (False, False, False),
+            1.0,
+        )
+
+    @property
+    def last_output(self) -> DriveOutput | None:
+        """What the controller commanded in the last step (None before the first)."""
+        return _new_output(DriveOutput, self._out) if self._has_out else None
 
     def start_rolling(self, vx_mps: float, vy_mps: float, w_radps: float) -> None:
         """Set modules and wheels as if the robot were already following this twist."""
         targets = module_targets(self.config, vx_mps, vy_mps, w_radps)
-        self.plant.module_angles_rad = list(targets.angles_rad)
+        self.plant.module_angles_rad = targets.angles_rad
         h = geometry_of(self.config).half_track_m
-        speeds: list[float] = []
-        for s in targets.speeds_mps:
-            speeds += [s - h * w_radps, s + h * w_radps]
-        self.plant.wheel_speeds_mps = speeds
+        s0, s1, s2 = targets.speeds_mps
+        hw = h * w_radps
+        self.plant.wheel_speeds_mps = (s0 - hw, s0 + hw, s1 - hw, s1 + hw, s2 - hw, s2 + hw)
         # Give the controller the history it would have (last targets, last wheel commands),
         # so the first real step has its feed-forward and lead and no start-up kick.
         self.controller.reset()
@@ -229,16 +266,32 @@ class Robot:
     ) -> BodyTwist:
         """Run one control step with a body-frame twist command; return the plant's twist."""
         p = self.plant
-        if measured_angles_rad is None:
-            measured_angles_rad = p.module_angles_rad  # the controller copies what it keeps
+        m = p.module_angles_rad if measured_angles_rad is None else measured_angles_rad
         if thermal:
             speed_limit_factor *= self.thermal.derate_factor
-        out = self.controller.step(
+        self.act(vx_mps, vy_mps, w_radps, dt_s, speed_limit_factor, (m[0], m[1], m[2]))
+        if thermal:
+            self.thermal.step(p.wheel_speeds_mps, dt_s)
+        return p.twist
+
+    def act(
+        self,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        dt_s: float,
+        speed_limit_factor: float,
+        measured_angles_rad: Float3,
+    ) -> None:
+        """Run the controller and the plant for one step, without heating the drivers.
+
+        :meth:`step` without its result and its thermal step: the simulator's loop heats the
+        drivers itself and reads the plant's state directly (no BodyTwist is built).
+        """
+        p = self.plant
+        out = self.controller.command(
             vx_mps, vy_mps, w_radps, measured_angles_rad, dt_s, speed_limit_factor, p.brakes
         )
-        self.last_output = out
-        twist = p.step(out.wheel_commands_mps, dt_s)
-        if thermal:
-            v = p.wheel_speeds_mps
-            self.thermal.step((v[0], v[1], v[2], v[3], v[4], v[5]), dt_s)
-        return twist
+        self._out = out
+        self._has_out = True
+        p.advance(out[0], dt_s)

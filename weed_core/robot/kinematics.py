@@ -20,15 +20,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Final, NamedTuple
 
 from weed_core.robot.config import RobotConfig
 
 Float3 = tuple[float, float, float]
 Float6 = tuple[float, float, float, float, float, float]
 Bool3 = tuple[bool, bool, bool]
-_PI = math.pi
-_ZERO_SPEED_MPS = 1e-9  # below this a module keeps its angle (WPILib: do not snap to 0 deg)
+Float4 = tuple[float, float, float, float]
+# Final: compiled, a constant or a C static; a plain module name is a dict lookup per use.
+_PI: Final = math.pi
+_ZERO_SPEED_MPS: Final = 1e-9  # below this a module keeps its angle (WPILib: do not snap to 0 deg)
+# math.atan2 and math.hypot have no mypyc primitive: held in a static, a call skips the lookup
+# of the function in the math module (about a third of the call's cost).
+_atan2: Final = math.atan2
+_hypot: Final = math.hypot
 
 
 def _inverse3(m: list[list[float]]) -> tuple[Float3, Float3, Float3]:
@@ -72,6 +78,8 @@ class DriveGeometry:
         Forward kinematics is a least-squares fit whose normal matrix depends only on which
         modules contribute a yaw-rate row (locked or with a known steering rate); index by the
         bit mask of those modules.
+    fk_rolling_inverse : inverse normal matrix
+        ``fk_inverses[0]`` (no yaw-rate rows), the plant's every step.
     """
 
     pivots_x_m: Float3
@@ -81,6 +89,7 @@ class DriveGeometry:
     flip_hysteresis_rad: float
     max_wheel_speed_mps: float
     fk_inverses: tuple[tuple[Float3, Float3, Float3], ...]
+    fk_rolling_inverse: tuple[Float3, Float3, Float3]  # fk_inverses[0], typed: no boxing
 
     @classmethod
     def from_config(cls, config: RobotConfig) -> DriveGeometry:
@@ -110,6 +119,7 @@ class DriveGeometry:
             flip_hysteresis_rad=config.steering.flip_hysteresis_rad,
             max_wheel_speed_mps=config.max_wheel_speed_mps,
             fk_inverses=tuple(inverses),
+            fk_rolling_inverse=inverses[0],
         )
 
 
@@ -260,9 +270,9 @@ def module_command(
     push while the module is still turning.
     """
     # hypot >= (|ux| + |uy|) / 2: math.hypot (a Python call when compiled) only near rest.
-    if abs(ux) + abs(uy) < 4.0 * _ZERO_SPEED_MPS and math.hypot(ux, uy) < _ZERO_SPEED_MPS:
+    if abs(ux) + abs(uy) < 4.0 * _ZERO_SPEED_MPS and _hypot(ux, uy) < _ZERO_SPEED_MPS:
         return measured_rad, False, 0.0, 0.0
-    angle, flipped = choose_angle_near(math.atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
+    angle, flipped = choose_angle_near(_atan2(uy, ux), measured_rad, limit_rad, hysteresis_rad)
     drive = ux * math.cos(measured_rad) + uy * math.sin(measured_rad)
     return angle, flipped, drive, ux * math.cos(angle) + uy * math.sin(angle)
 
@@ -370,10 +380,17 @@ _new_twist = tuple.__new__
 
 
 def fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwist:
-    """Fit the body twist without yaw-rate rows: :func:`forward_kinematics`'s usual case.
+    """Fit the body twist without yaw-rate rows: :func:`forward_kinematics`'s usual case."""
+    # tuple.__new__ skips the NamedTuple's Python-level __new__.
+    return _new_twist(BodyTwist, fit_rolling(g, v, angles_rad))
+
+
+def fit_rolling(g: DriveGeometry, v: Float6, angles_rad: Float3) -> Float4:
+    """Return :func:`fit_rolling_only`'s (vx, vy, w, slip) as a plain tuple (the plant's step).
 
     The same arithmetic in the same order as the general loop (so the same bits), unrolled:
-    the plant calls this every control step and the loop's indexing was half its cost.
+    the plant calls this every control step and the loop's indexing was half its cost. A plain
+    tuple of floats is a C struct when compiled; the NamedTuple boxes each float.
     """
     px0, px1, px2 = g.pivots_x_m
     py0, py1, py2 = g.pivots_y_m
@@ -388,7 +405,7 @@ def fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwi
     r0 = 0.0 + bx0 + bx1 + bx2
     r1 = 0.0 + by0 + by1 + by2
     r2 = 0.0 + (-py0 * bx0 + px0 * by0) + (-py1 * bx1 + px1 * by1) + (-py2 * bx2 + px2 * by2)
-    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = g.fk_inverses[0]
+    (i00, i01, i02), (i10, i11, i12), (i20, i21, i22) = g.fk_rolling_inverse
     vx = i00 * r0 + i01 * r1 + i02 * r2
     vy = i10 * r0 + i11 * r1 + i12 * r2
     w = i20 * r0 + i21 * r1 + i22 * r2
@@ -396,5 +413,4 @@ def fit_rolling_only(g: DriveGeometry, v: Float6, angles_rad: Float3) -> BodyTwi
     ex1, ey1 = vx - w * py1 - bx1, vy + w * px1 - by1
     ex2, ey2 = vx - w * py2 - bx2, vy + w * px2 - by2
     sq = 0.0 + (ex0 * ex0 + ey0 * ey0) + (ex1 * ex1 + ey1 * ey1) + (ex2 * ex2 + ey2 * ey2)
-    # tuple.__new__ skips the NamedTuple's Python-level __new__ (a tenth of this call).
-    return _new_twist(BodyTwist, (vx, vy, w, math.sqrt(sq / 3.0)))
+    return vx, vy, w, math.sqrt(sq / 3.0)

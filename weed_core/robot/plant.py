@@ -21,9 +21,10 @@ import math
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.kinematics import (
     BodyTwist,
+    Bool3,
     Float3,
     Float6,
-    fit_rolling_only,
+    fit_rolling,
     forward_kinematics,
     geometry_of,
 )
@@ -36,16 +37,20 @@ class RobotPlant:
     ----------
     x_m, y_m, yaw_rad : float
         Body pose in the local ENU frame (yaw CCW from +x/east).
-    module_angles_rad : list of 3 floats
+    module_angles_rad : tuple of 3 floats
         Module angles relative to the body (the potentiometer truth), within +-limit.
-    wheel_speeds_mps : list of 6 floats
+    wheel_speeds_mps : tuple of 6 floats
         Wheel surface speeds v1..v6 (left, right per module).
-    brakes : list of 3 bools
-        A braked module holds its angle.
-    twist : BodyTwist
-        The body twist (body frame) and slip of the last step.
-    steer_rates_radps : list of 3 floats
+    brakes : tuple of 3 bools
+        A braked module holds its angle (:meth:`set_brake`).
+    vx_mps, vy_mps, w_radps, slip_mps : float
+        The body twist (body frame) and slip of the last step; :attr:`twist` as a
+        :class:`BodyTwist`.
+    steer_rates_radps : tuple of 3 floats
         Module rates relative to the body during the last step.
+
+    The state is held in plain floats and tuples of floats, not lists or NamedTuples: compiled,
+    those are C values, where a list element or a NamedTuple field is a boxed Python float.
     """
 
     __slots__ = (
@@ -55,8 +60,11 @@ class RobotPlant:
         "_tau_s",
         "brakes",
         "module_angles_rad",
+        "slip_mps",
         "steer_rates_radps",
-        "twist",
+        "vx_mps",
+        "vy_mps",
+        "w_radps",
         "wheel_speeds_mps",
         "x_m",
         "y_m",
@@ -80,18 +88,31 @@ class RobotPlant:
         self._max_dv_per_s = config.motor.max_accel_mps2
         self._alpha_dt = (-1.0, 0.0)  # (dt, 1 - exp(-dt/tau)) cached for the last dt
         self.x_m, self.y_m, self.yaw_rad = x_m, y_m, yaw_rad
-        self.module_angles_rad = list(module_angles_rad)
-        self.wheel_speeds_mps = list(wheel_speeds_mps)
-        self.brakes = [False, False, False]
-        self.steer_rates_radps = [0.0, 0.0, 0.0]
-        self.twist = BodyTwist(0.0, 0.0, 0.0, 0.0)
+        a, v = module_angles_rad, wheel_speeds_mps
+        self.module_angles_rad: Float3 = (a[0], a[1], a[2])
+        self.wheel_speeds_mps: Float6 = (v[0], v[1], v[2], v[3], v[4], v[5])
+        self.brakes: Bool3 = (False, False, False)
+        self.steer_rates_radps: Float3 = (0.0, 0.0, 0.0)
+        self.vx_mps = self.vy_mps = self.w_radps = self.slip_mps = 0.0
+
+    @property
+    def twist(self) -> BodyTwist:
+        """The body twist (body frame, m/s and rad/s CCW) and slip of the last step."""
+        return BodyTwist(self.vx_mps, self.vy_mps, self.w_radps, self.slip_mps)
 
     def set_brake(self, module: int, on: bool) -> None:
         """Lock (or release) module ``module`` (0-based) at its current angle."""
-        self.brakes[module] = on
+        b = [self.brakes[0], self.brakes[1], self.brakes[2]]
+        b[module] = on
+        self.brakes = (b[0], b[1], b[2])
 
     def step(self, wheel_commands_mps: Float6, dt_s: float) -> BodyTwist:
         """Advance by ``dt_s`` with six wheel-speed commands; return the body twist used."""
+        self.advance(wheel_commands_mps, dt_s)
+        return self.twist
+
+    def advance(self, wheel_commands_mps: Float6, dt_s: float) -> None:
+        """Advance by ``dt_s`` with six wheel-speed commands (:meth:`step` without its result)."""
         g = self._geometry
         if dt_s != self._alpha_dt[0]:
             self._alpha_dt = (dt_s, 1.0 - math.exp(-dt_s / self._tau_s))
@@ -106,21 +127,18 @@ class RobotPlant:
         v3 = _lag(c3, v3, alpha, dv_max, vmax)
         v4 = _lag(c4, v4, alpha, dv_max, vmax)
         v5 = _lag(c5, v5, alpha, dv_max, vmax)
-        self.wheel_speeds_mps = [v0, v1, v2, v3, v4, v5]
         wheels = (v0, v1, v2, v3, v4, v5)
-        phi = self.module_angles_rad
-        p0, p1, p2 = phi
-        angles = (p0, p1, p2)
+        self.wheel_speeds_mps = wheels
+        p0, p1, p2 = angles = self.module_angles_rad
         h2 = 2.0 * g.half_track_m
         lim = g.angle_limit_rad
         y0, y1, y2 = (v1 - v0) / h2, (v3 - v2) / h2, (v5 - v4) / h2  # wheel-pair yaw rates
-        twist = fit_rolling_only(g, wheels, angles)
-        b = self.brakes
-        rates = self.steer_rates_radps
+        vx, vy, w, slip = fit_rolling(g, wheels, angles)
+        b0, b1, b2 = self.brakes
         if (
-            b[0]
-            or b[1]
-            or b[2]
+            b0
+            or b1
+            or b2
             or p0 >= lim
             or p0 <= -lim
             or p1 >= lim
@@ -131,36 +149,37 @@ class RobotPlant:
             # A module is locked when braked or when its wheels drive it into the stop; the
             # stops are checked only for a module at one (most steps have none, nor a brake).
             wheel_yaw = (y0, y1, y2)
-            locked = [b[0], b[1], b[2]]
+            phi = [p0, p1, p2]
+            locked = [b0, b1, b2]
             for i in range(3):
                 angle = phi[i]
                 if not locked[i] and (angle >= lim or angle <= -lim):
-                    rate = wheel_yaw[i] - twist.w_radps
+                    rate = wheel_yaw[i] - w
                     if (angle >= lim and rate > 0.0) or (angle <= -lim and rate < 0.0):
                         locked[i] = True
             if locked[0] or locked[1] or locked[2]:
-                twist = forward_kinematics(
+                vx, vy, w, slip = forward_kinematics(
                     g, wheels, angles, (0.0, 0.0, 0.0), (locked[0], locked[1], locked[2])
                 )
-            w = twist.w_radps
+            rates = [0.0, 0.0, 0.0]
             for i in range(3):
-                if locked[i]:
-                    rates[i] = 0.0
-                    continue
-                rates[i], phi[i] = _turn(phi[i], wheel_yaw[i] - w, lim, dt_s)
+                if not locked[i]:
+                    rates[i], phi[i] = _turn(phi[i], wheel_yaw[i] - w, lim, dt_s)
+            self.steer_rates_radps = (rates[0], rates[1], rates[2])
+            self.module_angles_rad = (phi[0], phi[1], phi[2])
         else:
             # No brake and no module at a stop: each angle integrates its rate, clamped.
-            w = twist.w_radps
-            rates[0], phi[0] = _turn(p0, y0 - w, lim, dt_s)
-            rates[1], phi[1] = _turn(p1, y1 - w, lim, dt_s)
-            rates[2], phi[2] = _turn(p2, y2 - w, lim, dt_s)
+            r0, a0 = _turn(p0, y0 - w, lim, dt_s)
+            r1, a1 = _turn(p1, y1 - w, lim, dt_s)
+            r2, a2 = _turn(p2, y2 - w, lim, dt_s)
+            self.steer_rates_radps = (r0, r1, r2)
+            self.module_angles_rad = (a0, a1, a2)
         yaw_mid = self.yaw_rad + 0.5 * w * dt_s
         c, s = math.cos(yaw_mid), math.sin(yaw_mid)
-        self.x_m += (twist.vx_mps * c - twist.vy_mps * s) * dt_s
-        self.y_m += (twist.vx_mps * s + twist.vy_mps * c) * dt_s
+        self.x_m += (vx * c - vy * s) * dt_s
+        self.y_m += (vx * s + vy * c) * dt_s
         self.yaw_rad += w * dt_s
-        self.twist = twist
-        return twist
+        self.vx_mps, self.vy_mps, self.w_radps, self.slip_mps = vx, vy, w, slip
 
     def module_positions_m(self) -> tuple[Float3, Float3]:
         """Return the module pivots in the world (ENU metres) as (xs, ys)."""

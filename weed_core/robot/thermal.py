@@ -35,13 +35,13 @@ cools below ``shutdown_c - hysteresis_c``. The robot's factor is the lowest of t
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from typing import Final
 
 from weed_core.robot.config import RobotConfig
 from weed_core.robot.kinematics import Float6
 
-GRAVITY_MPS2 = 9.80665
-_ROLL_SMOOTH_MPS = 0.02  # rolling resistance fades in over this speed (no force at rest)
+GRAVITY_MPS2: Final = 9.80665
+_ROLL_SMOOTH_MPS: Final = 0.02  # rolling resistance fades in over this speed (no force at rest)
 
 
 def motor_current_a(
@@ -107,20 +107,28 @@ class DriverThermal:
     ----------
     temps_c : list of 6 floats
         Driver temperatures, deg C (paper wheel numbering).
-    currents_a : list of 6 floats
+    currents_a : tuple of 6 floats
         Motor currents of the last loaded step, A.
     levels : list of 6 ints
         0 = full power, 1..len(derate_steps) = derating step, len+1 = shut down.
+
+    What :meth:`load` keeps every control step (currents, heat, last speeds) is held in tuples
+    of six floats: compiled, a C struct, where a list stores each float boxed.
     """
 
     __slots__ = (
-        "_config",
+        "_amb",
         "_consts",
         "_decay",
         "_factors",
         "_heat",
+        "_hyst",
+        "_idle",
         "_last_speeds",
         "_loaded_s",
+        "_per_a2",
+        "_rc",
+        "_rth",
         "_started",
         "_thresholds",
         "currents_a",
@@ -129,18 +137,21 @@ class DriverThermal:
     )
 
     def __init__(self, config: RobotConfig, temps_c: Float6 | None = None) -> None:
-        self._config = config
         t = config.thermal
+        # The thermal numbers as plain floats: a pydantic model's attributes are Python lookups.
+        self._amb, self._hyst, self._idle = t.ambient_c, t.hysteresis_c, t.idle_heat_w
+        self._per_a2, self._rth = t.heat_per_amp2_w, t.thermal_resistance_kpw
+        self._rc = t.thermal_resistance_kpw * t.heat_capacity_jpk
         self._consts = _load_constants(config)
         self._thresholds = [s[0] for s in t.derate_steps] + [t.shutdown_c]
         self._factors = [1.0] + [s[1] for s in t.derate_steps] + [0.0]
         self._decay = (-1.0, 1.0)  # (span, exp(-span / (R C))) for the last span
         self.temps_c = list(temps_c) if temps_c is not None else [t.ambient_c] * 6
-        self.currents_a = [0.0] * 6
+        self.currents_a: Float6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self.levels = [self._level(0, temp) for temp in self.temps_c]
-        self._heat = [0.0] * 6  # sum of I^2 dt since the last advance, A^2 s
+        self._heat: Float6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # I^2 dt since the last advance
         self._loaded_s = 0.0
-        self._last_speeds = [0.0] * 6  # the speeds of the previous load, once started
+        self._last_speeds: Float6 = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # of the previous load
         self._started = False
 
     @property
@@ -158,12 +169,12 @@ class DriverThermal:
         thresholds = self._thresholds
         while level < len(thresholds) and temp_c >= thresholds[level]:
             level += 1
-        hysteresis = self._config.thermal.hysteresis_c
+        hysteresis = self._hyst
         while level > 0 and temp_c < thresholds[level - 1] - hysteresis:
             level -= 1
         return level
 
-    def load(self, wheel_speeds_mps: Sequence[float], dt_s: float) -> None:
+    def load(self, wheel_speeds_mps: Float6, dt_s: float) -> None:
         """Add one control step of ``dt_s`` at these wheel speeds to the heat not yet applied.
 
         The acceleration is the change since the previous load over ``dt_s``, so load every
@@ -172,16 +183,26 @@ class DriverThermal:
         share, c0, c1, amps_per_n = self._consts
         started = self._started
         inv_dt = 1.0 / dt_s if started and dt_s > 0.0 else 0.0
-        currents, heat, last = self.currents_a, self._heat, self._last_speeds
-        # Lists and a sequence, indexed in the loop: a tuple indexed by a variable would be
-        # boxed whole at every index in the compiled build.
-        for j in range(6):
-            v = wheel_speeds_mps[j]
-            accel = (v - last[j]) * inv_dt if started else 0.0
-            amps = motor_current_a(v, accel, share, c0, c1, amps_per_n)
-            currents[j] = amps
-            heat[j] += amps * amps * dt_s
-            last[j] = v
+        v0, v1, v2, v3, v4, v5 = wheel_speeds_mps
+        l0, l1, l2, l3, l4, l5 = self._last_speeds
+        h0, h1, h2, h3, h4, h5 = self._heat
+        # One call per motor on plain floats (a loop would index the tuples, boxing them).
+        i0 = motor_current_a(v0, (v0 - l0) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        i1 = motor_current_a(v1, (v1 - l1) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        i2 = motor_current_a(v2, (v2 - l2) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        i3 = motor_current_a(v3, (v3 - l3) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        i4 = motor_current_a(v4, (v4 - l4) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        i5 = motor_current_a(v5, (v5 - l5) * inv_dt if started else 0.0, share, c0, c1, amps_per_n)
+        self.currents_a = (i0, i1, i2, i3, i4, i5)
+        self._heat = (
+            h0 + i0 * i0 * dt_s,
+            h1 + i1 * i1 * dt_s,
+            h2 + i2 * i2 * dt_s,
+            h3 + i3 * i3 * dt_s,
+            h4 + i4 * i4 * dt_s,
+            h5 + i5 * i5 * dt_s,
+        )
+        self._last_speeds = (v0, v1, v2, v3, v4, v5)
         self._loaded_s += dt_s
         self._started = True
 
@@ -190,31 +211,36 @@ class DriverThermal:
         span = self._loaded_s
         if span <= 0.0:
             return self._factors[max(self.levels)]
-        t = self._config.thermal
         if span != self._decay[0]:
-            self._decay = (span, math.exp(-span / (t.thermal_resistance_kpw * t.heat_capacity_jpk)))
+            self._decay = (span, math.exp(-span / self._rc))
         decay = self._decay[1]
-        per_a2_mean = t.heat_per_amp2_w / span
-        idle, rth, amb = t.idle_heat_w, t.thermal_resistance_kpw, t.ambient_c
-        temps, levels, heat = self.temps_c, self.levels, self._heat
+        per_a2_mean = self._per_a2 / span
+        idle, rth, amb = self._idle, self._rth, self._amb
+        temps, levels = self.temps_c, self.levels
+        h0, h1, h2, h3, h4, h5 = self._heat
+        heat = [h0, h1, h2, h3, h4, h5]
         thresholds = self._thresholds
         n_levels = len(thresholds)
+        top = 0
         for j in range(6):
             # The mean dissipation over the span, held constant: exact for a first-order mass.
             settle = amb + (idle + per_a2_mean * heat[j]) * rth
             temp = settle + (temps[j] - settle) * decay
             temps[j] = temp
-            heat[j] = 0.0
             level = levels[j]
             # Fast path: most steps stay inside the current band.
             if (level < n_levels and temp >= thresholds[level]) or (
-                level > 0 and temp < thresholds[level - 1] - t.hysteresis_c
+                level > 0 and temp < thresholds[level - 1] - self._hyst
             ):
-                levels[j] = self._level(level, temp)
+                level = self._level(level, temp)
+                levels[j] = level
+            if level > top:
+                top = level
+        self._heat = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self._loaded_s = 0.0
-        return self._factors[max(levels)]
+        return self._factors[top]
 
-    def step(self, wheel_speeds_mps: Sequence[float], dt_s: float) -> float:
+    def step(self, wheel_speeds_mps: Float6, dt_s: float) -> float:
         """Load one step of ``dt_s`` at these wheel speeds and advance; return the factor."""
         self.load(wheel_speeds_mps, dt_s)
         return self.advance()

@@ -8,12 +8,13 @@ the sensor's limits; no hit within maximum range gives None (no echo).
 from __future__ import annotations
 
 import math
+from typing import Final
 
 from weed_core.robot.config import SonarConfig
 from weed_core.sensors.noise import Noise
 from weed_core.world.raycast import EdgeCache, cast_rays
 
-MOUNT_RADIUS_M = 0.2  # sensors sit on the body's rim, m (assumption)
+MOUNT_RADIUS_M: Final = 0.2  # sensors sit on the body's rim, m (assumption)
 
 
 class SonarRing:
@@ -36,6 +37,10 @@ class SonarRing:
         self.next_t_s = 0.0
         self.last_m: list[float | None] = [None] * n  # latest range of each sensor
         self.version = 0  # counts rangings, so readers can tell when last_m changed
+        # The numbers fire() reads, as plain values: a pydantic model's are Python lookups.
+        self._count, self._period_s = cfg.count, cfg.ranging_time_s
+        self._min_m, self._max_m = cfg.min_range_m, cfg.max_range_m
+        self._sigma_m = cfg.noise_sigma_m
 
     def due(self, t_s: float) -> bool:
         """Whether a ranging completes by ``t_s``."""
@@ -46,14 +51,14 @@ class SonarRing:
     ) -> tuple[int, float, float | None]:
         """Range the next sensor; return (index, bearing in body rad, range m or None)."""
         i = self.next_index
-        self.next_index = (i + 1) % self.cfg.count
-        self.next_t_s += self.cfg.ranging_time_s
+        self.next_index = (i + 1) % self._count
+        self.next_t_s += self._period_s
         b = self.bearings_rad[i]
         a = yaw_rad + b
         ca, sa = math.cos(a), math.sin(a)
         ox, oy = x_m + MOUNT_RADIUS_M * ca, y_m + MOUNT_RADIUS_M * sa
-        cfg = self.cfg
-        if cache.count == 0 or cache.clearance_bound(ox, oy) > cfg.max_range_m:
+        max_m = self._max_m
+        if cache.count == 0 or cache.clearance_bound(ox, oy) > max_m:
             self.last_m[i] = None
             self.version += 1
             return i, b, None
@@ -61,10 +66,10 @@ class SonarRing:
         co, so = self._co, self._so
         cos_d = [ca * co[k] - sa * so[k] for k in range(len(co))]
         sin_d = [sa * co[k] + ca * so[k] for k in range(len(co))]
-        hit = cast_rays(cache, ox, oy, cos_d, sin_d, cfg.max_range_m)
+        hit = cast_rays(cache, ox, oy, cos_d, sin_d, max_m)
         if hit is not None:
-            hit += cfg.noise_sigma_m * self.noise.normal()
-            hit = min(max(hit, cfg.min_range_m), cfg.max_range_m)
+            hit += self._sigma_m * self.noise.normal()
+            hit = min(max(hit, self._min_m), max_m)
         self.last_m[i] = hit
         self.version += 1
         return i, b, hit

@@ -22,7 +22,10 @@ class DriveLike(Protocol):
 
     plant: RobotPlant
     thermal: DriverThermal
-    last_output: DriveOutput | None
+
+    @property
+    def last_output(self) -> DriveOutput | None:
+        """What the controller commanded in the last step (None before the first)."""
 
     def step(
         self,

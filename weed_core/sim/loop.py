@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Final
 
 from weed_core.estimation.ekf import PoseFilter, TruthEstimator
 from weed_core.mission.model import Mission
@@ -38,15 +38,17 @@ from weed_core.world.geoapprox import GeoApprox
 from weed_core.world.model import GeofenceWatch, WorldModel
 from weed_core.world.raycast import EdgeCache, slide
 
-STATE_RATE_HZ = 10.0  # state samples to the recorder
+# Final: compiled, constants (a plain module name is a dict lookup at each use).
+STATE_RATE_HZ: Final = 10.0  # state samples to the recorder
 # The drivers' heat (each motor's I^2 dt) is loaded every control step; their temperatures and
 # derating levels move at 5 Hz (time constant ~20 min: the span's mean power is exact enough).
-THERMAL_PERIOD_S = 0.2
-MOVING_FRAME_PERIOD_S = 1.0  # the camera also looks while the robot moves
-GEOFENCE_PERIOD_S = 0.5
-CALLBACK_PERIOD_S = 10.0  # progress and cancel, simulated seconds
-CLEARANCE_WATCH_M = 6.0  # clearance is measured exactly when this close, m
-BODY_RADIUS_MARGIN_M = 0.08  # wheels reach past the pivot triangle's circumcircle, m
+THERMAL_PERIOD_S: Final = 0.2
+MOVING_FRAME_PERIOD_S: Final = 1.0  # the camera also looks while the robot moves
+GEOFENCE_PERIOD_S: Final = 0.5
+CALLBACK_PERIOD_S: Final = 10.0  # progress and cancel, simulated seconds
+CLEARANCE_WATCH_M: Final = 6.0  # clearance is measured exactly when this close, m
+BODY_RADIUS_MARGIN_M: Final = 0.08  # wheels reach past the pivot triangle's circumcircle, m
+_hypot: Final = math.hypot  # no mypyc primitive: a static spares the lookup in math per call
 
 
 ProgressFn = Callable[[float, float], None]  # (fraction of the route done, sim time s)
@@ -134,6 +136,7 @@ class Loop:
         self.x, self.y, self.yaw = plant.x_m, plant.y_m, plant.yaw_rad
         self.derate = robot.thermal.derate_factor
         self._gyro_w = 0.0
+        self._pots: Float3 = plant.module_angles_rad  # this step's potentiometer readings
 
     def emit(self, kind: EventKind, message: str, level: int, data: dict[str, Any]) -> None:
         """Record an event at the current time."""
@@ -150,14 +153,14 @@ class Loop:
         self._begin()
         while True:
             self.t = self.steps * self.dt
-            pots = self._dead_reckon()
+            self._dead_reckon()
             self._fixes()
             cmd = self._decide()
             self._look(cmd)
             if self._ended_before_acting():
                 self._state(self.x, self.y, self.yaw, cmd.k, cmd.mode)
                 break
-            self._act(cmd, pots)
+            self._act(cmd)
             self._move()
             self._heat()
             self._watch()
@@ -173,23 +176,23 @@ class Loop:
         est = self.est
         self.executive.start(est.x, est.y, est.yaw)
 
-    def _dead_reckon(self) -> Float3 | None:
-        """Predict the filter from odometry and gyro; return the potentiometer readings.
+    def _dead_reckon(self) -> None:
+        """Predict the filter from odometry and gyro; keep the potentiometer readings.
 
-        With perfect sensing nothing is measured (None: the controller reads the true angles).
+        With perfect sensing nothing is measured (the controller reads the true angles).
         """
-        gyro_w = self.plant.twist.w_radps
+        plant = self.plant
+        gyro_w = plant.w_radps
         self._gyro_w = gyro_w
         if self.truth is not None:
-            return None
-        plant = self.plant
+            return
         odo = self.odometry
         pots = odo.pots(plant.module_angles_rad)
+        self._pots = pots
         ovx, ovy, ow = odo.twist(plant.wheel_speeds_mps, pots)
         gyro_w = self.gyro.measure(gyro_w)
         self._gyro_w = gyro_w
         self.est.predict(ovx, ovy, ow, gyro_w, self.dt)
-        return pots
 
     def _fixes(self) -> None:
         """Take the GPS fix, compass reading and sonar rangings that are due, into the filter."""
@@ -234,13 +237,15 @@ class Loop:
             self._finish("failed", "budget", "budget_exceeded", "time budget spent", ERROR)
         return self.status != "running"
 
-    def _act(self, cmd: Command, pots: Float3 | None) -> None:
+    def _act(self, cmd: Command) -> None:
         """Step the robot core (controller and plant; the loop heats the drivers itself).
 
         ``self.robot`` is the concrete ``Robot``, not the ``DriveLike`` protocol: compiled,
         the call is then a direct C call instead of a Python method call with boxed floats.
+        ``Robot.act`` is its ``step`` without building the twist it returns.
         """
-        self.robot.step(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, self.dt, 1.0, pots, thermal=False)
+        pots = self._pots if self.truth is None else self.plant.module_angles_rad
+        self.robot.act(cmd.vx_mps, cmd.vy_mps, cmd.w_radps, self.dt, 1.0, pots)
 
     def _move(self) -> None:
         """Take the plant's new pose, stopped at obstacles; track clearance and distance.
@@ -273,12 +278,11 @@ class Loop:
                 self.contacts += 1
                 pos = {"x_m": round(nx, 2), "y_m": round(ny, 2)}
                 self.emit("contact", "touched an obstacle", WARNING, pos)
-        self.distance_m += math.hypot(nx - x, ny - y)
+        self.distance_m += _hypot(nx - x, ny - y)
         self.x, self.y, self.yaw = nx, ny, plant.yaw_rad
         truth = self.truth
         if truth is not None:
-            tw = plant.twist
-            truth.set_truth(nx, ny, self.yaw, tw.vx_mps, tw.vy_mps, tw.w_radps)
+            truth.set_truth(nx, ny, self.yaw, plant.vx_mps, plant.vy_mps, plant.w_radps)
 
     def _heat(self) -> None:
         """Load the drivers with this step's currents; move their temperatures at 5 Hz."""
