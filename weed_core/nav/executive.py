@@ -15,7 +15,7 @@ from typing import Any, Final
 from weed_core.geo import LocalFrame, wrap_pi
 from weed_core.mission.model import Mission, compass_deg_to_enu_rad
 from weed_core.nav.leg import Leg
-from weed_core.nav.progress import make_checker
+from weed_core.nav.progress import DisplacementProgressChecker, make_checker
 from weed_core.nav.routes import LocalRoute, rejoin_index
 from weed_core.records import INFO, WARNING, EventKind
 from weed_core.robot.config import RobotConfig
@@ -92,6 +92,10 @@ class Executive:
         self.progress = make_checker(
             "displacement", s.progress.radius_m, s.progress.time_allowance_s
         )
+        # Checked every step: compiled, a call through the protocol is a Python method call
+        # with boxed floats, a call on the concrete class a C call.
+        p = self.progress
+        self._displacement = p if isinstance(p, DisplacementProgressChecker) else None
         self.out = Outcome(waypoints_reached={r.id: 0 for r in routes})
         self.route = routes[0]
         self.wp = 0
@@ -335,7 +339,7 @@ class Executive:
                 self._next(x, y, yaw, t)
         elif mode == "scan":
             w = self._scan_step(x, y, yaw, t, cmd)
-        if self.mode in ("leg", "avoid") and not self.progress.check(x, y, t):
+        if self.mode in ("leg", "avoid") and not self._progress_ok(x, y, t):
             self._timeout(x, y, yaw, t)
         c, s = math.cos(yaw), math.sin(yaw)
         cmd.vx_mps, cmd.vy_mps = c * wx + s * wy, -s * wx + c * wy
@@ -343,6 +347,11 @@ class Executive:
         cmd.k = k
         cmd.mode = mode
         return cmd
+
+    def _progress_ok(self, x: float, y: float, t: float) -> bool:
+        """Return the progress checker's verdict for this step."""
+        d = self._displacement
+        return d.check(x, y, t) if d is not None else self.progress.check(x, y, t)
 
     def _scan_step(self, x: float, y: float, yaw: float, t: float, cmd: Command) -> float:
         w = self.route.waypoints[self.wp]

@@ -30,28 +30,31 @@ class DisplacementProgressChecker:
         self.radius_m = radius_m
         self.time_allowance_s = time_allowance_s
         self._r2 = radius_m * radius_m
-        self._base: tuple[float, float, float] | None = None
+        # The baseline (x, y, t) as plain floats and a flag: the executive checks every control
+        # step, and compiled, an Optional tuple would be a boxed Python object.
+        self._has_base = False
+        self._bx = self._by = self._bt = 0.0
 
     def check(self, x_m: float, y_m: float, t_s: float) -> bool:
         """Return False once progress has stalled for longer than the allowance."""
-        b = self._base
-        if b is None:
-            self._base = (x_m, y_m, t_s)
+        if not self._has_base:
+            self._has_base = True
+            self._bx, self._by, self._bt = x_m, y_m, t_s
             return True
-        dx, dy = x_m - b[0], y_m - b[1]
+        dx, dy = x_m - self._bx, y_m - self._by
         if dx * dx + dy * dy > self._r2:
-            self._base = (x_m, y_m, t_s)
+            self._bx, self._by, self._bt = x_m, y_m, t_s
             return True
-        return t_s - b[2] <= self.time_allowance_s
+        return t_s - self._bt <= self.time_allowance_s
 
     def reset(self) -> None:
         """Forget the baseline."""
-        self._base = None
+        self._has_base = False
 
     @property
     def baseline_t_s(self) -> float | None:
         """Time the current baseline was taken, or None."""
-        return None if self._base is None else self._base[2]
+        return self._bt if self._has_base else None
 
 
 CHECKERS = {"displacement": DisplacementProgressChecker}

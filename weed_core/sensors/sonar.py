@@ -66,7 +66,7 @@ class SonarRing:
         co, so = self._co, self._so
         cos_d = [ca * co[k] - sa * so[k] for k in range(len(co))]
         sin_d = [sa * co[k] + ca * so[k] for k in range(len(co))]
-        hit = cast_rays(cache, ox, oy, cos_d, sin_d, max_m)
+        hit = cast_rays(cache, ox, oy, cos_d, sin_d, max_m, bound_checked=True)
         if hit is not None:
             hit += self._sigma_m * self.noise.normal()
             hit = min(max(hit, self._min_m), max_m)

@@ -135,9 +135,14 @@ def cast_rays(
     cos_dirs: list[float],
     sin_dirs: list[float],
     max_range_m: float,
+    bound_checked: bool = False,
 ) -> float | None:
-    """Return the nearest hit over a fan of rays from (ox, oy), or None within ``max_range_m``."""
-    if cache.count == 0 or cache.clearance_bound(ox, oy) > max_range_m:
+    """Return the nearest hit over a fan of rays from (ox, oy), or None within ``max_range_m``.
+
+    ``bound_checked``: the caller has found an edge cached and the clearance bound within
+    ``max_range_m`` (the sonar does, before it builds the fan), so the test is not repeated.
+    """
+    if not bound_checked and (cache.count == 0 or cache.clearance_bound(ox, oy) > max_range_m):
         return None
     best = math.inf
     # The scalar loop finds the same minimum as the array expression (same operations per ray
