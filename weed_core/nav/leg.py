@@ -79,14 +79,22 @@ class Leg:
         else:
             v_al = v_ref * scale + ALONG_GAIN_PER_S * (s_ref - s_est)
         v_cr = -CROSS_GAIN_PER_S * e_cross
-        vx = v_al * self.ux - v_cr * self.uy
-        vy = v_al * self.uy + v_cr * self.ux
-        # hypot(vx, vy) > vmax needs vx^2 + vy^2 > vmax^2 (1 - 1e-9) at least: below that the
-        # speed is surely within the limit and hypot (a Python call compiled) is not needed.
-        # (Below 1e-100 m/s the squares could underflow: hypot decides.)
-        if vmax > 0.0 and (vx * vx + vy * vy > vmax * vmax * (1.0 - 1e-9) or vmax < 1e-100):
-            v = _hypot(vx, vy)
-            if v > vmax:
-                vx, vy = vx * vmax / v, vy * vmax / v
+        vx, vy = limit_speed(v_al * self.ux - v_cr * self.uy, v_al * self.uy + v_cr * self.ux, vmax)
         w = self.heading.command(self.t_s, dt_s, x, y, yaw, max_w)
         return vx, vy, w, False
+
+
+def limit_speed(vx: float, vy: float, vmax: float) -> tuple[float, float]:
+    """Return (vx, vy) scaled down to length ``vmax`` when longer (unchanged if vmax <= 0).
+
+    The same as ``v = hypot(vx, vy); if v > vmax > 0: scale by vmax / v``, bit for bit
+    (tests/sim/test_sim_fast_paths.py), but hypot (a Python call in the compiled build, ~0.3 us) is
+    taken only when the squared speed comes within 1e-9 of the limit's square: below that,
+    hypot(vx, vy) <= vmax for certain. Below 1e-100 m/s the squares could underflow, and
+    hypot decides.
+    """
+    if vmax > 0.0 and (vx * vx + vy * vy > vmax * vmax * (1.0 - 1e-9) or vmax < 1e-100):
+        v = _hypot(vx, vy)
+        if v > vmax:
+            return vx * vmax / v, vy * vmax / v
+    return vx, vy
