@@ -165,3 +165,19 @@ def test_a_bound_checked_fan_casts_as_the_unchecked_one() -> None:
         cos_d, sin_d = [math.cos(b) for b in fan], [math.sin(b) for b in fan]
         free = cast_rays(cache, 0.1, 0.2, cos_d, sin_d, 6.0)
         assert cast_rays(cache, 0.1, 0.2, cos_d, sin_d, 6.0, bound_checked=True) == free
+
+
+@FAST
+@given(st.floats(allow_nan=False, allow_infinity=False, min_value=-1e150, max_value=1e150))
+def test_math_pow_two_is_the_power_operator_not_a_product(a: float) -> None:
+    # The edge distance squares with math.pow(a, 2.0) (a C call compiled) for a ** 2; the
+    # bits must be the operator's, sign of zero included.
+    assert math.pow(a, 2.0) == a**2
+    assert math.copysign(1.0, math.pow(a, 2.0)) == math.copysign(1.0, a**2)
+
+
+def test_the_hottest_driver_is_max_of_the_temperatures() -> None:
+    th = DriverThermal(CONFIG, temps_c=(20.0, 61.5, 33.0, 61.5, -4.0, 12.0))
+    assert th.max_temp_c() == max(th.temps_c) == 61.5
+    th.temps_c[4] = 99.0
+    assert th.max_temp_c() == 99.0

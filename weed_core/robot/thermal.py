@@ -159,6 +159,15 @@ class DriverThermal:
         """Return the power factor the drivers allow now: 1 full, 0 shut down."""
         return self._factors[max(self.levels)]
 
+    def max_temp_c(self) -> float:
+        """Return the hottest driver's temperature, deg C (``max(temps_c)`` without the call)."""
+        temps = self.temps_c
+        peak = temps[0]
+        for j in range(1, len(temps)):
+            if temps[j] > peak:
+                peak = temps[j]
+        return peak
+
     @property
     def shutdown(self) -> bool:
         """Return True when any driver has shut down."""

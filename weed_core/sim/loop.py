@@ -363,8 +363,7 @@ class Loop:
 
     def _state(self, x: float, y: float, yaw: float, k: float, mode: str) -> None:
         """Track the drivers' peak temperature; record a state sample when logging."""
-        temps = self.thermal.temps_c
-        peak = max(temps)
+        peak = self.thermal.max_temp_c()  # builtin max() is a Python call compiled
         if peak > self.peak_temp_c:
             self.peak_temp_c = peak
         if self.rec is None:

@@ -82,7 +82,9 @@ class EdgeCache:
                 ll = dx * dx + dy * dy
                 t = ((x_m - x1) * dx + (y_m - y1) * dy) / ll if ll > 0 else 0.0
                 t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-                d2 = (x1 + t * dx - x_m) ** 2 + (y1 + t * dy - y_m) ** 2
+                # a ** 2 is pow(a, 2.0), which is not always a * a in the last bit; math.pow
+                # is that C call compiled, where ** is a generic power on boxed floats.
+                d2 = math.pow(x1 + t * dx - x_m, 2.0) + math.pow(y1 + t * dy - y_m, 2.0)
                 if d2 < best:  # min() of two floats is a Python call when compiled
                     best = d2
             return math.sqrt(best)
