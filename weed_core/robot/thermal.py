@@ -171,7 +171,9 @@ class DriverThermal:
     @property
     def shutdown(self) -> bool:
         """Return True when any driver has shut down."""
-        return max(self.levels) == len(self._thresholds)
+        shut = len(self._thresholds)
+        # any() over a generator is a C loop compiled; max() a Python call (checked at 5 Hz).
+        return any(level == shut for level in self.levels)
 
     def _level(self, level: int, temp_c: float) -> int:
         """Return the new level of one driver at ``temp_c``, coming from ``level``."""

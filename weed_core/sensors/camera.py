@@ -43,6 +43,12 @@ class Camera:
             )
             for t in world.targets
         ]
+        # What the range test reads of each target, as plain floats: most targets are out of
+        # range in a frame, and their attributes are lookups in an instance dict.
+        self._near = [
+            (t.x_m, t.y_m, r_det * r_det)
+            for t, (_, r_det) in zip(world.targets, self.ranges_m, strict=True)
+        ]
 
     def look(
         self, x_m: float, y_m: float, yaw_rad: float
@@ -51,10 +57,11 @@ class Camera:
         identified: list[str] = []
         detected: list[str] = []
         half = self.hfov_rad / 2.0
-        for t, (r_id, r_det) in zip(self.world.targets, self.ranges_m, strict=True):
-            dx, dy = t.x_m - x_m, t.y_m - y_m
+        near, targets, ranges = self._near, self.world.targets, self.ranges_m
+        for (tx, ty, r_det2), t, (r_id, _) in zip(near, targets, ranges, strict=True):
+            dx, dy = tx - x_m, ty - y_m
             d2 = dx * dx + dy * dy
-            if d2 > r_det * r_det:
+            if d2 > r_det2:
                 continue
             d = math.sqrt(d2)
             # The target counts as in view when any part of it is: widen by its angular size.
