@@ -10,28 +10,30 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Final
 
 from weed_core.geo import LocalFrame, wrap_pi
 from weed_core.mission.model import Mission, compass_deg_to_enu_rad
 from weed_core.nav.leg import Leg
-from weed_core.nav.progress import make_checker
+from weed_core.nav.progress import DisplacementProgressChecker, make_checker
 from weed_core.nav.routes import LocalRoute, rejoin_index
 from weed_core.records import INFO, WARNING, EventKind
 from weed_core.robot.config import RobotConfig
 from weed_core.sensors.noise import Noise
 
-K_MIN = 0.2  # the sonar speed scale never falls below this while a leg runs
-AVOID_SPEED_MPS = 0.5  # avoidance moves are slow: they happen next to something
-SCAN_ALIGN_TOL_RAD = math.radians(2.0)
-FRONT_HALF_ANGLE_RAD = math.radians(80.0)  # sonars this far off the leg's track count
+# Final: compiled, constants or C statics (a plain module name is a dict lookup at each use).
+K_MIN: Final = 0.2  # the sonar speed scale never falls below this while a leg runs
+AVOID_SPEED_MPS: Final = 0.5  # avoidance moves are slow: they happen next to something
+SCAN_ALIGN_TOL_RAD: Final = math.radians(2.0)
+FRONT_HALF_ANGLE_RAD: Final = math.radians(80.0)  # sonars this far off the leg's track count
 # ... and keep counting until 10 deg further off: the body's heading wanders by a few degrees,
 # and a side obstacle must not flip the speed scale with it.
-FRONT_RELEASE_ANGLE_RAD = math.radians(90.0)
+FRONT_RELEASE_ANGLE_RAD: Final = math.radians(90.0)
 # Slowed below slow_range_m, released only from this much further (the state and its events);
 # k itself is continuous in the range, 1 at slow_range_m, so it cannot jump at either edge.
-SLOW_RELEASE_M = 0.5
-K_TRAVEL_TOL_RAD = math.radians(3.0)  # k is recomputed when travel or body turn this much
+SLOW_RELEASE_M: Final = 0.5
+K_TRAVEL_TOL_RAD: Final = math.radians(3.0)  # k is recomputed when travel or body turn this much
+_atan2: Final = math.atan2  # no mypyc primitive: a static spares the lookup in math per call
 
 Emit = Callable[[EventKind, str, int, dict[str, Any]], None]
 
@@ -90,6 +92,10 @@ class Executive:
         self.progress = make_checker(
             "displacement", s.progress.radius_m, s.progress.time_allowance_s
         )
+        # Checked every step: compiled, a call through the protocol is a Python method call
+        # with boxed floats, a call on the concrete class a C call.
+        p = self.progress
+        self._displacement = p if isinstance(p, DisplacementProgressChecker) else None
         self.out = Outcome(waypoints_reached={r.id: 0 for r in routes})
         self.route = routes[0]
         self.wp = 0
@@ -319,7 +325,7 @@ class Executive:
                 scale = k if k <= derate else derate  # min() without the call
                 wx, wy, w, arrived = self.leg.step(x, y, yaw, scale, dt, max_w)
                 if wx or wy:
-                    self.travel_rad = math.atan2(wy, wx)
+                    self.travel_rad = _atan2(wy, wx)
                 if arrived:
                     self._arrive(x, y, yaw, t)
         if mode == "avoid":
@@ -333,7 +339,7 @@ class Executive:
                 self._next(x, y, yaw, t)
         elif mode == "scan":
             w = self._scan_step(x, y, yaw, t, cmd)
-        if self.mode in ("leg", "avoid") and not self.progress.check(x, y, t):
+        if self.mode in ("leg", "avoid") and not self._progress_ok(x, y, t):
             self._timeout(x, y, yaw, t)
         c, s = math.cos(yaw), math.sin(yaw)
         cmd.vx_mps, cmd.vy_mps = c * wx + s * wy, -s * wx + c * wy
@@ -341,6 +347,11 @@ class Executive:
         cmd.k = k
         cmd.mode = mode
         return cmd
+
+    def _progress_ok(self, x: float, y: float, t: float) -> bool:
+        """Return the progress checker's verdict for this step."""
+        d = self._displacement
+        return d.check(x, y, t) if d is not None else self.progress.check(x, y, t)
 
     def _scan_step(self, x: float, y: float, yaw: float, t: float, cmd: Command) -> float:
         w = self.route.waypoints[self.wp]
