@@ -10,6 +10,7 @@ import threading
 import time
 from typing import Any
 
+from app.interrupt import Interrupted, run_cancellable
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats import load_mission
 
@@ -140,38 +141,30 @@ def run(args: argparse.Namespace) -> int:
     engine = dask_engine(address) if address else local_engine(args.workers)
     bar = CampaignBar(spec.runs, not args.quiet and not args.json)
     cancel = threading.Event()
-    result: dict[str, Any] = {}
-    finished = threading.Event()
 
-    def work() -> None:
-        try:
-            result["summary"] = run_campaign(mission, spec, engine, on_row=bar, cancel=cancel)
-        except RuntimeError as exc:  # an engine that cannot start (an unreachable scheduler)
-            result["error"] = str(exc)
-        except Exception as exc:  # anything else still ends with a message, not a traceback
-            result["error"] = f"the campaign stopped: {type(exc).__name__}: {exc}"
-        finally:
-            finished.set()
+    def work() -> dict[str, Any]:
+        return run_campaign(mission, spec, engine, on_row=bar, cancel=cancel)
 
     # The campaign runs in a thread so Ctrl-C here only sets cancel: the engine then stops
-    # its workers within a second and the runs already finished are still summarized.
-    worker = threading.Thread(target=work, name="weed-campaign")
-    worker.start()
-    interrupted = False
-    # Wait on an Event, not Thread.join: a join interrupted by Ctrl-C can leave is_alive()
-    # False while the thread still runs (CPython 3.11).
-    while not finished.is_set():
-        try:
-            finished.wait(0.2)
-        except KeyboardInterrupt:
-            interrupted = True
-            cancel.set()
-    worker.join()
-    bar.close()
-    if "error" in result:
-        print(f"error: {result['error']}", file=sys.stderr)
+    # its workers within a second and the runs already finished are still summarized (a
+    # second Ctrl-C stops at once). app.interrupt says why this is not a KeyboardInterrupt.
+    try:
+        summary, interrupted = run_cancellable(work, cancel, name="weed-campaign")
+    except RuntimeError as exc:  # an engine that cannot start (an unreachable scheduler)
+        bar.close()
+        print(f"error: {exc}", file=sys.stderr)
         return 2
-    summary = result["summary"]
+    except Interrupted:
+        bar.close()
+        print("interrupted again: stopped without the summary", file=sys.stderr)
+        return 130
+    except Exception as exc:  # anything else still ends with a message, not a traceback
+        bar.close()
+        print(f"error: the campaign stopped: {type(exc).__name__}: {exc}", file=sys.stderr)
+        return 2
+    bar.close()
+    # A Ctrl-C that came as the last run finished changes nothing: the campaign is complete.
+    interrupted = interrupted and bool(summary.get("cancelled"))
     if interrupted:
         print(f"interrupted: {summary['runs']} of {spec.runs} runs finished", file=sys.stderr)
     if args.out:

@@ -60,11 +60,37 @@ def _one_thread_pools() -> Iterator[None]:
                     os.environ[k] = v
 
 
+@contextlib.contextmanager
+def _sigint_blocked() -> Iterator[None]:
+    """Block SIGINT in this thread while a worker is spawned: the worker inherits the mask.
+
+    Ctrl-C on a terminal reaches the whole process group, and a spawned worker spends its first
+    second (more on a loaded machine) starting Python and importing numpy before
+    :func:`_serve` can ignore SIGINT: without the mask it dies there of KeyboardInterrupt, with
+    a traceback, and counts as lost. The signal mask survives fork and exec, so the worker
+    ignores Ctrl-C from its first instruction (the standard library's resource tracker is
+    started the same way). This thread's SIGINT meanwhile goes to another thread or waits.
+    """
+    mask = getattr(signal, "pthread_sigmask", None)
+    if mask is None:  # not POSIX: no process groups to fear
+        yield
+        return
+    old = mask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        if signal.SIGINT not in old:
+            mask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, nice: int) -> None:
     """Worker main: answer each run index sent down the pipe with its row, until told to stop."""
     # Ctrl-C on a terminal reaches the whole process group: the parent decides (it cancels and
-    # stops the workers), a worker must not die of it mid-run and be counted as lost.
+    # stops the workers), a worker must not die of it mid-run and be counted as lost. It came
+    # with SIGINT blocked (_sigint_blocked); ignored now, it can be unblocked.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     if nice:
         with contextlib.suppress(OSError, AttributeError):
             os.nice(nice)
@@ -134,6 +160,7 @@ class LocalEngine:
         pool: list[_Worker] = []
 
         def spawn() -> _Worker:
+            """Start a worker and add it to the pool (so a KeyboardInterrupt cannot lose it)."""
             parent, child = ctx.Pipe()
             proc = ctx.Process(
                 target=_serve,
@@ -141,10 +168,12 @@ class LocalEngine:
                 name="weed-campaign-worker",
                 daemon=True,
             )
-            with _one_thread_pools():
+            with _one_thread_pools(), _sigint_blocked():
                 proc.start()
-            child.close()  # so the worker's death closes the pipe for us
-            return _Worker(proc, parent)
+                child.close()  # so the worker's death closes the pipe for us
+                w = _Worker(proc, parent)
+                pool.append(w)
+            return w
 
         def feed(w: _Worker) -> None:
             if todo:
@@ -155,7 +184,8 @@ class LocalEngine:
                     w.conn.send(w.index)
 
         try:
-            pool = [spawn() for _ in range(min(self.size, len(todo.todo)))]
+            for _ in range(min(self.size, len(todo.todo))):
+                spawn()
             for w in pool:
                 feed(w)
             while any(w.index is not None for w in pool):
@@ -186,9 +216,7 @@ class LocalEngine:
                             msg = f"worker died twice running this run (exit code {code})"
                             yield error_row(spec, lost, msg)
                         if todo:
-                            nw = spawn()
-                            pool.append(nw)
-                            feed(nw)
+                            feed(spawn())
         finally:
             _shutdown(pool)
 
