@@ -6,7 +6,8 @@ wait, and classifies what follows:
 
 - ``ok``: exit 130 within ``--limit-s`` (3 s), the JSON summary on stdout, ``interrupted: N of
   100000 runs finished`` on stderr and no traceback;
-- ``slow``: the same but later than the limit;
+- ``early``: exit 130 with only ``interrupted`` on stderr (SIGINT before the campaign began);
+- ``slow``: ``ok`` but later than the limit;
 - ``bad``: another exit status, a traceback on stderr, or output that does not parse;
 - ``hung``: still running ``--hang-s`` after the SIGINT. The command then gets SIGABRT, which
   with ``PYTHONFAULTHANDLER=1`` makes it print every thread's stack (kept in ``--keep DIR``).
@@ -55,9 +56,11 @@ def small_mission(folder: Path) -> Path:
 
 
 def classify(code: int | None, out: str, err: str, latency: float, limit_s: float) -> str:
-    """Name a trial's outcome: ok, slow, bad or hung."""
+    """Name a trial's outcome: ok, early, slow, bad or hung."""
     if code is None:
         return "hung"
+    if code == 130 and not out and err.strip() == "interrupted":
+        return "early"  # stopped while still importing, before the campaign began
     try:
         summary = json.loads(out)
         good = summary["cancelled"] is True and "error" not in summary["outcomes"]
@@ -102,7 +105,7 @@ def trial(
         out, err = proc.communicate()
     latency = time.monotonic() - t0
     outcome = classify(code, out, err, latency, args.limit_s)
-    if outcome != "ok":
+    if outcome not in ("ok", "early"):
         (keep / f"trial{n}-{outcome}.err").write_text(err)
     return outcome, latency
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -10,7 +11,10 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from subprocess import Popen
+from typing import Any
 
 import pytest
 from mcap.reader import make_reader
@@ -165,29 +169,54 @@ def test_campaign_run_index_outside_the_campaign_is_refused(
     assert "not a campaign summary.json" in capsys.readouterr().err
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="issue 11: in the full suite (only there) the command has twice not exited 30 s after "
-    "Ctrl-C, with nothing on stderr; alone and with the campaign tests it passes every time. "
-    "Cause not found yet; kept running so a failure still shows its stderr.",
-)
-def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
-    mission_file: Path,
-) -> None:
-    # SIGINT to the whole process group, as a terminal sends it: the workers must not die of
-    # it, the command cancels, and the finished runs are still summarized.
-    # Far more runs than 20 s can finish, even with the compiled simulator.
-    args = [sys.executable, "-m", "app.cli", "campaign", str(mission_file), "--runs", "100000"]
-    proc = subprocess.Popen(
-        [*args, "--workers", "2", "--json"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        start_new_session=True,
-        env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
-    )
-    time.sleep(20.0)  # start-up (slow on a loaded machine), then a few runs
-    assert proc.poll() is None
+CTRL_C_RUNS = 100000  # far more runs than a test waits for, even with the compiled simulator
+
+
+@contextlib.contextmanager
+def _sigint_for_children(handler: Any = signal.default_int_handler) -> Iterator[None]:
+    """Start children with SIGINT as a terminal's shell gives them (default), or ``SIG_IGN``.
+
+    A child inherits an ignored SIGINT through exec, and a suite run as a background job of a
+    script (``make test > log &``: POSIX makes it ignore SIGINT) would pass that on; a command
+    then rightly ignores Ctrl-C, which is what made this test hang in the full suite (issue 11).
+    A Python handler here becomes the default in the child; the mask is inherited too.
+    """
+    previous = signal.signal(signal.SIGINT, handler)
+    mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        signal.signal(signal.SIGINT, previous)
+
+
+def _start_campaign(mission_file: Path, handler: Any = signal.default_int_handler) -> Popen[str]:
+    """Start ``weed campaign`` on 2 workers in a session of its own, as a terminal would."""
+    args = [sys.executable, "-m", "app.cli", "campaign", str(mission_file)]
+    with _sigint_for_children(handler):
+        return subprocess.Popen(
+            [*args, "--runs", str(CTRL_C_RUNS), "--workers", "2", "--json"],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+            env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)},
+        )
+
+
+def _workers(pid: int) -> list[int]:
+    """The campaign workers a process has started (spawned interpreters), by pid."""
+    found = []
+    for children in Path(f"/proc/{pid}/task").glob("*/children"):
+        for child in children.read_text().split():
+            with contextlib.suppress(OSError):
+                if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
+                    found.append(int(child))
+    return found
+
+
+def _ctrl_c(proc: Popen[str]) -> tuple[str, str, float]:
+    """SIGINT to the whole process group, as a terminal sends it; return out, err and seconds."""
     os.killpg(proc.pid, signal.SIGINT)
     t0 = time.monotonic()
     try:
@@ -197,12 +226,67 @@ def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
         os.killpg(proc.pid, signal.SIGKILL)
         out, err = proc.communicate()
         raise AssertionError(f"no exit 30 s after Ctrl-C; stderr ends: {err[-2000:]!r}") from None
-    assert time.monotonic() - t0 < 3.0
-    assert proc.returncode == 130, err
+    return out, err, time.monotonic() - t0
+
+
+def _assert_cancelled_cleanly(out: str, err: str, seconds: float, code: int | None) -> int:
+    """Exit 130 within 3 s, no traceback, the summary and the count; return the runs done."""
+    assert seconds < 3.0
+    assert code == 130, err
+    assert "Traceback" not in err, err
     s = json.loads(out)
-    assert s["cancelled"] is True and 0 < s["runs"] < 100000
-    assert "error" not in s["outcomes"]
-    assert f"interrupted: {s['runs']} of 100000 runs finished" in err
+    assert s["cancelled"] is True and s["runs"] < CTRL_C_RUNS
+    assert "error" not in s["outcomes"]  # no worker died of the Ctrl-C
+    assert f"interrupted: {s['runs']} of {CTRL_C_RUNS} runs finished" in err
+    runs: int = s["runs"]
+    return runs
+
+
+def test_ctrl_c_stops_the_campaign_within_a_second_and_prints_what_finished(
+    mission_file: Path,
+) -> None:
+    # SIGINT to the whole process group, as a terminal sends it: the workers must not die of
+    # it, the command cancels, and the finished runs are still summarized.
+    proc = _start_campaign(mission_file)
+    time.sleep(20.0)  # start-up (slow on a loaded machine), then a few runs
+    assert proc.poll() is None
+    out, err, seconds = _ctrl_c(proc)
+    assert _assert_cancelled_cleanly(out, err, seconds, proc.returncode) > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delay_s", [0.15, 0.5])
+def test_ctrl_c_while_the_workers_start_stops_cleanly(mission_file: Path, delay_s: float) -> None:
+    # The moment that used to go wrong: a worker still starting Python and importing numpy had
+    # not yet ignored SIGINT, died of it with a traceback and counted as lost. SIGINT goes out
+    # just after the first worker exists (it takes a second or more to start), or later.
+    proc = _start_campaign(mission_file)
+    deadline = time.monotonic() + 60.0
+    while not _workers(proc.pid):
+        assert proc.poll() is None and time.monotonic() < deadline, "no worker started"
+        time.sleep(0.005)
+    time.sleep(delay_s)
+    out, err, seconds = _ctrl_c(proc)
+    assert _assert_cancelled_cleanly(out, err, seconds, proc.returncode) == 0
+
+
+@pytest.mark.slow
+def test_a_campaign_started_with_sigint_ignored_is_not_stopped_by_it(mission_file: Path) -> None:
+    # A background job of a script ignores SIGINT (POSIX): Ctrl-C meant for the foreground
+    # must not stop it. The command keeps the disposition it was given.
+    proc = _start_campaign(mission_file, signal.SIG_IGN)
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(_workers(proc.pid)) < 2:
+            assert proc.poll() is None and time.monotonic() < deadline, "no workers started"
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(2.0)
+        assert proc.poll() is None
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.communicate(timeout=30)
+    assert proc.returncode == -signal.SIGTERM
 
 
 class _Tty(io.StringIO):

@@ -23,6 +23,7 @@ import signal
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
+from multiprocessing import resource_tracker
 from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
 from typing import Any
@@ -168,6 +169,10 @@ class LocalEngine:
                 name="weed-campaign-worker",
                 daemon=True,
             )
+            if self.start_method != "fork":
+                # The first spawn also starts the standard library's resource tracker, and that
+                # unblocks SIGINT in this thread: started first, it cannot undo the mask below.
+                resource_tracker.ensure_running()
             with _one_thread_pools(), _sigint_blocked():
                 proc.start()
                 child.close()  # so the worker's death closes the pipe for us
