@@ -175,3 +175,33 @@ def test_run_campaign_reports_rows_to_on_row_and_a_cancelled_summary() -> None:
     s = run_campaign(M, CampaignSpec(runs=40), local_engine(1), on_row=on_row, cancel=cancel)
     assert len(seen) == 1 and s["runs"] == 1 and s["cancelled"] is True
     assert s["engine"] == "local" and s["runs_per_s"] > 0  # type: ignore[operator]
+
+
+def test_cancel_while_the_workers_still_start_python_stops_within_a_second(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # On a loaded machine a worker takes seconds to start Python. A large mission (the
+    # finale's is 300 kB) must not wait in a full pipe for it to read, holding the engine away
+    # from its cancel check: here every worker spends 3 s in its site start-up.
+    slow = "import sys, time\nif '--multiprocessing-fork' in sys.argv:\n    time.sleep(3.0)\n"
+    (tmp_path / "sitecustomize.py").write_text(slow)
+    path = [str(tmp_path), *filter(None, [os.environ.get("PYTHONPATH")])]
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join(path))
+    cancel = threading.Event()
+    stopped_at: list[float] = []
+
+    def consume() -> None:
+        big = "x" * 400_000  # stands in for a large mission: sleepy does not read it
+        for _ in local_engine(2, task=sleepy).map_runs(big, CampaignSpec(runs=9), [1, 2], cancel):
+            pass
+        stopped_at.append(time.monotonic())
+
+    t = threading.Thread(target=consume)
+    t.start()
+    time.sleep(0.5)
+    assert not stopped_at
+    cancel.set()
+    t_cancel = time.monotonic()
+    t.join(10.0)
+    assert stopped_at and stopped_at[0] - t_cancel < 1.0
+    assert not [p for p in mp.active_children() if p.name == "weed-campaign-worker"]

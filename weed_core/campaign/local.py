@@ -5,7 +5,9 @@ pool when one worker dies and ``multiprocessing.Pool`` never reports the lost ta
 worker here has its own pipe; the parent knows which run each worker holds, notices a death
 through the process sentinel, retries that run once on a fresh worker and then reports it as an
 ``error`` row (:mod:`weed_core.campaign.retry` keeps that count for both engines). The mission
-crosses to a worker once, when it starts, never per run.
+crosses to a worker once, when it starts, never per run: down its pipe, from a thread, so a
+cancel is seen while workers are still starting (a process's own start-up arguments would be
+written before ``start`` returns, and the finale's 300 kB wait there for the worker to read them).
 
 A worker is started with the BLAS/OpenMP thread pools of numpy limited to one thread: the
 simulator's matrices are tiny, and K workers each starting a pool per core would oversubscribe
@@ -84,8 +86,16 @@ def _sigint_blocked() -> Iterator[None]:
             mask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
-def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, nice: int) -> None:
-    """Worker main: answer each run index sent down the pipe with its row, until told to stop."""
+def _hand_over(conn: Connection, mission: tuple[str, CampaignSpec], index: int) -> None:
+    """Send a new worker its mission and first run (run in a thread: the mission fills the pipe)."""
+    # A worker that died meanwhile breaks the pipe: the engine's loop sees the death itself.
+    with contextlib.suppress(OSError):
+        conn.send(mission)
+        conn.send(index)
+
+
+def _serve(conn: Connection, task: Task, nice: int) -> None:
+    """Worker main: take the mission, then answer each run index with its row until told to stop."""
     # Ctrl-C on a terminal reaches the whole process group: the parent decides (it cancels and
     # stops the workers), a worker must not die of it mid-run and be counted as lost. It came
     # with SIGINT blocked (_sigint_blocked); ignored now, it can be unblocked.
@@ -95,6 +105,10 @@ def _serve(conn: Connection, mission_json: str, spec: CampaignSpec, task: Task, 
     if nice:
         with contextlib.suppress(OSError, AttributeError):
             os.nice(nice)
+    try:
+        mission_json, spec = conn.recv()
+    except (EOFError, OSError):  # the parent is gone
+        return
     frozen = False
     while True:
         try:
@@ -124,6 +138,15 @@ class _Worker:
     proc: BaseProcess
     conn: Connection
     index: int | None = None  # the run in flight
+    handoff: threading.Thread | None = None  # sends the mission and the first run
+
+    def close(self) -> None:
+        """Close the pipe, once the hand-over thread no longer writes to it."""
+        if self.handoff is not None:
+            self.handoff.join(2.0)  # the worker is dead or done reading: this is quick
+            if self.handoff.is_alive():
+                return  # never close a descriptor a thread still writes to: it could be reused
+        self.conn.close()
 
 
 @dataclass
@@ -160,12 +183,13 @@ class LocalEngine:
         ctx: Any = mp.get_context(self.start_method)
         pool: list[_Worker] = []
 
-        def spawn() -> _Worker:
-            """Start a worker and add it to the pool (so a KeyboardInterrupt cannot lose it)."""
+        def spawn() -> None:
+            """Start a worker on the next run, in the pool before a KeyboardInterrupt can land."""
+            index = todo.take()
             parent, child = ctx.Pipe()
             proc = ctx.Process(
                 target=_serve,
-                args=(child, mission_json, spec, self.task, self.nice),
+                args=(child, self.task, self.nice),
                 name="weed-campaign-worker",
                 daemon=True,
             )
@@ -176,9 +200,18 @@ class LocalEngine:
             with _one_thread_pools(), _sigint_blocked():
                 proc.start()
                 child.close()  # so the worker's death closes the pipe for us
-                w = _Worker(proc, parent)
+                w = _Worker(proc, parent, index)
                 pool.append(w)
-            return w
+            # The mission (hundreds of kB for the finale) fills the pipe until the worker has
+            # started Python and reads it. Sent from a thread, it holds up neither this loop,
+            # which keeps watching cancel, nor the next worker's start: they start side by side.
+            w.handoff = threading.Thread(
+                target=_hand_over,
+                args=(parent, (mission_json, spec), index),
+                name="weed-campaign-handoff",
+                daemon=True,
+            )
+            w.handoff.start()
 
         def feed(w: _Worker) -> None:
             if todo:
@@ -191,8 +224,6 @@ class LocalEngine:
         try:
             for _ in range(min(self.size, len(todo.todo))):
                 spawn()
-            for w in pool:
-                feed(w)
             while any(w.index is not None for w in pool):
                 if cancel is not None and cancel.is_set():
                     return
@@ -214,14 +245,14 @@ class LocalEngine:
                         lost = w.index
                         w.proc.join(1.0)
                         code = w.proc.exitcode
-                        w.conn.close()
+                        w.close()
                         pool.remove(w)
                         if lost is not None and not todo.lost(lost):
                             todo.done(lost)
                             msg = f"worker died twice running this run (exit code {code})"
                             yield error_row(spec, lost, msg)
                         if todo:
-                            feed(spawn())
+                            spawn()
         finally:
             _shutdown(pool)
 
@@ -239,7 +270,7 @@ def _shutdown(pool: list[_Worker]) -> None:
         if w.proc.is_alive():
             w.proc.kill()
             w.proc.join(1.0)
-        w.conn.close()
+        w.close()
 
 
 def local_engine(
