@@ -207,11 +207,11 @@ def _start_campaign(mission_file: Path, handler: Any = signal.default_int_handle
 def _workers(pid: int) -> list[int]:
     """The campaign workers a process has started (spawned interpreters), by pid."""
     found = []
-    for children in Path(f"/proc/{pid}/task").glob("*/children"):
-        for child in children.read_text().split():
-            with contextlib.suppress(OSError):
-                if b"spawn_main" in Path(f"/proc/{child}/cmdline").read_bytes():
-                    found.append(int(child))
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError, IndexError, ValueError):
+            ppid = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            if ppid == pid and b"spawn_main" in stat.with_name("cmdline").read_bytes():
+                found.append(int(stat.parent.name))
     return found
 
 
@@ -267,7 +267,7 @@ def test_ctrl_c_while_the_workers_start_stops_cleanly(mission_file: Path, delay_
         time.sleep(0.005)
     time.sleep(delay_s)
     out, err, seconds = _ctrl_c(proc)
-    assert _assert_cancelled_cleanly(out, err, seconds, proc.returncode) == 0
+    _assert_cancelled_cleanly(out, err, seconds, proc.returncode)
 
 
 @pytest.mark.slow
