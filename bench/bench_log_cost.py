@@ -3,7 +3,7 @@
 The cases alternate within one process (``--repeat`` rounds), so drift of a shared machine's
 load falls on all of them alike, and the best CPU time of each case is printed with its ratio to
 the bare run (issue 11's target for the log: at most 2x). ``McapRecorder`` runs with chunk
-compression in the worker thread (the default), inline, at zstd level 3 (zstd's own default;
+compression inline (the default), in a worker thread, at zstd level 3 (zstd's own default;
 ours is 1) and uncompressed, to show what compression adds; the log goes to memory, not disk.
 
 Usage: ``python bench/bench_log_cost.py [--repeat 3]``; the compiled build runs unless
@@ -39,7 +39,7 @@ def main() -> int:
         "bare": lambda: None,
         "NullRecorder": NullRecorder,
         "McapRecorder": lambda: McapRecorder(io.BytesIO()),
-        "  inline zstd": lambda: McapRecorder(io.BytesIO(), background=False),
+        "  zstd in thread": lambda: McapRecorder(io.BytesIO(), background=True),
         "  zstd level 3": lambda: McapRecorder(io.BytesIO(), zstd_level=3),
         "  uncompressed": lambda: McapRecorder(io.BytesIO(), compression="none"),
     }

@@ -241,6 +241,12 @@ class Robot:
         """What the controller commanded in the last step (None before the first)."""
         return _new_output(DriveOutput, self._out) if self._has_out else None
 
+    def target_angles_rad(self) -> Float3:
+        """The module angles the last step commanded (the plant's angles before the first)."""
+        if self._has_out:
+            return self._out[1]
+        return self.plant.module_angles_rad
+
     def start_rolling(self, vx_mps: float, vy_mps: float, w_radps: float) -> None:
         """Set modules and wheels as if the robot were already following this twist."""
         targets = module_targets(self.config, vx_mps, vy_mps, w_radps)

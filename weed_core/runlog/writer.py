@@ -61,7 +61,10 @@ class McapRecorder:
         1 by default: the finale's log is 3 % larger than at zstd's default 3 (6.08 against
         5.91 MB) and costs about 0.06 s less CPU (``bench/bench_log_cost.py``).
     background : bool
-        Compress and write full chunks in a worker thread (zstd releases the GIL).
+        Compress and write full chunks in a worker thread (zstd releases the GIL). Off by
+        default: with the faster simulator, handing the GIL to and fro cost more than the
+        compression it moved (finale, quiet machine: 1.05 s CPU and 0.95 s wall in the thread
+        against 0.90 s and 0.90 s inline, ``bench/bench_log_cost.py --repeat 5``).
 
     Use as a context manager, or call :meth:`end` (normal end, with the summary) or
     :meth:`close` (end without a summary). A process killed mid-run leaves a file that
@@ -75,7 +78,7 @@ class McapRecorder:
         compression: str | CompressionType = CompressionType.ZSTD,
         *,
         zstd_level: int = 1,
-        background: bool = True,
+        background: bool = False,
     ) -> None:
         # check the settings before a file is created
         writer_args = (chunk_size, _compression_name(compression), zstd_level, background)
