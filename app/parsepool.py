@@ -17,6 +17,7 @@ from concurrent.futures.process import BrokenProcessPool
 from typing import Any, TypeVar
 
 from app.errors import ApiError
+from app.orphans import exit_with_parent
 
 T = TypeVar("T")
 
@@ -39,7 +40,10 @@ class ParsePool:
 
     def _new_pool(self) -> ProcessPoolExecutor:
         # Spawned, not forked: the server has threads (SQLite, the job runner) by now.
-        return ProcessPoolExecutor(self._workers, mp_context=mp.get_context("spawn"))
+        # Each worker ends when the server does, even when the server is killed.
+        return ProcessPoolExecutor(
+            self._workers, mp_context=mp.get_context("spawn"), initializer=exit_with_parent
+        )
 
     def warm(self) -> None:
         """Start the workers now instead of at the first upload."""

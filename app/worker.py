@@ -10,13 +10,14 @@ from __future__ import annotations
 import contextlib
 import importlib
 import os
-import threading
 import time
 from collections.abc import Callable
 from multiprocessing.queues import Queue
 from multiprocessing.sharedctypes import SynchronizedArray
 from pathlib import Path
 from typing import Any
+
+from app.orphans import exit_with_parent
 
 ProgressFn = Callable[[float, float], None]
 
@@ -38,19 +39,7 @@ def init_worker(queue: Queue[tuple[Any, ...]], flags: SynchronizedArray[Any]) ->
     # quick while every core simulates.
     with contextlib.suppress(OSError, AttributeError):
         os.nice(WORKER_NICE)
-    threading.Thread(target=_exit_with_parent, name="weed-orphan-check", daemon=True).start()
-
-
-def _exit_with_parent() -> None:
-    """Exit once the service is gone (killed), so no simulation outlives it.
-
-    An idle worker would otherwise wait for work forever: it holds both ends of the pool's
-    queues, so it never sees the parent's end close.
-    """
-    while True:
-        time.sleep(1.0)
-        if os.getppid() != _parent_pid:
-            os._exit(0)
+    exit_with_parent()  # no simulation outlives a killed service
 
 
 def warm_up() -> bool:
