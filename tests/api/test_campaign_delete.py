@@ -7,7 +7,7 @@ from typing import Any
 import httpx
 import pytest
 from api_samples import create
-from api_wait import ACTIVE, wait_campaign, wait_campaign_runs
+from api_wait import ACTIVE, get_json, poll, wait_campaign
 from campaign_samples import CAMPAIGN_ENV, open_mission, start_campaign
 
 
@@ -24,12 +24,19 @@ def test_a_running_campaign_is_409_until_cancelled_then_deleted_with_its_rows(
     keep = start_campaign(campaign_client, mid, 2, seed=5)
     wait_campaign(campaign_client, keep)
     ident = start_campaign(campaign_client, mid, 300)
-    wait_campaign_runs(campaign_client, ident, 2)
+    # Rows are stored in batches, a little after they count as done: wait until two are stored.
+    stored = poll(
+        lambda: get_json(campaign_client, f"/api/campaigns/{ident}/runs"),
+        lambda rows: len(rows) >= 2,
+        f"campaign {ident} stored no 2 rows",
+        120.0,
+    )
     refused = campaign_client.delete(f"/api/campaigns/{ident}")
     assert refused.status_code == 409
     assert "cancel it first" in refused.json()["detail"]["message"]
     assert campaign_client.get(f"/api/campaigns/{ident}").json()["status"] == "running"
-    assert len(campaign_client.get(f"/api/campaigns/{ident}/runs").json()) >= 1  # nothing was lost
+    rows = campaign_client.get(f"/api/campaigns/{ident}/runs").json()
+    assert len(rows) >= len(stored)  # the refused delete lost nothing
     campaign_client.post(f"/api/campaigns/{ident}/cancel")
     assert wait_campaign(campaign_client, ident, timeout_s=10)["status"] == "cancelled"
     gone = campaign_client.delete(f"/api/campaigns/{ident}")
