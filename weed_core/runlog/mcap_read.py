@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
-import lz4.frame  # type: ignore[import-untyped]
+import lz4.frame
 import zstandard
 
 from weed_core.runlog.errors import CorruptLogError, LogTooLargeError, NotMcapError, RunLogError

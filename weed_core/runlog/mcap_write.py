@@ -19,7 +19,7 @@ import threading
 import zlib
 from typing import IO
 
-import lz4.frame  # type: ignore[import-untyped]
+import lz4.frame
 import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder

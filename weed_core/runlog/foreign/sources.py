@@ -214,7 +214,7 @@ def _bounded_bz2(data: bytes) -> bytes:
 
 
 def _bounded_lz4(data: bytes) -> bytes:
-    import lz4.frame  # type: ignore[import-untyped]
+    import lz4.frame
 
     d = lz4.frame.LZ4FrameDecompressor()
     out: bytes = d.decompress(data, max_length=MAX_ROS1_CHUNK_BYTES + 1)
