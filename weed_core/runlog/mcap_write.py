@@ -124,27 +124,29 @@ class ChunkedWriter:
     def add_schema(self, name: str, encoding: str, data: bytes) -> int:
         """Write a schema record now (outside chunks) and return its id (from 1)."""
         self._sync()
-        schema = Schema(id=len(self._schemas) + 1, name=name, encoding=encoding, data=data)
+        ident = len(self._schemas) + 1
+        schema = Schema(id=ident, name=name, encoding=encoding, data=data)
         self._schemas.append(schema)
         self._write_record(schema)
-        return schema.id
+        return ident
 
     def add_channel(
         self, topic: str, message_encoding: str, schema_id: int, metadata: dict[str, str]
     ) -> int:
         """Write a channel record now (outside chunks) and return its id (from 1)."""
         self._sync()
+        ident = len(self._channels) + 1
         channel = Channel(
-            id=len(self._channels) + 1,
+            id=ident,
             topic=topic,
             message_encoding=message_encoding,
             schema_id=schema_id,
             metadata=metadata,
         )
         self._channels.append(channel)
-        self._counts[channel.id] = 0
+        self._counts[ident] = 0
         self._write_record(channel)
-        return channel.id
+        return ident
 
     def add_metadata(self, name: str, values: dict[str, str]) -> None:
         """Close the open chunk and write a metadata record (indexed in the summary)."""
