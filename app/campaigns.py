@@ -55,10 +55,11 @@ class LiveCampaign:
     started: float = field(default_factory=time.monotonic)
     done: int = 0
     succeeded: int = 0
+    stored: int = 0  # rows in SQLite: they are written in batches, a little after ``done``
     thread: threading.Thread | None = None
     summary: dict[str, Any] | None = None  # the summary so far, and when and at what count
     summary_at: float = 0.0
-    summary_done: int = 0
+    summary_rows: int = 0
 
     def progress(self) -> dict[str, Any]:
         """Runs done, success so far and the estimated time left."""
@@ -120,14 +121,18 @@ class CampaignRunner:
     def live_summary(
         self, ident: str, compute: Callable[[], dict[str, Any]]
     ) -> dict[str, Any] | None:
-        """The summary so far of a running campaign, recomputed at most every 2 s."""
+        """The summary so far of a running campaign, recomputed at most every 2 s.
+
+        It is made from the stored rows, so it waits for the first batch of them: a summary of
+        no rows, kept for 2 s while runs already count as done, would contradict the progress.
+        """
         live = self._active.get(ident)
-        if live is None or live.done == 0:
+        if live is None or live.stored == 0:
             return None
         now = time.monotonic()
-        stale = live.summary_done != live.done and now - live.summary_at >= LIVE_SUMMARY_S
+        stale = live.summary_rows != live.stored and now - live.summary_at >= LIVE_SUMMARY_S
         if live.summary is None or stale:
-            live.summary_done, live.summary_at = live.done, now
+            live.summary_rows, live.summary_at = live.stored, now
             live.summary = compute()
         return live.summary
 
@@ -184,6 +189,7 @@ class CampaignRunner:
             if batch and not deleted:
                 try:
                     self.store.add_campaign_rows(ident, batch)
+                    live.stored += len(batch)
                 except sqlite3.IntegrityError:
                     # Its mission (and so the campaign) was deleted: stop, nothing to keep.
                     deleted.append(True)
