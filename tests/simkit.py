@@ -48,3 +48,17 @@ def mission(routes: list[dict[str, Any]], **kw: Any) -> Mission:
     return Mission.model_validate(
         {"origin": {"lat": ORIGIN[0], "lon": ORIGIN[1]}, "routes": routes, **kw}
     )
+
+
+# The blocked-route scenario the simulator's and the campaigns' tests share: a 200 m primary
+# route east, a fence across it at x = 100 m that only the world has (the mission's map does
+# not), a backup route round it to the south, and two mapped buildings either side of the fence.
+FENCE_WORLD = {
+    "obstacles": [line("fence", [(100, -30), (100, 30)], kind="fence", width_m=0.1, height_m=1.5)]
+}
+GAP_BUILDINGS = [
+    box("house-n", 90, 30, 110, 50, kind="building", height_m=6),
+    box("house-s", 90, -50, 110, -30, kind="building", height_m=6),
+]
+PRIMARY = route("primary", [(0, 0), (200, 0)])
+BACKUP = route("backup", [(0, 0), (50, -80), (150, -80), (200, 0)])

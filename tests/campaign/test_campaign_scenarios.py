@@ -2,19 +2,10 @@
 
 from __future__ import annotations
 
-from simkit import box, line, mission, route
+from simkit import BACKUP, FENCE_WORLD, GAP_BUILDINGS, PRIMARY, box, mission, route
 
 from weed_core.campaign import CampaignSpec, local_engine, parse_vary, run_campaign
 
-FENCE_WORLD = {
-    "obstacles": [line("fence", [(100, -30), (100, 30)], kind="fence", width_m=0.1, height_m=1.5)]
-}
-GAP_BUILDINGS = [
-    box("house-n", 90, 30, 110, 50, kind="building", height_m=6),
-    box("house-s", 90, -50, 110, -30, kind="building", height_m=6),
-]
-PRIMARY = route("primary", [(0, 0), (200, 0)])
-BACKUP = route("backup", [(0, 0), (50, -80), (150, -80), (200, 0)])
 ENGINE = local_engine(2)
 
 

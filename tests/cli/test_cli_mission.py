@@ -3,25 +3,14 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
+from cli_run import weed
 from mission_samples import rich_mission
 
 from weed_core.mission.formats import load_mission, write_mission
 
 DATA = Path(__file__).parents[1] / "data" / "formats"
-
-
-def weed(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
 
 
 def test_validate_exits_zero_when_every_file_is_valid(tmp_path: Path) -> None:

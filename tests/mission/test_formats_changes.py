@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import simplekml
+from cli_run import weed
 
 from weed_core.mission.estimate import estimate_mission
 from weed_core.mission.formats import read_mission, write_mission
@@ -18,16 +17,6 @@ from weed_core.sim import run
 
 FOREIGN = Path(__file__).parents[1] / "data" / "formats" / "foreign"
 PLAN = FOREIGN / "qgc-rover-default-speeds.plan"
-
-
-def weed(*args: str | Path) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "app.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
 
 
 def test_validate_info_and_convert_print_the_same_import_changes(tmp_path: Path) -> None:

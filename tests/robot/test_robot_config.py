@@ -2,10 +2,9 @@
 
 import json
 import math
-import subprocess
-import sys
 
 import pytest
+from cli_run import weed
 from pydantic import ValidationError
 
 from weed_core.robot import RobotConfig
@@ -49,10 +48,7 @@ def test_bad_values_are_refused_naming_the_field() -> None:
 
 
 def test_cli_robot_json_prints_the_defaults() -> None:
-    out = subprocess.run(
-        [sys.executable, "-m", "app.cli", "robot", "--json"],
-        capture_output=True,
-        text=True,
-        check=True,
-    ).stdout
+    run = weed("robot", "--json")
+    assert run.returncode == 0, run.stderr
+    out = run.stdout
     assert RobotConfig.model_validate(json.loads(out)) == RobotConfig()

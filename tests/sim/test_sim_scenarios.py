@@ -11,21 +11,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from simkit import box, line, mission, poly, route
+from simkit import BACKUP, FENCE_WORLD, GAP_BUILDINGS, PRIMARY, box, mission, poly, route
 
 from weed_core.runlog.data import from_memory
 from weed_core.sim import run
 from weed_core.sim.recorder import MemoryRecorder
-
-FENCE_WORLD = {
-    "obstacles": [line("fence", [(100, -30), (100, 30)], kind="fence", width_m=0.1, height_m=1.5)]
-}
-GAP_BUILDINGS = [
-    box("house-n", 90, 30, 110, 50, kind="building", height_m=6),
-    box("house-s", 90, -50, 110, -30, kind="building", height_m=6),
-]
-PRIMARY = route("primary", [(0, 0), (200, 0)])
-BACKUP = route("backup", [(0, 0), (50, -80), (150, -80), (200, 0)])
 
 
 def _run(m: Any, seed: int = 1) -> tuple[dict[str, Any], MemoryRecorder]:

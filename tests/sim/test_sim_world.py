@@ -136,12 +136,12 @@ def test_clearance_of_a_few_dozen_edges_has_the_bits_of_the_numpy_formula(
     cache = EdgeCache(a[:, 0], a[:, 1], a[:, 2], a[:, 3], radius_m=1e6, refresh_m=1.0)
     cache.update(0.0, 0.0)
     assert cache.count == len(edges)
-    scalar = raycast._numpy_formula_scalar(cache.py, x, y)
-    apx, apy = x - cache.x1, y - cache.y1
-    all_ = cache.dx * cache.dx + cache.dy * cache.dy
-    at = np.clip((apx * cache.dx + apy * cache.dy) / np.where(all_ > 0, all_, 1.0), 0.0, 1.0)
-    want = float(np.sqrt(np.min((at * cache.dx - apx) ** 2 + (at * cache.dy - apy) ** 2)))
-    assert scalar == want
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(raycast, "_SCALAR_EDGES", 0)  # numpy's path, as plain Python runs above 6
+        want = cache.distance(x, y)
+        mp.setattr(raycast, "_SCALAR_EDGES", 64)  # the scalar loop, as the compiled build runs
+        assert cache.distance(x, y) == want
+    assert raycast._numpy_formula_scalar(cache.py, x, y) == want
     assert cache.distance(x, y) == want  # whichever path this build takes
 
 
@@ -162,14 +162,8 @@ def test_ray_fan_over_a_few_dozen_edges_hits_where_the_numpy_formula_does(
     cos_d = [math.cos(heading + o) for o in offs]
     sin_d = [math.sin(heading + o) for o in offs]
     with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(raycast, "_SCALAR_EDGES", 0)  # numpy's path
+        want = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
         mp.setattr(raycast, "_SCALAR_EDGES", 64)  # the scalar loop, as the compiled build runs
         got = cast_rays(cache, ox, oy, cos_d, sin_d, 1e6)
-    dxs, dys = np.asarray(cos_d)[:, None], np.asarray(sin_d)[:, None]
-    aqx, aqy = cache.x1 - ox, cache.y1 - oy
-    aden = dxs * cache.dy - dys * cache.dx
-    with np.errstate(divide="ignore", invalid="ignore"):
-        at = (aqx * cache.dy - aqy * cache.dx) / aden
-        au = (aqx * dys - aqy * dxs) / aden
-    ok = (aden != 0.0) & (at >= 0.0) & (au >= 0.0) & (au <= 1.0)
-    want = float(np.min(at[ok])) if ok.any() else None
     assert got == want

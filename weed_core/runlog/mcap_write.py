@@ -2,9 +2,10 @@
 
 The `mcap` library's ``Writer.add_message`` costs about 4 us a call on our machines, mostly in
 building a record object per message; at ~90 messages per simulated second that alone would take a
-third of the simulator's budget at 1000x. Here a message is two ``bytearray`` appends and an index
-append; the rare records (header, schemas, channels, metadata, attachments, indexes, summary) are
-built with the `mcap` library's record classes so the format stays the library's.
+third of the simulator's budget at 1000x. Here a message is two ``bytearray`` appends and three
+appends to a flat index list; the rare records (header, schemas, channels, metadata, attachments,
+indexes, summary) are built with the `mcap` library's record classes so the format stays the
+library's.
 
 Crash safety: schemas and channels are written outside chunks at the start, and each chunk is
 written and flushed to the operating system as soon as it is full, so a process that dies leaves a
