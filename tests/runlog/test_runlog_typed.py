@@ -213,7 +213,9 @@ def test_the_random_texts_take_both_ways() -> None:
     """The property above is only worth something if both outcomes happen often."""
     seen = {True: 0, False: 0}
 
-    @settings(max_examples=200, deadline=None, database=None)
+    # A fixed sequence of examples (61 of 200 take the struct way): drawn afresh each run, one
+    # CI run drew only 19, and the threshold of 20 failed for no reason in the code.
+    @settings(max_examples=200, deadline=None, database=None, derandomize=True)
     @given(st.data())
     def count(data: Any) -> None:
         topic = data.draw(st.sampled_from(sorted(ROW)))
