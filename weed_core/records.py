@@ -6,7 +6,10 @@ readable file. Times are seconds since mission start; positions are local ENU me
 mission origin; yaw is radians CCW from east (x). Sample classes are slotted; the four the
 simulator makes tens of times a simulated second (state, GPS, compass, sonar) are not frozen,
 because a frozen dataclass's ``__init__`` sets each field through ``object.__setattr__`` and
-costs three to four times as much: treat every sample as read-only all the same.
+costs three to four times as much: treat every sample as read-only all the same. Those four
+also write their own ``__init__`` (``init=False``): the one ``dataclasses`` generates is made
+at import time, so it stays interpreted in the compiled build (about 250 ns for three fields
+against 37 ns compiled; 1 us for a state sample, 66,000 of them in the finale).
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ class RunHeader:
     extra: dict[str, Any] = field(default_factory=dict)
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, init=False)
 class StateSample:
     """Robot state at one instant: truth, estimate, modules, wheels and drivers."""
 
@@ -80,8 +83,50 @@ class StateSample:
     route_index: int  # index into mission.routes (0 = primary)
     mode: str  # executive state: "leg", "pause", "scan", "avoid", "done", ...
 
+    def __init__(
+        self,
+        t_s: float,
+        x_m: float,
+        y_m: float,
+        yaw_rad: float,
+        est_x_m: float,
+        est_y_m: float,
+        est_yaw_rad: float,
+        vx_mps: float,
+        vy_mps: float,
+        w_radps: float,
+        module_angles_rad: tuple[float, float, float],
+        module_target_angles_rad: tuple[float, float, float],
+        wheel_speeds_mps: tuple[float, float, float, float, float, float],
+        driver_temps_c: tuple[float, float, float, float, float, float],
+        derate_factor: float,
+        speed_scale_k: float,
+        slip_mps: float,
+        route_index: int,
+        mode: str,
+    ) -> None:
+        self.t_s = t_s
+        self.x_m = x_m
+        self.y_m = y_m
+        self.yaw_rad = yaw_rad
+        self.est_x_m = est_x_m
+        self.est_y_m = est_y_m
+        self.est_yaw_rad = est_yaw_rad
+        self.vx_mps = vx_mps
+        self.vy_mps = vy_mps
+        self.w_radps = w_radps
+        self.module_angles_rad = module_angles_rad
+        self.module_target_angles_rad = module_target_angles_rad
+        self.wheel_speeds_mps = wheel_speeds_mps
+        self.driver_temps_c = driver_temps_c
+        self.derate_factor = derate_factor
+        self.speed_scale_k = speed_scale_k
+        self.slip_mps = slip_mps
+        self.route_index = route_index
+        self.mode = mode
 
-@dataclass(slots=True)
+
+@dataclass(slots=True, init=False)
 class GpsFix:
     """One GPS fix as the receiver reports it."""
 
@@ -92,8 +137,24 @@ class GpsFix:
     y_m: float
     sigma_m: float
 
+    def __init__(
+        self,
+        t_s: float,
+        lat: float,
+        lon: float,
+        x_m: float,
+        y_m: float,
+        sigma_m: float,
+    ) -> None:
+        self.t_s = t_s
+        self.lat = lat
+        self.lon = lon
+        self.x_m = x_m
+        self.y_m = y_m
+        self.sigma_m = sigma_m
 
-@dataclass(slots=True)
+
+@dataclass(slots=True, init=False)
 class CompassReading:
     """Compass heading as measured, ENU yaw (rad); the log also writes it as compass degrees."""
 
@@ -101,8 +162,18 @@ class CompassReading:
     yaw_rad: float
     gyro_radps: float
 
+    def __init__(
+        self,
+        t_s: float,
+        yaw_rad: float,
+        gyro_radps: float,
+    ) -> None:
+        self.t_s = t_s
+        self.yaw_rad = yaw_rad
+        self.gyro_radps = gyro_radps
 
-@dataclass(slots=True)
+
+@dataclass(slots=True, init=False)
 class SonarReading:
     """One sonar ranging; range None when nothing echoed within max range."""
 
@@ -110,6 +181,18 @@ class SonarReading:
     index: int  # 0..5
     bearing_body_rad: float
     range_m: float | None
+
+    def __init__(
+        self,
+        t_s: float,
+        index: int,
+        bearing_body_rad: float,
+        range_m: float | None,
+    ) -> None:
+        self.t_s = t_s
+        self.index = index
+        self.bearing_body_rad = bearing_body_rad
+        self.range_m = range_m
 
 
 @dataclass(frozen=True, slots=True)
