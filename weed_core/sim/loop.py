@@ -31,6 +31,7 @@ from weed_core.sim.recorder import (
     GpsFix,
     Recorder,
     SonarReading,
+    StateSample,
 )
 from weed_core.sim.sightings import Sightings
 from weed_core.sim.state import state_sample
@@ -99,6 +100,13 @@ class Loop:
         self.est = estimator
         self.cache = cache
         self.rec = recorder
+        # the recorder's sample methods, looked up once the run has begun (the recorder may
+        # set them up in begin): a call through an attribute of a protocol-typed object is a
+        # dictionary lookup each time, and they are called tens of times a simulated second
+        self._on_state: Callable[[StateSample], object] | None = None
+        self._on_gps: Callable[[GpsFix], object] | None = None
+        self._on_compass: Callable[[CompassReading], object] | None = None
+        self._on_sonar: Callable[[SonarReading], object] | None = None
         self.t = 0.0
         self.steps = 0
         self.event_count = 0
@@ -171,6 +179,10 @@ class Loop:
 
     def _begin(self) -> None:
         """Centre the edge cache on the start and start the executive's first leg."""
+        rec = self.rec
+        if rec is not None:
+            self._on_state, self._on_gps = rec.state, rec.gps
+            self._on_compass, self._on_sonar = rec.compass, rec.sonar
         self.cache.update(self.x, self.y)
         self.emit("mission_start", f"mission {self.mission.name}", INFO, {})
         est = self.est
@@ -196,23 +208,26 @@ class Loop:
 
     def _fixes(self) -> None:
         """Take the GPS fix, compass reading and sonar rangings that are due, into the filter."""
-        t, rec = self.t, self.rec
+        t = self.t
         gps, compass, sonar = self.gps, self.compass, self.sonar
         if t + 1e-9 >= gps.next_t_s:
             gx, gy = gps.measure(t, self.x, self.y)
             self.est.update_gps(gx, gy)
-            if rec is not None:
+            on_gps = self._on_gps
+            if on_gps is not None:
                 lat, lon = self.geo.to_geodetic(gx, gy)
-                rec.gps(GpsFix(t, lat, lon, gx, gy, gps.sigma_m))
+                on_gps(GpsFix(t, lat, lon, gx, gy, gps.sigma_m))
         if t + 1e-9 >= compass.next_t_s:
             cy = compass.measure(self.yaw)
             self.est.update_compass(cy)
-            if rec is not None:
-                rec.compass(CompassReading(t, cy, self._gyro_w))
+            on_compass = self._on_compass
+            if on_compass is not None:
+                on_compass(CompassReading(t, cy, self._gyro_w))
         while self.has_sonar and t + 1e-9 >= sonar.next_t_s:
             idx, bearing, rng = sonar.fire(self.cache, self.x, self.y, self.yaw)
-            if rec is not None:
-                rec.sonar(SonarReading(t, idx, bearing, rng))
+            on_sonar = self._on_sonar
+            if on_sonar is not None:
+                on_sonar(SonarReading(t, idx, bearing, rng))
 
     def _decide(self) -> Command:
         """Return the executive's command for this step, from the estimate and the sonar."""
@@ -366,11 +381,12 @@ class Loop:
         peak = self.thermal.max_temp_c()  # builtin max() is a Python call compiled
         if peak > self.peak_temp_c:
             self.peak_temp_c = peak
-        if self.rec is None:
+        on_state = self._on_state
+        if on_state is None:
             return
         pose = (x, y, yaw)
         route = self.executive.route.index
-        self.rec.state(state_sample(self.t, pose, self.robot, self.est, k, mode, route))
+        on_state(state_sample(self.t, pose, self.robot, self.est, k, mode, route))
 
     def summary(self, wall_s: float) -> dict[str, Any]:
         """Return the JSON summary of the run."""
