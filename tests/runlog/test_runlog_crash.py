@@ -16,19 +16,24 @@ from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
 
 from weed_core.runlog import McapRecorder, read_run, summarize_log
+from weed_core.runlog.encode_json import BATCH_STATES
 from weed_core.runlog.synthetic import synthetic_run
 
-WRITER = """
+BATCH_S = BATCH_STATES / 10.0  # the synthetic run's states come at 10 Hz, as the simulator's
+WRITER = f"""
 import sys, time
 from weed_core.runlog import McapRecorder
 from weed_core.runlog.synthetic import synthetic_run
 
+PAST_S = {3 * BATCH_S + 10.0}
+
 class Slow(McapRecorder):
-    # a simulator that keeps running: pace the states so the parent can kill us mid-run
+    # a simulator that keeps running: pace the states so the parent can kill us mid-run, once
+    # three batches of states have been written (the encoder keeps one batch in memory)
     def state(self, s):
         super().state(s)
-        if s.t_s > 60.0:
-            print("past60", flush=True)
+        if s.t_s > PAST_S:
+            print("past", flush=True)
             time.sleep(0.001)
 
 synthetic_run(Slow(sys.argv[1]), 3600.0)
@@ -44,7 +49,7 @@ def test_killed_writer_leaves_a_readable_log(tmp_path: Path) -> None:
     assert proc.stdout is not None
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
-        if "past60" in proc.stdout.readline():
+        if "past" in proc.stdout.readline():
             break
     time.sleep(0.5)
     os.kill(proc.pid, signal.SIGKILL)
@@ -52,8 +57,8 @@ def test_killed_writer_leaves_a_readable_log(tmp_path: Path) -> None:
     assert proc.returncode == -signal.SIGKILL
 
     run = read_run(path)
-    # everything up to the last complete chunk: at least the first minute, no summary
-    assert run.t_s[-1] > 55.0 and run.t_s[-1] < 3600.0
+    # everything up to the last complete chunk of the last batch written (three), no summary
+    assert run.t_s[-1] > 2 * BATCH_S and run.t_s[-1] < 3600.0
     assert np.all(np.diff(run.t_s) > 0)
     assert run.info.summary is None
     assert run.info.mission is not None and run.info.seed == 0

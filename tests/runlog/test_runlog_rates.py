@@ -65,8 +65,9 @@ def test_topics_are_written_at_their_documented_rates(tmp_path: Path) -> None:
     assert states > 200 and counts[tp.POSE] == counts[tp.MODULES] == states  # 10 Hz
     slow = len(set(slow_states(np.array([s.t_s for s in mem.states])).tolist()))
     assert abs(slow - states / 2) <= 1  # every other state: 5 Hz
-    for topic in (tp.POSE_ESTIMATE, tp.TF, tp.WHEELS, tp.DRIVERS):
+    for topic in (tp.POSE_ESTIMATE, tp.WHEELS, tp.DRIVERS):
         assert counts[topic] == slow, topic
+    assert counts[tp.TF] == (slow + 1) // 2  # every other slow state, from the first: 2.5 Hz
     assert counts[tp.GPS] == len(mem.fixes) and counts[tp.SONAR] == len(mem.sonars)
     assert counts[tp.COMPASS] == len(mem.compasses) and counts[tp.EVENTS] == len(mem.events)
 

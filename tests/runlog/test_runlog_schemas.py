@@ -140,9 +140,9 @@ def test_transforms_chain_body_modules_and_camera(tmp_path: Path) -> None:
     want = write_synthetic(path, duration_s=3.0)
     with path.open("rb") as f:
         msgs = [json.loads(m.data) for _, _, m in make_reader(f).iter_messages(topics=["/tf"])]
-    # 5 Hz: every other state of the 10 Hz run, from the first
+    # 2.5 Hz: every other state with the slow topics (5 Hz), from the first
     stamps = [m["transforms"][0]["timestamp"] for m in msgs]
-    assert [s["sec"] + s["nsec"] / 1e9 for s in stamps] == pytest.approx(want.t_s[::2].tolist())
+    assert [s["sec"] + s["nsec"] / 1e9 for s in stamps] == pytest.approx(want.t_s[::4].tolist())
     tf = {t["child_frame_id"]: t for t in msgs[5]["transforms"]}
     assert tf["base_link"]["parent_frame_id"] == "local_enu"
     assert {tf[f"module_{i}"]["parent_frame_id"] for i in (1, 2, 3)} == {"base_link"}

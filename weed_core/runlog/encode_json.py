@@ -1,90 +1,37 @@
 """JSON encoding of our topics: readable, and checked by JSON Schema.
 
-Messages are formatted from fixed ``%`` templates rather than ``json.dumps`` (about 1 us against
-6 us a message). Precision: positions 0.1 mm, quaternions 1e-7, other angles 1e-6 rad, speeds
-1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10 deg. NaN and inf become ``null``
-(JSON has neither). The only encoding we write: with that fixed precision a log compresses to
-about four fifths of a protobuf one of full doubles and reads 2.5 times faster (msgspec), for
-the same write cost (``bench/bench_runlog.py --finale``; figures in ``docs/runlog.md``).
+The high-rate messages (states, GPS, compass, sonar) are not formatted one by one: the encoder
+keeps a batch of samples' numbers in flat lists and, every ``batch_states`` states, lays the
+batch's messages out at once with numpy (:mod:`weed_core.runlog.batch`), then appends them to
+the chunks in the order the samples came. Numbers are fixed-point, right-aligned in fields as
+wide as the batch needs (JSON allows the spaces). Precision: positions 0.1 mm, quaternions
+1e-7, other angles 1e-6 rad, speeds 1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10
+deg. NaN and inf become ``null`` (JSON has neither). Camera frames, events, the status and the
+mission's GeoJSON are formatted when they come, and wait in the batch to keep the file order.
+The only encoding we write: with that fixed precision a log compresses to about four fifths of
+a protobuf one of full doubles and reads 2.5 times faster (msgspec; ``docs/runlog.md``).
 """
 
 from __future__ import annotations
 
 import json
 import math
-import re
-from typing import Any
+import struct
+from typing import Any, Final
 
+import msgspec
+
+from weed_core.runlog import batch
 from weed_core.runlog import topics as tp
 from weed_core.runlog.mcap_write import ChunkedWriter
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
-_NS = 1_000_000_000
+_NS: Final = 1_000_000_000
 # The slow state topics (estimate, /tf, wheels, drivers) are written on a state at least this
 # long after the last one that had them: 5 Hz of the simulator's 10 Hz states. The slack keeps
 # "every other state" when state times are rounded; a faster caller gets about 5-7 Hz.
-SLOW_PERIOD_NS = tp.SLOW_STATE_PERIOD_NS - 50_000_000
-_TIME = b'{"sec":%d,"nsec":%d}'
-_POSE = (
-    b'{"timestamp":%b,"frame_id":"local_enu","pose":{"position":{"x":%.4f,"y":%.4f,"z":0},'
-    b'"orientation":{"x":0,"y":0,"z":%.7f,"w":%.7f}}}'
-)
-_TF_BODY = (
-    b'{"transforms":[{"timestamp":%b,"parent_frame_id":"local_enu","child_frame_id":"base_link",'
-    b'"translation":{"x":%.4f,"y":%.4f,"z":0},"rotation":{"x":0,"y":0,"z":%.7f,"w":%.7f}}'
-)
-_TF_MODULE = (
-    b',{"timestamp":%%b,"parent_frame_id":"base_link","child_frame_id":"module_%d",'
-    b'"translation":{"x":%.5f,"y":%.5f,"z":0},"rotation":{"x":0,"y":0,"z":%%.7f,"w":%%.7f}}'
-)
-# body (x forward, y left, z up) -> optical (x right, y down, z forward)
-_TF_CAMERA = (
-    b',{"timestamp":%b,"parent_frame_id":"base_link","child_frame_id":"camera",'
-    b'"translation":{"x":0,"y":0,"z":0},"rotation":{"x":-0.5,"y":0.5,"z":-0.5,"w":0.5}}]}'
-)
-_MODULES = (
-    b'{"timestamp":%b,"angles_rad":[%.6f,%.6f,%.6f],"target_angles_rad":[%.6f,%.6f,%.6f],'
-    b'"speeds_mps":[%.5f,%.5f,%.5f]}'
-)
-_WHEELS = (
-    b'{"timestamp":%b,"speeds_mps":[%.5f,%.5f,%.5f,%.5f,%.5f,%.5f],'
-    b'"vx_mps":%.5f,"vy_mps":%.5f,"w_radps":%.6f,"slip_mps":%.5f}'
-)
-_DRIVERS = (
-    b'{"timestamp":%b,"temps_c":[%.3f,%.3f,%.3f,%.3f,%.3f,%.3f],'
-    b'"derate_factor":%.5f,"speed_scale_k":%.5f}'
-)
-_GPS = (
-    b'{"timestamp":%b,"frame_id":"gps","latitude":%.10f,"longitude":%.10f,"altitude":0,'
-    b'"position_covariance":[%.5f,0,0,0,%.5f,0,0,0,%.5f],"position_covariance_type":2}'
-)
-_COMPASS = b'{"timestamp":%b,"yaw_rad":%.6f,"heading_deg":%.5f,"gyro_radps":%.6f}'
-_SONAR = b'{"timestamp":%b,"frame_id":"base_link","index":%d,"bearing_body_rad":%.6f,"range_m":%b}'
-_CAMERA = (
-    b'{"timestamp":%b,"frame_id":"local_enu","pose":{"x_m":%.4f,"y_m":%.4f,"yaw_rad":%.6f},'
-    b'"hfov_rad":%.6f,"range_m":%.4f,"scan_id":%b,"targets":%b}'
-)
-_NONFINITE = re.compile(rb"-?\b(?:nan|inf)\b")
-
-
-def half(angle_rad: float) -> tuple[float, float]:
-    """Return (z, w) of the quaternion of a rotation by ``angle_rad`` about +z.
-
-    An infinite angle (which ``math.sin`` refuses) gives NaN components, so a broken sample is
-    still logged rather than stopping the run.
-    """
-    if math.isinf(angle_rad):
-        return math.nan, math.nan
-    h = 0.5 * angle_rad
-    return math.sin(h), math.cos(h)
-
-
-def _finite(data: bytes) -> bytes:
-    """Replace the ``nan``/``inf`` that ``%f`` prints by JSON ``null`` (no key of ours has them)."""
-    if b"nan" in data or b"inf" in data:
-        return _NONFINITE.sub(b"null", data)
-    return data
+SLOW_PERIOD_NS: Final = tp.SLOW_STATE_PERIOD_NS - 50_000_000
 
 
 def _json_safe(value: Any) -> Any:
@@ -99,12 +46,21 @@ def _json_safe(value: Any) -> Any:
 
 
 def dumps(value: Any) -> str:
-    """Dump compact JSON without NaN (the JSON we embed: mission, config, summary, event data)."""
-    return json.dumps(_json_safe(value), separators=(",", ":"), allow_nan=False, default=str)
+    """Dump compact JSON without NaN (the JSON we embed: mission, config, summary, event data).
+
+    msgspec writes it (NaN and infinity as null, other objects by ``str``): the mission and its
+    GeoJSON took 30 ms a run through ``json``; a value msgspec refuses (a key that is neither a
+    string nor a number) goes through ``json`` as before.
+    """
+    try:
+        return _ENCODE(value).decode()
+    except (TypeError, msgspec.EncodeError):
+        return json.dumps(_json_safe(value), separators=(",", ":"), allow_nan=False, default=str)
 
 
-SCHEMA_ENCODING = "jsonschema"
-MESSAGE_ENCODING = "json"
+_ENCODE: Final = msgspec.json.Encoder(enc_hook=str).encode
+SCHEMA_ENCODING: Final = "jsonschema"
+MESSAGE_ENCODING: Final = "json"
 
 
 def schema_data(name: str) -> bytes:
@@ -117,13 +73,35 @@ def _time_obj(t_ns: int) -> dict[str, int]:
     return {"sec": sec, "nsec": nsec}
 
 
-class JsonEncoder:
-    """Write each sample as JSON messages on the recorder's channels.
+_STATUS: Final = b'{"timestamp":{"sec":%d,"nsec":%d},"route_index":%d,"mode":%b}'
+_CAMERA: Final = (
+    b'{"timestamp":{"sec":%d,"nsec":%d},"frame_id":"local_enu",'
+    b'"pose":{"x_m":%b,"y_m":%b,"yaw_rad":%b},"hfov_rad":%b,"range_m":%b,"scan_id":%b,"targets":%b}'
+)
+_PACK_STATE: Final = struct.Struct("<q12d").pack
+_PACK_SLOW: Final = struct.Struct("<21d").pack
+_PACK_GPS: Final = struct.Struct("<q3d").pack
+_PACK_COMPASS: Final = struct.Struct("<q2d").pack
+_PACK_SONAR: Final = struct.Struct("<q3d").pack
+# what came, in order, in a batch
+_STATE: Final = 0
+_GPS: Final = 1
+_COMPASS: Final = 2
+_SONAR: Final = 3
+_OTHER: Final = 4
+# /tf is written on every TF_EVERY-th slow state (2.5 Hz): only Foxglove's 3D panel reads it,
+# and it interpolates between transforms; it is a third of the log's bytes at 5 Hz
+TF_EVERY: Final = 2
+BATCH_STATES: Final = 2048  # 204.8 simulated seconds at the simulator's 10 Hz
+BATCH_MESSAGES: Final = 32768  # a batch of sensor readings alone (an imported log) ends here
 
-    Non-finite values are rare (a broken sample), so instead of scanning every message for the
-    ``nan``/``inf`` that ``%f`` prints, the floats of a message are summed: the sum is finite
-    whenever they all are, and only a non-finite sum (or an overflow) sends the text through
-    :func:`_finite`.
+
+class JsonEncoder:
+    """Write each sample as JSON messages on the recorder's channels, a batch at a time.
+
+    The batch is written when it holds ``batch_states`` states or ``BATCH_MESSAGES`` messages,
+    and by :meth:`flush` (the recorder calls it before any record outside chunks and at the
+    end). A process killed mid-run loses its open batch as well as the open chunk.
     """
 
     def __init__(
@@ -131,9 +109,12 @@ class JsonEncoder:
         writer: ChunkedWriter,
         channels: dict[str, int],
         pivots_m: tuple[tuple[float, float], ...],
+        batch_states: int = BATCH_STATES,
     ) -> None:
         self._w = writer
         self._ch = channels
+        self._pivots = pivots_m
+        self._batch = max(1, batch_states)
         self._pose = channels[tp.POSE]
         self._pose_est = channels[tp.POSE_ESTIMATE]
         self._tf = channels[tp.TF]
@@ -143,123 +124,157 @@ class JsonEncoder:
         self._gps = channels[tp.GPS]
         self._compass = channels[tp.COMPASS]
         self._sonar = channels[tp.SONAR]
+        self._channels = (
+            self._pose,
+            self._modules,
+            self._pose_est,
+            self._tf,
+            self._wheels,
+            self._drivers,
+            self._gps,
+            self._compass,
+            self._sonar,
+        )
         self._next_slow_ns = -(2**62)
         self._status_route = -1
         self._status_mode = ""
         self._status_chunk = -1
-        self._tf_modules = b"".join(
-            _TF_MODULE % (i + 1, px, py) for i, (px, py) in enumerate(pivots_m)
-        )
+        self._order: list[int] = []
+        self._states = 0
+        # packed rows (little-endian; batch.batch_rows reads them): time in ns, then the
+        # numbers; a row packs faster than its numbers append to a list, and numpy reads the
+        # rows without converting each number
+        self._st = bytearray()  # t, x y yaw, a1..a3 t1..t3 m1..m3
+        self._st_t: list[int] = []
+        self._st_route: list[int] = []
+        self._st_mode: list[str] = []
+        self._st_slow: list[int] = []  # 0 a state only, 1 also the slow topics, 2 and /tf
+        self._slow_count = 0
+        self._sl = bytearray()  # estimate x y yaw, wheels v1..v6 vx vy w slip, c1..c6 d k
+        self._gps_t: list[int] = []
+        self._gps_b = bytearray()  # t, lat lon sigma
+        self._cmp_t: list[int] = []
+        self._cmp_b = bytearray()  # t, yaw gyro
+        self._son_t: list[int] = []
+        self._son_b = bytearray()  # t, index bearing range (NaN: no echo)
+        self._other: list[tuple[int, int, bytes]] = []  # channel, time, message
 
-    def _put(self, channel: int, t_ns: int, data: bytes, check: float) -> None:
-        """Write one message; ``check`` is the sum of its floats (non-finite: fix the text)."""
-        if check - check != 0.0:  # NaN or inf somewhere (inf - inf and nan - nan are NaN)
-            data = _finite(data)
-        self._w.message(channel, t_ns, data)
+    # --- samples -------------------------------------------------------------------------------
 
     def state(self, s: StateSample) -> None:
-        """Write one state: pose and modules; every 0.2 s also estimate, transforms, wheels and
+        """Add one state: pose and modules; every 0.2 s also estimate, transforms, wheels and
         drivers (``docs/runlog.md`` has the rates); the route and mode when they change, and
         again in every chunk, so that a time-window read finds the value nearby."""
         t_ns = round(s.t_s * _NS)
         slow = t_ns >= self._next_slow_ns
         if slow:
             self._next_slow_ns = t_ns + SLOW_PERIOD_NS
-        self._state(s, t_ns, slow)
-        chunk = self._w.chunks_closed
-        route, mode = s.route_index, s.mode
-        if route != self._status_route or mode != self._status_mode or chunk != self._status_chunk:
-            self._status_route, self._status_mode, self._status_chunk = route, mode, chunk
-            self.status(t_ns, route, mode)
-
-    def _state(self, s: StateSample, t_ns: int, slow: bool) -> None:
-        sec, nsec = divmod(t_ns, _NS)
-        ts = _TIME % (sec, nsec)
-        x, y = s.x_m, s.y_m
-        qz, qw = half(s.yaw_rad)
-        self._put(self._pose, t_ns, _POSE % (ts, x, y, qz, qw), x + y + qz + qw)
+        self._order.append(_STATE)
+        self._states += 1
+        self._st_t.append(t_ns)
         a1, a2, a3 = s.module_angles_rad
         t1, t2, t3 = s.module_target_angles_rad
         v1, v2, v3, v4, v5, v6 = s.wheel_speeds_mps
         m1, m2, m3 = 0.5 * (v1 + v2), 0.5 * (v3 + v4), 0.5 * (v5 + v6)
-        data = _MODULES % (ts, a1, a2, a3, t1, t2, t3, m1, m2, m3)
-        self._put(self._modules, t_ns, data, a1 + a2 + a3 + t1 + t2 + t3 + m1 + m2 + m3)
-        if not slow:
-            return
-        ex, ey = s.est_x_m, s.est_y_m
-        ez, ew = half(s.est_yaw_rad)
-        self._put(self._pose_est, t_ns, _POSE % (ts, ex, ey, ez, ew), ex + ey + ez + ew)
-        m1z, m1w = half(a1)
-        m2z, m2w = half(a2)
-        m3z, m3w = half(a3)
-        tf = (
-            (_TF_BODY % (ts, x, y, qz, qw))
-            + (self._tf_modules % (ts, m1z, m1w, ts, m2z, m2w, ts, m3z, m3w))
-            + (_TF_CAMERA % ts)
-        )
-        self._put(self._tf, t_ns, tf, x + y + qz + qw + m1z + m1w + m2z + m2w + m3z + m3w)
-        vx, vy, w, slip = s.vx_mps, s.vy_mps, s.w_radps, s.slip_mps
-        data = _WHEELS % (ts, v1, v2, v3, v4, v5, v6, vx, vy, w, slip)
-        self._put(self._wheels, t_ns, data, v1 + v2 + v3 + v4 + v5 + v6 + vx + vy + w + slip)
-        c1, c2, c3, c4, c5, c6 = s.driver_temps_c
-        d, k = s.derate_factor, s.speed_scale_k
-        data = _DRIVERS % (ts, c1, c2, c3, c4, c5, c6, d, k)
-        self._put(self._drivers, t_ns, data, c1 + c2 + c3 + c4 + c5 + c6 + d + k)
-
-    def status(self, t_ns: int, route_index: int, mode: str) -> None:
-        """Write the executive's route and mode."""
-        data = {"timestamp": _time_obj(t_ns), "route_index": route_index, "mode": mode}
-        self._w.message(self._ch[tp.STATUS], t_ns, dumps(data).encode())
+        x, y, yaw = s.x_m, s.y_m, s.yaw_rad
+        self._st += _PACK_STATE(t_ns, x, y, yaw, a1, a2, a3, t1, t2, t3, m1, m2, m3)
+        if slow:
+            self._slow_count += 1
+            self._st_slow.append(2 if (self._slow_count - 1) % TF_EVERY == 0 else 1)
+        else:
+            self._st_slow.append(0)
+        self._st_route.append(s.route_index)
+        self._st_mode.append(s.mode)
+        if slow:
+            c1, c2, c3, c4, c5, c6 = s.driver_temps_c
+            self._sl += _PACK_SLOW(
+                s.est_x_m,
+                s.est_y_m,
+                s.est_yaw_rad,
+                v1,
+                v2,
+                v3,
+                v4,
+                v5,
+                v6,
+                s.vx_mps,
+                s.vy_mps,
+                s.w_radps,
+                s.slip_mps,
+                c1,
+                c2,
+                c3,
+                c4,
+                c5,
+                c6,
+                s.derate_factor,
+                s.speed_scale_k,
+            )
+        if self._states >= self._batch:
+            self.flush()
 
     def gps(self, f: GpsFix) -> None:
-        """Write a GPS fix as foxglove.LocationFix (diagonal covariance from sigma)."""
+        """Add a GPS fix: foxglove.LocationFix (diagonal covariance from sigma)."""
+        self._order.append(_GPS)
         t_ns = round(f.t_s * _NS)
-        var = f.sigma_m * f.sigma_m
-        lat, lon = f.lat, f.lon
-        sec, nsec = divmod(t_ns, _NS)
-        data = _GPS % (_TIME % (sec, nsec), lat, lon, var, var, 4.0 * var)
-        self._put(self._gps, t_ns, data, lat + lon + 4.0 * var)
+        self._gps_t.append(t_ns)
+        self._gps_b += _PACK_GPS(t_ns, f.lat, f.lon, f.sigma_m)
+        self._check_size()
 
     def compass(self, c: CompassReading) -> None:
-        """Write a compass reading (ENU yaw and compass degrees) with the gyro rate."""
+        """Add a compass reading (ENU yaw and compass degrees) with the gyro rate."""
+        self._order.append(_COMPASS)
         t_ns = round(c.t_s * _NS)
-        yaw, gyro = c.yaw_rad, c.gyro_radps
-        heading = math.degrees(math.pi / 2 - yaw) % 360.0
-        sec, nsec = divmod(t_ns, _NS)
-        data = _COMPASS % (_TIME % (sec, nsec), yaw, heading, gyro)
-        self._put(self._compass, t_ns, data, yaw + gyro)
+        self._cmp_t.append(t_ns)
+        self._cmp_b += _PACK_COMPASS(t_ns, c.yaw_rad, c.gyro_radps)
+        self._check_size()
 
     def sonar(self, r: SonarReading) -> None:
-        """Write one sonar ranging (range null when nothing echoed)."""
+        """Add one sonar ranging (range null when nothing echoed)."""
+        self._order.append(_SONAR)
         t_ns = round(r.t_s * _NS)
-        bearing = r.bearing_body_rad
+        self._son_t.append(t_ns)
         rng = r.range_m
+        self._son_b += _PACK_SONAR(
+            t_ns, float(r.index), r.bearing_body_rad, math.nan if rng is None else rng
+        )
+        self._check_size()
+
+    def _check_size(self) -> None:
+        if len(self._order) >= BATCH_MESSAGES:
+            self.flush()
+
+    def _add(self, channel: int, t_ns: int, data: bytes) -> None:
+        """Add a message formatted already; it waits in the batch to keep the file order."""
+        self._order.append(_OTHER)
+        self._other.append((channel, t_ns, data))
+        self._check_size()
+
+    def status(self, t_ns: int, route_index: int, mode: str) -> None:
+        """Write the executive's route and mode (at once: called while a batch is written)."""
         sec, nsec = divmod(t_ns, _NS)
-        ts = _TIME % (sec, nsec)
-        if rng is None:
-            data = _SONAR % (ts, r.index, bearing, b"null")
-            self._put(self._sonar, t_ns, data, bearing)
-        else:
-            data = _SONAR % (ts, r.index, bearing, b"%.4f" % rng)
-            self._put(self._sonar, t_ns, data, bearing + rng)
+        data = _STATUS % (sec, nsec, route_index, json.dumps(mode).encode())
+        self._w.message(self._ch[tp.STATUS], t_ns, data)
 
     def camera(self, f: CameraFrame) -> None:
-        """Write a camera frame with its pose, field of view, scan id and targets."""
+        """Add a camera frame with its pose, field of view, scan id and targets."""
         t_ns = round(f.t_s * _NS)
+        sec, nsec = divmod(t_ns, _NS)
         data = _CAMERA % (
-            _TIME % divmod(t_ns, _NS),
-            f.x_m,
-            f.y_m,
-            f.yaw_rad,
-            f.hfov_rad,
-            f.range_m,
+            sec,
+            nsec,
+            _num(f.x_m, 4),
+            _num(f.y_m, 4),
+            _num(f.yaw_rad, 6),
+            _num(f.hfov_rad, 6),
+            _num(f.range_m, 4),
             json.dumps(f.scan_id).encode(),
             json.dumps(list(f.targets_in_view)).encode(),
         )
-        self._w.message(self._ch[tp.CAMERA], t_ns, _finite(data))
+        self._add(self._ch[tp.CAMERA], t_ns, data)
 
     def log(self, t_ns: int, level: int, message: str, name: str) -> None:
-        """Write a foxglove.Log."""
+        """Add a foxglove.Log."""
         data = {
             "timestamp": _time_obj(t_ns),
             "level": level,
@@ -268,9 +283,92 @@ class JsonEncoder:
             "file": "",
             "line": 0,
         }
-        self._w.message(self._ch[tp.EVENTS], t_ns, dumps(data).encode())
+        self._add(self._ch[tp.EVENTS], t_ns, dumps(data).encode())
 
     def geojson(self, t_ns: int, text: str) -> None:
-        """Write a foxglove.GeoJSON."""
-        data = {"geojson": text}
-        self._w.message(self._ch[tp.MISSION_GEOJSON], t_ns, dumps(data).encode())
+        """Add a foxglove.GeoJSON."""
+        self._add(self._ch[tp.MISSION_GEOJSON], t_ns, dumps({"geojson": text}).encode())
+
+    # --- writing a batch -----------------------------------------------------------------------
+
+    def flush(self) -> None:
+        """Write the batch: lay its messages out and append them in the order they came."""
+        order = self._order
+        if not order:
+            return
+        pose, modules, estimate, tf, wheels, drivers, fixes, headings, ranges = batch.batch_rows(
+            bytes(self._st),
+            bytes(self._sl),
+            (bytes(self._gps_b), bytes(self._cmp_b), bytes(self._son_b)),
+            self._st_slow,
+            self._channels,
+            self._pivots,
+        )
+        w = self._w
+        st_t, slows = self._st_t, self._st_slow
+        routes, modes = self._st_route, self._st_mode
+        pose_r, mod_r, est_r, tf_r = pose.records, modules.records, estimate.records, tf.records
+        wh_r, dr_r = wheels.records, drivers.records
+        gps_r, cmp_r, son_r = fixes.records, headings.records, ranges.records
+        i = j = jt = g = c = r = k = 0
+        for code in order:
+            if code == _STATE:
+                t_ns = st_t[i]
+                w.record(self._pose, t_ns, pose_r[i])
+                w.record(self._modules, t_ns, mod_r[i])
+                slow = slows[i]
+                if slow:
+                    w.record(self._pose_est, t_ns, est_r[j])
+                    if slow == 2:
+                        w.record(self._tf, t_ns, tf_r[jt])
+                        jt += 1
+                    w.record(self._wheels, t_ns, wh_r[j])
+                    w.record(self._drivers, t_ns, dr_r[j])
+                    j += 1
+                chunk = w.chunks_closed
+                route, mode = routes[i], modes[i]
+                if (
+                    route != self._status_route
+                    or mode != self._status_mode
+                    or chunk != self._status_chunk
+                ):
+                    self._status_route, self._status_mode = route, mode
+                    self._status_chunk = chunk
+                    self.status(t_ns, route, mode)
+                i += 1
+            elif code == _GPS:
+                w.record(self._gps, self._gps_t[g], gps_r[g])
+                g += 1
+            elif code == _COMPASS:
+                w.record(self._compass, self._cmp_t[c], cmp_r[c])
+                c += 1
+            elif code == _SONAR:
+                w.record(self._sonar, self._son_t[r], son_r[r])
+                r += 1
+            else:
+                channel, t_ns, data = self._other[k]
+                w.message(channel, t_ns, data)
+                k += 1
+        self._clear()
+
+    def _clear(self) -> None:
+        self._order.clear()
+        self._states = 0
+        self._st.clear()
+        self._st_t.clear()
+        self._st_slow.clear()
+        self._st_route.clear()
+        self._st_mode.clear()
+        self._sl.clear()
+        self._gps_t.clear()
+        self._gps_b.clear()
+        self._cmp_t.clear()
+        self._cmp_b.clear()
+        self._son_t.clear()
+        self._son_b.clear()
+        self._other.clear()
+
+
+def _num(x: float, digits: int) -> bytes:
+    """``x`` with ``digits`` decimals, or null when not finite."""
+    return b"%.*f" % (digits, x) if math.isfinite(x) else b"null"

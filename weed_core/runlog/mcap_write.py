@@ -18,10 +18,9 @@ import queue
 import struct
 import threading
 import zlib
-from typing import IO
+from typing import IO, Final
 
 import lz4.frame
-import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -40,13 +39,15 @@ from mcap.records import (
     SummaryOffset,
 )
 
-MAGIC = b"\x89MCAP0\r\n"
-COMPRESSIONS = ("zstd", "lz4", "")
+MAGIC: Final = b"\x89MCAP0\r\n"
+COMPRESSIONS: Final = ("zstd", "lz4", "")
 
 # opcode, record length, channel id, sequence, log time, publish time
-_MESSAGE_HEADER = struct.Struct("<BQHIQQ").pack
-_CHUNK_HEADER = struct.Struct("<BQQQQI").pack
-_MESSAGE_INDEX_HEADER = struct.Struct("<BQHI").pack
+_MESSAGE_HEADER: Final = struct.Struct("<BQHIQQ").pack
+_Index = list[tuple[int, list[int]]]  # a chunk's (channel id, its time-offset pairs)
+_HEADER_BYTES: Final = 31  # a message record's opcode, length, channel, sequence and two times
+_CHUNK_HEADER: Final = struct.Struct("<BQQQQI").pack
+_MESSAGE_INDEX_HEADER: Final = struct.Struct("<BQHI").pack
 
 
 class ChunkedWriter:
@@ -84,9 +85,12 @@ class ChunkedWriter:
         self.compression = compression
         self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
         self._pos = 0
-        self._buf = bytearray()
-        # (channel, offset, time) per message, flat; a list appends fastest from compiled code
-        self._index: list[int] = []
+        # the open chunk: its records' parts (views of a batch's rows among them), joined when
+        # it closes; one copy, where appending to a bytearray copies it again as it grows
+        self._parts: list[bytes] = []
+        self._len = 0
+        # the open chunk's message indexes: (time, offset) pairs, by channel id
+        self._pairs: list[list[int]] = [[]]
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
         self._chunk_indexes: list[ChunkIndex] = []
@@ -99,7 +103,7 @@ class ChunkedWriter:
         self.finished = False
         self.chunks_closed = 0  # lets the recorder repeat slow-changing state in each chunk
         self._background = background
-        self._queue: queue.Queue[tuple[bytes, list[int]] | None] = queue.Queue(maxsize=8)
+        self._queue: queue.Queue[tuple[bytes, _Index] | None] = queue.Queue(maxsize=8)
         self._worker: threading.Thread | None = None
         self._error: BaseException | None = None
 
@@ -146,6 +150,7 @@ class ChunkedWriter:
         )
         self._channels.append(channel)
         self._counts[ident] = 0
+        self._pairs.append([])
         self._write_record(channel)
         return ident
 
@@ -191,26 +196,40 @@ class ChunkedWriter:
 
     def message(self, channel_id: int, log_time_ns: int, data: bytes) -> None:
         """Append one message to the open chunk (log time = publish time, integer ns)."""
-        buf = self._buf
-        # (channel, offset, time) per message; grouped into message indexes when the chunk closes
-        index = self._index
-        index.append(channel_id)
-        index.append(len(buf))
-        index.append(log_time_ns)
-        buf += _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
-        buf += data
-        if len(buf) >= self.chunk_size:
+        pos = self._len
+        pairs = self._pairs[channel_id]
+        pairs.append(log_time_ns)
+        pairs.append(pos)
+        parts = self._parts
+        parts.append(_MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns))
+        parts.append(data)
+        self._len = pos + _HEADER_BYTES + len(data)
+        if self._len >= self.chunk_size:
+            self._close_chunk()
+
+    def record(self, channel_id: int, log_time_ns: int, record: bytes) -> None:
+        """Append one message record framed already (header included,
+        :mod:`weed_core.runlog.batch`)."""
+        pos = self._len
+        pairs = self._pairs[channel_id]
+        pairs.append(log_time_ns)
+        pairs.append(pos)
+        self._parts.append(record)
+        self._len = pos + len(record)
+        if self._len >= self.chunk_size:
             self._close_chunk()
 
     def _close_chunk(self) -> None:
         """Hand the open chunk to the worker (or write it now) and start a new one."""
         if self._error is not None:
             raise self._error
-        if not self._buf:
+        if not self._parts:
             return
-        raw, index = bytes(self._buf), self._index
-        self._buf = bytearray()
-        self._index = []
+        raw = b"".join(self._parts)
+        index = [(c, pairs) for c, pairs in enumerate(self._pairs) if pairs]
+        self._parts = []
+        self._len = 0
+        self._pairs = [[] for _ in self._pairs]
         self.chunks_closed += 1
         if not self._background:
             self._write_chunk(raw, index)
@@ -247,17 +266,19 @@ class ChunkedWriter:
             self._worker.join()
             self._worker = None
 
-    def _write_chunk(self, raw: bytes, index_pairs: list[int]) -> None:
-        """Compress and write one chunk and its message indexes, and flush."""
+    def _write_chunk(self, raw: bytes, index: _Index) -> None:
+        """Compress and write one chunk and its message indexes, and flush.
+
+        ``index``: (channel id, [time, offset, time, offset...]) for each channel in the chunk.
+        """
         if self._zstd is not None:
             packed = self._zstd.compress(raw)
         elif self.compression == "lz4":
             packed = lz4.frame.compress(raw)
         else:
             packed = raw
-        index = np.array(index_pairs, dtype=np.uint64).reshape(-1, 3)
-        times = index[:, 2]
-        start_ns, end_ns = int(times.min()), int(times.max())
+        start_ns = min(min(pairs[0::2]) for _, pairs in index)
+        end_ns = max(max(pairs[0::2]) for _, pairs in index)
         comp = self.compression.encode()
         body_len = 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(packed)
         chunk_offset = self._pos
@@ -270,14 +291,11 @@ class ChunkedWriter:
         index_start = self._pos
         parts: list[bytes] = []
         pos = index_start
-        order = np.argsort(index[:, 0], kind="stable")  # by channel, file order within
-        grouped = index[order]
-        channels, first = np.unique(grouped[:, 0], return_index=True)
-        bounds = [*first.tolist(), len(grouped)]
-        for k, channel_id in enumerate(channels.tolist()):
-            rows = grouped[bounds[k] : bounds[k + 1]]
-            self._counts[channel_id] += len(rows)
-            payload = np.ascontiguousarray(rows[:, [2, 1]]).tobytes()  # (time, offset) pairs
+        count = 0
+        for channel_id, pairs in index:
+            count += len(pairs) // 2
+            self._counts[channel_id] += len(pairs) // 2
+            payload = struct.pack(f"<{len(pairs)}Q", *pairs)
             part = _MESSAGE_INDEX_HEADER(
                 Opcode.MESSAGE_INDEX, 2 + 4 + len(payload), channel_id, len(payload)
             )
@@ -286,7 +304,7 @@ class ChunkedWriter:
             parts.append(payload)
             pos += len(part) + len(payload)
         self._write(b"".join(parts))
-        self._message_count += len(index)
+        self._message_count += count
         if self._start_ns < 0 or start_ns < self._start_ns:
             self._start_ns = start_ns
         self._end_ns = max(self._end_ns, end_ns)

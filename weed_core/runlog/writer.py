@@ -68,7 +68,8 @@ class McapRecorder:
 
     Use as a context manager, or call :meth:`end` (normal end, with the summary) or
     :meth:`close` (end without a summary). A process killed mid-run leaves a file that
-    :func:`weed_core.runlog.read_run` reads up to the last complete chunk.
+    :func:`weed_core.runlog.read_run` reads up to the last complete chunk of the last batch
+    the encoder wrote (a batch is 2048 states, 205 simulated seconds).
     """
 
     def __init__(
@@ -123,7 +124,14 @@ class McapRecorder:
         robot = dumps(header.robot_config).encode()
         w.add_attachment(tp.ATTACH_ROBOT, "application/json", robot, 0)
         pivots = RobotConfig.model_validate(header.robot_config).module_pivots_m
-        self._enc = JsonEncoder(w, self._ch, pivots)
+        enc = self._enc = JsonEncoder(w, self._ch, pivots)
+        # The simulator calls the sample methods tens of times a simulated second: unless a
+        # subclass or the instance replaces them, they are the compiled encoder's own from now
+        # on, without a call through this interpreted class.
+        mine = vars(self)
+        for name in ("state", "gps", "compass", "sonar", "camera"):
+            if name not in mine and getattr(type(self), name) is getattr(McapRecorder, name):
+                mine[name] = getattr(enc, name)
         if header.mission_geojson is not None:
             self._enc.geojson(0, dumps(header.mission_geojson))
 
@@ -159,18 +167,18 @@ class McapRecorder:
 
     def end(self, summary: dict[str, Any]) -> None:
         """Write the summary as metadata and finish the file (index, summary section, footer)."""
-        self._encoder()
+        self._encoder().flush()
         self._writer.add_metadata(tp.META_SUMMARY, {"json": dumps(summary)})
         self.close()
 
     def attach(self, name: str, media_type: str, data: bytes, t_s: float) -> None:
         """Write an attachment (e.g. a camera image of an imported log, ``weed.image/...``)."""
-        self._encoder()
+        self._encoder().flush()
         self._writer.add_attachment(name, media_type, data, round(t_s * _NS))
 
     def metadata(self, name: str, values: dict[str, str]) -> None:
         """Write a metadata record (strings only, as MCAP has them)."""
-        self._encoder()
+        self._encoder().flush()
         self._writer.add_metadata(name, values)
 
     # --- lifecycle -----------------------------------------------------------------------------
@@ -181,7 +189,10 @@ class McapRecorder:
             return
         self._closed = True
         if self._enc is not None:
-            self._writer.finish()
+            try:
+                self._enc.flush()
+            finally:
+                self._writer.finish()
         if self._owns_stream:
             self._stream.close()
         else:

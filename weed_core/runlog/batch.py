@@ -1,0 +1,379 @@
+"""The JSON messages of one batch of samples, laid out with numpy.
+
+:class:`~weed_core.runlog.encode_json.JsonEncoder` keeps the numbers of a batch of samples
+(a few hundred states and the sensor readings between them) in flat lists, and hands them here
+at once. Each topic's messages of the batch are then rows of one byte array: the MCAP message
+record's header, the JSON's fixed text, and its numbers as fixed-width fields formatted by
+:func:`weed_core.runlog.numfmt.fixed` (right-aligned, so one topic's messages of a batch have
+one length). The encoder then appends the rows to the chunks in the order the samples came.
+Per message this is about a tenth of formatting each with ``%`` and framing it alone.
+"""
+
+from __future__ import annotations
+
+import operator
+import struct
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from weed_core.runlog.numfmt import fixed
+
+HEADER_BYTES = 31  # opcode, record length, channel id, sequence, log time, publish time
+_HEADER = struct.Struct("<BQHIQQ")
+_NS = 1_000_000_000
+_FIRST = operator.itemgetter(0)
+
+
+@dataclass(frozen=True, slots=True)
+class Rows:
+    """Message records of one topic, ``size`` bytes each."""
+
+    records: list[bytes]
+    size: int
+
+
+EMPTY = Rows([], 0)
+
+
+Handle = tuple[tuple[int, str], int]
+Stamp = tuple[Handle, Handle]  # seconds, nanoseconds
+
+
+class Numbers:
+    """The numbers of one batch, formatted together: one :func:`fixed` call per group (a call
+    costs tens of microseconds whatever its size). A group is a number of decimals and a name
+    for numbers of another magnitude (seconds and nanoseconds, degrees): the fields of one
+    group share a width."""
+
+    def __init__(self) -> None:
+        self._arrays: dict[tuple[int, str], list[np.ndarray]] = {}
+        self._chars: dict[Handle, np.ndarray] = {}
+
+    def add(self, values: np.ndarray, decimals: int, kind: str = "") -> Handle:
+        """Queue ``values`` (shape (n,) or (n, k)); return the handle of their text."""
+        arrays = self._arrays.setdefault((decimals, kind), [])
+        arrays.append(values)
+        return (decimals, kind), len(arrays) - 1
+
+    def run(self) -> None:
+        """Format everything queued."""
+        for group, arrays in self._arrays.items():
+            flat = np.concatenate([a.ravel() for a in arrays])
+            chars = fixed(flat, group[0])
+            start = 0
+            for i, a in enumerate(arrays):
+                self._chars[group, i] = chars[start : start + a.size].reshape(*a.shape, -1)
+                start += a.size
+
+    def text(self, handle: Handle, column: int | None) -> np.ndarray:
+        """The text (n, width) of a queued array, or of one of its columns."""
+        chars = self._chars[handle]
+        return chars if column is None else chars[:, column]
+
+
+_Field = tuple[Handle, int | None]
+
+
+class Layout:
+    """The records of one message shape: fixed text and fixed-width fields, in order."""
+
+    def __init__(self, n: int, numbers: Numbers) -> None:
+        self.n = n
+        self.numbers = numbers
+        self._parts: list[bytes | _Field] = []
+
+    def text(self, literal: bytes) -> None:
+        """Append fixed text (the same in every message)."""
+        self._parts.append(literal)
+
+    def field(self, handle: Handle, column: int | None = None) -> None:
+        """Append a field: the text of a queued array (or one of its columns)."""
+        self._parts.append((handle, column))
+
+    def fields(self, handle: Handle, seps: Sequence[bytes], first: int = 0) -> None:
+        """Append columns ``first``, ``first + 1``... of a queued array, ``seps[j]`` before
+        each."""
+        for j, sep in enumerate(seps):
+            self.text(sep)
+            self.field(handle, first + j)
+
+    def stamp(self, stamp: Stamp) -> None:
+        """Append a foxglove time ``{"sec":S,"nsec":N}`` (handles of :func:`stamps`)."""
+        sec, nsec = stamp
+        self.text(b'{"sec":')
+        self.field(sec)
+        self.text(b',"nsec":')
+        self.field(nsec)
+        self.text(b"}")
+
+    def records(self, channel: int, t_ns: np.ndarray) -> Rows:
+        """Return the message records (log time = publish time = ``t_ns``), once the numbers
+        have run."""
+        n = self.n
+        if n == 0:
+            return EMPTY
+        parts = [p if isinstance(p, bytes) else self.numbers.text(p[0], p[1]) for p in self._parts]
+        sizes = [len(p) if isinstance(p, bytes) else p.shape[1] for p in parts]
+        data_len = sum(sizes)
+        size = HEADER_BYTES + data_len
+        template = bytearray(size)
+        _HEADER.pack_into(template, 0, 5, 22 + data_len, channel, 0, 0, 0)
+        pos = HEADER_BYTES
+        for part, width in zip(parts, sizes, strict=True):
+            if isinstance(part, bytes):
+                template[pos : pos + width] = part
+            pos += width
+        rows = np.empty((n, size), dtype=np.uint8)
+        rows[:] = np.frombuffer(bytes(template), dtype=np.uint8)
+        pos = HEADER_BYTES
+        for part, width in zip(parts, sizes, strict=True):
+            if not isinstance(part, bytes):
+                rows[:, pos : pos + width] = part
+            pos += width
+        times = np.ascontiguousarray(t_ns, dtype="<u8").view(np.uint8).reshape(n, 8)
+        rows[:, 15:23] = times
+        rows[:, 23:31] = times
+        # one bytes object per record, cut in C (a slice a record from compiled code costs
+        # three objects more)
+        return Rows(list(map(_FIRST, struct.iter_unpack(f"{size}s", rows.reshape(-1).data))), size)
+
+
+def stamps(numbers: Numbers, t_ns: np.ndarray) -> Stamp:
+    """Queue each time's seconds and nanoseconds; return their handles."""
+    sec, nsec = np.divmod(t_ns, _NS)
+    return numbers.add(sec.astype(np.float64), 0, "s"), numbers.add(
+        nsec.astype(np.float64), 0, "ns"
+    )
+
+
+def _half(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """z and w of the quaternion of a rotation by ``yaw`` about +z (NaN for non-finite)."""
+    with np.errstate(invalid="ignore"):
+        h = 0.5 * yaw
+        return np.sin(h), np.cos(h)
+
+
+def pose(numbers: Numbers, n: int, stamp: Stamp, xy_yaw: np.ndarray) -> Layout:
+    """foxglove.PoseInFrame in ``local_enu`` from columns x, y, yaw."""
+    qz, qw = _half(xy_yaw[:, 2])
+    xy = numbers.add(xy_yaw[:, :2], 4)
+    q = numbers.add(np.stack((qz, qw), axis=1), 7)
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.text(b',"frame_id":"local_enu","pose":{"position":{"x":')
+    out.fields(xy, (b"", b',"y":'))
+    out.text(b',"z":0},"orientation":{"x":0,"y":0,"z":')
+    out.fields(q, (b"", b',"w":'))
+    out.text(b"}}}")
+    return out
+
+
+def modules(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """weed.ModuleStates from columns a1..a3, t1..t3 (rad) and m1..m3 (m/s)."""
+    angles = numbers.add(cols[:, :6], 6)
+    speeds = numbers.add(cols[:, 6:9], 5)
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.fields(angles, (b',"angles_rad":[', b",", b","))
+    out.fields(angles, (b'],"target_angles_rad":[', b",", b","), 3)
+    out.fields(speeds, (b'],"speeds_mps":[', b",", b","))
+    out.text(b"]}")
+    return out
+
+
+def transforms(
+    numbers: Numbers,
+    n: int,
+    stamp: Stamp,
+    xy_yaw: np.ndarray,
+    angles: np.ndarray,
+    pivots_m: Sequence[tuple[float, float]],
+) -> Layout:
+    """foxglove.FrameTransforms: body in ``local_enu``, the modules and the camera in the body."""
+    qz, qw = _half(xy_yaw[:, 2])
+    xy = numbers.add(xy_yaw[:, :2], 4)
+    halves = [c for i in range(3) for c in _half(angles[:, i])]
+    q = numbers.add(np.stack([qz, qw, *halves], axis=1), 7)
+    out = Layout(n, numbers)
+    out.text(b'{"transforms":[{"timestamp":')
+    out.stamp(stamp)
+    out.text(b',"parent_frame_id":"local_enu","child_frame_id":"base_link","translation":{"x":')
+    out.fields(xy, (b"", b',"y":'))
+    out.text(b',"z":0},"rotation":{"x":0,"y":0,"z":')
+    out.fields(q, (b"", b',"w":'))
+    out.text(b"}}")
+    for i, (px, py) in enumerate(pivots_m):
+        out.text(b',{"timestamp":')
+        out.stamp(stamp)
+        out.text(
+            b',"parent_frame_id":"base_link","child_frame_id":"module_%d",'
+            b'"translation":{"x":%.5f,"y":%.5f,"z":0},"rotation":{"x":0,"y":0,"z":'
+            % (i + 1, px, py)
+        )
+        out.fields(q, (b"", b',"w":'), 2 + 2 * i)
+        out.text(b"}}")
+    # body (x forward, y left, z up) -> optical (x right, y down, z forward)
+    out.text(b',{"timestamp":')
+    out.stamp(stamp)
+    out.text(
+        b',"parent_frame_id":"base_link","child_frame_id":"camera",'
+        b'"translation":{"x":0,"y":0,"z":0},"rotation":{"x":-0.5,"y":0.5,"z":-0.5,"w":0.5}}]}'
+    )
+    return out
+
+
+def wheels(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """weed.WheelSpeeds from columns v1..v6, vx, vy, w, slip."""
+    speeds = numbers.add(cols[:, [0, 1, 2, 3, 4, 5, 6, 7, 9]], 5)
+    w = numbers.add(cols[:, 8], 6)
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.fields(speeds, (b',"speeds_mps":[', b",", b",", b",", b",", b","))
+    out.fields(speeds, (b'],"vx_mps":', b',"vy_mps":'), 6)
+    out.text(b',"w_radps":')
+    out.field(w)
+    out.fields(speeds, (b',"slip_mps":',), 8)
+    out.text(b"}")
+    return out
+
+
+def drivers(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """weed.DriverTemperatures from columns c1..c6, derate factor, k."""
+    temps = numbers.add(cols[:, :6], 3)
+    rest = numbers.add(cols[:, 6:8], 5)
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.fields(temps, (b',"temps_c":[', b",", b",", b",", b",", b","))
+    out.fields(rest, (b'],"derate_factor":', b',"speed_scale_k":'))
+    out.text(b"}")
+    return out
+
+
+def gps(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """foxglove.LocationFix from columns lat, lon, sigma (m): diagonal covariance."""
+    latlon = numbers.add(cols[:, :2], 10)
+    var = cols[:, 2] * cols[:, 2]
+    cov = numbers.add(np.stack((var, 4.0 * var), axis=1), 5, "m2")
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.fields(latlon, (b',"frame_id":"gps","latitude":', b',"longitude":'))
+    out.fields(cov, (b',"altitude":0,"position_covariance":[',))
+    out.fields(cov, (b",0,0,0,",))
+    out.fields(cov, (b",0,0,0,",), 1)
+    out.text(b'],"position_covariance_type":2}')
+    return out
+
+
+def compass(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """weed.Compass from columns yaw (ENU), gyro: also the compass heading in degrees."""
+    with np.errstate(invalid="ignore"):
+        heading = np.mod(np.degrees(np.pi / 2 - cols[:, 0]), 360.0)
+    rad = numbers.add(cols[:, :2], 6)
+    deg = numbers.add(heading, 5, "deg")
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.fields(rad, (b',"yaw_rad":',))
+    out.text(b',"heading_deg":')
+    out.field(deg)
+    out.fields(rad, (b',"gyro_radps":',), 1)
+    out.text(b"}")
+    return out
+
+
+def sonar(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
+    """weed.SonarRange from columns index, bearing, range (NaN: no echo, written null)."""
+    index = numbers.add(cols[:, 0], 0)
+    bearing = numbers.add(cols[:, 1], 6)
+    rng = numbers.add(cols[:, 2], 4)
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    out.text(b',"frame_id":"base_link","index":')
+    out.field(index)
+    out.text(b',"bearing_body_rad":')
+    out.field(bearing)
+    out.text(b',"range_m":')
+    out.field(rng)
+    out.text(b"}")
+    return out
+
+
+_SENSORS: tuple[Callable[[Numbers, int, Stamp, np.ndarray], Layout], ...] = (gps, compass, sonar)
+
+
+def _rows(packed: bytes, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows packed as an int64 time and ``width`` float64 numbers: (times, numbers)."""
+    flat = np.frombuffer(packed, dtype=np.float64).reshape(-1, width + 1)
+    return flat[:, 0].view(np.int64), flat[:, 1:]
+
+
+def batch_rows(
+    state_rows: bytes,
+    slow_rows: bytes,
+    sensors: Sequence[bytes],
+    slow_flags: Sequence[int],
+    channels: tuple[int, ...],
+    pivots_m: Sequence[tuple[float, float]],
+) -> tuple[Rows, ...]:
+    """The records of a batch, by topic: pose, modules, estimate, transforms, wheels, drivers
+    (the last four of the slow states only), then GPS, compass and sonar.
+
+    The samples come packed (little-endian): ``state_rows`` time (int64 ns), x, y, yaw,
+    a1..a3, t1..t3, m1..m3; ``slow_rows``, one per slow state (``slow_flags`` 1, or 2 for one
+    with /tf too), estimate x y yaw, v1..v6, vx, vy, w, slip, c1..c6, derate, k; ``sensors``
+    GPS (time, lat, lon, sigma),
+    compass (time, yaw, gyro) and sonar (time, index, bearing, range). ``channels``: the nine
+    topics' channel ids in that order.
+    """
+    numbers = Numbers()
+    layouts: list[tuple[Layout, int, np.ndarray] | None] = []
+    if state_rows:
+        t, cols = _rows(state_rows, 12)
+        n = len(t)
+        stamp = stamps(numbers, t)
+        xy_yaw, mods = cols[:, :3], cols[:, 3:]
+        layouts.append((pose(numbers, n, stamp, xy_yaw), channels[0], t))
+        layouts.append((modules(numbers, n, stamp, mods), channels[1], t))
+        flags = np.array(slow_flags, dtype=np.int8)
+        rows = np.flatnonzero(flags)
+        m = len(rows)
+        if m:
+            t_slow = t[rows]
+            stamp_slow = stamps(numbers, t_slow)
+            slow = np.frombuffer(slow_rows, dtype=np.float64).reshape(m, 21)
+            tf_rows = np.flatnonzero(flags == 2)
+            t_tf = t[tf_rows]
+            tf = transforms(
+                numbers,
+                len(tf_rows),
+                stamps(numbers, t_tf),
+                xy_yaw[tf_rows],
+                mods[tf_rows, :3],
+                pivots_m,
+            )
+            estimate = pose(numbers, m, stamp_slow, slow[:, :3])
+            layouts.append((estimate, channels[2], t_slow))
+            layouts.append((tf, channels[3], t_tf))
+            layouts.append((wheels(numbers, m, stamp_slow, slow[:, 3:13]), channels[4], t_slow))
+            layouts.append((drivers(numbers, m, stamp_slow, slow[:, 13:]), channels[5], t_slow))
+        else:
+            layouts += [None] * 4
+    else:
+        layouts += [None] * 6
+    for k, packed in enumerate(sensors):
+        if not packed:
+            layouts.append(None)
+            continue
+        layout = _SENSORS[k]
+        t, cols = _rows(packed, 2 if layout is compass else 3)
+        layouts.append((layout(numbers, len(t), stamps(numbers, t), cols), channels[6 + k], t))
+    numbers.run()
+    return tuple(EMPTY if x is None else x[0].records(x[1], x[2]) for x in layouts)
