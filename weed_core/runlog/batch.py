@@ -1,12 +1,11 @@
 """The JSON messages of one batch of samples, laid out with numpy.
 
-:class:`~weed_core.runlog.encode_json.JsonEncoder` keeps the numbers of a batch of samples
-(a few hundred states and the sensor readings between them) in flat lists, and hands them here
-at once. Each topic's messages of the batch are then rows of one byte array: the MCAP message
+:class:`~weed_core.runlog.encode_json.JsonEncoder` packs the numbers of a batch of samples
+(2048 states and the sensor readings between them) into rows of bytes, and hands them here at
+once. Each topic's messages of the batch are then rows of one byte array: the MCAP message
 record's header, the JSON's fixed text, and its numbers as fixed-width fields formatted by
 :func:`weed_core.runlog.numfmt.fixed` (right-aligned, so one topic's messages of a batch have
-one length). The encoder then appends the rows to the chunks in the order the samples came.
-Per message this is about a tenth of formatting each with ``%`` and framing it alone.
+one length). The encoder then appends the records to the chunks in the order the samples came.
 """
 
 from __future__ import annotations
@@ -18,23 +17,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from weed_core.runlog.mcap_write import MESSAGE_HEADER
 from weed_core.runlog.numfmt import fixed
 
-HEADER_BYTES = 31  # opcode, record length, channel id, sequence, log time, publish time
-_HEADER = struct.Struct("<BQHIQQ")
 _NS = 1_000_000_000
 _FIRST = operator.itemgetter(0)
 
 
 @dataclass(frozen=True, slots=True)
 class Rows:
-    """Message records of one topic, ``size`` bytes each."""
+    """Message records of one topic, ``size`` bytes each, and their log times."""
 
     records: list[bytes]
+    times: list[int]
     size: int
 
 
-EMPTY = Rows([], 0)
+EMPTY = Rows([], [], 0)
 
 
 Handle = tuple[tuple[int, str], int]
@@ -117,17 +116,17 @@ class Layout:
         parts = [p if isinstance(p, bytes) else self.numbers.text(p[0], p[1]) for p in self._parts]
         sizes = [len(p) if isinstance(p, bytes) else p.shape[1] for p in parts]
         data_len = sum(sizes)
-        size = HEADER_BYTES + data_len
+        size = MESSAGE_HEADER.size + data_len
         template = bytearray(size)
-        _HEADER.pack_into(template, 0, 5, 22 + data_len, channel, 0, 0, 0)
-        pos = HEADER_BYTES
+        MESSAGE_HEADER.pack_into(template, 0, 5, 22 + data_len, channel, 0, 0, 0)
+        pos = MESSAGE_HEADER.size
         for part, width in zip(parts, sizes, strict=True):
             if isinstance(part, bytes):
                 template[pos : pos + width] = part
             pos += width
         rows = np.empty((n, size), dtype=np.uint8)
         rows[:] = np.frombuffer(bytes(template), dtype=np.uint8)
-        pos = HEADER_BYTES
+        pos = MESSAGE_HEADER.size
         for part, width in zip(parts, sizes, strict=True):
             if not isinstance(part, bytes):
                 rows[:, pos : pos + width] = part
@@ -137,7 +136,8 @@ class Layout:
         rows[:, 23:31] = times
         # one bytes object per record, cut in C (a slice a record from compiled code costs
         # three objects more)
-        return Rows(list(map(_FIRST, struct.iter_unpack(f"{size}s", rows.reshape(-1).data))), size)
+        records = list(map(_FIRST, struct.iter_unpack(f"{size}s", rows.reshape(-1).data)))
+        return Rows(records, t_ns.tolist(), size)
 
 
 def stamps(numbers: Numbers, t_ns: np.ndarray) -> Stamp:
@@ -146,6 +146,14 @@ def stamps(numbers: Numbers, t_ns: np.ndarray) -> Stamp:
     return numbers.add(sec.astype(np.float64), 0, "s"), numbers.add(
         nsec.astype(np.float64), 0, "ns"
     )
+
+
+def _message(numbers: Numbers, n: int, stamp: Stamp) -> Layout:
+    """Start n messages of one topic with their foxglove ``timestamp``."""
+    out = Layout(n, numbers)
+    out.text(b'{"timestamp":')
+    out.stamp(stamp)
+    return out
 
 
 def _half(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -160,9 +168,7 @@ def pose(numbers: Numbers, n: int, stamp: Stamp, xy_yaw: np.ndarray) -> Layout:
     qz, qw = _half(xy_yaw[:, 2])
     xy = numbers.add(xy_yaw[:, :2], 4)
     q = numbers.add(np.stack((qz, qw), axis=1), 7)
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.text(b',"frame_id":"local_enu","pose":{"position":{"x":')
     out.fields(xy, (b"", b',"y":'))
     out.text(b',"z":0},"orientation":{"x":0,"y":0,"z":')
@@ -175,9 +181,7 @@ def modules(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
     """weed.ModuleStates from columns a1..a3, t1..t3 (rad) and m1..m3 (m/s)."""
     angles = numbers.add(cols[:, :6], 6)
     speeds = numbers.add(cols[:, 6:9], 5)
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.fields(angles, (b',"angles_rad":[', b",", b","))
     out.fields(angles, (b'],"target_angles_rad":[', b",", b","), 3)
     out.fields(speeds, (b'],"speeds_mps":[', b",", b","))
@@ -230,9 +234,7 @@ def wheels(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
     """weed.WheelSpeeds from columns v1..v6, vx, vy, w, slip."""
     speeds = numbers.add(cols[:, [0, 1, 2, 3, 4, 5, 6, 7, 9]], 5)
     w = numbers.add(cols[:, 8], 6)
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.fields(speeds, (b',"speeds_mps":[', b",", b",", b",", b",", b","))
     out.fields(speeds, (b'],"vx_mps":', b',"vy_mps":'), 6)
     out.text(b',"w_radps":')
@@ -246,9 +248,7 @@ def drivers(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
     """weed.DriverTemperatures from columns c1..c6, derate factor, k."""
     temps = numbers.add(cols[:, :6], 3)
     rest = numbers.add(cols[:, 6:8], 5)
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.fields(temps, (b',"temps_c":[', b",", b",", b",", b",", b","))
     out.fields(rest, (b'],"derate_factor":', b',"speed_scale_k":'))
     out.text(b"}")
@@ -260,9 +260,7 @@ def gps(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
     latlon = numbers.add(cols[:, :2], 10)
     var = cols[:, 2] * cols[:, 2]
     cov = numbers.add(np.stack((var, 4.0 * var), axis=1), 5, "m2")
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.fields(latlon, (b',"frame_id":"gps","latitude":', b',"longitude":'))
     out.fields(cov, (b',"altitude":0,"position_covariance":[',))
     out.fields(cov, (b",0,0,0,",))
@@ -277,9 +275,7 @@ def compass(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
         heading = np.mod(np.degrees(np.pi / 2 - cols[:, 0]), 360.0)
     rad = numbers.add(cols[:, :2], 6)
     deg = numbers.add(heading, 5, "deg")
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.fields(rad, (b',"yaw_rad":',))
     out.text(b',"heading_deg":')
     out.field(deg)
@@ -293,9 +289,7 @@ def sonar(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
     index = numbers.add(cols[:, 0], 0)
     bearing = numbers.add(cols[:, 1], 6)
     rng = numbers.add(cols[:, 2], 4)
-    out = Layout(n, numbers)
-    out.text(b'{"timestamp":')
-    out.stamp(stamp)
+    out = _message(numbers, n, stamp)
     out.text(b',"frame_id":"base_link","index":')
     out.field(index)
     out.text(b',"bearing_body_rad":')

@@ -1,8 +1,8 @@
 """JSON encoding of our topics: readable, and checked by JSON Schema.
 
 The high-rate messages (states, GPS, compass, sonar) are not formatted one by one: the encoder
-keeps a batch of samples' numbers in flat lists and, every ``batch_states`` states, lays the
-batch's messages out at once with numpy (:mod:`weed_core.runlog.batch`), then appends them to
+packs a batch of samples' numbers into rows of bytes and, every ``BATCH_STATES`` states, lays
+the batch's messages out at once with numpy (:mod:`weed_core.runlog.batch`), then appends them to
 the chunks in the order the samples came. Numbers are fixed-point, right-aligned in fields as
 wide as the batch needs (JSON allows the spaces). Precision: positions 0.1 mm, quaternions
 1e-7, other angles 1e-6 rad, speeds 1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10
@@ -99,7 +99,7 @@ BATCH_MESSAGES: Final = 32768  # a batch of sensor readings alone (an imported l
 class JsonEncoder:
     """Write each sample as JSON messages on the recorder's channels, a batch at a time.
 
-    The batch is written when it holds ``batch_states`` states or ``BATCH_MESSAGES`` messages,
+    The batch is written when it holds ``BATCH_STATES`` states or ``BATCH_MESSAGES`` messages,
     and by :meth:`flush` (the recorder calls it before any record outside chunks and at the
     end). A process killed mid-run loses its open batch as well as the open chunk.
     """
@@ -109,12 +109,10 @@ class JsonEncoder:
         writer: ChunkedWriter,
         channels: dict[str, int],
         pivots_m: tuple[tuple[float, float], ...],
-        batch_states: int = BATCH_STATES,
     ) -> None:
         self._w = writer
         self._ch = channels
         self._pivots = pivots_m
-        self._batch = max(1, batch_states)
         self._pose = channels[tp.POSE]
         self._pose_est = channels[tp.POSE_ESTIMATE]
         self._tf = channels[tp.TF]
@@ -140,22 +138,17 @@ class JsonEncoder:
         self._status_mode = ""
         self._status_chunk = -1
         self._order: list[int] = []
-        self._states = 0
         # packed rows (little-endian; batch.batch_rows reads them): time in ns, then the
         # numbers; a row packs faster than its numbers append to a list, and numpy reads the
         # rows without converting each number
         self._st = bytearray()  # t, x y yaw, a1..a3 t1..t3 m1..m3
-        self._st_t: list[int] = []
         self._st_route: list[int] = []
         self._st_mode: list[str] = []
         self._st_slow: list[int] = []  # 0 a state only, 1 also the slow topics, 2 and /tf
         self._slow_count = 0
         self._sl = bytearray()  # estimate x y yaw, wheels v1..v6 vx vy w slip, c1..c6 d k
-        self._gps_t: list[int] = []
         self._gps_b = bytearray()  # t, lat lon sigma
-        self._cmp_t: list[int] = []
         self._cmp_b = bytearray()  # t, yaw gyro
-        self._son_t: list[int] = []
         self._son_b = bytearray()  # t, index bearing range (NaN: no echo)
         self._other: list[tuple[int, int, bytes]] = []  # channel, time, message
 
@@ -170,22 +163,19 @@ class JsonEncoder:
         if slow:
             self._next_slow_ns = t_ns + SLOW_PERIOD_NS
         self._order.append(_STATE)
-        self._states += 1
-        self._st_t.append(t_ns)
         a1, a2, a3 = s.module_angles_rad
         t1, t2, t3 = s.module_target_angles_rad
         v1, v2, v3, v4, v5, v6 = s.wheel_speeds_mps
         m1, m2, m3 = 0.5 * (v1 + v2), 0.5 * (v3 + v4), 0.5 * (v5 + v6)
         x, y, yaw = s.x_m, s.y_m, s.yaw_rad
         self._st += _PACK_STATE(t_ns, x, y, yaw, a1, a2, a3, t1, t2, t3, m1, m2, m3)
-        if slow:
-            self._slow_count += 1
-            self._st_slow.append(2 if (self._slow_count - 1) % TF_EVERY == 0 else 1)
-        else:
-            self._st_slow.append(0)
         self._st_route.append(s.route_index)
         self._st_mode.append(s.mode)
-        if slow:
+        if not slow:
+            self._st_slow.append(0)
+        else:
+            self._st_slow.append(2 if self._slow_count % TF_EVERY == 0 else 1)
+            self._slow_count += 1
             c1, c2, c3, c4, c5, c6 = s.driver_temps_c
             self._sl += _PACK_SLOW(
                 s.est_x_m,
@@ -210,34 +200,28 @@ class JsonEncoder:
                 s.derate_factor,
                 s.speed_scale_k,
             )
-        if self._states >= self._batch:
+        if len(self._st_route) >= BATCH_STATES:
             self.flush()
 
     def gps(self, f: GpsFix) -> None:
         """Add a GPS fix: foxglove.LocationFix (diagonal covariance from sigma)."""
         self._order.append(_GPS)
-        t_ns = round(f.t_s * _NS)
-        self._gps_t.append(t_ns)
-        self._gps_b += _PACK_GPS(t_ns, f.lat, f.lon, f.sigma_m)
+        self._gps_b += _PACK_GPS(round(f.t_s * _NS), f.lat, f.lon, f.sigma_m)
         self._check_size()
 
     def compass(self, c: CompassReading) -> None:
         """Add a compass reading (ENU yaw and compass degrees) with the gyro rate."""
         self._order.append(_COMPASS)
-        t_ns = round(c.t_s * _NS)
-        self._cmp_t.append(t_ns)
-        self._cmp_b += _PACK_COMPASS(t_ns, c.yaw_rad, c.gyro_radps)
+        self._cmp_b += _PACK_COMPASS(round(c.t_s * _NS), c.yaw_rad, c.gyro_radps)
         self._check_size()
 
     def sonar(self, r: SonarReading) -> None:
         """Add one sonar ranging (range null when nothing echoed)."""
         self._order.append(_SONAR)
-        t_ns = round(r.t_s * _NS)
-        self._son_t.append(t_ns)
         rng = r.range_m
-        self._son_b += _PACK_SONAR(
-            t_ns, float(r.index), r.bearing_body_rad, math.nan if rng is None else rng
-        )
+        bearing = r.bearing_body_rad
+        t_ns = round(r.t_s * _NS)
+        self._son_b += _PACK_SONAR(t_ns, float(r.index), bearing, math.nan if rng is None else rng)
         self._check_size()
 
     def _check_size(self) -> None:
@@ -305,11 +289,12 @@ class JsonEncoder:
             self._pivots,
         )
         w = self._w
-        st_t, slows = self._st_t, self._st_slow
+        st_t, slows = pose.times, self._st_slow
         routes, modes = self._st_route, self._st_mode
         pose_r, mod_r, est_r, tf_r = pose.records, modules.records, estimate.records, tf.records
         wh_r, dr_r = wheels.records, drivers.records
         gps_r, cmp_r, son_r = fixes.records, headings.records, ranges.records
+        gps_t, cmp_t, son_t = fixes.times, headings.times, ranges.times
         i = j = jt = g = c = r = k = 0
         for code in order:
             if code == _STATE:
@@ -337,13 +322,13 @@ class JsonEncoder:
                     self.status(t_ns, route, mode)
                 i += 1
             elif code == _GPS:
-                w.record(self._gps, self._gps_t[g], gps_r[g])
+                w.record(self._gps, gps_t[g], gps_r[g])
                 g += 1
             elif code == _COMPASS:
-                w.record(self._compass, self._cmp_t[c], cmp_r[c])
+                w.record(self._compass, cmp_t[c], cmp_r[c])
                 c += 1
             elif code == _SONAR:
-                w.record(self._sonar, self._son_t[r], son_r[r])
+                w.record(self._sonar, son_t[r], son_r[r])
                 r += 1
             else:
                 channel, t_ns, data = self._other[k]
@@ -353,18 +338,13 @@ class JsonEncoder:
 
     def _clear(self) -> None:
         self._order.clear()
-        self._states = 0
         self._st.clear()
-        self._st_t.clear()
         self._st_slow.clear()
         self._st_route.clear()
         self._st_mode.clear()
         self._sl.clear()
-        self._gps_t.clear()
         self._gps_b.clear()
-        self._cmp_t.clear()
         self._cmp_b.clear()
-        self._son_t.clear()
         self._son_b.clear()
         self._other.clear()
 

@@ -43,9 +43,9 @@ MAGIC: Final = b"\x89MCAP0\r\n"
 COMPRESSIONS: Final = ("zstd", "lz4", "")
 
 # opcode, record length, channel id, sequence, log time, publish time
-_MESSAGE_HEADER: Final = struct.Struct("<BQHIQQ").pack
+MESSAGE_HEADER: Final = struct.Struct("<BQHIQQ")  # 31 bytes; batch.py packs it into rows
+_MESSAGE_HEADER: Final = MESSAGE_HEADER.pack
 _Index = list[tuple[int, list[int]]]  # a chunk's (channel id, its time-offset pairs)
-_HEADER_BYTES: Final = 31  # a message record's opcode, length, channel, sequence and two times
 _CHUNK_HEADER: Final = struct.Struct("<BQQQQI").pack
 _MESSAGE_INDEX_HEADER: Final = struct.Struct("<BQHI").pack
 
@@ -85,8 +85,8 @@ class ChunkedWriter:
         self.compression = compression
         self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
         self._pos = 0
-        # the open chunk: its records' parts (views of a batch's rows among them), joined when
-        # it closes; one copy, where appending to a bytearray copies it again as it grows
+        # the open chunk: its message records, joined when it closes (one copy, where appending
+        # to a bytearray copied it again as it grew)
         self._parts: list[bytes] = []
         self._len = 0
         # the open chunk's message indexes: (time, offset) pairs, by channel id
@@ -196,16 +196,8 @@ class ChunkedWriter:
 
     def message(self, channel_id: int, log_time_ns: int, data: bytes) -> None:
         """Append one message to the open chunk (log time = publish time, integer ns)."""
-        pos = self._len
-        pairs = self._pairs[channel_id]
-        pairs.append(log_time_ns)
-        pairs.append(pos)
-        parts = self._parts
-        parts.append(_MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns))
-        parts.append(data)
-        self._len = pos + _HEADER_BYTES + len(data)
-        if self._len >= self.chunk_size:
-            self._close_chunk()
+        head = _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
+        self.record(channel_id, log_time_ns, head + data)
 
     def record(self, channel_id: int, log_time_ns: int, record: bytes) -> None:
         """Append one message record framed already (header included,
