@@ -81,7 +81,11 @@ def test_an_expired_session_sends_the_ui_back_to_sign_in(guarded: Server, contex
     # and api.js takes the browser to the sign-in page, to come back here afterwards.
     here = page.evaluate("location.pathname + location.search + location.hash")
     context.clear_cookies()
-    page.evaluate("import('/js/api.js').then((m) => m.api.listMissions()).catch(() => null)")
+    # Started, not awaited: the page navigates away while the call's promise settles, and an
+    # awaited evaluate would race that navigation ("execution context was destroyed").
+    page.evaluate(
+        "() => { import('/js/api.js').then((m) => m.api.listMissions()).catch(() => null); }"
+    )
     page.wait_for_url(f"{guarded.url}/login.html?next={urllib.parse.quote(here, safe='')}")
     page.fill("#login-token", TOKEN)
     page.click("#login-submit")
