@@ -57,7 +57,7 @@ def test_killed_writer_leaves_a_readable_log(tmp_path: Path) -> None:
     assert proc.returncode == -signal.SIGKILL
 
     run = read_run(path)
-    # everything up to the last complete chunk of the last batch written (three), no summary
+    # everything of the batches written (three, each written whole), no summary
     assert run.t_s[-1] > 2 * BATCH_S and run.t_s[-1] < 3600.0
     assert np.all(np.diff(run.t_s) > 0)
     assert run.info.summary is None

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -26,16 +27,25 @@ def test_read_run_equals_from_memory_of_the_same_samples(tmp_path: Path) -> None
 
 def test_mcap_library_reads_every_message_in_order_with_sim_time(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=30.0)
+    want = write_synthetic(path, duration_s=120.0)
     with path.open("rb") as f:
         reader = make_reader(f)
-        times = [m.log_time for _, _, m in reader.iter_messages(log_time_order=False)]
+        ordered = [m.log_time for _, _, m in reader.iter_messages(log_time_order=True)]
+        by_topic: dict[str, list[int]] = {}
+        for _, channel, m in reader.iter_messages(log_time_order=False):
+            by_topic.setdefault(channel.topic, []).append(m.log_time)
         summary = reader.get_summary()
     assert summary is not None and summary.statistics is not None
-    assert summary.statistics.message_count == len(times)
+    assert summary.statistics.message_count == len(ordered)
+    assert sum(map(len, by_topic.values())) == len(ordered)
     # simulation time in ns: the first message at 0, the last at the run's end, never wall time
-    assert min(times) == 0 and max(times) == round(want.t_s[-1] * 1e9)
-    assert times == sorted(times)
+    assert min(ordered) == 0 and max(ordered) == round(want.t_s[-1] * 1e9)
+    assert ordered == sorted(ordered)
+    # in file order each topic is in time order, and the chunks follow each other in time
+    assert all(times == sorted(times) for times in by_topic.values())
+    chunks = summary.chunk_indexes
+    assert len(chunks) > 3
+    assert all(a.message_end_time <= b.message_start_time for a, b in itertools.pairwise(chunks))
 
 
 def test_chunks_are_zstd_and_about_64_kib(tmp_path: Path) -> None:
@@ -47,8 +57,10 @@ def test_chunks_are_zstd_and_about_64_kib(tmp_path: Path) -> None:
     chunks = summary.chunk_indexes
     assert len(chunks) > 10
     assert {c.compression for c in chunks} == {"zstd"}
+    # a chunk ends with the message that takes it to 64 KiB, less the messages that share the
+    # next chunk's first instant (a state's topics: about 1.5 KiB)
     full = [c.uncompressed_size for c in chunks[:-1]]
-    assert all(64 * 1024 <= s < 64 * 1024 + 4096 for s in full), full
+    assert all(62 * 1024 <= s < 64 * 1024 + 4096 for s in full), full
     assert all(c.compressed_size < c.uncompressed_size / 3 for c in chunks[:-1])
 
 

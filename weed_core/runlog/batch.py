@@ -5,14 +5,14 @@
 once. Each topic's messages of the batch are then rows of one byte array: the MCAP message
 record's header, the JSON's fixed text, and its numbers as fixed-width fields formatted by
 :func:`weed_core.runlog.numfmt.fixed` (right-aligned, so one topic's messages of a batch have
-one length). The encoder then appends the records to the chunks in the order the samples came.
+one length). :func:`windows` and :func:`chunks` then cut the batch into chunks by time: a chunk
+holds each topic's messages of its time window, topic after topic, so its bytes are slices of
+those arrays and its message index is computed, not collected a message at a time.
 """
 
 from __future__ import annotations
 
-import operator
-import struct
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,19 +21,18 @@ from weed_core.runlog.mcap_write import MESSAGE_HEADER
 from weed_core.runlog.numfmt import fixed
 
 _NS = 1_000_000_000
-_FIRST = operator.itemgetter(0)
 
 
 @dataclass(frozen=True, slots=True)
 class Rows:
-    """Message records of one topic, ``size`` bytes each, and their log times."""
+    """Message records of one topic: ``rows`` (n, ``size``) bytes, and their log times (n,)."""
 
-    records: list[bytes]
-    times: list[int]
+    rows: np.ndarray
+    times: np.ndarray
     size: int
 
 
-EMPTY = Rows([], [], 0)
+EMPTY = Rows(np.empty((0, 0), dtype=np.uint8), np.empty(0, dtype=np.int64), 0)
 
 
 Handle = tuple[tuple[int, str], int]
@@ -134,10 +133,7 @@ class Layout:
         times = np.ascontiguousarray(t_ns, dtype="<u8").view(np.uint8).reshape(n, 8)
         rows[:, 15:23] = times
         rows[:, 23:31] = times
-        # one bytes object per record, cut in C (a slice a record from compiled code costs
-        # three objects more)
-        records = list(map(_FIRST, struct.iter_unpack(f"{size}s", rows.reshape(-1).data)))
-        return Rows(records, t_ns.tolist(), size)
+        return Rows(rows, np.asarray(t_ns, dtype=np.int64), size)
 
 
 def stamps(numbers: Numbers, t_ns: np.ndarray) -> Stamp:
@@ -371,3 +367,105 @@ def batch_rows(
         layouts.append((layout(numbers, len(t), stamps(numbers, t), cols), channels[6 + k], t))
     numbers.run()
     return tuple(EMPTY if x is None else x[0].records(x[1], x[2]) for x in layouts)
+
+
+# --- chunks --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Chunk:
+    """One chunk's message records (to join in order), its message index by channel (packed
+    little-endian (log time, offset) pairs) and its first and last log time."""
+
+    parts: list[bytes | np.ndarray]
+    index: list[tuple[int, bytes]]
+    start_ns: int
+    end_ns: int
+
+
+@dataclass(frozen=True, slots=True)
+class Windows:
+    """A batch's chunks by time: chunk ``w`` holds the log times in ``[edges[w - 1],
+    edges[w])``; ``first`` and ``last`` are its first and last log time (of the messages the
+    cut was made from)."""
+
+    edges: np.ndarray
+    first: list[int]
+    last: list[int]
+
+
+def windows(times: Sequence[np.ndarray], sizes: Sequence[np.ndarray], chunk_size: int) -> Windows:
+    """Cut a batch's messages (their log times and record sizes, by topic) into chunks by time:
+    the message whose bytes (taken in time order) reach a multiple of ``chunk_size`` ends a
+    chunk, and the next instant starts the next one (a chunk is at least ``chunk_size`` bytes,
+    like one closed when a message takes it there, less the messages that share the next
+    chunk's first instant)."""
+    t = np.concatenate(times)
+    if len(t) == 0:
+        return Windows(np.empty(0, dtype=np.int64), [], [])
+    order = np.argsort(t, kind="stable")
+    t_sorted = t[order]
+    cum = np.cumsum(np.concatenate(sizes)[order])
+    ends = np.searchsorted(cum, np.arange(chunk_size, int(cum[-1]), chunk_size), side="left")
+    ends = ends[ends + 1 < len(t_sorted)]
+    edges = np.unique(t_sorted[ends + 1])
+    bounds = np.searchsorted(t_sorted, edges, side="left")
+    first = np.concatenate(([0], bounds))
+    last = np.concatenate((bounds, [len(t_sorted)])) - 1
+    return Windows(edges, t_sorted[first].tolist(), t_sorted[last].tolist())
+
+
+def chunks(
+    blocks: Sequence[tuple[int, Rows]],
+    extras: Sequence[tuple[int, int, bytes]],
+    cut: Windows,
+) -> Iterator[Chunk]:
+    """Yield the chunks of a batch, in time order: first each block's messages of the chunk's
+    time window (topic by topic, in the blocks' order), then the ``extras`` (channel, time,
+    record) in the order given. Each channel's messages keep their order; a block whose times
+    go backwards is ordered by chunk first (stable). The extras' times lie within the span of
+    the messages ``cut`` was made from."""
+    edges = cut.edges
+    n_chunks = len(edges) + 1
+    laid: list[tuple[int, np.ndarray, list[int], np.ndarray]] = []
+    base = np.zeros(n_chunks, dtype=np.int64)  # bytes before the next block, by chunk
+    for channel, block in blocks:
+        n = len(block.times)
+        if n == 0:
+            continue
+        rows = block.rows
+        win = np.searchsorted(edges, block.times, side="right")
+        times = block.times
+        if n > 1 and bool(np.any(win[1:] < win[:-1])):
+            perm = np.argsort(win, kind="stable")
+            rows, times, win = rows[perm], times[perm], win[perm]
+        counts = np.bincount(win, minlength=n_chunks)
+        starts = np.zeros(n_chunks + 1, dtype=np.int64)
+        np.cumsum(counts, out=starts[1:])
+        pairs = np.empty((n, 2), dtype="<u8")
+        pairs[:, 0] = times
+        pairs[:, 1] = base[win] + block.size * (np.arange(n) - starts[win])
+        laid.append((channel, rows, starts.tolist(), pairs))
+        base += counts * block.size
+    extra_win = np.searchsorted(edges, np.array([e[1] for e in extras], dtype=np.int64), "right")
+    by_chunk: list[list[tuple[int, int, bytes]]] = [[] for _ in range(n_chunks)]
+    for w, extra in zip(extra_win.tolist(), extras, strict=True):
+        by_chunk[w].append(extra)
+    bases = base.tolist()
+    for w in range(n_chunks):
+        parts: list[bytes | np.ndarray] = []
+        index: list[tuple[int, bytes]] = []
+        for channel, rows, at, pairs in laid:
+            a, b = at[w], at[w + 1]
+            if a < b:
+                parts.append(rows[a:b])
+                index.append((channel, pairs[a:b].tobytes()))
+        pos = bases[w]
+        loose: dict[int, list[int]] = {}
+        for channel, t_ns, record in by_chunk[w]:
+            loose.setdefault(channel, []).extend((t_ns, pos))
+            parts.append(record)
+            pos += len(record)
+        index += [(c, np.array(p, dtype="<u8").tobytes()) for c, p in loose.items()]
+        if parts:
+            yield Chunk(parts, index, cut.first[w], cut.last[w])

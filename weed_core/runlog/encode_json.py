@@ -2,14 +2,17 @@
 
 The high-rate messages (states, GPS, compass, sonar) are not formatted one by one: the encoder
 packs a batch of samples' numbers into rows of bytes and, every ``BATCH_STATES`` states, lays
-the batch's messages out at once with numpy (:mod:`weed_core.runlog.batch`), then appends them to
-the chunks in the order the samples came. Numbers are fixed-point, right-aligned in fields as
-wide as the batch needs (JSON allows the spaces). Precision: positions 0.1 mm, quaternions
-1e-7, other angles 1e-6 rad, speeds 1e-5 m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10
-deg. NaN and inf become ``null`` (JSON has neither). Camera frames, events, the status and the
-mission's GeoJSON are formatted when they come, and wait in the batch to keep the file order.
-The only encoding we write: with that fixed precision a log compresses to about four fifths of
-a protobuf one of full doubles and reads 2.5 times faster (msgspec; ``docs/runlog.md``).
+the batch's messages out at once with numpy (:mod:`weed_core.runlog.batch`), then cuts the batch
+into chunks by time: a chunk holds each topic's messages of its time window, topic after topic
+(each topic in time order, chunk after chunk; across topics, time order holds between chunks,
+not inside one: readers that need it merge by the message index, as the MCAP readers do).
+Numbers are fixed-point, right-aligned in fields as wide as the batch needs (JSON allows the
+spaces). Precision: positions 0.1 mm, quaternions 1e-7, other angles 1e-6 rad, speeds 1e-5
+m/s, temperatures 1e-3 deg C, latitude/longitude 1e-10 deg. NaN and inf become ``null`` (JSON
+has neither). Camera frames, events, the status and the mission's GeoJSON are formatted when
+they come, and wait in the batch for their chunk. The only encoding we write: with that fixed
+precision a log compresses to about four fifths of a protobuf one of full doubles and reads
+2.5 times faster (msgspec; ``docs/runlog.md``).
 """
 
 from __future__ import annotations
@@ -20,10 +23,11 @@ import struct
 from typing import Any, Final
 
 import msgspec
+import numpy as np
 
 from weed_core.runlog import batch
 from weed_core.runlog import topics as tp
-from weed_core.runlog.mcap_write import ChunkedWriter
+from weed_core.runlog.mcap_write import MESSAGE_HEADER, ChunkedWriter
 from weed_core.runlog.schemas import ALL as SCHEMAS
 from weed_core.sim.recorder import CameraFrame, CompassReading, GpsFix, SonarReading, StateSample
 
@@ -83,12 +87,7 @@ _PACK_SLOW: Final = struct.Struct("<21d").pack
 _PACK_GPS: Final = struct.Struct("<q3d").pack
 _PACK_COMPASS: Final = struct.Struct("<q2d").pack
 _PACK_SONAR: Final = struct.Struct("<q3d").pack
-# what came, in order, in a batch
-_STATE: Final = 0
-_GPS: Final = 1
-_COMPASS: Final = 2
-_SONAR: Final = 3
-_OTHER: Final = 4
+_HEADER: Final = MESSAGE_HEADER.pack
 # /tf is written on every TF_EVERY-th slow state (2.5 Hz): only Foxglove's 3D panel reads it,
 # and it interpolates between transforms; it is a third of the log's bytes at 5 Hz
 TF_EVERY: Final = 2
@@ -101,7 +100,7 @@ class JsonEncoder:
 
     The batch is written when it holds ``BATCH_STATES`` states or ``BATCH_MESSAGES`` messages,
     and by :meth:`flush` (the recorder calls it before any record outside chunks and at the
-    end). A process killed mid-run loses its open batch as well as the open chunk.
+    end); its chunks are written at once. A process killed mid-run loses its open batch.
     """
 
     def __init__(
@@ -136,8 +135,7 @@ class JsonEncoder:
         self._next_slow_ns = -(2**62)
         self._status_route = -1
         self._status_mode = ""
-        self._status_chunk = -1
-        self._order: list[int] = []
+        self._count = 0  # samples and messages in the batch
         # packed rows (little-endian; batch.batch_rows reads them): time in ns, then the
         # numbers; a row packs faster than its numbers append to a list, and numpy reads the
         # rows without converting each number
@@ -150,7 +148,7 @@ class JsonEncoder:
         self._gps_b = bytearray()  # t, lat lon sigma
         self._cmp_b = bytearray()  # t, yaw gyro
         self._son_b = bytearray()  # t, index bearing range (NaN: no echo)
-        self._other: list[tuple[int, int, bytes]] = []  # channel, time, message
+        self._other: list[tuple[int, int, bytes]] = []  # channel, time, message record
 
     # --- samples -------------------------------------------------------------------------------
 
@@ -162,7 +160,7 @@ class JsonEncoder:
         slow = t_ns >= self._next_slow_ns
         if slow:
             self._next_slow_ns = t_ns + SLOW_PERIOD_NS
-        self._order.append(_STATE)
+        self._count += 1
         a1, a2, a3 = s.module_angles_rad
         t1, t2, t3 = s.module_target_angles_rad
         v1, v2, v3, v4, v5, v6 = s.wheel_speeds_mps
@@ -205,19 +203,19 @@ class JsonEncoder:
 
     def gps(self, f: GpsFix) -> None:
         """Add a GPS fix: foxglove.LocationFix (diagonal covariance from sigma)."""
-        self._order.append(_GPS)
+        self._count += 1
         self._gps_b += _PACK_GPS(round(f.t_s * _NS), f.lat, f.lon, f.sigma_m)
         self._check_size()
 
     def compass(self, c: CompassReading) -> None:
         """Add a compass reading (ENU yaw and compass degrees) with the gyro rate."""
-        self._order.append(_COMPASS)
+        self._count += 1
         self._cmp_b += _PACK_COMPASS(round(c.t_s * _NS), c.yaw_rad, c.gyro_radps)
         self._check_size()
 
     def sonar(self, r: SonarReading) -> None:
         """Add one sonar ranging (range null when nothing echoed)."""
-        self._order.append(_SONAR)
+        self._count += 1
         rng = r.range_m
         bearing = r.bearing_body_rad
         t_ns = round(r.t_s * _NS)
@@ -225,20 +223,14 @@ class JsonEncoder:
         self._check_size()
 
     def _check_size(self) -> None:
-        if len(self._order) >= BATCH_MESSAGES:
+        if self._count >= BATCH_MESSAGES:
             self.flush()
 
     def _add(self, channel: int, t_ns: int, data: bytes) -> None:
-        """Add a message formatted already; it waits in the batch to keep the file order."""
-        self._order.append(_OTHER)
-        self._other.append((channel, t_ns, data))
+        """Add a message formatted already; it waits in the batch for its chunk."""
+        self._count += 1
+        self._other.append((channel, t_ns, _record(channel, t_ns, data)))
         self._check_size()
-
-    def status(self, t_ns: int, route_index: int, mode: str) -> None:
-        """Write the executive's route and mode (at once: called while a batch is written)."""
-        sec, nsec = divmod(t_ns, _NS)
-        data = _STATUS % (sec, nsec, route_index, json.dumps(mode).encode())
-        self._w.message(self._ch[tp.STATUS], t_ns, data)
 
     def camera(self, f: CameraFrame) -> None:
         """Add a camera frame with its pose, field of view, scan id and targets."""
@@ -276,11 +268,10 @@ class JsonEncoder:
     # --- writing a batch -----------------------------------------------------------------------
 
     def flush(self) -> None:
-        """Write the batch: lay its messages out and append them in the order they came."""
-        order = self._order
-        if not order:
+        """Write the batch: lay its messages out, cut them into chunks by time and write them."""
+        if not self._count:
             return
-        pose, modules, estimate, tf, wheels, drivers, fixes, headings, ranges = batch.batch_rows(
+        blocks = batch.batch_rows(
             bytes(self._st),
             bytes(self._sl),
             (bytes(self._gps_b), bytes(self._cmp_b), bytes(self._son_b)),
@@ -288,56 +279,39 @@ class JsonEncoder:
             self._channels,
             self._pivots,
         )
+        other = self._other
+        times = [b.times for b in blocks]
+        sizes = [np.full(len(b.times), b.size, dtype=np.int64) for b in blocks]
+        times.append(np.array([m[1] for m in other], dtype=np.int64))
+        sizes.append(np.array([len(m[2]) for m in other], dtype=np.int64))
+        cut = batch.windows(times, sizes, self._w.chunk_size)
+        extras = other + self._statuses(blocks[0].times, cut.edges)
         w = self._w
-        st_t, slows = pose.times, self._st_slow
-        routes, modes = self._st_route, self._st_mode
-        pose_r, mod_r, est_r, tf_r = pose.records, modules.records, estimate.records, tf.records
-        wh_r, dr_r = wheels.records, drivers.records
-        gps_r, cmp_r, son_r = fixes.records, headings.records, ranges.records
-        gps_t, cmp_t, son_t = fixes.times, headings.times, ranges.times
-        i = j = jt = g = c = r = k = 0
-        for code in order:
-            if code == _STATE:
-                t_ns = st_t[i]
-                w.record(self._pose, t_ns, pose_r[i])
-                w.record(self._modules, t_ns, mod_r[i])
-                slow = slows[i]
-                if slow:
-                    w.record(self._pose_est, t_ns, est_r[j])
-                    if slow == 2:
-                        w.record(self._tf, t_ns, tf_r[jt])
-                        jt += 1
-                    w.record(self._wheels, t_ns, wh_r[j])
-                    w.record(self._drivers, t_ns, dr_r[j])
-                    j += 1
-                chunk = w.chunks_closed
-                route, mode = routes[i], modes[i]
-                if (
-                    route != self._status_route
-                    or mode != self._status_mode
-                    or chunk != self._status_chunk
-                ):
-                    self._status_route, self._status_mode = route, mode
-                    self._status_chunk = chunk
-                    self.status(t_ns, route, mode)
-                i += 1
-            elif code == _GPS:
-                w.record(self._gps, gps_t[g], gps_r[g])
-                g += 1
-            elif code == _COMPASS:
-                w.record(self._compass, cmp_t[c], cmp_r[c])
-                c += 1
-            elif code == _SONAR:
-                w.record(self._sonar, son_t[r], son_r[r])
-                r += 1
-            else:
-                channel, t_ns, data = self._other[k]
-                w.message(channel, t_ns, data)
-                k += 1
+        for chunk in batch.chunks(list(zip(self._channels, blocks, strict=True)), extras, cut):
+            w.chunk(chunk.parts, chunk.index, chunk.start_ns, chunk.end_ns)
         self._clear()
 
+    def _statuses(self, state_ns: np.ndarray, edges: np.ndarray) -> list[tuple[int, int, bytes]]:
+        """The executive's route and mode at the batch's states where they change, and at the
+        first state of each chunk, so that a time-window read finds the value nearby."""
+        routes, modes = self._st_route, self._st_mode
+        firsts = set(np.searchsorted(state_ns, edges, side="left").tolist())
+        firsts.add(0)
+        channel = self._ch[tp.STATUS]
+        route0, mode0 = self._status_route, self._status_mode
+        out: list[tuple[int, int, bytes]] = []
+        for i, t_ns in enumerate(state_ns.tolist()):
+            route, mode = routes[i], modes[i]
+            if route != route0 or mode != mode0 or i in firsts:
+                route0, mode0 = route, mode
+                sec, nsec = divmod(t_ns, _NS)
+                data = _STATUS % (sec, nsec, route, json.dumps(mode).encode())
+                out.append((channel, t_ns, _record(channel, t_ns, data)))
+        self._status_route, self._status_mode = route0, mode0
+        return out
+
     def _clear(self) -> None:
-        self._order.clear()
+        self._count = 0
         self._st.clear()
         self._st_slow.clear()
         self._st_route.clear()
@@ -347,6 +321,11 @@ class JsonEncoder:
         self._cmp_b.clear()
         self._son_b.clear()
         self._other.clear()
+
+
+def _record(channel: int, t_ns: int, data: bytes) -> bytes:
+    """The MCAP message record of ``data`` (log time = publish time = ``t_ns``)."""
+    return _HEADER(5, 22 + len(data), channel, 0, t_ns, t_ns) + data
 
 
 def _num(x: float, digits: int) -> bytes:

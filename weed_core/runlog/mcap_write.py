@@ -1,15 +1,16 @@
-"""A chunked MCAP writer with a cheap per-message path, for logging at 1000x real time.
+"""A chunked MCAP writer for logs made at thousands of times real time.
 
 The `mcap` library's ``Writer.add_message`` costs about 4 us a call on our machines, mostly in
-building a record object per message; at ~90 messages per simulated second that alone would take a
-third of the simulator's budget at 1000x. Here a message is two ``bytearray`` appends and three
-appends to a flat index list; the rare records (header, schemas, channels, metadata, attachments,
-indexes, summary) are built with the `mcap` library's record classes so the format stays the
-library's.
+building a record object per message; at ~70 messages per simulated second that alone would take
+a good part of the simulator's budget. Here the caller hands over whole chunks: their message
+records (joined once) and their message indexes, packed already
+(:func:`weed_core.runlog.batch.chunks` lays them out with numpy). The rare records (header,
+schemas, channels, metadata, attachments, indexes, summary) are built with the `mcap` library's
+record classes so the format stays the library's.
 
 Crash safety: schemas and channels are written outside chunks at the start, and each chunk is
-written and flushed to the operating system as soon as it is full, so a process that dies leaves a
-file whose complete chunks a linear reader recovers (losing at most the open chunk).
+written and flushed to the operating system as soon as it is handed over, so a process that dies
+leaves a file whose complete chunks a linear reader recovers.
 """
 
 from __future__ import annotations
@@ -18,9 +19,11 @@ import queue
 import struct
 import threading
 import zlib
+from collections.abc import Sequence
 from typing import IO, Final
 
 import lz4.frame
+import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -28,7 +31,6 @@ from mcap.records import (
     Attachment,
     AttachmentIndex,
     Channel,
-    ChunkIndex,
     DataEnd,
     Footer,
     Header,
@@ -44,10 +46,36 @@ COMPRESSIONS: Final = ("zstd", "lz4", "")
 
 # opcode, record length, channel id, sequence, log time, publish time
 MESSAGE_HEADER: Final = struct.Struct("<BQHIQQ")  # 31 bytes; batch.py packs it into rows
-_MESSAGE_HEADER: Final = MESSAGE_HEADER.pack
-_Index = list[tuple[int, list[int]]]  # a chunk's (channel id, its time-offset pairs)
+# a chunk's message indexes: (channel id, its (log time, offset) pairs as little-endian u64)
+_Index = list[tuple[int, bytes]]
 _CHUNK_HEADER: Final = struct.Struct("<BQQQQI").pack
 _MESSAGE_INDEX_HEADER: Final = struct.Struct("<BQHI").pack
+_CHUNK_INDEX_HEAD: Final = struct.Struct("<BQQQQQI").pack
+_INDEX_OFFSET: Final = struct.Struct("<HQ").pack
+_CHUNK_INDEX_TAIL: Final = struct.Struct("<QI").pack
+_SIZES: Final = struct.Struct("<QQ").pack
+
+
+def chunk_index(
+    start_ns: int,
+    end_ns: int,
+    offset: int,
+    length: int,
+    index_offsets: dict[int, int],
+    index_length: int,
+    compression: bytes,
+    compressed_size: int,
+    uncompressed_size: int,
+) -> bytes:
+    """The chunk index record of a chunk (opcode, length and fields, as the MCAP spec lays them
+    out; the tests hold it to the `mcap` library's ``ChunkIndex.write``)."""
+    offsets = b"".join([_INDEX_OFFSET(c, o) for c, o in index_offsets.items()])
+    body = 8 * 4 + 4 + len(offsets) + 8 + 4 + len(compression) + 16
+    head = _CHUNK_INDEX_HEAD(
+        Opcode.CHUNK_INDEX, body, start_ns, end_ns, offset, length, len(offsets)
+    )
+    tail = _CHUNK_INDEX_TAIL(index_length, len(compression))
+    return head + offsets + tail + compression + _SIZES(compressed_size, uncompressed_size)
 
 
 class ChunkedWriter:
@@ -58,7 +86,7 @@ class ChunkedWriter:
     stream : binary file object
         Written sequentially; ``flush`` is called after each chunk (crash safety).
     chunk_size : int
-        Uncompressed bytes of messages after which a chunk is closed.
+        Uncompressed bytes of messages a chunk should hold (the caller cuts the chunks).
     compression : {"zstd", "lz4", ""}
     zstd_level : int
         zstd level; 3 is the library default, 1 is faster for a few per cent more bytes.
@@ -85,15 +113,9 @@ class ChunkedWriter:
         self.compression = compression
         self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
         self._pos = 0
-        # the open chunk: its message records, joined when it closes (one copy, where appending
-        # to a bytearray copied it again as it grew)
-        self._parts: list[bytes] = []
-        self._len = 0
-        # the open chunk's message indexes: (time, offset) pairs, by channel id
-        self._pairs: list[list[int]] = [[]]
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
-        self._chunk_indexes: list[ChunkIndex] = []
+        self._chunk_indexes: list[bytes] = []  # chunk index records, packed (chunk_index)
         self._attachment_indexes: list[AttachmentIndex] = []
         self._metadata_indexes: list[MetadataIndex] = []
         self._counts: dict[int, int] = {}
@@ -101,9 +123,8 @@ class ChunkedWriter:
         self._start_ns = -1
         self._end_ns = 0
         self.finished = False
-        self.chunks_closed = 0  # lets the recorder repeat slow-changing state in each chunk
         self._background = background
-        self._queue: queue.Queue[tuple[bytes, _Index] | None] = queue.Queue(maxsize=8)
+        self._queue: queue.Queue[tuple[bytes, _Index, int, int] | None] = queue.Queue(maxsize=8)
         self._worker: threading.Thread | None = None
         self._error: BaseException | None = None
 
@@ -150,12 +171,11 @@ class ChunkedWriter:
         )
         self._channels.append(channel)
         self._counts[ident] = 0
-        self._pairs.append([])
         self._write_record(channel)
         return ident
 
     def add_metadata(self, name: str, values: dict[str, str]) -> None:
-        """Close the open chunk and write a metadata record (indexed in the summary)."""
+        """Write a metadata record (indexed in the summary)."""
         self._sync()
         builder = RecordBuilder()
         Metadata(name=name, metadata=values).write(builder)
@@ -166,7 +186,7 @@ class ChunkedWriter:
         self._stream.flush()
 
     def add_attachment(self, name: str, media_type: str, data: bytes, log_time_ns: int) -> None:
-        """Close the open chunk and write an attachment (indexed in the summary)."""
+        """Write an attachment (indexed in the summary)."""
         self._sync()
         builder = RecordBuilder()
         Attachment(
@@ -194,42 +214,26 @@ class ChunkedWriter:
 
     # --- messages --------------------------------------------------------------------------------
 
-    def message(self, channel_id: int, log_time_ns: int, data: bytes) -> None:
-        """Append one message to the open chunk (log time = publish time, integer ns)."""
-        head = _MESSAGE_HEADER(5, 22 + len(data), channel_id, 0, log_time_ns, log_time_ns)
-        self.record(channel_id, log_time_ns, head + data)
-
-    def record(self, channel_id: int, log_time_ns: int, record: bytes) -> None:
-        """Append one message record framed already (header included,
-        :mod:`weed_core.runlog.batch`)."""
-        pos = self._len
-        pairs = self._pairs[channel_id]
-        pairs.append(log_time_ns)
-        pairs.append(pos)
-        self._parts.append(record)
-        self._len = pos + len(record)
-        if self._len >= self.chunk_size:
-            self._close_chunk()
-
-    def _close_chunk(self) -> None:
-        """Hand the open chunk to the worker (or write it now) and start a new one."""
+    def chunk(
+        self,
+        parts: Sequence[bytes | bytearray | memoryview | np.ndarray],
+        index: _Index,
+        start_ns: int,
+        end_ns: int,
+    ) -> None:
+        """Write one chunk (or hand it to the worker): its message records, joined in order (any
+        contiguous buffers), their message indexes by channel, and their first and last log
+        time."""
         if self._error is not None:
             raise self._error
-        if not self._parts:
-            return
-        raw = b"".join(self._parts)
-        index = [(c, pairs) for c, pairs in enumerate(self._pairs) if pairs]
-        self._parts = []
-        self._len = 0
-        self._pairs = [[] for _ in self._pairs]
-        self.chunks_closed += 1
+        raw = b"".join(parts)  # type: ignore[arg-type]  # numpy rows are contiguous buffers
         if not self._background:
-            self._write_chunk(raw, index)
+            self._write_chunk(raw, index, start_ns, end_ns)
             return
         if self._worker is None:
             self._worker = threading.Thread(target=self._work, name="mcap-chunks", daemon=True)
             self._worker.start()
-        self._queue.put((raw, index))
+        self._queue.put((raw, index, start_ns, end_ns))
 
     def _work(self) -> None:
         while True:
@@ -245,8 +249,7 @@ class ChunkedWriter:
                 self._queue.task_done()
 
     def _sync(self) -> None:
-        """Close the open chunk and wait until every chunk is on disk (before other records)."""
-        self._close_chunk()
+        """Wait until every chunk is on disk (before other records)."""
         if self._worker is not None:
             self._queue.join()
         if self._error is not None:
@@ -258,19 +261,14 @@ class ChunkedWriter:
             self._worker.join()
             self._worker = None
 
-    def _write_chunk(self, raw: bytes, index: _Index) -> None:
-        """Compress and write one chunk and its message indexes, and flush.
-
-        ``index``: (channel id, [time, offset, time, offset...]) for each channel in the chunk.
-        """
+    def _write_chunk(self, raw: bytes, index: _Index, start_ns: int, end_ns: int) -> None:
+        """Compress and write one chunk and its message indexes, and flush."""
         if self._zstd is not None:
             packed = self._zstd.compress(raw)
         elif self.compression == "lz4":
             packed = lz4.frame.compress(raw)
         else:
             packed = raw
-        start_ns = min(min(pairs[0::2]) for _, pairs in index)
-        end_ns = max(max(pairs[0::2]) for _, pairs in index)
         comp = self.compression.encode()
         body_len = 8 + 8 + 8 + 4 + 4 + len(comp) + 8 + len(packed)
         chunk_offset = self._pos
@@ -284,10 +282,9 @@ class ChunkedWriter:
         parts: list[bytes] = []
         pos = index_start
         count = 0
-        for channel_id, pairs in index:
-            count += len(pairs) // 2
-            self._counts[channel_id] += len(pairs) // 2
-            payload = struct.pack(f"<{len(pairs)}Q", *pairs)
+        for channel_id, payload in index:
+            count += len(payload) // 16
+            self._counts[channel_id] += len(payload) // 16
             part = _MESSAGE_INDEX_HEADER(
                 Opcode.MESSAGE_INDEX, 2 + 4 + len(payload), channel_id, len(payload)
             )
@@ -301,16 +298,16 @@ class ChunkedWriter:
             self._start_ns = start_ns
         self._end_ns = max(self._end_ns, end_ns)
         self._chunk_indexes.append(
-            ChunkIndex(
-                message_start_time=start_ns,
-                message_end_time=end_ns,
-                chunk_start_offset=chunk_offset,
-                chunk_length=chunk_length,
-                message_index_offsets=index_offsets,
-                message_index_length=self._pos - index_start,
-                compression=self.compression,
-                compressed_size=len(packed),
-                uncompressed_size=len(raw),
+            chunk_index(
+                start_ns,
+                end_ns,
+                chunk_offset,
+                chunk_length,
+                index_offsets,
+                self._pos - index_start,
+                comp,
+                len(packed),
+                len(raw),
             )
         )
         self._stream.flush()
@@ -318,7 +315,7 @@ class ChunkedWriter:
     # --- end ----------------------------------------------------------------------------------
 
     def finish(self) -> None:
-        """Close the open chunk and write the data end, summary, summary offsets and footer."""
+        """Wait for the chunks, then write the data end, summary, summary offsets and footer."""
         if self.finished:
             return
         try:
@@ -358,7 +355,16 @@ class ChunkedWriter:
             channel_message_counts=dict(self._counts),
         )
         group(Opcode.STATISTICS, [stats])
-        group(Opcode.CHUNK_INDEX, list(self._chunk_indexes))
+        if self._chunk_indexes:  # packed already: the library's record costs 12 us a chunk
+            start = builder.count
+            builder.write(b"".join(self._chunk_indexes))  # type: ignore[no-untyped-call]
+            offsets.append(
+                SummaryOffset(
+                    group_opcode=Opcode.CHUNK_INDEX,
+                    group_start=summary_start + start,
+                    group_length=builder.count - start,
+                )
+            )
         group(Opcode.ATTACHMENT_INDEX, list(self._attachment_indexes))
         group(Opcode.METADATA_INDEX, list(self._metadata_indexes))
         offset_start = summary_start + builder.count
