@@ -122,6 +122,21 @@ def test_geo_approx_matches_pyproj() -> None:
         assert math.hypot(rx - x, ry - y) < 1e-3
 
 
+def test_geo_approx_has_the_bits_of_the_sum_over_its_terms() -> None:
+    # to_geodetic spells the cubic out; it must add the terms in _terms' order, as a loop would
+    g = GeoApprox(FRAME, 3000.0)
+    powers = [(i, j) for i in range(4) for j in range(4 - i)]
+    rng = np.random.default_rng(1)
+    for x, y in rng.uniform(-3000, 3000, size=(2000, 2)):
+        u, v = float(x) / g.scale_m, float(y) / g.scale_m
+        lat, lon = FRAME.origin_lat, FRAME.origin_lon
+        pu, pv = [1.0, u, u * u, u * u * u], [1.0, v, v * v, v * v * v]
+        for (i, j), a, b in zip(powers, g._clat, g._clon, strict=True):
+            lat += a * (pu[i] * pv[j])
+            lon += b * (pu[i] * pv[j])
+        assert g.to_geodetic(float(x), float(y)) == (lat, lon)
+
+
 _coord = st.floats(-20.0, 20.0, allow_nan=False)
 
 
