@@ -48,19 +48,19 @@ def test_mcap_library_reads_every_message_in_order_with_sim_time(tmp_path: Path)
     assert all(a.message_end_time <= b.message_start_time for a, b in itertools.pairwise(chunks))
 
 
-def test_chunks_are_zstd_and_about_64_kib(tmp_path: Path) -> None:
+def test_chunks_are_zstd_and_about_256_kib(tmp_path: Path) -> None:
     path = tmp_path / "run.mcap"
-    write_synthetic(path, duration_s=120.0)
+    write_synthetic(path, duration_s=300.0)
     with path.open("rb") as f:
         summary = make_reader(f).get_summary()
     assert summary is not None
     chunks = summary.chunk_indexes
     assert len(chunks) > 10
     assert {c.compression for c in chunks} == {"zstd"}
-    # a chunk ends with the message that takes it to 64 KiB, less the messages that share the
+    # a chunk ends with the message that takes it to 256 KiB, less the messages that share the
     # next chunk's first instant (a state's topics: about 1.5 KiB)
     full = [c.uncompressed_size for c in chunks[:-1]]
-    assert all(62 * 1024 <= s < 64 * 1024 + 4096 for s in full), full
+    assert all(254 * 1024 <= s < 256 * 1024 + 4096 for s in full), full
     assert all(c.compressed_size < c.uncompressed_size / 3 for c in chunks[:-1])
 
 
@@ -79,7 +79,7 @@ def test_time_window_returns_only_that_window_and_reads_fewer_bytes(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     path = tmp_path / "run.mcap"
-    want = write_synthetic(path, duration_s=300.0)
+    want = write_synthetic(path, duration_s=600.0)  # 34 chunks of about 18 s
     import weed_core.runlog.mcap_read as mr
 
     read_bytes = {"n": 0}

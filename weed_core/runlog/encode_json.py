@@ -91,8 +91,8 @@ _HEADER: Final = MESSAGE_HEADER.pack
 # /tf is written on every TF_EVERY-th slow state (2.5 Hz): only Foxglove's 3D panel reads it,
 # and it interpolates between transforms; it is a third of the log's bytes at 5 Hz
 TF_EVERY: Final = 2
-BATCH_STATES: Final = 2048  # 204.8 simulated seconds at the simulator's 10 Hz
-BATCH_MESSAGES: Final = 32768  # a batch of sensor readings alone (an imported log) ends here
+BATCH_STATES: Final = 8192  # 819.2 simulated seconds at the simulator's 10 Hz
+BATCH_MESSAGES: Final = 65536  # a batch of sensor readings alone (an imported log) ends here
 
 
 class JsonEncoder:

@@ -49,7 +49,7 @@ from weed_core.runlog.mcap_records import (
 )
 
 MAX_FILE_BYTES = 4 * 1024**3
-# A chunk's decompressed size: ours are 64 KiB, the mcap and rosbag2 writers' about 1 MiB. The
+# A chunk's decompressed size: ours are 256 KiB, the mcap and rosbag2 writers' about 1 MiB. The
 # walk over a chunk's records costs CPU per record, so this also bounds the time one chunk takes.
 MAX_CHUNK_BYTES = 64 * 1024**2
 MAX_DECOMPRESSED_BYTES = 4 * 1024**3  # all chunks decompressed by one McapFile together

@@ -56,6 +56,17 @@ _CHUNK_INDEX_TAIL: Final = struct.Struct("<QI").pack
 _SIZES: Final = struct.Struct("<QQ").pack
 
 
+def zstd_compressor(level: int) -> zstandard.ZstdCompressor:
+    """A zstd compressor at ``level``; at the fast levels (1 and below) with a hash table of
+    2**10 entries instead of the 2**14 zstd picks for a 256 KiB chunk. Our chunks are JSON
+    that repeats itself every record: on the finale's log the small table is faster (0.041 ->
+    0.035 s) and the log 2.5 % smaller."""
+    if level > 1:
+        return zstandard.ZstdCompressor(level=level)
+    params = zstandard.ZstdCompressionParameters.from_level(level, hash_log=10)
+    return zstandard.ZstdCompressor(compression_params=params)
+
+
 def chunk_index(
     start_ns: int,
     end_ns: int,
@@ -89,7 +100,8 @@ class ChunkedWriter:
         Uncompressed bytes of messages a chunk should hold (the caller cuts the chunks).
     compression : {"zstd", "lz4", ""}
     zstd_level : int
-        zstd level; 3 is the library default, 1 is faster for a few per cent more bytes.
+        zstd level; 3 is the library default, 1 is faster for a few per cent more bytes. At 1
+        and below the hash table has 2**10 entries (:func:`zstd_compressor`).
     background : bool
         Compress and write full chunks in a worker thread. zstd releases the GIL, so on a
         machine with a second core the caller (the simulator) does not wait for compression;
@@ -99,7 +111,7 @@ class ChunkedWriter:
     def __init__(
         self,
         stream: IO[bytes],
-        chunk_size: int = 64 * 1024,
+        chunk_size: int = 256 * 1024,
         compression: str = "zstd",
         zstd_level: int = 3,
         background: bool = True,
@@ -111,7 +123,7 @@ class ChunkedWriter:
         self._stream = stream
         self.chunk_size = chunk_size
         self.compression = compression
-        self._zstd = zstandard.ZstdCompressor(level=zstd_level) if compression == "zstd" else None
+        self._zstd = zstd_compressor(zstd_level) if compression == "zstd" else None
         self._pos = 0
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []

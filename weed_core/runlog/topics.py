@@ -61,8 +61,8 @@ ATTACH_ROBOT: Final = "weed.robot_config"  # attachment, application/json: Robot
 PROFILE: Final = ""  # no ROS profile: plain JSON channels
 LOG_FORMAT: Final = "weed-runlog"
 # 2: the status is repeated in every chunk; 3: the slow state topics at 5 Hz; 4: /tf at 2.5 Hz,
-# numbers right-aligned in fixed-width fields (the batch encoder); 5: chunks cut by time, each
-# topic's messages of a chunk together (topics not interleaved inside a chunk)
+# numbers right-aligned in fixed-width fields (the batch encoder); 5: chunks of 256 KiB cut by
+# time, each topic's messages of a chunk together (topics not interleaved inside a chunk)
 LOG_FORMAT_VERSION: Final = 5
 # /robot/pose_estimate, /tf, /robot/wheels and /robot/drivers: every 0.2 s of the states (the
 # reader holds their last value in between, for at most SLOW_STATE_HOLD_NS); /tf on every other

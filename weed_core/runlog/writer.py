@@ -55,7 +55,8 @@ class McapRecorder:
     path_or_stream : path or writable binary stream
         A path is opened (and closed at the end); a stream is written and left open.
     chunk_size : int
-        Uncompressed bytes per chunk; 64 KiB keeps time-window reads fast.
+        Uncompressed bytes per chunk (about 17 simulated seconds of a run): small enough for
+        fast time-window reads, large enough that the cost per chunk stays small.
     compression : "zstd", "lz4", "none" or mcap's ``CompressionType``
     zstd_level : int
         1 by default: the finale's log is 3 % larger than at zstd's default 3 (6.08 against
@@ -75,7 +76,7 @@ class McapRecorder:
     def __init__(
         self,
         path_or_stream: str | Path | IO[bytes],
-        chunk_size: int = 64 * 1024,
+        chunk_size: int = 256 * 1024,
         compression: str | CompressionType = CompressionType.ZSTD,
         *,
         zstd_level: int = 1,
