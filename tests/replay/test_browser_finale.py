@@ -43,13 +43,22 @@ def _near(pixels: np.ndarray, colour: tuple[int, int, int], tol: int) -> int:
 
 
 def _first_scene(page: Any, seconds: float = 90.0) -> np.ndarray:
-    # The scene streams in after the page loads; the first screenshot that is not one flat
-    # colour is the first thing the user sees. No wheel, drag or click happens here.
+    """The view the user gets without touching anything: once the canvas is not one flat colour,
+    screenshots until two in a row (a second apart) agree, since the scene streams in piece by
+    piece (on a busy machine the ground can be drawn a few seconds before the track). No wheel,
+    drag or click happens here."""
     deadline = time.monotonic() + seconds
     pixels = _canvas_pixels(page)
     while float(pixels.std()) < 3.0 and time.monotonic() < deadline:
         time.sleep(1.0)
         pixels = _canvas_pixels(page)
+    while time.monotonic() < deadline:
+        time.sleep(1.0)
+        again = _canvas_pixels(page)
+        settled = float(np.abs(again - pixels).mean()) < 0.5
+        pixels = again
+        if settled:
+            break
     return pixels
 
 
