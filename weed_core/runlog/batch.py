@@ -1,13 +1,13 @@
 """The JSON messages of one batch of samples, laid out with numpy.
 
 :class:`~weed_core.runlog.encode_json.JsonEncoder` packs the numbers of a batch of samples
-(2048 states and the sensor readings between them) into rows of bytes, and hands them here at
-once. Each topic's messages of the batch are then rows of one byte array: the MCAP message
-record's header, the JSON's fixed text, and its numbers as fixed-width fields formatted by
-:func:`weed_core.runlog.numfmt.fixed` (right-aligned, so one topic's messages of a batch have
-one length). :func:`windows` and :func:`chunks` then cut the batch into chunks by time: a chunk
-holds each topic's messages of its time window, topic after topic, so its bytes are slices of
-those arrays and its message index is computed, not collected a message at a time.
+(``BATCH_STATES`` states and the sensor readings between them) into rows of bytes, and hands
+them here at once. Each topic's messages of the batch are then rows of one byte array: the MCAP
+message record's header, the JSON's fixed text, and its numbers as fixed-width fields formatted
+by :func:`weed_core.runlog.numfmt.fixed` (right-aligned, so one topic's messages of a batch
+have one length). :func:`windows` and :func:`chunks` then cut the batch into chunks by time: a
+chunk holds each topic's messages of its time window, topic after topic, so its bytes are
+slices of those arrays and its message index is computed, not collected a message at a time.
 """
 
 from __future__ import annotations
@@ -481,5 +481,5 @@ def chunks(
             parts.append(record)
             pos += len(record)
         index += [(c, np.array(p, dtype="<u8").tobytes()) for c, p in loose.items()]
-        if parts:
+        if parts:  # only the first window can be empty: a cut on the batch's first instant
             yield Chunk(parts, index, cut.first[w], cut.last[w])

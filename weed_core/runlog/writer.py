@@ -69,8 +69,8 @@ class McapRecorder:
 
     Use as a context manager, or call :meth:`end` (normal end, with the summary) or
     :meth:`close` (end without a summary). A process killed mid-run leaves a file that
-    :func:`weed_core.runlog.read_run` reads up to the last complete chunk of the last batch
-    the encoder wrote (a batch is 2048 states, 205 simulated seconds).
+    :func:`weed_core.runlog.read_run` reads up to the end of the last batch the encoder wrote
+    (a batch is 8192 states, 819 simulated seconds; its chunks are written together).
     """
 
     def __init__(
