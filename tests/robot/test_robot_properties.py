@@ -25,9 +25,24 @@ angles3 = st.tuples(angle, angle, angle)
 FAST = settings(max_examples=300, deadline=None)
 
 
+def _outside_dead_band(vx: float, vy: float, w: float) -> None:
+    # Below the 1e-9 m/s dead band a module keeps its angle and does not drive (as WPILib
+    # does), so a twist whose pivot speeds all fall inside it is not reproduced by design
+    # (test_a_twist_inside_the_dead_band_comes_back_as_rest).
+    assume(math.hypot(vx, vy) + abs(w) * CONFIG.pivot_radius_m > 1e-8)
+
+
+def test_a_twist_inside_the_dead_band_comes_back_as_rest() -> None:
+    # Hypothesis found w = 1e-9 rad/s: each pivot moves at 2.3e-10 m/s, inside the dead band
+    t = module_targets(CONFIG, 0.0, 0.0, 1e-9)
+    fk = forward_kinematics(CONFIG, wheel_speeds(CONFIG, t.speeds_mps, 1e-9), t.angles_rad)
+    assert (fk.vx_mps, fk.vy_mps, fk.w_radps) == (0.0, 0.0, 0.0)
+
+
 @FAST
 @given(speed, speed, rate)
 def test_ik_then_fk_returns_the_twist(vx: float, vy: float, w: float) -> None:
+    _outside_dead_band(vx, vy, w)
     t = module_targets(CONFIG, vx, vy, w)
     wheels = wheel_speeds(CONFIG, t.speeds_mps, w)
     fk = forward_kinematics(CONFIG, wheels, t.angles_rad)
@@ -42,6 +57,7 @@ def test_ik_then_fk_returns_the_twist(vx: float, vy: float, w: float) -> None:
 def test_ik_then_fk_with_steering_rates_returns_the_twist(
     vx: float, vy: float, w: float, steer: tuple[float, float, float]
 ) -> None:
+    _outside_dead_band(vx, vy, w)
     t = module_targets(CONFIG, vx, vy, w)
     wheels = wheel_speeds(CONFIG, t.speeds_mps, w, steer)
     fk = forward_kinematics(CONFIG, wheels, t.angles_rad, steer)
@@ -91,9 +107,7 @@ def test_desaturation_keeps_ratios_and_respects_the_limit(v: list[float]) -> Non
 @FAST
 @given(speed, speed, rate)
 def test_desaturated_twist_is_the_command_scaled(vx: float, vy: float, w: float) -> None:
-    # Below the 1e-9 m/s dead band a module keeps its angle and does not drive (as WPILib
-    # does), so a twist whose pivot speeds all fall inside it is not reproduced by design.
-    assume(math.hypot(vx, vy) + abs(w) * CONFIG.pivot_radius_m > 1e-8)
+    _outside_dead_band(vx, vy, w)
     t = module_targets(CONFIG, vx, vy, w)
     out, k = desaturate(wheel_speeds(CONFIG, t.speeds_mps, w), CONFIG.max_wheel_speed_mps)
     fk = forward_kinematics(CONFIG, out, t.angles_rad)
