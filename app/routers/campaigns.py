@@ -30,7 +30,7 @@ from app.deps import CampaignsDep, JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
 from app.routers.runs import log_path
-from app.store import NotFoundError, Store
+from app.store import SQLITE_INT_MAX, NotFoundError, Store
 from app.store_campaigns import CAMPAIGN_ACTIVE
 from weed_core.campaign import CampaignSpec, RunRow, check_vary, csv_columns, csv_record, parse_vary
 from weed_core.mission import Mission
@@ -191,6 +191,7 @@ def campaign_runs(
         int | None,
         Query(
             ge=0,
+            le=SQLITE_INT_MAX,
             description="only the rows stored after this `seq` (in the order stored), so a"
             " poller fetches what is new: pass the largest `seq` it has",
         ),

@@ -211,3 +211,37 @@ def test_an_upload_named_like_a_path_writes_nothing_outside_the_data_folder(
         assert "/" not in disposition and "\\" not in disposition and ".." not in disposition
     assert {p for p in server.data_dir.parent.iterdir()} == before
     assert not (server.data_dir.parent / "outside.mission.json").exists()
+
+
+def _degenerate_mission() -> dict[str, object]:
+    """A mission whose obstacle's corners are 1e-165 degrees apart (schemathesis found it)."""
+    tiny = [(1e-165, 2e-165), (2e-165, 1e-165), (0.0, 1e-165)]
+    return {
+        "origin": {"lat": 2e-05, "lon": 1e-165},
+        "routes": [
+            {"id": "p", "waypoints": [{"lat": 0.0, "lon": 0.0}, {"lat": 2e-165, "lon": 3e-165}]}
+        ],
+        "obstacles": [{"id": "o", "points": [{"lat": a, "lon": b} for a, b in tiny]}],
+    }
+
+
+def test_a_polygon_below_the_position_resolution_is_refused_naming_it(
+    client: httpx.Client,
+) -> None:
+    r = client.post("/api/missions", json=_degenerate_mission())
+    assert r.status_code == 422, r.text
+    saved = _detail(r)["problems"]
+    r = client.post("/api/missions/validate", json=_degenerate_mission())
+    assert r.status_code == 200, r.text
+    assert r.json()["valid"] is False
+    for problems in (saved, r.json()["problems"]):
+        assert any(
+            p["item"] == "obstacles[0] 'o'" and "3 distinct points" in p["message"]
+            for p in problems  # type: ignore[attr-defined]
+        ), problems
+
+
+def test_a_seq_beyond_64_bits_is_422_naming_the_parameter(client: httpx.Client) -> None:
+    r = client.get("/api/campaigns/anything/runs", params={"after": 2**63})
+    assert r.status_code == 422, r.text
+    assert "after" in str(_detail(r)["message"])

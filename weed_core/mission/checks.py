@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import shapely.errors
 from shapely.geometry import LineString, Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.strtree import STRtree
@@ -232,7 +233,7 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
             hits = geo.tree.query(swept, predicate="intersects") if geo.tree is not None else []
             for k in sorted(int(h) for h in hits):
                 code, what, area = geo.areas[k]
-                lat, lon = geo.geodetic(swept.intersection(area).representative_point())
+                lat, lon = geo.geodetic(_overlap_point(swept, area))
                 verb = "passes through" if code == "crosses_obstacle" else "enters"
                 out.append(
                     MissionWarning(
@@ -261,6 +262,21 @@ def _crossings(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
                     )
                 )
     return out
+
+
+def _overlap_point(swept: BaseGeometry, area: BaseGeometry) -> Point:
+    """Return a point where a leg's swept band meets an area (the band's own when GEOS cannot).
+
+    The model refuses areas below its resolution, but GEOS can still fail on an intersection
+    of nearly touching shapes; the warning then points at the band, which meets the area.
+    """
+    try:
+        overlap = swept.intersection(area)
+    except shapely.errors.GEOSException:
+        overlap = None
+    if overlap is None or overlap.is_empty:
+        return swept.representative_point()
+    return overlap.representative_point()
 
 
 def _exit_point(leg: BaseGeometry, fence: BaseGeometry) -> Point:

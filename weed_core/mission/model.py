@@ -21,6 +21,8 @@ MAX_ROUTES = 32
 MAX_WAYPOINTS_PER_ROUTE = 10_000
 MAX_ITEMS = 10_000  # obstacles, no-go areas, hazards, targets: each list
 MAX_VERTICES = 10_000  # per polygon or line
+RING_DECIMALS = 9  # polygon vertices are compared to 1e-9 degrees, about 0.1 mm
+RING_RESOLUTION_DEG = 10.0**-RING_DECIMALS
 
 Id = Annotated[str, Field(min_length=1, max_length=64, pattern=r"^[A-Za-z0-9_.:-]+$")]
 Name = Annotated[str, Field(max_length=200)]
@@ -54,11 +56,20 @@ def _check_ring(points: tuple[LatLon, ...]) -> None:
     from shapely.validation import explain_validity
 
     ring = [(p.lon, p.lat) for p in points]
-    if len(set(ring)) < 3:
-        raise ValueError("a polygon needs at least 3 distinct points")
+    # Distinct and simple at the resolution of a position (RING_RESOLUTION_DEG, about 0.1 mm),
+    # not of a float: vertices 1e-165 degrees apart are distinct floats, but the polygon they
+    # make has no area in metres, and GEOS fails on it later (TopologyException in the checks).
+    snapped = [(round(x, RING_DECIMALS), round(y, RING_DECIMALS)) for x, y in ring]
+    if len(set(snapped)) < 3:
+        raise ValueError(
+            f"a polygon needs at least 3 distinct points (points closer than "
+            f"{RING_RESOLUTION_DEG:g} degrees count as one)"
+        )
     polygon = shapely.polygons(ring)  # the vectorised constructor: fast for 10k vertices
-    if shapely.is_valid(polygon):
+    if shapely.is_valid(polygon) and shapely.is_valid(shapely.polygons(snapped)):
         return
+    if shapely.is_valid(polygon):
+        polygon = shapely.polygons(snapped)  # valid only below the resolution: explain that
     reason = explain_validity(polygon)  # e.g. "Self-intersection[-2.03 51.18]"
     where = ""
     if "[" in reason and reason.endswith("]"):
