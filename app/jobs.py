@@ -138,10 +138,6 @@ class JobRunner:
         """Runs waiting for a worker."""
         return sum(1 for s in self._active.values() if s.status == "queued")
 
-    def is_active(self, run_id: str) -> bool:
-        """Whether the run is queued or running here."""
-        return run_id in self._active
-
     def snapshot(self, run_id: str) -> dict[str, Any] | None:
         """The live state of an active run (None when it is not active)."""
         state = self._active.get(run_id)

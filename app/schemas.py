@@ -74,22 +74,3 @@ class Problem(BaseModel):
     item: str
     field: str
     message: str
-
-
-class RunOut(BaseModel):
-    """A run as GET /api/runs/{id} returns it."""
-
-    id: str
-    mission_id: str | None
-    mission_revision: int | None
-    seed: int | None
-    status: RunStatus
-    progress: float = Field(description="0..1")
-    sim_time_s: float
-    created_at: str
-    started_at: str | None
-    finished_at: str | None
-    summary: dict[str, Any] | None = Field(description="the weed simulate --json object")
-    error: str | None
-    source: str
-    name: str

@@ -196,20 +196,6 @@ class CampaignStore(Database):
             db.execute("DELETE FROM campaigns WHERE id = ?", (ident,))
         return True
 
-    def campaign_row(self, ident: str, index: int) -> dict[str, Any]:
-        """One stored run of a campaign."""
-        found = (
-            self._conn()
-            .execute(
-                "SELECT row FROM campaign_runs WHERE campaign_id = ? AND idx = ?", (ident, index)
-            )
-            .fetchone()
-        )
-        if found is None:
-            raise NotFoundError(f"{ident} run {index}")
-        row: dict[str, Any] = json.loads(found[0])
-        return row
-
     def count_active_campaigns(self) -> int:
         """How many campaigns are queued or running."""
         cursor = self._conn().execute(

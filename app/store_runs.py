@@ -97,11 +97,6 @@ class RunStore(Database):
             )
         return ids
 
-    def count_runs(self, status: str) -> int:
-        """How many runs have this status."""
-        row = self._conn().execute("SELECT COUNT(*) FROM runs WHERE status = ?", (status,))
-        return int(row.fetchone()[0])
-
     def delete_run(self, ident: str) -> None:
         """Remove a run row."""
         with self._tx() as db:

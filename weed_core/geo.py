@@ -92,13 +92,6 @@ def destination(lat: float, lon: float, bearing: float, dist_m: float) -> tuple[
     return float(lat2), float(lon2)
 
 
-def path_length_m(lats: list[float], lons: list[float]) -> float:
-    """Geodesic length of a polyline, metres."""
-    if len(lats) < 2:
-        return 0.0
-    return float(_GEOD.line_length(lons, lats))
-
-
 def wrap_pi(angle_rad: float) -> float:
     """Wrap an angle to [-pi, pi)."""
     return (angle_rad + math.pi) % (2.0 * math.pi) - math.pi

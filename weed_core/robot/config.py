@@ -6,7 +6,6 @@ All values are SI. Angles are radians unless the name says ``_deg``. The body fr
 
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 from typing import Any, Literal
@@ -225,8 +224,3 @@ def _deep_merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
         else:
             out[key] = value
     return out
-
-
-def default_config_json() -> str:
-    """Return the defaults as pretty JSON (what ``weed robot --json`` prints)."""
-    return json.dumps(RobotConfig().model_dump(mode="json"), indent=2)

@@ -213,10 +213,6 @@ class _Reader:
             hit = self.gps_channels[ch.id] = _is_gps(ch, self.f.contents.schemas.get(ch.schema_id))
         return hit
 
-    def schema_name(self, ch: ChannelInfo) -> str | None:
-        s = self.f.contents.schemas.get(ch.schema_id)
-        return s.name if s is not None else None
-
     def wanted(self, ch: ChannelInfo) -> bool:
         """Tell whether a channel feeds RunData (so /tf and foreign topics are not decoded)."""
         w = self.relevant.get(ch.id)

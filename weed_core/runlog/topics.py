@@ -47,11 +47,6 @@ FRAME_CAMERA: Final = "camera"
 FRAME_GPS: Final = "gps"
 
 
-def frame_module(i: int) -> str:
-    """Return the frame name of module ``i`` (1..3)."""
-    return f"module_{i}"
-
-
 # Embedded records
 META_RUN: Final = "weed.run"  # metadata: format, seed, origin, source, extra (JSON)
 META_SUMMARY: Final = "weed.summary"  # metadata at end: {"json": <simulate --json object>}
