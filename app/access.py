@@ -206,7 +206,11 @@ def _check_token(name: str, token: str) -> None:
 
 
 def _machine_names() -> set[str]:
-    """This machine's name and addresses: what "the bound address" means for 0.0.0.0 / ::."""
+    """This machine's names and addresses: what "the bound address" means for 0.0.0.0 / ::.
+
+    The addresses of every interface count, not only those the host name resolves to: on a
+    LAN the name often resolves to 127.0.1.1 alone, and the machine's own LAN address got 421.
+    """
     names: set[str] = set()
     try:
         hostname = socket.gethostname()
@@ -215,7 +219,20 @@ def _machine_names() -> set[str]:
             names.add(str(info[4][0]).lower())
     except OSError:
         pass
+    names |= interface_addresses()
     return names
+
+
+def interface_addresses() -> set[str]:
+    """The IPv4 and IPv6 addresses of this machine's interfaces (IPv6 without a zone)."""
+    import psutil
+
+    out: set[str] = set()
+    for addresses in psutil.net_if_addrs().values():
+        for a in addresses:
+            if a.family in (socket.AF_INET, socket.AF_INET6):
+                out.add(a.address.split("%", 1)[0].lower())
+    return out
 
 
 def public_origin(public_url: str) -> str:

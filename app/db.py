@@ -77,15 +77,30 @@ class NotFoundError(Exception):
     """No such mission, revision or run."""
 
 
+def _owner_only(path: Path) -> None:
+    """Make the database and its WAL files readable by their owner alone (0600).
+
+    New files are made so by ``weed serve``'s umask; this also tightens a database an older
+    version left 0644, which any local user could read.
+    """
+    for p in (path, path.with_name(path.name + "-wal"), path.with_name(path.name + "-shm")):
+        try:
+            if p.stat().st_mode & 0o077:
+                p.chmod(0o600)
+        except FileNotFoundError:
+            pass
+
+
 class Database:
     """One SQLite file in WAL mode, with the schema applied."""
 
     def __init__(self, path: Path) -> None:
         self.path = path
-        path.parent.mkdir(parents=True, exist_ok=True)
+        path.parent.mkdir(mode=0o700, parents=True, exist_ok=True)
         self._local = threading.local()
         # executescript manages its own transaction.
         self._conn().executescript(SCHEMA)
+        _owner_only(path)
 
     # --- connections ------------------------------------------------------------------------
 

@@ -50,7 +50,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app; the store opens and the workers start when it starts serving."""
     settings = settings or Settings()
     data_dir = settings.data_dir.resolve()
-    data_dir.mkdir(parents=True, exist_ok=True)
+    data_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
+    if data_dir.stat().st_mode & 0o077:
+        log.warning(
+            "the data folder %s can be read by other local users (chmod 700 it to stop that)",
+            data_dir,
+        )
     settings = settings.model_copy(update={"data_dir": data_dir})
     settings.runs_dir.mkdir(parents=True, exist_ok=True)
     access = resolve_access(settings)  # before serving: a bad token setting stops the start

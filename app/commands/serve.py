@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -50,6 +51,9 @@ def run(args: argparse.Namespace) -> int:
         given = [str(p) for p in args.tiles]
         overrides["tiles"] = ",".join([Settings().tiles, *given]).strip(",")
     settings = Settings(**overrides)
+    # Everything the service writes (database, run logs, uploads, the token) is the service's
+    # own: other local users read none of it (the data folder 0700, files 0600).
+    os.umask(0o077)
     # No log format of the service prints the thread or process; finding them out for every
     # record (a getpid system call among them) was a tenth of a cached read's CPU time.
     logging.logThreads = logging.logProcesses = logging.logMultiprocessing = False
@@ -66,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
         return 2
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
     _say_access(app.state.access)
+    _say_hosts(app.state.access, settings.host)
     # Open progress streams would otherwise hold a stop until their runs end.
     uvicorn.run(
         app,
@@ -99,3 +104,11 @@ def _say_access(access: Any) -> None:
         print(f"weed: sign-in required; the access token is in {access.token_file}")
     else:
         print("weed: sign-in required (WEED_AUTH_TOKEN)")
+
+
+def _say_hosts(access: Any, bind: str) -> None:
+    """On a wildcard bind, list the Host names the service answers (others get 421)."""
+    if bind.strip().strip("[]") not in ("0.0.0.0", "::", ""):
+        return
+    names = ", ".join(sorted(access.allowed_hosts))
+    print(f"weed: answering requests for {names} (add others with WEED_ALLOWED_HOSTS)")

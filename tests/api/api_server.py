@@ -61,7 +61,8 @@ def start_server(
 ) -> Server:
     """Start ``weed serve`` against ``data_dir`` (plus ``args``); wait until /api/health answers."""
     port = free_port()
-    data_dir.mkdir(parents=True, exist_ok=True)
+    # The server makes the data folder itself (owner-only); the log goes beside it.
+    data_dir.parent.mkdir(parents=True, exist_ok=True)
     log_path = data_dir.parent / f"server-{port}.log"
     # A port of its own for the 3D replay too, so servers started side by side do not clash.
     full_env = {
