@@ -8,8 +8,10 @@
 # Campaigns on a Dask cluster (profile "cluster"): a scheduler and workers from the same image,
 #   WEED_DASK_SCHEDULER=tcp://dask-scheduler:8786 docker compose --profile cluster up -d \
 #     --scale dask-worker=4
-# points the app at the scheduler; `weed campaign --scheduler tcp://127.0.0.1:8786` on the host
-# uses it too (published on the loopback like the app).
+# points the app at the scheduler. The scheduler runs whatever pickled code a client sends, so
+# it is never published: it listens on the compose network only, whatever WEED_PUBLISH_ADDR
+# says. Campaigns from the command line run inside the app's container:
+#   docker compose exec weed /app/.venv/bin/weed campaign MISSION --scheduler tcp://dask-scheduler:8786
 name: weed
 
 services:
@@ -62,8 +64,9 @@ services:
       - --port
       - "8786"
       - --no-dashboard
-    ports:
-      - "${WEED_PUBLISH_ADDR:-127.0.0.1}:8786:8786"  # for `weed campaign --scheduler` on the host
+    # No ports: reached by the app and the workers on the compose network only (see the top).
+    expose:
+      - "8786"
     restart: "unless-stopped"
 
   dask-worker:

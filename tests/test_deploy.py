@@ -186,10 +186,15 @@ def test_cluster_profile_adds_a_dask_scheduler_and_scalable_workers_from_the_app
     assert worker["command"][:3] == ["/app/.venv/bin/dask", "worker", "tcp://dask-scheduler:8786"]
     assert "dask-scheduler" in worker["depends_on"]
     assert "container_name" not in worker and not worker.get("ports")  # --scale needs both
-    ((port,),) = [sched["ports"]]
-    assert (port["target"], port["host_ip"]) == (8786, "127.0.0.1")
-    # With the documented WEED_DASK_SCHEDULER the app is pointed at the scheduler service.
-    env = {**os.environ, "WEED_DASK_SCHEDULER": "tcp://dask-scheduler:8786"}
+    # The scheduler runs pickled code from any client: never published, on any address.
+    assert not sched.get("ports")
+    # With the documented WEED_DASK_SCHEDULER the app is pointed at the scheduler service, and
+    # WEED_PUBLISH_ADDR=0.0.0.0 (README's way to reach the app) publishes the app alone.
+    env = {
+        **os.environ,
+        "WEED_DASK_SCHEDULER": "tcp://dask-scheduler:8786",
+        "WEED_PUBLISH_ADDR": "0.0.0.0",
+    }
     args = ["-f", str(COMPOSE_FILE), "--profile", "cluster", "config", "--format", "json"]
     r = subprocess.run(
         [str(_compose_binary()), *args],
@@ -200,5 +205,8 @@ def test_cluster_profile_adds_a_dask_scheduler_and_scalable_workers_from_the_app
         env=env,
     )
     assert r.returncode == 0, r.stderr
-    app_env = json.loads(r.stdout)["services"]["weed"]["environment"]
+    published = json.loads(r.stdout)["services"]
+    app_env = published["weed"]["environment"]
     assert app_env["WEED_DASK_SCHEDULER"] == "tcp://dask-scheduler:8786"
+    assert {p["host_ip"] for p in published["weed"]["ports"]} == {"0.0.0.0"}
+    assert not published["dask-scheduler"].get("ports")
