@@ -35,6 +35,8 @@ services:
       # The names users reach the app by (e.g. weed.lan,192.168.1.20); others get 421.
       WEED_ALLOWED_HOSTS: "${WEED_ALLOWED_HOSTS:-}"
       WEED_PUBLIC_URL: "${WEED_PUBLIC_URL:-}"  # e.g. https://weed.example.org behind a proxy
+      # Proxies whose X-Forwarded-For is believed (sign-in throttling keys on it); empty: none.
+      WEED_TRUSTED_PROXIES: "${WEED_TRUSTED_PROXIES:-}"
       WEED_LOAD_EXAMPLES: "${WEED_LOAD_EXAMPLES:-true}"  # load missions/ on first start
       # Campaigns on Dask when set (tcp://dask-scheduler:8786 with the cluster profile).
       WEED_DASK_SCHEDULER: "${WEED_DASK_SCHEDULER:-}"

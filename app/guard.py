@@ -14,17 +14,22 @@ websocket are all behind the same checks. In order:
    and is refused (403). A request with a cookie and neither header is refused too; one
    with neither and no cookie comes from a program (curl, a script) and passes.
 
-The role granted is left in ``scope["weed.role"]`` for the routes.
+The role granted is left in ``scope["weed.role"]`` for the routes. Wrong bearer tokens are
+counted per client address with failed sign-ins (:mod:`app.throttle`): past the limit they
+answer 429. Every refusal closes the connection, so a client refused at its headers cannot
+hold one of its address's connections by trickling the body it announced.
 """
 
 from __future__ import annotations
 
 import json
+import time
 import urllib.parse
 
 from starlette.types import ASGIApp, Receive, Scope, Send
 
 from app.access import PLANNER, VIEWER, Access, host_name
+from app.throttle import Failures, retry_after
 
 SESSION_COOKIE = "weed_session"
 _COOKIE_NAME = SESSION_COOKIE.encode()
@@ -65,6 +70,12 @@ def session_cookie(headers: dict[bytes, bytes]) -> str | None:
     return None
 
 
+def client_address(scope: Scope) -> str:
+    """The client's address as the throttle keys it (the proxy's client when it is trusted)."""
+    client = scope.get("client")
+    return str(client[0]) if client else "?"
+
+
 def _error_body(message: str) -> bytes:
     return json.dumps({"detail": {"message": message}}, separators=(",", ":")).encode()
 
@@ -72,9 +83,10 @@ def _error_body(message: str) -> bytes:
 class Guard:
     """Check every HTTP request and websocket before it reaches the app."""
 
-    def __init__(self, app: ASGIApp, access: Access) -> None:
+    def __init__(self, app: ASGIApp, access: Access, failures: Failures | None = None) -> None:
         self.app = app
         self.access = access
+        self.failures = failures if failures is not None else Failures()
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         kind = scope["type"]
@@ -95,6 +107,8 @@ class Guard:
             (b"content-type", b"application/json"),
             (b"content-length", str(len(body)).encode()),
             (b"cache-control", b"no-store"),
+            # The body a refused client announced is never read: close rather than wait.
+            (b"connection", b"close"),
             *extra,
         ]
         await send({"type": "http.response.start", "status": status, "headers": headers})
@@ -126,6 +140,15 @@ class Guard:
             else:
                 role, via_cookie, problem = self._credential(headers, cookie)
                 if role is None:
+                    if b"authorization" in headers:
+                        wait = self._count_failure(scope)
+                        if wait > 0:
+                            return (
+                                429,
+                                "too many failed credentials from this address; try again "
+                                f"in {retry_after(wait)} s",
+                                [(b"retry-after", retry_after(wait).encode())],
+                            )
                     return self._unauthorized(scope, headers, problem)
         scope["weed.role"] = role
         if role == VIEWER and method not in SAFE_METHODS:
@@ -155,6 +178,14 @@ class Guard:
             False,
             (f"sign in required: send Authorization: Bearer TOKEN, or sign in at {LOGIN_PAGE}"),
         )
+
+    def _count_failure(self, scope: Scope) -> float:
+        """Count a wrong bearer token; the seconds its address is throttled for (0: not)."""
+        client, now = client_address(scope), time.time()
+        wait = self.failures.blocked_for(client, now)
+        if wait <= 0:
+            self.failures.add(client, now)
+        return wait
 
     def _unauthorized(
         self, scope: Scope, headers: dict[bytes, bytes], problem: str

@@ -40,6 +40,7 @@ from app.routers import (
 )
 from app.settings import Settings
 from app.store import Store
+from app.throttle import Failures
 from app.tileregistry import TileRegistry, split_tiles_setting
 from weed_core import __version__
 
@@ -117,6 +118,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     app.state.access = access
+    app.state.failures = Failures()  # wrong sign-ins and bearer tokens, per client address
     if settings.fast_reads:
         app.hot_reads()
     app.guard()
@@ -164,7 +166,7 @@ class WeedApp(FastAPI):
 
     def guard(self) -> None:
         """Put the access checks in front of everything (once ``state.access`` is set)."""
-        self._front = Guard(self._front, self.state.access)
+        self._front = Guard(self._front, self.state.access, self.state.failures)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         await self._front(scope, receive, send)

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import ipaddress
 from pathlib import Path
 
-from pydantic import Field, SecretStr, model_validator
+from pydantic import Field, SecretStr, field_validator, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 # The repository root when running from a checkout (``pip install -e .``): static/, missions/
@@ -98,11 +99,33 @@ class Settings(BaseSettings):
         "", description="the address users open, e.g. https://weed.example.org behind a proxy"
     )
     session_hours: float = Field(12.0, gt=0, le=24 * 30, description="browser sign-in lifetime")
+    trusted_proxies: str = Field(
+        "",
+        description="addresses or networks of reverse proxies whose X-Forwarded-For and "
+        "X-Forwarded-Proto are believed, comma-separated (e.g. 127.0.0.1 for an nginx on this "
+        "machine); empty: none, the peer's own address counts",
+    )
 
     static_dir: Path = Field(REPO_ROOT / "static", description="the browser UI")
     node_modules_dir: Path = Field(REPO_ROOT / "node_modules", description="npm packages")
     examples_dir: Path = Field(REPO_ROOT / "missions", description="example missions to seed")
     load_examples: bool = Field(True, description="load the example missions on first start")
+
+    @field_validator("trusted_proxies")
+    @classmethod
+    def _proxy_addresses(cls, value: str) -> str:
+        """Refuse a trusted proxy that is not an IP address or network (a name would not match)."""
+        for part in (p.strip() for p in value.split(",")):
+            if not part:
+                continue
+            try:
+                ipaddress.ip_network(part, strict=False)
+            except ValueError:
+                raise ValueError(
+                    f"WEED_TRUSTED_PROXIES: {part!r} is not an IP address or network "
+                    "(e.g. 127.0.0.1, 10.0.0.0/8)"
+                ) from None
+        return value
 
     @model_validator(mode="after")
     def _sizes_round_trip(self) -> Settings:

@@ -71,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"weed: serving http://{settings.host}:{settings.port}/ (data in {settings.data_dir})")
     _say_access(app.state.access)
     _say_hosts(app.state.access, settings.host)
+    trusted = [p.strip() for p in settings.trusted_proxies.split(",") if p.strip()]
     # Open progress streams would otherwise hold a stop until their runs end.
     uvicorn.run(
         app,
@@ -85,6 +86,10 @@ def run(args: argparse.Namespace) -> int:
             settings.header_timeout_s, settings.body_timeout_s, settings.max_connections_per_client
         ),
         timeout_keep_alive=int(max(1, settings.keep_alive_timeout_s)),
+        # uvicorn believes X-Forwarded-For from loopback by default, so any local client (or
+        # a proxy that passes the header through) chose the address sign-in throttling keys on.
+        proxy_headers=bool(trusted),
+        forwarded_allow_ips=trusted or "",
     )
     return 0
 

@@ -2,15 +2,14 @@
 
 The cookie is HttpOnly (page scripts cannot read it), SameSite=Strict (other sites' requests
 do not carry it), Secure when ``WEED_PUBLIC_URL`` is https, and signed and expiring (see
-:class:`app.access.Access`). Failed sign-ins are counted per client address: after
-``MAX_FAILURES`` within ``FAILURE_WINDOW_S`` the next ones answer 429 until the window passes.
+:class:`app.access.Access`). Failed sign-ins are counted per client address with the failed
+bearer tokens (:mod:`app.throttle`): past the limit, wrong tokens answer 429; a right one is
+always let in.
 """
 
 from __future__ import annotations
 
-import threading
 import time
-from collections import deque
 from typing import Any
 
 from fastapi import APIRouter, Request, Response
@@ -18,12 +17,10 @@ from pydantic import BaseModel, Field
 
 from app.access import PLANNER, Access
 from app.errors import ApiError
-from app.guard import SESSION_COOKIE, session_cookie
+from app.guard import SESSION_COOKIE, client_address, session_cookie
+from app.throttle import retry_after
 
 router = APIRouter(prefix="/api/auth", tags=["access"])
-
-MAX_FAILURES = 10
-FAILURE_WINDOW_S = 60.0
 
 
 class Login(BaseModel):
@@ -32,36 +29,6 @@ class Login(BaseModel):
     token: str = Field(
         min_length=1, max_length=512, description="WEED_AUTH_TOKEN or WEED_READ_TOKEN"
     )
-
-
-class _Failures:
-    """Recent failed sign-ins per client address."""
-
-    def __init__(self) -> None:
-        self._seen: dict[str, deque[float]] = {}
-        self._lock = threading.Lock()
-
-    def blocked_for(self, client: str, now: float) -> float:
-        """Seconds until ``client`` may try again (0: now)."""
-        with self._lock:
-            times = self._seen.get(client)
-            if not times:
-                return 0.0
-            while times and times[0] <= now - FAILURE_WINDOW_S:
-                times.popleft()
-            if len(times) < MAX_FAILURES:
-                return 0.0
-            return times[0] + FAILURE_WINDOW_S - now
-
-    def add(self, client: str, now: float) -> None:
-        """Count a failure."""
-        with self._lock:
-            if len(self._seen) > 10_000:  # many addresses: drop the oldest state, keep the cap
-                self._seen.clear()
-            self._seen.setdefault(client, deque(maxlen=MAX_FAILURES)).append(now)
-
-
-_failures = _Failures()
 
 
 def _access(request: Request) -> Access:
@@ -75,22 +42,25 @@ async def login(body: Login, request: Request, response: Response) -> dict[str, 
     access = _access(request)
     if not access.enabled:
         return {"auth_required": False, "role": PLANNER, "expires_at": None}
-    client = request.client.host if request.client else "?"
+    failures = request.app.state.failures
+    client = client_address(request.scope)
     now = time.time()
-    wait = _failures.blocked_for(client, now)
-    if wait > 0:
-        raise ApiError(
-            429,
-            f"too many failed sign-ins from this address; try again in {int(wait) + 1} s",
-            headers={"Retry-After": str(int(wait) + 1)},
-        )
+    # The token is checked first: a right one signs in even from a throttled address.
     role = access.role_for_token(body.token.strip())
     if role is None:
-        _failures.add(client, now)
+        wait = failures.blocked_for(client, now)
+        if wait > 0:
+            raise ApiError(
+                429,
+                f"too many failed sign-ins from this address; try again in {retry_after(wait)} s",
+                headers={"Retry-After": retry_after(wait), "Connection": "close"},
+            )
+        failures.add(client, now)
         raise ApiError(
             401,
             "the token is not valid",
             problems=[{"file": "body", "item": "body", "field": "token", "message": "not valid"}],
+            headers={"Connection": "close"},
         )
     value, expires = access.new_session(role, now)
     response.set_cookie(

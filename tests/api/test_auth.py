@@ -195,9 +195,11 @@ def test_failed_sign_ins_are_rate_limited(tmp_path: Path) -> None:
                 for i in range(12)
             ]
             assert codes[:10] == [401] * 10 and codes[10:] == [429, 429]
-            r = c.post("/api/auth/login", json={"token": PLANNER})
+            r = c.post("/api/auth/login", json={"token": "guess12"})
             assert_error(r, 429, "too many failed sign-ins")
             assert int(r.headers["retry-after"]) > 0
+            # The right token still signs in: the throttle never locks the team out.
+            assert c.post("/api/auth/login", json={"token": PLANNER}).status_code == 200
     finally:
         srv.stop()
 
