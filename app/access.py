@@ -205,7 +205,7 @@ def _check_token(name: str, token: str) -> None:
         )
 
 
-def _machine_names() -> set[str]:
+def machine_names() -> set[str]:
     """This machine's names and addresses: what "the bound address" means for 0.0.0.0 / ::.
 
     The addresses of every interface count, not only those the host name resolves to: on a
@@ -259,7 +259,7 @@ def resolve_access(settings: Settings) -> Access:
     hosts = set(LOOPBACK_NAMES)
     bind = settings.host.strip().strip("[]").lower()
     if bind in ("0.0.0.0", "::", ""):
-        hosts |= _machine_names()
+        hosts |= machine_names()
     else:
         hosts.add(bind)
     if origin:

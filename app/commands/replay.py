@@ -105,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from app.replay.server import ReplayServer
 
-    server = ReplayServer(host=args.host, port=args.port)
+    server = ReplayServer(host=args.host, port=args.port, gate=_gate(args.host))
     server.open(run_id, data, pictures=pictures)
     if server.port != args.port:
         print(f"port {args.port} is busy; using {server.port}", file=sys.stderr)
@@ -115,3 +115,13 @@ def run(args: argparse.Namespace) -> int:
             time.sleep(1.0)
     finally:
         server.stop()
+
+
+def _gate(host: str) -> Any:
+    """Direct tabs only, named by this machine's loopback names or the bound address."""
+    from app.access import machine_names
+    from app.replay.gate import LOOPBACK_NAMES, ReplayGate
+
+    bind = host.strip().strip("[]").lower()
+    hosts = machine_names() if bind in ("0.0.0.0", "::", "") else {bind}
+    return ReplayGate(hosts=LOOPBACK_NAMES | frozenset(hosts))

@@ -22,13 +22,16 @@ from viser import _messages
 class HeadlessClient:
     """A websocket client that stands in for one browser tab."""
 
-    def __init__(self, url: str) -> None:
+    def __init__(self, url: str, headers: dict[str, str] | None = None) -> None:
         self._ws = websockets.sync.client.connect(
             url,
             subprotocols=[f"viser-v{viser.__version__}"],  # type: ignore[list-item]
             max_size=None,
             compression=None,
+            additional_headers=headers,  # e.g. a browser's Origin, to test the gate
         )
+        self.close_code: int | None = None  # set when the server closed the connection
+        self.close_reason = ""
         hello = _messages.ViewerCameraMessage(
             wxyz=(1.0, 0.0, 0.0, 0.0),
             position=(0.0, -10.0, 10.0),
@@ -57,8 +60,12 @@ class HeadlessClient:
                 self.messages_received += 1
                 if isinstance(raw, bytes):
                     self._note(raw)
-        except websockets.exceptions.ConnectionClosed:
+        except websockets.exceptions.ConnectionClosed as closed:
+            if closed.rcvd is not None:
+                self.close_code, self.close_reason = closed.rcvd.code, closed.rcvd.reason
             return
+        if self._ws.close_code is not None:
+            self.close_code, self.close_reason = self._ws.close_code, self._ws.close_reason or ""
 
     def _note(self, raw: bytes) -> None:
         # viser 1.x frame: [u64 msgpack size][u64 compressed size][zstd msgpack][binary arrays];

@@ -12,6 +12,7 @@ replay port; a process-per-run design would need a port range and buys nothing h
 
 from __future__ import annotations
 
+import asyncio
 import math
 import threading
 import time
@@ -21,6 +22,7 @@ from typing import Any
 
 import viser
 
+from app.replay.gate import ReplayGate
 from app.replay.model import ReplayRun, prepare_run
 from app.replay.pictures import Picture
 from app.replay.view import ClientView
@@ -31,18 +33,28 @@ PLAY_RATE_HZ = 30.0
 MAX_RUNS = 16  # loaded runs kept in memory; the least recently opened goes first
 
 
-def _request_path(server: viser.ViserServer, client_id: int) -> str | None:
-    """Return the websocket request path a client connected with, if viser exposes it.
+def _connection(server: viser.ViserServer, client_id: int) -> Any:
+    """Return the websockets connection of a client, if viser exposes it (else None).
 
-    This reads a private attribute of viser 1.x (the live websockets connection); when a
-    future viser hides it, the tab falls back to the latest run and its dropdown.
+    This reads a private attribute of viser 1.x (its live websockets connections);
+    tests/replay/test_viser_coupling.py fails with a clear message when viser changes it.
     """
     try:
-        conn = server._websock_server._live_connections.get(client_id)
-        request = conn.request if conn is not None else None
-        return str(request.path) if request is not None else None
+        return server._websock_server._live_connections.get(client_id)
     except AttributeError:
         return None
+
+
+def _request_path(conn: Any) -> str | None:
+    """Return the websocket request path a client connected with (None when unknown)."""
+    request = getattr(conn, "request", None)
+    return str(request.path) if request is not None else None
+
+
+def _request_headers(conn: Any) -> dict[str, str] | None:
+    """The handshake's headers (a case-insensitive websockets Headers), or None when unknown."""
+    request = getattr(conn, "request", None)
+    return request.headers if request is not None else None  # type: ignore[no-any-return]
 
 
 def start_time_from_path(path: str | None) -> float | None:
@@ -77,10 +89,16 @@ class ReplayServer:
         Interface to bind; 127.0.0.1 by default (viser itself would bind every interface).
     port : int
         Port to ask for; viser takes the next free one if it is busy, so read :attr:`port`.
+    gate : ReplayGate
+        Who may connect (:mod:`app.replay.gate`); default: direct connections from this
+        machine's loopback names and the replay's own page.
     """
 
-    def __init__(self, host: str = "127.0.0.1", port: int = 8081) -> None:
+    def __init__(
+        self, host: str = "127.0.0.1", port: int = 8081, gate: ReplayGate | None = None
+    ) -> None:
         self.host = host
+        self.gate = gate if gate is not None else ReplayGate()
         self._server = viser.ViserServer(host=host, port=port, verbose=False)
         # Share links need the internet and would publish the run: hide the button.
         self._server.gui.configure_theme(control_width="large", show_share_button=False)
@@ -169,7 +187,15 @@ class ReplayServer:
     # --- clients -----------------------------------------------------------------------------
 
     def _on_connect(self, client: Any) -> None:
-        path = _request_path(self._server, client.client_id)
+        conn = _connection(self._server, client.client_id)
+        headers = _request_headers(conn)
+        # Checked before the client's scene or run list exists: a refused tab gets neither.
+        refusal = "the connection cannot be checked" if headers is None else None
+        refusal = refusal or self.gate.refusal(headers or {})
+        if refusal is not None:
+            self._refuse(conn, refusal)
+            return
+        path = _request_path(conn)
         wanted = run_id_from_path(path)
         with self._lock:
             run = self._runs.get(wanted) if wanted else None
@@ -185,6 +211,13 @@ class ReplayServer:
             )
         with self._lock:
             self._views[client.client_id] = view
+
+    def _refuse(self, conn: Any, reason: str) -> None:
+        """Close a refused client's websocket (policy violation) with the reason."""
+        loop = getattr(self._server._websock_server, "_background_event_loop", None)
+        if conn is None or loop is None:
+            return
+        asyncio.run_coroutine_threadsafe(conn.close(code=1008, reason=reason[:120]), loop)
 
     def _on_disconnect(self, client: Any) -> None:
         with self._lock:

@@ -13,6 +13,7 @@ import inspect
 from pathlib import Path
 from typing import Any
 
+from app.replay.gate import ReplayGate
 from app.replay.pictures import load_pictures
 from app.replay.server import ReplayServer
 from weed_core.runlog.data import RunData
@@ -56,12 +57,12 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8081
 
 
-def start_replay_server(settings: Any = None) -> ReplayServer:
+def start_replay_server(settings: Any = None, gate: ReplayGate | None = None) -> ReplayServer:
     """Start a replay server for the app (its own port; 127.0.0.1 unless the settings say)."""
     host = getattr(settings, "replay_host", None) or getattr(settings, "host", None)
     port = getattr(settings, "replay_port", None)
     return ReplayServer(
-        host=str(host or DEFAULT_HOST), port=DEFAULT_PORT if port is None else int(port)
+        host=str(host or DEFAULT_HOST), port=DEFAULT_PORT if port is None else int(port), gate=gate
     )
 
 

@@ -19,6 +19,7 @@ from fastapi.responses import RedirectResponse, Response
 from app.deps import SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.replay.export import record_replay, replay_html
+from app.replay.gate import ReplayGate
 from app.replay.pictures import load_pictures
 from app.replay.server import ReplayServer
 from app.replay.service import load_run_file, replay_url, start_replay_server
@@ -39,9 +40,10 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         # Behind access control, viser listens on loopback only and is reached through the
         # app (app.routers.replay_proxy), where the sign-in applies.
         access = getattr(app.state, "access", None)
-        if access is not None and access.enabled:
+        enabled = access is not None and access.enabled
+        if enabled:
             settings = settings.model_copy(update={"host": "127.0.0.1"})
-        server = start_replay_server(settings)
+        server = start_replay_server(settings, gate=_gate(settings, access, enabled))
         log.info("3D replay on %s", server.url_for())
     except OSError as exc:  # the app still serves; the replay routes answer 503
         log.error("3D replay not started on port %s: %s", settings.replay_port, exc)
@@ -51,6 +53,15 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     finally:
         if server is not None:
             server.stop()
+
+
+def _gate(settings: Settings, access: Any, enabled: bool) -> ReplayGate:
+    """Who may open the replay port's websockets: the relay alone behind access control."""
+    hosts = set(access.allowed_hosts) if access is not None else set()
+    origins = {f"http://{h if ':' not in h else f'[{h}]'}:{settings.port}" for h in hosts}
+    if access is not None and access.public_origin:
+        origins.add(access.public_origin)
+    return ReplayGate.for_app(enabled, hosts, origins)
 
 
 router = APIRouter(prefix="/api", tags=["replay"], lifespan=lifespan)

@@ -27,6 +27,7 @@ from websockets.asyncio.client import connect
 from websockets.typing import Subprotocol
 
 from app.errors import ApiError
+from app.replay.gate import KEY_HEADER
 from app.replay.server import RUN_PATH_PREFIX, ReplayServer
 from app.settings import Settings
 
@@ -93,6 +94,8 @@ async def _relay(websocket: WebSocket, path: str) -> None:
             max_size=None,
             compression=None,
             open_timeout=10,
+            # The key that tells viser's port this is the relay, behind the sign-in.
+            additional_headers={KEY_HEADER: server.gate.key},
         )
     except (OSError, websockets.exceptions.WebSocketException, TimeoutError) as exc:
         log.warning("replay relay could not reach viser: %s", exc)
