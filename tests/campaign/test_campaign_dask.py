@@ -88,11 +88,11 @@ def test_a_dask_worker_that_dies_loses_only_its_run_then_an_error_row(scheduler:
     assert [r["index"] for r in rows] == list(range(5))
     assert rows[DIE_AT]["status"] == "error"
     assert "lost on the cluster" in rows[DIE_AT]["reason"]
-    # Nothing else is lost silently: a run that shared the dying worker may be lost with it
-    # (Dask retries the crasher on restarted workers), and then it is an error row saying so.
+    # Only the run that kills its worker fails: one whose input or stored result went with
+    # that worker is submitted again without spending its retry, and ends as it would have.
     for k, r in enumerate(rows):
         if k != DIE_AT:
-            assert r["status"] != "error" or "lost on the cluster" in r["reason"], r
+            assert r["status"] != "error", r
 
 
 @pytest.mark.slow

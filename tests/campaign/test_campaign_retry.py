@@ -38,6 +38,20 @@ def test_a_run_that_never_ran_is_queued_again_without_spending_an_attempt() -> N
     assert a.lost(7) is True
 
 
+def test_free_resubmissions_are_bounded_so_a_dying_cluster_ends() -> None:
+    a = Attempts([5], max_free=3)
+    for _ in range(3):
+        assert a.take() == 5
+        assert a.again(5) is True
+    a.take()
+    assert a.again(5) is False  # lost three times already: the engine reports it
+    assert a.tries(5) == 1  # none of those counted as an attempt of its own
+    a.done(5)
+    a.todo.append(5)
+    a.take()
+    assert a.again(5) is True  # done() forgot it: a new campaign's run starts afresh
+
+
 def test_an_empty_queue_is_false_and_take_says_so() -> None:
     a = Attempts([])
     assert not a

@@ -5,16 +5,22 @@ and its run index. At most ``window`` runs (one per worker thread) are submitted
 the scheduler's and our memory stay bounded for any campaign size.
 
 A run lost with its worker is retried exactly once, as on the local engine (the shared
-:class:`~weed_core.campaign.retry.Attempts`). Dask would retry it on its own first
-(``distributed.scheduler.allowed-failures``, 3 by default) before raising ``KilledWorker``, so
-while a campaign runs the engine sets the scheduler's allowed failures to 0 and puts the old
-value back when the last campaign on that scheduler ends: a crashing run then costs two workers,
-not eight.
+:class:`~weed_core.campaign.retry.Attempts`). Only a run that was *running* when its worker
+died (Dask marks it erred, ``KilledWorker``) or that raised spends that retry: with one run
+per worker thread it is the one that killed the worker. A run that merely lost its input or
+its finished, not yet gathered result with that worker (Dask reports it cancelled or lost)
+did nothing wrong and is submitted again for free (bounded by ``MAX_FREE_RESUBMITS``).
+
+Dask would retry a lost run on its own first (``distributed.scheduler.allowed-failures``, 3
+by default) before raising ``KilledWorker``, so while a campaign runs the engine sets the
+scheduler's allowed failures to 0 and puts the old value back when the last campaign on that
+scheduler ends: a crashing run then costs two workers, not eight.
 """
 
 from __future__ import annotations
 
 import contextlib
+import itertools
 import logging
 import threading
 import time
@@ -74,6 +80,7 @@ class DaskEngine:
         stack = contextlib.ExitStack()
         tag = uuid.uuid4().hex[:12]
         live: dict[Any, int] = {}
+        submissions = itertools.count()
         try:
             threads = sum(client.nthreads().values()) or 1
             # One run per thread: a task queued behind another on a worker that dies is
@@ -91,7 +98,9 @@ class DaskEngine:
                     mission = client.scatter(mission_json, broadcast=True, hash=False)
                 while todo and len(live) < window:
                     i = todo.take()
-                    key = f"weed-run-{tag}-{i}-{todo.tries(i)}"
+                    # A key of its own per submission: a resubmission under the key of the
+                    # cancelled one could be handed that one's state straight back.
+                    key = f"weed-run-{tag}-{i}-{next(submissions)}"
                     live[client.submit(self.task, mission, spec, i, key=key, pure=False)] = i
 
             submit()
@@ -110,8 +119,13 @@ class DaskEngine:
                     if row is not None:
                         todo.done(i)
                         yield row
-                    elif fut.status == "cancelled" and mission.status != "finished":
-                        todo.again(i)  # it lost its input, not its worker: not an attempt
+                    elif fut.status != "error":
+                        # Cancelled or lost, not erred: its input or its stored result went
+                        # with a worker another run killed. Not an attempt of its own.
+                        if not todo.again(i):
+                            todo.done(i)
+                            why = f"lost on the cluster {todo.max_free} times: {_why(fut)}"
+                            yield error_row(spec, i, why[:500])
                     elif not todo.lost(i):
                         todo.done(i)
                         yield error_row(spec, i, f"lost on the cluster: {_why(fut)}"[:500])
@@ -170,7 +184,8 @@ def _result(fut: Any) -> RunRow | None:
     """Return a finished future's row, or None when it failed or its result was lost.
 
     A result lives in the memory of the worker that computed it until it is gathered, so a
-    worker that dies just after a run loses that run too: it is retried like any lost run.
+    worker that another run kills just after this one finished loses this row too: it is
+    submitted again without spending an attempt (the run did not fail).
     """
     if fut.status != "finished":
         return None

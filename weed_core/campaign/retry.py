@@ -11,6 +11,9 @@ from collections import deque
 from collections.abc import Iterable
 
 MAX_ATTEMPTS = 2  # the first try and one retry
+# Resubmissions of a run that did not fail itself (its input or its stored result went with a
+# worker another run killed): free, but bounded, so a cluster that keeps losing workers ends.
+MAX_FREE_RESUBMITS = 8
 
 
 class Attempts:
@@ -21,10 +24,17 @@ class Attempts:
     (4, True, 4, False, 5)
     """
 
-    def __init__(self, indices: Iterable[int], max_attempts: int = MAX_ATTEMPTS) -> None:
+    def __init__(
+        self,
+        indices: Iterable[int],
+        max_attempts: int = MAX_ATTEMPTS,
+        max_free: int = MAX_FREE_RESUBMITS,
+    ) -> None:
         self.todo: deque[int] = deque(indices)
         self.max_attempts = max_attempts
+        self.max_free = max_free
         self._tries: dict[int, int] = {}
+        self._free: dict[int, int] = {}
 
     def __bool__(self) -> bool:
         """True while some run is waiting to be started."""
@@ -51,11 +61,21 @@ class Attempts:
             return True
         return False
 
-    def again(self, index: int) -> None:
-        """Queue run ``index`` again without counting the attempt (it never ran: not its fault)."""
+    def again(self, index: int) -> bool:
+        """Queue run ``index`` again without counting the attempt (not its fault).
+
+        For a run that lost its input, or its finished result, with a worker that another run
+        killed. True if queued; False once it has been resubmitted ``max_free`` times.
+        """
+        free = self._free.get(index, 0)
+        if free >= self.max_free:
+            return False
+        self._free[index] = free + 1
         self._tries[index] = max(0, self.tries(index) - 1)
         self.todo.appendleft(index)
+        return True
 
     def done(self, index: int) -> None:
         """Forget run ``index`` (it has its row): memory stays flat over a long campaign."""
         self._tries.pop(index, None)
+        self._free.pop(index, None)
