@@ -15,6 +15,7 @@ from app import runfiles
 from app.errors import ApiError, describe
 from weed_core.runlog import RunData, RunLogError
 from weed_core.runlog.foreign import TopicChoiceError, convert_log, detect, parse_topic_choice
+from weed_core.runlog.foreign.typestores import TypestoreChoiceError, parse_choice
 
 
 def bad_log(filename: str, message: str, field: str = "") -> ApiError:
@@ -52,7 +53,9 @@ def store_log(
     """Move or convert the upload at ``src`` to ``dest``; return its RunData and import notes.
 
     Form fields read: ``topics`` (``role=topic`` pairs, ROS logs), ``metadata`` (the
-    ``metadata.yaml`` of an uploaded rosbag2 ``.db3``). ``dest`` is removed again on failure.
+    ``metadata.yaml`` of an uploaded rosbag2 ``.db3``), ``typestore`` (the ROS 2 distro whose
+    message definitions decode a bag that stores none, e.g. ``ros2_humble``). ``dest`` is
+    removed again on failure.
     """
     scrub = (src, dest, src.parent, dest.parent, work_dir, dest.parent.parent)
     try:
@@ -60,12 +63,18 @@ def store_log(
     except TopicChoiceError as exc:
         raise bad_log(filename, str(exc), "topics") from None
     try:
+        typestore = parse_choice(fields.get("typestore"))
+    except TypestoreChoiceError as exc:
+        raise bad_log(filename, str(exc), "typestore") from None
+    try:
         kind = detect(src)
         notes = None
         # a .mcap that is no MCAP at all: the MCAP reader's message says what it starts with
         if kind == "mcap" or (kind == "unknown" and filename.lower().endswith(".mcap")):
             if topics:
                 raise bad_log(filename, "topics= applies to ROS logs only", "topics")
+            if typestore:
+                raise bad_log(filename, "typestore= applies to ROS 2 bags only", "typestore")
             src.replace(dest)
         else:
             conv = convert_log(
@@ -77,6 +86,7 @@ def store_log(
                 metadata_yaml=fields.get("metadata") or None,
                 shown=filename,
                 work_dir=work_dir,
+                typestore=typestore,
             )
             notes = conv.as_dict()
         data = runfiles.load_run(dest)

@@ -240,3 +240,102 @@ def track_error_m(data: Any) -> float:
     x, y = ref.to_local_array(lat, lon)
     want = np.array([truth(t)[:2] for t in data.t_s])
     return float(np.max(np.hypot(x - want[:, 0], y - want[:, 1])))
+
+
+def write_rosbag2_split(
+    folder: Path,
+    messages: Iterator[tuple[str, str, int, dict[str, Any]]],
+    split_ns: list[int],
+    storage: str = "sqlite3",
+) -> Path:
+    """Write a bag split into files at the log times ``split_ns``, as ``--max-bag-duration`` does.
+
+    Each file is written by its own ``rosbags.rosbag2.Writer``; the files then sit in one folder
+    as ``NAME_0``, ``NAME_1``... and one ``metadata.yaml`` lists them in order, with the topics'
+    counts summed over the files, as rosbag2 writes it for a split bag.
+    """
+    import shutil
+
+    from ruamel.yaml import YAML
+
+    msgs = list(messages)
+    edges = [-1, *split_ns, 2**63]
+    yaml = YAML(typ="safe")
+    folder.mkdir(parents=True)
+    infos: list[dict[str, Any]] = []
+    for i in range(len(edges) - 1):
+        part = [m for m in msgs if edges[i] <= m[2] < edges[i + 1]]
+        tmp = folder.parent / f".{folder.name}-part{i}"
+        write_rosbag2(tmp, iter(part), storage)
+        (src,) = [p for p in tmp.iterdir() if p.name != "metadata.yaml"]
+        name = f"{folder.name}_{i}{src.suffix}"
+        src.rename(folder / name)
+        info = yaml.load((tmp / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+        info["files"][0]["path"] = name
+        infos.append(info)
+        shutil.rmtree(tmp)
+    merged = dict(infos[0])
+    merged["relative_file_paths"] = [i["files"][0]["path"] for i in infos]
+    merged["files"] = [i["files"][0] for i in infos]
+    merged["message_count"] = sum(i["message_count"] for i in infos)
+    start = min(i["starting_time"]["nanoseconds_since_epoch"] for i in infos)
+    end = max(
+        i["starting_time"]["nanoseconds_since_epoch"] + i["duration"]["nanoseconds"] for i in infos
+    )
+    merged["starting_time"] = {"nanoseconds_since_epoch": start}
+    merged["duration"] = {"nanoseconds": end - start}
+    topics: dict[str, dict[str, Any]] = {}
+    for info in infos:
+        for t in info["topics_with_message_count"]:
+            name = t["topic_metadata"]["name"]
+            if name in topics:
+                topics[name]["message_count"] += t["message_count"]
+            else:
+                topics[name] = dict(t)
+    merged["topics_with_message_count"] = list(topics.values())
+    with (folder / "metadata.yaml").open("w") as f:
+        yaml.dump({"rosbag2_bagfile_information": merged}, f)
+    return folder
+
+
+def as_humble_sqlite(folder: Path, ros_distro: str = "") -> Path:
+    """Make a rosbags-written SQLite bag look as Humble's rosbag2 writes one: no definitions.
+
+    Humble's storage has no ``message_definitions`` table (schema version 3; the table came
+    with Iron) and its metadata names no ``ros_distro``; everything else is the same bytes.
+    """
+    import sqlite3
+
+    from ruamel.yaml import YAML
+
+    for db in folder.glob("*.db3"):
+        con = sqlite3.connect(db)
+        con.execute("DROP TABLE message_definitions")
+        con.execute("UPDATE schema SET schema_version = 3")
+        con.commit()
+        con.close()
+    yaml = YAML(typ="safe")
+    doc = yaml.load((folder / "metadata.yaml").read_text())
+    doc["rosbag2_bagfile_information"]["ros_distro"] = ros_distro
+    with (folder / "metadata.yaml").open("w") as f:
+        yaml.dump(doc, f)
+    return folder
+
+
+def write_rosbag2_compressed(
+    folder: Path, messages: Iterator[tuple[str, str, int, dict[str, Any]]], storage: str = "sqlite3"
+) -> Path:
+    """Write a zstd file-compressed bag with ``rosbags.rosbag2.Writer`` (``NAME.db3.zstd``)."""
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, Writer
+
+    ser = _Serialiser()
+    plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
+    conns: dict[str, Any] = {}
+    w = Writer(folder, version=8, storage_plugin=plugin)
+    w.set_compression(CompressionMode.FILE, CompressionFormat.ZSTD)
+    with w:
+        for topic, typ, t_ns, msg in messages:
+            if topic not in conns:
+                conns[topic] = w.add_connection(topic, typ, typestore=ser.ts)
+            w.write(conns[topic], t_ns, ser.cdr(typ, msg))
+    return folder

@@ -17,14 +17,22 @@ def register(sub: Any) -> None:
     p.add_argument(
         "log",
         nargs="?",
-        help="the run log: our or a Foxglove MCAP, a ROS 2 MCAP, a rosbag2 folder, zip or .db3 "
-        "(its metadata.yaml beside it), or a ROS 1 .bag; omit with --demo",
+        help="the run log: our or a Foxglove MCAP, a ROS 2 MCAP, a rosbag2 folder (split or "
+        "zstd file-compressed too), its zip or a .db3 (its metadata.yaml beside it), or a ROS 1 "
+        ".bag; omit with --demo",
     )
     p.add_argument(
         "--topics",
         metavar="ROLE=TOPIC",
         help="ROS logs: which topic fills which role, e.g. 'gps=/fix pose=/odom' "
         "(roles gps, pose, tf, imu, range, image; default: found by type)",
+    )
+    p.add_argument(
+        "--typestore",
+        metavar="DISTRO",
+        help="rosbag2 bags that store no message definitions (recorded before Iron): the ROS 2 "
+        "distro to decode them with, e.g. ros2_humble (default: the distro the bag's "
+        "metadata names, else the newest LTS)",
     )
     p.add_argument("--port", type=int, default=8081, help="port to serve on (default 8081)")
     p.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
@@ -45,27 +53,27 @@ def _load(args: argparse.Namespace) -> tuple[str, Any]:
     path = Path(args.log)
     if not path.exists():
         raise SystemExit(f"weed replay: {path}: no such file")
-    return path.stem, load_any_log(path, getattr(args, "topics", None))
+    return path.stem, load_any_log(
+        path, getattr(args, "topics", None), getattr(args, "typestore", None)
+    )
 
 
-def load_any_log(path: Path, topics: str | None = None) -> Any:
+def load_any_log(path: Path, topics: str | None = None, typestore: str | None = None) -> Any:
     """Read a log of any kind ``weed replay`` takes (see the ``log`` argument) into RunData.
 
-    Raises ValueError (with the reader's message) for a log that cannot be read.
+    A rosbag2 folder is read as the upload of its zip is (every file its metadata.yaml lists,
+    compressed or not), and so is the folder of a ``.db3`` given with its metadata.yaml beside
+    it. Raises ValueError (with the reader's message) for a log that cannot be read.
     """
     from weed_core.runlog import RunLogError
     from weed_core.runlog.foreign import detect, load_log, parse_topic_choice
+    from weed_core.runlog.foreign.typestores import parse_choice
 
     try:
         choice = parse_topic_choice(topics)
-        metadata = None
-        if path.is_dir():  # a rosbag2 folder: its database and metadata.yaml
-            dbs = sorted(path.glob("*.db3")) + sorted(path.glob("*.mcap"))
-            if not dbs or not (path / "metadata.yaml").is_file():
-                raise ValueError("not a rosbag2 folder (no metadata.yaml and .db3/.mcap)")
-            path, metadata = dbs[0], (path / "metadata.yaml").read_text()
-        elif path.suffix == ".db3" and (path.parent / "metadata.yaml").is_file():
-            metadata = (path.parent / "metadata.yaml").read_text()
+        store = parse_choice(typestore)
+        if path.suffix == ".db3" and (path.parent / "metadata.yaml").is_file():
+            path = path.parent  # the whole bag, every file its metadata lists
         kind = detect(path)
         # a .mcap that is no MCAP at all: the MCAP reader's message says what it starts with
         if (
@@ -74,7 +82,7 @@ def load_any_log(path: Path, topics: str | None = None) -> Any:
             from app.replay.service import load_run_file
 
             return load_run_file(path)
-        return load_log(path, topics=choice, metadata_yaml=metadata)
+        return load_log(path, topics=choice, typestore=store, shown=path.name)
     except RunLogError as exc:
         raise ValueError(exc.problem) from exc
 

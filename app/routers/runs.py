@@ -283,6 +283,9 @@ def comparison(
             "topics": "optional, ROS logs: role=topic pairs (roles gps, pose, tf, imu, range, "
             "image), e.g. gps=/fix pose=/odom; default: topics found by type",
             "metadata": "optional: the metadata.yaml text of an uploaded rosbag2 .db3",
+            "typestore": "optional, rosbag2 bags that store no message definitions (before "
+            "Iron): the ROS 2 distro to decode them with, e.g. ros2_humble; default: the "
+            "distro the bag's metadata names, else the newest LTS",
         },
     ),
 )

@@ -82,6 +82,20 @@ class Contents:
     indexed: bool = False  # summary with chunk index read
     truncated: bool = False  # the file ends mid-record or without a footer
 
+    def found(self, limit: int = 20) -> str:
+        """Describe the channels (topic, schema, encoding, count), for messages that refuse."""
+        if not self.channels:
+            return "the log holds no channels"
+        counts = self.message_counts
+        items = []
+        for ch in sorted(self.channels.values(), key=lambda c: (c.topic, c.id)):
+            s = self.schemas.get(ch.schema_id)
+            what = f"{s.name or '(unnamed)'}, {s.encoding}" if s is not None else "no schema"
+            n = f", {counts.get(ch.id, 0)}" if counts is not None else ""
+            items.append(f"{ch.topic} ({what}, {ch.message_encoding}{n})")
+        more = f" and {len(items) - limit} more" if len(items) > limit else ""
+        return "found: " + ", ".join(items[:limit]) + more
+
 
 class Cursor:
     """Read fields from a record body, naming the record's offset when it runs short."""

@@ -469,7 +469,11 @@ def _origin_from_gps(f: McapFile, t0: int) -> RunInfo:
             if probe.gps:
                 break
     if not probe.gps:
-        raise EmptyLogError(f.path, "no origin (no weed.run record, no mission, no GPS fix)")
+        raise EmptyLogError(
+            f.path,
+            "no origin (no weed.run record, no mission, no GPS fix: no foxglove.LocationFix "
+            f"nor JSON or protobuf with latitude and longitude); {f.contents.found()}",
+        )
     first = next(iter(probe.gps.values()))
     lat, lon = first.values[0], first.values[1]
     return RunInfo(origin_lat=lat, origin_lon=lon, source="robot")

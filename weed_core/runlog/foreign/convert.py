@@ -24,7 +24,7 @@ import numpy as np
 
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog.errors import RunLogError
-from weed_core.runlog.foreign import safezip, sources
+from weed_core.runlog.foreign import rosbag2, safezip, sources
 from weed_core.runlog.foreign.fuse import Track, fuse
 from weed_core.runlog.foreign.sources import Collected
 from weed_core.runlog.mcap_read import MAX_FILE_BYTES
@@ -56,6 +56,8 @@ class ImportNotes:
     chosen: dict[str, list[str]]
     anchor: dict[str, Any]
     counts: dict[str, int] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)  # topics skipped and why, typestore used
+    typestore: str | None = None  # the rosbags typestore of a bag without definitions
 
     def as_dict(self) -> dict[str, Any]:
         """Return the notes as JSON-ready data."""
@@ -65,6 +67,8 @@ class ImportNotes:
             "chosen": self.chosen,
             "anchor": self.anchor,
             "counts": self.counts,
+            "notes": self.notes,
+            "typestore": self.typestore,
         }
 
 
@@ -78,7 +82,12 @@ def media_type(fmt: str) -> str:
 
 
 def detect(path: str | Path) -> str:
-    """Return ``mcap``, ``ros2-mcap``, ``zip``, ``sqlite``, ``ros1-bag`` or ``unknown``."""
+    """Return ``mcap``, ``ros2-mcap``, ``zip``, ``sqlite``, ``ros1-bag``, ``folder`` or ``unknown``.
+
+    ``folder``: a directory (read as a rosbag2 bag folder).
+    """
+    if Path(path).is_dir():
+        return "folder"
     with open(path, "rb") as f:
         head = f.read(16)
     if head.startswith(b"\x89MCAP0\r\n"):
@@ -105,28 +114,40 @@ def read_foreign(
     shown: str | None = None,
     work_dir: Path | None = None,
     max_bytes: int = MAX_FILE_BYTES,
+    typestore: str | None = None,
 ) -> tuple[Track, Collected]:
     """Read a ROS log (any container :func:`detect` knows but ``mcap``) into a track.
 
     ``topics`` maps roles to topics the user chose; ``origin`` (lat, lon) places a log without
     fixes; ``metadata_yaml`` is the ``metadata.yaml`` of an uploaded ``.db3``; ``shown`` is the
     name errors use for the file (an upload's own name, never the server's path); ``work_dir``
-    is where a zip or a ``.db3`` is unpacked (a temporary folder by default).
+    is where a zip or a ``.db3`` is unpacked (a temporary folder by default); ``typestore``
+    (a rosbags store name, ``ros2_humble``) decodes a bag that stores no message definitions
+    (default: the distro its metadata names, else the newest LTS).
     """
     path = Path(path)
     shown = shown or path.name
     wanted = topics or {}
     kind = detect(path)
     if kind == "ros2-mcap":
-        got = sources.ros2_mcap(str(path), wanted, max_bytes)
-    elif kind in ("zip", "sqlite", "ros1-bag"):
+        got = sources.ros2_mcap_files([str(path)], shown, wanted, max_bytes, typestore)
+    elif kind in ("zip", "sqlite", "ros1-bag", "folder"):
         tmp = Path(tempfile.mkdtemp(prefix="weed-bag-", dir=work_dir))
         try:
-            got = _read_unpacked(kind, path, shown, tmp, wanted, metadata_yaml, max_bytes)
+            got = _read_unpacked(
+                kind, path, shown, tmp, wanted, metadata_yaml, max_bytes, typestore
+            )
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
     elif kind == "mcap":
-        raise RunLogError(shown, "an MCAP log without ROS messages: read it with read_run")
+        from weed_core.runlog.mcap_read import McapFile
+
+        with McapFile(path, max_bytes=max_bytes) as m:
+            found = m.contents.found()
+        raise RunLogError(
+            shown,
+            f"an MCAP log without ROS messages (no cdr channel): read it with read_run; {found}",
+        )
     else:
         raise RunLogError(
             shown,
@@ -145,11 +166,14 @@ def _read_unpacked(
     wanted: dict[str, str],
     metadata_yaml: str | None,
     max_bytes: int,
+    typestore: str | None,
 ) -> Collected:
     if kind == "ros1-bag":
         link = tmp / "log.bag"  # rosbags tells ROS 1 from ROS 2 by the .bag suffix
         link.symlink_to(path.resolve())
-        return sources.rosbags_log(link, shown, wanted, "ros1-bag")
+        return sources.rosbags_log(link, shown, wanted, "ros1-bag", typestore=typestore)
+    if kind == "folder":
+        return rosbag2.read_folder(shown, path, wanted, max_bytes, tmp, typestore)
     if kind == "sqlite":
         if not metadata_yaml:
             raise RunLogError(
@@ -157,12 +181,19 @@ def _read_unpacked(
                 "a rosbag2 .db3 needs its metadata.yaml: upload it too (the metadata "
                 "field), or upload a zip of the whole bag folder",
             )
+        names = rosbag2.parse_metadata(shown, metadata_yaml).files
+        if len(names) > 1:
+            raise RunLogError(
+                shown,
+                f"metadata.yaml lists {len(names)} files ({', '.join(names[:5])}"
+                f"{', ...' if len(names) > 5 else ''}): a split bag is read whole, so upload "
+                "a zip of its folder",
+            )
         folder = tmp / "bag"
         folder.mkdir()
-        names = _db_names(shown, metadata_yaml)
         (folder / "metadata.yaml").write_text(metadata_yaml)
         (folder / names[0]).symlink_to(path.resolve())
-        return _read_folder(shown, folder, wanted, max_bytes)
+        return rosbag2.read_folder(shown, folder, wanted, max_bytes, tmp, typestore)
     safezip.unpack(shown, path, tmp / "zip", max_total_bytes=max_bytes)
     meta = sorted((tmp / "zip").rglob("metadata.yaml"), key=lambda p: len(p.parts))
     if not meta:
@@ -171,40 +202,7 @@ def _read_unpacked(
             shown,
             f"the zip holds no rosbag2 metadata.yaml (found: {', '.join(inside) or 'nothing'})",
         )
-    return _read_folder(shown, meta[0].parent, wanted, max_bytes)
-
-
-def _db_names(shown: str, metadata_yaml: str) -> list[str]:
-    """Return the storage file names a metadata.yaml lists, refusing paths out of the folder."""
-    from ruamel.yaml import YAML
-    from ruamel.yaml.error import YAMLError
-
-    try:
-        doc = YAML(typ="safe").load(metadata_yaml)
-        names = doc["rosbag2_bagfile_information"]["relative_file_paths"]
-    except (YAMLError, KeyError, TypeError) as exc:
-        raise RunLogError(shown, f"metadata.yaml is not a rosbag2 metadata file: {exc}") from exc
-    if not isinstance(names, list) or not names:
-        raise RunLogError(shown, "metadata.yaml lists no relative_file_paths")
-    for n in names:
-        if not isinstance(n, str) or "/" in n or "\\" in n or n in ("", ".", ".."):
-            raise RunLogError(shown, f"metadata.yaml file name {n!r} is not a plain file name")
-    return names
-
-
-def _read_folder(shown: str, folder: Path, wanted: dict[str, str], max_bytes: int) -> Collected:
-    mcaps = sorted(folder.glob("*.mcap"))
-    if mcaps:  # rosbag2 with MCAP storage: our guarded reader, not rosbags' own
-        try:
-            return sources.ros2_mcap(str(mcaps[0]), wanted, max_bytes)
-        except RunLogError as exc:
-            raise RunLogError(shown, exc.problem) from exc
-    text = (folder / "metadata.yaml").read_text(errors="replace")
-    if "compression_mode: FILE" in text or "compression_mode: MESSAGE" in text:
-        raise RunLogError(
-            shown, "compressed rosbag2 bags are not read: run `ros2 bag decompress` first"
-        )
-    return sources.rosbags_log(folder, shown, wanted, "rosbag2-sqlite")
+    return rosbag2.read_folder(shown, meta[0].parent, wanted, max_bytes, tmp, typestore)
 
 
 def _states(track: Track) -> list[int]:
@@ -229,6 +227,7 @@ def record_track(
     cfg = RobotConfig()
     hfov = math.radians(cfg.camera.hfov_deg)
     notes = ImportNotes(got.container, got.topics, got.chosen, track.anchor.as_dict())
+    notes.notes, notes.typestore = list(got.notes), got.typestore
     header = RunHeader(
         mission=mission if mission is not None else {},
         robot_config=cfg.model_dump(mode="json"),
@@ -285,6 +284,8 @@ def record_track(
     used = "; ".join(f"{role}: {', '.join(ts)}" for role, ts in sorted(got.chosen.items()))
     label = sources.LABELS.get(got.container, got.container)
     text = f"imported from a {label}; topics read: {used or 'none'}"
+    if notes.notes:
+        text += "; " + "; ".join(notes.notes)
     rec.event(Event(0.0, "mission_start", text, data={"import": notes.as_dict()}))
     for _t, _order, emit in items:
         emit()

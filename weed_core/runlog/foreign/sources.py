@@ -9,8 +9,10 @@ type unless the user names them, and the counts of messages and bytes are capped
 
 from __future__ import annotations
 
+import copy
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,6 +44,31 @@ class Collected:
     images: list[tuple[int, str, bytes | None]] = field(default_factory=list)  # t, format, data
     image_bytes: int = 0  # of the images whose data is kept
     tf: list[tuple[int, str, str, float, float, float]] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # what was skipped or assumed, and why
+    typestore: str | None = None  # the rosbags typestore the messages were decoded with
+    # topic -> [messages that could not be read, the first one's error]
+    failed: dict[str, list[Any]] = field(default_factory=dict)
+
+    def fail(self, topic: str, t_ns: int, why: str) -> None:
+        """Count a message of ``topic`` that cannot be decoded or read (it is skipped)."""
+        entry = self.failed.setdefault(topic, [0, f"at {t_ns} ns: {why}"])
+        entry[0] += 1
+
+    def finish_notes(self) -> None:
+        """Add the notes on topics not read: not needed, or with messages that failed."""
+        read = {t for ts in self.chosen.values() for t in ts}
+        unused = sorted(t for t in self.topics if t not in read)
+        if unused:
+            items = ", ".join(f"{t} ({self.topics[t][0]})" for t in unused[:20])
+            more = f" and {len(unused) - 20} more" if len(unused) > 20 else ""
+            self.notes.append(f"not read (no role takes their type): {items}{more}")
+        for topic, (n, first) in sorted(self.failed.items()):
+            typ, count = self.topics.get(topic, ("?", 0))
+            of = f" of {count}" if count else ""
+            self.notes.append(
+                f"topic {topic} ({typ}): {n}{of} messages could not be read and were "
+                f"skipped (the first {first})"
+            )
 
     def found(self) -> str:
         """Describe the topics of the log, for messages that say what was found."""
@@ -107,6 +134,8 @@ def collect(path: str, out: Collected, messages: Iterator[tuple[str, int, Any]])
     role_of = {t: role for role, ts in out.chosen.items() for t in ts}
     range_index = {t: i for i, t in enumerate(out.chosen.get("range", []))}
     for topic, t_ns, m in messages:
+        if m is None:  # the container could not decode it (counted in out.failed)
+            continue
         role = role_of.get(topic)
         typ = out.topics[topic][0]
         try:
@@ -133,67 +162,84 @@ def collect(path: str, out: Collected, messages: Iterator[tuple[str, int, Any]])
             elif role == "tf":
                 out.tf.extend((t_ns, *row) for row in k.tf_rows(m))
         except (AttributeError, TypeError, ValueError, IndexError) as exc:
-            raise RunLogError(
-                path, f"topic {topic} ({typ}): a message cannot be read: {exc}"
-            ) from exc
+            # a message whose fields are not the type's (a schema that lies): skipped, noted
+            out.fail(topic, t_ns, f"{type(exc).__name__}: {exc}")
+    out.finish_notes()
     return out
 
 
 def ros2_mcap(path: str, wanted: dict[str, str], max_bytes: int) -> Collected:
     """Read a ROS 2 MCAP (cdr messages, ros2msg schemas) through the guarded reader."""
-    from mcap.records import Schema
-    from mcap_ros2.decoder import DecoderFactory
+    return ros2_mcap_files([path], path, wanted, max_bytes)
 
+
+def ros2_mcap_files(
+    paths: list[str],
+    shown: str,
+    wanted: dict[str, str],
+    max_bytes: int,
+    typestore: str | None = None,
+) -> Collected:
+    """Read the files of one ROS 2 MCAP log (a split rosbag2 bag's, in order) as one log.
+
+    Topics and counts are summed over the files; a topic whose schema cannot be parsed, or
+    whose messages cannot be decoded, is skipped with a note (``Collected.notes``). A channel
+    without a schema (or an empty one) is decoded with the message definition of
+    ``typestore`` (a rosbags store name; default :data:`NEWEST_LTS`), and a note says so.
+    """
     from weed_core.runlog.mcap_read import McapFile
 
-    with McapFile(path, max_bytes=max_bytes) as f:
-        c = f.contents
-        counts = c.message_counts or {}
-        out = Collected("ros2-mcap")
-        by_topic: dict[str, tuple[str, int]] = {}
-        for cid, ch in c.channels.items():
-            s = c.schemas.get(ch.schema_id)
-            typ = k.normalise_type(s.name) if s is not None else f"({ch.message_encoding})"
-            _, n = by_topic.get(ch.topic, (typ, 0))
-            by_topic[ch.topic] = (typ, n + counts.get(cid, 0))
-        out.topics = by_topic
-        out.chosen = choose_topics(f.path, by_topic, wanted)
-        wanted_topics = {t for ts in out.chosen.values() for t in ts}
-        factory = DecoderFactory()
-        decoders: dict[int, Any] = {}
-        budget = _Budget(f.path)
+    out = Collected("ros2-mcap")
+    by_topic: dict[str, tuple[str, int]] = {}
+    for p in paths:
+        with _guarded(shown, p, len(paths)), McapFile(p, max_bytes=max_bytes) as f:
+            c = f.contents
+            counts = c.message_counts or {}
+            for cid, ch in c.channels.items():
+                s = c.schemas.get(ch.schema_id)
+                typ = k.normalise_type(s.name) if s is not None else f"({ch.message_encoding})"
+                _, n = by_topic.get(ch.topic, (typ, 0))
+                by_topic[ch.topic] = (typ, n + counts.get(cid, 0))
+    out.topics = by_topic
+    out.chosen = choose_topics(shown, by_topic, wanted)
+    wanted_topics = {t for ts in out.chosen.values() for t in ts}
+    from weed_core.runlog.foreign.cdr import CdrDecoders
 
-        def messages() -> Iterator[tuple[str, int, Any]]:
-            for ch, t_ns, data in f.iter_messages(wanted_topics):
-                budget.take(len(data))
-                dec = decoders.get(ch.id)
-                if dec is None:
-                    s = c.schemas.get(ch.schema_id)
-                    if s is None or ch.message_encoding != "cdr":
-                        raise RunLogError(f.path, f"topic {ch.topic} is not cdr with a schema")
-                    try:
-                        dec = factory.decoder_for(
-                            "cdr", Schema(id=s.id, name=s.name, encoding=s.encoding, data=s.data)
-                        )
-                    except Exception as exc:  # the schema text is the file's: any parse error
-                        raise RunLogError(
-                            f.path, f"topic {ch.topic}: schema {s.name} cannot be parsed: {exc}"
-                        ) from exc
-                    if dec is None:
-                        raise RunLogError(
-                            f.path,
-                            f"topic {ch.topic}: schema encoding {s.encoding!r} is not ros2msg",
-                        )
-                    decoders[ch.id] = dec
-                try:
-                    msg = dec(data)
-                except Exception as exc:  # malformed cdr raises struct/index/unicode errors
-                    raise RunLogError(
-                        f.path, f"topic {ch.topic}: a message at {t_ns} ns cannot be decoded: {exc}"
-                    ) from exc
-                yield ch.topic, t_ns, msg
+    dec = CdrDecoders(out, typestore)
+    budget = _Budget(shown)
 
-        return collect(f.path, out, messages())
+    def messages() -> Iterator[tuple[str, int, Any]]:
+        for p in paths:
+            with _guarded(shown, p, len(paths)), McapFile(p, max_bytes=max_bytes) as f:
+                for ch, t_ns, data in f.iter_messages(wanted_topics):
+                    budget.take(len(data))
+                    yield (
+                        ch.topic,
+                        t_ns,
+                        dec.decode(ch, f.contents.schemas.get(ch.schema_id), t_ns, data),
+                    )
+
+    return collect(shown, out, messages())
+
+
+@contextmanager
+def _guarded(shown: str, path: str, files: int) -> Iterator[None]:
+    """Name a split bag's file in its reader's errors; the upload's own name for the log."""
+    try:
+        yield
+    except RunLogError as exc:
+        if files == 1 and exc.path == shown:
+            raise
+        where = f"{Path(path).name}: " if files > 1 else ""
+        raise renamed(exc, shown, where + exc.problem) from exc
+
+
+def renamed(exc: RunLogError, shown: str, problem: str) -> RunLogError:
+    """Return a copy of a reader error (same class) naming the log ``shown`` with ``problem``."""
+    new = copy.copy(exc)
+    new.path, new.problem = shown, problem
+    new.args = (f"{shown}: {problem}",)
+    return new
 
 
 MAX_ROS1_CHUNK_BYTES = 64 * 1024**2  # a ROS 1 chunk's decompressed size, as for MCAP chunks
@@ -243,20 +289,46 @@ def _bound_ros1_decompression() -> None:
 LABELS = {"rosbag2-sqlite": "rosbag2 bag", "ros1-bag": "ROS 1 bag", "ros2-mcap": "ROS 2 MCAP"}
 
 
-def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) -> Collected:
-    """Read a rosbag2 folder or a ROS 1 ``.bag`` with ``rosbags``; ``shown`` names it in errors."""
+def rosbags_log(
+    path: Path,
+    shown: str,
+    wanted: dict[str, str],
+    container: str,
+    *,
+    typestore: str | None = None,
+    ros_distro: str | None = None,
+) -> Collected:
+    """Read a rosbag2 folder or a ROS 1 ``.bag`` with ``rosbags``; ``shown`` names it in errors.
+
+    A bag that stores no message definitions (rosbag2 before Iron) is decoded with the
+    typestore :func:`~weed_core.runlog.foreign.typestores.choose` picks from ``typestore`` (the
+    user's) and ``ros_distro`` (its metadata's), and a note says which. Messages that cannot be
+    decoded are skipped, counted per topic and noted.
+    """
     from rosbags.highlevel import AnyReader, AnyReaderError
+    from rosbags.interfaces import MessageDefinitionFormat
+    from rosbags.typesys import get_typestore
+
+    from weed_core.runlog.foreign import typestores
 
     label = LABELS[container]
     if container == "ros1-bag":
         _bound_ros1_decompression()
+    name, why = typestores.choose(typestore, ros_distro)
     try:
-        reader = AnyReader([path])
+        reader = AnyReader([path], default_typestore=get_typestore(typestores.store(name)))
         reader.open()
     except (AnyReaderError, OSError, ValueError, KeyError) as exc:
         raise RunLogError(shown, f"not a readable {label}: {_clean(exc, path)}") from exc
     try:
         out = Collected(container)
+        if not any(c.msgdef.format != MessageDefinitionFormat.NONE for c in reader.connections):
+            out.typestore = name
+            out.notes.append(
+                f"the bag stores no message definitions: decoded with the {name} typestore ({why})"
+            )
+        elif typestore:
+            out.notes.append(f"typestore {name} not used: the bag stores its message definitions")
         infos = reader.topics
         out.topics = {t: (k.normalise_type(i.msgtype or "?"), i.msgcount) for t, i in infos.items()}
         out.chosen = choose_topics(shown, out.topics, wanted)
@@ -265,14 +337,15 @@ def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) 
         budget = _Budget(shown)
 
         def messages() -> Iterator[tuple[str, int, Any]]:
+            if not conns:  # rosbags reads every topic when given none
+                return
             for conn, t_ns, raw in reader.messages(connections=conns):
                 budget.take(len(raw))
                 try:
                     msg = reader.deserialize(raw, conn.msgtype)
                 except Exception as exc:  # rosbags raises its own and struct errors
-                    raise RunLogError(
-                        shown, f"topic {conn.topic}: a message at {t_ns} ns cannot be decoded"
-                    ) from exc
+                    out.fail(conn.topic, t_ns, f"{type(exc).__name__}: {_clean(exc, path)}")
+                    msg = None
                 yield conn.topic, t_ns, msg
 
         return collect(shown, out, messages())
