@@ -164,13 +164,17 @@ def test_every_topic_writes_a_non_finite_value_as_json_null(tmp_path: Path, bad:
         rec.sonar(SonarReading(1.1, 3, 0.2, bad))
         rec.end({})
     nulls = {}
+    kinds = []
     with path.open("rb") as f:
         for _schema, channel, message in make_reader(f).iter_messages():
             if channel.topic in (topics.GPS, topics.COMPASS, topics.SONAR):
                 data = json.loads(message.data)  # valid JSON: no bare nan or inf
                 flat = json.dumps(data)
                 nulls.setdefault(channel.topic, []).append(flat.count("null"))
-    assert nulls[topics.GPS] == [1, 3]  # latitude; the three covariance terms
+                if channel.topic == topics.GPS:
+                    kinds.append((data["position_covariance_type"], data["position_covariance"][0]))
+    # latitude; a sigma not known is covariance type 0 (UNKNOWN) with zeros, never null
+    assert nulls[topics.GPS] == [1, 0] and kinds == [(2, 4.0), (0, 0)]
     assert nulls[topics.COMPASS] == [2, 1]  # yaw and the heading made from it; the gyro rate
     assert nulls[topics.SONAR] == [1, 1]  # bearing; range
 

@@ -207,10 +207,16 @@ def transforms(
     angles: np.ndarray,
     pivots_m: Sequence[tuple[float, float]],
 ) -> Layout:
-    """foxglove.FrameTransforms: body in ``local_enu``, the modules and the camera in the body."""
+    """foxglove.FrameTransforms: body in ``local_enu``, the modules and the camera in the body.
+
+    The modules' transforms are left out when a module angle of the batch is not known (an
+    imported log has none): a FrameTransform's rotation must be numbers, never null.
+    """
+    if not bool(np.isfinite(angles).all()):
+        pivots_m = ()
     qz, qw = _half(xy_yaw[:, 2])
     xy = numbers.add(xy_yaw[:, :2], 4)
-    halves = [c for i in range(3) for c in _half(angles[:, i])]
+    halves = [c for i in range(len(pivots_m)) for c in _half(angles[:, i])]
     q = numbers.add(np.stack([qz, qw, *halves], axis=1), 7)
     out = Layout(n, numbers)
     out.text(b'{"transforms":[{"timestamp":')
@@ -266,16 +272,25 @@ def drivers(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
 
 
 def gps(numbers: Numbers, n: int, stamp: Stamp, cols: np.ndarray) -> Layout:
-    """foxglove.LocationFix from columns lat, lon, sigma (m): diagonal covariance."""
+    """foxglove.LocationFix from columns lat, lon, sigma (m): diagonal covariance.
+
+    A fix whose sigma is not known (a receiver that reports no covariance) is written with
+    covariance type 0 (UNKNOWN) and zeros, as Foxglove's schema wants numbers there.
+    """
     latlon = numbers.add(cols[:, :2], 10)
     var = cols[:, 2] * cols[:, 2]
+    known = np.isfinite(var)
+    var = np.where(known, var, 0.0)
     cov = numbers.add(np.stack((var, 4.0 * var), axis=1), 5, "m2")
+    kind = numbers.add(np.where(known, 2.0, 0.0), 0)  # DIAGONAL_KNOWN, else UNKNOWN
     out = _message(numbers, n, stamp)
     out.fields(latlon, (b',"frame_id":"gps","latitude":', b',"longitude":'))
     out.fields(cov, (b',"altitude":0,"position_covariance":[',))
     out.fields(cov, (b",0,0,0,",))
     out.fields(cov, (b",0,0,0,",), 1)
-    out.text(b'],"position_covariance_type":2}')
+    out.text(b'],"position_covariance_type":')
+    out.field(kind)
+    out.text(b"}")
     return out
 
 
@@ -338,7 +353,7 @@ def batch_rows(
     topics' channel ids in that order.
     """
     numbers = Numbers()
-    layouts: list[tuple[Layout, int, np.ndarray] | None] = []
+    layouts: list[tuple[Layout, int, np.ndarray] | None] = []  # None: no messages
     if state_rows:
         t, cols = _rows(state_rows, 12)
         n = len(t)
@@ -363,8 +378,18 @@ def batch_rows(
                 mods[tf_rows, :3],
                 pivots_m,
             )
-            estimate = pose(numbers, m, stamp_slow, slow[:, :3])
-            layouts.append((estimate, channels[2], t_slow))
+            # an estimate that is not known (an imported log has only its track) is not
+            # written: foxglove.PoseInFrame has numbers, never null
+            known = np.isfinite(slow[:, :3]).all(axis=1)
+            if known.all():
+                estimate = pose(numbers, m, stamp_slow, slow[:, :3])
+                layouts.append((estimate, channels[2], t_slow))
+            elif not known.any():  # (no empty arrays: the number formatter wants rows)
+                layouts.append(None)
+            else:
+                t_est = t_slow[known]
+                estimate = pose(numbers, len(t_est), stamps(numbers, t_est), slow[known, :3])
+                layouts.append((estimate, channels[2], t_est))
             layouts.append((tf, channels[3], t_tf))
             layouts.append((wheels(numbers, m, stamp_slow, slow[:, 3:13]), channels[4], t_slow))
             layouts.append((drivers(numbers, m, stamp_slow, slow[:, 13:]), channels[5], t_slow))

@@ -166,7 +166,11 @@ WEED: dict[str, Schema] = {
         "The executive's state, written when it changes: route (0 = primary) and mode",
         {
             "timestamp": TIME,
-            "route_index": {"type": "integer", "minimum": 0},
+            "route_index": {
+                "type": "integer",
+                "minimum": -1,
+                "description": "index into the mission's routes; -1: none (an imported log)",
+            },
             "mode": {"type": "string"},
         },
         ["timestamp", "route_index", "mode"],
@@ -209,7 +213,11 @@ WEED: dict[str, Schema] = {
                 "required": ["x_m", "y_m", "yaw_rad"],
             },
             "hfov_rad": {"type": "number", "exclusiveMinimum": 0},
-            "range_m": {"type": "number", "minimum": 0},
+            "range_m": {
+                "type": ["number", "null"],
+                "minimum": 0,
+                "description": "m; null when not known (an imported log)",
+            },
             "scan_id": {"type": ["string", "null"]},
             "targets": {"type": "array", "items": {"type": "string"}},
         },
