@@ -184,6 +184,7 @@ class McapFile:
         pos = 0
         meta_offsets: list[int] = []
         attach_offsets: list[int] = []
+        counted: tuple[int, int] | None = None  # the statistics' attachment and metadata counts
         while pos + 9 <= len(data):
             op, length = OP_LEN(data, pos)
             at = summary_start + pos
@@ -201,7 +202,9 @@ class McapFile:
             elif op == OP_STATISTICS:
                 cur.u64()
                 cur.u16()
-                cur.u32(), cur.u32(), cur.u32(), cur.u32()
+                cur.u32()  # channels
+                counted = (cur.u32(), cur.u32())  # attachments, metadata records
+                cur.u32()  # chunks
                 c.start_ns, c.end_ns = cur.u64(), cur.u64()
                 c.message_counts = cur.u16_u64_map()
             elif op == OP_METADATA_INDEX:
@@ -222,6 +225,15 @@ class McapFile:
             self._top_record(off)
         for off in attach_offsets:
             self._top_record(off)
+        indexed = (len(attach_offsets) + len(c.images), len(meta_offsets))
+        if counted is None:
+            unlisted = indexed == (0, 0)
+        else:
+            unlisted = counted[0] > indexed[0] or counted[1] > indexed[1]
+        if unlisted:
+            # the summary's indexes are optional: the statistics count records they do not
+            # list (or there are neither), so the data section is walked for them
+            self._top_records(summary_start, set(meta_offsets) | set(attach_offsets))
         c.chunks.sort(key=lambda k: k.offset)
         c.indexed = True
         return True
@@ -248,6 +260,22 @@ class McapFile:
                 self.contents.images[name] = offset
             else:
                 self.contents.attachments[name] = (media_type, cur.raw(cur.u64()))
+
+    def _top_records(self, end: int, known: set[int]) -> None:
+        """Read the attachments and metadata between the header and ``end`` not yet read.
+
+        One 9-byte read per record: chunks and the rest are skipped by their length.
+        """
+        pos = 8
+        while pos + 9 <= end:
+            op, length = OP_LEN(self._read_at(pos, 9))
+            if pos + 9 + length > end:
+                raise CorruptLogError(self.path, pos, "a record runs into the summary section")
+            if op in (OP_ATTACHMENT, OP_METADATA) and pos not in known:
+                self._top_record(pos)
+            elif op == OP_FOOTER:
+                return
+            pos += 9 + length
 
     def attachment_at(self, offset: int) -> tuple[str, str, bytes]:
         """Return (name, media type, data) of the attachment record at ``offset``."""
