@@ -83,14 +83,17 @@ class Contents:
     truncated: bool = False  # the file ends mid-record or without a footer
 
     def found(self, limit: int = 20) -> str:
-        """Describe the channels (topic, schema, encoding, count), for messages that refuse."""
+        """Describe the channels, ``topic (schema, message encoding, count)``, for refusals.
+
+        The count is left out when the file has no statistics (a crashed or streamed log).
+        """
         if not self.channels:
             return "the log holds no channels"
         counts = self.message_counts
         items = []
         for ch in sorted(self.channels.values(), key=lambda c: (c.topic, c.id)):
             s = self.schemas.get(ch.schema_id)
-            what = f"{s.name or '(unnamed)'}, {s.encoding}" if s is not None else "no schema"
+            what = (s.name or "unnamed schema") if s is not None else "no schema"
             n = f", {counts.get(ch.id, 0)}" if counts is not None else ""
             items.append(f"{ch.topic} ({what}, {ch.message_encoding}{n})")
         more = f" and {len(items) - limit} more" if len(items) > limit else ""
