@@ -22,6 +22,9 @@ def register(sub: Any) -> None:
     p.add_argument("--route", help="route id or index to compare with (default: the primary)")
     p.add_argument("--topics", metavar="ROLE=TOPIC", help="ROS logs: as for weed replay")
     p.add_argument(
+        "--typestore", metavar="DISTRO", help="ROS 2 bags without definitions: as for weed replay"
+    )
+    p.add_argument(
         "--with",
         dest="other",
         metavar="LOG",
@@ -84,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     from weed_core.runlog.compare import CompareError, compare_run, compare_runs
 
     try:
-        data = load_any_log(Path(args.log), args.topics)
+        data = load_any_log(Path(args.log), args.topics, args.typestore)
         mission = _mission(args, data)
         if args.other:
             other = load_any_log(Path(args.other))

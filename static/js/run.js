@@ -318,6 +318,10 @@ export class RunPanel {
     if (s.peak_driver_temp_c !== undefined) rows.push(["peak driver temperature", `${fmt(s.peak_driver_temp_c, 1)} °C`]);
     if (s.derated_time_s !== undefined) rows.push(["derated for", fmtDuration(s.derated_time_s)]);
     if (s.min_clearance_m !== undefined) rows.push(["closest to an obstacle", `${fmt(s.min_clearance_m, 2)} m`]);
+    // an imported log: what the import skipped or assumed (topics not read, the typestore)
+    const imported = s.import || {};
+    if (imported.typestore) rows.push(["message types from", imported.typestore]);
+    if (Array.isArray(imported.notes) && imported.notes.length) rows.push(["import notes", imported.notes.join("; ")]);
     if (run.error) rows.push(["error", run.error]);
     setChildren(this.summaryEl, h("table", { class: "kv" }, h("tbody", {}, rows.map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, String(v)))))), h("div", { id: "event-legend", class: "event-legend" }));
   }
