@@ -254,19 +254,57 @@ def write_rosbag2_split(
     as ``NAME_0``, ``NAME_1``... and one ``metadata.yaml`` lists them in order, with the topics'
     counts summed over the files, as rosbag2 writes it for a split bag.
     """
+    msgs = list(messages)
+    edges = [-1, *split_ns, 2**63]
+    parts = []
+    for i in range(len(edges) - 1):
+        part = [m for m in msgs if edges[i] <= m[2] < edges[i + 1]]
+        parts.append(write_rosbag2(folder.parent / f".{folder.name}-part{i}", iter(part), storage))
+    return _merge_parts(folder, parts)
+
+
+def resplit_rosbag2(src: Path, folder: Path, split_ns: list[int], storage: str) -> Path:
+    """Write the messages of the bag ``src`` (read by rosbags) again, split at ``split_ns``.
+
+    The CDR bytes and message definitions are copied as they are; each file is written by its
+    own ``rosbags.rosbag2.Writer`` and one ``metadata.yaml`` lists them (see
+    :func:`write_rosbag2_split`).
+    """
+    from rosbags.highlevel import AnyReader
+    from rosbags.rosbag2 import StoragePlugin, Writer
+
+    plugin = StoragePlugin.SQLITE3 if storage == "sqlite3" else StoragePlugin.MCAP
+    edges = [-1, *split_ns, 2**63]
+    parts = []
+    with AnyReader([src]) as reader:
+        for i in range(len(edges) - 1):
+            tmp = folder.parent / f".{folder.name}-part{i}"
+            conns: dict[int, Any] = {}
+            with Writer(tmp, version=8, storage_plugin=plugin) as w:
+                stop = edges[i + 1] if i + 2 < len(edges) else None
+                for conn, t_ns, raw in reader.messages(start=max(edges[i], 0), stop=stop):
+                    if conn.id not in conns:
+                        conns[conn.id] = w.add_connection(
+                            conn.topic,
+                            conn.msgtype,
+                            msgdef=conn.msgdef.data,
+                            rihs01=conn.digest or reader.typestore.hash_rihs01(conn.msgtype),
+                        )
+                    w.write(conns[conn.id], t_ns, raw)
+            parts.append(tmp)
+    return _merge_parts(folder, parts)
+
+
+def _merge_parts(folder: Path, parts: list[Path]) -> Path:
+    """Move single-file bags into ``folder`` as its split files, with one metadata.yaml."""
     import shutil
 
     from ruamel.yaml import YAML
 
-    msgs = list(messages)
-    edges = [-1, *split_ns, 2**63]
     yaml = YAML(typ="safe")
     folder.mkdir(parents=True)
     infos: list[dict[str, Any]] = []
-    for i in range(len(edges) - 1):
-        part = [m for m in msgs if edges[i] <= m[2] < edges[i + 1]]
-        tmp = folder.parent / f".{folder.name}-part{i}"
-        write_rosbag2(tmp, iter(part), storage)
+    for i, tmp in enumerate(parts):
         (src,) = [p for p in tmp.iterdir() if p.name != "metadata.yaml"]
         name = f"{folder.name}_{i}{src.suffix}"
         src.rename(folder / name)

@@ -188,3 +188,29 @@ def test_replay_cli_takes_the_typestore_option(tmp_path: Path) -> None:
     replay.register(parser.add_subparsers())
     args = parser.parse_args(["replay", str(tmp_path), "--typestore", "ros2_humble"])
     assert args.typestore == "ros2_humble"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_robot_localizations_gps_drive_split_in_two_keeps_all_989_fixes(
+    tmp_path: Path, storage: str
+) -> None:
+    from rosbags.convert import convert
+    from rosbags.highlevel import AnyReader
+
+    from tests.rosbag_util import resplit_rosbag2
+
+    ros1 = CORPUS.parent / "robot_localization" / "test1.bag"
+    whole = tmp_path / "whole"  # rosbags' own converter: ROS 1 -> rosbag2, one file
+    convert([ros1], whole, "sqlite3", 8, None, "file", None, None, [], [], [], [])
+    with AnyReader([whole]) as r:
+        mid = (r.start_time + r.end_time) // 2
+    split = resplit_rosbag2(whole, tmp_path / "split", [mid], storage)
+    assert len(list(split.glob("split_*"))) == 2
+    want, got = load_log(ros1), load_log(zip_folder(split, tmp_path / "split.zip"))
+    assert len(got.gps_t_s) == 989 and len(got.t_s) == len(want.t_s) == 3952
+    # the whole drive, to the end: the same track as the ROS 1 bag's, point for point
+    assert got.x_m[-1] == pytest.approx(want.x_m[-1], abs=1e-6)
+    assert got.y_m[-1] == pytest.approx(want.y_m[-1], abs=1e-6)
+    assert abs(got.x_m - want.x_m).max() < 1e-6 and abs(got.y_m - want.y_m).max() < 1e-6
+    assert got.gps_t_s[-1] == pytest.approx(want.gps_t_s[-1], abs=1e-9)
