@@ -62,8 +62,8 @@ def load_any_log(path: Path, topics: str | None = None, typestore: str | None = 
     """Read a log of any kind ``weed replay`` takes (see the ``log`` argument) into RunData.
 
     A rosbag2 folder is read as the upload of its zip is (every file its metadata.yaml lists,
-    compressed or not), and so is the folder of a ``.db3`` given with its metadata.yaml beside
-    it. Raises ValueError (with the reader's message) for a log that cannot be read.
+    compressed or not), and so is the folder of a ``.db3`` or ``.mcap`` that its metadata.yaml
+    lists. Raises ValueError (with the reader's message) for a log that cannot be read.
     """
     from weed_core.runlog import RunLogError
     from weed_core.runlog.foreign import detect, load_log, parse_topic_choice
@@ -72,7 +72,7 @@ def load_any_log(path: Path, topics: str | None = None, typestore: str | None = 
     try:
         choice = parse_topic_choice(topics)
         store = parse_choice(typestore)
-        if path.suffix == ".db3" and (path.parent / "metadata.yaml").is_file():
+        if path.suffix in (".db3", ".mcap") and _listed_in_metadata(path):
             path = path.parent  # the whole bag, every file its metadata lists
         kind = detect(path)
         # a .mcap that is no MCAP at all: the MCAP reader's message says what it starts with
@@ -85,6 +85,20 @@ def load_any_log(path: Path, topics: str | None = None, typestore: str | None = 
         return load_log(path, topics=choice, typestore=store, shown=path.name)
     except RunLogError as exc:
         raise ValueError(exc.problem) from exc
+
+
+def _listed_in_metadata(path: Path) -> bool:
+    """Tell whether a file is one of the files of the rosbag2 bag whose folder it is in."""
+    from weed_core.runlog import RunLogError
+    from weed_core.runlog.foreign.rosbag2 import parse_metadata
+
+    meta = path.parent / "metadata.yaml"
+    if not meta.is_file():
+        return False
+    try:
+        return path.name in parse_metadata(str(meta), meta.read_text(errors="replace")).files
+    except RunLogError:
+        return False
 
 
 def _pictures(args: argparse.Namespace, data: Any) -> list[Any]:

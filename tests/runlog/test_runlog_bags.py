@@ -62,6 +62,8 @@ def test_a_db3_of_a_split_bag_is_read_with_its_folder_by_replay(tmp_path: Path) 
     bag = write_rosbag2_split(tmp_path / "b", drive_messages(), [T0_NS + 30 * 10**9])
     data = _replay(bag / "b_0.db3")
     assert len(data.gps_t_s) == 13 and track_error_m(data) < 1e-3  # type: ignore[attr-defined]
+    m = write_rosbag2_split(tmp_path / "m", drive_messages(), [T0_NS + 30 * 10**9], "mcap")
+    assert len(_replay(m / "m_1.mcap").gps_t_s) == 13  # type: ignore[attr-defined]
     # uploaded alone with its metadata, it cannot be whole: say so
     with pytest.raises(RunLogError, match=r"lists 2 files \(b_0\.db3, b_1\.db3\).*zip"):
         load_log(bag / "b_0.db3", metadata_yaml=(bag / "metadata.yaml").read_text())

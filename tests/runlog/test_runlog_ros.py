@@ -177,7 +177,8 @@ def test_odometry_without_gps_needs_an_origin(tmp_path: Path) -> None:
     assert data.x_m[0] == 0.0 and data.x_m[300] == pytest.approx(30.0)
 
 
-def test_compressed_rosbag2_is_refused_with_the_fix(tmp_path: Path) -> None:
+def test_a_bag_compressed_in_a_format_not_read_is_refused_with_the_fix(tmp_path: Path) -> None:
+    # zstd file compression is read (test_runlog_bags); a mode without its format is not
     bag = write_rosbag2(tmp_path / "bag", drive_messages())
     meta = bag / "metadata.yaml"
     meta.write_text(meta.read_text().replace("compression_mode: ''", "compression_mode: FILE"))
