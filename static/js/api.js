@@ -145,11 +145,12 @@ export const api = {
     getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
   track: (runId, maxPoints = 5000) =>
     getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
-  async importRun(file, missionId, topics) {
+  async importRun(file, missionId, topics, typestore) {
     const form = new FormData();
     form.append("file", file, file.name);
     if (missionId) form.append("mission_id", missionId);
     if (topics) form.append("topics", topics);
+    if (typestore) form.append("typestore", typestore);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
   images: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/images`),

@@ -38,11 +38,12 @@ export class RunPanel {
     this.overlay.pictureAt = (t) => this.images.nearest(t);
     const upload = h("input", { type: "file", accept: ".mcap,.zip,.db3,.bag", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     this.topicsInput = h("input", { type: "text", id: "run-upload-topics", placeholder: "topics, e.g. gps=/fix pose=/odom", title: "ROS logs: which topic is which (roles gps, pose, tf, imu, range, image); empty: found by type" });
+    this.typestoreInput = h("input", { type: "text", id: "run-upload-typestore", placeholder: "e.g. ros2_humble", title: "rosbag2 bags recorded before Iron store no message definitions: the ROS 2 distro to decode them with; empty: the distro the bag names, else the newest LTS" });
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Simulate"), h("div", { class: "row" }, h("label", { class: "field small" }, h("span", {}, "seed"), this.seedInput), this.runButton, this.cancelButton), this.progress, this.status),
       h("section", {}, h("h2", {}, "Result"), this.summaryEl, h("div", { class: "row slider-row" }, this.playButton, this.slider, this.speedSelect), h("div", {}, this.timeEl), h("label", { class: "check", title: "show the run on the map" }, this.showResults, " results on the map"), this.replayEl, this.compare.el, this.eventsEl, this.plotsEl),
-      h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload a robot log to replay: MCAP (ours, Foxglove, ROS 2), a zip of a rosbag2 folder, a ROS 1 .bag")), h("label", { class: "field small" }, h("span", {}, "ROS topics (optional)"), this.topicsInput)),
+      h("section", {}, h("h2", {}, "Runs of this mission"), this.listEl, h("label", { class: "dropzone small", title: "a log recorded on the robot (or by weed simulate --out) replays like a simulated run" }, upload, h("span", {}, "Upload a robot log to replay: MCAP (ours, Foxglove, ROS 2), a zip of a rosbag2 folder, a ROS 1 .bag")), h("label", { class: "field small" }, h("span", {}, "ROS topics (optional)"), this.topicsInput), h("label", { class: "field small" }, h("span", {}, "ROS 2 distro of a bag without definitions (optional)"), this.typestoreInput)),
     );
   }
 
@@ -376,7 +377,7 @@ export class RunPanel {
     const file = files?.[0];
     if (!file) return;
     try {
-      const run = await api.importRun(file, this.app.ui.missionId, this.topicsInput.value.trim());
+      const run = await api.importRun(file, this.app.ui.missionId, this.topicsInput.value.trim(), this.typestoreInput.value.trim());
       toast(`Uploaded ${file.name}`, "ok");
       await this.open(run.id);
     } catch (err) {

@@ -21,3 +21,11 @@ def test_the_run_summary_shows_the_typestore_and_the_import_notes(
     assert "message types from\tros2_lyrical" in text
     assert "decoded with the ros2_lyrical typestore" in text
     assert "topic /sonar/front (sensor_msgs/msg/Range): 121 of 121 messages" in text
+    # the distro chosen at upload decodes the sonar's ranges
+    page.fill("#run-upload-typestore", "ros2_humble")
+    page.set_input_files("#run-upload", str(zip_folder(bag, tmp_path / "humble2.zip")))
+    page.wait_for_function(
+        "() => document.querySelector('#run-summary').innerText.includes('ros2_humble')"
+    )
+    text = page.inner_text("#run-summary")
+    assert "message types from\tros2_humble" in text and "/sonar/front" not in text
