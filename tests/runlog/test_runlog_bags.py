@@ -216,3 +216,24 @@ def test_robot_localizations_gps_drive_split_in_two_keeps_all_989_fixes(
     assert got.y_m[-1] == pytest.approx(want.y_m[-1], abs=1e-6)
     assert abs(got.x_m - want.x_m).max() < 1e-6 and abs(got.y_m - want.y_m).max() < 1e-6
     assert got.gps_t_s[-1] == pytest.approx(want.gps_t_s[-1], abs=1e-9)
+
+
+def test_a_ros2_mcap_with_empty_schemas_is_decoded_with_a_typestore(tmp_path: Path) -> None:
+    from mcap.writer import Writer
+
+    ser = _Serialiser()
+    path = tmp_path / "bare.mcap"
+    with path.open("wb") as f:
+        w = Writer(f)
+        w.start(profile="ros2")
+        ids: dict[str, int] = {}
+        for topic, typ, t_ns, msg in drive_messages():
+            if topic not in ids:  # a recorder that stored the type names but no definitions
+                sid = w.register_schema(typ, "ros2msg", b"")
+                ids[topic] = w.register_channel(topic, "cdr", sid)
+            w.add_message(ids[topic], t_ns, ser.cdr(typ, msg), t_ns)
+        w.finish()
+    _, got = read_foreign(path, typestore="ros2_humble")
+    assert got.typestore == "ros2_humble" and len(got.ranges) == 121
+    assert any("taken from the ros2_humble typestore" in n for n in got.notes)
+    assert track_error_m(load_log(path, typestore="ros2_humble")) < 1e-3
