@@ -166,12 +166,27 @@ def test_a_zstd_file_compressed_bag_reads_the_same_by_upload_and_replay(
         assert len(data.t_s) == 601 and track_error_m(data) < 1e-3  # type: ignore[attr-defined]
 
 
-def test_a_compressed_bag_inflating_past_the_cap_is_stopped(tmp_path: Path) -> None:
+def test_a_compressed_bag_inflating_past_the_caps_is_stopped(tmp_path: Path) -> None:
+    from rosbags.rosbag2 import CompressionFormat, CompressionMode, Writer
+
     from weed_core.runlog import LogTooLargeError
 
     bag = write_rosbag2_compressed(tmp_path / "comp", drive_messages())
     with pytest.raises(LogTooLargeError, match="the bag's inflated files"):
         load_log(bag, max_bytes=50_000)
+    # 8 MiB of zeros in one picture: the file inflates more than 200 times its size
+    w = Writer(tmp_path / "bomb", version=8)
+    w.set_compression(CompressionMode.FILE, CompressionFormat.ZSTD)
+    ser = _Serialiser()
+    typ = "sensor_msgs/msg/CompressedImage"
+    img = {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": "c"}, "format": "jpeg"}
+    with w:
+        conn = w.add_connection("/img", typ, typestore=ser.ts)
+        w.write(conn, 1, ser.cdr(typ, {**img, "data": bytes(8 * 2**20)}))
+    (stored,) = (tmp_path / "bomb").glob("*.zstd")
+    assert stored.stat().st_size < 20_000
+    with pytest.raises(RunLogError, match=r"inflates more than 200 times .*zstd bomb"):
+        load_log(tmp_path / "bomb")
 
 
 def test_message_compression_is_refused_with_the_fix(tmp_path: Path) -> None:

@@ -6,8 +6,9 @@ MCAP storage goes through our guarded reader file by file
 (:func:`~weed_core.runlog.foreign.sources.ros2_mcap_files`); SQLite storage through
 ``rosbags``, which reads the files the metadata lists. A file-compressed bag
 (``compression_mode: FILE``, zstd: each file is ``NAME.zstd``) is first inflated into a work
-folder, its total size checked against the caller's cap while it is written (rosbags would
-inflate it without a limit); a message-compressed bag is refused with the fix.
+folder, its total size checked against the caller's cap and each file's inflation against the
+zip reader's ratio (``MAX_RATIO``) while it is written (rosbags would inflate it without a
+limit); a message-compressed bag is refused with the fix.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from typing import Any
 
 from weed_core.runlog.errors import LogTooLargeError, RunLogError
 from weed_core.runlog.foreign import sources
+from weed_core.runlog.foreign.safezip import MAX_RATIO
 from weed_core.runlog.foreign.sources import Collected
 
 _PIECE = 1 << 20
@@ -143,6 +145,8 @@ def _inflate(
     total = 0
     for name in meta.files:
         plain = name[: -len(".zstd")] if name.endswith(".zstd") else f"{name}.plain"
+        limit = max((folder / name).stat().st_size, 1) * MAX_RATIO
+        n = 0
         try:
             with (
                 (folder / name).open("rb") as raw,
@@ -150,7 +154,14 @@ def _inflate(
                 (dest / plain).open("wb") as out,
             ):
                 while piece := inp.read(_PIECE):
+                    n += len(piece)
                     total += len(piece)
+                    if n > limit and n > _PIECE:
+                        raise RunLogError(
+                            shown,
+                            f"{name} inflates more than {MAX_RATIO} times its stored size "
+                            "(a zstd bomb?)",
+                        )
                     if total > max_bytes:
                         raise LogTooLargeError(shown, "the bag's inflated files", total, max_bytes)
                     out.write(piece)
