@@ -252,3 +252,14 @@ def test_a_ros2_mcap_with_empty_schemas_is_decoded_with_a_typestore(tmp_path: Pa
     assert got.typestore == "ros2_humble" and len(got.ranges) == 121
     assert any("taken from the ros2_humble typestore" in n for n in got.notes)
     assert track_error_m(load_log(path, typestore="ros2_humble")) < 1e-3
+
+
+def test_a_log_whose_fixes_cannot_be_decoded_says_so_in_its_refusal(tmp_path: Path) -> None:
+    bag = as_humble_sqlite(
+        write_rosbag2(tmp_path / "b", (m for m in drive_messages() if m[0] == "/sonar/front"))
+    )
+    with pytest.raises(RunLogError) as err:  # Lyrical's Range does not decode Humble's
+        load_log(bag, origin=(51.18, -2.03))
+    text = err.value.problem
+    assert "/sonar/front (sensor_msgs/msg/Range, 121)" in text
+    assert "messages that could not be read: /sonar/front: 121 (at " in text

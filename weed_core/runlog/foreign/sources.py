@@ -75,7 +75,11 @@ class Collected:
         if not self.topics:
             return "the log holds no topics"
         items = [f"{t} ({typ}, {n})" for t, (typ, n) in sorted(self.topics.items())]
-        return "found: " + ", ".join(items)
+        text = "found: " + ", ".join(items)
+        if self.failed:  # what would have placed the robot may be among them
+            bad = [f"{t}: {n} ({first})" for t, (n, first) in sorted(self.failed.items())]
+            text += "; messages that could not be read: " + ", ".join(bad)
+        return text
 
 
 def choose_topics(
