@@ -1,12 +1,13 @@
 """Our guarded MCAP reader against the MCAP format's own conformance suite: all 416 inputs.
 
-The suite (``foxglove/mcap`` ``tests/conformance``; ``/work/shared/mcap-conformance``, its
-``SOURCES.md``) gives, for every combination of the format's optional features (chunks,
-indexes, statistics, summary offsets, repeated records, padding), a file and the records a
-conforming reader finds in it. :class:`~weed_core.runlog.mcap_read.McapFile` keeps what a run
-needs of those records: schemas, channels, the messages (channel, log time, data, in file
-order), attachments (name, media type, data) and metadata; each is compared with the
-expectation. Sequence numbers, publish and create times are not kept, so not compared.
+The suite (``foxglove/mcap`` ``tests/conformance``, kept in ``../shared/mcap-conformance``
+beside the repository, see its ``SOURCES.md``) gives, for every combination of the format's
+optional features (chunks, indexes, statistics, summary offsets, repeated records, padding), a
+file and the records a conforming reader finds in it.
+:class:`~weed_core.runlog.mcap_read.McapFile` keeps what a run needs of those records:
+schemas, channels, the messages (channel, log time, data, in file order), attachments (name,
+media type, data) and metadata; each is compared with the expectation. Sequence numbers,
+publish and create times are not kept, so not compared.
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ import pytest
 
 from weed_core.runlog.mcap_read import McapFile
 
-SUITE = Path(os.environ.get("WEED_MCAP_CONFORMANCE", "/work/shared/mcap-conformance")) / "data"
+REPO = Path(__file__).resolve().parents[2]
+SUITE = Path(os.environ.get("WEED_MCAP_CONFORMANCE", REPO.parent / "shared" / "mcap-conformance"))
+SUITE = SUITE / "data"
 INPUTS = sorted(SUITE.glob("*/*.mcap")) if SUITE.is_dir() else []
 
 
