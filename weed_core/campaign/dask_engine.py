@@ -39,6 +39,9 @@ log = logging.getLogger("weed.campaign.dask")
 
 POLL_S = 0.05  # how often finished runs and cancel are looked at, s
 CONNECT_TIMEOUT_S = 10.0
+# How long the mission waits for a worker to hand it to when every worker has died (nannies
+# restart them in a second or two; a cluster with none left for this long has gone), s.
+REJOIN_TIMEOUT_S = 60.0
 
 
 @dataclass
@@ -95,7 +98,7 @@ class DaskEngine:
                 if todo and mission.status != "finished":
                     # Every worker that held the mission has died (a run that kills workers
                     # does that): hand it out again, or every later run would be cancelled.
-                    mission = client.scatter(mission_json, broadcast=True, hash=False)
+                    mission = _scatter_again(client, mission_json, cancel, mission)
                 while todo and len(live) < window:
                     i = todo.take()
                     # A key of its own per submission: a resubmission under the key of the
@@ -178,6 +181,29 @@ def _no_scheduler_retries(client: Any) -> Iterator[None]:
     finally:
         with contextlib.suppress(Exception):
             client.run_on_scheduler(release)
+
+
+def _scatter_again(
+    client: Any, mission_json: str, cancel: threading.Event | None, lost: Any
+) -> Any:
+    """Hand the mission out again once a worker is back (every worker that held it died).
+
+    Right after the last worker dies there is none to scatter to ("No valid workers found"):
+    wait for one (a nanny restarts it) instead of failing the campaign. A cancel while waiting
+    returns the ``lost`` future: the caller's loop sees the cancel next and stops.
+    """
+    deadline = time.monotonic() + REJOIN_TIMEOUT_S
+    while True:
+        try:
+            client.wait_for_workers(1, timeout=2.0)
+            return client.scatter(mission_json, broadcast=True, hash=False, timeout=10.0)
+        except (TimeoutError, OSError) as exc:
+            if time.monotonic() > deadline:
+                raise RuntimeError(
+                    f"the Dask cluster has had no worker for {REJOIN_TIMEOUT_S:.0f} s: {exc}"
+                ) from None
+            if cancel is not None and cancel.is_set():
+                return lost
 
 
 def _result(fut: Any) -> RunRow | None:
