@@ -16,6 +16,9 @@ indices for tools:
   simulator's secret and are not checked.
 - ``backup_start`` / ``backup_end``: a backup route does not start near the route it backs up
   (``routes[i - 1]``: where the robot is when that one stalls) or does not end at the goal.
+- ``interest_outside_geofence`` / ``survey_outside_geofence``: an interest area, the survey
+  area or the survey's end reaches out of the geofence; the planner only covers what lies
+  inside, so part of the value the user gave cannot be won.
 """
 
 from __future__ import annotations
@@ -314,6 +317,60 @@ def _backups(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
     return out
 
 
+def _planner_areas(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
+    """Warn about planner inputs (interest areas, survey area and end) outside the geofence."""
+    fence = geo.fence
+    if fence is None:
+        return []
+    out = []
+    items: list[tuple[str, str, str, tuple[LatLon, ...]]] = [
+        (
+            "interest_outside_geofence",
+            _area_label("interest area", a.id, a.name),
+            "points",
+            a.points,
+        )
+        for a in mission.interest_areas
+    ]
+    survey = mission.survey
+    if survey is not None and survey.area is not None:
+        items.append(("survey_outside_geofence", "survey", "area", survey.area))
+    for code, item, field, points in items:
+        area = geo._shape(points, False, 0.0)
+        if fence.contains(area):
+            continue
+        outside = area.difference(fence)
+        share = outside.area / area.area if area.area > 0 else 1.0
+        lat, lon = geo.geodetic(
+            outside.representative_point() if not outside.is_empty else area.centroid
+        )
+        out.append(
+            MissionWarning(
+                code,
+                item,
+                field,
+                f"{100 * share:.0f}% of it lies outside the geofence; the planner covers only "
+                "the part inside",
+                lat,
+                lon,
+            )
+        )
+    if survey is not None and survey.end is not None:
+        end = Point(geo.local(survey.end.lat, survey.end.lon))
+        if not fence.contains(end):
+            out.append(
+                MissionWarning(
+                    "survey_outside_geofence",
+                    "survey",
+                    "end",
+                    "the survey's end point lies outside the geofence",
+                    survey.end.lat,
+                    survey.end.lon,
+                )
+            )
+    return out
+
+
 def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[MissionWarning]:
     """Return the planner warnings of a mission (an empty list when it looks sound)."""
     cfg = mission_config(mission, config)
@@ -324,5 +381,6 @@ def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[M
     warnings += _budget(mission, estimate)
     warnings += _crossings(mission, geo)
     warnings += _backups(mission, geo)
+    warnings += _planner_areas(mission, geo)
     # Errors first: they are what must be fixed before a run.
     return sorted(warnings, key=lambda w: w.severity != "error")

@@ -265,7 +265,59 @@ class PointOfInterest(_Model):
     lat: float = Field(ge=-90.0, le=90.0)
     lon: float = Field(ge=-180.0, le=180.0)
     scan: Scan | None = Field(None, description="the scan the file gave it, used if made a stop")
+    value: float = Field(
+        1.0, ge=0, le=1e6, description="planner: what seeing it is worth (0: ignore it)"
+    )
     properties: ForeignProperties
+
+
+class InterestArea(_Model):
+    """An area where threats are likely (planner knowledge); ``value`` is spread over it."""
+
+    id: Id
+    name: Name = ""
+    points: tuple[LatLon, ...] = Field(min_length=3, max_length=MAX_VERTICES)
+    value: float = Field(1.0, ge=0, le=1e6, description="what covering all of it is worth")
+    properties: ForeignProperties
+
+    @field_validator("points")
+    @classmethod
+    def _simple(cls, points: tuple[LatLon, ...]) -> tuple[LatLon, ...]:
+        _check_ring(points)
+        return points
+
+
+SurveyTargetClass = Literal["ied", "person", "vehicle"]
+
+# The planner's target classes as (size_m, height_m): DESIGN's camera section. Their critical
+# dimension sqrt(size * height) sets the Johnson identification range (16, 48, 100 m by default).
+SURVEY_TARGET_SIZES: Final[dict[str, tuple[float, float]]] = {
+    "ied": (0.5, 0.2),
+    "person": (0.5, 1.8),
+    "vehicle": (2.0, 2.0),
+}
+
+
+class Survey(_Model):
+    """What the planner is asked to do: find targets of one class in an area within the budget."""
+
+    area: tuple[LatLon, ...] | None = Field(
+        None, min_length=3, max_length=MAX_VERTICES, description="None: the geofence"
+    )
+    target_class: SurveyTargetClass = Field(
+        "ied", description="the class to identify: sets the camera's Johnson range"
+    )
+    reserve_fraction: float = Field(
+        0.1, ge=0, lt=1, description="share of the time budget the plan leaves unused"
+    )
+    end: LatLon | None = Field(None, description="where the plan ends; None: home (the origin)")
+
+    @field_validator("area")
+    @classmethod
+    def _simple(cls, points: tuple[LatLon, ...] | None) -> tuple[LatLon, ...] | None:
+        if points is not None:
+            _check_ring(points)
+        return points
 
 
 class World(_Model):
@@ -354,6 +406,10 @@ class Mission(_Model):
         max_length=MAX_ITEMS,
         description="imported places not on a route; the robot does not drive to them",
     )
+    survey: Survey | None = Field(None, description="the planner's task; None: no plan asked")
+    interest_areas: tuple[InterestArea, ...] = Field(
+        (), max_length=MAX_ITEMS, description="planner: where threats are likely, with a value"
+    )
 
     @model_validator(mode="after")
     def _unique_ids(self) -> Mission:
@@ -366,6 +422,7 @@ class Mission(_Model):
             ("world.hazards", self.world.hazards),
             ("world.targets", self.world.targets),
             ("points_of_interest", self.points_of_interest),
+            ("interest_areas", self.interest_areas),
         ]
         for group, items in groups:
             for i, item in enumerate(items):

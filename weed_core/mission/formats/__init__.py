@@ -249,7 +249,23 @@ def write_mission(mission: Mission, fmt: str) -> ExportResult:
     if chosen.name not in ("json", "geojson") and _has_foreign_properties(mission):
         note = dropped("properties kept from imported files (only GeoJSON and JSON hold them)")
         result.dropped.append(note)
+    if chosen.name not in ("json", "geojson"):
+        result.dropped.extend(dropped(what) for what in planner_drops(mission))
     return result
+
+
+def planner_drops(mission: Mission) -> list[str]:
+    """Say which planner inputs (survey, interest areas, values) only JSON and GeoJSON hold."""
+    out: list[str] = []
+    if mission.survey is not None:
+        out.append("the survey (area, target class, reserve, end): only JSON and GeoJSON hold it")
+    if mission.interest_areas:
+        out.append(
+            f"{len(mission.interest_areas)} interest area(s): only JSON and GeoJSON hold them"
+        )
+    if any(p.value != 1.0 for p in mission.points_of_interest):
+        out.append("values of points of interest: only JSON and GeoJSON hold them")
+    return out
 
 
 def _has_foreign_properties(mission: Mission) -> bool:
@@ -259,6 +275,7 @@ def _has_foreign_properties(mission: Mission) -> bool:
         mission.obstacles,
         mission.nogo,
         mission.points_of_interest,
+        mission.interest_areas,
         mission.world.obstacles,
         mission.world.hazards,
         mission.world.targets,

@@ -31,11 +31,13 @@ from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.model import (
     FORMAT_NAME,
     FORMAT_VERSION,
+    InterestArea,
     NoGoArea,
     Obstacle,
     PointOfInterest,
     Route,
     Scan,
+    Survey,
     Target,
 )
 
@@ -49,7 +51,19 @@ GEOMETRIES = {
     "GeometryCollection",
 }
 _SINGLE = {"MultiPoint": "Point", "MultiLineString": "LineString", "MultiPolygon": "Polygon"}
-KNOWN_ROLES = {"route", "scan", "poi", "obstacle", "nogo", "geofence", "target", "hazard", "rally"}
+KNOWN_ROLES = {
+    "route",
+    "scan",
+    "poi",
+    "obstacle",
+    "nogo",
+    "geofence",
+    "target",
+    "hazard",
+    "rally",
+    "interest",
+    "survey",
+}
 # Our own property keys that are not model fields; never kept as foreign properties.
 _RESERVED = {"role", "world", "ring_reversed", "priority", "route", "waypoint", "waypoints"}
 
@@ -68,6 +82,8 @@ _ROLE_FIELDS: dict[str, set[str]] = {
     "scan": _fields(Scan) | {"name"},
     "poi": _fields(PointOfInterest),
     "rally": set(),
+    "interest": _fields(InterestArea),
+    "survey": set(Survey.model_fields) - {"area"},
 }
 
 
@@ -197,7 +213,9 @@ def read_geojson(
     ids = _Ids()
     routes: list[tuple[float, dict[str, Any]]] = []
     points: list[tuple[str, str | None, dict[str, Any], dict[str, Any]]] = []
-    out: dict[str, Any] = {"obstacles": [], "nogo": [], "rally_points": []}
+    out: dict[str, Any] = {"obstacles": [], "nogo": [], "rally_points": [], "interest_areas": []}
+    if isinstance(weed.get("survey"), dict):
+        out["survey"] = dict(weed["survey"])  # a survey of the geofence has no feature
     world: dict[str, list[Any]] = {"obstacles": [], "hazards": [], "targets": []}
     flat = [pair for where, f in _top_level(doc, file) for pair in _explode(where, f, notes)]
     if any(_has_altitude(f["geometry"].get("coordinates")) for _, f in flat):
@@ -286,11 +304,17 @@ def read_geojson(
             if role == "geofence":
                 out["geofence"] = {"points": area, **attrs}
                 continue
+            if role == "survey":
+                if attrs.pop("properties", None):  # a survey keeps no foreign properties
+                    notes.append(dropped("properties of the survey area it does not use", label))
+                out["survey"] = {**out.get("survey", {}), **attrs, "area": area}
+                continue
             is_world = bool(props.get("world"))
             group = {
                 "obstacle": world["obstacles"] if is_world else out["obstacles"],
                 "nogo": out["nogo"],
                 "hazard": world["hazards"],
+                "interest": out["interest_areas"],
             }[role]
             attrs["id"] = ids.take(fid, f"{role}-{len(group)}")
             group.append({**attrs, "points": area})

@@ -4,8 +4,11 @@ Features by ``properties.role``: ``route`` (LineString; ``name``, ``priority`` 0
 ``id``, ``speed``, ``heading`` and per-waypoint attributes in ``waypoints``), ``scan`` (Point;
 ``route`` and ``waypoint`` index say whose scan it is), ``obstacle`` (Polygon, or LineString for
 a line obstacle) and ``nogo`` (Polygon), ``geofence`` (Polygon), ``target`` (Point), ``hazard``
-(Polygon) and ``rally`` (Point). Items the planner must not see carry ``world: true``. Mission
-name, description, origin and settings travel in the top-level foreign member ``weed``.
+(Polygon), ``rally`` (Point), ``interest`` (Polygon; ``id``, ``name``, ``value``) and ``survey``
+(Polygon: the survey area, with ``target_class``, ``reserve_fraction`` and ``end``; a survey
+without an area, which means the geofence, travels in the ``weed`` member instead). Items the
+planner must not see carry ``world: true``. Mission name, description, origin and settings
+travel in the top-level foreign member ``weed``.
 
 Rings are written closed and counter-clockwise (the right-hand rule); when that reverses the
 model's order the feature says ``ring_reversed: true`` so reading restores it exactly. Points
@@ -132,6 +135,16 @@ def to_feature_collection(mission: Mission) -> dict[str, Any]:
         if props.get("scan") is None:
             props.pop("scan", None)
         features.append(_feature({"type": "Point", "coordinates": [poi.lon, poi.lat]}, props))
+    for interest in mission.interest_areas:
+        extra = _attrs(interest, {"points"})
+        features.append(_area_feature("interest", interest, False, extra))
+    survey = mission.survey
+    if survey is not None and survey.area is not None:
+        geometry, reversed_ = _polygon(survey.area)
+        props = {"role": "survey", **_attrs(survey, {"area"})}
+        if reversed_:
+            props["ring_reversed"] = True
+        features.append(_feature(geometry, props))
     for point in mission.rally_points:
         geometry = {"type": "Point", "coordinates": [point.lon, point.lat]}
         features.append(_feature(geometry, {"role": "rally"}))
@@ -143,6 +156,8 @@ def to_feature_collection(mission: Mission) -> dict[str, Any]:
         "origin": mission.origin.model_dump(mode="json"),
         "settings": mission.settings.model_dump(mode="json"),
     }
+    if survey is not None and survey.area is None:
+        weed["survey"] = survey.model_dump(mode="json")
     return {"type": "FeatureCollection", "weed": weed, "features": features}
 
 
