@@ -74,8 +74,9 @@ class CampaignOut(BaseModel):
         description=(
             "the weed campaign --json object (runs, success_rate, success_ci95, outcomes,"
             " sim_time_s, within_budget_rate, route_switch_rate, targets, engine, wall_time_s,"
-            " runs_per_s, sensitivity); while running, the summary of the runs so far"
-            " (at most 2 s old; null before the first run)"
+            " runs_per_s, sensitivity; with world.random_targets also targets_identified_mean,"
+            " targets_identified_p10, targets_drawn_mean); while running, the summary of the"
+            " runs so far (at most 2 s old; null before the first run)"
         )
     )
 

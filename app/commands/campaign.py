@@ -42,7 +42,7 @@ def register(sub: Any) -> None:
         metavar="KEY=SPEC",
         help="vary a parameter: SPEC is A:B (uniform), A,B,C (choice) or one value; KEY is "
         "robot.<config path>, settings.<settings path>, speed_profile, "
-        "world.unknown_obstacles or world.obstacle_jitter_m (repeatable)",
+        "world.unknown_obstacles, world.obstacle_jitter_m or world.random_targets (repeatable)",
     )
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--out", metavar="DIR", help="write runs.csv and summary.json to DIR")
@@ -105,6 +105,11 @@ def print_human(s: dict[str, Any]) -> None:
     print(f"  route switched in {_fmt_rate(s['route_switch_rate'])} of runs")
     for tid, rate in s["targets"].items():
         print(f"  target {tid} identified in {_fmt_rate(rate)}")
+    if s.get("targets_identified_mean") is not None:
+        print(
+            f"  random targets identified: mean {s['targets_identified_mean']:.2f}"
+            f" of {s['targets_drawn_mean']:.2f} drawn, p10 {s['targets_identified_p10']:g}"
+        )
     for key, table in s["sensitivity"].items():
         print(f"  {key}:")
         for e in table:

@@ -23,6 +23,7 @@ from simkit import box, mission, poly, route
 from app.cli import main
 
 FENCE = [(-30, -30), (70, -30), (70, 30), (-30, 30)]
+AHEAD = [(45, -5), (70, -5), (70, 5), (45, 5)]
 KEYS = {
     "runs",
     "success_rate",
@@ -92,6 +93,31 @@ def test_campaign_json_and_out_write_the_design_keys_and_columns(
         "vary": ["robot.gps.sigma_m=0.5:1.5", "world.unknown_obstacles=0:2"],
     }
     assert saved["success_rate"] == s["success_rate"]
+
+
+def test_campaign_json_with_random_targets_has_the_identified_keys(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    m = mission(
+        [route("p", [(0, 0), (40, 0)])],
+        geofence={"points": poly("g", FENCE)["points"]},
+        interest_areas=[{"id": "i", "points": poly("i", AHEAD)["points"]}],
+        survey={"target_class": "vehicle"},
+    )
+    path = tmp_path / "m.json"
+    path.write_text(m.model_dump_json())
+    args = ["campaign", str(path), "--runs", "3", "--workers", "1"]
+    assert main([*args, "--vary", "world.random_targets=2:3", "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s.keys() >= KEYS | {"targets_identified_mean", "targets_identified_p10"}
+    assert 2 <= s["targets_drawn_mean"] <= 3
+    # A 2 m vehicle is identified within ~100 m: every one in this strip ahead of the robot
+    # (within 10 deg of its heading, 5-30 m beyond the route's end) is.
+    assert s["targets_identified_mean"] == s["targets_drawn_mean"]
+    assert main([*args, "--vary", "world.random_targets=2"]) == 0
+    assert "random targets identified: mean 2.00 of 2.00 drawn" in capsys.readouterr().out
+    assert main([*args, "--vary", "world.random_targets=2.5"]) == 2
+    assert "world.random_targets: 2.5 is not a whole count" in capsys.readouterr().err
 
 
 def test_campaign_human_output_shows_interval_outcomes_and_sensitivity(

@@ -9,12 +9,16 @@ from typing import Any
 import numpy as np
 
 from weed_core.campaign.spec import CampaignSpec, Param, apply_params, key_tag, run_params
+from weed_core.campaign.targets import add_random_targets
 from weed_core.campaign.world import add_unknown_obstacles, jitter_known_obstacles
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import Mission
 from weed_core.robot.config import RobotConfig
 
 WORLD_TAG = key_tag("world")  # the world's random stream, apart from every key's own
+# Random targets have a stream of their own: adding them to a campaign leaves the draws of its
+# unknown obstacles as they were (bar an obstacle that would have covered a target).
+TARGETS_TAG = key_tag("world.targets")
 
 
 @dataclass(frozen=True)
@@ -27,6 +31,7 @@ class PreparedRun:
     mission: Mission
     config: RobotConfig
     unknown_placed: int = 0
+    random_targets: tuple[str, ...] = ()  # ids of the targets world.random_targets drew
 
 
 def prepare_run(mission: Mission, spec: CampaignSpec, index: int) -> PreparedRun:
@@ -39,6 +44,10 @@ def prepare_run(mission: Mission, spec: CampaignSpec, index: int) -> PreparedRun
     # Jitter first, so random obstacles keep clear of where known ones really stand.
     sigma = float(params.get("world.obstacle_jitter_m", 0.0))
     varied = jitter_known_obstacles(varied, sigma, rng)
+    # Targets before obstacles, so no random obstacle is dropped on top of a target.
+    target_rng = np.random.default_rng([spec.seed, index, TARGETS_TAG])
+    count = int(params.get("world.random_targets", 0))
+    varied, random_targets = add_random_targets(varied, count, target_rng)
     drawn = add_unknown_obstacles(varied, int(params.get("world.unknown_obstacles", 0)), rng)
     return PreparedRun(
         index=index,
@@ -47,6 +56,7 @@ def prepare_run(mission: Mission, spec: CampaignSpec, index: int) -> PreparedRun
         mission=drawn.mission,
         config=effective_config(drawn.mission, None),
         unknown_placed=drawn.unknown_placed,
+        random_targets=random_targets,
     )
 
 
@@ -57,7 +67,8 @@ class RunRow:
     ``status`` is completed, failed or error; ``reason`` why it failed (None when completed;
     the message for an error). Times in simulated seconds, distance in metres, temperatures
     in degrees C; ``end_lon``/``end_lat`` where the robot stopped (None for an error);
-    ``within_budget`` is against this run's own ``time_budget_s``.
+    ``within_budget`` is against this run's own ``time_budget_s``; ``random_targets`` how many
+    ``world.random_targets`` placed and ``random_identified`` how many of them were identified.
     """
 
     index: int
@@ -75,6 +86,8 @@ class RunRow:
     end_lon: float | None = None
     end_lat: float | None = None
     params: dict[str, Param] = field(default_factory=dict)
+    random_targets: int = 0
+    random_identified: int = 0
 
     @property
     def outcome(self) -> str:
@@ -137,6 +150,8 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
     if end_x is not None and end_y is not None and math.isfinite(end_x + end_y):
         end_lat, end_lon = (round(v, 7) for v in frame.to_geodetic(end_x, end_y))
     completed = s["status"] == "completed"
+    identified = tuple(t["id"] for t in s["targets_identified"])
+    drawn = set(prepared.random_targets)
     return RunRow(
         index=prepared.index,
         seed=prepared.seed,
@@ -145,7 +160,7 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
         sim_time_s=float(s["sim_time_s"]),
         distance_m=float(s["distance_m"]),
         route_switches=len(s["route_switches"]),
-        targets_identified=tuple(t["id"] for t in s["targets_identified"]),
+        targets_identified=identified,
         peak_driver_c=float(s["peak_driver_temp_c"]),
         derated_s=float(s["derated_time_s"]),
         within_budget=completed and s["sim_time_s"] <= m.settings.time_budget_s,
@@ -153,6 +168,8 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
         end_lon=end_lon,
         end_lat=end_lat,
         params=prepared.params,
+        random_targets=len(drawn),
+        random_identified=len(drawn.intersection(identified)),
     )
 
 

@@ -21,10 +21,12 @@ from weed_core.robot.config import RobotConfig
 VaryKind = Literal["uniform", "choice", "value"]
 Param = float | str
 
-WORLD_KEYS = ("world.unknown_obstacles", "world.obstacle_jitter_m")
+WORLD_KEYS = ("world.unknown_obstacles", "world.obstacle_jitter_m", "world.random_targets")
+COUNT_KEYS = ("world.unknown_obstacles", "world.random_targets")  # whole numbers
 MAX_RUNS = 100_000  # per campaign; a larger one is a typo more often than a plan
 MAX_UNKNOWN_OBSTACLES = 500  # random obstacles per run
 MAX_JITTER_M = 100.0  # sigma of the known map's error, m
+MAX_RANDOM_TARGETS = 1000  # random targets per run: the camera tests each one every frame
 
 
 @dataclass(frozen=True)
@@ -94,7 +96,7 @@ def parse_vary(text: str) -> Vary:
     if not (key.startswith(("robot.", "settings.")) or key == "speed_profile" or key in WORLD_KEYS):
         raise ValueError(
             f"--vary {key}: unknown key; use robot.<config path>, settings.<settings path>, "
-            f"speed_profile, {WORLD_KEYS[0]} or {WORLD_KEYS[1]}"
+            f"speed_profile, {', '.join(WORLD_KEYS[:-1])} or {WORLD_KEYS[-1]}"
         )
     if not spec:
         raise ValueError(f"--vary {key}: empty SPEC; give A:B, A,B,C or one value")
@@ -138,7 +140,7 @@ def _default_leaf(key: str) -> Any:
 
 def is_integer_key(key: str) -> bool:
     """Whether the key takes whole numbers (an obstacle count, an int config field)."""
-    if key == "world.unknown_obstacles":
+    if key in COUNT_KEYS:
         return True
     if key.startswith(("robot.", "settings.")):
         try:
@@ -206,14 +208,24 @@ def check_vary(mission: Mission, vary: Vary) -> None:
     """Raise ValueError naming the key when it does not exist or a value does not fit it."""
     key = vary.key
     if key in WORLD_KEYS:
-        top = MAX_UNKNOWN_OBSTACLES if key == WORLD_KEYS[0] else MAX_JITTER_M
+        top = {
+            "world.unknown_obstacles": MAX_UNKNOWN_OBSTACLES,
+            "world.random_targets": MAX_RANDOM_TARGETS,
+        }.get(key, MAX_JITTER_M)
         for v in vary.values:
             if isinstance(v, str) or not 0 <= v <= top:
                 raise ValueError(f"--vary {key}: {v!r} is not a number between 0 and {top:g}")
-        if key == WORLD_KEYS[0] and vary.kind != "uniform":
+        if key in COUNT_KEYS and vary.kind != "uniform":
             bad = [v for v in vary.values if isinstance(v, float) and not v.is_integer()]
             if bad:
                 raise ValueError(f"--vary {key}: {bad[0]!r} is not a whole count")
+        if key in COUNT_KEYS and vary.kind == "uniform":
+            low, high = float(vary.values[0]), float(vary.values[1])
+            if math.ceil(low) > math.floor(high):
+                span = f"{_fmt(low)}:{_fmt(high)}"
+                raise ValueError(f"--vary {key}: range {span} holds no whole number")
+        if key == "world.random_targets":
+            _check_target_area(mission)
         return
     if key != "speed_profile":
         try:
@@ -235,3 +247,14 @@ def check_vary(mission: Mission, vary: Vary) -> None:
             apply_params(mission, {key: value})
         except ValueError as exc:
             raise ValueError(f"--vary {key}: value {_fmt(value)} is refused ({exc})") from None
+
+
+def _check_target_area(mission: Mission) -> None:
+    """Raise ValueError when the mission has nowhere to draw random targets."""
+    from weed_core.campaign.targets import target_regions
+    from weed_core.geo import LocalFrame
+
+    try:
+        target_regions(mission, LocalFrame(mission.origin.lat, mission.origin.lon))
+    except ValueError as exc:
+        raise ValueError(f"--vary {exc}") from None

@@ -156,5 +156,25 @@ def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> d
         "within_budget_rate": _rate(sum(r.within_budget for r in rows), n),
         "route_switch_rate": _rate(sum(r.route_switches > 0 for r in rows), n),
         "targets": {t: _rate(seen[t], n) for t in target_ids},
+        **random_target_summary(rows, spec),
         "sensitivity": sensitivity(rows, spec),
+    }
+
+
+def random_target_summary(rows: Sequence[RunRow], spec: CampaignSpec) -> dict[str, Any]:
+    """Return the random targets identified per run (mean, p10), when the campaign draws them.
+
+    Every run counts, a failed or broken one with what it identified before it ended (an error
+    with none): the figure is what a plan can be expected to find, not what its good runs do.
+    ``targets_drawn_mean`` says how many were placed (fewer than asked when the area is full).
+    """
+    if not any(v.key == "world.random_targets" for v in spec.vary):
+        return {}
+    found = [float(r.random_identified) for r in rows]
+    return {
+        "targets_identified_mean": round(float(np.mean(found)), 6) if found else None,
+        "targets_identified_p10": percentiles(found)["p10"],
+        "targets_drawn_mean": round(float(np.mean([r.random_targets for r in rows])), 6)
+        if rows
+        else None,
     }
