@@ -14,16 +14,21 @@ the search never gives up a prize to drive less.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 if TYPE_CHECKING:
     from weed_core.planner.orienteering import OrienteeringProblem
 
 DURATION_STEPS = 10**7  # integer steps per budget
 PRIZE_STEPS = 10**6  # integer steps of the largest prize: smaller ones keep 6 digits
-NO_IMPROVEMENT = 1_000  # iterations without a better solution: all 29 classic instances optimal
+# Iterations without a better solution before the search stops early: 1000 finds all 29 classic
+# instances' best-known scores (21-32 nodes); a 400-node one still improves after 1000 (it
+# stopped at 1.5 s with 242.6 where the full 2 s gave 254), hence the share per node.
+NO_IMPROVEMENT = 1_000
+NO_IMPROVEMENT_PER_NODE = 20
 
 
 class PyVRPSolver:
@@ -38,55 +43,66 @@ class PyVRPSolver:
         from pyvrp.stop import MaxRuntime, MultipleCriteria, NoImprovement
 
         s, e = problem.start, problem.end
-        n = problem.size
-        depots = [s] if e == s else [s, e]
-        clients = [i for i in range(n) if i not in depots]
-        order = np.asarray(depots + clients, dtype=np.intp)
-        budget = problem.budget
-        if budget <= 0:
+        if problem.budget <= 0:
             return [s, e]
-        scale = DURATION_STEPS / budget
-        # Costs beyond the budget are all equally useless: capping them keeps int64 far away.
-        cost = np.minimum(problem.cost[np.ix_(order, order)], 2.0 * budget)
-        duration = np.rint(cost * scale).astype(np.int64)
-        np.fill_diagonal(duration, 0)
-        service = np.rint(np.minimum(problem.service[order], 2.0 * budget) * scale)
-        prize = problem.prize[order]
-        prize_int = np.maximum(np.rint(prize / prize.max() * PRIZE_STEPS), 1).astype(np.int64)
-        weight = max(int(prize_int[len(depots) :].min()) // 2, 0)
-        distance = np.rint(cost / budget * weight).astype(np.int64)
-        np.fill_diagonal(distance, 0)
-        # A depot's own service (normally 0) cannot be set in PyVRP: take it off the shift.
-        shift = DURATION_STEPS + len(order) - int(service[: len(depots)].sum())
-        data = pyvrp.ProblemData(
-            locations=[pyvrp.Location(x=0, y=0) for _ in order],
-            clients=[
-                pyvrp.Client(
-                    location=k,
-                    service_duration=int(service[k]),
-                    prize=int(prize_int[k]),
-                    required=False,
-                )
-                for k in range(len(depots), len(order))
-            ],
-            depots=[pyvrp.Depot(location=k) for k in range(len(depots))],
-            vehicle_types=[
-                pyvrp.VehicleType(
-                    num_available=1,
-                    start_depot=0,
-                    end_depot=len(depots) - 1,
-                    shift_duration=max(shift, 0),
-                    unit_distance_cost=1,
-                )
-            ],
-            # PyVRP's stubs spell the matrix type ndarray[int]: an int64 array is what it takes.
-            distance_matrices=[distance],  # type: ignore[list-item]
-            duration_matrices=[duration],  # type: ignore[list-item]
-        )
-        stop = MultipleCriteria([MaxRuntime(time_limit_s), NoImprovement(NO_IMPROVEMENT)])
+        data, order, n_depots = build_data(problem)
+        patience = max(NO_IMPROVEMENT, NO_IMPROVEMENT_PER_NODE * problem.size)
+        stop = MultipleCriteria([MaxRuntime(time_limit_s), NoImprovement(patience)])
         result = pyvrp.solve(data, stop=stop, seed=seed, display=False, collect_stats=False)
         visits: list[int] = []
         if result.best.is_feasible():
             for r in result.best.routes():
-                visits += [int(order[len(depots) + a.idx]) for a in r if a.is_client()]
+                visits += [int(order[n_depots + a.idx]) for a in r if a.is_client()]
         return [s, *visits, e]
+
+
+def build_data(problem: OrienteeringProblem) -> tuple[Any, NDArray[np.intp], int]:
+    """Return PyVRP's problem data, the node of each of its locations, and the depot count."""
+    import pyvrp
+
+    s, e = problem.start, problem.end
+    depots = [s] if e == s else [s, e]
+    clients = [i for i in range(problem.size) if i not in depots]
+    order = np.asarray(depots + clients, dtype=np.intp)
+    budget = problem.budget
+    scale = DURATION_STEPS / budget
+    # Costs beyond the budget are all equally useless: capping them keeps int64 far away.
+    cost = np.minimum(problem.cost[np.ix_(order, order)], 2.0 * budget)
+    duration = np.rint(cost * scale).astype(np.int64)
+    np.fill_diagonal(duration, 0)
+    service = np.rint(np.minimum(problem.service[order], 2.0 * budget) * scale)
+    # Scaled by the largest client prize: a depot's prize is collected anyway.
+    prize = problem.prize[order]
+    top = float(prize[len(depots) :].max())
+    prize_int = np.maximum(np.rint(prize / top * PRIZE_STEPS), 1).astype(np.int64)
+    weight = max(int(prize_int[len(depots) :].min()) // 2, 0)
+    distance = np.rint(cost / budget * weight).astype(np.int64)
+    np.fill_diagonal(distance, 0)
+    # A depot's own service (normally 0) cannot be set in PyVRP: take it off the shift.
+    shift = DURATION_STEPS + len(order) - int(service[: len(depots)].sum())
+    data = pyvrp.ProblemData(
+        locations=[pyvrp.Location(x=0, y=0) for _ in order],
+        clients=[
+            pyvrp.Client(
+                location=k,
+                service_duration=int(service[k]),
+                prize=int(prize_int[k]),
+                required=False,
+            )
+            for k in range(len(depots), len(order))
+        ],
+        depots=[pyvrp.Depot(location=k) for k in range(len(depots))],
+        vehicle_types=[
+            pyvrp.VehicleType(
+                num_available=1,
+                start_depot=0,
+                end_depot=len(depots) - 1,
+                shift_duration=max(shift, 0),
+                unit_distance_cost=1,
+            )
+        ],
+        # PyVRP's stubs spell the matrix type ndarray[int]: an int64 array is what it takes.
+        distance_matrices=[distance],  # type: ignore[list-item]
+        duration_matrices=[duration],  # type: ignore[list-item]
+    )
+    return data, order, len(depots)

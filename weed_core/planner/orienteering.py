@@ -11,17 +11,22 @@ The search itself is a maintained solver behind the :class:`Solver` protocol, ch
 
 - PyVRP 0.14 (iterated local search, clients optional with a prize, the budget as the shift
   duration): every instance at its best-known score (mean and min 100 %, both sets), 0.67 s
-  mean, 1.02 s max; on a random 400-node tour (2 km square, 30 s scans, 3240 s) 263.6 at 2 s.
+  mean, 1.02 s max. On planner-sized tours with no published optimum (``--large 300``: 300
+  nodes in a 2 km square at 1.5 m/s, 30 s scans, 3240 s) a 2 s search reaches 0.88-0.93 of the
+  best of four 10 s searches (load average 15 on the 2 cores); give it more time where a plan
+  can afford it.
 - OR-Tools 9.15 routing (a drop penalty per node, a cost dimension capped at the budget, guided
-  local search): mean 91.2 %, min 61.5 % (set 1, Tmax 20) at the same 1 s; 189.5 on the
-  400-node tour at 2 s. Guided local search moves arcs well but rarely swaps a dropped node for
-  a visited one under the hard cap; local-cheapest-insertion as first solution did no better.
+  local search): mean 91.2 %, min 61.5 % at the same 1 s; on a 400-node tour 189.5 at 2 s
+  where PyVRP found 226-254 (seeds 0-2). Guided local search moves arcs well but rarely swaps
+  a dropped node for a visited one under the hard cap; local-cheapest-insertion as the first
+  solution did no better.
 
 So PyVRP is the default; OR-Tools stays registered (``solver="ortools"``, an optional install)
 so the comparison can be re-run. Whatever a solver returns is checked here in float against the
-real budget and repaired by dropping nodes if integer scaling ever let it exceed it. The search
-stops after 1000 iterations without improvement or at the time limit, whichever comes first: a
-run that converges first is the same for the same seed, whatever the machine's load.
+real budget and repaired by dropping nodes if integer scaling ever let it exceed it. PyVRP's
+search stops after max(1000, 20 N) iterations without improvement or at the time limit, whichever
+comes first: a search that converges first (the classic instances do) gives the same route for
+the same seed whatever the machine's load; one cut by the time limit may not.
 """
 
 from __future__ import annotations
