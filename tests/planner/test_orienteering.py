@@ -245,3 +245,17 @@ def test_ortools_is_a_second_solver_with_feasible_routes() -> None:
     res = solve_orienteering(p, solver="ortools", time_limit_s=0.5)
     _assert_feasible(p, res.route)
     assert res.score > 0
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 12))
+def test_the_pruning_bound_is_the_cheapest_path_as_floyd_warshall_finds_it(
+    seed: int, n: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    cost = rng.uniform(0, 10, (n, n)) * (rng.random((n, n)) < 0.8) + 20 * (rng.random((n, n)) < 0.2)
+    np.fill_diagonal(cost, 0)
+    floyd = cost.copy()
+    for k in range(n):
+        floyd = np.minimum(floyd, floyd[:, k, None] + floyd[None, k, :])
+    assert np.allclose(op._shortest_from(cost, 0), floyd[0])

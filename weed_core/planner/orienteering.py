@@ -31,7 +31,6 @@ the same seed whatever the machine's load; one cut by the time limit may not.
 
 from __future__ import annotations
 
-import heapq
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
@@ -207,21 +206,17 @@ def _array(name: str, value: object, ndim: int) -> NDArray[np.float64]:
 
 
 def _shortest_from(cost: NDArray[np.float64], source: int) -> NDArray[np.float64]:
-    """Dense Dijkstra: cheapest cost from ``source`` to every node (O(N^2), N <= MAX_NODES)."""
+    """Dense Dijkstra: cheapest cost from ``source`` to every node, O(N^2) in numpy steps."""
     n = cost.shape[0]
     dist = np.full(n, np.inf)
     dist[source] = 0.0
-    done = np.zeros(n, dtype=bool)
-    heap = [(0.0, source)]
-    while heap:
-        d, u = heapq.heappop(heap)
-        if done[u]:
-            continue
-        done[u] = True
-        better = (~done) & (d + cost[u] < dist)
-        for v in np.flatnonzero(better):
-            dist[v] = d + cost[u, v]
-            heapq.heappush(heap, (float(dist[v]), int(v)))
+    left = np.ones(n, dtype=bool)
+    for _ in range(n):
+        u = int(np.argmin(np.where(left, dist, np.inf)))
+        if not left[u] or not np.isfinite(dist[u]):
+            break
+        left[u] = False
+        np.minimum(dist, dist[u] + cost[u], out=dist, where=left)
     return dist
 
 
