@@ -35,6 +35,9 @@ def run(args: argparse.Namespace) -> int:
     from weed_core.planner.op_format import read_instance
     from weed_core.planner.orienteering import solve_orienteering
 
+    if not args.time_limit > 0:  # also NaN
+        print(f"weed orienteer: --time-limit: must be > 0, got {args.time_limit}", file=sys.stderr)
+        return 2
     try:
         instance = read_instance(Path(args.file))
     except ValueError as exc:

@@ -87,3 +87,10 @@ def test_too_many_points_are_refused(tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_a_missing_file_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["orienteer", str(tmp_path / "none.txt")]) == 2
     assert "none.txt: No such file or directory" in capsys.readouterr().err
+
+
+def test_bad_options_are_named(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["orienteer", str(SET2_32), "--time-limit", "0"]) == 2
+    assert "--time-limit: must be > 0, got 0.0" in capsys.readouterr().err
+    assert main(["orienteer", str(SET2_32), "--solver", "nope"]) == 2
+    assert "solver: unknown 'nope'; known: default, ortools, pyvrp" in capsys.readouterr().err
