@@ -18,7 +18,7 @@ SET2_32 = DATA / "Tsiligirides_2" / "tsiligirides_problem_2_budget_32.txt"
 
 
 def test_weed_orienteer_json_on_a_published_instance_reaches_its_best_known_score() -> None:
-    r = weed("orienteer", SET2_32, "--json")
+    r = weed("orienteer", SET2_32, "--json", "--time-limit", "2")
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
     assert set(out) == {"score", "length", "route"}

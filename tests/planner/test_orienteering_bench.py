@@ -36,7 +36,9 @@ def _solve_and_check(row: dict[str, str]) -> float:
     path = DATA / row["set"] / row["file"]
     tmax, pts = _raw_points(path)
     assert len(pts) == int(row["n_points"])
-    res = solve_orienteering(read_instance(path).problem(), seed=0, time_limit_s=1.0)
+    # 2 s, the target's bound: unloaded the search stops itself within 1 s (it converges);
+    # on a loaded machine the first second is not always enough.
+    res = solve_orienteering(read_instance(path).problem(), seed=0, time_limit_s=2.0)
     route = res.route
     assert route[0] == 0 and route[-1] == 1
     assert len(set(route)) == len(route), f"{row['file']}: a point visited twice: {route}"

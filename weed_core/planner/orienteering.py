@@ -12,9 +12,10 @@ The search itself is a maintained solver behind the :class:`Solver` protocol, ch
 - PyVRP 0.14 (iterated local search, clients optional with a prize, the budget as the shift
   duration): every instance at its best-known score (mean and min 100 %, both sets), 0.67 s
   mean, 1.02 s max. On planner-sized tours with no published optimum (``--large 300``: 300
-  nodes in a 2 km square at 1.5 m/s, 30 s scans, 3240 s) a 2 s search reaches 0.88-0.93 of the
-  best of four 10 s searches (load average 15 on the 2 cores); give it more time where a plan
-  can afford it.
+  nodes in a 2 km square at 1.5 m/s, 30 s scans, 3240 s), against the best of four 10 s
+  searches, four seeds reach 0.86-0.93 at 1 s, 0.88-0.93 at 2 s and 0.94-0.99 at 5 s (load
+  average 15-20 on the 2 cores): give it the time a plan can afford. Under that load a 1 s
+  limit also cut one classic instance short (97.6 %; set 1 mean 99.6 %).
 - OR-Tools 9.15 routing (a drop penalty per node, a cost dimension capped at the budget, guided
   local search): mean 91.2 %, min 61.5 % at the same 1 s; on a 400-node tour 189.5 at 2 s
   where PyVRP found 226-254 (seeds 0-2). Guided local search moves arcs well but rarely swaps
