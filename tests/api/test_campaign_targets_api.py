@@ -28,6 +28,7 @@ def _surveyed() -> dict[str, Any]:
     return m
 
 
+@pytest.mark.slow  # four simulated 60 m drives: about 11 s on the shared machine
 def test_a_campaign_with_random_targets_reports_how_many_were_identified(
     campaign_server: Server,
 ) -> None:
