@@ -163,6 +163,16 @@ class _OverBudget:
         return [problem.start, *inner, problem.end]
 
 
+class _Scrambled:
+    """A solver that returns the right nodes in a poor order: the repair must reorder them."""
+
+    name = "scrambled"
+    description = "test: every node in a zig-zag order"
+
+    def solve(self, problem: OrienteeringProblem, *, seed: int, time_limit_s: float) -> list[int]:
+        return [problem.start, 4, 2, 5, 3, problem.end]
+
+
 class _Broken:
     name = "broken"
     description = "test: visits a node twice"
@@ -185,6 +195,17 @@ def test_a_solver_by_name_replaces_the_default_and_its_route_is_repaired(
     with pytest.raises(RuntimeError, match=r"broken.*invalid route"):
         solve_orienteering(p, solver="broken")
     assert "over" in op.solver_descriptions()
+
+
+def test_a_route_over_the_budget_in_a_poor_order_is_reordered_not_cut(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.setitem(op.SOLVERS, "scrambled", _Scrambled)
+    xy = np.array([[0.0, 0.0], [10.0, 0.0], [2.0, 0.1], [4.0, -0.1], [6.0, 0.1], [8.0, -0.1]])
+    p = _problem(_euclid(xy), [0, 0, 1, 1, 1, 1], 10.1)
+    res = solve_orienteering(p, solver="scrambled")
+    assert res.route == (0, 2, 3, 4, 5, 1)
+    assert res.score == 4 and res.length <= 10.1
 
 
 def test_an_unknown_solver_name_lists_the_known_ones() -> None:

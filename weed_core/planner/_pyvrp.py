@@ -3,17 +3,21 @@
 One vehicle leaves the start depot and returns to the end depot; every other node is an optional
 client whose prize is lost when it is left out; the budget is the vehicle's shift duration
 (travel plus service). PyVRP works in integers, so costs are scaled to 1e7 steps per budget and
-rounded to the nearest step, and the shift is longer than the budget by one step per node (the
-most the rounding can take off a route). Rounding up instead would guarantee the budget but
-refuse a route that fills it exactly (5 + 1 + 5 = 11 is 10,000,001 steps of 11); here such a
-route stays in, and the rare route the slack lets over the budget (by at most N steps, N * 1e-7
-of it) is cut back by the caller, which checks every route in float. Distance is only a
+rounded to the nearest step, and the shift is a few steps longer than the budget. Rounding up
+instead would guarantee the budget but refuse a route that fills it exactly (5 + 1 + 5 = 11 is
+10,000,001 steps of 11). The slack is three standard deviations of the rounding error a route
+through every node can gather (each step's error uniform in +-0.5), so an exact fit stays in;
+a route the slack lets over the budget (by a few 1e-7 of it) is reordered or cut back by the
+caller, which checks every route in float. The slack is kept that small because the search
+ends at the budget's edge: a slack of one step per node let 2 of 4 searches of a 300-node tour
+end 0.04 s over, each then losing a node. Distance is only a
 tie-breaker, weighted so that the whole budget's worth of it is cheaper than the smallest prize:
 the search never gives up a prize to drive less.
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -79,7 +83,8 @@ def build_data(problem: OrienteeringProblem) -> tuple[Any, NDArray[np.intp], int
     distance = np.rint(cost / budget * weight).astype(np.int64)
     np.fill_diagonal(distance, 0)
     # A depot's own service (normally 0) cannot be set in PyVRP: take it off the shift.
-    shift = DURATION_STEPS + len(order) - int(service[: len(depots)].sum())
+    slack = 1 + math.ceil(3.0 * math.sqrt((2 * len(order) + 1) / 12.0))
+    shift = DURATION_STEPS + slack - int(service[: len(depots)].sum())
     data = pyvrp.ProblemData(
         locations=[pyvrp.Location(x=0, y=0) for _ in order],
         clients=[

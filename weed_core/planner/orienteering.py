@@ -39,6 +39,7 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+MAX_TWO_OPT = 80  # longest route the repair reorders before dropping nodes
 MAX_NODES = 2000  # dense (N, N) matrices: 2000 nodes are 32 MB of costs; the planner uses ~400
 
 
@@ -266,9 +267,32 @@ def _checked_route(problem: OrienteeringProblem, route: list[int], name: str) ->
     return route
 
 
+def _two_opt(problem: OrienteeringProblem, route: list[int]) -> list[int]:
+    """Return the route with inner segments reversed while that shortens it (first improvement)."""
+    best = route_length(problem, route)
+    improved = True
+    while improved:
+        improved = False
+        for i in range(1, len(route) - 2):
+            for j in range(i + 1, len(route) - 1):
+                cand = route[:i] + route[i : j + 1][::-1] + route[j + 1 :]
+                length = route_length(problem, cand)
+                if length < best - 1e-12:
+                    route, best, improved = cand, length, True
+    return route
+
+
 def _repair(problem: OrienteeringProblem, route: list[int]) -> list[int]:
-    """Drop the nodes cheapest in prize per cost saved until the route fits the real budget."""
+    """Make the route fit the real budget: reorder it, then drop the nodes cheapest to lose.
+
+    Reordering comes first because a route a solver's integer rounding let over the budget is
+    over by a few 1e-7 of it, which a shorter order of the same nodes often wins back. Routes of
+    more than ``MAX_TWO_OPT`` nodes skip it (it is O(k^3) here); dropping is by prize per cost
+    saved.
+    """
     route = list(route)
+    if route_length(problem, route) > problem.budget and len(route) <= MAX_TWO_OPT:
+        route = _two_opt(problem, route)
     while len(route) > 2 and route_length(problem, route) > problem.budget:
         base = route_length(problem, route)
         best, best_ratio = -1, np.inf
