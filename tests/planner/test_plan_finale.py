@@ -1,0 +1,79 @@
+"""Done-when: `weed plan` on the finale writes a mission that validates, clears every known
+obstacle and no-go area, fits its budget, and that the simulator completes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from shapely.geometry import LineString, Polygon
+
+from tests.cli_run import weed
+from weed_core.geo import LocalFrame
+from weed_core.mission.checks import check_mission
+from weed_core.mission.estimate import estimate_mission, mission_config
+from weed_core.mission.formats import load_mission
+
+FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
+DESIGN_KEYS = {
+    "estimate_s",
+    "budget_s",
+    "scan_points",
+    "value_covered",
+    "value_total",
+    "coverage",
+    "waypoints",
+    "backups",
+    "plan_time_s",
+    "candidates",
+}
+
+
+@pytest.mark.slow
+def test_weed_plan_on_the_finale_validates_clears_fits_and_completes(tmp_path: Path) -> None:
+    out = tmp_path / "planned.mission.json"
+    plan = weed("plan", FINALE, "--out", out, "--json", timeout=600)
+    assert plan.returncode == 0, plan.stderr
+    summary = json.loads(plan.stdout)
+    assert set(summary) == DESIGN_KEYS
+    assert sum(c["chosen"] for c in summary["candidates"]) == 1
+    assert summary["scan_points"] > 10 and 0 < summary["coverage"] <= 1
+
+    validate = weed("validate", out)
+    assert validate.returncode == 0, validate.stdout + validate.stderr
+    assert "error" not in validate.stdout.lower()
+
+    planned = load_mission(out)
+    original = load_mission(FINALE)
+    assert planned.obstacles == original.obstacles and planned.world == original.world
+    assert [w for w in check_mission(planned) if w.severity == "error"] == []
+    # Legs against the raw known obstacles and no-go areas, widened by the robot's radius,
+    # computed here independently of the checks.
+    cfg = mission_config(planned)
+    radius = cfg.pivot_radius_m + cfg.module_track_m / 2.0
+    frame = LocalFrame(planned.origin.lat, planned.origin.lon)
+    areas = [
+        Polygon([frame.to_local(p.lat, p.lon) for p in item.points])
+        if getattr(item, "shape", "polygon") == "polygon"
+        else LineString([frame.to_local(p.lat, p.lon) for p in item.points]).buffer(
+            item.width_m / 2
+        )
+        for item in (*planned.obstacles, *planned.nogo)
+    ]
+    for route in planned.routes:
+        xy = [frame.to_local(w.lat, w.lon) for w in route.waypoints]
+        if route is planned.primary:
+            xy.insert(0, (0.0, 0.0))
+        path = LineString(xy).buffer(radius)
+        assert not any(path.intersects(a) for a in areas), route.id
+    estimate = estimate_mission(planned)
+    assert estimate.total_time_s <= planned.settings.time_budget_s
+    assert abs(estimate.total_time_s - summary["estimate_s"]) < 1.0
+    assert len(planned.backups) == len(summary["backups"]) >= 1
+
+    sim = weed("simulate", out, "--json", timeout=900)
+    assert sim.returncode == 0, sim.stderr
+    result = json.loads(sim.stdout)
+    assert result["status"] == "completed", result["reason"]
+    assert result["waypoints_reached"]["primary"] == len(planned.primary.waypoints)
