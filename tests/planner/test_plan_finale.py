@@ -3,6 +3,7 @@ obstacle and no-go area, fits its budget, and that the simulator completes."""
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -77,3 +78,40 @@ def test_weed_plan_on_the_finale_validates_clears_fits_and_completes(tmp_path: P
     result = json.loads(sim.stdout)
     assert result["status"] == "completed", result["reason"]
     assert result["waypoints_reached"]["primary"] == len(planned.primary.waypoints)
+
+
+@pytest.mark.slow
+def test_an_unknown_fence_on_a_backed_up_stretch_is_passed_by_its_backup() -> None:
+    import numpy as np
+    from planner_maps import mission
+
+    from weed_core.planner import PlanOptions, plan_mission
+    from weed_core.sim import run
+
+    m = mission(interest=[("yard", 220, 0, 30, 30, 1.0)], fence=(100, 0, 400, 300))
+    result = plan_mission(m, PlanOptions(candidates=1, backups=1, target_class="person"))
+    planned = result.best.mission
+    (backup,) = result.best.backups
+    assert backup.overlap < 0.5
+    frame = LocalFrame(planned.origin.lat, planned.origin.lon)
+    primary = [(0.0, 0.0)] + [frame.to_local(w.lat, w.lon) for w in planned.primary.waypoints]
+    # A 40 m fence (inside the 25 m half-width corridor) across the middle of the longest
+    # primary leg, which nobody told the planner.
+    a, b = max(itertools.pairwise(primary), key=lambda ab: np.hypot(*np.subtract(*ab)))
+    mid, d = np.add(a, b) / 2, np.subtract(b, a) / np.hypot(*np.subtract(b, a))
+    ends = [mid + 20 * np.array([-d[1], d[0]]), mid - 20 * np.array([-d[1], d[0]])]
+    fence = {
+        "id": "fence",
+        "kind": "fence",
+        "shape": "line",
+        "height_m": 1.8,
+        "width_m": 0.1,
+        "points": [dict(zip(("lat", "lon"), frame.to_geodetic(*p), strict=True)) for p in ends],
+    }
+    doc = planned.model_dump(mode="json")
+    doc["world"]["obstacles"] = [fence]
+    blocked = type(planned).model_validate(doc)
+    summary = run(blocked, seed=1).summary
+    assert summary["route_switches"], summary["reason"]
+    assert summary["route_switches"][0]["to"] == backup.id
+    assert summary["status"] == "completed", summary["reason"]

@@ -5,13 +5,16 @@ Its risk adds three terms: length (a long off-road stretch has more room for an 
 1 per 400 m), narrowness (the tightest clearance to a known obstacle: 2 at 0 m, falling to 0 at
 10 m) and buildings along it (obstacles within 20 m, per 100 m, halved). The ``k`` riskiest
 stretches get a detour: the shortest obstacle-free path between the stretch's two stops with
-the primary's corridor there (its path buffered by ``corridor_m``) added as an obstacle, except
+the primary's corridor there (its path buffered by ``corridor_m``) added as an obstacle (and
+every metre inside the rest of the primary's corridor costing ``1 + CORRIDOR_PENALTY``), except
 one corridor width at each end (flat-capped) so the detour can leave and rejoin. A detour is
 searched in a region around the stretch first and in the whole map if that fails; a stretch
 with no detour gets no backup (it is said in the result).
 
 A backup route is its detour followed by the rest of the primary from where the detour rejoins
-(so the scans after it are still made), and backups are ordered along the primary. That is
+(so the scans after it are still made), with any later leg that would cross the same blocked
+corridor routed round it too (a plan that goes out and comes back the same way would otherwise
+meet the same fence on the way home), and backups are ordered along the primary. That is
 what the simulator's switch expects (:mod:`weed_core.nav.executive`, docs/simulator.md): on a
 progress timeout it joins the *next* route at its nearest waypoint whose straight path is clear
 and that does not lie towards the goal that stalled; each backup starts on the route before it
@@ -22,7 +25,8 @@ to the backup made for it.
 
 The *overlap* of a backup is the share of its detour's length inside the primary's corridor
 (the whole primary path buffered by ``corridor_m``); the part after it rejoins is the primary
-itself and is not counted. One fence across a corridor blocks every path inside it.
+itself and is not counted. One fence across a corridor blocks every path inside it, so a detour
+over ``MAX_OVERLAP`` is dropped (and said) rather than offered as a backup.
 """
 
 from __future__ import annotations
@@ -45,6 +49,8 @@ from weed_core.planner.visibility import build_visibility, path_nodes, shortest_
 F64 = npt.NDArray[np.float64]
 NEAR_M = 20.0  # obstacles this close to a stretch count as "between buildings"
 NARROW_M = 10.0  # clearance below which a stretch counts as a narrow gap
+CORRIDOR_PENALTY = 4.0  # extra cost per metre of a detour inside the primary's corridor
+MAX_OVERLAP = 0.75  # a detour sharing more of the corridor is no backup: one fence stops both
 
 
 @dataclass(frozen=True)
@@ -70,6 +76,7 @@ class Backup:
     overlap: float
     risk: float
     reason: str
+    block: BaseGeometry  # the corridor's middle the detour avoids, local m
 
 
 def stretch_risk(stretch: Stretch, footprints: STRtree | None) -> tuple[float, str]:
@@ -96,21 +103,56 @@ def overlap_share(path: F64, corridor: BaseGeometry) -> float:
     return float(line.intersection(corridor).length / line.length)
 
 
+def _inside_share(graph_xy: F64, edges: npt.NDArray[np.int64], corridor: BaseGeometry) -> F64:
+    """Return, per edge, the share of sample points (every ~10 m) inside the corridor."""
+    a, b = graph_xy[edges[:, 0]], graph_xy[edges[:, 1]]
+    n = np.maximum(2, np.ceil(np.hypot(*(b - a).T) / 10.0).astype(np.int64))
+    owner = np.repeat(np.arange(len(edges)), n)
+    t = (np.arange(owner.size) - np.repeat(np.cumsum(n) - n, n)) / np.repeat(n - 1, n)
+    pts = a[owner] + (b - a)[owner] * t[:, None]
+    inside = shapely.contains_xy(corridor, pts[:, 0], pts[:, 1]).astype(np.float64)
+    return np.asarray(np.bincount(owner, weights=inside, minlength=len(edges)) / n)
+
+
 def detour(
     geom: PlanGeometry,
     stretch: Stretch,
     corridor_m: float,
     spacing_m: float,
     region_m: float | None,
+    corridor: BaseGeometry | None = None,
 ) -> F64 | None:
-    """Return the shortest free path between a stretch's ends that avoids its corridor."""
-    a, b = stretch.xy[0], stretch.xy[-1]
+    """Return the shortest free path between a stretch's ends that avoids its corridor.
+
+    With ``corridor`` (the whole primary's, prepared), a metre inside it costs
+    ``1 + CORRIDOR_PENALTY``: the detour keeps out of the rest of the primary's corridor
+    where it can, not only out of the stretch it replaces.
+    """
+    block = corridor_block(stretch, corridor_m)
+    return around(geom, block, stretch.xy[0], stretch.xy[-1], spacing_m, region_m, corridor)
+
+
+def corridor_block(stretch: Stretch, corridor_m: float) -> BaseGeometry:
+    """Return the stretch's corridor less one corridor width at each end, flat-capped.
+
+    The detour may leave along the primary for that width (a stop in a corner of the geofence
+    has no other way out).
+    """
     line = LineString(stretch.xy)
-    # The corridor's middle, flat-capped: the detour may leave along the primary for one
-    # corridor width at each end (a stop in a corner of the geofence has no other way out).
     cut = min(corridor_m + 1.0, line.length / 3.0)
-    middle = substring(line, cut, line.length - cut)
-    block = middle.buffer(corridor_m, cap_style="flat")
+    return substring(line, cut, line.length - cut).buffer(corridor_m, cap_style="flat")
+
+
+def around(
+    geom: PlanGeometry,
+    block: BaseGeometry,
+    a: F64,
+    b: F64,
+    spacing_m: float,
+    region_m: float | None,
+    corridor: BaseGeometry | None = None,
+) -> F64 | None:
+    """Return the shortest free path from a to b that keeps out of ``block``, or None."""
     free = geom.free.difference(block)
     if region_m is not None:
         x0, y0 = np.minimum(a, b) - region_m
@@ -122,7 +164,10 @@ def detour(
     if not (shapely.contains_xy(free, *a) and shapely.contains_xy(free, *b)):
         return None
     graph = build_visibility(free, blocked, np.array([a, b]), spacing_m)
-    cost, pred = shortest_paths(graph, lambda length: length)
+    weight = graph.length_m
+    if corridor is not None and len(graph.edges):
+        weight = weight * (1.0 + CORRIDOR_PENALTY * _inside_share(graph.xy, graph.edges, corridor))
+    cost, pred = shortest_paths(graph, lambda _length: weight)
     if not np.isfinite(cost[0, 1]):
         return None
     return graph.xy[path_nodes(graph, pred, 0, 1)]
@@ -144,6 +189,7 @@ def plan_backups(
     raws = [b.raw for b in geom.blockers]
     tree = STRtree(raws) if raws else None
     corridor = LineString(primary_xy).buffer(corridor_m)
+    shapely.prepare(corridor)
     # A stretch shorter than the two end discs has no corridor left to avoid.
     scored = [(*stretch_risk(s, tree), s) for s in stretches if s.length_m > 3.0 * corridor_m]
     scored.sort(key=lambda t: -t[0])
@@ -155,15 +201,22 @@ def plan_backups(
         if cancelled():
             raise PlanCancelled("backups")
         local = max(3.0 * corridor_m, 0.5 * s.length_m, 150.0)
-        path = detour(geom, s, corridor_m, spacing_m, local)
+        path = detour(geom, s, corridor_m, spacing_m, local, corridor)
         if path is None:
-            path = detour(geom, s, corridor_m, spacing_m, None)
+            path = detour(geom, s, corridor_m, spacing_m, None, corridor)
         if path is None:
             notes.append(
                 f"no detour outside the {corridor_m:.0f} m corridor of the stretch to waypoint "
-                f"{s.end + 1} ({reason}): it has no backup"
+                f"{s.end} ({reason}): it has no backup"
             )
             continue
-        out.append(Backup(s, path, overlap_share(path, corridor), risk, reason))
+        share = overlap_share(path, corridor)
+        if share > MAX_OVERLAP:
+            notes.append(
+                f"the detour of the stretch to waypoint {s.end} ({reason}) runs "
+                f"{100 * share:.0f}% inside the primary's corridor: no backup made for it"
+            )
+            continue
+        out.append(Backup(s, path, share, risk, reason, corridor_block(s, corridor_m)))
     out.sort(key=lambda bk: bk.stretch.start)
     return out, notes

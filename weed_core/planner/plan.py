@@ -301,7 +301,7 @@ def _candidate(
         stages.cancelled,
     )
     routes = [primary] + [
-        backup_route(geom, j + 1, b, stops, primary, speed) for j, b in enumerate(found)
+        backup_route(geom, j + 1, b, stops, primary, speed, spacing) for j, b in enumerate(found)
     ]
     survey = (mission.survey or Survey()).model_copy(update={"reserve_fraction": reserve})
     doc = mission.model_dump(mode="json")

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from shapely.geometry import LineString
 
 from weed_core.mission.model import Route, Scan, SpeedProfile, Waypoint
-from weed_core.planner.backups import Backup, Stretch
+from weed_core.planner.backups import Backup, Stretch, around
 from weed_core.planner.geometry import PlanGeometry
 from weed_core.planner.visibility import VisibilityGraph, path_nodes
 
@@ -137,8 +138,10 @@ def backup_route(
     stops: list[Stop],
     primary: Route,
     speed: SpeedProfile,
+    spacing_m: float,
 ) -> Route:
-    """Build backup ``index``: its detour, then the primary from where the detour rejoins."""
+    """Build backup ``index``: its detour, then the primary from where the detour rejoins,
+    routed round the blocked corridor wherever a later leg would cross it again."""
     start, end = backup.stretch.start, backup.stretch.end
     # The first point is where it leaves the primary, already scanned: no second scan there.
     x0, y0 = float(backup.xy[0, 0]), float(backup.xy[0, 1])
@@ -146,7 +149,16 @@ def backup_route(
     head = [_waypoint(geom, x0, y0, leave, None)]
     for x, y in backup.xy[1:-1]:
         head.append(_waypoint(geom, float(x), float(y), "", None))
-    rest = list(primary.waypoints[end - 1 :])  # stops[k] is primary waypoint k - 1
+    rest: list[Waypoint] = []
+    for wp in primary.waypoints[end - 1 :]:  # stops[k] is primary waypoint k - 1
+        if rest:
+            a = np.array(geom.frame.to_local(rest[-1].lat, rest[-1].lon))
+            b = np.array(geom.frame.to_local(wp.lat, wp.lon))
+            if LineString([a, b]).intersects(backup.block):
+                path = around(geom, backup.block, a, b, spacing_m, None)
+                for x, y in path[1:-1] if path is not None else []:
+                    rest.append(_waypoint(geom, float(x), float(y), "", None))
+        rest.append(wp)
     name = f"backup {index}: around the {backup.reason} to waypoint {end}"
     return Route(
         id=f"backup-{index}", name=name, speed=speed, waypoints=(*head, *rest), properties={}
