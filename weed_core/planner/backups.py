@@ -1,15 +1,17 @@
 """Backups that really differ: detours around the primary's riskiest stretches.
 
-A *stretch* is the primary's path between two consecutive stops (home, scan points, the end).
-Its risk adds three terms: length (a long off-road stretch has more room for an unknown fence,
-1 per 400 m), narrowness (the tightest clearance to a known obstacle: 2 at 0 m, falling to 0 at
-10 m) and buildings along it (obstacles within 20 m, per 100 m, halved). The ``k`` riskiest
-stretches get a detour: the shortest obstacle-free path between the stretch's two stops with
-the primary's corridor there (its path buffered by ``corridor_m``) added as an obstacle (and
-every metre inside the rest of the primary's corridor costing ``1 + CORRIDOR_PENALTY``), except
-one corridor width at each end (flat-capped) so the detour can leave and rejoin. A detour is
-searched in a region around the stretch first and in the whole map if that fails; a stretch
-with no detour gets no backup (it is said in the result).
+A *stretch* is the primary's path between stops (home, scan points, the end), at least four
+corridor half-widths long (:func:`weed_core.planner.routes.stretches`). Its risk adds three
+terms: length (a long off-road stretch has more room for an unknown fence, 1 per 400 m),
+narrowness (the tightest clearance to a known obstacle: 2 at 0 m, falling to 0 at 10 m) and
+buildings along it (obstacles within 20 m, per 100 m, halved). The ``2k`` riskiest stretches
+get a detour, and the ``k`` with the largest risk times the detour's share outside the
+corridor become backups. A detour is the shortest obstacle-free path between the stretch's two
+stops with the primary's corridor there (its path buffered by ``corridor_m``) added as an
+obstacle (and every metre inside the rest of the primary's corridor costing
+``1 + CORRIDOR_PENALTY``), except one corridor width at each end (flat-capped) so the detour
+can leave and rejoin. A detour is searched in a region around the stretch first and in the
+whole map if that fails; a stretch with no detour gets no backup (it is said in the result).
 
 A backup route is its detour followed by the rest of the primary from where the detour rejoins
 (so the scans after it are still made), with any later leg that would cross the same blocked
@@ -195,8 +197,11 @@ def plan_backups(
     scored.sort(key=lambda t: -t[0])
     out: list[Backup] = []
     notes: list[str] = []
+    # Detours are tried for twice as many stretches as wanted and the best kept by risk times
+    # the share outside the corridor: a backup for a risky stretch that shares the primary's
+    # corridor anyway protects less than one for a slightly less risky stretch that does not.
     for risk, reason, s in scored:
-        if len(out) >= count:
+        if len(out) >= 2 * count:
             break
         if cancelled():
             raise PlanCancelled("backups")
@@ -218,5 +223,6 @@ def plan_backups(
             )
             continue
         out.append(Backup(s, path, share, risk, reason, corridor_block(s, corridor_m)))
-    out.sort(key=lambda bk: bk.stretch.start)
+    out.sort(key=lambda bk: -bk.risk * (1.0 - bk.overlap))
+    out = sorted(out[:count], key=lambda bk: bk.stretch.start)
     return out, notes
