@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from dataclasses import dataclass
-from pathlib import PurePath
 from types import ModuleType
 from typing import Any, Final
 
@@ -21,7 +20,13 @@ from app.errors import ApiError, summarize
 from app.jsonsafe import json_safe
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError, problems_from_validation
-from weed_core.mission.formats import FORMATS, ImportOptions, import_mission, write_mission
+from weed_core.mission.formats import (
+    FORMATS,
+    ImportOptions,
+    import_mission,
+    mission_name_from_filename,
+    write_mission,
+)
 
 DEFAULT_NAME: Final = "untitled"  # the model's name of a mission that has none
 MAX_NAME_CHARS: Final = 200  # the model's Name limit
@@ -110,7 +115,7 @@ def read_upload(data: bytes, filename: str, polygons: str = "obstacle") -> Impor
     mission = result.mission
     if mission.name.strip() in ("", DEFAULT_NAME):
         # Most formats carry no mission name: the file's own name says more than "untitled".
-        stem = PurePath(filename).name.split(".", 1)[0].strip()
+        stem = mission_name_from_filename(filename)
         if stem:
             mission = mission.model_copy(update={"name": stem[:MAX_NAME_CHARS]})
     changes = [c.as_dict() for c in result.notes]

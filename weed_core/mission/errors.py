@@ -119,6 +119,33 @@ def _message(error: Any) -> str:
     return text
 
 
+def _too_long(error: Any, loc: Sequence[int | str], data: Any) -> str | None:
+    """Say how many items a list holds, the limit, and the first item past it (or None).
+
+    Pydantic's own text ("Tuple should have at most 32 items after validation, not 44") names
+    neither the limit's meaning nor an item the user can find in the file.
+    """
+    if error.get("type") != "too_long":
+        return None
+    limit = (error.get("ctx") or {}).get("max_length")
+    given = data
+    for segment in loc:
+        if isinstance(segment, int) and isinstance(given, list) and 0 <= segment < len(given):
+            given = given[segment]
+        elif isinstance(segment, str) and isinstance(given, dict):
+            given = given.get(segment)
+        else:
+            given = None
+    if not isinstance(limit, int) or not isinstance(given, list | tuple):
+        return None
+    what = str(loc[-1]) if loc else "items"
+    first = given[limit] if len(given) > limit else None
+    return (
+        f"{len(given)} {what}; at most {limit} are allowed (the first past the limit is "
+        f"{what}[{limit}]{_label(first)})"
+    )
+
+
 def problems_from_validation(error: ValidationError, file: str, data: Any) -> list[Problem]:
     """Turn a pydantic error on ``data`` into problems naming item and field."""
     problems: list[Problem] = []
@@ -127,7 +154,7 @@ def problems_from_validation(error: ValidationError, file: str, data: Any) -> li
             continue
         loc = tuple(detail.get("loc", ()))
         item, field = _split_location(loc, data)
-        message = _message(detail)
+        message = _too_long(detail, loc, data) or _message(detail)
         located = _LOCATED.match(message)
         if located and item == "mission":
             group, index = located["group"], int(located["index"])

@@ -27,6 +27,7 @@ from weed_core.mission.formats._common import (
     check_size,
     dropped,
 )
+from weed_core.mission.formats._extent import check_extent
 from weed_core.mission.formats._readlimits import scan
 from weed_core.mission.model import Mission
 
@@ -43,6 +44,7 @@ __all__ = [
     "format_for_filename",
     "import_mission",
     "load_mission",
+    "mission_name_from_filename",
     "read_mission",
     "write_mission",
 ]
@@ -155,10 +157,38 @@ def format_for_filename(filename: str) -> Format | None:
     return best[1] if best else None
 
 
+# Extensions a mission file name may end in: every format's, and QGC's legacy ".mission".
+_KNOWN_EXTENSIONS = tuple(
+    sorted({e for f in FORMATS.values() for e in f.extensions} | {".mission"}, key=len)
+)[::-1]
+
+
+def mission_name_from_filename(filename: str) -> str:
+    """Name a mission after its file: the whole stem, minus only known mission extensions.
+
+    ``gpx1.1_with_extensions.gpx`` is "gpx1.1_with_extensions" (a dot inside a name is part
+    of it), ``wpt.gpx.geojson`` "wpt" (a conversion's name keeps its source's), a path's
+    folders are left out, and a name of extensions only gives "".
+    """
+    name = filename.replace("\\", "/").rsplit("/", 1)[-1].strip()
+    stripped = True
+    while stripped:
+        stripped = False
+        for ext in _KNOWN_EXTENSIONS:
+            if name.lower().endswith(ext) and len(name) > len(ext):
+                name, stripped = name[: -len(ext)].rstrip(), True
+                break
+    return "" if name.lower() in _KNOWN_EXTENSIONS else name
+
+
 _GEOJSON_TYPE = re.compile(
     rb'"type"\s*:\s*"(FeatureCollection|Feature|Point|MultiPoint|LineString|MultiLineString|'
     rb'Polygon|MultiPolygon|GeometryCollection)"'
 )
+
+
+# A QGC legacy .mission: QGC sorts keys, so its firmware key comes within the first few lines.
+_QGC_MISSION = re.compile(rb'"(firmwareType|MAV_AUTOPILOT|plannedHomePosition)"\s*:')
 
 
 def _sniff(data: bytes) -> Format | None:
@@ -170,6 +200,8 @@ def _sniff(data: bytes) -> Format | None:
     if head.startswith(b"{"):
         if b'"fileType"' in head and b'"Plan"' in head:
             return FORMATS["plan"]
+        if _QGC_MISSION.search(head) and b'"weed-mission"' not in head:
+            return FORMATS["plan"]  # QGC's legacy .mission: the plan reader reads it
         if _GEOJSON_TYPE.search(head):
             return FORMATS["geojson"]
         return FORMATS["json"]
@@ -215,6 +247,7 @@ def import_mission(
         raise
     except RecursionError as exc:
         raise MissionError.single(filename, "document", "", "nested too deeply") from exc
+    check_extent(mission, filename)
     return ImportResult(mission, fmt.name, notes)
 
 

@@ -31,6 +31,7 @@ from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.model import (
     FORMAT_NAME,
     FORMAT_VERSION,
+    MAX_ROUTES,
     NoGoArea,
     Obstacle,
     PointOfInterest,
@@ -257,6 +258,15 @@ def read_geojson(
             attrs["id"] = ids.take(fid, f"route-{len(routes)}")
             key = priority if isinstance(priority, int | float) else len(routes)
             routes.append((float(key), {**attrs, "waypoints": waypoints}))
+            if len(routes) > MAX_ROUTES:
+                total = sum(1 for _, f in flat if f["geometry"].get("type") == "LineString")
+                raise MissionError.single(
+                    file,
+                    label,
+                    "geometry",
+                    f"route {len(routes)} of {total} LineStrings; a mission holds at most "
+                    f"{MAX_ROUTES} routes (a primary and its backups): import fewer lines",
+                )
         elif role in ("scan", "poi", "target", "rally"):
             if gtype != "Point":
                 raise MissionError.single(file, label, "geometry.type", f"a {role} is a Point")

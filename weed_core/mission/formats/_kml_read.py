@@ -18,11 +18,23 @@ from weed_core.mission.formats._common import (
 )
 from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.formats._xml import local
-from weed_core.mission.formats.gpx import simplify_track
+from weed_core.mission.formats.gpx import _unique_id, simplify_track
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION
 
 SCAN_FIELDS = ("sweep_deg", "center_deg", "rate_deg_s", "frame_step_deg")
 _NUMBER_FIELDS = {*SCAN_FIELDS, "width_m", "height_m", "size_m", "priority"}
+# The ExtendedData our writer puts on each role; any other Data (another tool's "type",
+# "Category", "Distance") is kept as the item's foreign properties, never as a model field.
+_KML_FIELDS: dict[str, set[str]] = {
+    "route": {"id", "speed", "priority"},
+    "scan": set(SCAN_FIELDS),
+    "poi": {"id", *SCAN_FIELDS},
+    "target": {"id", "kind", "size_m", "height_m"},
+    "obstacle": {"id", "kind", "shape", "width_m", "height_m"},
+    "nogo": {"id"},
+    "geofence": set(),
+    "hazard": {"id", "kind"},
+}
 
 
 def _child(element: Element, name: str) -> Element | None:
@@ -74,6 +86,12 @@ def _coords(element: Element | None, file: str, label: str) -> list[tuple[float,
     return _lat_lons(text.split(), ",", file, label, "coordinates", "lon,lat[,alt]")
 
 
+def _has_coords(element: Element | None) -> bool:
+    """Tell whether a geometry holds coordinates (Google's Location History leaves some empty)."""
+    node = _first(element, "coordinates")
+    return node is not None and bool((node.text or "").strip())
+
+
 def _extended(placemark: Element) -> dict[str, Any]:
     data: dict[str, Any] = {}
     for node in _find_all(placemark, "Data"):
@@ -112,13 +130,19 @@ class _Reader:
         self.points: list[tuple[str, str | None, dict[str, Any]]] = []  # where, role, point
         self.out: dict[str, Any] = {"obstacles": [], "nogo": []}
         self.world: dict[str, list[Any]] = {"obstacles": [], "hazards": [], "targets": []}
+        self.used: set[str] = set()  # ids handed out: two Placemarks may share a name
+        self.empty = 0  # geometries left out for having no coordinates
+
+    def unique(self, wanted: str | None, fallback: str) -> str:
+        """Return a valid id not used yet in this document (``-2``, ``-3``... on a repeat)."""
+        return _unique_id(wanted, fallback, self.used)
 
     def route(self, label: str, name: str, data: dict[str, Any], pairs: Any, part: int) -> None:
         """Add one route; parts of one placemark get -2, -3, ... on their id."""
         data = dict(data)
         data.pop("priority", None)
         base = data.pop("id", None) or slug_id(name, f"route-{len(self.routes)}")
-        route_id = base if part == 0 else f"{base}-{part + 1}"
+        route_id = self.unique(base if part == 0 else f"{base}-{part + 1}", "route")
         waypoints = [{"lat": a, "lon": b} for a, b in pairs]
         self.routes.append({"id": route_id, "name": name, **data, "waypoints": waypoints})
 
@@ -128,6 +152,8 @@ class _Reader:
         """Add an obstacle, no-go area, hazard or the geofence."""
         if role == "geofence":
             self.out["geofence"] = {"points": pts}
+            if data.get("properties"):
+                self.out["geofence"]["properties"] = data["properties"]
             return
         groups = {
             "obstacle": self.world["obstacles"] if is_world else self.out["obstacles"],
@@ -137,8 +163,17 @@ class _Reader:
         if role not in groups:
             self.notes.append(dropped(f"role {role!r} is not one this planner knows", label))
             return
-        data.setdefault("id", f"{role}-{len(groups[role])}")
+        data["id"] = self.unique(data.get("id"), f"{role}-{len(groups[role])}")
         groups[role].append({**data, "name": name, "points": pts})
+
+    def usable(self, geometries: list[Element], kind: str, label: str) -> list[Element]:
+        """Leave out geometries without coordinates, saying so; a file is not refused for one."""
+        kept = [g for g in geometries if _has_coords(g)]
+        if len(kept) < len(geometries):
+            empty = len(geometries) - len(kept)
+            self.notes.append(dropped(f"{empty} {kind}(s) without coordinates", label))
+            self.empty += 1
+        return kept
 
     def placemark(self, placemark: Element, label: str) -> None:
         """Read every geometry of one placemark (a MultiGeometry may hold many)."""
@@ -148,16 +183,26 @@ class _Reader:
         data = _extended(placemark)
         role = data.pop("role", None)
         is_world = data.pop("world", "") == "true"
-        lines = _find_all(placemark, "LineString")
+        known = _KML_FIELDS.get(str(role), set())
+        foreign = {k: v for k, v in data.items() if k not in known}
+        data = {k: v for k, v in data.items() if k in known}
+        if foreign:
+            data["properties"] = foreign
+        empties = self.empty
+        lines = self.usable(_find_all(placemark, "LineString"), "LineString", label)
         tracks = _find_all(placemark, "Track")
-        points = _find_all(placemark, "Point")
-        polygons = _find_all(placemark, "Polygon")
+        points = self.usable(_find_all(placemark, "Point"), "Point", label)
+        polygons = self.usable(_find_all(placemark, "Polygon"), "Polygon", label)
         taken = False
+        places = [_coords(point, file, label)[0] for point in points]
         if role in (None, "route"):
             paths = [_coords(line, file, label) for line in lines]
             for track in tracks:
                 raw = _track(track, file, label)
                 if not raw:
+                    continue
+                if len(raw) == 1 and role is None:
+                    places.append(raw[0])  # a place, not a path (Location History's visits)
                     continue
                 kept = simplify_track(raw)
                 if len(kept) < len(raw):
@@ -165,9 +210,9 @@ class _Reader:
                         changed(label, f"gx:Track simplified from {len(raw)} to {len(kept)} points")
                     )
                 paths.append(kept)
-            if role == "route" and not paths and points:
-                paths = [_coords(points[0], file, label)[:1]]  # our one-waypoint route
-                points = []
+            if role == "route" and not paths and places:
+                paths = [places[:1]]  # our one-waypoint route
+                places = []
             for k, path in enumerate(paths):
                 self.route(label, name, data, path, k)
             if paths and role is None:
@@ -181,20 +226,22 @@ class _Reader:
                 self.area(label, "obstacle", name, {**data, "shape": "line"}, pts, is_world)
             return
         if role in (None, "scan", "poi", "target"):
-            for k, point in enumerate(points):
-                ((lat, lon),) = _coords(point, file, label)[:1]
-                where = label if len(points) == 1 else f"{label} Point[{k}]"
+            for k, (lat, lon) in enumerate(places):
+                where = label if len(places) == 1 else f"{label} Point[{k}]"
                 if role == "target":
                     target = {**data, "name": name, "lat": lat, "lon": lon}
-                    target.setdefault("id", f"target-{len(self.world['targets'])}")
+                    target["id"] = self.unique(
+                        data.get("id"), f"target-{len(self.world['targets'])}"
+                    )
                     self.world["targets"].append(target)
                     continue
                 scan = {key: data[key] for key in SCAN_FIELDS if key in data}
                 poi = {"lat": lat, "lon": lon, "name": name, "scan": scan or None}
-                if role == "poi" and "id" in data:
-                    poi["id"] = data["id"]
+                poi["id"] = self.unique(data.get("id") or name, f"poi-{len(self.points)}")
+                if data.get("properties"):
+                    poi["properties"] = data["properties"]
                 self.points.append((where, role, poi))
-            taken = taken or bool(points)
+            taken = taken or bool(places)
         if polygons and role not in ("route", "scan", "poi", "target"):
             area_role = role or self.options.polygons
             for polygon in polygons:
@@ -207,7 +254,7 @@ class _Reader:
                 kind = "obstacle(s)" if area_role == "obstacle" else "no-go area(s)"
                 self.notes.append(interpreted(label, f"Polygon taken as known {kind}"))
             taken = True
-        if not taken:
+        if not taken and self.empty == empties:  # an empty one was noted already
             self.notes.append(
                 dropped(f"no LineString, gx:Track, Point or Polygon for role {role!r}", label)
             )

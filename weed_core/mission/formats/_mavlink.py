@@ -13,7 +13,13 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from weed_core.mission.errors import MissionError
-from weed_core.mission.formats._common import Change, changed, check_latlon, dropped
+from weed_core.mission.formats._common import (
+    Change,
+    changed,
+    check_latlon,
+    dropped,
+    interpreted,
+)
 from weed_core.mission.model import Mission, Route
 from weed_core.robot.config import RobotConfig
 
@@ -33,15 +39,21 @@ FRAME_MISSION: Final = 2
 FRAME_GLOBAL_RELATIVE_ALT: Final = 3
 _GLOBAL_FRAMES: Final = {0, 3, 5, 6, 10, 11}  # positions in lat/lon (int variants included)
 _NAV_POSITION: Final = {NAV_WAYPOINT, NAV_LOITER_TIME, NAV_SPLINE_WAYPOINT}
-_NAMES: Final = {
-    17: "LOITER_UNLIM",
-    18: "LOITER_TURNS",
-    20: "RETURN_TO_LAUNCH",
-    21: "LAND",
-    22: "TAKEOFF",
-    177: "DO_JUMP",
-    178: "DO_CHANGE_SPEED",
-}
+
+
+def command_name(command: int) -> str:
+    """Name a MAV_CMD as MAVLink does (``MAV_CMD_DO_CHANGE_SPEED``), from pymavlink's enums.
+
+    The ArduPilot dialect is a superset of common (it adds ArduPilot's own commands, such as
+    DO_JUMP_TAG's neighbours); it is imported on first use (about 30 ms), only when a file
+    holds a command the reader skips.
+    """
+    from pymavlink.dialects.v20 import ardupilotmega  # type: ignore[import-untyped]
+
+    entry = ardupilotmega.enums["MAV_CMD"].get(command)
+    if entry is None or entry.name.endswith("_ENUM_END"):
+        return f"command {command} (not a MAVLink command)"
+    return str(entry.name)
 
 
 @dataclass(frozen=True)
@@ -93,11 +105,15 @@ def items_to_route(
     notes: list[Change],
     route_id: str = "primary",
     sources: list[MavItem] | None = None,
+    home: tuple[float, float] | None = None,
+    zero_is_here: bool = True,
 ) -> dict[str, Any]:
     """Build a plain-data route from mission items; raise MissionError on a broken item.
 
     ``sources``, when given, receives the item each waypoint came from, so a later problem
-    with waypoint k can be named by its place in the file.
+    with waypoint k can be named by its place in the file. A position item at latitude 0,
+    longitude 0 is read as ArduPilot reads it when ``zero_is_here`` (see :func:`_here`),
+    from ``home`` when it comes first; else it is refused.
     """
     waypoints: list[dict[str, Any]] = []
     route_speed: float | None = None
@@ -114,6 +130,11 @@ def items_to_route(
                     file, item.label, "params", "param 5 and 6 (lat, lon) must be numbers"
                 )
             check_latlon(lat, lon, file, item.label, "params 5-6 (lat, lon)")
+            if lat == 0 and lon == 0:
+                here = _here(item, waypoints, home, zero_is_here, file, notes)
+                if here is None:
+                    continue  # the robot stays at the previous waypoint
+                lat, lon = here
             wp: dict[str, Any] = {"lat": lat, "lon": lon}
             hold = p[0]
             if _number(hold) and hold is not None and hold > 0:
@@ -138,7 +159,7 @@ def items_to_route(
             else:
                 route_speed = speed
         else:
-            name = _NAMES.get(item.command, f"command {item.command}")
+            name = command_name(item.command)
             notes.append(
                 dropped(f"{name} ignored (no meaning for a ground robot route)", item.label)
             )
@@ -148,6 +169,60 @@ def items_to_route(
     if route_speed is not None:
         route["speed"] = profile_of(route_speed)
     return route
+
+
+def _here(
+    item: MavItem,
+    waypoints: list[dict[str, Any]],
+    home: tuple[float, float] | None,
+    zero_is_here: bool,
+    file: str,
+    notes: list[Change],
+) -> tuple[float, float] | None:
+    """Resolve a position item at 0, 0: "where the vehicle is", as ArduPilot reads it.
+
+    ArduPilot's ``Location::sanitize`` replaces latitude and longitude 0 by the vehicle's
+    position when the item starts (ArduRover's ``end-mission.txt`` ends so): the previous
+    waypoint, reached by then, or home for the first item. A further waypoint there adds
+    only its hold, so it is merged into the previous one (None is returned); the first item
+    becomes a waypoint at home. Without ``zero_is_here`` (a PX4 plan, which takes 0, 0 as a
+    place in the Gulf of Guinea) or without home to stand for, it is refused.
+    """
+    meaning = "latitude 0, longitude 0 means 'where the vehicle is' to ArduPilot"
+    if not zero_is_here:
+        raise MissionError.single(
+            file,
+            item.label,
+            "params 5-6 (lat, lon)",
+            f"{meaning}, but this plan is not for ArduPilot; give the waypoint a position",
+        )
+    hold = item.params[0]
+    if waypoints:
+        previous = waypoints[-1]
+        if _number(hold) and hold is not None and hold > 0:
+            previous["pause_s"] = previous.get("pause_s", 0.0) + hold
+        notes.append(
+            interpreted(
+                item.label,
+                f"{meaning}: the robot stays at the previous waypoint "
+                f"({previous['lat']:.6f}, {previous['lon']:.6f})"
+                + (f" for {hold:g} s more" if _number(hold) and hold and hold > 0 else ""),
+            )
+        )
+        return None
+    if home is None:
+        raise MissionError.single(
+            file,
+            item.label,
+            "params 5-6 (lat, lon)",
+            f"{meaning}; the first waypoint has no earlier position or home to stand for",
+        )
+    notes.append(
+        interpreted(
+            item.label, f"{meaning}: the first waypoint, so home ({home[0]:.6f}, {home[1]:.6f})"
+        )
+    )
+    return home
 
 
 def profile_of(speed_mps: float) -> str | float:

@@ -32,9 +32,9 @@ from weed_core.mission.formats._common import (
     dropped,
     dump_json,
     interpreted,
-    parse_json,
     validate_mission,
 )
+from weed_core.mission.formats._jsonc import parse_json_with_comments
 from weed_core.mission.formats._mavlink import (
     MavItem,
     clamp_speed,
@@ -49,6 +49,12 @@ from weed_core.mission.formats._qgc_items import (
     is_number,
     latlon_list,
     simple_item,
+)
+from weed_core.mission.formats._qgc_legacy import (
+    as_plan,
+    is_legacy_mission,
+    relabel_error,
+    relabel_notes,
 )
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
 
@@ -136,12 +142,15 @@ def read_plan(
         else:
             items.append(simple_item(raw, file, label))
     origins: list[MavItem] = []
-    route = items_to_route(items, file, notes, sources=origins)
+    origin = _home(mission, file)
+    home = (origin["lat"], origin["lon"]) if origin is not None else None
+    # 0, 0 is "here" to ArduPilot only; PX4 (12) flies to it, so such a plan is refused.
+    ardupilot = mission.get("firmwareType", FIRMWARE_ARDUPILOT) != 12
+    route = items_to_route(items, file, notes, sources=origins, home=home, zero_is_here=ardupilot)
     for k, item in enumerate(origins):
         sources[f"waypoints[{k}]"] = item.label
     _plan_speeds(mission, route, notes)
     _vehicle_notes(mission, notes)
-    origin = _home(mission, file)
     if origin is None:
         origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
         notes.append(
@@ -225,10 +234,23 @@ def read(
     notes: list[Change] | None = None,
     options: ImportOptions | None = None,
 ) -> Mission:
-    """Read a QGroundControl plan."""
-    doc = parse_json(data, file)
+    """Read a QGroundControl plan (comments allowed, as MAVSDK's importer allows them)."""
+    notes = notes if notes is not None else []
+    doc = parse_json_with_comments(data, file, notes)
+    if is_legacy_mission(doc):  # QGC's older .mission: the plan's mission part alone
+        start = len(notes)
+        try:
+            return _read_plan_doc(as_plan(doc, file, notes), file, notes)
+        except MissionError as exc:
+            raise relabel_error(exc) from exc
+        finally:
+            relabel_notes(notes, start)
+    return _read_plan_doc(doc, file, notes)
+
+
+def _read_plan_doc(doc: Any, file: str, notes: list[Change]) -> Mission:
     sources: dict[str, str] = {}
-    plain = read_plan(doc, file, notes if notes is not None else [], sources)
+    plain = read_plan(doc, file, notes, sources)
     try:
         return validate_mission(plain, file)
     except MissionError as exc:

@@ -5,7 +5,9 @@ and pymavlink splits on any whitespace, so reading does too. Writing uses tabs.
 
 Row 0 is home (the mission origin). The rows after it are the primary route as MAVLink items
 (see :mod:`weed_core.mission.formats._mavlink`). The format has no fence, rally or world data.
-``QGC WPL 120`` files (no home row) are read too.
+``QGC WPL 120`` files (no home row) are read too. A line that starts with ``#`` is a comment,
+skipped as pymavlink's ``mavwp`` loader skips it (ArduPilot's autotest missions annotate their
+items so); the import report says how many were skipped.
 """
 
 from __future__ import annotations
@@ -40,13 +42,19 @@ def _number(text: str, file: str, label: str, field: str) -> float:
     return value
 
 
-def _parse_rows(text: str, file: str) -> tuple[int, list[tuple[str, list[float]]]]:
+def _parse_rows(
+    text: str, file: str, notes: list[Change]
+) -> tuple[int, list[tuple[str, list[float]]]]:
     lines = text.splitlines()
     header = lines[0].split() if lines else []
     if len(header) != 3 or header[:2] != ["QGC", "WPL"] or header[2] not in ("110", "120"):
         raise MissionError.single(file, "line 1", "header", 'expected "QGC WPL 110"')
     rows = []
+    comments: list[int] = []
     for n, line in enumerate(lines[1:], start=2):
+        if line.startswith("#"):  # only in column 1, as mavwp has it: " # x" is a bad row
+            comments.append(n)
+            continue
         if not line.strip():
             continue
         fields = line.split()  # tabs or spaces, as pymavlink reads them
@@ -64,6 +72,13 @@ def _parse_rows(text: str, file: str) -> tuple[int, list[tuple[str, list[float]]
             )
         ]
         rows.append((label, values))
+    if comments:
+        where = (
+            f"line {comments[0]}" if len(comments) == 1 else f"lines {comments[0]}-{comments[-1]}"
+        )
+        notes.append(
+            dropped(f"{len(comments)} comment line(s) (#) skipped, as pymavlink does", where)
+        )
     return int(header[2]), rows
 
 
@@ -76,16 +91,17 @@ def read(
     """Read a WPL 110 (or 120) waypoint file."""
     check_size(data, file)
     notes = notes if notes is not None else []
-    version, rows = _parse_rows(decode_text(data, file), file)
+    version, rows = _parse_rows(decode_text(data, file), file, notes)
     origin: dict[str, Any] | None = None
     if version == 110 and rows:
-        _, home = rows.pop(0)
-        origin = {"lat": home[8], "lon": home[9]}
+        _, home_row = rows.pop(0)
+        origin = {"lat": home_row[8], "lon": home_row[9]}
     items = [
         MavItem(label, int(v[3]), int(v[2]), (v[4], v[5], v[6], v[7], v[8], v[9], v[10]))
         for label, v in rows
     ]
-    route = items_to_route(items, file, notes)
+    here = (origin["lat"], origin["lon"]) if origin is not None else None
+    route = items_to_route(items, file, notes, home=here)
     if origin is None:
         origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
     doc = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "origin": origin, "routes": [route]}
