@@ -99,13 +99,19 @@ def prepare_body(raw: bytes, max_json_bytes: int) -> Prepared:
 
 
 def prepare_file(
-    data: bytes, filename: str, max_json_bytes: int, polygons: str = "obstacle"
+    data: bytes,
+    filename: str,
+    max_json_bytes: int,
+    polygons: str = "obstacle",
+    points: str = "route",
+    into: dict[str, Any] | None = None,
 ) -> Prepared:
     """Read an uploaded mission file in any format, then as :func:`prepare_body` (in a worker).
 
-    ``polygons``: what a polygon without a weed role becomes (``obstacle`` or ``nogo``).
+    ``polygons``, ``points`` and ``into`` are the import's choices (see
+    :func:`app.missionio.read_upload`).
     """
-    imported = missionio.read_upload(data, filename, polygons)
+    imported = missionio.read_upload(data, filename, polygons, points, into)
     return _prepared(
         imported.mission, max_json_bytes, imported.format, imported.notes, imported.changes
     )

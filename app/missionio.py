@@ -27,6 +27,8 @@ from weed_core.mission.formats import (
     mission_name_from_filename,
     write_mission,
 )
+from weed_core.mission.formats._common import PolygonRole
+from weed_core.mission.formats.merge import merge_import
 
 DEFAULT_NAME: Final = "untitled"  # the model's name of a mission that has none
 MAX_NAME_CHARS: Final = 200  # the model's Name limit
@@ -101,14 +103,28 @@ class Imported:
     changes: list[dict[str, str]]  # the same list as objects: kind, where, message
 
 
-def read_upload(data: bytes, filename: str, polygons: str = "obstacle") -> Imported:
+def read_upload(
+    data: bytes,
+    filename: str,
+    polygons: str = "obstacle",
+    points: str = "route",
+    into: dict[str, Any] | None = None,
+) -> Imported:
     """Read a mission file in any supported format; ApiError 422 naming file, item, field.
 
-    ``polygons``: what a polygon without a weed role becomes, ``obstacle`` or ``nogo``.
+    ``polygons``: what a polygon without a weed role becomes (``obstacle``, ``nogo`` or
+    ``geofence``); ``points``: what a file of points only becomes (``route`` or ``poi``).
+    ``into``: a stored mission (plain JSON) to merge the file's contents into instead of
+    making a new mission (:mod:`weed_core.mission.formats.merge`).
     """
-    options = ImportOptions(polygons="nogo" if polygons == "nogo" else "obstacle")
+    roles: dict[str, PolygonRole] = {"nogo": "nogo", "geofence": "geofence"}
+    options = ImportOptions(
+        polygons=roles.get(polygons, "obstacle"), points="poi" if points == "poi" else "route"
+    )
     try:
         result = import_mission(data, filename, options)
+        if into is not None:
+            result = merge_import(Mission.model_validate(into), result, filename)
     except MissionError as exc:
         problems = problem_dicts(exc)
         raise ApiError(422, summarize(problems, filename), problems=problems) from exc

@@ -20,15 +20,23 @@ from weed_core.mission.formats import (
 )
 
 _POLYGONS_HELP = (
-    "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default) "
-    "or a no-go area"
+    "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default), "
+    "a no-go area, or the geofence (the first polygon)"
+)
+_POINTS_HELP = (
+    "what the points of a file holding only points become (GPX, KML, GeoJSON): a route "
+    "through them in file order (default) or points of interest"
 )
 
 
 def _add_import_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--polygons", choices=("obstacle", "nogo"), default="obstacle", help=_POLYGONS_HELP
+        "--polygons",
+        choices=("obstacle", "nogo", "geofence"),
+        default="obstacle",
+        help=_POLYGONS_HELP,
     )
+    p.add_argument("--points", choices=("route", "poi"), default="route", help=_POINTS_HELP)
 
 
 def register(sub: Any) -> None:
@@ -65,7 +73,9 @@ def _load(path: str, args: argparse.Namespace) -> ImportResult:
     data = Path(path).read_bytes() if Path(path).is_file() else None
     if data is None:
         raise MissionError.single(path, "file", "", "no such file")
-    options = ImportOptions(polygons=getattr(args, "polygons", "obstacle"))
+    options = ImportOptions(
+        polygons=getattr(args, "polygons", "obstacle"), points=getattr(args, "points", "route")
+    )
     return import_mission(data, path, options)
 
 

@@ -191,11 +191,24 @@ async def import_mission(
     settings: SettingsDep,
     cache: CacheDep,
     polygons: Annotated[
-        Literal["obstacle", "nogo"],
+        Literal["obstacle", "nogo", "geofence"],
         Query(description="what a polygon without a weed role becomes (GeoJSON, KML)"),
     ] = "obstacle",
+    points: Annotated[
+        Literal["route", "poi"],
+        Query(description="what a file of points only becomes: a route or points of interest"),
+    ] = "route",
+    into: Annotated[
+        str | None,
+        Query(
+            description="merge the file into this mission (a new revision; If-Match optional) "
+            "instead of creating one",
+            max_length=64,
+        ),
+    ] = None,
+    if_match: IfMatch = None,
 ) -> Response:
-    """Create a mission from an uploaded file in any supported format.
+    """Create a mission from an uploaded file in any supported format, or merge it into one.
 
     The response's ``changes`` (and ``notes``, the same as text) say what the import changed,
     dropped or interpreted, each with where it is in the file.
@@ -213,13 +226,38 @@ async def import_mission(
             problems=[{"file": filename, "item": "", "field": "", "message": "empty file"}],
         )
     pool: ParsePool = request.app.state.parse_pool
+    if into is None:
+        prepared = await pool.run(
+            prepare_file, data, filename, settings.max_mission_json_bytes, polygons, points
+        )
+        row = await asyncio.to_thread(
+            store.create_mission_text, prepared.text, prepared.counts, source=filename
+        )
+        return json_response(prepared.payload(row), row, 201)
+    try:
+        base = await asyncio.to_thread(store.get_mission, into)
+    except NotFoundError:
+        raise not_found("mission", into) from None
+    expected = _expected_revision(into, if_match, store) if if_match else base.revision
     prepared = await pool.run(
-        prepare_file, data, filename, settings.max_mission_json_bytes, polygons
+        prepare_file, data, filename, settings.max_mission_json_bytes, polygons, points, base.body
     )
-    row = await asyncio.to_thread(
-        store.create_mission_text, prepared.text, prepared.counts, source=filename
-    )
-    return json_response(prepared.payload(row), row, 201)
+    return await asyncio.to_thread(_save_prepared, store, cache, into, expected, prepared)
+
+
+def _save_prepared(
+    store: Store, cache: ResponseCache, mission_id: str, expected: int, posted: Prepared
+) -> Response:
+    """Store a prepared mission as the revision after ``expected``; 412 if that is stale."""
+    try:
+        row = store.save_mission_text(mission_id, expected, posted.text, posted.counts)
+    except NotFoundError:
+        raise not_found("mission", mission_id) from None
+    except StaleRevisionError as exc:
+        raise _stale(mission_id, exc, expected) from None
+    body = posted.payload(row)
+    cache.put(row.id, row.revision, body)
+    return json_response(body, row)
 
 
 @router.get("/{mission_id}", response_model=MissionOut)
@@ -258,15 +296,7 @@ def _save(
     store: Store, cache: ResponseCache, mission_id: str, if_match: str, posted: Prepared
 ) -> Response:
     expected = _expected_revision(mission_id, if_match, store)
-    try:
-        row = store.save_mission_text(mission_id, expected, posted.text, posted.counts)
-    except NotFoundError:
-        raise not_found("mission", mission_id) from None
-    except StaleRevisionError as exc:
-        raise _stale(mission_id, exc, expected) from None
-    body = posted.payload(row)
-    cache.put(row.id, row.revision, body)
-    return json_response(body, row)
+    return _save_prepared(store, cache, mission_id, expected, posted)
 
 
 @router.delete("/{mission_id}")

@@ -38,7 +38,7 @@ def _changes(result: ImportResult) -> dict[str, list[str]]:
 def test_every_sourced_file_is_the_one_sources_md_names() -> None:
     table = (SOURCED / "SOURCES.md").read_text()
     rows = re.findall(r"^\| `([^`]+)` \|.*\| ([0-9a-f]{64}) \|$", table, re.MULTILINE)
-    assert len(rows) == 14
+    assert len(rows) == 15
     for name, digest in rows:
         assert hashlib.sha256((SOURCED / name).read_bytes()).hexdigest() == digest, name
     on_disk = {str(p.relative_to(SOURCED)) for p in SOURCED.rglob("*") if p.is_file()}

@@ -61,14 +61,23 @@ def interpreted(where: str, message: str) -> Change:
     return Change("interpreted", where, message)
 
 
-PolygonRole = Literal["obstacle", "nogo"]
+PolygonRole = Literal["obstacle", "nogo", "geofence"]
+PointsRole = Literal["route", "poi"]
 
 
 @dataclass(frozen=True)
 class ImportOptions:
-    """Choices a user makes at import: what a polygon without our ``role`` becomes."""
+    """Choices a user makes at import.
+
+    ``polygons``: what a polygon without our ``role`` becomes, in every format that has
+    polygons (a known obstacle, a no-go area, or the geofence: the first polygon, further ones
+    dropped with a note). ``points``: what the points of a file that holds only points become
+    (a route through them in file order, or points of interest); a file with a route places its
+    points by distance whatever this says.
+    """
 
     polygons: PolygonRole = "obstacle"
+    points: PointsRole = "route"
 
 
 @dataclass(frozen=True)

@@ -27,6 +27,7 @@ from weed_core.mission.formats._common import (
     interpreted,
     slug_id,
 )
+from weed_core.mission.formats._partial import placeholder_route, take_points
 from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.model import (
     FORMAT_NAME,
@@ -237,7 +238,12 @@ def read_geojson(
             continue
         label = f"{item} role {role!r}" if not foreign else item
         if foreign:
-            kind = {"route": "route", "obstacle": "known obstacle", "nogo": "no-go area"}[role]
+            kind = {
+                "route": "route",
+                "obstacle": "known obstacle",
+                "nogo": "no-go area",
+                "geofence": "geofence",
+            }[role]
             notes.append(interpreted(item, f"{gtype} without a role taken as a {kind}"))
         if extra:
             attrs["properties"] = extra
@@ -294,7 +300,12 @@ def read_geojson(
             else:
                 area = _ring(geometry, file, label, bool(props.get("ring_reversed")), notes)
             if role == "geofence":
-                out["geofence"] = {"points": area, **attrs}
+                if "geofence" in out:
+                    notes.append(dropped("a further polygon (the mission has one geofence)", item))
+                    continue
+                # The geofence has no name of its own: another tool's stays a foreign property.
+                kept = {**attrs.pop("properties", {}), **attrs}
+                out["geofence"] = {"points": area, **({"properties": kept} if kept else {})}
                 continue
             is_world = bool(props.get("world"))
             group = {
@@ -304,25 +315,51 @@ def read_geojson(
             }[role]
             attrs["id"] = ids.take(fid, f"{role}-{len(group)}")
             group.append({**attrs, "points": area})
-    if not routes:
-        raise MissionError.single(file, "document", "features", "no route (a LineString) found")
-    routes.sort(key=lambda pair: pair[0])
-    route_list = [route for _, route in routes]
-    pois = _place_points(route_list, points, notes)
-    first = route_list[0]["waypoints"][0] if route_list[0]["waypoints"] else {"lat": 0, "lon": 0}
+    if not routes and not points and not (out["obstacles"] or out["nogo"] or "geofence" in out):
+        raise MissionError.single(
+            file, "document", "features", "no route (a LineString), Point or Polygon found"
+        )
+    if routes:
+        routes.sort(key=lambda pair: pair[0])
+        route_list = [route for _, route in routes]
+        pois = _place_points(route_list, points, notes)
+    else:
+        route_list, pois = _points_only(points, options, notes)
     mission: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
-        "origin": weed.get("origin") or {"lat": first["lat"], "lon": first["lon"]},
         "routes": route_list,
         **out,
         "world": world,
         "points_of_interest": pois,
     }
+    placeholder_route(mission, notes)
+    first = mission["routes"][0]["waypoints"][0]
+    mission["origin"] = weed.get("origin") or {"lat": first["lat"], "lon": first["lon"]}
     for member in ("name", "description", "settings"):
         if member in weed:
             mission[member] = weed[member]
     return mission
+
+
+def _points_only(
+    points: list[tuple[str, str | None, dict[str, Any], dict[str, Any]]],
+    options: ImportOptions,
+    notes: list[Change],
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """Take a file of Points only as the user chose (:mod:`._partial`); ``poi`` roles stay."""
+    marked_pois = [point for _, marked, point, _ in points if marked == "poi"]
+    others = []
+    for _, marked, point, _ in points:
+        if marked == "scan":
+            scan = {k: v for k, v in point.items() if k not in ("lat", "lon", "name", "id")}
+            others.append({**point, "scan": scan})
+        elif marked is None:
+            others.append(point)
+    if not others:
+        return [], marked_pois
+    routes, pois = take_points(others, options, notes, "Points")
+    return routes, [*marked_pois, *pois]
 
 
 def _place_points(

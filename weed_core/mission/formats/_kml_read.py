@@ -16,6 +16,7 @@ from weed_core.mission.formats._common import (
     interpreted,
     slug_id,
 )
+from weed_core.mission.formats._partial import placeholder_route, take_points
 from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.formats._xml import local
 from weed_core.mission.formats.gpx import _unique_id, simplify_track
@@ -151,6 +152,11 @@ class _Reader:
     ) -> None:
         """Add an obstacle, no-go area, hazard or the geofence."""
         if role == "geofence":
+            if "geofence" in self.out:
+                self.notes.append(
+                    dropped("a further polygon (the mission has one geofence)", label)
+                )
+                return
             self.out["geofence"] = {"points": pts}
             if data.get("properties"):
                 self.out["geofence"]["properties"] = data["properties"]
@@ -251,8 +257,9 @@ class _Reader:
                     self.notes.append(dropped("holes (only the outer boundary is kept)", label))
                 self.area(label, area_role, name, dict(data), pts, is_world)
             if role is None:
-                kind = "obstacle(s)" if area_role == "obstacle" else "no-go area(s)"
-                self.notes.append(interpreted(label, f"Polygon taken as known {kind}"))
+                kind = {"obstacle": "known obstacle(s)", "nogo": "known no-go area(s)"}
+                taken_as = kind.get(area_role, "the geofence")
+                self.notes.append(interpreted(label, f"Polygon taken as {taken_as}"))
             taken = True
         if not taken and self.empty == empties:  # an empty one was noted already
             self.notes.append(
@@ -273,20 +280,15 @@ def read_kml(
         reader.placemark(placemark, f"Placemark[{i}]")
     routes = reader.routes
     pois: list[dict[str, Any]] = []
-    if not routes:
-        if not reader.points:
-            raise MissionError.single(
-                file, "document", "", "no LineString, gx:Track or Point placemark found"
-            )
-        notes.append(interpreted("", "no LineString: the Points form the route, in document order"))
-        waypoints = []
-        for _, _, point in reader.points:
-            wp = {"lat": point["lat"], "lon": point["lon"], "name": point["name"]}
-            if point["scan"] is not None:
-                wp["scan"] = point["scan"]
-            waypoints.append(wp)
-        routes.append({"id": "primary", "waypoints": waypoints})
-    else:
+    areas = reader.out["obstacles"] or reader.out["nogo"] or "geofence" in reader.out
+    if not routes and not reader.points and not areas:
+        raise MissionError.single(
+            file, "document", "", "no LineString, gx:Track, Point or Polygon placemark found"
+        )
+    if not routes and reader.points:
+        points = [point for _, _, point in reader.points]
+        routes, pois = take_points(points, reader.options, notes, "Points")
+    elif routes:
         placer = PointPlacer(routes[0], pois, notes)
         for where, role, point in reader.points:
             marked: Literal["scan", "poi"] | None = (
@@ -296,16 +298,18 @@ def read_kml(
                 point["scan"] = {}
             placer.add(point, marked=marked, where=where, report=role is None)
         placer.finish()
-    first = routes[0]["waypoints"][0]
     document = _first(root, "Document")
     doc_name = _child(document, "name") if document is not None else None
-    return {
+    mission: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "name": ((doc_name.text or "").strip() if doc_name is not None else "")[:200] or "untitled",
-        "origin": {"lat": first["lat"], "lon": first["lon"]},
         "routes": routes,
         **reader.out,
         "world": reader.world,
         "points_of_interest": pois,
     }
+    placeholder_route(mission, notes)
+    first = mission["routes"][0]["waypoints"][0]
+    mission["origin"] = {"lat": first["lat"], "lon": first["lon"]}
+    return mission

@@ -5,7 +5,8 @@ first is primary). Tracks are recorded paths with a point every metre or so, far
 drive as waypoints (zig-zag), so they are simplified to within 0.5 m, keeping original points.
 A ``<wpt type="scan">``, or any ``<wpt>`` within 10 m of the primary route, becomes a scan stop
 on it (see :mod:`._scans`); any other ``<wpt>`` is kept as a point of interest, so a far-away
-waypoint never rewrites the route. A file of waypoints only becomes one route through them.
+waypoint never rewrites the route. A file of waypoints only becomes one route through them, or
+points of interest (the user's choice, :mod:`._partial`).
 
 Writing: every route as an ``<rte>`` (``name`` = id, ``desc`` = name, ``number`` = priority),
 the primary route's scans as ``<wpt type="scan">`` with the scan in ``desc`` as ``key=value``,
@@ -29,10 +30,10 @@ from weed_core.mission.formats._common import (
     ImportOptions,
     decode_text,
     dropped,
-    interpreted,
     slug_id,
     validate_mission,
 )
+from weed_core.mission.formats._partial import placeholder_route, take_points
 from weed_core.mission.formats._scans import PointPlacer
 from weed_core.mission.formats._xml import parse_xml, xml_safe
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, Mission, Scan
@@ -134,16 +135,14 @@ def read(
     if not routes:
         if not doc.waypoints:
             raise MissionError.single(file, "document", "", "no route, track or waypoint found")
-        notes.append(
-            interpreted("wpt", "no route or track: the waypoints form the route, in file order")
-        )
-        waypoints = []
-        for w in doc.waypoints:
-            wp: dict[str, Any] = {"lat": w.latitude, "lon": w.longitude, "name": w.name or ""}
+        found: list[dict[str, Any]] = []
+        for n, w in enumerate(doc.waypoints):
+            point: dict[str, Any] = {"lat": w.latitude, "lon": w.longitude, "name": w.name or ""}
             if (w.type or "").lower() == "scan":
-                wp["scan"] = _parse_scan(w.description)
-            waypoints.append(wp)
-        routes.append({"id": "primary", "waypoints": waypoints})
+                point["scan"] = _parse_scan(w.description)
+            point["id"] = _unique_id(w.name, f"poi-{n}", used)
+            found.append(point)
+        routes, pois = take_points(found, options or ImportOptions(), notes, "waypoints")
     else:
         placer = PointPlacer(routes[0], pois, notes)
         for n, w in enumerate(doc.waypoints):
@@ -160,16 +159,17 @@ def read(
             }
             placer.add(point, marked=marked, where=f"wpt[{n}]")
         placer.finish()
-    first = routes[0]["waypoints"][0]
-    mission = {
+    mission: dict[str, Any] = {
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "name": (doc.name or "untitled")[:200],
         "description": (doc.description or "")[:20_000],
-        "origin": {"lat": first["lat"], "lon": first["lon"]},
         "routes": routes,
         "points_of_interest": pois,
     }
+    placeholder_route(mission, notes)
+    first = mission["routes"][0]["waypoints"][0]
+    mission["origin"] = {"lat": first["lat"], "lon": first["lon"]}
     return validate_mission(mission, file)
 
 
