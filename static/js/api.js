@@ -115,11 +115,17 @@ export const api = {
     }
     return payload;
   },
-  async importMission(file, { polygons = "obstacle" } = {}) {
+  /** Upload a mission file; `into` merges it into that stored mission (at revision `etag`). */
+  async importMission(file, { polygons = "obstacle", points = "route", into = null, etag = null } = {}) {
     const form = new FormData();
     form.append("file", file, file.name);
-    const query = polygons === "nogo" ? "?polygons=nogo" : "";
-    const response = await request("POST", `/api/missions/import${query}`, { body: form });
+    const params = new URLSearchParams();
+    if (polygons !== "obstacle") params.set("polygons", polygons);
+    if (points !== "route") params.set("points", points);
+    if (into) params.set("into", into);
+    const query = params.size ? `?${params}` : "";
+    const headers = into && etag ? { "if-match": etag } : {};
+    const response = await request("POST", `/api/missions/import${query}`, { body: form, headers });
     return { ...(await response.json()), etag: response.headers.get("etag") };
   },
   async exportMission(id, format) {

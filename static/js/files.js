@@ -13,7 +13,7 @@ export const EXPORT_FORMATS = [
   ["kml", "KML"],
   ["kmz", "KMZ"],
 ];
-const IMPORT_ACCEPT = ".json,.geojson,.plan,.waypoints,.txt,.gpx,.kml,.kmz";
+const IMPORT_ACCEPT = ".json,.geojson,.plan,.mission,.waypoints,.txt,.gpx,.kml,.kmz";
 
 /** The import or export change list, one line each: where in the file, what kind, what. */
 export function changeList(changes) {
@@ -32,7 +32,9 @@ export class FilesPanel {
     this.listEl = h("div", { class: "mission-list", id: "mission-list" });
     this.revisionsEl = h("div", { class: "revisions", id: "revisions" });
     this.fileInput = h("input", { type: "file", accept: IMPORT_ACCEPT, id: "import-file", onchange: (e) => this.importFiles(e.target.files) });
-    this.polygonSelect = h("select", { id: "import-polygons", title: "what a GeoJSON or KML polygon without a weed role becomes" }, h("option", { value: "obstacle" }, "known obstacles"), h("option", { value: "nogo" }, "no-go areas"));
+    this.polygonSelect = h("select", { id: "import-polygons", title: "what a GeoJSON or KML polygon without a weed role becomes" }, h("option", { value: "obstacle" }, "known obstacles"), h("option", { value: "nogo" }, "no-go areas"), h("option", { value: "geofence" }, "the geofence"));
+    this.pointsSelect = h("select", { id: "import-points", title: "what the points of a file without any route become" }, h("option", { value: "route" }, "a route, in file order"), h("option", { value: "poi" }, "points of interest"));
+    this.targetSelect = h("select", { id: "import-into", title: "make a new mission of the file, or add what it holds to the mission open in the editor" }, h("option", { value: "new" }, "a new mission"), h("option", { value: "current" }, "the mission under edit (merged)"));
     this.formatSelect = h("select", { id: "export-format", title: "file format", onchange: () => this.previewDropped() }, EXPORT_FORMATS.map(([v, label]) => h("option", { value: v }, label)));
     const drop = h(
       "label",
@@ -53,7 +55,7 @@ export class FilesPanel {
     setChildren(
       container,
       h("section", {}, h("h2", {}, "Missions on the server"), h("div", { class: "row" }, h("button", { onclick: () => this.refresh(), title: "reload the list" }, "↻ Refresh"), h("button", { onclick: () => app.session.confirmDiscard() && app.newMission() }, "+ New mission")), this.listEl, this.revisionsEl),
-      h("section", {}, h("h2", {}, "Upload"), drop, h("label", { class: "row hint" }, "Polygons without a weed role become ", this.polygonSelect), this.importBox),
+      h("section", {}, h("h2", {}, "Upload"), drop, h("label", { class: "row hint" }, "Polygons without a weed role become ", this.polygonSelect), h("label", { class: "row hint" }, "Points of a file without a route become ", this.pointsSelect), h("label", { class: "row hint" }, "Import into ", this.targetSelect), this.importBox),
       h("section", {}, h("h2", {}, "Download"), h("div", { class: "row" }, this.formatSelect, h("button", { id: "btn-export", onclick: () => this.exportCurrent() }, "⬇ Download")), this.exportNote),
     );
   }
@@ -145,13 +147,23 @@ export class FilesPanel {
   async importFiles(files) {
     const file = files?.[0];
     if (!file) return;
+    const merge = this.targetSelect.value === "current";
+    const app = this.app;
+    // A merge is made on the server from the saved revision: save the editor's changes first.
+    if (merge && (app.history.dirty || !app.ui.missionId) && !(await app.session.save())) {
+      this.fileInput.value = "";
+      return;
+    }
     setChildren(this.importBox, h("p", { class: "hint" }, `Reading ${file.name}…`));
     try {
-      const record = await api.importMission(file, { polygons: this.polygonSelect.value });
+      const options = { polygons: this.polygonSelect.value, points: this.pointsSelect.value };
+      if (merge) Object.assign(options, { into: app.ui.missionId, etag: app.ui.etag });
+      const record = await api.importMission(file, options);
       const full = record.etag && record.mission ? record : await api.getMission(record.id);
       this.app.session.adopt(full);
       const changes = record.changes || [];
-      const done = h("p", { class: "ok" }, `✓ Imported ${file.name} as "${full.mission.name}" (revision ${full.revision}).`);
+      const verb = merge ? `Merged ${file.name} into` : `Imported ${file.name} as`;
+      const done = h("p", { class: "ok" }, `✓ ${verb} "${full.mission.name}" (revision ${full.revision}).`);
       setChildren(
         this.importBox,
         done,
