@@ -16,8 +16,10 @@ from weed_core.mission.formats import (
     ImportResult,
     format_for_filename,
     import_mission,
+    load_mission,
     write_mission,
 )
+from weed_core.mission.formats.merge import merge_import
 
 _POLYGONS_HELP = (
     "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default), "
@@ -56,6 +58,12 @@ def register(sub: Any) -> None:
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT")
     _add_import_options(p)
+    p.add_argument(
+        "--into",
+        metavar="MISSION",
+        help="merge what IN holds (areas, points, routes as backups) into this mission file "
+        "and write the result to OUT, instead of converting IN alone",
+    )
     p.set_defaults(func=run_convert)
 
     p = sub.add_parser("info", help="routes, lengths, time estimate and warnings of a mission")
@@ -111,6 +119,8 @@ def run_convert(args: argparse.Namespace) -> int:
         return 2
     try:
         result = _load(args.input, args)
+        if args.into:
+            result = merge_import(load_mission(args.into), result, args.input)
     except MissionError as exc:
         for problem in exc.problems:
             print(problem, file=sys.stderr)

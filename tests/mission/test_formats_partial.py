@@ -167,3 +167,15 @@ def test_cli_points_and_polygons_options(tmp_path: Path) -> None:
     assert run.returncode == 0, run.stderr
     fence = json.loads(out.read_text())["geofence"]
     assert [(p["lat"], p["lon"]) for p in fence["points"]] == _kml_ring()
+
+
+def test_cli_convert_merges_a_polygon_file_into_a_mission(tmp_path: Path) -> None:
+    out = tmp_path / "merged.mission.json"
+    polygon = SOURCED / "qgroundcontrol/PolygonGood.kml"
+    run = weed("convert", "--polygons", "nogo", "--into", EXAMPLE, polygon, out)
+    assert run.returncode == 0, run.stderr
+    assert "merged into mission" in run.stderr and "placeholder" not in run.stderr
+    merged, base = load_mission(out), load_mission(EXAMPLE)
+    assert merged.routes == base.routes and merged.origin == base.origin
+    assert [(p.lat, p.lon) for p in merged.nogo[-1].points] == _kml_ring()
+    assert merged.nogo[:-1] == base.nogo
