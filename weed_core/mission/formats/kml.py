@@ -9,7 +9,10 @@ within 10 m of the primary route, else a point of interest (:mod:`._scans`). Wit
 the Points in order are the route itself (a pin-dropped path). A Placemark's ExtendedData
 ``role`` (``route``, ``scan``, ``poi``, ``obstacle``, ``nogo``, ``geofence``, ``hazard``,
 ``target``, ``world``) overrides the default, which is how our own files come back with their
-roles, ids and scan parameters. The import report says how each unmarked placemark was taken.
+roles, ids and scan parameters; any other ExtendedData (another tool's ``type``, ``Category``)
+is kept as the item's foreign properties. Placemarks of one name get ids ``-2``, ``-3``...;
+geometries without coordinates are left out with a note. The import report says how each
+unmarked placemark was taken.
 
 Writing: every route (a one-waypoint route as a Point, since a LineString needs two
 positions), scan, point of interest, obstacle, no-go area, geofence and (marked ``world``) the
