@@ -179,3 +179,24 @@ def test_cli_convert_merges_a_polygon_file_into_a_mission(tmp_path: Path) -> Non
     assert merged.routes == base.routes and merged.origin == base.origin
     assert [(p.lat, p.lon) for p in merged.nogo[-1].points] == _kml_ring()
     assert merged.nogo[:-1] == base.nogo
+
+
+def test_fence_only_plan_keeps_its_fences_with_a_placeholder_route() -> None:
+    # QGC's Fence tab saves a plan without mission items; the corpus rover plan, emptied so.
+    foreign = SOURCED.parent / "foreign" / "qgc-rover-default-speeds.plan"
+    doc = json.loads(foreign.read_text())
+    doc["mission"]["items"] = []
+    result = import_mission(json.dumps(doc).encode(), "fence.plan")
+    mission = result.mission
+    (exclusion,) = mission.nogo
+    assert [(p.lat, p.lon) for p in exclusion.points] == [
+        tuple(p) for p in doc["geoFence"]["polygons"][0]["polygon"]
+    ]
+    assert mission.geofence is not None and len(mission.geofence.points) == 36
+    home = doc["mission"]["plannedHomePosition"]
+    assert (mission.origin.lat, mission.origin.lon) == (home[0], home[1])
+    assert mission.primary.id == "placeholder"
+    assert any("placeholder route" in c.message for c in result.notes)
+    doc["geoFence"] = {"version": 2, "polygons": [], "circles": []}
+    with pytest.raises(MissionError, match="no waypoint"):
+        import_mission(json.dumps(doc).encode(), "empty.plan")

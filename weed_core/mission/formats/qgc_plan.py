@@ -43,6 +43,7 @@ from weed_core.mission.formats._mavlink import (
     route_speed_mps,
     route_to_items,
 )
+from weed_core.mission.formats._partial import placeholder_route
 from weed_core.mission.formats._qgc_items import (
     complex_items,
     fences,
@@ -146,12 +147,19 @@ def read_plan(
     home = (origin["lat"], origin["lon"]) if origin is not None else None
     # 0, 0 is "here" to ArduPilot only; PX4 (12) flies to it, so such a plan is refused.
     ardupilot = mission.get("firmwareType", FIRMWARE_ARDUPILOT) != 12
-    route = items_to_route(items, file, notes, sources=origins, home=home, zero_is_here=ardupilot)
+    # A plan of fences only (QGC's Fence tab saves one): its areas and a placeholder route.
+    fence_only = not raw_items and _has_fence(doc)
+    route = None
+    if not fence_only:
+        route = items_to_route(
+            items, file, notes, sources=origins, home=home, zero_is_here=ardupilot
+        )
     for k, item in enumerate(origins):
         sources[f"waypoints[{k}]"] = item.label
-    _plan_speeds(mission, route, notes)
+    if route is not None:
+        _plan_speeds(mission, route, notes)
     _vehicle_notes(mission, notes)
-    if origin is None:
+    if origin is None and route is not None:
         origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
         notes.append(
             interpreted("mission.plannedHomePosition", "missing: the first waypoint is home")
@@ -161,7 +169,7 @@ def read_plan(
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "origin": origin,
-        "routes": [route],
+        "routes": [route] if route is not None else [],
         "nogo": [
             {"id": f"fence-exclusion-{i}", "points": pts} for i, (_, pts) in enumerate(exclusion)
         ],
@@ -182,7 +190,15 @@ def read_plan(
         notes.append(
             dropped("altitudes (home, items, rally points): the robot drives on the ground")
         )
+    if placeholder_route(out, notes) and origin is None:
+        out["origin"] = dict(out["routes"][0]["waypoints"][0])
     return out
+
+
+def _has_fence(doc: dict[str, Any]) -> bool:
+    """Tell whether a plan has any fence polygon or circle."""
+    fence = doc.get("geoFence")
+    return isinstance(fence, dict) and bool(fence.get("polygons") or fence.get("circles"))
 
 
 def _has_altitude(mission: dict[str, Any], doc: dict[str, Any]) -> bool:
