@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+import socket
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -262,3 +263,42 @@ def test_mission_name_keeps_the_whole_stem() -> None:
     assert mission_name_from_filename("uploads/wpt.gpx.geojson") == "wpt"
     assert mission_name_from_filename("field v2.mission.json") == "field v2"
     assert mission_name_from_filename(".kml") == ""
+
+
+def test_the_commented_plan_reads_as_mavsdk_reads_it_without_the_comment() -> None:
+    """MAVSDK's importer reads the same items as we do from the plan, its comment cut out.
+
+    The MAVSDK PX4's tests use (jsoncpp) skips the comment itself; the installed MAVSDK 4.1
+    refuses a commented file, so the comment is cut here, by hand, for it.
+    """
+    mavsdk = pytest.importorskip("mavsdk")
+    from mavsdk.plugins.mission_raw import MissionRaw
+
+    vehicle = mavsdk.Mavsdk(
+        mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.AUTOPILOT)
+    )
+    ground = mavsdk.Mavsdk(
+        mavsdk.Configuration.create_with_component_type(mavsdk.ComponentType.GROUND_STATION)
+    )
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    try:
+        vehicle.add_any_connection(f"udpin://127.0.0.1:{port}")
+        ground.add_any_connection(f"udpout://127.0.0.1:{port}")
+        system = ground.first_autopilot(30.0)
+        assert system is not None, "MAVSDK saw no autopilot"
+        text = (SOURCED / "px4" / "fw_mission.plan").read_text()
+        cut = text.replace("  // loiter_radius = 75, loiterClockwise = 1", "")
+        assert cut != text
+        imported = MissionRaw(system).import_qgroundcontrol_mission_from_string(cut)
+    finally:
+        ground.destroy()
+        vehicle.destroy()
+    theirs = [(item.x / 1e7, item.y / 1e7) for item in imported.mission_items if item.command == 16]
+    ours = [(w.lat, w.lon) for w in _load("px4/fw_mission.plan").mission.primary.waypoints]
+    assert len(imported.mission_items) == 5  # every item, the commented one included
+    for (a, b), (c, d) in zip(ours, theirs, strict=True):
+        assert a == pytest.approx(c, abs=1e-7) and b == pytest.approx(d, abs=1e-7)
+    loiter = next(i for i in imported.mission_items if i.command == 31)
+    assert (loiter.param1, loiter.param2) == (75.0, 1.0)  # the params before the comment

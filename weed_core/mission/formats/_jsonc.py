@@ -1,9 +1,11 @@
-"""JSON with ``//`` and ``/* */`` comments, as MAVSDK's plan importer (jsoncpp) accepts it.
+"""JSON with ``//`` and ``/* */`` comments, as MAVSDK's jsoncpp-based plan importer accepts it.
 
-QGroundControl never writes comments, but hand-annotated plans circulate (PX4's MAVSDK test
-``fw_mission.plan`` has one after an item's params) and MAVSDK's ``import_qgroundcontrol_mission``
-reads them, because jsoncpp allows comments by default. Only a document that fails as strict
-JSON is retried without its comments, so a comment-free plan is parsed exactly as before.
+QGroundControl never writes comments, but hand-annotated plans circulate: PX4's MAVSDK test
+``fw_mission.plan`` has one after an item's params, and the MAVSDK those tests use reads it
+(``MissionImport::parse_json`` parses with jsoncpp, which allows comments by default).
+QGroundControl (QJsonDocument) and MAVSDK 4.1 (measured: "Parse error") refuse such a file.
+Only a document that fails as strict JSON is retried without its comments, so a comment-free
+plan is parsed exactly as before, and the import report says comments were skipped.
 """
 
 from __future__ import annotations
@@ -54,8 +56,8 @@ def parse_json_with_comments(data: bytes, file: str, notes: list[Change]) -> Any
             raise strict from None
         notes.append(
             dropped(
-                f"{count} comment(s) (// or /* */), which JSON does not allow; read as "
-                "MAVSDK's plan importer reads them",
+                f"{count} comment(s) (// or /* */), which JSON does not allow, skipped as "
+                "MAVSDK's jsoncpp importer skips them (QGroundControl refuses such a file)",
                 f"line {line}",
             )
         )
