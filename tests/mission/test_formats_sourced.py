@@ -97,7 +97,7 @@ def test_plan_with_a_comment_reads_as_mavsdk_reads_it_with_a_note() -> None:
     ]
     assert (mission.origin.lat, mission.origin.lon) == (47.3977525, 8.5456078)
     (note,) = _changes(result)["line 82"]
-    assert note.startswith("dropped: 1 comment(s)") and "MAVSDK" in note
+    assert note.startswith("dropped: comments (// or /* */)") and "MAVSDK" in note
     assert "MAV_CMD_NAV_LOITER_TO_ALT ignored" in _changes(result)["mission.items[3]"][0]
 
 
@@ -109,6 +109,11 @@ def test_comment_like_text_inside_a_string_is_kept_and_a_broken_plan_says_why() 
     broken = (SOURCED / "px4/fw_mission.plan").read_bytes().replace(b'"version": 1\n}', b"")
     with pytest.raises(MissionError, match="not valid JSON"):
         import_mission(broken, "broken.plan")
+    comment = b"// loiter_radius = 75, loiterClockwise = 1"
+    plan = (SOURCED / "px4/fw_mission.plan").read_bytes()
+    assert import_mission(plan.replace(comment, b"//\n" * 1000), "many.plan").mission
+    with pytest.raises(MissionError, match="not valid JSON"):  # no plan has so many comments
+        import_mission(plan.replace(comment, b"//\n" * 1001), "flood.plan")
 
 
 # --- item 9: QGC's legacy .mission ---------------------------------------------------------

@@ -11,33 +11,42 @@ plan is parsed exactly as before, and the import report says comments were skipp
 from __future__ import annotations
 
 import re
-from typing import Any
+from typing import Any, Final
+
+import numpy as np
 
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import Change, dropped, parse_json
 
 # A string (kept, escapes and all) or a comment (removed); strings first, so "//" inside a
-# string such as a URL is never taken for a comment. Written without nested repeats, so it
-# runs in linear time on hostile input.
-_STRING_OR_COMMENT = re.compile(rb'("[^"\\]*(?:\\.[^"\\]*)*")|//[^\n]*|/\*.*?\*/', re.DOTALL)
+# string such as a URL is never taken for a comment. An unterminated string or block comment
+# runs to the end of the text (the JSON parse then fails), so no match is ever retried from a
+# later start: one pass, linear in the size of the input.
+_STRING_OR_COMMENT = re.compile(
+    rb'("[^"\\]*(?:\\.[^"\\]*)*(?:"|\Z))|//[^\n]*|/\*.*?(?:\*/|\Z)', re.DOTALL
+)
 
 
-def strip_comments(data: bytes) -> tuple[bytes, int, int]:
-    """Remove comments outside strings; return the text, how many, and the first one's line."""
-    count = 0
-    first_line = 0
+MAX_COMMENTS: Final = 1000
+"""Comment markers a plan may hold; more are not retried (re's pass costs ~1 s per 2M)."""
 
-    def replace(match: re.Match[bytes]) -> bytes:
-        nonlocal count, first_line
-        if match.group(1) is not None:
-            return match.group(1)
-        count += 1
-        if not first_line:
-            first_line = data.count(b"\n", 0, match.start()) + 1
-        # A block comment's newlines are kept, so JSON errors still name the right line.
-        return b"\n" * match.group(0).count(b"\n") or b" "
 
-    return _STRING_OR_COMMENT.sub(replace, data), count, first_line
+def strip_comments(data: bytes) -> tuple[bytes, int]:
+    """Remove comments outside strings; return the text and the first comment's line (0: none).
+
+    The substitution keeps group 1 (a string) and drops a comment with no Python call per
+    match, so a 20 MB file of comments is stripped at C speed; the first comment is where the
+    stripped text first differs from the input (numpy finds it).
+    """
+    text = _STRING_OR_COMMENT.sub(rb"\1", data)
+    if len(text) == len(data):
+        return text, 0
+    n = len(text)
+    a = np.frombuffer(data, dtype=np.uint8, count=n)
+    b = np.frombuffer(text, dtype=np.uint8)
+    differ = np.flatnonzero(a != b)
+    first = int(differ[0]) if differ.size else n
+    return text, data.count(b"\n", 0, first) + 1
 
 
 def parse_json_with_comments(data: bytes, file: str, notes: list[Change]) -> Any:
@@ -45,10 +54,11 @@ def parse_json_with_comments(data: bytes, file: str, notes: list[Change]) -> Any
     try:
         return parse_json(data, file)
     except MissionError as strict:
-        if b"//" not in data and b"/*" not in data:
-            raise
-        text, count, line = strip_comments(data)
-        if not count:
+        markers = data.count(b"//") + data.count(b"/*")
+        if not markers or markers > MAX_COMMENTS:
+            raise  # no comments, or a flood of them no annotated plan has: only the JSON error
+        text, line = strip_comments(data)
+        if not line:
             raise
         try:
             doc = parse_json(text, file)
@@ -56,8 +66,9 @@ def parse_json_with_comments(data: bytes, file: str, notes: list[Change]) -> Any
             raise strict from None
         notes.append(
             dropped(
-                f"{count} comment(s) (// or /* */), which JSON does not allow, skipped as "
-                "MAVSDK's jsoncpp importer skips them (QGroundControl refuses such a file)",
+                "comments (// or /* */), which JSON does not allow, skipped as MAVSDK's "
+                "jsoncpp importer skips them (QGroundControl refuses such a file); the first "
+                "is here",
                 f"line {line}",
             )
         )
