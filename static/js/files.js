@@ -40,7 +40,7 @@ export class FilesPanel {
       "label",
       { class: "dropzone", title: "drop a mission file here or click to choose one" },
       this.fileInput,
-      h("span", {}, "Upload a mission: .json, .geojson, .plan, .waypoints, .gpx, .kml, .kmz — drop it here or click"),
+      h("span", {}, "Upload a mission: .json, .geojson, .plan, .mission, .waypoints, .gpx, .kml, .kmz — drop it here or click"),
     );
     drop.addEventListener("dragover", (e) => {
       e.preventDefault();

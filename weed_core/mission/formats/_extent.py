@@ -28,38 +28,45 @@ def _km(d: float) -> str:
     return f"{d / 1000:,.0f} km" if d >= 10_000 else f"{d / 1000:.1f} km"
 
 
+def _legs(mission: Mission) -> list[tuple[str, str, np.ndarray, np.ndarray]]:
+    """Return each route's legs as (route label, route id, start/end lat-lon arrays (N, 4))."""
+    out = []
+    for r, route in enumerate(mission.routes):
+        pts = np.array([(w.lat, w.lon) for w in route.waypoints], dtype=np.float64)
+        if r == 0:  # the primary starts at home
+            home = np.array([[mission.origin.lat, mission.origin.lon]])
+            pts = np.vstack([home, pts])
+        out.append((f"routes[{r}]", route.id, pts[:-1], pts[1:]))
+    return out
+
+
 def check_extent(mission: Mission, file: str, limit_m: float = MAX_LEG_M) -> None:
     """Raise MissionError naming each leg longer than ``limit_m`` (at most ten of them)."""
     problems: list[Problem] = []
-    starts: list[tuple[str, float, float]] = []
-    ends: list[tuple[str, float, float]] = []
-    first = mission.primary.waypoints[0]
-    starts.append(("home", mission.origin.lat, mission.origin.lon))
-    ends.append((f"routes[0] {mission.primary.id!r} waypoints[0]", first.lat, first.lon))
-    for r, route in enumerate(mission.routes):
-        for k in range(1, len(route.waypoints)):
-            a, b = route.waypoints[k - 1], route.waypoints[k]
-            starts.append((f"waypoints[{k - 1}]", a.lat, a.lon))
-            ends.append((f"routes[{r}] {route.id!r} waypoints[{k}]", b.lat, b.lon))
-    lat1 = np.array([s[1] for s in starts])
-    lon1 = np.array([s[2] for s in starts])
-    lat2 = np.array([e[1] for e in ends])
-    lon2 = np.array([e[2] for e in ends])
-    _, _, dist = _GEOD.inv(lon1, lat1, lon2, lat2)
-    far = np.flatnonzero(np.asarray(dist) > limit_m)
-    for i in far[:10]:
-        (here, la, lo), (there, lb, lb_lon) = starts[i], ends[i]
-        problems.append(
-            Problem(
-                file,
-                there,
-                "lat, lon",
-                f"the leg from {here} ({la:.6f}, {lo:.6f}) to ({lb:.6f}, {lb_lon:.6f}) is "
-                f"{_km(float(dist[i]))} long; that is far outside any area the robot drives "
-                f"(the limit is {_km(limit_m)} a leg): a missing or wrong position?",
+    more = 0
+    for label, route_id, a, b in _legs(mission):
+        if not len(a):
+            continue
+        _, _, dist = _GEOD.inv(a[:, 1], a[:, 0], b[:, 1], b[:, 0])
+        primary = label == "routes[0]"
+        for i in np.flatnonzero(np.asarray(dist) > limit_m):
+            if len(problems) == 10:
+                more += 1
+                continue
+            k = int(i) - 1 if primary else int(i)  # leg i ends at waypoint k + 1
+            here = "home" if primary and i == 0 else f"waypoints[{k}]"
+            problems.append(
+                Problem(
+                    file,
+                    f"{label} {route_id!r} waypoints[{k + 1}]",
+                    "lat, lon",
+                    f"the leg from {here} ({a[i, 0]:.6f}, {a[i, 1]:.6f}) to ({b[i, 0]:.6f}, "
+                    f"{b[i, 1]:.6f}) is {_km(float(dist[i]))} long; that is far outside any "
+                    f"area the robot drives (the limit is {_km(limit_m)} a leg): a missing or "
+                    "wrong position?",
+                )
             )
-        )
-    if far.size > 10:
-        problems.append(Problem(file, "mission", "", f"{far.size - 10} more such legs"))
+    if more:
+        problems.append(Problem(file, "mission", "", f"{more} more such legs"))
     if problems:
         raise MissionError(problems)
