@@ -74,6 +74,7 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("post", "/api/missions/{mission_id}/runs"): {503},
     ("post", "/api/missions/validate"): {503},
     ("post", "/api/runs/import"): {404},
+    ("post", "/api/missions/import"): {404, 412},  # ?into=: no such mission, a stale If-Match
     ("get", "/api/runs/{run_id}/comparison"): {409},
     ("post", "/api/missions/{mission_id}/campaigns"): {429, 503},
     ("post", "/api/campaigns/{campaign_id}/cancel"): {409},

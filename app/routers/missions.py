@@ -181,8 +181,9 @@ async def validate_mission(request: Request) -> dict[str, Any]:
 @router.post(
     "/import",
     status_code=201,
+    responses={200: {"description": "merged into the mission ``into`` names: its next revision"}},
     openapi_extra=multipart_openapi(
-        "a mission file: .mission.json, .geojson, .plan, .waypoints, .gpx, .kml or .kmz"
+        "a mission file: .mission.json, .geojson, .plan, .mission, .waypoints, .gpx, .kml or .kmz"
     ),
 )
 async def import_mission(
