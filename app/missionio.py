@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from dataclasses import dataclass
-from pathlib import PurePath
 from types import ModuleType
 from typing import Any, Final
 
@@ -21,7 +20,15 @@ from app.errors import ApiError, summarize
 from app.jsonsafe import json_safe
 from weed_core.mission import Mission
 from weed_core.mission.errors import MissionError, problems_from_validation
-from weed_core.mission.formats import FORMATS, ImportOptions, import_mission, write_mission
+from weed_core.mission.formats import (
+    FORMATS,
+    ImportOptions,
+    import_mission,
+    mission_name_from_filename,
+    write_mission,
+)
+from weed_core.mission.formats._common import PolygonRole
+from weed_core.mission.formats.merge import merge_import
 
 DEFAULT_NAME: Final = "untitled"  # the model's name of a mission that has none
 MAX_NAME_CHARS: Final = 200  # the model's Name limit
@@ -96,21 +103,35 @@ class Imported:
     changes: list[dict[str, str]]  # the same list as objects: kind, where, message
 
 
-def read_upload(data: bytes, filename: str, polygons: str = "obstacle") -> Imported:
+def read_upload(
+    data: bytes,
+    filename: str,
+    polygons: str = "obstacle",
+    points: str = "route",
+    into: dict[str, Any] | None = None,
+) -> Imported:
     """Read a mission file in any supported format; ApiError 422 naming file, item, field.
 
-    ``polygons``: what a polygon without a weed role becomes, ``obstacle`` or ``nogo``.
+    ``polygons``: what a polygon without a weed role becomes (``obstacle``, ``nogo`` or
+    ``geofence``); ``points``: what a file of points only becomes (``route`` or ``poi``).
+    ``into``: a stored mission (plain JSON) to merge the file's contents into instead of
+    making a new mission (:mod:`weed_core.mission.formats.merge`).
     """
-    options = ImportOptions(polygons="nogo" if polygons == "nogo" else "obstacle")
+    roles: dict[str, PolygonRole] = {"nogo": "nogo", "geofence": "geofence"}
+    options = ImportOptions(
+        polygons=roles.get(polygons, "obstacle"), points="poi" if points == "poi" else "route"
+    )
     try:
         result = import_mission(data, filename, options)
+        if into is not None:
+            result = merge_import(Mission.model_validate(into), result, filename)
     except MissionError as exc:
         problems = problem_dicts(exc)
         raise ApiError(422, summarize(problems, filename), problems=problems) from exc
     mission = result.mission
     if mission.name.strip() in ("", DEFAULT_NAME):
         # Most formats carry no mission name: the file's own name says more than "untitled".
-        stem = PurePath(filename).name.split(".", 1)[0].strip()
+        stem = mission_name_from_filename(filename)
         if stem:
             mission = mission.model_copy(update={"name": stem[:MAX_NAME_CHARS]})
     changes = [c.as_dict() for c in result.notes]

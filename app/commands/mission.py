@@ -16,19 +16,29 @@ from weed_core.mission.formats import (
     ImportResult,
     format_for_filename,
     import_mission,
+    load_mission,
     write_mission,
 )
+from weed_core.mission.formats.merge import merge_import
 
 _POLYGONS_HELP = (
-    "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default) "
-    "or a no-go area"
+    "what a polygon without a weed role becomes (GeoJSON, KML): a known obstacle (default), "
+    "a no-go area, or the geofence (the first polygon)"
+)
+_POINTS_HELP = (
+    "what the points of a file holding only points become (GPX, KML, GeoJSON): a route "
+    "through them in file order (default) or points of interest"
 )
 
 
 def _add_import_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--polygons", choices=("obstacle", "nogo"), default="obstacle", help=_POLYGONS_HELP
+        "--polygons",
+        choices=("obstacle", "nogo", "geofence"),
+        default="obstacle",
+        help=_POLYGONS_HELP,
     )
+    p.add_argument("--points", choices=("route", "poi"), default="route", help=_POINTS_HELP)
 
 
 def register(sub: Any) -> None:
@@ -48,6 +58,12 @@ def register(sub: Any) -> None:
     p.add_argument("input", metavar="IN")
     p.add_argument("output", metavar="OUT")
     _add_import_options(p)
+    p.add_argument(
+        "--into",
+        metavar="MISSION",
+        help="merge what IN holds (areas, points, routes as backups) into this mission file "
+        "and write the result to OUT, instead of converting IN alone",
+    )
     p.set_defaults(func=run_convert)
 
     p = sub.add_parser("info", help="routes, lengths, time estimate and warnings of a mission")
@@ -65,7 +81,9 @@ def _load(path: str, args: argparse.Namespace) -> ImportResult:
     data = Path(path).read_bytes() if Path(path).is_file() else None
     if data is None:
         raise MissionError.single(path, "file", "", "no such file")
-    options = ImportOptions(polygons=getattr(args, "polygons", "obstacle"))
+    options = ImportOptions(
+        polygons=getattr(args, "polygons", "obstacle"), points=getattr(args, "points", "route")
+    )
     return import_mission(data, path, options)
 
 
@@ -101,6 +119,8 @@ def run_convert(args: argparse.Namespace) -> int:
         return 2
     try:
         result = _load(args.input, args)
+        if args.into:
+            result = merge_import(load_mission(args.into), result, args.input)
     except MissionError as exc:
         for problem in exc.problems:
             print(problem, file=sys.stderr)

@@ -32,9 +32,9 @@ from weed_core.mission.formats._common import (
     dropped,
     dump_json,
     interpreted,
-    parse_json,
     validate_mission,
 )
+from weed_core.mission.formats._jsonc import parse_json_with_comments
 from weed_core.mission.formats._mavlink import (
     MavItem,
     clamp_speed,
@@ -43,12 +43,19 @@ from weed_core.mission.formats._mavlink import (
     route_speed_mps,
     route_to_items,
 )
+from weed_core.mission.formats._partial import placeholder_route
 from weed_core.mission.formats._qgc_items import (
     complex_items,
     fences,
     is_number,
     latlon_list,
     simple_item,
+)
+from weed_core.mission.formats._qgc_legacy import (
+    as_plan,
+    is_legacy_mission,
+    relabel_error,
+    relabel_notes,
 )
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION, LatLon, Mission
 
@@ -136,13 +143,23 @@ def read_plan(
         else:
             items.append(simple_item(raw, file, label))
     origins: list[MavItem] = []
-    route = items_to_route(items, file, notes, sources=origins)
+    origin = _home(mission, file)
+    home = (origin["lat"], origin["lon"]) if origin is not None else None
+    # 0, 0 is "here" to ArduPilot only; PX4 (12) flies to it, so such a plan is refused.
+    ardupilot = mission.get("firmwareType", FIRMWARE_ARDUPILOT) != 12
+    # A plan of fences only (QGC's Fence tab saves one): its areas and a placeholder route.
+    fence_only = not raw_items and _has_fence(doc)
+    route = None
+    if not fence_only:
+        route = items_to_route(
+            items, file, notes, sources=origins, home=home, zero_is_here=ardupilot
+        )
     for k, item in enumerate(origins):
         sources[f"waypoints[{k}]"] = item.label
-    _plan_speeds(mission, route, notes)
+    if route is not None:
+        _plan_speeds(mission, route, notes)
     _vehicle_notes(mission, notes)
-    origin = _home(mission, file)
-    if origin is None:
+    if origin is None and route is not None:
         origin = {"lat": route["waypoints"][0]["lat"], "lon": route["waypoints"][0]["lon"]}
         notes.append(
             interpreted("mission.plannedHomePosition", "missing: the first waypoint is home")
@@ -152,7 +169,7 @@ def read_plan(
         "format": FORMAT_NAME,
         "version": FORMAT_VERSION,
         "origin": origin,
-        "routes": [route],
+        "routes": [route] if route is not None else [],
         "nogo": [
             {"id": f"fence-exclusion-{i}", "points": pts} for i, (_, pts) in enumerate(exclusion)
         ],
@@ -173,7 +190,15 @@ def read_plan(
         notes.append(
             dropped("altitudes (home, items, rally points): the robot drives on the ground")
         )
+    if placeholder_route(out, notes) and origin is None:
+        out["origin"] = dict(out["routes"][0]["waypoints"][0])
     return out
+
+
+def _has_fence(doc: dict[str, Any]) -> bool:
+    """Tell whether a plan has any fence polygon or circle."""
+    fence = doc.get("geoFence")
+    return isinstance(fence, dict) and bool(fence.get("polygons") or fence.get("circles"))
 
 
 def _has_altitude(mission: dict[str, Any], doc: dict[str, Any]) -> bool:
@@ -225,10 +250,23 @@ def read(
     notes: list[Change] | None = None,
     options: ImportOptions | None = None,
 ) -> Mission:
-    """Read a QGroundControl plan."""
-    doc = parse_json(data, file)
+    """Read a QGroundControl plan (comments allowed, as MAVSDK's importer allows them)."""
+    notes = notes if notes is not None else []
+    doc = parse_json_with_comments(data, file, notes)
+    if is_legacy_mission(doc):  # QGC's older .mission: the plan's mission part alone
+        start = len(notes)
+        try:
+            return _read_plan_doc(as_plan(doc, file, notes), file, notes)
+        except MissionError as exc:
+            raise relabel_error(exc) from exc
+        finally:
+            relabel_notes(notes, start)
+    return _read_plan_doc(doc, file, notes)
+
+
+def _read_plan_doc(doc: Any, file: str, notes: list[Change]) -> Mission:
     sources: dict[str, str] = {}
-    plain = read_plan(doc, file, notes if notes is not None else [], sources)
+    plain = read_plan(doc, file, notes, sources)
     try:
         return validate_mission(plain, file)
     except MissionError as exc:
