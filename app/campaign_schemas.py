@@ -95,7 +95,10 @@ class CampaignRunOut(BaseModel):
     targets_identified: list[str]
     peak_driver_c: float
     derated_s: float
-    within_budget: bool = Field(description="completed within this run's own time budget")
+    within_budget: bool = Field(
+        description="completed with the reserve left: by (1 - budget_reserve_fraction) of this"
+        " run's own time budget"
+    )
     time_budget_s: float | None = Field(
         None, description="this run's time budget, s (varied with settings.time_budget_s)"
     )

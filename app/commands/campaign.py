@@ -100,7 +100,8 @@ def print_human(s: dict[str, Any]) -> None:
         print(
             f"  completion time p10 {t['p10']:.0f} s, p50 {t['p50']:.0f} s, p90 {t['p90']:.0f} s"
             f" (budget {s['time_budget_s']:.0f} s;"
-            f" within budget {_fmt_rate(s['within_budget_rate'])})"
+            f" finished with the {100 * s['budget_reserve_fraction']:.0f} % reserve left"
+            f" {_fmt_rate(s['within_budget_rate'])})"
         )
     print(f"  route switched in {_fmt_rate(s['route_switch_rate'])} of runs")
     for tid, rate in s["targets"].items():

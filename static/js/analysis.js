@@ -249,7 +249,7 @@ export class AnalysisPanel {
         h("div", { class: "hint" }, `${done} of ${c.runs} runs · ${c.status} · engine ${c.engine || "—"}${s.runs_per_s ? ` · ${fmt(s.runs_per_s, 1)} runs/s` : ""}`)),
       h("table", { class: "kv" }, h("tbody", {},
         kv("time budget", h("span", { id: "campaign-budget" }, budgetText)),
-        kv("within the time budget", pct(s.within_budget_rate)),
+        kv(`finished with the ${reserveText(s)} reserve left`, pct(s.within_budget_rate)),
         kv("needed a backup route", pct(s.route_switch_rate)),
         kv("time p10 / p50 / p90", s.sim_time_s ? ["p10", "p50", "p90"].map((q) => fmtDuration(s.sim_time_s[q])).join(" / ") : "—"),
         kv("targets identified", s.targets && Object.keys(s.targets).length ? Object.entries(s.targets).map(([t, r]) => `${t} ${pct(r)}`).join(", ") : "—"))),
@@ -331,4 +331,9 @@ function countOutcomes(runs) {
     out[k] = (out[k] || 0) + 1;
   }
   return out;
+}
+
+/** The budget's reserve as the summary gives it ("20 %"). */
+function reserveText(s) {
+  return Number.isFinite(s.budget_reserve_fraction) ? `${Math.round(100 * s.budget_reserve_fraction)} %` : "budget's";
 }

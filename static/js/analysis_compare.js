@@ -29,7 +29,7 @@ export function compareView(a, b, onUnpin) {
   const rows = [
     ["success rate", pct(sa.success_rate), pct(sb.success_rate), diff(sa.success_rate, sb.success_rate)],
     ["95 % interval", ci(sa), ci(sb), overlap === null ? "—" : overlap ? "overlap" : "apart"],
-    ["within budget", pct(sa.within_budget_rate), pct(sb.within_budget_rate), diff(sa.within_budget_rate, sb.within_budget_rate)],
+    ["reserve left", pct(sa.within_budget_rate), pct(sb.within_budget_rate), diff(sa.within_budget_rate, sb.within_budget_rate)],
     ["backup route used", pct(sa.route_switch_rate), pct(sb.route_switch_rate), diff(sa.route_switch_rate, sb.route_switch_rate)],
     ["time p50", fmtDuration(q(sa, "p50")), fmtDuration(q(sb, "p50")), diff(q(sa, "p50"), q(sb, "p50"), false)],
     ["time p90", fmtDuration(q(sa, "p90")), fmtDuration(q(sb, "p90")), diff(q(sa, "p90"), q(sb, "p90"), false)],

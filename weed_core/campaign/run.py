@@ -11,6 +11,7 @@ import numpy as np
 from weed_core.campaign.spec import CampaignSpec, Param, apply_params, key_tag, run_params
 from weed_core.campaign.world import add_unknown_obstacles, jitter_known_obstacles
 from weed_core.geo import LocalFrame
+from weed_core.mission.estimate import BUDGET_RESERVE_FRACTION
 from weed_core.mission.model import Mission
 from weed_core.robot.config import RobotConfig
 
@@ -57,7 +58,9 @@ class RunRow:
     ``status`` is completed, failed or error; ``reason`` why it failed (None when completed;
     the message for an error). Times in simulated seconds, distance in metres, temperatures
     in degrees C; ``end_lon``/``end_lat`` where the robot stopped (None for an error);
-    ``within_budget`` is against this run's own ``time_budget_s``.
+    ``within_budget``: completed with the reserve left, by ``1 - BUDGET_RESERVE_FRACTION`` of
+    this run's own ``time_budget_s`` (a run that reaches the budget has failed, so "completed
+    inside the budget" would only restate ``completed``).
     """
 
     index: int
@@ -100,6 +103,11 @@ class RunRow:
 _ROW_FIELDS = frozenset(f.name for f in fields(RunRow))
 
 
+def finished_with_reserve(sim_time_s: float, time_budget_s: float) -> bool:
+    """Whether a run that took ``sim_time_s`` left the budget's reserve untouched."""
+    return sim_time_s <= (1.0 - BUDGET_RESERVE_FRACTION) * time_budget_s
+
+
 def error_row(spec: CampaignSpec, index: int, message: str) -> RunRow:
     """Return the row of a run that could not finish (an exception, a worker that died)."""
     try:
@@ -137,6 +145,7 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
     if end_x is not None and end_y is not None and math.isfinite(end_x + end_y):
         end_lat, end_lon = (round(v, 7) for v in frame.to_geodetic(end_x, end_y))
     completed = s["status"] == "completed"
+    budget_s = float(m.settings.time_budget_s)
     return RunRow(
         index=prepared.index,
         seed=prepared.seed,
@@ -148,8 +157,8 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
         targets_identified=tuple(t["id"] for t in s["targets_identified"]),
         peak_driver_c=float(s["peak_driver_temp_c"]),
         derated_s=float(s["derated_time_s"]),
-        within_budget=completed and s["sim_time_s"] <= m.settings.time_budget_s,
-        time_budget_s=float(m.settings.time_budget_s),
+        within_budget=completed and finished_with_reserve(s["sim_time_s"], budget_s),
+        time_budget_s=budget_s,
         end_lon=end_lon,
         end_lat=end_lat,
         params=prepared.params,

@@ -16,6 +16,7 @@ import numpy as np
 
 from weed_core.campaign.run import RunRow
 from weed_core.campaign.spec import CampaignSpec, Param, Vary, is_integer_key
+from weed_core.mission.estimate import BUDGET_RESERVE_FRACTION
 from weed_core.mission.model import Mission
 
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
@@ -60,8 +61,25 @@ def _rate(k: int, n: int) -> float | None:
     return round(k / n, 6) if n else None
 
 
+def _whole_values(vary: Vary) -> list[int] | None:
+    """Return the whole numbers a uniform key draws from, when they are few enough to table."""
+    if not is_integer_key(vary.key):
+        return None
+    low, high = math.ceil(float(vary.values[0])), math.floor(float(vary.values[1]))
+    count = high - low + 1
+    return list(range(low, high + 1)) if 0 < count <= MAX_WHOLE_VALUES else None
+
+
 def _bins(vary: Vary, rows: Sequence[RunRow]) -> list[dict[str, Any]]:
-    """Return the success rate per equal-width bin of a uniform key."""
+    """Return the success rate per equal-width bin of a uniform key, or per value of a few.
+
+    A whole-number range of at most ``MAX_WHOLE_VALUES`` values gets one entry per value:
+    four equal-width bins of 0:6 would put {0, 1}, {2}, {3, 4} and {5, 6} together, rates of
+    unequal groups that read as a trend.
+    """
+    whole = _whole_values(vary)
+    if whole is not None:
+        return _choices(Vary(vary.key, "choice", tuple(float(v) for v in whole)), rows)
     low, high = float(vary.values[0]), float(vary.values[1])
     width = (high - low) / UNIFORM_BINS
     out = []
@@ -153,7 +171,10 @@ def summarize(rows: Sequence[RunRow], spec: CampaignSpec, mission: Mission) -> d
         "outcomes": dict(sorted(outcomes.items(), key=lambda kv: (-kv[1], kv[0]))),
         "sim_time_s": percentiles([r.sim_time_s for r in done]),
         **budget_summary(rows, spec, mission),
+        # Completed by (1 - reserve) x budget: a run reaching the budget fails, so without the
+        # reserve this would equal success_rate.
         "within_budget_rate": _rate(sum(r.within_budget for r in rows), n),
+        "budget_reserve_fraction": BUDGET_RESERVE_FRACTION,
         "route_switch_rate": _rate(sum(r.route_switches > 0 for r in rows), n),
         "targets": {t: _rate(seen[t], n) for t in target_ids},
         "sensitivity": sensitivity(rows, spec),

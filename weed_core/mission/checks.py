@@ -29,6 +29,7 @@ from shapely.strtree import STRtree
 
 from weed_core.geo import LocalFrame, distance_m
 from weed_core.mission.estimate import (
+    BUDGET_RESERVE_FRACTION,
     MissionEstimate,
     RouteEstimate,
     estimate_mission,
@@ -47,7 +48,7 @@ __all__ = [
 
 GPS_SIGMAS = 3.0  # waypoints closer than this many GPS sigmas invite zig-zag
 SCAN_BUDGET_FRACTION = 0.25  # scans above this share of the budget get a warning
-TIGHT_BUDGET_FRACTION = 0.8  # an estimate above this share leaves little margin
+TIGHT_BUDGET_FRACTION = 1.0 - BUDGET_RESERVE_FRACTION  # an estimate above this eats the reserve
 ORIGIN_LEG_MIN_M = 0.5  # [m] a first waypoint this close to the origin has no leg to check
 BACKUP_CONNECT_M = 25.0  # a backup must start this close to the route it backs up
 

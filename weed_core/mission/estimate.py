@@ -20,6 +20,11 @@ from weed_core.geo import distance_m
 from weed_core.mission.model import Mission, Route
 from weed_core.robot.config import RobotConfig
 
+# The share of the time budget a plan keeps in reserve for avoidance, backups and slow going:
+# the Checks' "little margin" warning starts where an estimate eats into it, and a campaign's
+# ``within_budget_rate`` counts the runs that finished with it left.
+BUDGET_RESERVE_FRACTION = 0.2
+
 
 def leg_time_s(length_m: float, speed_mps: float, accel_mps2: float) -> float:
     """Time to drive a leg from standstill to standstill with a trapezoidal speed profile, s.
