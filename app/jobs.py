@@ -21,6 +21,7 @@ from typing import Any
 from app import worker
 from app.errors import describe
 from app.store import Store
+from weed_core.outcome import is_success, outcome_of
 
 log = logging.getLogger("weed.jobs")
 
@@ -185,7 +186,9 @@ class JobRunner:
             summary = await asyncio.wrap_future(future)
             if self._flags[state.slot]:
                 status = "cancelled"
-            fields = {"summary": summary, "progress": 1.0 if status == "completed" else None}
+            # 100 % only when the mission was done: a robot disabled halfway got halfway.
+            done = status == "completed" and is_success(outcome_of(status, summary))
+            fields = {"summary": summary, "progress": 1.0 if done else None}
             if isinstance(summary, dict) and "sim_time_s" in summary:
                 fields["sim_time_s"] = float(summary["sim_time_s"])
         except asyncio.CancelledError:

@@ -8,6 +8,7 @@ from typing import Any
 
 from app.db import Database, NotFoundError, new_id, now_iso
 from app.jsonsafe import json_safe
+from weed_core.outcome import outcome_of
 
 ACTIVE_STATUSES = ("queued", "running")
 FINAL_STATUSES = ("completed", "failed", "cancelled", "interrupted", "imported")
@@ -140,4 +141,6 @@ def _update_run(db: sqlite3.Connection, ident: str, fields: dict[str, Any]) -> N
 def _run_dict(row: sqlite3.Row) -> dict[str, Any]:
     d = dict(row)
     d["summary"] = json.loads(d["summary"]) if d["summary"] else None
+    # ``status`` is the job's; ``outcome`` the mission's (weed_core.outcome), the one the UI shows.
+    d["outcome"] = outcome_of(d["status"], d["summary"])
     return d

@@ -19,6 +19,7 @@ from app.replay import geometry as g
 from app.replay.pictures import Picture
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import Mission, Obstacle
+from weed_core.outcome import outcome_of, outcome_text
 from weed_core.records import EventKind
 from weed_core.robot.config import RobotConfig
 from weed_core.runlog.data import RunData
@@ -293,6 +294,16 @@ def strip_count(text: str) -> str:
     return head if sep and " more" in tail else text
 
 
+def run_title(data: RunData, name: str) -> str:
+    """Return a replay's title: the run's name and, when its log says, the mission's outcome.
+
+    A log ends with the mission's summary, so a replay of a robot disabled on a bank is
+    titled "... · failed: disabled", never as if it had completed.
+    """
+    outcome = outcome_of("completed", data.info.summary)  # a log read back: the job has ended
+    return name if outcome is None else f"{name} · {outcome_text(outcome)}"
+
+
 def prepare_run(
     run_id: str, data: RunData, title: str | None = None, pictures: list[Picture] | None = None
 ) -> ReplayRun:
@@ -305,7 +316,7 @@ def prepare_run(
     frame = LocalFrame(data.info.origin_lat, data.info.origin_lon)
     run = ReplayRun(
         run_id=run_id,
-        title=title or (mission.name if mission else run_id),
+        title=run_title(data, title or (mission.name if mission else run_id)),
         data=data,
         config=_config(data),
         mission=mission,

@@ -26,6 +26,7 @@ from app.routers.replay_proxy import is_proxied, proxied_replay_url
 from app.routers.runs import log_path
 from app.settings import Settings
 from app.store import NotFoundError, Store
+from weed_core.outcome import outcome_text
 
 log = logging.getLogger("weed.app")
 
@@ -139,8 +140,10 @@ async def download_viser(run_id: str, store: StoreDep, settings: SettingsDep) ->
 async def download_html(run_id: str, store: StoreDep, settings: SettingsDep) -> Response:
     """Download the replay as one self-contained HTML page (open it from disk)."""
     body = await _recording(store, settings, run_id)
+    outcome = store.get_run(run_id)["outcome"]
+    suffix = "" if outcome is None else f" · {outcome_text(outcome)}"
     return Response(
-        replay_html(body, title=f"weed replay {run_id}"),
+        replay_html(body, title=f"weed replay {run_id}{suffix}"),
         media_type="text/html",
         headers={"Content-Disposition": f'attachment; filename="{run_id}-replay.html"'},
     )

@@ -103,7 +103,7 @@ def get_run(run_id: str, store: StoreDep, jobs: JobsDep) -> dict[str, Any]:
     run = _run(store, run_id)
     live = jobs.snapshot(run_id)
     if live is not None and run["status"] in ("queued", "running"):
-        run.update(live)
+        run.update(live)  # still queued or running: no outcome yet
     return run
 
 
@@ -118,7 +118,7 @@ def cancel_run(run_id: str, store: StoreDep, jobs: JobsDep) -> dict[str, Any]:
 
 @router.get("/runs/{run_id}/stream")
 async def stream_run(run_id: str, store: StoreDep, jobs: JobsDep, request: Request) -> Any:
-    """Server-sent events of {status, progress, sim_time_s} until the run ends."""
+    """Server-sent events of {status, progress, sim_time_s} until the run ends (then outcome)."""
     run = _run(store, run_id)
 
     async def events() -> AsyncIterator[bytes]:
@@ -136,7 +136,9 @@ async def stream_run(run_id: str, store: StoreDep, jobs: JobsDep, request: Reque
         snap = {k: final[k] for k in ("status", "progress", "sim_time_s")}
         if snap != last:
             yield f"event: progress\ndata: {json.dumps(snap)}\n\n".encode()
-        yield f"event: end\ndata: {json.dumps(snap)}\n\n".encode()
+        # The end carries the mission's outcome: the job ending is not the mission succeeding.
+        end = {**snap, "outcome": final["outcome"]}
+        yield f"event: end\ndata: {json.dumps(end)}\n\n".encode()
 
     del run
     return StreamingResponse(

@@ -7,6 +7,7 @@
 import { fmt, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { CampaignRows, campaignApi, failuresOf, pct } from "./analysis_api.js";
 import { outcomeBars, sensitivityChart, timeHistogram } from "./analysis_charts.js";
+import { rowOutcome } from "./outcome.js";
 import { compareView } from "./analysis_compare.js";
 import { FailureLayer } from "./analysis_map.js";
 import { RunsTable } from "./analysis_table.js";
@@ -327,7 +328,7 @@ function kv(label, value) {
 function countOutcomes(runs) {
   const out = {};
   for (const r of runs) {
-    const k = r.reason && r.status !== "completed" ? `${r.status}/${r.reason}` : r.status;
+    const k = rowOutcome(r);
     out[k] = (out[k] || 0) + 1;
   }
   return out;

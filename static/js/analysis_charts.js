@@ -4,6 +4,7 @@
 
 import { h } from "./dom.js";
 import { pct, wilson } from "./analysis_api.js";
+import { outcomeText } from "./outcome.js";
 
 const NS = "http://www.w3.org/2000/svg";
 const W = 360;
@@ -71,7 +72,7 @@ export function outcomeBars(outcomes, total) {
   box.append(
     h("table", { class: "bars" }, h("tbody", {}, entries.map(([label, n]) =>
       h("tr", { dataset: { outcome: label } },
-        h("td", { class: "bar-label" }, label),
+        h("td", { class: "bar-label" }, outcomeText(label)),
         h("td", { class: "bar-cell" }, h("span", { class: `hbar ${label === "completed" ? "ok" : "bad"}`, style: { width: `${total ? (100 * n) / total : 0}%` } })),
         h("td", { class: "num" }, `${n} (${pct(total ? n / total : null)})`),
       )))),

@@ -3,6 +3,7 @@
 // every zoom. A grid is enough for a few thousand points and needs no clustering library.
 
 import { escapeHtml } from "./dom.js";
+import { outcomeText, rowOutcome } from "./outcome.js";
 
 const L = window.L;
 const CELL_PX = 44;
@@ -82,7 +83,7 @@ export class FailureLayer {
     if (n === 1) {
       const p = cell.items[0];
       const popup = document.createElement("div");
-      popup.innerHTML = `<b>run ${p.index}</b> (seed ${p.seed}): ${escapeHtml(p.status)}${p.reason ? ` / ${escapeHtml(p.reason)}` : ""} at t = ${Math.round(p.sim_time_s)} s<br>`;
+      popup.innerHTML = `<b>run ${p.index}</b> (seed ${p.seed}): ${escapeHtml(outcomeText(rowOutcome(p)))} at t = ${Math.round(p.sim_time_s)} s<br>`;
       const button = document.createElement("button");
       button.textContent = "▶ replay this run";
       button.className = "failure-replay";

@@ -3,6 +3,7 @@
 // 5000-run campaign does not stall the page.
 
 import { fmt, h, setChildren } from "./dom.js";
+import { outcomeText, rowOutcome } from "./outcome.js";
 
 const PAGE = 200;
 
@@ -17,7 +18,7 @@ const COLUMNS = [
 ];
 
 function outcome(row) {
-  return row.reason && row.reason !== row.status ? `${row.status}/${row.reason}` : row.status;
+  return outcomeText(rowOutcome(row));
 }
 
 export class RunsTable {

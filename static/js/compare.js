@@ -4,6 +4,7 @@
 
 import { api } from "./api.js";
 import { fmt, h, setChildren } from "./dom.js";
+import { runStateText } from "./outcome.js";
 
 const m = (v, d = 2) => (v === null || v === undefined ? "—" : `${fmt(v, d)} m`);
 const s = (v) => (v === null || v === undefined ? "—" : `${fmt(v, 1)} s`);
@@ -90,7 +91,7 @@ export class ComparePanel {
     const choices = (others || []).filter((o) => o.id !== run.id);
     const select = h("select", { id: "compare-with", title: "set this run beside another run of the mission (e.g. its simulation)" },
       h("option", { value: "" }, "— beside another run —"),
-      choices.map((o) => h("option", { value: o.id }, `#${o.id.slice(0, 10)} ${o.status}${o.seed !== null && o.seed !== undefined ? ` seed ${o.seed}` : ""}`)));
+      choices.map((o) => h("option", { value: o.id }, `#${o.id.slice(0, 10)} ${runStateText(o)}${o.seed !== null && o.seed !== undefined ? ` seed ${o.seed}` : ""}`)));
     const body = h("div", { id: "compare-body" }, block(c));
     select.onchange = () => this._beside(run.id, select.value, body, c);
     setChildren(this.el, h("details", { open: true }, h("summary", {}, "Plan comparison"), choices.length ? select : null, body));

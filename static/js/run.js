@@ -8,6 +8,7 @@ import { ComparePanel } from "./compare.js";
 import { RunImages } from "./images.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
+import { outcomeClass, outcomeText, runStateClass, runStateText } from "./outcome.js";
 
 const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error", "imported"]);
 
@@ -93,7 +94,7 @@ export class RunPanel {
           ? h("table", { class: "list" }, h("tbody", {}, runs.map((run) =>
               h("tr", { class: run.id === this.current?.id ? "current" : "", dataset: { run: run.id } },
                 h("td", {}, h("a", { href: "#", title: `run ${run.id}`, onclick: (e) => { e.preventDefault(); this.open(run.id); } }, runName(run))),
-                h("td", { class: `st st-${run.status}` }, run.status),
+                h("td", { class: `st ${runStateClass(run)}`, dataset: { outcome: run.outcome ?? "" } }, runStateText(run)),
               ))))
           : h("p", { class: "hint" }, "No runs yet."),
       );
@@ -159,16 +160,21 @@ export class RunPanel {
       const p = Number(data.progress);
       const status = data.status || "running";
       // A cancelled run stopped short: its "progress" is not a share of the mission done.
-      const stopped = status === "cancelled" || status === "canceled" || status === "failed";
-      const showP = Number.isFinite(p) && !stopped;
+      // So is a mission that failed: 100 % would say it was done.
+      const finished = FINISHED.has(status);
+      const active = !finished;
+      const showP = Number.isFinite(p) && active;
       if (showP) this.progress.value = p > 1 ? p / 100 : p;
       const simT = data.sim_time_s ?? data.t_s;
-      this.status.textContent = `${status}${showP ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : ""}`;
+      const time = Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : "";
+      if (active) {
+        this.status.textContent = `${status}${showP ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${time}`;
+      }
       if (status !== lastStatus) {
         lastStatus = status;
-        if (!FINISHED.has(status)) this.refresh(); // the list says "running", not "queued"
+        if (active) this.refresh(); // the list says "running", not "queued"
       }
-      if (FINISHED.has(status)) this._finished(runId, status);
+      if (finished) this._finished(runId, status, data, time);
     };
     const source = new EventSource(api.runStreamUrl(runId));
     this.stream = source;
@@ -199,15 +205,21 @@ export class RunPanel {
     }
   }
 
-  _finished(runId, status) {
+  async _finished(runId, status, data, time) {
     if (this.runningId !== runId) return;
     this.runningId = null;
     this.stream?.close();
     this.stream = null;
     this.cancelButton.hidden = true;
     this.runButton.disabled = false;
-    this.progress.value = status === "completed" ? 1 : this.progress.value;
-    this.status.className = `run-status st-${status}`;
+    // The job has ended; what the line says is the mission's outcome (the stream's end event
+    // and the run record carry it), never the job's "completed".
+    let outcome = data?.outcome;
+    if (outcome === undefined) outcome = (await api.getRun(runId).catch(() => null))?.outcome ?? null;
+    if (outcome === "completed") this.progress.value = 1;
+    this.status.textContent = `${outcome ? outcomeText(outcome) : status}${time ?? ""}`;
+    this.status.className = `run-status ${outcome ? outcomeClass(outcome) : `st-${status}`}`;
+    this.status.dataset.outcome = outcome ?? "";
     this.refresh();
     if (status !== "cancelled" && status !== "canceled") this.open(runId);
   }
@@ -307,7 +319,9 @@ export class RunPanel {
   _summary(run) {
     const s = run.summary || {};
     const rows = [
-      ["status", `${run.status}${s.reason && s.reason !== run.status ? ` (${s.reason})` : ""}`],
+      ["outcome", runStateText(run)],
+      // The job, when it says more than "ran to its end": an imported log, a cancelled run.
+      ...(run.status !== "completed" && run.status !== run.outcome ? [["run", run.status]] : []),
       ["simulated time", fmtDuration(s.sim_time_s)],
       ["distance", fmtDistance(s.distance_m)],
       ["waypoints reached", formatCounts(s.waypoints_reached)],

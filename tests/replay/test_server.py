@@ -206,11 +206,14 @@ def test_unknown_run_falls_back_to_the_latest_and_dropdown_lists_all(
     try:
         (view,) = server.wait_for_clients(1)
         assert view.run is not None and view.run.run_id == "small"
-        assert set(view.gui_run.options) == {"square: demo square", "small: demo square"}
-        client.set_gui_value(view.gui_run, "square: demo square")
+        assert set(view.gui_run.options) == {
+            "square: demo square · completed",
+            "small: demo square · completed",
+        }
+        client.set_gui_value(view.gui_run, "square: demo square · completed")
         _eventually(lambda: view.run is not None and view.run.run_id == "square")
         server.close("square")
-        assert view.run is None and view.gui_run.options == ("small: demo square",)
+        assert view.run is None and view.gui_run.options == ("small: demo square · completed",)
     finally:
         client.close()
 

@@ -13,6 +13,7 @@ from weed_core.campaign.world import add_unknown_obstacles, jitter_known_obstacl
 from weed_core.geo import LocalFrame
 from weed_core.mission.estimate import BUDGET_RESERVE_FRACTION
 from weed_core.mission.model import Mission
+from weed_core.outcome import mission_outcome
 from weed_core.robot.config import RobotConfig
 
 WORLD_TAG = key_tag("world")  # the world's random stream, apart from every key's own
@@ -82,7 +83,7 @@ class RunRow:
     @property
     def outcome(self) -> str:
         """Return ``completed``, ``error`` or ``failed/<reason>``."""
-        return f"failed/{self.reason}" if self.status == "failed" else self.status
+        return mission_outcome(self.status, self.reason)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the row as JSON-ready data."""
