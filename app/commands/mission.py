@@ -89,6 +89,11 @@ def run_validate(args: argparse.Namespace) -> int:
         )
         for change in result.notes:
             print(f"{path}: {change}")
+        # A speed the robot cannot drive is valid (it drives its maximum) but never silent,
+        # as an import's clamp note is not.
+        for w in check_mission(m):
+            if w.code == "speed_above_max":
+                print(f"{path}: {w.item}: {w.field}: {w.message}")
     return 1 if failed else 0
 
 

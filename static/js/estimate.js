@@ -29,6 +29,12 @@ export function profileSpeedMps(speed, robot) {
   return speed === "maximum" ? robot.maximum_speed_mps : robot.conservative_speed_mps;
 }
 
+/** The speed the robot drives for a planned one: at most its maximum (RobotConfig's
+ *  drivable_speed_mps; the Checks tab says when a plan asks for more). */
+export function drivableSpeedMps(speedMps, robot) {
+  return Math.min(speedMps, robot.maximum_speed_mps);
+}
+
 /** Time to drive a leg from standstill to standstill, s (the planner's leg_time_s). */
 export function legTimeS(lengthM, speedMps, accelMps2) {
   if (lengthM <= 0) return 0;
@@ -42,7 +48,7 @@ export function routeEstimate(route, robot, origin = null) {
   const wps = route.waypoints;
   let distance = 0;
   let time = 0;
-  let speed = robot ? profileSpeedMps(route.speed ?? "conservative", robot) : 0;
+  let speed = robot ? drivableSpeedMps(profileSpeedMps(route.speed ?? "conservative", robot), robot) : 0;
   const leg = (a, b) => {
     const length = distanceM(a, b);
     distance += length;
@@ -53,7 +59,7 @@ export function routeEstimate(route, robot, origin = null) {
     const wp = wps[i];
     time += wp.pause_s || 0;
     if (wp.scan) time += wp.scan.sweep_deg / wp.scan.rate_deg_s;
-    if (wp.speed_mps) speed = wp.speed_mps; // applies from this waypoint on
+    if (wp.speed_mps && robot) speed = drivableSpeedMps(wp.speed_mps, robot); // from this waypoint on
     if (i + 1 < wps.length) leg(wp, wps[i + 1]);
   }
   return { distance_m: distance, time_s: robot ? time : undefined };

@@ -41,3 +41,11 @@ test("a route's time: legs at its speed from the origin, pauses, scans, speed ch
   assert.equal(noRobot.time_s, undefined);
   assert.ok(Math.abs(noRobot.distance_m - 200) < 0.05);
 });
+
+test("a planned speed above the robot's maximum is estimated at the maximum it drives", () => {
+  const north = (m) => ({ lat: 51.18 + m / 111195, lon: -2.03 });
+  const route = { speed: 9, waypoints: [north(0), { ...north(100), speed_mps: 5 }, north(300)] };
+  const est = routeEstimate(route, DEFAULTS);
+  const expected = legTimeS(100, 2.0, 1) + legTimeS(200, 2.0, 1);
+  assert.ok(Math.abs(est.time_s - expected) < 0.05, `${est.time_s} vs ${expected}`);
+});

@@ -88,3 +88,25 @@ def test_quick_estimate_matches_the_planner_with_robot_overrides() -> None:
     # The overrides matter: at the default speeds the primary route would be far quicker.
     plain = _js_estimate({**mission, "settings": {"time_budget_s": 3600}}, defaults)
     assert plain[0]["time_s"] < 0.7 * js[0]["time_s"]
+
+
+def test_quick_estimate_and_planner_both_drive_a_too_fast_plan_at_the_maximum() -> None:
+    wp = [{"lat": 51.18 + 0.0009 * i, "lon": -2.03} for i in range(4)]
+    wp[1] = {**wp[1], "speed_mps": 5.0}  # the robot's maximum is 2 m/s
+    fast = {
+        "format": "weed-mission",
+        "version": 1,
+        "name": "too fast",
+        "origin": {"lat": 51.18, "lon": -2.03},
+        "routes": [{"id": "primary", "speed": 4.0, "waypoints": wp}],
+    }
+    capped = {**fast, "routes": [{"id": "primary", "speed": "maximum", "waypoints": [
+        {**w, "speed_mps": 2.0} if "speed_mps" in w else w for w in wp
+    ]}]}  # fmt: skip
+    defaults = RobotConfig().model_dump(
+        include={"conservative_speed_mps", "maximum_speed_mps", "max_body_accel_mps2"}
+    )
+    py_fast = estimate_mission(Mission.model_validate(fast)).total_time_s
+    py_capped = estimate_mission(Mission.model_validate(capped)).total_time_s
+    assert py_fast == pytest.approx(py_capped, rel=1e-9)
+    assert _js_estimate(fast, defaults)[0]["time_s"] == pytest.approx(py_fast, rel=3e-3)

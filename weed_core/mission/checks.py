@@ -10,6 +10,8 @@ indices for tools:
 - ``close_waypoints``: consecutive waypoints closer than a few GPS sigmas; the robot chases
   noise between them and zig-zags (qualifying 1).
 - ``scan_time``: the primary route's scans take a large share of the time budget.
+- ``speed_above_max``: a route's or waypoint's speed is above the robot's maximum; the robot
+  drives the maximum, and so do the estimate and the simulator.
 - ``over_budget`` / ``tight_budget``: the estimated time exceeds, or nearly fills, the budget.
 - ``crosses_obstacle`` / ``crosses_nogo`` / ``leaves_geofence``: a leg, widened by the robot's
   radius, touches a known obstacle or no-go area, or leaves the geofence. World items are the
@@ -315,6 +317,38 @@ def _backups(mission: Mission, geo: _Geometry) -> list[MissionWarning]:
     return out
 
 
+def _speeds(mission: Mission, config: RobotConfig) -> list[MissionWarning]:
+    """Warn of planned speeds above the robot's maximum, as a file import's clamp note does."""
+    top = config.maximum_speed_mps
+    out = []
+
+    def note(
+        asked: float, item: str, field: str, lat: float, lon: float, r: int, i: int | None
+    ) -> None:
+        out.append(
+            MissionWarning(
+                "speed_above_max",
+                item,
+                field,
+                f"speed {asked:g} m/s is above the robot's {top:g} m/s maximum; it drives "
+                f"{top:g} m/s (the estimate and the simulation use {top:g} m/s)",
+                lat,
+                lon,
+                r,
+                i,
+            )
+        )
+
+    for r, route in enumerate(mission.routes):
+        first = route.waypoints[0]
+        if not isinstance(route.speed, str) and route.speed > top:
+            note(float(route.speed), route_label(route), "speed", first.lat, first.lon, r, None)
+        for i, wp in enumerate(route.waypoints):
+            if wp.speed_mps is not None and wp.speed_mps > top:
+                note(wp.speed_mps, _wp_item(route, i), "speed_mps", wp.lat, wp.lon, r, i)
+    return out
+
+
 def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[MissionWarning]:
     """Return the planner warnings of a mission (an empty list when it looks sound)."""
     cfg = mission_config(mission, config)
@@ -322,6 +356,7 @@ def check_mission(mission: Mission, config: RobotConfig | None = None) -> list[M
     geo = _Geometry(mission, robot_radius_m)
     estimate = estimate_mission(mission, config)
     warnings = _close_waypoints(mission, cfg)
+    warnings += _speeds(mission, cfg)
     warnings += _budget(mission, estimate)
     warnings += _crossings(mission, geo)
     warnings += _backups(mission, geo)

@@ -85,7 +85,11 @@ def estimate_route(
     mission: Mission, route: Route, config: RobotConfig, from_origin: bool = False
 ) -> RouteEstimate:
     """Estimate one route from standstill: at the origin when ``from_origin``, else at its start."""
-    speed = mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+    # The speeds the robot will drive: a planned speed above its maximum is driven at it.
+    top = config.drivable_speed_mps
+    speed = top(
+        mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+    )
     accel = config.max_body_accel_mps2
     total_distance = drive = pause = scan = 0.0
     clock = 0.0
@@ -108,7 +112,7 @@ def estimate_route(
             clock += wp.scan.duration_s
         left.append(clock)
         if wp.speed_mps is not None:
-            speed = wp.speed_mps  # applies from this waypoint on
+            speed = top(wp.speed_mps)  # applies from this waypoint on
     return RouteEstimate(route.id, total_distance, drive, pause, scan, tuple(left), origin_leg)
 
 

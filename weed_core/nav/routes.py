@@ -45,13 +45,17 @@ def local_routes(mission: Mission, frame: LocalFrame, config: RobotConfig) -> li
     """Convert every route to the local frame, carrying heading and speed forward."""
     out = []
     for i, r in enumerate(mission.routes):
-        speed = mission.route_speed_mps(r, config.conservative_speed_mps, config.maximum_speed_mps)
+        # Planned speeds above the robot's maximum are driven at the maximum (the checks say so).
+        top = config.drivable_speed_mps
+        speed = top(
+            mission.route_speed_mps(r, config.conservative_speed_mps, config.maximum_speed_mps)
+        )
         heading: HeadingMode = r.heading
         first = (heading, speed)
         wps = []
         for w in r.waypoints:
             heading = w.heading or heading
-            speed = w.speed_mps or speed
+            speed = top(w.speed_mps) if w.speed_mps else speed
             x, y = frame.to_local(w.lat, w.lon)
             wps.append(LocalWaypoint(x, y, w.name, w.pause_s, w.scan, heading, speed))
         out.append(LocalRoute(i, r.id, first[0], first[1], tuple(wps), name=r.name))

@@ -192,6 +192,14 @@ class RobotConfig(_Frozen):
         angles = (0.0, 2.0 * math.pi / 3.0, -2.0 * math.pi / 3.0)
         return tuple((r * math.cos(a), r * math.sin(a)) for a in angles)
 
+    def drivable_speed_mps(self, speed_mps: float) -> float:
+        """Return the cruise speed the navigator drives for a planned one: at most the maximum.
+
+        A plan may ask for more (a waypoint's 5 m/s); the robot drives ``maximum_speed_mps``,
+        and the estimate, the checks and the simulator all use this one figure.
+        """
+        return min(speed_mps, self.maximum_speed_mps)
+
     @property
     def dt_s(self) -> float:
         """Control period, s."""
