@@ -57,21 +57,28 @@ def _fmt(v: Any, unit: str = "") -> str:
 
 def _text(c: dict[str, Any], title: str) -> list[str]:
     x, z, s = c["cross_track_m"], c["zigzag"], c["stops"]
+    by = "as the robot judged" if c["reached_by"] == "executive" else "on the track"
+    routes = "; ".join(
+        f"{st['route']['id'] or st['route']['index']} from waypoint {st['first_waypoint']}: "
+        f"{st['waypoints_reached']}/{st['waypoints']} reached"
+        for st in c["stretches"]
+    )
     lines = [
-        f"{title}: route {c['route']['id'] or c['route']['index']}, "
-        f"{c['waypoints_reached']}/{c['waypoints']} waypoints, {_fmt(c['distance_m'], ' m')} "
+        f"{title}: {routes} ({by}; {c['waypoints_reached_on_track']} within "
+        f"{_fmt(c['waypoint_radius_m'], ' m')} on the track), {_fmt(c['distance_m'], ' m')} "
         f"driven of {_fmt(c['planned_m'], ' m')} planned in {_fmt(c['duration_s'], ' s')}",
         f"  cross-track error: mean {_fmt(x['mean'], ' m')}, p95 {_fmt(x['p95'], ' m')}, "
         f"max {_fmt(x['max'], ' m')}",
         f"  zig-zag: {_fmt(z['index_deg'], ' deg')} RMS course error, "
         f"{_fmt(z['crossings_per_100m'])} crossings per 100 m",
         f"  stops: {s['count']} ({_fmt(s['total_s'], ' s')})",
-        "  leg  from -> to   length m   time s   xte mean/max m   zig-zag deg",
+        "  leg  route      from -> to   length m   time s   xte mean/max m   zig-zag deg",
     ]
     for leg in c["legs"]:
         xl = leg["cross_track_m"]
         lines.append(
-            f"  {leg['index']:>3}  {leg['from']!s:>6} -> {leg['to']!s:<3} {leg['length_m']:>9.1f}"
+            f"  {leg['number']:>3}  {leg['route']!s:<10} {leg['from']!s:>6} -> {leg['to']!s:<3}"
+            f" {leg['length_m']:>9.1f}"
             f" {_fmt(leg['time_s']):>8} {_fmt(xl['mean']):>8}/{_fmt(xl['max']):<7}"
             f" {_fmt(leg['zigzag_deg']):>8}"
         )

@@ -10,10 +10,24 @@ const m = (v, d = 2) => (v === null || v === undefined ? "—" : `${fmt(v, d)} m
 const s = (v) => (v === null || v === undefined ? "—" : `${fmt(v, 1)} s`);
 const deg = (v) => (v === null || v === undefined ? "—" : `${fmt(v, 1)}°`);
 
+const routeName = (r) => r.name || r.id || String(r.index);
+
+// "Reached" is the robot's own judgement (the executive's waypoint_reached events, on its
+// estimate) when the log has them, else within the arrival radius on the logged track; the
+// other count is named beside it, so the comparison never contradicts the run's Result.
+function reachedRow(c) {
+  const stretches = c.stretches?.length ? c.stretches : [{ route: c.route, waypoints: c.waypoints, waypoints_reached: c.waypoints_reached, first_waypoint: 1 }];
+  const parts = stretches.map((st) => `${routeName(st.route)}${st.first_waypoint > 1 ? ` (from waypoint ${st.first_waypoint})` : ""} · ${st.waypoints_reached}/${st.waypoints}`);
+  const how = c.reached_by === "executive"
+    ? `reached as the robot judged on its estimate; ${c.waypoints_reached_on_track} within ${fmt(c.waypoint_radius_m, 0)} m on the true track`
+    : `reached within ${fmt(c.waypoint_radius_m, 0)} m on the logged track`;
+  return ["waypoints", h("span", {}, parts.join(" → "), h("span", { class: "hint" }, ` (${how})`))];
+}
+
 function summaryRows(c) {
   const x = c.cross_track_m;
   return [
-    ["route", `${c.route.name || c.route.id || c.route.index} · ${c.waypoints_reached}/${c.waypoints} waypoints`],
+    reachedRow(c),
     ["cross-track error", `mean ${m(x.mean)} · p95 ${m(x.p95)} · max ${m(x.max)}`],
     ["zig-zag", `${deg(c.zigzag.index_deg)} RMS course error · ${c.zigzag.crossings_per_100m ?? "—"} crossings / 100 m`],
     ["stops", `${c.stops.count} (${s(c.stops.total_s)})`],
@@ -22,10 +36,13 @@ function summaryRows(c) {
 }
 
 function legTable(c) {
+  const multi = (c.stretches?.length ?? 1) > 1;
   return h("table", { class: "list compare-legs" },
-    h("thead", {}, h("tr", {}, ["leg", "length", "time", "xte mean", "xte max", "zig-zag"].map((t) => h("th", {}, t)))),
-    h("tbody", {}, c.legs.map((leg) => h("tr", {},
-      h("td", {}, `${leg.from} → ${leg.to}`),
+    h("thead", {}, h("tr", {}, ["leg", "waypoints", "length", "time", "xte mean", "xte max", "zig-zag"].map((t) => h("th", {}, t)))),
+    h("tbody", {}, c.legs.map((leg) => h("tr", { dataset: { route: leg.route ?? "" } },
+      h("td", {}, String(leg.number ?? "")),
+      // Waypoints numbered from 1, as on the map; the route named when the run switched.
+      h("td", {}, `${multi ? `${leg.route}: ` : ""}${leg.from === "origin" ? "home" : leg.from} → ${leg.to}`),
       h("td", {}, m(leg.length_m, 1)),
       h("td", {}, s(leg.time_s)),
       h("td", {}, m(leg.cross_track_m.mean)),
@@ -36,7 +53,7 @@ function legTable(c) {
 
 function block(c, title) {
   return h("div", { class: "compare-run" }, title ? h("h3", {}, title) : null,
-    h("table", { class: "kv" }, h("tbody", {}, summaryRows(c).map(([k, v]) => h("tr", {}, h("th", {}, k), h("td", {}, v))))),
+    h("table", { class: "kv" }, h("tbody", {}, summaryRows(c).map(([k, v]) => h("tr", { dataset: { row: k } }, h("th", {}, k), h("td", {}, v))))),
     legTable(c));
 }
 

@@ -183,7 +183,7 @@ def test_plan_comparison_of_a_bag_and_of_its_simulation_side_by_side(
         pytest.approx(27.0, abs=0.15),
         pytest.approx(30.0, abs=0.15),
     ]
-    assert c["stops"]["items"][0]["at_waypoint"] == 1
+    assert c["stops"]["items"][0]["at_waypoint"] == 2  # numbered from 1, as on the map
     done = wait_run(client, start_run(client, mid, seed=5), timeout_s=60)
     assert done["status"] == "completed", done
     both = client.get(f"/api/runs/{real['id']}/comparison", params={"with": done["id"]}).json()

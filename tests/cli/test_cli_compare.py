@@ -41,7 +41,7 @@ def test_weed_compare_a_ros_bag_with_its_plan(
     assert c["legs"][1]["time_s"] == pytest.approx(30.0, abs=0.15)
     assert main(["compare", str(bag), "--mission", str(plan)]) == 0
     text = capsys.readouterr().out
-    assert "3/3 waypoints" in text and "cross-track error: mean 0 m" in text
+    assert "3/3 reached" in text and "cross-track error: mean 0 m" in text
 
 
 def test_weed_compare_needs_a_plan_for_a_log_without_one(

@@ -59,7 +59,7 @@ def test_a_ros_bag_that_drives_the_plan_exactly(tmp_path: Path) -> None:
     # the turn on the spot at waypoint 1 is a stop there, 10 s long (plus the 0.2 s either side
     # in which the robot, at 1 m/s, is within the stop radius of 0.3 m)
     (stop,) = c["stops"]["items"]
-    assert stop["at_waypoint"] == 1 and stop["duration_s"] == pytest.approx(10.4, abs=0.15)
+    assert stop["at_waypoint"] == 2 and stop["duration_s"] == pytest.approx(10.4, abs=0.15)
     assert c["zigzag"]["index_deg"] < 0.01 and c["zigzag"]["crossings_per_100m"] == 0
     assert c["distance_m"] == pytest.approx(50.0, abs=1e-3)
 
@@ -97,7 +97,7 @@ def test_a_waypoint_never_reached_leaves_its_legs_open() -> None:
 def test_the_leg_from_the_origin_is_counted_when_the_run_starts_there() -> None:
     t = np.arange(0, 41.0)
     c = compare_run(_run(t, t, np.zeros_like(t)), _mission([(20, 0), (40, 0)]))
-    assert c["legs"][0]["from"] == "origin" and c["legs"][0]["to"] == 0
+    assert c["legs"][0]["from"] == "origin" and c["legs"][0]["to"] == 1
     assert c["planned_m"] == pytest.approx(40.0)
 
 

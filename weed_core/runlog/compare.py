@@ -3,15 +3,28 @@
 Everything is measured in the mission's local frame (its origin), so a real robot's log whose
 own origin is its first fix compares the same as a simulation. Definitions:
 
-- **cross-track error**: each state sample's distance to the planned route's polyline (metres),
-  reported as mean, 95th percentile and maximum over the samples;
-- **legs**: waypoint ``i`` counts as reached at the first sample, after waypoint ``i - 1`` was
-  reached, within the mission's ``waypoint_radius_m`` of it; a leg's time is the time between
-  its two waypoints' arrivals (None when the run never got there); a run that starts at the
-  mission origin (within that radius) first drives the leg from the origin to waypoint 0;
+- **stretches**: the run is compared, stretch by stretch, with the route it was following then:
+  the primary from the start, and after each ``route_switch`` event the backup it switched to,
+  from the point of the switch to the waypoint it rejoined at and on (``route=`` compares the
+  whole run with one route instead);
+- **reached** (``reached_by``): one definition for the whole product, the robot's own. When the
+  log has the executive's ``waypoint_reached`` events (every simulated run; a robot that logs
+  them), a waypoint is reached when the executive said so, on its *estimate* of where it was:
+  the count is the run summary's ``waypoints_reached``. A log without them (a robot's GPS log)
+  falls back to the logged track: waypoint ``i`` is reached at the first sample, after
+  waypoint ``i - 1``, within ``waypoint_radius_m`` of it. Both counts are given:
+  ``waypoints_reached`` by ``reached_by``, and ``waypoints_reached_on_track`` by the track
+  (the true position in a simulation, which a GPS bias can keep a few metres off);
+- **cross-track error**: each state sample's distance to the route followed at that time
+  (metres), as mean, 95th percentile and maximum over the samples;
+- **legs**: numbered from 1, between waypoints numbered from 1 as on the map and in the table
+  (``from`` is ``"origin"`` for the drive from home to waypoint 1 when the run starts there,
+  ``"switch"`` for the drive from where a route switch happened); a leg's time is the time
+  between its two arrivals (None when the run never got there);
 - **stops**: spans of at least ``stop_min_s`` during which the robot moved less than
   ``stop_radius_m`` from where the span started (GPS jitter while standing is not motion),
-  each marked when it lies within the waypoint radius of a waypoint (a planned pause or scan);
+  each marked with the waypoint (numbered from 1) of the primary route it lies within the
+  waypoint radius of (a planned pause or scan);
 - **zig-zag index** (the paper's QE1 lesson: the robot weaved along straight roads): on the
   straight part of each leg (outside the arrival radius of both ends), the RMS in degrees of
   the course over ground (direction of travel over steps of at least 0.5 m) against the leg's
@@ -30,25 +43,15 @@ import shapely
 from shapely.geometry import LineString
 
 from weed_core.geo import LocalFrame
+from weed_core.runlog.compare_legs import Measured, Stretch, Track, measure, stats
 from weed_core.runlog.data import RunData
 
 F64 = npt.NDArray[np.float64]
 COURSE_STEP_M = 0.5  # course over ground over steps of at least this much [m]
-CROSS_BAND_M = 0.02  # a crossing of the leg's line counts from this far on either side [m]
 
 
 class CompareError(ValueError):
     """The run cannot be compared with the plan (no route, no track); the message says why."""
-
-
-def _stats(values: F64) -> dict[str, float | None]:
-    if not len(values):
-        return {"mean": None, "p95": None, "max": None}
-    return {
-        "mean": round(float(np.mean(values)), 3),
-        "p95": round(float(np.percentile(values, 95)), 3),
-        "max": round(float(np.max(values)), 3),
-    }
 
 
 def _pick_route(mission: dict[str, Any], route: str | int | None) -> tuple[int, dict[str, Any]]:
@@ -93,13 +96,52 @@ def _stops(
                     "duration_s": round(float(t[j] - t[i]), 3),
                     "x_m": round(float(x[i]), 3),
                     "y_m": round(float(y[i]), 3),
-                    "at_waypoint": int(np.argmax(near)) if near.any() else None,
+                    "at_waypoint": int(np.argmax(near)) + 1 if near.any() else None,
                 }
             )
             i = j + 1
         else:
             i += 1
     return stops
+
+
+def _followed(
+    run: RunData, mission: dict[str, Any], t: F64, route: str | int | None
+) -> list[tuple[int, dict[str, Any], int, int, int]]:
+    """Return (route index, route, first sample, stop sample, first waypoint) per stretch."""
+    routes = mission.get("routes") or []
+    if route is not None or not routes:
+        index, r = _pick_route(mission, route)
+        return [(index, r, 0, len(t), 0)]
+    ids = {str(r.get("id")): i for i, r in enumerate(routes)}
+    out = [(0, routes[0], 0, len(t), 0)]
+    for e in run.events:
+        data = e.get("data") or {}
+        if e.get("kind") != "route_switch" or str(data.get("to")) not in ids:
+            continue
+        first = int(np.searchsorted(t, float(e.get("t_s", 0.0))))
+        i = ids[str(data.get("to"))]
+        rejoin = int(data.get("rejoin_index", 0) or 0)
+        last = out[-1]
+        out[-1] = (last[0], last[1], last[2], first, last[4])
+        out.append(
+            (i, routes[i], first, len(t), min(max(rejoin, 0), len(routes[i]["waypoints"]) - 1))
+        )
+    return [o for o in out if o[3] > o[2] and routes[o[0]].get("waypoints")]
+
+
+def _executive(run: RunData) -> dict[str, dict[int, float]] | None:
+    """Return the executive's ``waypoint_reached`` times per route id and index, or None."""
+    out: dict[str, dict[int, float]] = {}
+    seen = False
+    for e in run.events:
+        if e.get("kind") != "waypoint_reached":
+            continue
+        seen = True
+        data = e.get("data") or {}
+        per = out.setdefault(str(data.get("route")), {})
+        per.setdefault(int(data.get("index", -1)), float(e.get("t_s", math.nan)))
+    return out if seen else None
 
 
 def compare_run(
@@ -110,14 +152,12 @@ def compare_run(
     stop_min_s: float = 2.0,
     stop_radius_m: float = 0.3,
 ) -> dict[str, Any]:
-    """Compare the run's track with a route of ``mission`` (native JSON); see the module doc."""
-    index, r = _pick_route(mission, route)
-    wps = r.get("waypoints") or []
-    if len(wps) < 1:
-        raise CompareError(f"route {r.get('id', index)!r} has no waypoints")
+    """Compare the run's track with the routes it followed (or ``route``); see the module doc."""
+    _pick_route(mission, route)  # a clear error for no route or an unknown one
     origin = mission.get("origin") or {}
+    first_wp = ((mission.get("routes") or [{}])[0].get("waypoints") or [{"lat": 0, "lon": 0}])[0]
     mframe = LocalFrame(
-        float(origin.get("lat", wps[0]["lat"])), float(origin.get("lon", wps[0]["lon"]))
+        float(origin.get("lat", first_wp["lat"])), float(origin.get("lon", first_wp["lon"]))
     )
     ok = np.isfinite(run.x_m) & np.isfinite(run.y_m)
     if ok.sum() < 2:
@@ -127,96 +167,49 @@ def compare_run(
         run.x_m[ok], run.y_m[ok]
     )
     x, y = mframe.to_local_array(lat, lon)
-    wx, wy = mframe.to_local_array(
-        np.array([float(w["lat"]) for w in wps]), np.array([float(w["lon"]) for w in wps])
-    )
+    track = Track(t, x, y, _course(x, y))
     reach = float((mission.get("settings") or {}).get("waypoint_radius_m", 3.0))
-    px, py = list(wx), list(wy)
-    if math.hypot(x[0], y[0]) <= reach and math.hypot(wx[0], wy[0]) > reach:
-        px, py = [0.0, *px], [0.0, *py]  # the drive from the origin (home) to waypoint 0
-    pts = np.column_stack([px, py])
-    line = LineString(pts) if len(pts) > 1 else None
-    points = shapely.points(x, y)
-    xte = (
-        shapely.distance(points, line)
-        if line is not None
-        else np.hypot(x - pts[0, 0], y - pts[0, 1])
-    )
-    # arrivals: sequential, so a lawnmower's neighbouring rows do not count for each other
-    arrive: list[int | None] = []
-    k = 0
-    for wxi, wyi in pts.tolist():
-        d = np.hypot(x[k:] - wxi, y[k:] - wyi)
-        hit = np.flatnonzero(d <= reach)
-        if not len(hit) or (arrive and arrive[-1] is None):
-            arrive.append(None)
-            continue
-        k += int(hit[0])
-        arrive.append(k)
-    course = _course(x, y)
-    legs = []
-    cross_total, dist_total = 0, 0.0
-    dev_all: list[F64] = []
-    for i in range(len(pts) - 1):
-        a, b = pts[i], pts[i + 1]
-        bearing = math.atan2(b[1] - a[1], b[0] - a[0])
-        length = float(math.hypot(*(b - a)))
-        i0, i1 = arrive[i], arrive[i + 1]
-        leg: dict[str, Any] = {
-            "index": i,
-            "from": "origin" if len(pts) > len(wps) and i == 0 else i - (len(pts) - len(wps)),
-            "to": i + 1 - (len(pts) - len(wps)),
-            "length_m": round(length, 3),
-            "time_s": None,
-            "cross_track_m": _stats(np.zeros(0)),
-            "zigzag_deg": None,
-            "crossings": None,
-        }
-        if i0 is not None and i1 is not None and i1 > i0:
-            seg = slice(i0, i1 + 1)
-            sx, sy = x[seg], y[seg]
-            # to the whole route, as the run's figure: within the arrival radius of a corner
-            # the robot is already on the next leg, and its distance to this one is no error
-            d = np.asarray(xte, dtype=np.float64)[seg]
-            # the straight part only: not within the arrival radius of either end, where the
-            # robot is still turning from the leg before or already towards the next
-            mid = (np.hypot(sx - a[0], sy - a[1]) > reach) & (
-                np.hypot(sx - b[0], sy - b[1]) > reach
-            )
-            lateral = ((b[0] - a[0]) * (sy - a[1]) - (b[1] - a[1]) * (sx - a[0])) / max(
-                length, 1e-9
-            )
-            side = np.sign(lateral[mid & (np.abs(lateral) > CROSS_BAND_M)])
-            crossings = int(np.count_nonzero(np.diff(side))) if len(side) > 1 else 0
-            dev = np.remainder(course[seg][mid] - bearing + math.pi, 2 * math.pi) - math.pi
-            dev = dev[np.isfinite(dev)]
-            driven = float(np.sum(np.hypot(np.diff(sx), np.diff(sy))))
-            leg.update(
-                time_s=round(float(t[i1] - t[i0]), 3),
-                cross_track_m=_stats(d),
-                zigzag_deg=round(math.degrees(float(np.sqrt(np.mean(dev**2)))), 3)
-                if len(dev)
-                else None,
-                crossings=crossings,
-            )
-            cross_total += crossings
-            dist_total += driven
-            dev_all.append(dev)
-        legs.append(leg)
-    dev_cat = np.concatenate(dev_all) if dev_all else np.zeros(0)
-    stops = _stops(t, x, y, wx, wy, stop_radius_m, stop_min_s, reach)
-    reached = sum(1 for a in arrive[len(pts) - len(wps) :] if a is not None)
+    executive = _executive(run)
+    stretches = _followed(run, mission, t, route)
+    if not stretches:
+        raise CompareError("the route has no waypoints")
+    measured: list[Measured] = []
+    stops: list[dict[str, Any]] = []
+    for k, (index, r, a, b, start_wp) in enumerate(stretches):
+        wps = r["waypoints"]
+        wx, wy = mframe.to_local_array(
+            np.array([float(w["lat"]) for w in wps]), np.array([float(w["lon"]) for w in wps])
+        )
+        lead, lead_xy = None, None
+        if k > 0:  # from where the robot switched to this route
+            lead, lead_xy = "switch", (float(x[a]), float(y[a]))
+        elif math.hypot(x[0], y[0]) <= reach and math.hypot(wx[0], wy[0]) > reach:
+            lead, lead_xy = "origin", (0.0, 0.0)  # the drive from the origin (home)
+        s = Stretch(index, r, a, b, start_wp, lead, lead_xy)
+        per_route = None if executive is None else executive.get(str(r.get("id")), {})
+        done = sum(len(m.result["legs"]) for m in measured)
+        measured.append(measure(track, s, wx, wy, reach, per_route, done))
+        for stop in _stops(t[a:b], x[a:b], y[a:b], wx, wy, stop_radius_m, stop_min_s, reach):
+            stops.append({**stop, "route": r.get("id", "")})
+    xte = np.concatenate([m.xte for m in measured])
+    dev_cat = np.concatenate([d for m in measured for d in m.deviations] or [np.zeros(0)])
+    cross_total = sum(m.crossings for m in measured)
+    dist_total = sum(m.driven_m for m in measured)
+    results = [m.result for m in measured]
     return {
-        "route": {"index": index, "id": r.get("id", ""), "name": r.get("name", "")},
+        "route": results[0]["route"],
+        "reached_by": "track" if executive is None else "executive",
+        "stretches": [{k: v for k, v in r.items() if k != "legs"} for r in results],
         "samples": len(t),
         "duration_s": round(float(t[-1] - t[0]), 3),
         "distance_m": round(float(np.sum(np.hypot(np.diff(x), np.diff(y)))), 3),
-        "planned_m": round(float(line.length) if line is not None else 0.0, 3),
+        "planned_m": round(sum(r["planned_m"] for r in results), 3),
         "waypoint_radius_m": reach,
-        "waypoints_reached": reached,
-        "waypoints": len(wps),
-        "cross_track_m": _stats(np.asarray(xte, dtype=np.float64)),
-        "legs": legs,
+        "waypoints_reached": sum(r["waypoints_reached"] for r in results),
+        "waypoints_reached_on_track": sum(r["waypoints_reached_on_track"] for r in results),
+        "waypoints": sum(r["waypoints"] for r in results),
+        "cross_track_m": stats(xte),
+        "legs": [leg for r in results for leg in r["legs"]],
         "stops": {
             "count": len(stops),
             "total_s": round(sum(s["duration_s"] for s in stops), 3),
@@ -277,4 +270,4 @@ def compare_runs(
             "lon": round(lon, 8),
             "distance_m": round(float(d[i]), 3),
         }
-    return {"run": a, "other": b, "divergence_m": _stats(d), "departs": departs}
+    return {"run": a, "other": b, "divergence_m": stats(d), "departs": departs}

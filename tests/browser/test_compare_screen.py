@@ -1,0 +1,38 @@
+"""The plan comparison on screen agrees with the Result, and numbers waypoints as the map does.
+
+QE2 seed 1: the Result said "primary: 6" while the comparison said "5/6" with the last leg
+"—" (it judged arrival on the true position; the robot, on its estimate, had arrived). Legs
+were numbered from 0.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import httpx
+
+QE2 = Path(__file__).resolve().parents[2] / "missions" / "mod-qe2-technical.mission.json"
+
+
+def test_qe2_comparison_reads_the_waypoints_the_result_reads(page: Any, api: httpx.Client) -> None:
+    created = api.post("/api/missions", json=json.loads(QE2.read_text())).json()
+    page.on("dialog", lambda d: d.accept())
+    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("4")
+    page.fill("#run-seed", "1")
+    page.click("#btn-run")
+    page.locator("#compare-body tr[data-row=waypoints]").wait_for(timeout=120_000)
+    result = page.locator("#run-summary tr", has_text="waypoints reached").locator("td")
+    assert result.inner_text() == "primary: 6"
+    reached = page.inner_text("#compare-body tr[data-row=waypoints] td")
+    assert re.search(r"· 6/6 \(reached as the robot judged", reached), reached
+    legs = page.locator("#compare-body table.compare-legs tbody tr")
+    cells = [legs.nth(i).locator("td").all_inner_texts() for i in range(legs.count())]
+    assert [c[0] for c in cells] == [str(i) for i in range(1, len(cells) + 1)]
+    assert cells[0][1] == "1 → 2" and cells[-1][1] == "5 → 6", cells
+    assert all(c[3] != "—" for c in cells), cells  # every leg has its time
