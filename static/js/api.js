@@ -39,8 +39,8 @@ async function parseBody(response) {
   return response.text();
 }
 
-async function request(method, url, { json, body, headers = {} } = {}) {
-  const init = { method, headers: { ...headers } };
+async function request(method, url, { json, body, headers = {}, signal } = {}) {
+  const init = { method, headers: { ...headers }, signal };
   if (json !== undefined) {
     init.body = JSON.stringify(json);
     init.headers["content-type"] = "application/json";
@@ -69,8 +69,9 @@ export function toSignIn() {
   window.location.assign(`/login.html?next=${encodeURIComponent(here)}`);
 }
 
-async function getJson(url) {
-  return (await request("GET", url)).json();
+/** GET url as JSON; `signal` (an AbortSignal) drops the answer of a view that moved on. */
+async function getJson(url, signal) {
+  return (await request("GET", url, { signal })).json();
 }
 
 export const api = {
@@ -137,14 +138,15 @@ export const api = {
     request("POST", `/api/missions/${encodeURIComponent(missionId)}/runs`, { json: { seed } }).then((r) =>
       r.json(),
     ),
-  listRuns: (missionId) => getJson(`/api/missions/${encodeURIComponent(missionId)}/runs`),
-  getRun: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}`),
+  listRuns: (missionId, signal) => getJson(`/api/missions/${encodeURIComponent(missionId)}/runs`, signal),
+  getRun: (runId, signal) => getJson(`/api/runs/${encodeURIComponent(runId)}`, signal),
   cancelRun: (runId) => request("POST", `/api/runs/${encodeURIComponent(runId)}/cancel`),
-  trajectory: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/trajectory`),
-  series: (runId, maxPoints = 2000) =>
-    getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`),
-  track: (runId, maxPoints = 5000) =>
-    getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`),
+  // The run views take an AbortSignal: a panel that opens another run aborts the old answers.
+  trajectory: (runId, signal) => getJson(`/api/runs/${encodeURIComponent(runId)}/trajectory`, signal),
+  series: (runId, maxPoints = 2000, signal = undefined) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/series?max_points=${maxPoints}`, signal),
+  track: (runId, maxPoints = 5000, signal = undefined) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/track?max_points=${maxPoints}`, signal),
   async importRun(file, missionId, topics) {
     const form = new FormData();
     form.append("file", file, file.name);
@@ -152,9 +154,9 @@ export const api = {
     if (topics) form.append("topics", topics);
     return (await request("POST", "/api/runs/import", { body: form })).json();
   },
-  images: (runId) => getJson(`/api/runs/${encodeURIComponent(runId)}/images`),
-  comparison: (runId, withId) =>
-    getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`),
+  images: (runId, signal) => getJson(`/api/runs/${encodeURIComponent(runId)}/images`, signal),
+  comparison: (runId, withId, signal) =>
+    getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`, signal),
   openReplay: (runId, tS = null) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay${Number.isFinite(tS) ? `?t=${tS.toFixed(1)}` : ""}`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
   logUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/log.mcap`,

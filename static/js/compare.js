@@ -67,6 +67,7 @@ export class ComparePanel {
   }
 
   clear() {
+    this.shownId = null;
     setChildren(this.el);
     this.layer?.clearLayers();
     this.layer?.remove();
@@ -76,8 +77,10 @@ export class ComparePanel {
   async _drawOther(otherId, departs) {
     if (!this.layer) return;
     this.layer.clearLayers();
+    const shown = this.shownId;
     try {
       const fc = await api.trajectory(otherId);
+      if (this.shownId !== shown) return; // another run is shown now
       const track = (fc.features || []).filter((f) => f.properties?.role === "track");
       L.geoJSON({ type: "FeatureCollection", features: track }, {
         pane: "runPane",
@@ -96,15 +99,18 @@ export class ComparePanel {
   }
 
   /** Show run's comparison; `others` are runs of the same mission it may be set beside. */
-  async show(run, others) {
+  async show(run, others, signal) {
     this.layer?.clearLayers();
+    this.shownId = run.id;
     let c;
     try {
-      c = await api.comparison(run.id);
+      c = await api.comparison(run.id, undefined, signal);
     } catch (err) {
+      if (signal?.aborted || this.shownId !== run.id) return; // another run is shown now
       setChildren(this.el, h("p", { class: "hint" }, `No plan comparison: ${err.message}`));
       return;
     }
+    if (signal?.aborted || this.shownId !== run.id) return;
     const choices = (others || []).filter((o) => o.id !== run.id);
     const select = h("select", { id: "compare-with", title: "set this run beside another run of the mission (e.g. its simulation)" },
       h("option", { value: "" }, "— beside another run —"),
@@ -122,6 +128,7 @@ export class ComparePanel {
     }
     try {
       const both = await api.comparison(runId, otherId);
+      if (this.shownId !== runId) return; // the panel shows another run now
       const d = both.divergence_m;
       const dep = both.departs;
       setChildren(body,

@@ -34,14 +34,16 @@ export class RunImages {
     this.images = [];
   }
 
-  async show(runId) {
+  /** Show run runId's pictures; an aborted `signal` (another run opened) draws nothing. */
+  async show(runId, signal) {
     this.clear();
     let images = [];
     try {
-      images = (await api.images(runId)).images || [];
+      images = (await api.images(runId, signal)).images || [];
     } catch {
-      return 0; // a run without a readable log: its other views say why
+      return 0; // a run without a readable log (its other views say why), or aborted
     }
+    if (signal?.aborted) return 0;
     this.images = images;
     for (const im of images) {
       const html = `<img class="run-thumb" src="${im.url}" alt="camera at ${im.t_s} s" loading="lazy">`

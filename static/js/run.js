@@ -61,6 +61,7 @@ export class RunPanel {
       this.status.className = "run-status";
       this._openLatest = true;
     }
+    this._dropOpening();
     this.overlay.clear();
     this.current = null;
     this.plots.clear();
@@ -224,24 +225,38 @@ export class RunPanel {
     if (status !== "cancelled" && status !== "canceled") this.open(runId);
   }
 
+  /** Abort the answers of the run being opened: the tab moved on to another run or mission. */
+  _dropOpening() {
+    this._opening?.abort();
+    this._opening = null;
+  }
+
   /** Show run runId on the map, with summary, slider and plots. */
   async open(runId) {
+    // Every view of the run (summary, track, events, plots, pictures, comparison) comes from
+    // this one opening: opening another aborts it, and nothing of it is drawn after that.
+    this._dropOpening();
+    const opening = new AbortController();
+    this._opening = opening;
+    const signal = opening.signal;
     let run;
     try {
-      run = await api.getRun(runId);
+      run = await api.getRun(runId, signal);
     } catch (err) {
-      toast(`Cannot open run: ${err.message}`, "error");
+      if (!signal.aborted) toast(`Cannot open run: ${err.message}`, "error");
       return;
     }
+    if (signal.aborted) return;
     this.current = run;
     this._summary(run);
     this.timeEl.textContent = "loading the track…";
     try {
       const [trajectory, track, series] = await Promise.all([
-        api.trajectory(runId),
-        api.track(runId).catch(() => null),
-        api.series(runId).catch(() => null),
+        api.trajectory(runId, signal),
+        api.track(runId, 5000, signal).catch(() => null),
+        api.series(runId, 2000, signal).catch(() => null),
       ]);
+      if (signal.aborted) return;
       const counts = this.overlay.show(trajectory, track);
       this.showResults.checked = true;
       this._eventLegend(counts);
@@ -255,14 +270,16 @@ export class RunPanel {
       this.playButton.disabled = n === 0;
       if (series) this.plots.show(series);
       this._slide(0);
-      this.images.show(runId);
+      this.images.show(runId, signal);
     } catch (err) {
+      if (signal.aborted) return;
       setChildren(this.summaryEl, h("p", { class: "error" }, `Run ${runId}: ${err.message}`));
     }
     this._replayButton(runId);
     this.refresh();
-    const others = run.mission_id ? await api.listRuns(run.mission_id).catch(() => []) : [];
-    this.compare.show(run, Array.isArray(others) ? others : others.runs ?? []);
+    const others = run.mission_id ? await api.listRuns(run.mission_id, signal).catch(() => []) : [];
+    if (signal.aborted) return;
+    this.compare.show(run, Array.isArray(others) ? others : others.runs ?? [], signal);
   }
 
   /** Play the run from the slider's time at the chosen speed; again pauses. */

@@ -28,7 +28,7 @@ def test_upload_a_rosbag2_zip_and_see_its_track_and_plan_comparison(
     panel = page.locator("#run-compare")
     panel.locator("table.compare-legs").wait_for()
     text = panel.inner_text()
-    assert "3/3 waypoints" in text and "max 0.00 m" in text
+    assert "primary · 3/3 (reached within 3 m on the logged track)" in text and "max 0.00 m" in text
     legs = panel.locator("table.compare-legs tbody tr")
     assert legs.count() == 2
     # 3 m arrival radius: waypoint 1 at 27 s, waypoint 2 30 s later (to the 0.1 s of the odometry)
