@@ -238,7 +238,14 @@ class CampaignRunner:
 
 def summary_of_rows(store: Store, campaign: dict[str, Any], mission: Mission) -> dict[str, Any]:
     """The summary of a campaign's stored rows (one running, or one ended without its own)."""
-    rows = [RunRow.from_dict(d) for d in store.iter_campaign_rows(campaign["id"])]
+    rows, last_seq = [], 0
+    for d in store.iter_campaign_rows(campaign["id"]):
+        rows.append(RunRow.from_dict(d))
+        last_seq = max(last_seq, int(d["seq"]))
     summary = summarize(rows, spec_from(campaign), mission)
-    summary.update(engine=campaign["engine"] or None, wall_time_s=campaign["wall_time_s"])
+    # Which rows these figures are of: a live page draws its table, map and charts from the
+    # rows up to this seq, so one redraw shows one snapshot (rows stored later wait for the next).
+    summary.update(
+        engine=campaign["engine"] or None, wall_time_s=campaign["wall_time_s"], rows_seq=last_seq
+    )
     return summary

@@ -185,17 +185,17 @@ export class AnalysisPanel {
         return;
       }
       const p = c.progress;
-      this.progress.value = p.fraction;
-      const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
-      this.status.textContent = `${c.status} · ${p.done} / ${p.runs} runs · success so far ${pct(p.success_rate)}${eta}`;
       if (ACTIVE.has(c.status)) {
         // The results so far, every few seconds: a long campaign tells its story early. Only
         // the new rows are fetched, but the charts and table are drawn from all of them, so
         // the pause still grows a little with the count (5000 runs: every 5 s).
         if (c.summary && Date.now() - (this._liveAt ?? 0) > Math.max(LIVE_MS, p.done)) {
           this._liveAt = Date.now();
-          this.show(id, { live: true, campaign: c });
+          await this.show(id, { live: true, campaign: c });
         }
+        // Before the first result the counters are all there is; after it, the status line
+        // shows the snapshot the result was drawn from (show() sets it), never a newer count.
+        if (this._drawn?.id !== id) this._liveStatus(c, p.done, p.success_rate);
         this._poll = setTimeout(tick, POLL_MS);
         return;
       }
@@ -211,12 +211,25 @@ export class AnalysisPanel {
     tick();
   }
 
+  /** The status line and progress bar of a running campaign: `done` runs, `rate` of them. */
+  _liveStatus(c, done, rate) {
+    const p = c.progress;
+    this.progress.value = p.runs ? done / p.runs : 0;
+    const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
+    this.status.textContent = `${c.status} · ${done} / ${p.runs} runs · success so far ${pct(rate)}${eta}`;
+  }
+
   /** Show a campaign's result: summary, charts, failure layer, runs (a live one: `campaign` just polled). */
   async show(id, { live = false, campaign = null } = {}) {
     try {
-      const [c, runs] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
+      const [c, all] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
       this.current = c;
       if (live && this.followId !== id) return; // it ended meanwhile: the final show wins
+      // One redraw, one snapshot: the summary and the rows it was made of (rows stored since
+      // wait for the next redraw), and the status line says the same count and rate.
+      const runs = snapshotRows(c, all);
+      this._drawn = { id, runs: runs.length };
+      if (live) this._liveStatus(c, c.summary?.runs ?? runs.length, c.summary?.success_rate ?? null);
       // The failure points come from the rows the page has (the same GeoJSON as /failures).
       this._renderResult(c, runs, failuresOf(runs));
       if (!live) await this._renderCompare();
@@ -228,7 +241,7 @@ export class AnalysisPanel {
 
   _renderResult(c, runs, failures) {
     const s = c.summary || {};
-    const done = c.progress.done;
+    const done = s.runs ?? c.progress.done; // the count the summary is of
     // A varied budget has no one line to draw: the runs were each held to their own.
     const varied = Boolean(s.time_budget_varied);
     const budget = varied ? null : s.time_budget_s ?? this.app.history.mission?.settings?.time_budget_s ?? null;
@@ -319,6 +332,12 @@ export class AnalysisPanel {
       toast(`Cannot replay run ${index}: ${err.message}`, "error");
     }
   }
+}
+
+/** The rows a campaign answer's summary is of (its `rows_seq`); all rows for a final summary. */
+function snapshotRows(c, rows) {
+  const last = c.summary?.rows_seq;
+  return Number.isFinite(last) && ACTIVE.has(c.status) ? rows.filter((r) => r.seq <= last) : rows;
 }
 
 function kv(label, value) {
