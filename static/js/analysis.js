@@ -221,8 +221,10 @@ export class AnalysisPanel {
 
   /** Show a campaign's result: summary, charts, failure layer, runs (a live one: `campaign` just polled). */
   async show(id, { live = false, campaign = null } = {}) {
+    const token = (this._showToken = (this._showToken ?? 0) + 1);
     try {
       const [c, all] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
+      if (token !== this._showToken) return; // another campaign (or a newer redraw) was asked for
       this.current = c;
       if (live && this.followId !== id) return; // it ended meanwhile: the final show wins
       // One redraw, one snapshot: the summary and the rows it was made of (rows stored since
@@ -235,6 +237,7 @@ export class AnalysisPanel {
       if (!live) await this._renderCompare();
       for (const tr of this.listEl.querySelectorAll("tr[data-campaign]")) tr.classList.toggle("current", tr.dataset.campaign === id);
     } catch (err) {
+      if (token !== this._showToken) return;
       setChildren(this.resultEl, h("p", { class: "error" }, `Campaign ${id}: ${err.message}`));
     }
   }
