@@ -110,3 +110,23 @@ def test_quick_estimate_and_planner_both_drive_a_too_fast_plan_at_the_maximum() 
     py_capped = estimate_mission(Mission.model_validate(capped)).total_time_s
     assert py_fast == pytest.approx(py_capped, rel=1e-9)
     assert _js_estimate(fast, defaults)[0]["time_s"] == pytest.approx(py_fast, rel=3e-3)
+
+
+def test_the_browser_reads_outcomes_as_the_service_does() -> None:
+    from weed_core.outcome import outcome_text
+
+    outcomes = ["completed", "failed/disabled", "failed/blocked", "error", "cancelled", None]
+    module = (REPO / "static" / "js" / "outcome.js").as_uri()
+    script = (
+        f"import {{ outcomeText }} from {json.dumps(module)};"
+        f"console.log(JSON.stringify({json.dumps(outcomes)}.map(outcomeText)));"
+    )
+    proc = subprocess.run(
+        [_node(), "--input-type=module", "-e", script],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == [outcome_text(o) for o in outcomes]
