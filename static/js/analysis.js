@@ -7,6 +7,7 @@
 import { fmt, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { CampaignRows, campaignApi, failuresOf, pct } from "./analysis_api.js";
 import { outcomeBars, sensitivityChart, timeHistogram } from "./analysis_charts.js";
+import { rowOutcome } from "./outcome.js";
 import { compareView } from "./analysis_compare.js";
 import { FailureLayer } from "./analysis_map.js";
 import { RunsTable } from "./analysis_table.js";
@@ -184,17 +185,17 @@ export class AnalysisPanel {
         return;
       }
       const p = c.progress;
-      this.progress.value = p.fraction;
-      const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
-      this.status.textContent = `${c.status} · ${p.done} / ${p.runs} runs · success so far ${pct(p.success_rate)}${eta}`;
       if (ACTIVE.has(c.status)) {
         // The results so far, every few seconds: a long campaign tells its story early. Only
         // the new rows are fetched, but the charts and table are drawn from all of them, so
         // the pause still grows a little with the count (5000 runs: every 5 s).
         if (c.summary && Date.now() - (this._liveAt ?? 0) > Math.max(LIVE_MS, p.done)) {
           this._liveAt = Date.now();
-          this.show(id, { live: true, campaign: c });
+          await this.show(id, { live: true, campaign: c });
         }
+        // Before the first result the counters are all there is; after it, the status line
+        // shows the snapshot the result was drawn from (show() sets it), never a newer count.
+        if (this._drawn?.id !== id) this._liveStatus(c, p.done, p.success_rate);
         this._poll = setTimeout(tick, POLL_MS);
         return;
       }
@@ -210,24 +211,40 @@ export class AnalysisPanel {
     tick();
   }
 
+  /** The status line and progress bar of a running campaign: `done` runs, `rate` of them. */
+  _liveStatus(c, done, rate) {
+    const p = c.progress;
+    this.progress.value = p.runs ? done / p.runs : 0;
+    const eta = p.eta_s !== null ? ` · ETA ${fmtDuration(p.eta_s)}` : "";
+    this.status.textContent = `${c.status} · ${done} / ${p.runs} runs · success so far ${pct(rate)}${eta}`;
+  }
+
   /** Show a campaign's result: summary, charts, failure layer, runs (a live one: `campaign` just polled). */
   async show(id, { live = false, campaign = null } = {}) {
+    const token = (this._showToken = (this._showToken ?? 0) + 1);
     try {
-      const [c, runs] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
+      const [c, all] = await Promise.all([campaign ?? campaignApi.get(id), this.rows.load(id)]);
+      if (token !== this._showToken) return; // another campaign (or a newer redraw) was asked for
       this.current = c;
       if (live && this.followId !== id) return; // it ended meanwhile: the final show wins
+      // One redraw, one snapshot: the summary and the rows it was made of (rows stored since
+      // wait for the next redraw), and the status line says the same count and rate.
+      const runs = snapshotRows(c, all);
+      this._drawn = { id, runs: runs.length };
+      if (live) this._liveStatus(c, c.summary?.runs ?? runs.length, c.summary?.success_rate ?? null);
       // The failure points come from the rows the page has (the same GeoJSON as /failures).
       this._renderResult(c, runs, failuresOf(runs));
       if (!live) await this._renderCompare();
       for (const tr of this.listEl.querySelectorAll("tr[data-campaign]")) tr.classList.toggle("current", tr.dataset.campaign === id);
     } catch (err) {
+      if (token !== this._showToken) return;
       setChildren(this.resultEl, h("p", { class: "error" }, `Campaign ${id}: ${err.message}`));
     }
   }
 
   _renderResult(c, runs, failures) {
     const s = c.summary || {};
-    const done = c.progress.done;
+    const done = s.runs ?? c.progress.done; // the count the summary is of
     // A varied budget has no one line to draw: the runs were each held to their own.
     const varied = Boolean(s.time_budget_varied);
     const budget = varied ? null : s.time_budget_s ?? this.app.history.mission?.settings?.time_budget_s ?? null;
@@ -249,7 +266,7 @@ export class AnalysisPanel {
         h("div", { class: "hint" }, `${done} of ${c.runs} runs · ${c.status} · engine ${c.engine || "—"}${s.runs_per_s ? ` · ${fmt(s.runs_per_s, 1)} runs/s` : ""}`)),
       h("table", { class: "kv" }, h("tbody", {},
         kv("time budget", h("span", { id: "campaign-budget" }, budgetText)),
-        kv("within the time budget", pct(s.within_budget_rate)),
+        kv(`finished with the ${reserveText(s)} reserve left`, pct(s.within_budget_rate)),
         kv("needed a backup route", pct(s.route_switch_rate)),
         kv("time p10 / p50 / p90", s.sim_time_s ? ["p10", "p50", "p90"].map((q) => fmtDuration(s.sim_time_s[q])).join(" / ") : "—"),
         kv("targets identified", s.targets && Object.keys(s.targets).length ? Object.entries(s.targets).map(([t, r]) => `${t} ${pct(r)}`).join(", ") : "—"))),
@@ -320,6 +337,12 @@ export class AnalysisPanel {
   }
 }
 
+/** The rows a campaign answer's summary is of (its `rows_seq`); all rows for a final summary. */
+function snapshotRows(c, rows) {
+  const last = c.summary?.rows_seq;
+  return Number.isFinite(last) && ACTIVE.has(c.status) ? rows.filter((r) => r.seq <= last) : rows;
+}
+
 function kv(label, value) {
   return h("tr", {}, h("td", {}, label), h("td", {}, value));
 }
@@ -327,8 +350,13 @@ function kv(label, value) {
 function countOutcomes(runs) {
   const out = {};
   for (const r of runs) {
-    const k = r.reason && r.status !== "completed" ? `${r.status}/${r.reason}` : r.status;
+    const k = rowOutcome(r);
     out[k] = (out[k] || 0) + 1;
   }
   return out;
+}
+
+/** The budget's reserve as the summary gives it ("20 %"). */
+function reserveText(s) {
+  return Number.isFinite(s.budget_reserve_fraction) ? `${Math.round(100 * s.budget_reserve_fraction)} %` : "budget's";
 }

@@ -8,6 +8,7 @@ import { ComparePanel } from "./compare.js";
 import { RunImages } from "./images.js";
 import { RunPlots } from "./plots.js";
 import { RunOverlay } from "./results.js";
+import { outcomeClass, outcomeText, runStateClass, runStateText } from "./outcome.js";
 
 const FINISHED = new Set(["completed", "failed", "cancelled", "canceled", "interrupted", "error", "imported"]);
 
@@ -61,6 +62,7 @@ export class RunPanel {
       this.status.className = "run-status";
       this._openLatest = true;
     }
+    this._dropOpening();
     this.overlay.clear();
     this.current = null;
     this.plots.clear();
@@ -94,7 +96,7 @@ export class RunPanel {
           ? h("table", { class: "list" }, h("tbody", {}, runs.map((run) =>
               h("tr", { class: run.id === this.current?.id ? "current" : "", dataset: { run: run.id } },
                 h("td", {}, h("a", { href: "#", title: `run ${run.id}`, onclick: (e) => { e.preventDefault(); this.open(run.id); } }, runName(run))),
-                h("td", { class: `st st-${run.status}` }, run.status),
+                h("td", { class: `st ${runStateClass(run)}`, dataset: { outcome: run.outcome ?? "" } }, runStateText(run)),
               ))))
           : h("p", { class: "hint" }, "No runs yet."),
       );
@@ -160,16 +162,21 @@ export class RunPanel {
       const p = Number(data.progress);
       const status = data.status || "running";
       // A cancelled run stopped short: its "progress" is not a share of the mission done.
-      const stopped = status === "cancelled" || status === "canceled" || status === "failed";
-      const showP = Number.isFinite(p) && !stopped;
+      // So is a mission that failed: 100 % would say it was done.
+      const finished = FINISHED.has(status);
+      const active = !finished;
+      const showP = Number.isFinite(p) && active;
       if (showP) this.progress.value = p > 1 ? p / 100 : p;
       const simT = data.sim_time_s ?? data.t_s;
-      this.status.textContent = `${status}${showP ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : ""}`;
+      const time = Number.isFinite(simT) ? ` · t = ${fmt(simT, 0)} s` : "";
+      if (active) {
+        this.status.textContent = `${status}${showP ? ` · ${Math.round((p > 1 ? p : p * 100))} %` : ""}${time}`;
+      }
       if (status !== lastStatus) {
         lastStatus = status;
-        if (!FINISHED.has(status)) this.refresh(); // the list says "running", not "queued"
+        if (active) this.refresh(); // the list says "running", not "queued"
       }
-      if (FINISHED.has(status)) this._finished(runId, status);
+      if (finished) this._finished(runId, status, data, time);
     };
     const source = new EventSource(api.runStreamUrl(runId));
     this.stream = source;
@@ -200,37 +207,57 @@ export class RunPanel {
     }
   }
 
-  _finished(runId, status) {
+  async _finished(runId, status, data, time) {
     if (this.runningId !== runId) return;
     this.runningId = null;
     this.stream?.close();
     this.stream = null;
     this.cancelButton.hidden = true;
     this.runButton.disabled = false;
-    this.progress.value = status === "completed" ? 1 : this.progress.value;
-    this.status.className = `run-status st-${status}`;
+    // The job has ended; what the line says is the mission's outcome (the stream's end event
+    // and the run record carry it), never the job's "completed".
+    let outcome = data?.outcome;
+    if (outcome === undefined) outcome = (await api.getRun(runId).catch(() => null))?.outcome ?? null;
+    if (outcome === "completed") this.progress.value = 1;
+    this.status.textContent = `${outcome ? outcomeText(outcome) : status}${time ?? ""}`;
+    this.status.className = `run-status ${outcome ? outcomeClass(outcome) : `st-${status}`}`;
+    this.status.dataset.outcome = outcome ?? "";
     this.refresh();
     if (status !== "cancelled" && status !== "canceled") this.open(runId);
   }
 
+  /** Abort the answers of the run being opened: the tab moved on to another run or mission. */
+  _dropOpening() {
+    this._opening?.abort();
+    this._opening = null;
+  }
+
   /** Show run runId on the map, with summary, slider and plots. */
   async open(runId) {
+    // Every view of the run (summary, track, events, plots, pictures, comparison) comes from
+    // this one opening: opening another aborts it, and nothing of it is drawn after that.
+    this._dropOpening();
+    const opening = new AbortController();
+    this._opening = opening;
+    const signal = opening.signal;
     let run;
     try {
-      run = await api.getRun(runId);
+      run = await api.getRun(runId, signal);
     } catch (err) {
-      toast(`Cannot open run: ${err.message}`, "error");
+      if (!signal.aborted) toast(`Cannot open run: ${err.message}`, "error");
       return;
     }
+    if (signal.aborted) return;
     this.current = run;
     this._summary(run);
     this.timeEl.textContent = "loading the track…";
     try {
       const [trajectory, track, series] = await Promise.all([
-        api.trajectory(runId),
-        api.track(runId).catch(() => null),
-        api.series(runId).catch(() => null),
+        api.trajectory(runId, signal),
+        api.track(runId, 5000, signal).catch(() => null),
+        api.series(runId, 2000, signal).catch(() => null),
       ]);
+      if (signal.aborted) return;
       const counts = this.overlay.show(trajectory, track);
       this.showResults.checked = true;
       this._eventLegend(counts);
@@ -244,14 +271,16 @@ export class RunPanel {
       this.playButton.disabled = n === 0;
       if (series) this.plots.show(series);
       this._slide(0);
-      this.images.show(runId);
+      this.images.show(runId, signal);
     } catch (err) {
+      if (signal.aborted) return;
       setChildren(this.summaryEl, h("p", { class: "error" }, `Run ${runId}: ${err.message}`));
     }
     this._replayButton(runId);
     this.refresh();
-    const others = run.mission_id ? await api.listRuns(run.mission_id).catch(() => []) : [];
-    this.compare.show(run, Array.isArray(others) ? others : others.runs ?? []);
+    const others = run.mission_id ? await api.listRuns(run.mission_id, signal).catch(() => []) : [];
+    if (signal.aborted) return;
+    this.compare.show(run, Array.isArray(others) ? others : others.runs ?? [], signal);
   }
 
   /** Play the run from the slider's time at the chosen speed; again pauses. */
@@ -308,7 +337,9 @@ export class RunPanel {
   _summary(run) {
     const s = run.summary || {};
     const rows = [
-      ["status", `${run.status}${s.reason && s.reason !== run.status ? ` (${s.reason})` : ""}`],
+      ["outcome", runStateText(run)],
+      // The job, when it says more than "ran to its end": an imported log, a cancelled run.
+      ...(run.status !== "completed" && run.status !== run.outcome ? [["run", run.status]] : []),
       ["simulated time", fmtDuration(s.sim_time_s)],
       ["distance", fmtDistance(s.distance_m)],
       ["waypoints reached", formatCounts(s.waypoints_reached)],

@@ -12,7 +12,9 @@ from weed_core.campaign.spec import CampaignSpec, Param, apply_params, key_tag, 
 from weed_core.campaign.targets import add_random_targets
 from weed_core.campaign.world import add_unknown_obstacles, jitter_known_obstacles
 from weed_core.geo import LocalFrame
+from weed_core.mission.estimate import BUDGET_RESERVE_FRACTION
 from weed_core.mission.model import Mission
+from weed_core.outcome import mission_outcome
 from weed_core.robot.config import RobotConfig
 
 WORLD_TAG = key_tag("world")  # the world's random stream, apart from every key's own
@@ -67,7 +69,9 @@ class RunRow:
     ``status`` is completed, failed or error; ``reason`` why it failed (None when completed;
     the message for an error). Times in simulated seconds, distance in metres, temperatures
     in degrees C; ``end_lon``/``end_lat`` where the robot stopped (None for an error);
-    ``within_budget`` is against this run's own ``time_budget_s``; ``random_targets`` how many
+    ``within_budget``: completed with the reserve left, by ``1 - BUDGET_RESERVE_FRACTION`` of
+    this run's own ``time_budget_s`` (a run that reaches the budget has failed, so "completed
+    inside the budget" would only restate ``completed``); ``random_targets`` how many
     ``world.random_targets`` placed and ``random_identified`` how many of them were identified.
     """
 
@@ -92,7 +96,7 @@ class RunRow:
     @property
     def outcome(self) -> str:
         """Return ``completed``, ``error`` or ``failed/<reason>``."""
-        return f"failed/{self.reason}" if self.status == "failed" else self.status
+        return mission_outcome(self.status, self.reason)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the row as JSON-ready data."""
@@ -111,6 +115,11 @@ class RunRow:
 
 
 _ROW_FIELDS = frozenset(f.name for f in fields(RunRow))
+
+
+def finished_with_reserve(sim_time_s: float, time_budget_s: float) -> bool:
+    """Whether a run that took ``sim_time_s`` left the budget's reserve untouched."""
+    return sim_time_s <= (1.0 - BUDGET_RESERVE_FRACTION) * time_budget_s
 
 
 def error_row(spec: CampaignSpec, index: int, message: str) -> RunRow:
@@ -152,6 +161,7 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
     completed = s["status"] == "completed"
     identified = tuple(t["id"] for t in s["targets_identified"])
     drawn = set(prepared.random_targets)
+    budget_s = float(m.settings.time_budget_s)
     return RunRow(
         index=prepared.index,
         seed=prepared.seed,
@@ -163,8 +173,8 @@ def simulate_prepared(prepared: PreparedRun) -> RunRow:
         targets_identified=identified,
         peak_driver_c=float(s["peak_driver_temp_c"]),
         derated_s=float(s["derated_time_s"]),
-        within_budget=completed and s["sim_time_s"] <= m.settings.time_budget_s,
-        time_budget_s=float(m.settings.time_budget_s),
+        within_budget=completed and finished_with_reserve(s["sim_time_s"], budget_s),
+        time_budget_s=budget_s,
         end_lon=end_lon,
         end_lat=end_lat,
         params=prepared.params,

@@ -20,6 +20,11 @@ from weed_core.geo import distance_m
 from weed_core.mission.model import Mission, Route
 from weed_core.robot.config import RobotConfig
 
+# The share of the time budget a plan keeps in reserve for avoidance, backups and slow going:
+# the Checks' "little margin" warning starts where an estimate eats into it, and a campaign's
+# ``within_budget_rate`` counts the runs that finished with it left.
+BUDGET_RESERVE_FRACTION = 0.2
+
 
 def leg_time_s(length_m: float, speed_mps: float, accel_mps2: float) -> float:
     """Time to drive a leg from standstill to standstill with a trapezoidal speed profile, s.
@@ -80,7 +85,11 @@ def estimate_route(
     mission: Mission, route: Route, config: RobotConfig, from_origin: bool = False
 ) -> RouteEstimate:
     """Estimate one route from standstill: at the origin when ``from_origin``, else at its start."""
-    speed = mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+    # The speeds the robot will drive: a planned speed above its maximum is driven at it.
+    top = config.drivable_speed_mps
+    speed = top(
+        mission.route_speed_mps(route, config.conservative_speed_mps, config.maximum_speed_mps)
+    )
     accel = config.max_body_accel_mps2
     total_distance = drive = pause = scan = 0.0
     clock = 0.0
@@ -103,7 +112,7 @@ def estimate_route(
             clock += wp.scan.duration_s
         left.append(clock)
         if wp.speed_mps is not None:
-            speed = wp.speed_mps  # applies from this waypoint on
+            speed = top(wp.speed_mps)  # applies from this waypoint on
     return RouteEstimate(route.id, total_distance, drive, pause, scan, tuple(left), origin_leg)
 
 
