@@ -40,8 +40,9 @@ log = logging.getLogger("weed.campaign.dask")
 POLL_S = 0.05  # how often finished runs and cancel are looked at, s
 CONNECT_TIMEOUT_S = 10.0
 # How long the mission waits for a worker to hand it to when every worker has died (nannies
-# restart them in a second or two; a cluster with none left for this long has gone), s.
-REJOIN_TIMEOUT_S = 60.0
+# restart them in seconds, a minute on a machine under heavy load; a cluster with none for
+# this long has gone), s.
+REJOIN_TIMEOUT_S = 120.0
 
 
 @dataclass
