@@ -22,6 +22,7 @@ from app.errors import install_handlers
 from app.examples import load_examples
 from app.guard import Guard
 from app.hotreads import HotReads
+from app.importpool import ImportPool
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.openapi import fallback, openapi_document
@@ -90,6 +91,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.campaigns = CampaignRunner(store, settings)
         app.state.parse_pool = ParsePool(settings.parse_workers)
         app.state.parse_pool.warm()
+        app.state.import_pool = ImportPool(
+            settings.import_workers,
+            settings.import_waiting,
+            settings.import_cpu_s,
+            settings.import_memory_bytes,
+        )
+        app.state.import_pool.warm()
         # What imports and startup made (~100k objects) lives as long as the service: out of
         # the collector's sight, a full collection scans only what requests made instead of
         # stopping every request for 40-70 ms (2-core VM). No gc.collect() first: with the
@@ -101,6 +109,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             await asyncio.to_thread(app.state.campaigns.stop)
             await jobs.stop()
             app.state.parse_pool.close()
+            app.state.import_pool.close()
             store.close()
             tile_packs.close()
 

@@ -30,19 +30,48 @@ def _ready() -> bool:
 
 
 class ParsePool:
-    """``workers`` processes for heavy parsing, with at most ``waiting`` requests queued."""
+    """``workers`` processes for heavy parsing, with at most ``waiting`` requests queued.
 
-    def __init__(self, workers: int = 2, waiting: int = 16) -> None:
+    ``context``, ``max_tasks_per_child``, ``initializer`` and ``initargs`` are those of
+    :class:`~concurrent.futures.ProcessPoolExecutor` (:mod:`app.importpool` uses them for a
+    fresh, limited process per import).
+    """
+
+    def __init__(
+        self,
+        workers: int = 2,
+        waiting: int = 16,
+        *,
+        context: Any = None,
+        max_tasks_per_child: int | None = None,
+        initializer: Callable[..., object] = exit_with_parent,
+        initargs: tuple[Any, ...] = (),
+    ) -> None:
         self._workers = workers
         self._capacity = workers + waiting
         self._busy = 0
+        # Spawned, not forked: the server has threads (SQLite, the job runner) by now.
+        self._context = context or mp.get_context("spawn")
+        self._max_tasks = max_tasks_per_child
+        self._init, self._initargs = initializer, initargs
         self._pool = self._new_pool()
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        # Spawned, not forked: the server has threads (SQLite, the job runner) by now.
         # Each worker ends when the server does, even when the server is killed.
         return ProcessPoolExecutor(
-            self._workers, mp_context=mp.get_context("spawn"), initializer=exit_with_parent
+            self._workers,
+            mp_context=self._context,
+            initializer=self._init,
+            initargs=self._initargs,
+            max_tasks_per_child=self._max_tasks,
+        )
+
+    def broken(self) -> ApiError:
+        """The answer when a worker died under a request (the kernel's OOM killer, say)."""
+        return ApiError(
+            503,
+            "the upload stopped its parser; try again, or send a smaller file",
+            headers={"Retry-After": "2"},
         )
 
     def warm(self) -> None:
@@ -60,16 +89,14 @@ class ParsePool:
             )
         self._busy += 1  # the event loop is the only writer: no lock needed
         try:
-            future = self._pool.submit(fn, *args)
+            pool = self._pool
+            future = pool.submit(fn, *args)
             return await asyncio.wrap_future(future)
         except BrokenProcessPool:
             # A worker died (the kernel's OOM killer, say): a fresh pool for the next upload.
-            self._pool = self._new_pool()
-            raise ApiError(
-                503,
-                "the upload stopped its parser; try again, or send a smaller file",
-                headers={"Retry-After": "2"},
-            ) from None
+            if self._pool is pool:
+                self._pool = self._new_pool()
+            raise self.broken() from None
         finally:
             self._busy -= 1
 

@@ -1,8 +1,8 @@
 """Turn an uploaded log into a run's MCAP: ours and Foxglove's as they are, ROS logs converted.
 
-Runs in a worker thread (``asyncio.to_thread``): reading a bag is CPU work. Every refusal is an
-:class:`~app.errors.ApiError` 422 whose message names the upload by its own file name and says
-what was wrong; the server's paths never reach it (reader errors carry the path they opened,
+Runs in an import worker process (:mod:`app.importtasks`, :mod:`app.importpool`): reading a
+bag is CPU work. Every refusal is an :class:`~app.errors.ApiError` 422 whose message names
+the upload by its own file name and says what was wrong; the server's paths never reach it (reader errors carry the path they opened,
 so only their ``problem`` is shown, and any other text has the data folder scrubbed out).
 """
 

@@ -52,6 +52,20 @@ class Settings(BaseSettings):
         2, ge=1, le=32, description="processes that parse and validate uploads off the event loop"
     )
     workers: int = Field(2, ge=1, le=64, description="simulation worker processes")
+    import_workers: int = Field(
+        2, ge=1, le=32, description="imports (logs, bags, tile packs) read at once (app.importpool)"
+    )
+    import_waiting: int = Field(
+        8, ge=0, le=1000, description="imports that may wait for a worker; beyond: 503"
+    )
+    import_cpu_s: int = Field(
+        120, ge=1, le=3600, description="CPU seconds one import may use before it is refused"
+    )
+    import_memory_bytes: int = Field(
+        2 * 1024**3,
+        ge=256 * 1024**2,
+        description="memory (address space beyond the worker's own) one import may use, bytes",
+    )
     fast_reads: bool = Field(
         True,
         description="answer the polled reads from memory ahead of FastAPI (app.hotreads) and "

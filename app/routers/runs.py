@@ -15,6 +15,8 @@ from pydantic import BaseModel, ConfigDict, Field, StrictInt
 from app import runfiles, runimages, runimport, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
+from app.importpool import ImportPool
+from app.importtasks import import_log
 from app.jobs import QueueFullError
 from app.jsonsafe import json_safe
 from app.openapi import refuse_other_methods
@@ -302,8 +304,11 @@ async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -
             raise _bad_log(upload.filename, "the file is empty")
         ident = new_id()
         dest = log_path(settings, ident)
-        data, notes = await asyncio.to_thread(
-            runimport.store_log,
+        # A worker process of its own, under the import caps (app.importpool): saves and
+        # /api/health never wait behind it.
+        pool: ImportPool = request.app.state.import_pool
+        done = await pool.run(
+            import_log,
             upload.path,
             dest,
             upload.filename,
@@ -313,9 +318,9 @@ async def import_run(request: Request, store: StoreDep, settings: SettingsDep) -
         )
     finally:
         upload.discard()
-    run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, data)
-    if notes is not None:
-        run["import"] = notes
+    run = await asyncio.to_thread(_insert_imported, store, ident, mission_id, upload, done)
+    if done["notes"] is not None:
+        run["import"] = done["notes"]
     return run
 
 
@@ -323,23 +328,23 @@ _bad_log = runimport.bad_log
 
 
 def _insert_imported(
-    store: Store, ident: str, mission_id: str | None, upload: Upload, data: RunData
+    store: Store, ident: str, mission_id: str | None, upload: Upload, done: dict[str, Any]
 ) -> dict[str, Any]:
     store.create_run(
         mission_id,
         None,
-        data.info.seed,
+        done["seed"],
         status="imported",
-        source=data.info.source,
+        source=done["source"],
         name=upload.filename,
         ident=ident,
     )
     store.update_run(
         ident,
         progress=1.0,
-        sim_time_s=data.duration_s,
+        sim_time_s=done["duration_s"],
         started_at=now_iso(),
         finished_at=now_iso(),
-        summary=data.info.summary,
+        summary=done["summary"],
     )
     return store.get_run(ident)

@@ -18,6 +18,9 @@ from weed_core.runlog.errors import LogTooLargeError, RunLogError
 MAX_ENTRIES = 1000
 MAX_TOTAL_BYTES = 4 * 1024**3
 MAX_RATIO = 200  # inflated / stored bytes per entry; rosbag2 SQLite compresses ~5-30x
+# A rosbag2 metadata.yaml is a few KiB (about 1 KiB a topic); a 1.09 MB zip whose 11.9 MB
+# metadata.yaml passed the ratio took 340 s and 2.4 GB in the YAML parsers.
+MAX_METADATA_BYTES = 1024 * 1024
 _PIECE = 1024 * 1024
 
 
@@ -58,12 +61,19 @@ def unpack(shown: str, src: Path, dest: Path, max_total_bytes: int = MAX_TOTAL_B
             target = dest.joinpath(*rel.parts)
             target.parent.mkdir(parents=True, exist_ok=True)
             limit = max(info.compress_size, 1) * MAX_RATIO
+            if rel.name == "metadata.yaml" and info.file_size > MAX_METADATA_BYTES:
+                what = f"zip entry {info.filename!r}"
+                raise LogTooLargeError(shown, what, info.file_size, MAX_METADATA_BYTES)
             n = 0
             try:
                 with zf.open(info) as inp, target.open("wb") as out:
                     while piece := inp.read(_PIECE):
                         n += len(piece)
                         total += len(piece)
+                        if rel.name == "metadata.yaml" and n > MAX_METADATA_BYTES:
+                            raise LogTooLargeError(
+                                shown, f"zip entry {info.filename!r}", n, MAX_METADATA_BYTES
+                            )
                         if n > limit and n > _PIECE:
                             raise RunLogError(
                                 shown,

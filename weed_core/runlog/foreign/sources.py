@@ -16,7 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from weed_core.runlog.errors import EmptyLogError, LogTooLargeError, RunLogError
+from weed_core.runlog.foreign import defguard
 from weed_core.runlog.foreign import kinds as k
+from weed_core.runlog.foreign.cdrguard import BoundedDecoderFactory
 
 MAX_MESSAGES = 2_000_000  # decoded messages of the chosen topics per log
 MAX_CPU_S = 120  # CPU seconds (of the decoding thread) one log may take
@@ -142,7 +144,6 @@ def collect(path: str, out: Collected, messages: Iterator[tuple[str, int, Any]])
 def ros2_mcap(path: str, wanted: dict[str, str], max_bytes: int) -> Collected:
     """Read a ROS 2 MCAP (cdr messages, ros2msg schemas) through the guarded reader."""
     from mcap.records import Schema
-    from mcap_ros2.decoder import DecoderFactory
 
     from weed_core.runlog.mcap_read import McapFile
 
@@ -159,7 +160,7 @@ def ros2_mcap(path: str, wanted: dict[str, str], max_bytes: int) -> Collected:
         out.topics = by_topic
         out.chosen = choose_topics(f.path, by_topic, wanted)
         wanted_topics = {t for ts in out.chosen.values() for t in ts}
-        factory = DecoderFactory()
+        factory = BoundedDecoderFactory()  # lengths checked before each decode
         decoders: dict[int, Any] = {}
         budget = _Budget(f.path)
 
@@ -250,6 +251,7 @@ def rosbags_log(path: Path, shown: str, wanted: dict[str, str], container: str) 
     label = LABELS[container]
     if container == "ros1-bag":
         _bound_ros1_decompression()
+    defguard.check_bag(path, shown, container)  # before rosbags parses the definitions
     try:
         reader = AnyReader([path])
         reader.open()

@@ -1,0 +1,32 @@
+"""What an import does in its worker process (:mod:`app.importpool`): read, convert, check.
+
+Only small plain values cross back to the server: a run's summary fields and import notes, a
+pack's description; the server then stores them. Errors cross back as
+:class:`~app.errors.ApiError` (it pickles whole).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from app import runimport
+
+
+def import_log(
+    src: Path,
+    dest: Path,
+    filename: str,
+    fields: dict[str, str],
+    mission: dict[str, Any] | None,
+    work_dir: Path,
+) -> dict[str, Any]:
+    """Store the uploaded log at ``dest`` (see :func:`app.runimport.store_log`); its fields."""
+    data, notes = runimport.store_log(src, dest, filename, fields, mission, work_dir)
+    return {
+        "seed": data.info.seed,
+        "source": data.info.source,
+        "duration_s": data.duration_s,
+        "summary": data.info.summary,
+        "notes": notes,
+    }
