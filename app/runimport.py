@@ -2,8 +2,9 @@
 
 Runs in an import worker process (:mod:`app.importtasks`, :mod:`app.importpool`): reading a
 bag is CPU work. Every refusal is an :class:`~app.errors.ApiError` 422 whose message names
-the upload by its own file name and says what was wrong; the server's paths never reach it (reader errors carry the path they opened,
-so only their ``problem`` is shown, and any other text has the data folder scrubbed out).
+the upload by its own file name and says what was wrong; the server's paths never reach it
+(reader errors carry the path they opened, so only their ``problem`` is shown, and any other
+text has the data folder scrubbed out).
 """
 
 from __future__ import annotations

@@ -138,12 +138,12 @@ def mbtiles_recursive_view(path: Path) -> None:
     db.close()
 
 
-def mbtiles_metadata_bomb(path: Path, size: int = 64 * MiB) -> None:
-    """Write MBTiles with one tile and a ``size``-byte metadata value (zeroblob: fast)."""
+def mbtiles_metadata_bomb(path: Path, size: int = 64 * MiB, key: str = "attribution") -> None:
+    """Write MBTiles with one tile and a ``size``-byte metadata value ``key`` (zeroblob)."""
     db = _mbtiles_base(path)
     db.execute("CREATE TABLE tiles (zoom_level, tile_column, tile_row, tile_data BLOB)")
     db.execute("INSERT INTO tiles VALUES (0, 0, 0, x'89504e470d0a1a0a')")
-    db.execute("INSERT INTO metadata VALUES ('json', zeroblob(?))", (size,))
+    db.execute("INSERT INTO metadata VALUES (?, zeroblob(?))", (key, size))
     db.commit()
     db.close()
 
@@ -152,7 +152,33 @@ def mbtiles_tile_bomb(path: Path, size: int = 64 * MiB) -> None:
     """Write MBTiles whose tile 0/0/0 is a ``size``-byte "png" (PNG magic, then zeros)."""
     db = _mbtiles_base(path)
     db.execute("CREATE TABLE tiles (zoom_level, tile_column, tile_row, tile_data BLOB)")
-    db.execute("INSERT INTO tiles VALUES (0, 0, 0, x'89504e470d0a1a0a' || zeroblob(?))", (size,))
+    db.execute("INSERT INTO tiles VALUES (0, 0, 0, ?)", (b"\x89PNG\r\n\x1a\n" + bytes(size),))
+    db.commit()
+    db.close()
+
+
+def mbtiles_with_trigger(path: Path) -> None:
+    """Write MBTiles with a proper tile table and a trigger on it."""
+    db = _mbtiles_base(path)
+    db.execute("CREATE TABLE tiles (zoom_level, tile_column, tile_row, tile_data BLOB)")
+    db.execute("INSERT INTO tiles VALUES (0, 0, 0, x'89504e470d0a1a0a')")
+    db.execute("CREATE TRIGGER t AFTER INSERT ON tiles BEGIN DELETE FROM metadata; END")
+    db.commit()
+    db.close()
+
+
+def mbtiles_deduplicated(path: Path, tile: bytes) -> None:
+    """Write MBTiles in mbutil's deduplicated layout: ``tiles`` a view over map and images."""
+    db = _mbtiles_base(path)
+    db.execute("CREATE TABLE map (zoom_level, tile_column, tile_row, tile_id TEXT)")
+    db.execute("CREATE TABLE images (tile_data BLOB, tile_id TEXT)")
+    db.execute(
+        "CREATE VIEW tiles AS SELECT map.zoom_level AS zoom_level, map.tile_column AS"
+        " tile_column, map.tile_row AS tile_row, images.tile_data AS tile_data FROM map"
+        " JOIN images ON images.tile_id = map.tile_id"
+    )
+    db.execute("INSERT INTO images VALUES (?, 'a')", (tile,))
+    db.executemany("INSERT INTO map VALUES (?, ?, ?, 'a')", [(0, 0, 0), (1, 0, 0), (1, 1, 1)])
     db.commit()
     db.close()
 

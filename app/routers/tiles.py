@@ -11,7 +11,9 @@ from starlette.responses import MalformedRangeHeader, RangeNotSatisfiable
 
 from app.deps import SettingsDep
 from app.errors import ApiError
-from app.tilepacks import CONTENT_TYPES, TilePack, TilePackError
+from app.importpool import ImportPool
+from app.tilebounds import TooLargeError
+from app.tilepacks import CONTENT_TYPES, TilePack, TilePackError, check_pack
 from app.tileregistry import TileRegistry
 from app.uploads import multipart_openapi, receive_upload
 
@@ -53,8 +55,13 @@ async def list_packs(tiles: TilesDep) -> dict[str, Any]:
 async def upload_pack(request: Request, tiles: TilesDep, settings: SettingsDep) -> dict[str, Any]:
     """Store an uploaded MBTiles or PMTiles pack in the data folder and list it."""
     upload = await receive_upload(request, settings.data_dir / "tmp")
+    name, label = tiles.reserve(upload.filename)
     try:
-        pack = await run_in_threadpool(tiles.add_upload, upload.path, upload.filename)
+        # Checked in an import worker, under its caps and with the deadlines of
+        # app.tilebounds; no lock is held meanwhile, so other uploads and deletes go on.
+        pool: ImportPool = request.app.state.import_pool
+        info = await pool.run(check_pack, upload.path, name, label)
+        pack = await run_in_threadpool(tiles.add_checked, upload.path, info)
     except TilePackError as exc:
         raise ApiError(
             422,
@@ -62,6 +69,7 @@ async def upload_pack(request: Request, tiles: TilesDep, settings: SettingsDep) 
             problems=[{"file": exc.file, "item": "pack", "field": "file", "message": exc.reason}],
         ) from None
     finally:
+        tiles.release(name)
         upload.discard()
     return pack.info.as_json()
 
@@ -90,7 +98,10 @@ async def tile(
     headers = {"Cache-Control": TILE_CACHE, "ETag": etag}
     if request.headers.get("if-none-match") == etag:
         return Response(status_code=304, headers=headers)
-    data = await run_in_threadpool(pack.tile, z, x, y)
+    try:
+        data = await run_in_threadpool(pack.tile, z, x, y)
+    except TooLargeError as exc:
+        raise ApiError(422, f"pack {name!r}: {exc}") from None
     if data is None:
         raise ApiError(404, f"pack {name!r} has no tile {z}/{x}/{y}")
     return Response(data, media_type=CONTENT_TYPES[ext], headers=headers)
