@@ -7,10 +7,13 @@ pack's description; the server then stores them. Errors cross back as
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any
 
-from app import runimport
+from app import runimport, thumbnails
+
+log = logging.getLogger("weed.app")
 
 
 def import_log(
@@ -23,6 +26,11 @@ def import_log(
 ) -> dict[str, Any]:
     """Store the uploaded log at ``dest`` (see :func:`app.runimport.store_log`); its fields."""
     data, notes = runimport.store_log(src, dest, filename, fields, mission, work_dir)
+    try:
+        thumbnails.write_thumbnails(dest, data)
+    except Exception:
+        # The run is stored and readable; its replay decodes its pictures (bounded) instead.
+        log.exception("thumbnails of %s not made", filename)
     return {
         "seed": data.info.seed,
         "source": data.info.source,

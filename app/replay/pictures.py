@@ -4,13 +4,14 @@ Each picture becomes a textured camera frustum at the pose it was taken at. A fu
 per frustum would make the scene (sent to every tab, and inlined in a downloaded ``.html``)
 as large as the log's camera stream, so every picture is decoded with Pillow, scaled down to
 at most :data:`TEXTURE_WIDTH_PX` wide and re-encoded as JPEG, and at most
-:data:`MAX_TEXTURED` pictures are kept, spread evenly over the run.
+:data:`MAX_TEXTURED` pictures are kept, spread evenly over the run. An imported run's
+textures are made once at import (:mod:`app.thumbnails`) and read from there.
 """
 
 from __future__ import annotations
 
-import io
 import math
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,19 +47,14 @@ class Picture:
 
 
 def texture(data: bytes, width_px: int = TEXTURE_WIDTH_PX) -> np.ndarray | None:
-    """Decode a JPEG/PNG picture and scale it to at most ``width_px`` wide; None if unreadable."""
-    from PIL import Image, UnidentifiedImageError
+    """Decode a JPEG/PNG picture and scale it to at most ``width_px`` wide; None if unreadable.
 
-    try:
-        with Image.open(io.BytesIO(data)) as im:
-            im.draft("RGB", (width_px, width_px))  # JPEG: decode at a reduced scale, faster
-            rgb = im.convert("RGB")
-    except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError):
-        return None
-    if rgb.width > width_px:
-        height = max(1, round(rgb.height * width_px / rgb.width))
-        rgb = rgb.resize((width_px, height), Image.Resampling.BILINEAR)
-    return np.asarray(rgb, dtype=np.uint8)
+    None too for a picture whose header says it decodes to more than
+    :data:`app.thumbnails.MAX_PICTURE_PIXELS` (it is never decoded).
+    """
+    from app.thumbnails import shrink
+
+    return shrink(data, width_px)
 
 
 def spread(count: int, cap: int) -> list[int]:
@@ -75,8 +71,18 @@ def load_pictures(path: Path, data: RunData, cap: int = MAX_TEXTURED) -> list[Pi
 
     The poses are those the map's thumbnails use (``app.runimages``): an imported ROS log's
     stored image poses, or a Foxglove log's pictures placed at the run's pose at their time.
+    An import keeps the textures it made (:mod:`app.thumbnails`); those are used when there.
     """
     from app import runimages
+    from app.thumbnails import read_thumbnails
+
+    try:
+        kept = read_thumbnails(path)
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile):
+        kept = None  # a damaged thumbnail file: the pictures are decoded from the log
+    if kept is not None:
+        picked = [kept[i] for i in spread(len(kept), cap)]
+        return [Picture(p["t_s"], p["x_m"], p["y_m"], p["yaw_rad"], rgb=rgb) for p, rgb in picked]
 
     try:
         poses = runimages.local_images(path, data)
