@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import io
 import json
+import warnings
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -43,12 +44,15 @@ def shrink(data: bytes, width_px: int) -> np.ndarray | None:
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(io.BytesIO(data)) as im:
-            im.draft("RGB", (width_px, width_px))
-            w, h = im.size
-            if w * h > MAX_PICTURE_PIXELS:
-                return None
-            rgb = im.convert("RGB")
+        with warnings.catch_warnings():
+            # Pillow warns of sizes past its own threshold; the cap below decides here.
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(io.BytesIO(data)) as im:
+                im.draft("RGB", (width_px, width_px))
+                w, h = im.size
+                if w * h > MAX_PICTURE_PIXELS:
+                    return None
+                rgb = im.convert("RGB")
     except (UnidentifiedImageError, OSError, ValueError, Image.DecompressionBombError):
         return None
     if rgb.width > width_px:

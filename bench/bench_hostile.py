@@ -9,12 +9,20 @@ reset through ``/proc/PID/clear_refs`` before each case, or sampled every 5 ms w
 not allowed) and its RSS afterwards. A client polls ``/api/health`` every 20 ms throughout;
 its latency percentiles are printed per case and overall.
 
-Targets (issue 12): every hostile input refused in < 1 s with < 100 MB extra memory, memory
-returned afterwards, ``/api/health`` p99 < 50 ms. Usage: ``python bench/bench_hostile.py``.
+Since issue 24 it covers every upload path (``bench/hostile_uploads.py``): run logs, ROS bags,
+zips of bag folders, pictures (import, then four ``replay.viser`` downloads at once) and tile
+packs (upload, then four GETs of a bomb tile), a legitimate log and pack, and a mission save
+during eight imports. Imports run in worker processes, so the peak RSS of the server's
+children (sampled every 10 ms, above what they held before the case) is printed too.
+
+Targets (issues 12 and 24): every hostile input refused or accepted in < 1 s with < 100 MB
+extra memory, memory returned afterwards, ``/api/health`` p99 < 50 ms.
+Usage: ``python bench/bench_hostile.py [missions|uploads]`` (default: both).
 """
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import statistics
 import sys
@@ -33,6 +41,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "api"))
 from api_samples import small_mission
 from api_server import Server, start_server
 from test_hostile_uploads import HOSTILE_FILES, _collection, _coords, _line_feature
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hostile_uploads
 
 MB = 1024 * 1024
 
@@ -64,7 +75,11 @@ class Memory:
 
     def children(self) -> int:
         """RSS of the server's worker processes (parsers, simulators) together, bytes."""
-        return sum(c.memory_info().rss for c in psutil.Process(self.pid).children(recursive=True))
+        total = 0
+        for c in psutil.Process(self.pid).children(recursive=True):
+            with contextlib.suppress(psutil.Error):  # a worker that ended meanwhile
+                total += c.memory_info().rss
+        return total
 
     def reset(self) -> None:
         """Start a new peak from now."""
@@ -89,6 +104,29 @@ class Memory:
         if self._thread is not None:
             self._thread.join()
         return self._peak
+
+
+class ChildPeak:
+    """The peak RSS of the server's children together, sampled every 10 ms in a thread."""
+
+    def __init__(self, memory: Memory) -> None:
+        self.memory = memory
+        self.peak = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        while not self._stop.is_set():
+            self.peak = max(self.peak, self.memory.children())
+            time.sleep(0.01)
+
+    def __enter__(self) -> ChildPeak:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self._stop.set()
+        self._thread.join()
 
 
 def _poll(url: str, stop: Any, out: Any) -> None:
@@ -194,13 +232,19 @@ def cases() -> list[tuple[str, Callable[[httpx.Client], httpx.Response]]]:
 
 def main() -> None:
     """Run every case and print the figures."""
+    which = sys.argv[1] if len(sys.argv) > 1 else "all"
     with tempfile.TemporaryDirectory() as tmp:
+        chosen: list[tuple[str, Callable[[httpx.Client], httpx.Response]]] = []
+        if which in ("all", "missions"):
+            chosen += cases()
+        if which in ("all", "uploads"):
+            (Path(tmp) / "files").mkdir()
+            chosen += hostile_uploads.cases(Path(tmp) / "files")
         server: Server = start_server(Path(tmp) / "data", {"WEED_LOAD_EXAMPLES": "false"})
         try:
             memory = Memory(server.proc.pid)
             peak_how = "VmHWM" if memory.kernel_peak else "sampled every 5 ms"
             print(f"server pid {server.proc.pid}; peak RSS by {peak_how}")
-            print(f"{'case':44} status  time s  +peak MB  RSS after  workers  health ms")
             start_rss = memory.rss()
             windows = []
             with (
@@ -208,20 +252,30 @@ def main() -> None:
                 httpx.Client(base_url=server.url, timeout=120) as client,
             ):
                 time.sleep(3)  # the poller process starts
-                for name, send in cases():
-                    before = memory.rss()
+                for name, send in chosen:
+                    before, kids = memory.rss(), memory.children()
                     memory.reset()
                     t0, w0 = time.perf_counter(), time.time()
-                    answer = send(client)
-                    took = time.perf_counter() - t0
-                    time.sleep(0.1)
+                    with ChildPeak(memory) as child:
+                        answer = send(client)
+                        took = time.perf_counter() - t0
+                        time.sleep(0.1)
                     extra = max(0, memory.peak() - before) / MB
                     rss = memory.rss()
-                    windows.append((name, answer.status_code, took, extra, rss, w0, time.time()))
-            for name, status, took, extra, rss, w0, w1 in windows:
+                    kid_extra = max(0, child.peak - kids) / MB
+                    after = memory.children() / MB
+                    w1 = time.time()
+                    windows.append(
+                        (name, answer.status_code, took, extra, rss, kid_extra, after, w0, w1)
+                    )
+            print(
+                f"{'case':44} status  time s  +peak MB  RSS after  +workers MB  workers after"
+                "  health ms"
+            )
+            for name, status, took, extra, rss, kid_extra, after, w0, w1 in windows:
                 print(
                     f"{name[:44]:44} {status:>6} {took:7.2f} {extra:9.1f} {rss / MB:9.0f}M "
-                    f"{memory.children() / MB:7.0f}M  {percentiles(poller.between(w0, w1))}"
+                    f"{kid_extra:12.1f} {after:12.0f}M  {percentiles(poller.between(w0, w1))}"
                 )
             end_rss = memory.rss()
             all_health = [took for _, took in poller.samples]
