@@ -25,6 +25,9 @@ services:
       WEED_DATA_DIR: /data
       WEED_WORKERS: "${WEED_WORKERS:-2}"  # simulation worker processes
       WEED_QUEUE_SIZE: "${WEED_QUEUE_SIZE:-8}"  # runs queued or running at once
+      WEED_IMPORT_WORKERS: "${WEED_IMPORT_WORKERS:-2}"  # imports (logs, bags, packs) at once
+      WEED_IMPORT_CPU_S: "${WEED_IMPORT_CPU_S:-120}"  # CPU seconds one import may use
+      WEED_IMPORT_MEMORY_BYTES: "${WEED_IMPORT_MEMORY_BYTES:-2147483648}"  # memory of one import
       WEED_TILE_URL: "${WEED_TILE_URL:-}"  # online imagery template; empty: offline map
       # The UI's "Open 3D replay" link: this app route sends the browser on to the replay.
       WEED_REPLAY_URL: "${WEED_REPLAY_URL:-/api/runs/{run_id}/replay}"

@@ -97,8 +97,11 @@ class MBTilesPack(TilePack):
         self._check_schema(label)
         rows = self._query(
             CHECK_DEADLINE_S,
-            "SELECT name, substr(value, 1, ?), length(value) FROM metadata"
-            f" WHERE name IN ({','.join('?' * len(_META_KEYS))}) LIMIT 100",
+            # length() of a BLOB is read from the record header; the value is loaded only
+            # when it is small. (A TEXT value is read to count its characters: SQLite 3.40
+            # has no octet_length; the import worker's memory cap and deadline bound that.)
+            "SELECT name, CASE WHEN length(value) <= ? THEN value END, length(value)"
+            f" FROM metadata WHERE name IN ({','.join('?' * len(_META_KEYS))}) LIMIT 100",
             (MAX_METADATA_BYTES, *_META_KEYS),
         )
         meta: dict[str, str] = {}
@@ -108,7 +111,9 @@ class MBTilesPack(TilePack):
                     label,
                     f"metadata {key!r} is {size} bytes, over the limit of {MAX_METADATA_BYTES}",
                 )
-            meta[str(key)] = str(value)
+            meta[str(key)] = (
+                value.decode("utf-8", "replace") if isinstance(value, bytes) else str(value)
+            )
         fmt = meta.get("format", "").lower()
         if fmt in ("pbf", "mvt"):
             raise TilePackError(label, _VECTOR)
