@@ -4,7 +4,9 @@ Each case runs in a fresh child process so its peak RSS (``ru_maxrss``) is its o
 memory is the peak minus the child's RSS right before the read. Cases (issue 12 case 2, and the
 zip uploads of ROS bags): a chunk record claiming 1 GiB over an index of 64 KiB, an MCAP of
 one zstd chunk of 256 MiB of zeros without an index, the same with 60 MiB (under the chunk cap),
-a zip bomb (64 MiB of zeros in a few KiB), a zip of 5,000 entries, and for scale a valid
+a zip bomb (64 MiB of zeros in a few KiB), a zip of 5,000 entries, and (issue 24) a zip with a
+12 MB metadata.yaml, a ROS 1 bag with a 60,000-field definition and a ROS 2 MCAP of one
+message of 8 million empty structs, and for scale a valid
 ROS 2 MCAP of a 60 s and a 10 min drive (about 13,000 messages). Target: each refused in
 under 1 s with under 100 MB extra.
 
@@ -23,7 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from tests import mcap_forge
+from tests import hostile_forge, mcap_forge
 from tests.rosbag_util import drive_messages, write_mcap_ros2
 
 
@@ -62,6 +64,9 @@ def main() -> None:
         ),
         ("zip bomb, 64 MiB of zeros", "bomb.zip", mcap_forge.zip_bomb),
         ("zip of 5,000 entries", "many.zip", mcap_forge.zip_many_entries),
+        ("zip, 12 MB metadata.yaml", "meta.zip", hostile_forge.zip_with_huge_metadata),
+        ("ROS 1 bag, 60,000-field definition", "wide.bag", hostile_forge.ros1_wide_definition),
+        ("ROS 2 MCAP, 8 M empty structs", "empty.mcap", hostile_forge.ros2_empty_sequence),
         (
             "valid ROS 2 MCAP, 60 s drive",
             "drive.mcap",
