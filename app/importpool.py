@@ -30,8 +30,21 @@ from app.orphans import exit_with_parent
 from app.parsepool import ParsePool
 
 GRACE_S = 5  # CPU seconds between the soft limit's signal and the kernel's SIGKILL
-# Imported once in the forkserver, so that a forked worker starts with them ready.
-PRELOAD = ["app.importtasks"]
+# Imported once in the forkserver, so that a forked worker starts with them ready (each
+# import gets a fresh process: without this, every import would import rosbags, Pillow...).
+PRELOAD = [
+    "app.importtasks",
+    "app.tilepack_mbtiles",
+    "app.tilepack_pmtiles",
+    "app.replay.pictures",
+    "weed_core.runlog.foreign.sources",
+    "weed_core.runlog.reader",
+    "mcap_ros2.decoder",
+    "rosbags.highlevel",
+    "PIL.Image",
+    "PIL.PngImagePlugin",
+    "PIL.JpegImagePlugin",
+]
 
 
 class ImportCpuLimitError(Exception):
