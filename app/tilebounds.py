@@ -36,16 +36,30 @@ class TooLargeError(ValueError):
     """What was read or inflated passed a cap; the message names it and the cap."""
 
 
+_STEP = 256 * 1024  # inflated bytes per step: a bomb is stopped having made at most the cap
+
+
 def inflate(data: bytes, limit: int, what: str, gzip_wrapped: bool = True) -> bytes:
-    """Inflate gzip (or zlib) ``data``, refusing as soon as the output would pass ``limit``."""
+    """Inflate gzip (or zlib) ``data``, refusing as soon as the output would pass ``limit``.
+
+    The output grows in steps into one buffer (no buffer of ``limit`` bytes is asked for up
+    front, nor copied while it grows), so a refused bomb costs what it inflated so far.
+    """
     d = zlib.decompressobj(zlib.MAX_WBITS | (16 if gzip_wrapped else 32))
+    out = bytearray()
+    pending = data
     try:
-        out = d.decompress(data, limit + 1)
+        while not d.eof:
+            chunk = d.decompress(pending, _STEP)
+            pending = d.unconsumed_tail
+            if not chunk and not pending:
+                break  # input ends before the stream does: what came out is all there is
+            out += chunk
+            if len(out) > limit:
+                raise TooLargeError(f"{what} inflates to more than {limit} bytes, over the limit")
     except zlib.error as exc:
         raise ValueError(f"{what} is not valid gzip ({exc})") from None
-    if len(out) > limit:
-        raise TooLargeError(f"{what} inflates to more than {limit} bytes, over the limit")
-    return out
+    return bytes(out)
 
 
 def _varint(b: io.BytesIO) -> int:

@@ -31,6 +31,7 @@ class PMTilesPack(TilePack):
     """
 
     LEAVES_KEPT = 64
+    TOO_LARGE_KEPT = 4096  # tile ids known to pass the cap
 
     def __init__(
         self,
@@ -50,6 +51,7 @@ class PMTilesPack(TilePack):
             self._file.close()
             raise TilePackError(label, "the file is empty") from None
         self._leaves: OrderedDict[tuple[int, int], list[Entry]] = OrderedDict()
+        self._too_large: set[int] = set()
         self._lock = threading.Lock()
         try:
             self._header = self._read_header(label)
@@ -159,10 +161,23 @@ class PMTilesPack(TilePack):
         return entries
 
     def tile(self, z: int, x: int, y: int) -> bytes | None:
-        """Read one tile (the archive counts rows from the north, as the map does)."""
+        """Read one tile (the archive counts rows from the north, as the map does).
+
+        A tile found too large is remembered, so asking again does not inflate it again.
+        """
         if not (0 <= z <= 26 and 0 <= x < (1 << z) and 0 <= y < (1 << z)):
             return None
         tile_id = zxy_to_tileid(z, x, y)
+        if tile_id in self._too_large:
+            raise TooLargeError(f"tile {z}/{x}/{y} inflates past {MAX_TILE_BYTES} bytes")
+        try:
+            return self._tile(z, x, y, tile_id)
+        except TooLargeError:
+            if len(self._too_large) < self.TOO_LARGE_KEPT:
+                self._too_large.add(tile_id)
+            raise
+
+    def _tile(self, z: int, x: int, y: int, tile_id: int) -> bytes | None:
         entries, h = self._root, self._header
         for _depth in range(4):  # the spec's deepest directory tree
             found = find_tile(entries, tile_id)
