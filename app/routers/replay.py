@@ -18,6 +18,7 @@ from fastapi.responses import RedirectResponse, Response
 
 from app.deps import SettingsDep, StoreDep
 from app.errors import ApiError, not_found
+from app.parsepool import ParsePool
 from app.replay.export import record_replay, replay_html
 from app.replay.pictures import load_pictures
 from app.replay.server import ReplayServer
@@ -111,23 +112,32 @@ async def open_replay(
     return {"url": url, "run_id": run_id}
 
 
-async def _recording(store: Store, settings: Settings, run_id: str) -> bytes:
+def recording_of(path: Path, run_id: str, as_html: bool = False) -> bytes:
+    """Read a run's log and its pictures (the kept thumbnails); record its replay (or page)."""
+    data = load_run_file(path)
+    body = record_replay(data, run_id, pictures=load_pictures(path, data))
+    return replay_html(body, title=f"weed replay {run_id}").encode() if as_html else body
+
+
+async def _recording(
+    request: Request, store: Store, settings: Settings, run_id: str, as_html: bool = False
+) -> bytes:
     path = _log_file(store, settings, run_id)
+    # In a parse worker process: reading the log and serializing the scene hold the GIL for
+    # 0.1-0.5 s a download, which /api/health would wait for (viewers may ask for it too).
+    pool: ParsePool = request.app.state.parse_pool
     try:
-        data = await run_in_threadpool(load_run_file, path)
-        pictures = await run_in_threadpool(load_pictures, path, data)
-        recording: bytes = await run_in_threadpool(
-            lambda: record_replay(data, run_id, pictures=pictures)
-        )
+        return await pool.run(recording_of, path, run_id, as_html)
     except ValueError as exc:
         raise ApiError(422, str(exc), problems=[{"file": path.name, "message": str(exc)}]) from None
-    return recording
 
 
 @router.get("/runs/{run_id}/replay.viser")
-async def download_viser(run_id: str, store: StoreDep, settings: SettingsDep) -> Response:
+async def download_viser(
+    run_id: str, request: Request, store: StoreDep, settings: SettingsDep
+) -> Response:
     """Download the replay as a ``.viser`` recording (plays in viser's client, no server)."""
-    body = await _recording(store, settings, run_id)
+    body = await _recording(request, store, settings, run_id)
     return Response(
         body,
         media_type="application/octet-stream",
@@ -136,11 +146,13 @@ async def download_viser(run_id: str, store: StoreDep, settings: SettingsDep) ->
 
 
 @router.get("/runs/{run_id}/replay.html")
-async def download_html(run_id: str, store: StoreDep, settings: SettingsDep) -> Response:
+async def download_html(
+    run_id: str, request: Request, store: StoreDep, settings: SettingsDep
+) -> Response:
     """Download the replay as one self-contained HTML page (open it from disk)."""
-    body = await _recording(store, settings, run_id)
+    body = await _recording(request, store, settings, run_id, as_html=True)
     return Response(
-        replay_html(body, title=f"weed replay {run_id}"),
+        body,
         media_type="text/html",
         headers={"Content-Disposition": f'attachment; filename="{run_id}-replay.html"'},
     )
