@@ -14,12 +14,14 @@ from a forkserver that has the readers imported already (a fork costs millisecon
   upload is refused naming the limit; the kernel kills it a few seconds later if the raise
   cannot happen) and an address-space cap (``RLIMIT_AS`` above what the worker held at
   start: allocations past it raise MemoryError);
-- whatever an import allocated is given back to the system when its process ends.
+- whatever an import allocated is given back to the system when its process ends;
+- an import worker runs at niceness 10, so the server's own threads get the CPU first.
 """
 
 from __future__ import annotations
 
 import multiprocessing as mp
+import os
 import resource
 import signal
 from pathlib import Path
@@ -30,6 +32,7 @@ from app.orphans import exit_with_parent
 from app.parsepool import ParsePool
 
 GRACE_S = 5  # CPU seconds between the soft limit's signal and the kernel's SIGKILL
+NICE = 10  # scheduling niceness of an import worker (the server runs at 0)
 # Imported once in the forkserver, so that a forked worker starts with them ready (each
 # import gets a fresh process: without this, every import would import rosbags, Pillow...).
 PRELOAD = [
@@ -76,6 +79,9 @@ def _on_cpu_limit(signum: int, frame: FrameType | None) -> None:
 def limit_worker(cpu_s: int, memory_bytes: int) -> None:
     """Set this (new) worker's CPU and memory caps; the pool's ``initializer``."""
     exit_with_parent()
+    # Below the server in the scheduler's eyes: on a busy machine the event loop (health,
+    # saves) gets the CPU first; imports take what is left.
+    os.nice(NICE)
     _limits["cpu_s"] = cpu_s
     signal.signal(signal.SIGXCPU, _on_cpu_limit)
     usage = resource.getrusage(resource.RUSAGE_SELF)

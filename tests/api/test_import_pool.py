@@ -53,3 +53,17 @@ def test_an_import_past_its_cpu_seconds_raises_a_message_naming_the_limit() -> N
 
 def test_an_import_past_its_memory_gets_memory_error_and_can_go_on() -> None:
     assert _run(_grab) == ["MemoryError", f"then {16 * MiB}"]
+
+
+def _niceness(q: Any) -> None:
+    import os
+
+    from app.importpool import limit_worker
+
+    base = os.nice(0)
+    limit_worker(60, 512 * MiB)
+    q.put(str(os.nice(0) - base))
+
+
+def test_an_import_worker_runs_below_the_server() -> None:
+    assert _run(_niceness) == ["10"]
