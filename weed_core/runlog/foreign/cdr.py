@@ -18,10 +18,11 @@ class CdrDecoders:
     """cdr decoders by schema (``mcap_ros2``), built once; failures noted, never raised."""
 
     def __init__(self, out: Collected, typestore: str | None) -> None:
-        from mcap_ros2.decoder import DecoderFactory
+        from weed_core.runlog.foreign.cdrguard import BoundedDecoderFactory
 
         self.out, self.typestore = out, typestore
-        self.factory = DecoderFactory()
+        # Each message's declared lengths are checked against its bytes before it is decoded.
+        self.factory = BoundedDecoderFactory()
         self.by_schema: dict[tuple[str, str, bytes], Any] = {}
         self.broken: dict[str, str] = {}  # topic -> why it cannot be decoded
 

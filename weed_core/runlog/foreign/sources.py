@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from weed_core.runlog.errors import EmptyLogError, LogTooLargeError, RunLogError
+from weed_core.runlog.foreign import defguard
 from weed_core.runlog.foreign import kinds as k
 
 MAX_MESSAGES = 2_000_000  # decoded messages of the chosen topics per log
@@ -319,6 +320,7 @@ def rosbags_log(
     if container == "ros1-bag":
         _bound_ros1_decompression()
     name, why = typestores.choose(typestore, ros_distro)
+    defguard.check_bag(path, shown, container)  # before rosbags parses the definitions
     try:
         reader = AnyReader([path], default_typestore=get_typestore(typestores.store(name)))
         reader.open()
