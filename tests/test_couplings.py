@@ -146,3 +146,21 @@ def test_viser_exposes_the_connection_the_replay_reads_and_closes() -> None:
             client.close()
     finally:
         server.stop()
+
+
+def test_mcap_ros2_still_parses_schemas_the_way_the_message_guard_walks_them() -> None:
+    from mcap_ros2 import _dynamic
+
+    for name in ("_for_each_msgdef", "TimeDefinition"):
+        assert hasattr(_dynamic, name), (
+            f"mcap_ros2._dynamic no longer has {name}, which weed_core/runlog/foreign/"
+            f"cdrguard.py uses to walk a message before it is decoded{UPGRADE}"
+        )
+    from weed_core.runlog.foreign.cdrguard import _definitions
+
+    defs = _definitions("geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n")
+    spec = defs.get("geometry_msgs/Point")
+    fields = getattr(spec, "fields", None)
+    assert fields is not None and [f.name for f in fields] == ["x", "y", "z"], (
+        f"mcap_ros2's parsed message specification changed shape (cdrguard.py){UPGRADE}"
+    )
