@@ -1,8 +1,10 @@
 """MAVLink mission items shared by the QGC ``.plan`` and WPL ``.waypoints`` formats.
 
 A route maps to NAV_WAYPOINT items (param 1 = hold time, the waypoint's pause) with
-DO_CHANGE_SPEED (param 2 = m/s) after a waypoint whose speed changes; reading also accepts
-LOITER_TIME (param 1 = seconds) and SPLINE_WAYPOINT as waypoints. Commands a ground robot has
+DO_CHANGE_SPEED (param 2 = m/s) after a waypoint whose speed changes, and a waypoint's scan as
+turns in place after it (NAV_SET_YAW_SPEED, see :mod:`._mav_scans`); reading also accepts
+LOITER_TIME (param 1 = seconds) and SPLINE_WAYPOINT as waypoints and NAV_DELAY (param 1 =
+seconds) as more pause at the waypoint before it. Commands a ground robot has
 no use for (take-off, land, camera triggers) are skipped and noted. A speed above the robot's
 maximum is clamped to it with a note (air-vehicle plans ask for 15 m/s), never refused.
 """
@@ -14,7 +16,13 @@ from typing import Any, Final
 
 from weed_core.mission.errors import MissionError
 from weed_core.mission.formats._common import Change, changed, check_latlon, dropped
-from weed_core.mission.model import Mission, Route
+from weed_core.mission.formats._mav_scans import (
+    NAV_SET_YAW_SPEED,
+    is_scan_turn,
+    scan_of_turns,
+    scan_turns,
+)
+from weed_core.mission.model import Mission, Route, Scan
 from weed_core.robot.config import RobotConfig
 
 NAV_WAYPOINT: Final = 16
@@ -25,6 +33,7 @@ NAV_RETURN_TO_LAUNCH: Final = 20
 NAV_LAND: Final = 21
 NAV_TAKEOFF: Final = 22
 NAV_SPLINE_WAYPOINT: Final = 82
+NAV_DELAY: Final = 93
 DO_JUMP: Final = 177
 DO_CHANGE_SPEED: Final = 178
 
@@ -39,8 +48,11 @@ _NAMES: Final = {
     20: "RETURN_TO_LAUNCH",
     21: "LAND",
     22: "TAKEOFF",
+    93: "NAV_DELAY",
+    115: "CONDITION_YAW",
     177: "DO_JUMP",
     178: "DO_CHANGE_SPEED",
+    213: "NAV_SET_YAW_SPEED while driving",
 }
 
 
@@ -101,8 +113,13 @@ def items_to_route(
     """
     waypoints: list[dict[str, Any]] = []
     route_speed: float | None = None
+    turns: list[tuple[float | None, ...]] = []  # the scan turns since the last waypoint
     for item in items:
         p = item.params
+        if is_scan_turn(item.command, p) and waypoints:
+            turns.append(p)
+            continue
+        _end_scan(waypoints, turns)
         if item.command in _NAV_POSITION:
             if item.frame not in _GLOBAL_FRAMES:
                 raise MissionError.single(
@@ -128,6 +145,16 @@ def items_to_route(
             waypoints.append(wp)
             if sources is not None:
                 sources.append(item)
+        elif item.command == NAV_DELAY and waypoints and _number(p[0]) and (p[0] or 0) > 0:
+            pause = waypoints[-1].get("pause_s", 0.0) + (p[0] or 0.0)
+            if pause > MAX_HOLD_S:
+                raise MissionError.single(
+                    file,
+                    item.label,
+                    item.param_field(1),
+                    f"delay {p[0]:g} s makes a pause of more than a day ({MAX_HOLD_S:g} s)",
+                )
+            waypoints[-1]["pause_s"] = pause
         elif item.command == DO_CHANGE_SPEED:
             speed = p[1]
             if not _number(speed) or speed is None or speed <= 0:
@@ -142,12 +169,22 @@ def items_to_route(
             notes.append(
                 dropped(f"{name} ignored (no meaning for a ground robot route)", item.label)
             )
+    _end_scan(waypoints, turns)
     if not waypoints:
         raise MissionError.single(file, "mission", "items", "no waypoint (NAV_WAYPOINT) found")
     route: dict[str, Any] = {"id": route_id, "waypoints": waypoints}
     if route_speed is not None:
         route["speed"] = profile_of(route_speed)
     return route
+
+
+def _end_scan(waypoints: list[dict[str, Any]], turns: list[tuple[float | None, ...]]) -> None:
+    """Give the last waypoint the scan its turns make, and forget the turns."""
+    if turns and waypoints:
+        scan = scan_of_turns(turns)
+        if scan is not None:
+            waypoints[-1]["scan"] = scan
+    turns.clear()
 
 
 def profile_of(speed_mps: float) -> str | float:
@@ -179,6 +216,9 @@ def route_to_items(mission: Mission, lost: list[Change]) -> list[MavItem]:
     for wp in route.waypoints:
         params = (wp.pause_s, 0.0, 0.0, None, wp.lat, wp.lon, 0.0)
         items.append(MavItem("wp", NAV_WAYPOINT, FRAME_GLOBAL_RELATIVE_ALT, params))
+        if wp.scan is not None:
+            turns = scan_turns(wp.scan)
+            items.extend(MavItem("scan", NAV_SET_YAW_SPEED, FRAME_MISSION, t) for t in turns)
         if wp.speed_mps is not None:
             speed = (1.0, wp.speed_mps, -1.0, 0.0, 0.0, 0.0, 0.0)
             items.append(MavItem("speed", DO_CHANGE_SPEED, FRAME_MISSION, speed))
@@ -192,9 +232,14 @@ def common_drops(mission: Mission) -> list[str]:
     if mission.backups:
         out.append(f"{len(mission.backups)} backup route(s): MAVLink holds one mission")
     route = mission.primary
-    scans = sum(1 for w in route.waypoints if w.scan is not None)
-    if scans:
-        out.append(f"{scans} scan(s) on the primary route (no MAVLink item turns the body)")
+    default_rate = Scan().rate_deg_s
+    scans = [w.scan for w in route.waypoints if w.scan is not None]
+    tuned = [s for s in scans if s.rate_deg_s != default_rate or s.frame_step_deg is not None]
+    if tuned:
+        out.append(
+            f"the turn rate and frame step of {len(tuned)} scan(s): a scan is written as "
+            "turns in place (NAV_SET_YAW_SPEED), which the rover makes at its own turn rate"
+        )
     headings = sum(1 for w in route.waypoints if w.heading is not None)
     if headings or route.heading.mode != "along_track":
         out.append("heading modes (a rover faces along its track)")
