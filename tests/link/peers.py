@@ -1,0 +1,204 @@
+"""Peers for link tests, all on loopback: MAVSDK's vehicle side, a faulty UDP proxy, a hostile peer.
+
+MAVSDK (the ``mavsdk`` wheel's C++ library) runs its own implementation of the mission
+protocol's vehicle side in ``MissionRawServer``; it stores what it is sent and serves it back.
+"""
+
+from __future__ import annotations
+
+import random
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any
+
+
+def free_udp_port() -> int:
+    """Return a UDP port on 127.0.0.1 nobody listens on now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@dataclass
+class MavsdkVehicle:
+    """MAVSDK as an autopilot listening on ``udpin://127.0.0.1:port``; uploads it received."""
+
+    port: int
+    incoming: list[tuple[str, list[Any]]] = field(default_factory=list)
+
+    @property
+    def endpoint(self) -> str:
+        """The pymavlink endpoint a ground station uses to reach it."""
+        return f"udpout:127.0.0.1:{self.port}"
+
+
+@contextmanager
+def mavsdk_vehicle(port: int | None = None) -> Iterator[MavsdkVehicle]:
+    """Run MAVSDK's vehicle side (system 1, component 1) for the length of the block."""
+    from mavsdk import ComponentType, Configuration, Mavsdk
+    from mavsdk.plugins.mission_raw_server import MissionRawServer
+
+    vehicle = MavsdkVehicle(port or free_udp_port())
+    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
+    sdk.add_any_connection(f"udpin://127.0.0.1:{vehicle.port}")
+    server = MissionRawServer(sdk.server_component())
+
+    def on_mission(result: Any, plan: Any, _user: Any) -> None:
+        vehicle.incoming.append((result.name, list(plan.mission_items)))
+
+    server.subscribe_incoming_mission(on_mission)
+    try:
+        yield vehicle
+    finally:
+        sdk.destroy()
+
+
+@dataclass
+class Faults:
+    """What the proxy does to each datagram, each way: probabilities, and a cut switch."""
+
+    drop: float = 0.0
+    duplicate: float = 0.0
+    reorder: float = 0.0  # hold a datagram back and send it after the next one
+    cut_after: int | None = None  # from the vehicle: after this many datagrams, send none
+    seed: int = 7
+
+
+class FaultyProxy:
+    """A UDP proxy between a ground station and a vehicle that loses, repeats and reorders.
+
+    The ground station sends to ``127.0.0.1:listen``; the proxy forwards to the vehicle's port
+    and sends the vehicle's answers back to whoever last sent to it.
+    """
+
+    def __init__(self, vehicle_port: int, faults: Faults) -> None:
+        self.faults = faults
+        self.rng = random.Random(faults.seed)
+        self.front = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.front.bind(("127.0.0.1", 0))
+        self.back = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.back.bind(("127.0.0.1", 0))
+        self.vehicle = ("127.0.0.1", vehicle_port)
+        self.client: tuple[str, int] | None = None
+        self.from_vehicle = 0
+        self.stats = {"dropped": 0, "duplicated": 0, "reordered": 0}
+        self.held: dict[str, bytes | None] = {"up": None, "down": None}
+        self.stop = threading.Event()
+        self.threads = [
+            threading.Thread(target=self._pump, args=("up",), daemon=True),
+            threading.Thread(target=self._pump, args=("down",), daemon=True),
+        ]
+        for t in self.threads:
+            t.start()
+
+    @property
+    def endpoint(self) -> str:
+        """Where the ground station sends."""
+        return f"udpout:127.0.0.1:{self.front.getsockname()[1]}"
+
+    def _pump(self, way: str) -> None:
+        src = self.front if way == "up" else self.back
+        src.settimeout(0.1)
+        while not self.stop.is_set():
+            try:
+                data, addr = src.recvfrom(65536)
+            except TimeoutError:
+                continue
+            except OSError:
+                return
+            if way == "up":
+                self.client = addr
+            else:
+                self.from_vehicle += 1
+                cut = self.faults.cut_after
+                if cut is not None and self.from_vehicle > cut:
+                    continue
+            self._forward(way, data)
+
+    def _send(self, way: str, data: bytes) -> None:
+        if way == "up":
+            self.back.sendto(data, self.vehicle)
+        elif self.client is not None:
+            self.front.sendto(data, self.client)
+
+    def _forward(self, way: str, data: bytes) -> None:
+        f, rng = self.faults, self.rng
+        if rng.random() < f.drop:
+            self.stats["dropped"] += 1
+            return
+        if rng.random() < f.reorder and self.held[way] is None:
+            self.held[way] = data
+            self.stats["reordered"] += 1
+            return
+        copies = 2 if rng.random() < f.duplicate else 1
+        self.stats["duplicated"] += copies - 1
+        for _ in range(copies):
+            self._send(way, data)
+        held, self.held[way] = self.held[way], None
+        if held is not None:
+            self._send(way, held)
+
+    def close(self) -> None:
+        """Stop the proxy and close its sockets."""
+        self.stop.set()
+        for t in self.threads:
+            t.join(timeout=2)
+        self.front.close()
+        self.back.close()
+
+
+class HostilePeer:
+    """A 'vehicle' on loopback that answers a download with MISSION_COUNT 65535 amid garbage."""
+
+    def __init__(self, count: int = 65535) -> None:
+        from pymavlink.dialects.v20 import common
+
+        self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.settimeout(0.05)
+        self.mav = common.MAVLink(None, srcSystem=1, srcComponent=1)
+        self.count = count
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    @property
+    def endpoint(self) -> str:
+        """Where the ground station sends."""
+        return f"udpout:127.0.0.1:{self.sock.getsockname()[1]}"
+
+    def _run(self) -> None:
+        from pymavlink.dialects.v20 import common
+
+        rng = random.Random(3)
+        client = None
+        parser = common.MAVLink(None)
+        parser.robust_parsing = True
+        beat = 0.0
+        while not self.stop.is_set():
+            try:
+                data, client = self.sock.recvfrom(65536)
+                for msg in parser.parse_buffer(data) or []:
+                    if msg.get_type() == "MISSION_REQUEST_LIST":
+                        out = self.mav.mission_count_encode(255, 190, self.count, msg.mission_type)
+                        self.sock.sendto(out.pack(self.mav), client)
+            except TimeoutError:
+                pass
+            if client is None:
+                continue
+            # garbage: random bytes and frames with a broken checksum, many a second
+            self.sock.sendto(rng.randbytes(rng.randint(1, 280)), client)
+            if time.monotonic() - beat > 0.5:
+                hb = self.mav.heartbeat_encode(10, 3, 0, 0, 0)
+                self.sock.sendto(hb.pack(self.mav), client)
+                beat = time.monotonic()
+
+    def close(self) -> None:
+        """Stop the peer."""
+        self.stop.set()
+        self.thread.join(timeout=2)
+        self.sock.close()
