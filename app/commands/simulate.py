@@ -24,6 +24,27 @@ def register(sub: Any) -> None:
     p.add_argument("--out", help="write the run log to this MCAP file")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    m = p.add_argument_group(
+        "as a MAVLink vehicle",
+        "Run as a MAVLink rover (system 1, component 1) that ground stations upload to, start "
+        "and watch; at real time, or --rate simulated seconds per wall second.",
+    )
+    m.add_argument(
+        "--mavlink",
+        action="append",
+        metavar="ENDPOINT",
+        help="pymavlink endpoint (udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT, "
+        "/dev/ttyUSB0,57600); repeat it for several ground stations",
+    )
+    m.add_argument(
+        "--rate", type=float, default=1.0, help="simulated seconds per wall second (default 1)"
+    )
+    m.add_argument(
+        "--wait-upload",
+        action="store_true",
+        help="hold until a ground station uploads a mission and starts it (MISSION_START or "
+        "mode AUTO); without it the file's mission starts at once",
+    )
     g = p.add_argument_group(
         "replaying a campaign run",
         "Re-simulate run I of a campaign exactly (its varied values and random world), e.g. "
@@ -103,7 +124,14 @@ def run(args: argparse.Namespace) -> int:
     recorder = McapRecorder(args.out) if args.out else None
     bar = ProgressBar(not args.quiet)
     try:
-        result = simulate(mission, seed=seed, config=config, recorder=recorder, progress=bar)
+        if args.mavlink:
+            from weed_core.link.fly import fly
+
+            result = fly(mission, args, seed, config, recorder)
+            if result is None:
+                return 2
+        else:
+            result = simulate(mission, seed=seed, config=config, recorder=recorder, progress=bar)
     finally:
         bar.close()
         if recorder is not None:  # after end() this does nothing; after a crash it seals the log

@@ -185,7 +185,8 @@ def upload_list(
         highest = max(highest, seq)
 
 
-def _wire_of(msg: Any, seq: int, code: int) -> WireItem:
+def wire_of(msg: Any, seq: int, code: int) -> WireItem:
+    """Read a MISSION_ITEM_INT (or the float MISSION_ITEM) as a wire item of list ``code``."""
     params = (f32(msg.param1), f32(msg.param2), f32(msg.param3), f32(msg.param4))
     if msg.get_type() == "MISSION_ITEM":
         x, y = round(float(msg.x) * 1e7), round(float(msg.y) * 1e7)
@@ -227,7 +228,7 @@ def download_list(
                 raise _refused(item.type, kind, count)
             if int(item.seq) == seq:  # duplicates and late answers to a resent request
                 break
-        out.append(_wire_of(item, seq, code))
+        out.append(wire_of(item, seq, code))
     port.send(mav.MAVLink_mission_ack_message(sysid, compid, _ACCEPTED, code))
     progress.sent[kind] = count
     return tuple(out)

@@ -1,0 +1,157 @@
+"""``weed simulate --mavlink``: MAVSDK uploads a route and starts it, two ground stations watch.
+
+MAVSDK (mission_raw upload and start, telemetry position) is the ground station on one
+endpoint, pymavlink's ``mavutil`` a second one on another; the track both report must be the
+simulator's own log, and the route flown the one MAVSDK uploaded (not the file's).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from peers import free_udp_port
+
+from weed_core.geo import LocalFrame
+from weed_core.mission.formats import load_mission
+from weed_core.runlog import read_run
+
+MISSIONS = Path(__file__).parents[2] / "missions"
+pytestmark = pytest.mark.slow
+
+
+def _pymavlink_watcher(port: int, out: dict[str, Any], stop: threading.Event) -> None:
+    """Listen on ``udpin`` as QGroundControl would; keep positions, reached items, texts."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    conn = mavutil.mavlink_connection(f"udpin:127.0.0.1:{port}", source_system=254)
+    while not stop.is_set():
+        msg = conn.recv_match(blocking=True, timeout=0.2)
+        if msg is None:
+            continue
+        kind = msg.get_type()
+        out.setdefault(kind, 0)
+        out[kind] += 1
+        if kind == "GLOBAL_POSITION_INT":
+            out.setdefault("positions", []).append((msg.time_boot_ms, msg.lat, msg.lon, msg.hdg))
+        elif kind == "MISSION_ITEM_REACHED":
+            out.setdefault("reached", []).append(msg.seq)
+        elif kind == "HEARTBEAT":
+            out["autopilot"], out["type"] = msg.autopilot, msg.type
+    conn.close()
+
+
+def test_mavsdk_uploads_and_starts_and_the_reported_track_is_the_log(tmp_path: Path) -> None:
+    from mavsdk import ComponentType, Configuration, Mavsdk
+    from mavsdk.plugins.mission_raw import MissionItem, MissionRaw
+    from mavsdk.plugins.telemetry import Telemetry
+
+    src = MISSIONS / "mod-qe1-road.mission.json"
+    mission = load_mission(src)
+    wps = mission.primary.waypoints
+    # MAVSDK's route: home, then the file's second and first waypoint (not the file's order)
+    route = [
+        (mission.origin.lat, mission.origin.lon),
+        (wps[1].lat, wps[1].lon),
+        (wps[0].lat, wps[0].lon),
+    ]
+    p_sdk, p_mav = free_udp_port(), free_udp_port()
+    log = tmp_path / "rover.mcap"
+    seen: dict[str, Any] = {}
+    stop = threading.Event()
+    watcher = threading.Thread(target=_pymavlink_watcher, args=(p_mav, seen, stop), daemon=True)
+    watcher.start()
+    sim = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "simulate",
+            str(src),
+            "--json",
+            "--quiet",
+            "--mavlink",
+            f"udpin:127.0.0.1:{p_sdk}",
+            "--mavlink",
+            f"udpout:127.0.0.1:{p_mav}",
+            "--rate",
+            "25",
+            "--wait-upload",
+            "--out",
+            str(log),
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
+    positions: list[tuple[float, float]] = []
+    try:
+        sdk.add_any_connection(f"udpout://127.0.0.1:{p_sdk}")
+        system = sdk.first_autopilot(30.0)
+        assert system is not None, "MAVSDK saw no autopilot heartbeat"
+        telemetry = Telemetry(system)
+        telemetry.subscribe_position(
+            lambda p, _u: positions.append((p.latitude_deg, p.longitude_deg))
+        )
+        items = [
+            MissionItem(
+                seq=k,
+                frame=0 if k == 0 else 3,
+                command=16,
+                current=int(k == 0),
+                autocontinue=1,
+                x=round(lat * 1e7),
+                y=round(lon * 1e7),
+                z=0.0,
+                mission_type=0,
+            )
+            for k, (lat, lon) in enumerate(route)
+        ]
+        raw = MissionRaw(system)
+        raw.upload_mission(items)
+        raw.start_mission()
+        out, err = sim.communicate(timeout=240)
+    finally:
+        sdk.destroy()
+        stop.set()
+        watcher.join(timeout=5)
+        if sim.poll() is None:
+            sim.kill()
+    assert sim.returncode == 0, err
+    summary = json.loads(out)
+    assert summary["status"] == "completed"
+    run = read_run(log)
+    assert run.info.mission is not None
+    flown = run.info.mission["routes"][0]["waypoints"]
+    flat = [v for w in flown for v in (w["lat"], w["lon"])]
+    assert flat == pytest.approx([v for p in route[1:] for v in p], abs=1e-7)
+    assert seen["reached"] == [1, 2]  # MISSION_ITEM_REACHED for each uploaded waypoint
+    assert (seen["autopilot"], seen["type"]) == (3, 10)  # ArduPilot ground rover
+    frame = LocalFrame(mission.origin.lat, mission.origin.lon)
+    lat, lon = frame.to_geodetic_array(run.x_m, run.y_m)
+    # pymavlink: every GLOBAL_POSITION_INT is the logged pose at its time_boot_ms
+    got = np.array(seen["positions"], dtype=np.float64)
+    assert len(got) > 0.8 * len(run.t_s)
+    k = np.searchsorted(np.round(run.t_s * 1000), got[:, 0])
+    assert np.all(np.round(run.t_s[k] * 1000) == got[:, 0])
+    east = (got[:, 2] / 1e7 - lon[k]) * 111_320 * np.cos(np.radians(lat[k]))
+    north = (got[:, 1] / 1e7 - lat[k]) * 110_574
+    assert np.max(np.hypot(east, north)) < 0.02  # 1e-7 deg is 1.1 cm
+    # MAVSDK: each position it reports lies on the logged track
+    sdk_ll = np.array(positions, dtype=np.float64)
+    assert len(sdk_ll) > 50
+    for p_lat, p_lon in sdk_ll[:: max(1, len(sdk_ll) // 200)]:
+        d = np.hypot((lon - p_lon) * 111_320 * np.cos(np.radians(p_lat)), (lat - p_lat) * 110_574)
+        assert d.min() < 0.02
+    # and they reach the end of the route
+    end = np.hypot((lon[-1] - sdk_ll[-1, 1]) * 70_000, (lat[-1] - sdk_ll[-1, 0]) * 110_574)
+    assert end < 2.0
