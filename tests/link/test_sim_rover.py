@@ -155,3 +155,55 @@ def test_mavsdk_uploads_and_starts_and_the_reported_track_is_the_log(tmp_path: P
     # and they reach the end of the route
     end = np.hypot((lon[-1] - sdk_ll[-1, 1]) * 70_000, (lat[-1] - sdk_ll[-1, 0]) * 110_574)
     assert end < 2.0
+
+
+def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -> None:
+    from weed_core.link import TransferError, download_mission, upload_mission
+
+    src = MISSIONS / "mod-qe1-road.mission.json"
+    mission = load_mission(src)
+    port = free_udp_port()
+    sim = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "simulate",
+            str(src),
+            "--quiet",
+            "--wait-upload",
+            "--mavlink",
+            f"udpin:127.0.0.1:{port}",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        origin = mission.origin
+        long_route = [{"lat": origin.lat + 1e-5 * k, "lon": origin.lon} for k in range(1, 800)]
+        big = mission.model_copy(
+            update={
+                "routes": (
+                    mission.primary.model_copy(
+                        update={
+                            "waypoints": tuple(
+                                mission.primary.waypoints[0].model_copy(update=w)
+                                for w in long_route
+                            )
+                        }
+                    ),
+                )
+            }
+        )
+        with pytest.raises(TransferError, match="no room for 801 mission item"):
+            upload_mission(f"udpout:127.0.0.1:{port}", big)
+        up = upload_mission(f"udpout:127.0.0.1:{port}", mission)
+        assert up.vehicle.convention == "ardupilot"  # from the rover's heartbeat
+        down = download_mission(f"udpout:127.0.0.1:{port}")
+    finally:
+        sim.kill()
+        sim.communicate(timeout=10)
+    assert down.plan == up.plan
+    got = [round(v, 7) for w in down.mission.primary.waypoints for v in (w.lat, w.lon)]
+    assert got == [round(v, 7) for w in mission.primary.waypoints for v in (w.lat, w.lon)]
