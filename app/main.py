@@ -24,12 +24,14 @@ from app.guard import Guard
 from app.hotreads import HotReads
 from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
+from app.links import LinkRegistry
 from app.openapi import fallback, openapi_document
 from app.parsepool import ParsePool
 from app.routers import (
     auth,
     campaigns,
     health,
+    links,
     missions,
     places,
     replay,
@@ -88,6 +90,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         app.state.campaigns = CampaignRunner(store, settings)
+        app.state.links = LinkRegistry(store, settings)
         app.state.parse_pool = ParsePool(settings.parse_workers)
         app.state.parse_pool.warm()
         # What imports and startup made (~100k objects) lives as long as the service: out of
@@ -99,6 +102,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             await asyncio.to_thread(app.state.campaigns.stop)
+            await asyncio.to_thread(app.state.links.close_all)  # their runs end completed
             await jobs.stop()
             app.state.parse_pool.close()
             store.close()
@@ -123,6 +127,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(missions.router)
     app.include_router(runs.router)
     app.include_router(campaigns.router)
+    app.include_router(links.router)
     app.include_router(replay.router)
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)

@@ -51,7 +51,7 @@ _REASONS: Final = {
     400: "malformed request (no Host header, a body that is not JSON, an unknown format)",
     401: "sign-in required: no credential, or one that is not valid (access control on)",
     403: "refused: a read-only token writing, or a cross-site browser request",
-    404: "no such mission, revision, run, campaign, image or imagery pack",
+    404: "no such mission, revision, run, campaign, image, imagery pack or link",
     409: "the request conflicts with the resource's state",
     412: "If-Match names a revision that is not the current one",
     413: "a body, upload or mission over its size or count limit",
@@ -60,6 +60,7 @@ _REASONS: Final = {
     421: "the Host header names a host this service does not answer for",
     428: "If-Match is required",
     429: "too many at once (campaigns, failed sign-ins); see Retry-After",
+    502: "the vehicle refused, stopped answering or sent what we cannot read (vehicle links)",
     503: "busy (the run queue or the upload parsers are full) or stopping; see Retry-After",
 }
 
@@ -81,6 +82,10 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
     ("delete", "/api/tiles/{name}"): {409},
     ("post", "/api/auth/login"): {401, 429},
+    ("post", "/api/links"): {409},
+    ("post", "/api/links/{link_id}/upload"): {409, 502},
+    ("post", "/api/links/{link_id}/download"): {409, 502},
+    ("post", "/api/links/{link_id}/command"): {409, 502},
 }
 _BINARY: Final = {"schema": {"type": "string", "format": "binary"}}
 _TILE: Final = "/tiles/{name}/{z}/{x}/{y}.{ext}"
@@ -100,6 +105,7 @@ _CONTENT: Final[dict[tuple[str, str], dict[str, Any]]] = {
     ("get", "/api/runs/{run_id}/replay.viser"): {"application/octet-stream": _BINARY},
     ("get", "/api/runs/{run_id}/replay.html"): {"text/html": {"schema": {"type": "string"}}},
     ("get", "/api/runs/{run_id}/stream"): {"text/event-stream": {"schema": {"type": "string"}}},
+    ("get", "/api/links/{link_id}/events"): {"text/event-stream": {"schema": {"type": "string"}}},
     ("get", "/api/missions/{mission_id}/export"): {
         fmt.media_type: {"schema": {}} if "json" in fmt.media_type else _BINARY
         for fmt in FORMATS.values()

@@ -8,6 +8,7 @@ bad checksum is dropped, so what reaches the transfer code is well-formed messag
 
 from __future__ import annotations
 
+import ipaddress
 import os
 import re
 import time
@@ -35,6 +36,15 @@ def check_endpoint(endpoint: str) -> str:
     if m:
         if not 0 < int(m[3]) < 65536:
             raise LinkError(f"endpoint {endpoint!r}: port {m[3]} is not 1-65535")
+        if m[2] != "localhost":
+            try:
+                ipaddress.IPv4Address(m[2])
+            except ValueError:
+                # An address, not a name: opening a link never waits on a DNS lookup.
+                raise LinkError(
+                    f"endpoint {endpoint[:80]!r}: the host must be an IPv4 address "
+                    "(0.0.0.0 to listen on every interface) or localhost"
+                ) from None
         return text
     if _SERIAL.match(text):
         return text

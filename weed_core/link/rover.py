@@ -44,6 +44,7 @@ COMPONENT: Final = 1
 MODE_HOLD: Final = 4  # ArduPilot Rover custom modes
 MODE_AUTO: Final = 10
 _NAV: Final = {16, 19, 82}
+GPS_SATELLITES: Final = 12  # reported with every fix; the simulator models no constellation
 _SEVERITY: Final = {1: 7, 2: 6, 3: 4, 4: 3, 5: 2}  # foxglove.Log level -> MAV_SEVERITY
 
 
@@ -92,6 +93,7 @@ class MavRover:
         self.t0_wall = 0.0
         self.paused_s = 0.0
         self.last: StateSample | None = None
+        self.born = time.monotonic()
         self.thread = threading.Thread(target=self._io, name="mavlink-rover", daemon=True)
 
     # --- sending ---------------------------------------------------------------------------
@@ -170,6 +172,8 @@ class MavRover:
                 self._sys_status()
                 self._mission_current()
                 self._temps()
+                if self.last is None or self.state_code != 3:
+                    self._idle_position()
             got = False
             for conn in self.conns:
                 try:
@@ -319,8 +323,42 @@ class MavRover:
         )
         self.send(mav.MAVLink_attitude_message(ms, 0.0, 0.0, yaw_ned, 0.0, 0.0, -s.w_radps))
 
+    def _idle_position(self) -> None:
+        """Report where the rover stands while no run moves it (a vehicle always reports it)."""
+        s = self.last
+        if s is not None:
+            self._position(s)
+            return
+        mav = _mav()
+        o = self.mission.origin
+        ms = round((time.monotonic() - self.born) * 1000)
+        self.send(
+            mav.MAVLink_global_position_int_message(
+                ms, round(o.lat * 1e7), round(o.lon * 1e7), 0, 0, 0, 0, 0, 65535
+            )
+        )
+        self._gps_raw(ms * 1000, o.lat, o.lon)
+
+    def _gps_raw(self, usec: int, lat: float, lon: float) -> None:
+        mav = _mav()
+        self.send(
+            mav.MAVLink_gps_raw_int_message(
+                usec,
+                3,
+                round(lat * 1e7),
+                round(lon * 1e7),
+                0,
+                65535,
+                65535,
+                65535,
+                65535,
+                GPS_SATELLITES,
+            )
+        )
+
     def gps(self, f: GpsFix) -> None:
-        """Pass the fix on."""
+        """Send the fix as GPS_RAW_INT (a 3D fix) and pass it on."""
+        self._gps_raw(round(f.t_s * 1e6), f.lat, f.lon)
         if self.inner is not None:
             self.inner.gps(f)
 

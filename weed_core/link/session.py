@@ -1,0 +1,193 @@
+"""A live link to one vehicle: its own thread reads telemetry, runs transfers and commands.
+
+Everything that touches the connection happens in the session's thread, so a slow or hostile
+vehicle never blocks the caller: :meth:`LinkSession.submit` queues a job (upload, download,
+command) and returns a future. Status: ``connecting`` until the first vehicle heartbeat,
+``connected``, ``lost`` when no heartbeat came for :data:`LOST_AFTER_S` (the session keeps
+listening and sending its own heartbeat, so a vehicle that comes back is ``connected`` again;
+for a TCP endpoint pymavlink reconnects).
+
+Commands are the ones a rover's ground station needs, each as COMMAND_LONG answered by
+COMMAND_ACK: ``arm``, ``disarm``, ``mode`` (AUTO or HOLD, ArduPilot Rover's numbers), ``start``
+(MAV_CMD_MISSION_START) and ``pause`` (HOLD).
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from concurrent.futures import Future
+from typing import Any, Final
+
+from weed_core.link.port import LinkError, MavPort, Vehicle
+from weed_core.link.telemetry import Telemetry, TelemetryLog
+
+LOST_AFTER_S: Final = 3.0
+COMMAND_TIMEOUT_S: Final = 3.0
+EVENTS_KEPT: Final = 500
+MODES: Final = {"AUTO": 10, "HOLD": 4}
+
+
+class _SessionPort:
+    """The session's connection as a transfer Port: every message read also updates telemetry."""
+
+    def __init__(self, session: LinkSession) -> None:
+        self.session = session
+        self.system = session.port.system
+
+    def send(self, msg: Any) -> None:
+        self.session.port.send(msg)
+
+    def recv(self, timeout_s: float) -> Any | None:
+        msg = self.session.port.recv(timeout_s)
+        if msg is not None:
+            self.session.observe(msg)
+        return msg
+
+
+class LinkSession:
+    """One endpoint: status, vehicle, telemetry, events; jobs run in its thread."""
+
+    def __init__(self, endpoint: str, log: TelemetryLog | None = None) -> None:
+        self.endpoint = endpoint
+        self.port = MavPort(endpoint)
+        self.telemetry = Telemetry()
+        self.log = log
+        self.vehicle: Vehicle | None = None
+        self.status = "connecting"
+        self.events: deque[dict[str, Any]] = deque(maxlen=EVENTS_KEPT)
+        self.event_count = 0
+        self.jobs: queue.Queue[tuple[Callable[[], Any], Future[Any]]] = queue.Queue(maxsize=16)
+        self.stop = threading.Event()
+        self.changed = threading.Condition()
+        self.thread = threading.Thread(target=self._run, name=f"link {endpoint}", daemon=True)
+        self.thread.start()
+
+    # --- the thread ---------------------------------------------------------------------------
+    def _run(self) -> None:
+        self.port.heartbeat()
+        while not self.stop.is_set():
+            try:
+                job, future = self.jobs.get_nowait()
+            except queue.Empty:
+                msg = self.port.recv(0.1)
+                if msg is not None:
+                    self.observe(msg)
+                self._check_lost()
+                continue
+            if future.set_running_or_notify_cancel():
+                try:
+                    future.set_result(job())
+                except BaseException as exc:  # the caller sees it through the future
+                    future.set_exception(exc)
+        self.port.close()
+
+    def _check_lost(self) -> None:
+        beat = self.telemetry.last_heartbeat
+        if self.status == "connected" and time.monotonic() - beat > LOST_AFTER_S:
+            self.status = "lost"
+            self.add_event("lost", f"no heartbeat for {LOST_AFTER_S:g} s; listening again")
+
+    def observe(self, msg: Any) -> None:
+        """Fold one message into telemetry, the log and the events."""
+        if msg.get_type() == "HEARTBEAT" and self.vehicle is None and msg.type != 6:
+            self.vehicle = Vehicle(
+                msg.get_srcSystem(), msg.get_srcComponent(), msg.autopilot, msg.type
+            )
+            self.telemetry.system = self.vehicle.system
+        if not self.telemetry.observe(msg):
+            return
+        if msg.get_type() == "HEARTBEAT" and self.status != "connected":
+            again = self.status == "lost"
+            self.status = "connected"
+            self.add_event("connected", "vehicle heartbeat again" if again else "vehicle found")
+        if self.log is not None:
+            self.log.observe(msg)
+        kind = msg.get_type()
+        if kind == "STATUSTEXT":
+            self.add_event("statustext", str(msg.text), severity=int(msg.severity))
+        elif kind == "MISSION_ITEM_REACHED":
+            self.add_event("reached", f"reached mission item {msg.seq}", seq=int(msg.seq))
+        with self.changed:
+            self.changed.notify_all()
+
+    def add_event(self, kind: str, message: str, **data: Any) -> None:
+        """Keep an event for the API (the last :data:`EVENTS_KEPT`)."""
+        self.event_count += 1
+        self.events.append(
+            {"n": self.event_count, "t": time.time(), "kind": kind, "message": message, **data}
+        )
+        with self.changed:
+            self.changed.notify_all()
+
+    # --- jobs ---------------------------------------------------------------------------------
+    def submit(self, job: Callable[[_SessionPort, Vehicle], Any]) -> Future[Any]:
+        """Queue ``job(port, vehicle)`` for the session's thread; LinkError when it cannot run."""
+        if self.vehicle is None or self.status != "connected":
+            raise LinkError(f"the link is {self.status}: no vehicle to talk to")
+        vehicle = self.vehicle
+        future: Future[Any] = Future()
+        port = _SessionPort(self)
+        try:
+            self.jobs.put_nowait((lambda: job(port, vehicle), future))
+        except queue.Full:
+            raise LinkError("the link is busy (16 requests waiting); try again") from None
+        return future
+
+    def command(self, name: str, mode: str | None = None) -> Future[Any]:
+        """Send a command (arm, disarm, mode, start, pause); the future holds its MAV_RESULT."""
+        from pymavlink import mavutil
+
+        mav = mavutil.mavlink
+        if name == "arm":
+            cmd, params = mav.MAV_CMD_COMPONENT_ARM_DISARM, [1.0]
+        elif name == "disarm":
+            cmd, params = mav.MAV_CMD_COMPONENT_ARM_DISARM, [0.0]
+        elif name in ("mode", "pause"):
+            wanted = "HOLD" if name == "pause" else (mode or "").upper()
+            if wanted not in MODES:
+                raise LinkError(f"mode {mode!r}: expected AUTO or HOLD")
+            cmd, params = mav.MAV_CMD_DO_SET_MODE, [1.0, float(MODES[wanted])]
+        elif name == "start":
+            cmd, params = mav.MAV_CMD_MISSION_START, [0.0, 0.0]
+        else:
+            raise LinkError(f"command {name!r}: expected arm, disarm, mode, start or pause")
+        self.add_event("command", f"{name}{' ' + mode if mode else ''} sent")
+
+        def run(port: _SessionPort, vehicle: Vehicle) -> str:
+            args = [*params, *[0.0] * (7 - len(params))]
+            port.send(
+                mav.MAVLink_command_long_message(vehicle.system, vehicle.component, cmd, 0, *args)
+            )
+            deadline = time.monotonic() + COMMAND_TIMEOUT_S
+            while (left := deadline - time.monotonic()) > 0:
+                msg = port.recv(left)
+                if msg is not None and msg.get_type() == "COMMAND_ACK" and msg.command == cmd:
+                    result = mav.enums["MAV_RESULT"].get(msg.result)
+                    text = result.name if result else str(msg.result)
+                    self.add_event("command_ack", f"{name}: {text}", result=text)
+                    return str(text)
+            self.add_event("command_ack", f"{name}: no answer")
+            raise LinkError(f"{name}: the vehicle did not answer in {COMMAND_TIMEOUT_S:g} s")
+
+        return self.submit(run)
+
+    def view(self) -> dict[str, Any]:
+        """Return status, vehicle and telemetry as JSON-ready data."""
+        return {
+            "endpoint": self.endpoint,
+            "status": self.status,
+            "vehicle": self.vehicle.as_dict() if self.vehicle else None,
+            "telemetry": self.telemetry.view(),
+        }
+
+    def close(self, summary: dict[str, Any] | None = None) -> None:
+        """Stop the thread, close the connection and end the log."""
+        self.stop.set()
+        if self.thread.is_alive() and threading.current_thread() is not self.thread:
+            self.thread.join(timeout=5)
+        if self.log is not None:
+            self.log.end(summary or {"status": "completed", "reason": "link closed"})
