@@ -23,6 +23,7 @@ import { RunPanel } from "./run.js";
 import { Session } from "./session.js";
 import { WaypointTable } from "./table.js";
 import { Tools } from "./tools.js";
+import { VehiclePanel } from "./vehicle.js";
 import { renderWaypointForm } from "./wpform.js";
 
 const L = window.L;
@@ -93,6 +94,7 @@ class App {
     this.drafts = new Drafts(this);
     this.files = new FilesPanel($("files-panel"), this);
     this.run = new RunPanel($("run-panel"), this);
+    this.vehicle = new VehiclePanel($("run-panel"), this);
     this.analysis = new AnalysisPanel($("analysis-panel"), this);
 
     this.history.subscribe((mission, previous, reason) => {
