@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Any, Final
 
 from app.settings import Settings
-from app.store import Store, new_id
+from app.store import MissionRow, Store, new_id
 from weed_core.link.session import LinkSession
 from weed_core.link.telemetry import TelemetryLog
 
@@ -41,8 +41,13 @@ class LinkRegistry:
         self.links: dict[str, Link] = {}
         self.lock = threading.Lock()
 
-    def open(self, endpoint: str) -> Link:
-        """Open a link to ``endpoint`` (LinkError for a bad one; ValueError when full)."""
+    def open(self, endpoint: str, mission: MissionRow | None = None) -> Link:
+        """Open a link to ``endpoint`` (LinkError for a bad one; ValueError when full).
+
+        ``mission``: the plan the session is recorded against (its run is one of that
+        mission's runs, and the log carries the plan and its origin, so it compares like a
+        simulated run); without one the log's origin is where the vehicle was first seen.
+        """
         from weed_core.runlog import McapRecorder
 
         with self.lock:
@@ -50,12 +55,18 @@ class LinkRegistry:
                 raise ValueError(f"{MAX_LINKS} links are open; close one first")
             ident = new_id()
             run = self.store.create_run(
-                None, None, None, status="running", source="mavlink-link", name=endpoint
+                mission.id if mission else None,
+                mission.revision if mission else None,
+                None,
+                status="running",
+                source="mavlink-link",
+                name=f"link {endpoint}",
             )
             path = self.settings.runs_dir / f"{run['id']}.mcap"
             path.parent.mkdir(parents=True, exist_ok=True)
+            plan = mission.body if mission else None
             try:
-                session = LinkSession(endpoint, TelemetryLog(McapRecorder(path)))
+                session = LinkSession(endpoint, TelemetryLog(McapRecorder(path), plan))
             except Exception:
                 self.store.delete_run(run["id"])
                 raise

@@ -36,6 +36,9 @@ class LinkRequest(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
     endpoint: str = Field(max_length=200, description="udpin:HOST:PORT, udpout:..., tcp:...")
+    mission_id: str | None = Field(
+        None, max_length=100, description="the plan the session is recorded against"
+    )
 
 
 class UploadRequest(BaseModel):
@@ -80,10 +83,22 @@ async def _wait(future: Any) -> Any:
 
 
 @router.post("", status_code=201)
-async def open_link(request: Request, body: Annotated[LinkRequest, Body()]) -> dict[str, Any]:
-    """Open a link to a MAVLink endpoint; the vehicle shows up in its status."""
+async def open_link(
+    request: Request, store: StoreDep, body: Annotated[LinkRequest, Body()]
+) -> dict[str, Any]:
+    """Open a link to a MAVLink endpoint; the vehicle shows up in its status.
+
+    With ``mission_id`` the session's run is one of that mission's runs, recorded against its
+    current revision (the plan it replays and compares beside).
+    """
+    row = None
+    if body.mission_id is not None:
+        try:
+            row = await asyncio.to_thread(store.get_mission, body.mission_id)
+        except NotFoundError:
+            raise not_found("mission", body.mission_id) from None
     try:
-        link = await asyncio.to_thread(_registry(request).open, body.endpoint)
+        link = await asyncio.to_thread(_registry(request).open, body.endpoint, row)
     except LinkError as exc:
         raise ApiError(400, str(exc)) from None
     except ValueError as exc:
@@ -120,8 +135,6 @@ async def upload(
         raise not_found("mission", body.mission_id) from None
     mission = Mission.model_validate(row.body)
     session = link.session
-    if session.log is not None and not session.log.started:
-        session.log.mission = mission.model_dump(mode="json")  # the log's plan and origin
     try:
         future = session.submit(
             lambda port, vehicle: upload_to(port, vehicle, mission, capacity=body.capacity)

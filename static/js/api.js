@@ -157,7 +157,8 @@ export const api = {
     getJson(`/api/runs/${encodeURIComponent(runId)}/comparison${withId ? `?with=${encodeURIComponent(withId)}` : ""}`),
   openReplay: (runId, tS = null) => getJson(`/api/runs/${encodeURIComponent(runId)}/replay${Number.isFinite(tS) ? `?t=${tS.toFixed(1)}` : ""}`),
   runStreamUrl: (runId) => `/api/runs/${encodeURIComponent(runId)}/stream`,
-  openLink: (endpoint) => request("POST", "/api/links", { json: { endpoint } }).then((r) => r.json()),
+  openLink: (endpoint, missionId = null) =>
+    request("POST", "/api/links", { json: missionId ? { endpoint, mission_id: missionId } : { endpoint } }).then((r) => r.json()),
   linkUpload: (linkId, missionId) =>
     request("POST", `/api/links/${encodeURIComponent(linkId)}/upload`, { json: { mission_id: missionId } }).then((r) => r.json()),
   linkDownload: (linkId) => request("POST", `/api/links/${encodeURIComponent(linkId)}/download`).then((r) => r.json()),

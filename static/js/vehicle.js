@@ -65,7 +65,8 @@ export class VehiclePanel {
     const endpoint = this.endpoint.value.trim();
     if (!endpoint) return;
     try {
-      const link = await api.openLink(endpoint);
+      // The session is recorded as a run of the open (saved) mission, to replay beside its plan.
+      const link = await api.openLink(endpoint, this.app.ui.missionId || null);
       this.id = link.id;
       this._show(link);
       this._listen();

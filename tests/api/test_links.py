@@ -98,7 +98,9 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
         assert viewer.post("/api/links", json={"endpoint": "udpout:127.0.0.1:9"}).status_code == 403
         bad = c.post("/api/links", json={"endpoint": "pigeon:1"})
         assert bad.status_code == 400 and "expected udpin:HOST:PORT" in bad.text
-        r = c.post("/api/links", json={"endpoint": f"udpout:127.0.0.1:{rover}"})
+        r = c.post(
+            "/api/links", json={"endpoint": f"udpout:127.0.0.1:{rover}", "mission_id": mission_id}
+        )
         assert r.status_code == 201, r.text
         link_id, run_id = r.json()["id"], r.json()["run_id"]
         state = poll(
@@ -171,6 +173,11 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
         assert log.status_code == 200
         traj = c.get(f"/api/runs/{run_id}/trajectory")
         assert traj.status_code == 200, traj.text
+        # a run of the mission it was opened for, compared against its plan like any run
+        assert run_id in [r["id"] for r in c.get(f"/api/missions/{mission_id}/runs").json()]
+        comparison = c.get(f"/api/runs/{run_id}/comparison")
+        assert comparison.status_code == 200, comparison.text
+        assert comparison.json()["cross_track_m"]["max"] is not None
         log_events = viewer.get(f"/api/links/{link_id}")
         assert log_events.status_code == 404  # closed
     path = Path(guarded.data_dir) / "runs" / f"{run_id}.mcap"
