@@ -22,7 +22,7 @@ from app.deps import StoreDep
 from app.errors import ApiError, not_found
 from app.links import Link, LinkRegistry
 from app.store import NotFoundError
-from weed_core.link import LinkError, download_from, upload_to
+from weed_core.link import LinkError
 from weed_core.mission.errors import MissionError
 from weed_core.mission.model import Mission
 
@@ -136,13 +136,10 @@ async def upload(
     mission = Mission.model_validate(row.body)
     session = link.session
     try:
-        future = session.submit(
-            lambda port, vehicle: upload_to(port, vehicle, mission, capacity=body.capacity)
-        )
+        future = session.upload(mission, body.capacity)
     except LinkError as exc:
         raise ApiError(409, str(exc)) from None
     done = await _wait(future)
-    session.add_event("upload", f"mission {body.mission_id} uploaded")
     log.info("link %s: mission %s uploaded", link_id, body.mission_id)
     return {"mission_id": body.mission_id, **done.as_dict()}
 
@@ -152,7 +149,7 @@ async def download(link_id: str, request: Request, store: StoreDep) -> dict[str,
     """Download what the vehicle holds into a new mission; return it with the change list."""
     link = _link(request, link_id)
     try:
-        future = link.session.submit(lambda port, vehicle: download_from(port, vehicle))
+        future = link.session.download()
     except LinkError as exc:
         raise ApiError(409, str(exc)) from None
     got = await _wait(future)

@@ -1,6 +1,7 @@
 // The vehicle link on the Run tab: connect to a MAVLink vehicle, upload the saved mission,
 // download what the vehicle holds into a new mission, command it (each asked for confirmation),
-// and watch it live on the map beside the plan: position, heading, track and current item.
+// and watch it live on the map beside the plan: position, heading, track and the waypoint it
+// drives to (ringed when the open mission is the one the vehicle holds).
 
 import { api } from "./api.js";
 import { fmt, h, setChildren, toast } from "./dom.js";
@@ -32,6 +33,8 @@ export class VehiclePanel {
     this.layer = L.layerGroup();
     this.track = null;
     this.marker = null;
+    this.ring = null; // around the waypoint the vehicle drives to
+    this.heldId = null; // the mission the vehicle holds, when this page uploaded or downloaded it
     this.endpoint = h("input", { type: "text", id: "link-endpoint", placeholder: "udpout:127.0.0.1:14550", title: "MAVLink endpoint: udpin:HOST:PORT, udpout:HOST:PORT, tcp:HOST:PORT or /dev/ttyUSB0,57600" });
     this.connectButton = h("button", { id: "btn-link-connect", onclick: () => this.connect() }, "Connect");
     this.closeButton = h("button", { id: "btn-link-close", hidden: true, onclick: () => this.close() }, "Disconnect");
@@ -103,6 +106,7 @@ export class VehiclePanel {
       this.layer.addLayer(this.track).addLayer(this.marker).addTo(this.app.map);
     }
     this.marker.setLatLng(at);
+    this._current(t.waypoint_index);
     const arrow = this.marker.getElement()?.querySelector(".vehicle-arrow");
     if (arrow && t.heading_deg != null) arrow.style.transform = `rotate(${t.heading_deg}deg)`;
     const points = this.track.getLatLngs();
@@ -112,6 +116,23 @@ export class VehiclePanel {
       if (points.length > TRACK_POINTS) points.splice(0, points.length - TRACK_POINTS);
       this.track.setLatLngs(points);
     }
+  }
+
+  /** Ring the waypoint the vehicle drives to, when the open mission is the one it holds. */
+  _current(index) {
+    const route = this.app.history.mission?.routes?.[0];
+    const wp = this.heldId && this.heldId === this.app.ui.missionId && index != null ? route?.waypoints?.[index] : null;
+    if (!wp) {
+      if (this.ring) this.layer.removeLayer(this.ring);
+      this.ring = null;
+      return;
+    }
+    if (!this.ring) {
+      this.ring = L.circleMarker([wp.lat, wp.lon], { radius: 14, className: "vehicle-current", color: "#6a1b9a", weight: 3, fill: false, interactive: false });
+      this.layer.addLayer(this.ring);
+    }
+    this.ring.setLatLng([wp.lat, wp.lon]);
+    this.ring.getElement()?.setAttribute("data-index", String(index));
   }
 
   _event(ev) {
@@ -130,6 +151,7 @@ export class VehiclePanel {
       const lost = (done.dropped || []).map((d) => `• ${d}`).join("\n");
       this.result.textContent = `Uploaded: ${done.items} mission, ${done.fence_items} fence, ${done.rally_items} rally item(s).`;
       this.result.title = lost;
+      this.heldId = id; // the vehicle now holds this mission's route
       toast("Mission uploaded to the vehicle");
     } catch (err) {
       this.result.textContent = `Upload failed: ${err.message}`;
@@ -141,6 +163,7 @@ export class VehiclePanel {
     this.result.textContent = "Downloading…";
     try {
       const got = await api.linkDownload(this.id);
+      this.heldId = got.mission_id;
       setChildren(
         this.result,
         "Downloaded into ",
@@ -178,6 +201,8 @@ export class VehiclePanel {
     this.layer.remove();
     this.marker = null;
     this.track = null;
+    this.ring = null;
+    this.heldId = null;
     this.connectButton.hidden = false;
     this.closeButton.hidden = true;
     for (const b of this.actions) b.disabled = true;

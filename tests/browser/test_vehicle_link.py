@@ -124,6 +124,10 @@ def test_start_the_simulated_rover_after_confirming_and_watch_it_move(
             timeout=60_000,
         )
         assert "AUTO" in page.inner_text("#link-status")
+        # the waypoint it drives to is ringed on the plan (the open mission is the one it holds)
+        ring = page.locator("path.vehicle-current")
+        ring.wait_for(timeout=10_000)
+        assert ring.get_attribute("data-index") in {"0", "1", "2"}
         assert page.locator("path.vehicle-track").count() == 1
         assert len(asked) == 4 and "Arm the vehicle" in asked[1] and "Start the mission" in asked[3]
         page.click("#btn-link-close")

@@ -22,13 +22,17 @@ from collections.abc import Callable
 from concurrent.futures import Future
 from typing import Any, Final
 
+from weed_core.link import Downloaded, Uploaded, download_from, upload_to
+from weed_core.link.items import WirePlan
 from weed_core.link.port import LinkError, MavPort, Vehicle
 from weed_core.link.telemetry import Telemetry, TelemetryLog
+from weed_core.mission.model import Mission
 
 LOST_AFTER_S: Final = 3.0
 COMMAND_TIMEOUT_S: Final = 3.0
 EVENTS_KEPT: Final = 500
 MODES: Final = {"AUTO": 10, "HOLD": 4}
+NAV_COMMANDS: Final = {16, 19, 82}  # the items that are waypoints of the route
 
 
 class _SessionPort:
@@ -57,6 +61,7 @@ class LinkSession:
         self.telemetry = Telemetry()
         self.log = log
         self.vehicle: Vehicle | None = None
+        self.waypoint_of_seq: dict[int, int] = {}
         self.status = "connecting"
         self.events: deque[dict[str, Any]] = deque(maxlen=EVENTS_KEPT)
         self.event_count = 0
@@ -137,6 +142,33 @@ class LinkSession:
             raise LinkError("the link is busy (16 requests waiting); try again") from None
         return future
 
+    def upload(self, mission: Mission, capacity: int | None = None) -> Future[Uploaded]:
+        """Upload ``mission``; once accepted, MISSION_CURRENT is also told as a waypoint index."""
+
+        def run(port: _SessionPort, vehicle: Vehicle) -> Uploaded:
+            done = upload_to(port, vehicle, mission, capacity=capacity)
+            self._learn(done.plan, vehicle)
+            self.add_event("upload", f"{len(done.plan.mission)} mission items accepted")
+            return done
+
+        return self.submit(run)
+
+    def download(self) -> Future[Downloaded]:
+        """Download what the vehicle holds (and learn its waypoints' item numbers)."""
+
+        def run(port: _SessionPort, vehicle: Vehicle) -> Downloaded:
+            got = download_from(port, vehicle)
+            self._learn(got.plan, vehicle)
+            return got
+
+        return self.submit(run)
+
+    def _learn(self, plan: WirePlan, vehicle: Vehicle) -> None:
+        """Map mission item numbers to primary-route waypoint indexes (home is not one)."""
+        first = 1 if vehicle.convention == "ardupilot" else 0
+        nav = [it.seq for it in plan.mission[first:] if it.command in NAV_COMMANDS]
+        self.waypoint_of_seq = {seq: k for k, seq in enumerate(nav)}
+
     def command(self, name: str, mode: str | None = None) -> Future[Any]:
         """Send a command (arm, disarm, mode, start, pause); the future holds its MAV_RESULT."""
         from pymavlink import mavutil
@@ -176,12 +208,19 @@ class LinkSession:
         return self.submit(run)
 
     def view(self) -> dict[str, Any]:
-        """Return status, vehicle and telemetry as JSON-ready data."""
+        """Return status, vehicle and telemetry as JSON-ready data.
+
+        ``telemetry.waypoint_index``: the primary-route waypoint the vehicle is driving to,
+        from MISSION_CURRENT, once this link has uploaded or downloaded the mission.
+        """
+        telemetry = self.telemetry.view()
+        seq = telemetry.get("mission_seq")
+        telemetry["waypoint_index"] = self.waypoint_of_seq.get(seq) if seq is not None else None
         return {
             "endpoint": self.endpoint,
             "status": self.status,
             "vehicle": self.vehicle.as_dict() if self.vehicle else None,
-            "telemetry": self.telemetry.view(),
+            "telemetry": telemetry,
         }
 
     def close(self, summary: dict[str, Any] | None = None) -> None:
