@@ -20,6 +20,8 @@ export function linkLine(link) {
   if (t.gps_fix) parts.push(`GPS ${t.gps_fix}${t.satellites != null ? ` (${t.satellites} sats)` : ""}`);
   if (t.battery_v != null) parts.push(`battery ${fmt(t.battery_v, 1)} V${t.battery_pct != null ? ` ${t.battery_pct} %` : ""}`);
   if (t.link_quality != null) parts.push(`link ${Math.round(t.link_quality * 100)} %`);
+  const temps = (t.driver_temps_c || []).filter((x) => x != null);
+  if (temps.length) parts.push(`drivers ≤ ${Math.max(...temps)} °C`);
   if (t.mission_seq != null) parts.push(`item ${t.mission_seq}${t.mission_total != null ? `/${t.mission_total}` : ""}`);
   return parts.join(" · ");
 }

@@ -78,7 +78,12 @@ class LinkSession:
             try:
                 job, future = self.jobs.get_nowait()
             except queue.Empty:
-                msg = self.port.recv(0.1)
+                try:
+                    msg = self.port.recv(0.1)
+                except OSError as exc:  # the socket refused or the device went away
+                    self.add_event("error", f"link read failed: {exc}; retrying")
+                    self.stop.wait(0.5)
+                    msg = None
                 if msg is not None:
                     self.observe(msg)
                 self._check_lost()
