@@ -140,6 +140,9 @@ def test_mavsdk_uploads_and_starts_and_the_reported_track_is_the_log(tmp_path: P
     lat, lon = frame.to_geodetic_array(run.x_m, run.y_m)
     # pymavlink: every GLOBAL_POSITION_INT is the logged pose at its time_boot_ms
     got = np.array(seen["positions"], dtype=np.float64)
+    waiting = got[got[:, 0] == 0]  # before the start the rover stands at home, clock at 0
+    assert len(waiting) > 0 and np.all(waiting[:, 1] == round(mission.origin.lat * 1e7))
+    got = got[got[:, 0] > 0]
     assert len(got) > 0.8 * len(run.t_s)
     k = np.searchsorted(np.round(run.t_s * 1000), got[:, 0])
     assert np.all(np.round(run.t_s[k] * 1000) == got[:, 0])

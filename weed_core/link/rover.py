@@ -93,7 +93,6 @@ class MavRover:
         self.t0_wall = 0.0
         self.paused_s = 0.0
         self.last: StateSample | None = None
-        self.born = time.monotonic()
         self.thread = threading.Thread(target=self._io, name="mavlink-rover", daemon=True)
 
     # --- sending ---------------------------------------------------------------------------
@@ -331,7 +330,9 @@ class MavRover:
             return
         mav = _mav()
         o = self.mission.origin
-        ms = round((time.monotonic() - self.born) * 1000)
+        # The simulated vehicle's clock is the run's: it stands at 0 until the run starts, so
+        # every time_boot_ms is a time of the run's log (where t = 0 is this same origin).
+        ms = 0
         self.send(
             mav.MAVLink_global_position_int_message(
                 ms, round(o.lat * 1e7), round(o.lon * 1e7), 0, 0, 0, 0, 0, 65535
