@@ -118,6 +118,10 @@ def test_mavsdk_uploads_and_starts_and_the_reported_track_is_the_log(tmp_path: P
         ]
         raw = MissionRaw(system)
         raw.upload_mission(items)
+        # MAVSDK downloads back what our rover's vehicle side stored, item for item
+        held = raw.download_mission()
+        keys = [(i.seq, i.frame, i.command, i.x, i.y) for i in held]
+        assert keys == [(i.seq, i.frame, i.command, i.x, i.y) for i in items]
         raw.start_mission()
         out, err = sim.communicate(timeout=240)
     finally:
