@@ -214,3 +214,79 @@ def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -
     assert down.plan == up.plan
     got = [round(v, 7) for w in down.mission.primary.waypoints for v in (w.lat, w.lon)]
     assert got == [round(v, 7) for w in mission.primary.waypoints for v in (w.lat, w.lon)]
+
+
+def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_lists() -> None:
+    """pymavlink's mavutil walks what QGroundControl asks on connecting, message by message."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    mav = mavutil.mavlink
+    src = MISSIONS / "mod-qe2-technical.mission.json"  # scans, a geofence and a no-go area
+    port = free_udp_port()
+    sim = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "simulate",
+            str(src),
+            "--quiet",
+            "--wait-upload",
+            "--mavlink",
+            f"udpin:127.0.0.1:{port}",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    gcs = mavutil.mavlink_connection(
+        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
+    )
+    try:
+        hb = None
+        for _ in range(60):  # once a half second, as QGC does, until the rover is up
+            gcs.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            hb = gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
+            if hb is not None:
+                break
+        assert hb is not None and (hb.get_srcSystem(), hb.get_srcComponent()) == (1, 1)
+        gcs.mav.command_long_send(1, 1, mav.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
+        ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
+        version = gcs.recv_match(type="AUTOPILOT_VERSION", blocking=True, timeout=5)
+        assert ack is not None and ack.result == mav.MAV_RESULT_ACCEPTED
+        assert version is not None
+        for cap in ("MISSION_INT", "MAVLINK2", "MISSION_FENCE", "MISSION_RALLY"):
+            assert version.capabilities & getattr(mav, f"MAV_PROTOCOL_CAPABILITY_{cap}")
+        gcs.mav.param_request_list_send(1, 1)
+        params = {}
+        while True:
+            p = gcs.recv_match(type="PARAM_VALUE", blocking=True, timeout=3)
+            assert p is not None, f"parameters stopped at {params}"
+            params[p.param_id] = (p.param_value, p.param_index, p.param_count)
+            if len(params) == p.param_count:
+                break
+        assert sorted(i for _, i, _ in params.values()) == list(range(len(params)))
+        assert params["SYSID_THISMAV"][0] == 1.0
+        counts = {}
+        for kind in (0, 1, 2):
+            gcs.mav.mission_request_list_send(1, 1, kind)
+            count = gcs.recv_match(type="MISSION_COUNT", blocking=True, timeout=5)
+            assert count is not None and count.mission_type == kind
+            commands = []
+            for seq in range(count.count):
+                gcs.mav.mission_request_int_send(1, 1, seq, kind)
+                item = gcs.recv_match(type="MISSION_ITEM_INT", blocking=True, timeout=5)
+                assert item is not None and item.seq == seq and item.mission_type == kind
+                commands.append(item.command)
+            gcs.mav.mission_ack_send(1, 1, mav.MAV_MISSION_ACCEPTED, kind)
+            counts[kind] = commands
+    finally:
+        gcs.close()
+        sim.kill()
+        sim.communicate(timeout=10)
+    mission = load_mission(src)
+    assert counts[0][0] == mav.MAV_CMD_NAV_WAYPOINT  # home, ArduPilot's item 0
+    assert counts[0].count(mav.MAV_CMD_NAV_WAYPOINT) == 1 + len(mission.primary.waypoints)
+    assert mav.MAV_CMD_NAV_SET_YAW_SPEED in counts[0]  # the scans, as turns in place
+    assert set(counts[1]) <= {5001, 5002} and 5001 in counts[1]  # geofence and no-go polygons

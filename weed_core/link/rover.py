@@ -6,7 +6,8 @@ stations show its modes and use ArduPilot's mission conventions (home as item 0)
 HEARTBEAT and SYS_STATUS once a wall second, GLOBAL_POSITION_INT and ATTITUDE at every state
 sample (10 a simulated second), MISSION_CURRENT at each change and once a second,
 MISSION_ITEM_REACHED at each primary-route waypoint, STATUSTEXT for the simulator's events and
-ESC_TELEMETRY_1_TO_4 / 5_TO_8 with the six drivers' temperatures.
+ESC_TELEMETRY_1_TO_4 / 5_TO_8 with the six drivers' temperatures; it answers
+AUTOPILOT_VERSION requests and the parameter protocol (:mod:`.rover_info`).
 
 The simulator drives the clock: :class:`MavRover` is a run :class:`Recorder` whose ``state``
 waits until the wall clock has caught up with simulated time at ``rate`` simulated seconds per
@@ -26,6 +27,7 @@ from weed_core.geo import LocalFrame
 from weed_core.link.items import WireItem, WirePlan, mission_to_wire, wire_to_mission
 from weed_core.link.mission_server import MissionServer
 from weed_core.link.port import check_endpoint
+from weed_core.link.rover_info import RoverInfo
 from weed_core.mission.formats._common import Change
 from weed_core.mission.model import Mission
 from weed_core.records import (
@@ -38,6 +40,7 @@ from weed_core.records import (
     SonarReading,
     StateSample,
 )
+from weed_core.sim.runner import effective_config
 
 SYSTEM: Final = 1
 COMPONENT: Final = 1
@@ -87,6 +90,7 @@ class MavRover:
         self.plan = plan
         self.primary_id = mission.primary.id
         self.server = MissionServer(SYSTEM, self.send, self._stored)
+        self.info = RoverInfo(self.send, effective_config(mission, None))
         self.server.lists = {0: plan.mission, 1: plan.fence, 2: plan.rally}
         self.current = 0
         self.state_code = 2  # MISSION_STATE_NOT_STARTED
@@ -198,6 +202,9 @@ class MavRover:
                     msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()
                 )
             )
+            self.info.flush()
+        elif name.startswith("PARAM_") and getattr(msg, "target_system", 0) in (0, SYSTEM):
+            self.info.handle(msg)
         elif name == "SET_MODE" and msg.target_system == SYSTEM:
             self._set_mode(int(msg.custom_mode))
 
@@ -213,7 +220,8 @@ class MavRover:
             return self._set_mode(MODE_AUTO)
         if command == mav.MAV_CMD_DO_PAUSE_CONTINUE:
             return self._set_mode(MODE_AUTO if msg.param1 >= 0.5 else MODE_HOLD)
-        return int(mav.MAV_RESULT_UNSUPPORTED)
+        answered = self.info.request(command, msg)
+        return int(mav.MAV_RESULT_UNSUPPORTED) if answered is None else answered
 
     def _set_mode(self, mode: int) -> int:
         mav = _mav()
