@@ -141,9 +141,9 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
             lambda t: (
                 t["mode"] == "AUTO"
                 and t["armed"]
-                and (t["lat"], t["lon"]) != (start["lat"], start["lon"])
+                and abs(t["lat"] - start["lat"]) * 110_574 > 3.0  # [m] the route heads north
             ),
-            "the rover drove in AUTO",
+            "the rover drove 3 m in AUTO",
             timeout_s=60,
         )
         assert moved["mission_seq"] is not None
@@ -184,7 +184,7 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
     data = read_run(path if path.exists() else _save(log.content, guarded.data_dir))
     assert len(data.t_s) > 10
     assert data.info.source == "mavlink-link"
-    assert max(data.x_m) - min(data.x_m) + max(data.y_m) - min(data.y_m) > 1.0  # it drove
+    assert max(data.y_m) - min(data.y_m) > 2.5  # the log holds the drive the telemetry showed
 
 
 def _save(content: bytes, where: Path) -> Path:
