@@ -82,7 +82,7 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
     ("delete", "/api/tiles/{name}"): {409},
     ("post", "/api/auth/login"): {401, 429},
-    ("post", "/api/links"): {409},
+    ("post", "/api/links"): {404, 409},
     ("post", "/api/links/{link_id}/upload"): {409, 502},
     ("post", "/api/links/{link_id}/download"): {409, 502},
     ("post", "/api/links/{link_id}/command"): {409, 502},
