@@ -3,9 +3,10 @@
 Upload: MISSION_COUNT, then the vehicle asks for each item (MISSION_REQUEST_INT, or the older
 MISSION_REQUEST) and we answer with MISSION_ITEM_INT, until it sends MISSION_ACK. Download:
 MISSION_REQUEST_LIST, the vehicle's MISSION_COUNT, then we ask for each item and end with our
-MISSION_ACK. As the protocol specifies, the side waiting for an answer resends its last message
-after a timeout (1.5 s by default) and gives up after a number of retries (5), cancelling the
-transfer with a MISSION_ACK so the vehicle does not wait on us.
+MISSION_ACK. As the protocol specifies, the side that asks resends its question after a timeout
+(1.5 s by default: our MISSION_COUNT and MISSION_REQUEST_LIST, our MISSION_REQUEST_INTs in a
+download; in an upload the vehicle re-asks for an item it did not get) and gives up after a
+number of retries (5), cancelling the transfer with a MISSION_ACK so the vehicle does not wait.
 
 An upload is reported as done only on an ACCEPTED ack after the vehicle has asked for the last
 item: a vehicle that stops answering, refuses (NO_SPACE and the other MAV_MISSION_RESULTs) or
@@ -83,13 +84,17 @@ class _Exchange:
         self.tries = 0
         self.deadline = 0.0
 
-    def send(self, msg: Any, *, progress: bool = True) -> None:
-        """Send ``msg`` as the message to resend on a timeout."""
+    def send(self, msg: Any, *, resend: bool = True) -> None:
+        """Send ``msg``; on a timeout it is sent again when ``resend``, else only waited on.
+
+        The side that asks resends its question: a count or a request. An item is an answer:
+        the vehicle asks again for one it did not get, and an item sent unasked would reach a
+        vehicle that is already waiting for the next one (MAVSDK then gives up the transfer).
+        """
         self.port.send(msg)
-        self.last = msg
-        if progress:
-            self.tries = 0
-            self.deadline = time.monotonic() + self.timing.timeout_s
+        self.last = msg if resend else None
+        self.tries = 0
+        self.deadline = time.monotonic() + self.timing.timeout_s
 
     def next(self, types: set[str], kind: int, what: str) -> Any:
         """Return the vehicle's next message of ``types`` for list ``kind``; resend on timeouts."""
@@ -102,12 +107,14 @@ class _Exchange:
                 self.tries += 1
                 if self.tries > self.timing.retries:
                     self.cancel(kind)
+                    waited = (self.timing.retries + 1) * self.timing.timeout_s
                     raise TransferError(
-                        f"the vehicle stopped answering ({what}; no answer after "
-                        f"{self.timing.retries} resends, {self.timing.timeout_s:g} s each)"
+                        f"the vehicle stopped answering ({what}; nothing for {waited:g} s, "
+                        f"{self.timing.retries + 1} timeouts of {self.timing.timeout_s:g} s)"
                     )
-                self.progress.resends += 1
-                self.port.send(self.last)
+                if self.last is not None:
+                    self.progress.resends += 1
+                    self.port.send(self.last)
                 self.deadline = time.monotonic() + self.timing.timeout_s
                 continue
             if msg.get_type() not in types or msg.get_srcSystem() != self.vehicle.system:
@@ -181,7 +188,9 @@ def upload_list(
         if budget < 0:
             ex.cancel(code)
             raise TransferError(f"the vehicle keeps asking for the same {kind} items; cancelled")
-        ex.send(_item_message(items[seq], vehicle, msg.get_type() == "MISSION_REQUEST"))
+        ex.send(
+            _item_message(items[seq], vehicle, msg.get_type() == "MISSION_REQUEST"), resend=False
+        )
         highest = max(highest, seq)
 
 
