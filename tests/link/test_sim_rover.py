@@ -290,3 +290,66 @@ def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_li
     assert counts[0].count(mav.MAV_CMD_NAV_WAYPOINT) == 1 + len(mission.primary.waypoints)
     assert mav.MAV_CMD_NAV_SET_YAW_SPEED in counts[0]  # the scans, as turns in place
     assert set(counts[1]) <= {5001, 5002} and 5001 in counts[1]  # geofence and no-go polygons
+
+
+def test_our_rover_asks_again_for_a_lost_item_then_gives_up_and_answers_legacy_requests() -> None:
+    """A ground station that stops sending items mid-upload, and one speaking float items."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    mav = mavutil.mavlink
+    src = MISSIONS / "mod-qe1-road.mission.json"
+    port = free_udp_port()
+    sim = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "app.cli",
+            "simulate",
+            str(src),
+            "--quiet",
+            "--wait-upload",
+            "--mavlink",
+            f"udpin:127.0.0.1:{port}",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    gcs = mavutil.mavlink_connection(
+        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
+    )
+    try:
+        for _ in range(60):
+            gcs.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            if gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
+                break
+        # the legacy float protocol: MISSION_REQUEST is answered with MISSION_ITEM
+        gcs.mav.mission_request_send(1, 1, 0, 0)
+        home = gcs.recv_match(type="MISSION_ITEM", blocking=True, timeout=5)
+        mission = load_mission(src)
+        assert home is not None and home.seq == 0
+        assert home.x == pytest.approx(mission.origin.lat, abs=1e-6)
+        # an upload of 3 items whose items never come: asked again, then refused with an error
+        gcs.mav.mission_count_send(1, 1, 3, 0)
+        asked, ack = 0, None
+        while ack is None:
+            msg = gcs.recv_match(
+                type=["MISSION_REQUEST_INT", "MISSION_ACK"], blocking=True, timeout=15
+            )
+            assert msg is not None, "the rover neither asked again nor gave up"
+            if msg.get_type() == "MISSION_ACK":
+                ack = msg
+            else:
+                assert msg.seq == 0
+                asked += 1
+        assert asked == 6  # the first request and five more, 1.5 s apart
+        assert ack.type == mav.MAV_MISSION_ERROR
+        # and the mission it held is untouched
+        gcs.mav.mission_request_list_send(1, 1, 0)
+        count = gcs.recv_match(type="MISSION_COUNT", blocking=True, timeout=5)
+        assert count is not None and count.count > 3
+    finally:
+        gcs.close()
+        sim.kill()
+        sim.communicate(timeout=10)
