@@ -34,6 +34,7 @@ def test_a_vehicle_that_goes_away_is_lost_and_found_again_on_the_same_link() -> 
         t_gone = time.monotonic()
         _until(lambda: session.status == "lost", LOST_AFTER_S + 5, "lost without heartbeats")
         assert time.monotonic() - t_gone >= LOST_AFTER_S - 1.1  # not before its time
+        assert session.view()["reconnecting"] is True
         with pytest.raises(LinkError, match="the link is lost"):
             session.command("arm")
         with mavsdk_vehicle(port):

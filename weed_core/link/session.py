@@ -224,6 +224,7 @@ class LinkSession:
         return {
             "endpoint": self.endpoint,
             "status": self.status,
+            "reconnecting": self.status == "lost",  # it keeps listening and sending heartbeats
             "vehicle": self.vehicle.as_dict() if self.vehicle else None,
             "telemetry": telemetry,
         }
