@@ -19,6 +19,12 @@ os.environ.setdefault("MAVLINK20", "1")  # mission_type is a MAVLink 2 extension
 
 from pymavlink import mavutil
 
+if getattr(mavutil.mavlink, "WIRE_PROTOCOL_VERSION", "2.0") != "2.0" and mavutil.mavlink20():
+    # pymavlink was imported before MAVLINK20 was set (by a reader of WPL files, say): its
+    # dialect module is MAVLink 1 while mavwp and mavutil now ask for MAVLink 2's fields.
+    # Load the dialect again so the whole process agrees.
+    mavutil.set_dialect(mavutil.current_dialect)
+
 GCS_SYSTEM: Final = 255  # the ground station's system id, as QGroundControl uses
 GCS_COMPONENT: Final = 190  # MAV_COMP_ID_MISSIONPLANNER
 _NET = re.compile(r"^(udpin|udpout|udp|tcp|tcpin):([^:\s]+):(\d{1,5})$")

@@ -185,7 +185,7 @@ def items_to_route(
         else:
             name = command_name(item.command)
             if item.command == NAV_SET_YAW_SPEED:
-                name += " while driving (a turn in place after a waypoint is read as its scan)"
+                name += " while driving"  # a turn in place after a waypoint is its scan
             notes.append(
                 dropped(f"{name} ignored (no meaning for a ground robot route)", item.label)
             )
