@@ -132,9 +132,13 @@ class Settings(BaseSettings):
         """Where uploaded imagery packs are kept."""
         return self.data_dir / "tiles"
 
-    def resolved_replay_url(self) -> str:
-        """The replay URL the browser should open."""
+    def resolved_replay_url(self, port: int | None = None) -> str:
+        """The replay URL the browser should open; ``port`` is where the replay really listens.
+
+        viser takes the next free port when ``replay_port`` is busy, so the running server's
+        port (when known) wins over the configured one.
+        """
         if self.replay_url:
             return self.replay_url
         host = "127.0.0.1" if self.host in ("0.0.0.0", "::", "") else self.host
-        return f"http://{host}:{self.replay_port}"
+        return f"http://{host}:{self.replay_port if port is None else port}"

@@ -67,4 +67,5 @@ def _replay_link(request: Request, settings: Settings) -> str:
     access = getattr(request.app.state, "access", None)
     if access is not None and access.enabled and not settings.replay_url:
         return "/api/runs/{run_id}/replay"
-    return settings.resolved_replay_url()
+    server = getattr(request.app.state, "replay", None)
+    return settings.resolved_replay_url(None if server is None else server.port)

@@ -78,7 +78,10 @@ async def delete_pack(name: str, tiles: TilesDep) -> Response:
     return Response(status_code=204)
 
 
-@router.api_route("/tiles/{name}/{z}/{x}/{y}.{ext}", methods=["GET", "HEAD"])
+# GET and HEAD as two routes: one api_route with both methods gave both operations the GET's
+# operation id, and FastAPI warned "Duplicate Operation ID" on every /openapi.json.
+@router.get("/tiles/{name}/{z}/{x}/{y}.{ext}")
+@router.head("/tiles/{name}/{z}/{x}/{y}.{ext}")
 async def tile(
     name: str, z: int, x: int, y: int, ext: str, request: Request, tiles: TilesDep
 ) -> Response:
@@ -96,7 +99,8 @@ async def tile(
     return Response(data, media_type=CONTENT_TYPES[ext], headers=headers)
 
 
-@router.api_route("/tiles/{name}.pmtiles", methods=["GET", "HEAD"])
+@router.get("/tiles/{name}.pmtiles")
+@router.head("/tiles/{name}.pmtiles")
 async def pmtiles_file(name: str, request: Request, tiles: TilesDep) -> FileResponse:
     """Serve a PMTiles pack whole, with range requests, for readers in the browser."""
     pack = _pack(tiles, name)
