@@ -4,6 +4,7 @@
 // varied key, the runs (sortable, each replayable) and a side-by-side comparison with a pinned
 // campaign of this or any other mission.
 
+import { confirmDespiteErrors } from "./checks.js";
 import { fmt, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { CampaignRows, campaignApi, failuresOf, pct } from "./analysis_api.js";
 import { outcomeBars, sensitivityChart, timeHistogram } from "./analysis_charts.js";
@@ -144,6 +145,9 @@ export class AnalysisPanel {
     const app = this.app;
     if (app.history.dirty && !(await app.session.save())) return;
     if (!app.ui.missionId) return;
+    // The question Run asks: a campaign of a mission that drives into a no-go area is
+    // many runs of the same mistake.
+    if (!(await confirmDespiteErrors(app.checks, "Start the campaign anyway?"))) return;
     const spec = { runs: Math.round(Number(this.runsInput.value)), seed: Math.round(Number(this.seedInput.value) || 0), vary: this.varyList() };
     try {
       const made = await campaignApi.start(app.ui.missionId, spec);

@@ -20,6 +20,25 @@ function outcome(row) {
   return row.reason && row.reason !== row.status ? `${row.status}/${row.reason}` : row.status;
 }
 
+/** What a column sorts by: the shown value, but outcomes rank every failure before success,
+ *  so the first click on "outcome" (ascending) puts the runs worth a look on top. */
+export function sortValue(row, key) {
+  if (key === "outcome") return `${row.status === "completed" ? 1 : 0}:${outcome(row)}`;
+  return key.startsWith("param:") ? row.params?.[key.slice(6)] : row[key];
+}
+
+/** The rows sorted by key (dir 1 ascending, -1 descending), ties and blanks by run index. */
+export function sortRuns(rows, key, dir) {
+  return [...rows].sort((a, b) => {
+    const x = sortValue(a, key);
+    const y = sortValue(b, key);
+    if (x === y) return a.index - b.index;
+    if (x === undefined || x === null) return 1;
+    if (y === undefined || y === null) return -1;
+    return (x < y ? -1 : 1) * dir;
+  });
+}
+
 export class RunsTable {
   /** onReplay(index): replay that run with its log. */
   constructor(container, onReplay) {
@@ -50,14 +69,7 @@ export class RunsTable {
 
   render() {
     const { key, dir } = this.sort;
-    const sorted = [...this.rows].sort((a, b) => {
-      const x = this._value(a, key);
-      const y = this._value(b, key);
-      if (x === y) return a.index - b.index;
-      if (x === undefined || x === null) return 1;
-      if (y === undefined || y === null) return -1;
-      return (x < y ? -1 : 1) * dir;
-    });
+    const sorted = sortRuns(this.rows, key, dir);
     const cols = [...COLUMNS, ...this.keys.map((k) => ({ key: `param:${k}`, label: k.split(".").at(-1), title: k, num: true, digits: 2 }))];
     const head = h("tr", {}, h("th", { title: "replay this run with its log" }, "▶"), cols.map((c) =>
       h("th", { class: c.key === key ? `sorted ${dir > 0 ? "asc" : "desc"}` : "", title: c.title || `sort by ${c.label}`, dataset: { sort: c.key }, onclick: () => this.sortBy(c.key) }, c.label, c.key === key ? (dir > 0 ? " ▲" : " ▼") : "")));

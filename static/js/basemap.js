@@ -23,6 +23,7 @@ export class Basemap {
     this.packs = [];
     this.current = GRID_ONLY;
     this.layer = null;
+    this.onChange = null; // called after the base layer changed (the legend's Imagery switch)
     const Control = L.Control.extend({
       onAdd: () => {
         const div = L.DomUtil.create("div", "basemap leaflet-bar");
@@ -102,6 +103,7 @@ export class Basemap {
     if (remember) localStorage.setItem(CHOICE_KEY, this.current);
     this.select.value = this.current;
     this.zoomBtn.disabled = !pack?.bounds;
+    this.onChange?.();
   }
 
   /** Fit the map to the chosen pack's bounds. */

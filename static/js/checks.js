@@ -30,6 +30,21 @@ function routeFigures(route, robot, origin) {
   return figures;
 }
 
+/**
+ * Ask before simulating a mission whose checks found errors (no-go, geofence, obstacle):
+ * waits for the pending validation, then true when there are none or the user says go on.
+ * One question for every way of simulating (a run, a campaign).
+ */
+export async function confirmDespiteErrors(checks, question) {
+  await checks.settle();
+  const errors = checks.errors();
+  if (!errors.length) return true;
+  const list = errors.slice(0, 5).map((w) => `• ${w.item}: ${w.message}`).join("\n");
+  const more = errors.length > 5 ? `\n… and ${errors.length - 5} more` : "";
+  const s = errors.length > 1 ? "s" : "";
+  return window.confirm(`This mission has ${errors.length} error${s} (see the Checks tab):\n${list}${more}\n\n${question}`);
+}
+
 export class Checks {
   /** elements: {list, estimate, badge}; onLocate(lat, lon) */
   /** renderer: a canvas without pointer events; onWarnings(Map "r/i" -> [message]) */

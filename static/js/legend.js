@@ -103,11 +103,52 @@ export class Legend {
       h(
         "div",
         { class: "legend-tiles" },
-        this._check("Imagery", Boolean(this.tiles), (v) => this._setTiles(v), this.tileUrl ? `online tiles from ${this.tileUrl}` : "set a tile URL first"),
+        this._imageryCheck(),
         h("button", { class: "icon", title: "set the online tile URL ({z}/{x}/{y})", onclick: () => this._askTileUrl() }, "⚙"),
       ),
     ];
     setChildren(this.layersEl, rows);
+  }
+
+  /** The Imagery switch: on while any imagery is drawn (an offline pack or online tiles). */
+  _imageryCheck() {
+    const basemap = this.app.basemap;
+    const pack = basemap?.layer ? basemap.current : null;
+    const packs = basemap?.packs ?? [];
+    const on = Boolean(this.tiles || pack);
+    const title = pack
+      ? `offline pack ${pack} (the Imagery box above picks another)`
+      : this.tileUrl
+        ? `online tiles from ${this.tileUrl}`
+        : packs.length
+          ? "show the last offline imagery pack"
+          : "no imagery: add a pack (+ above) or set a tile URL (⚙)";
+    const label = this._check("Imagery", on, (v) => this._setImagery(v), title);
+    label.querySelector("input").disabled = !on && !this.tileUrl && !packs.length;
+    return label;
+  }
+
+  /** Show or hide imagery: off hides the pack and the online tiles; on brings back the last. */
+  _setImagery(on) {
+    const basemap = this.app.basemap;
+    if (!on) {
+      if (basemap?.layer) {
+        this._lastPack = basemap.current;
+        basemap.choose("");
+      }
+      this._setTiles(false);
+      return;
+    }
+    if (this.tileUrl) return this._setTiles(true);
+    const packs = basemap?.packs ?? [];
+    const pack = packs.find((p) => p.name === this._lastPack) ?? packs[0];
+    if (pack) basemap.choose(pack.name);
+    this._renderLayers();
+  }
+
+  /** Redraw the switches (the base layer changed). */
+  refresh() {
+    this._renderLayers();
   }
 
   _askTileUrl() {

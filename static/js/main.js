@@ -76,6 +76,7 @@ class App {
     this.checks = new Checks(this.map, { list: $("check-list"), estimate: $("estimate"), badge: $("checks-badge") }, (lat, lon) => this.map.setView([lat, lon], Math.max(this.map.getZoom(), 19)), this.routes.lineRenderer, (byWp) => (this.routes.warnings = byWp));
     this.legend = new Legend(this);
     this.basemap = new Basemap(this.map);
+    this.basemap.onChange = () => this.legend.refresh();
     this.places = new PlaceSearch(this.map, {
       onOrigin: (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "origin"),
     });

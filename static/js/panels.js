@@ -95,8 +95,9 @@ export function renderSettings(container, app) {
     h(
       "div",
       { class: "row" },
-      field("origin lat", numberInput(m.origin.lat, (v) => app.apply((x) => E.patchMission(x, { origin: { ...x.origin, lat: v } }), "origin"))),
-      field("origin lon", numberInput(m.origin.lon, (v) => app.apply((x) => E.patchMission(x, { origin: { ...x.origin, lon: v } }), "origin"))),
+      // Shown to 7 decimals (about 1 cm, as the waypoint table); the stored origin keeps its bits.
+      field("origin lat", numberInput(Number(m.origin.lat.toFixed(7)), (v) => app.apply((x) => E.patchMission(x, { origin: { ...x.origin, lat: v } }), "origin"))),
+      field("origin lon", numberInput(Number(m.origin.lon.toFixed(7)), (v) => app.apply((x) => E.patchMission(x, { origin: { ...x.origin, lon: v } }), "origin"))),
       h("button", { title: "put the origin (grid 0,0) at the map centre", onclick: () => app.originToCentre() }, "origin here"),
     ),
     h(

@@ -3,6 +3,7 @@
 // log, and open the 3D replay.
 
 import { api } from "./api.js";
+import { confirmDespiteErrors } from "./checks.js";
 import { fmt, fmtDistance, fmtDuration, h, setChildren, toast } from "./dom.js";
 import { ComparePanel } from "./compare.js";
 import { RunImages } from "./images.js";
@@ -116,13 +117,7 @@ export class RunPanel {
       if (!window.confirm("The mission has unsaved changes. Save them as a new revision and run it?")) return;
       if (!(await app.session.save())) return;
     }
-    await app.checks.settle();
-    const errors = app.checks.errors();
-    if (errors.length) {
-      const list = errors.slice(0, 5).map((w) => `• ${w.item}: ${w.message}`).join("\n");
-      const more = errors.length > 5 ? `\n… and ${errors.length - 5} more` : "";
-      if (!window.confirm(`This mission has ${errors.length} error${errors.length > 1 ? "s" : ""} (see the Checks tab):\n${list}${more}\n\nRun it anyway?`)) return;
-    }
+    if (!(await confirmDespiteErrors(app.checks, "Run it anyway?"))) return;
     if (!app.ui.missionId) return;
     const seed = Number(this.seedInput.value) || 0;
     try {
@@ -306,12 +301,13 @@ export class RunPanel {
 
   _summary(run) {
     const s = run.summary || {};
+    const name = (id) => routeLabel(this.app.history.mission, id);
     const rows = [
       ["status", `${run.status}${s.reason && s.reason !== run.status ? ` (${s.reason})` : ""}`],
       ["simulated time", fmtDuration(s.sim_time_s)],
       ["distance", fmtDistance(s.distance_m)],
-      ["waypoints reached", formatCounts(s.waypoints_reached)],
-      ["route switches", Array.isArray(s.route_switches) ? s.route_switches.map((w) => `${fmt(w.t_s, 0)} s: ${w.from} → ${w.to} (${w.reason})`).join("; ") || "none" : "—"],
+      ["waypoints reached", formatCounts(s.waypoints_reached, name)],
+      ["route switches", Array.isArray(s.route_switches) ? s.route_switches.map((w) => `${fmt(w.t_s, 0)} s: ${name(w.from)} → ${name(w.to)} (${w.reason})`).join("; ") || "none" : "—"],
       ["targets identified", Array.isArray(s.targets_identified) ? s.targets_identified.map((t) => `${t.id} at ${fmt(t.t_s, 0)} s`).join(", ") || "none" : "—"],
     ];
     if (s.avoidances !== undefined) rows.push(["avoidances", s.avoidances]);
@@ -389,9 +385,15 @@ function runName(run) {
   return [when, how].filter(Boolean).join(" · ") || `run ${String(run.id).slice(0, 8)}`;
 }
 
-/** A count or a {route: count} object as text. */
-function formatCounts(value) {
+/** A route as the user named it, its id in brackets; the id alone when it has no other name. */
+export function routeLabel(mission, id) {
+  const route = mission?.routes?.find((r) => r.id === id);
+  return route?.name && route.name !== id ? `${route.name} (${id})` : String(id);
+}
+
+/** A count or a {route id: count} object as text, routes named by name(id). */
+function formatCounts(value, name = String) {
   if (value === null || value === undefined) return "—";
-  if (typeof value === "object") return Object.entries(value).map(([k, v]) => `${k}: ${v}`).join(", ") || "none";
+  if (typeof value === "object") return Object.entries(value).map(([k, v]) => `${name(k)}: ${v}`).join(", ") || "none";
   return String(value);
 }

@@ -141,9 +141,12 @@ export class WaypointTable {
           const i = row.index;
           const result = toPatch(e.target.value.trim(), this.route.waypoints[i]);
           if (result.error) {
+            // The refused text goes: the cell shows the stored value again, marked, with the
+            // reason in its title and a toast (a cell keeping "abc" looked like it was taken).
+            e.target.value = cellText(this.route.waypoints[i], key);
             e.target.classList.add("invalid");
-            e.target.title = result.error;
-            row.wp = null; // the next redraw (an undo, any edit) puts the stored value back
+            e.target.title = `${result.error} (kept ${e.target.value || "empty"})`;
+            row.wp = null; // the next redraw (an undo, any edit) clears the mark
             this.handlers.onError?.(`Waypoint ${i + 1}: ${result.error}`);
             return;
           }
@@ -218,19 +221,32 @@ export class WaypointTable {
     if (row.wp === wp) return;
     row.wp = wp;
     row.label.title = wp.name || "";
-    const values = {
-      lat: wp.lat.toFixed(7),
-      lon: wp.lon.toFixed(7),
-      pause: wp.pause_s ? String(wp.pause_s) : "",
-      heading: headingText(wp.heading),
-      speed: wp.speed_mps ? String(wp.speed_mps) : "",
-      scan: wp.scan ? String(wp.scan.sweep_deg) : "",
-    };
-    for (const [key, value] of Object.entries(values)) {
+    for (const key of CELLS) {
       const el = row.inputs[key];
+      const value = cellText(wp, key);
       if (el.value !== value && document.activeElement !== el) el.value = value;
       el.classList.remove("invalid");
     }
+  }
+}
+
+const CELLS = ["lat", "lon", "pause", "heading", "speed", "scan"];
+
+/** The text a cell shows for a waypoint's stored value. */
+function cellText(wp, key) {
+  switch (key) {
+    case "lat":
+      return wp.lat.toFixed(7);
+    case "lon":
+      return wp.lon.toFixed(7);
+    case "pause":
+      return wp.pause_s ? String(wp.pause_s) : "";
+    case "heading":
+      return headingText(wp.heading);
+    case "speed":
+      return wp.speed_mps ? String(wp.speed_mps) : "";
+    default:
+      return wp.scan ? String(wp.scan.sweep_deg) : "";
   }
 }
 
