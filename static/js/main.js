@@ -42,7 +42,7 @@ class App {
     this.grid = new MetricGrid({ origin: { lat: 0, lon: 0 } }).addTo(this.map);
 
     this.routes = new RouteLayers(this.map, {
-      onWaypointClick: (r, i) => this.select(r, i),
+      onWaypointClick: (r, i, e) => this._waypointClick(r, i, e),
       onDragMove: (r, i, latlng, e) => this.timed("drag-move", () => {}, e),
       onDragEnd: (r, i, lat, lon) => this.timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
     });
@@ -356,6 +356,20 @@ class App {
   }
 
   // --- map events ---------------------------------------------------------------------------
+
+  _waypointClick(r, i, e) {
+    if (this.tools.current === "add" && r !== this.ui.active) {
+      // Placing another route's points: a click on this route's waypoint adds one there (a
+      // backup often shares a point with the primary) and the route under edit stays.
+      const wp = this.history.mission.routes[r].waypoints[i];
+      return this.timed("add", () => this.addWaypointAt({ lat: wp.lat, lng: wp.lon }), e);
+    }
+    if (r !== this.ui.active) {
+      const route = this.history.mission.routes[r];
+      toast(`Now editing ${route.name || route.id}${r === 0 ? " (primary)" : ""}`);
+    }
+    return this.select(r, i);
+  }
 
   _legClick(r, seg, latlng, e) {
     if (this.tools.current === "add" && r === this.ui.active && seg >= 0) {
