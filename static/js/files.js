@@ -50,11 +50,13 @@ export class FilesPanel {
       drop.classList.remove("over");
       this.importFiles(e.dataTransfer.files);
     });
+    // Upload and download first, the list last in a box of its own height: under a list of
+    // sixty missions an upload's change list appeared 4000 px down, out of sight.
     setChildren(
       container,
-      h("section", {}, h("h2", {}, "Missions on the server"), h("div", { class: "row" }, h("button", { onclick: () => this.refresh(), title: "reload the list" }, "↻ Refresh"), h("button", { onclick: () => app.session.confirmDiscard() && app.newMission() }, "+ New mission")), this.listEl, this.revisionsEl),
       h("section", {}, h("h2", {}, "Upload"), drop, h("label", { class: "row hint" }, "Polygons without a weed role become ", this.polygonSelect), this.importBox),
       h("section", {}, h("h2", {}, "Download"), h("div", { class: "row" }, this.formatSelect, h("button", { id: "btn-export", onclick: () => this.exportCurrent() }, "⬇ Download")), this.exportNote),
+      h("section", {}, h("h2", {}, "Missions on the server"), h("div", { class: "row" }, h("button", { onclick: () => this.refresh(), title: "reload the list" }, "↻ Refresh"), h("button", { onclick: () => app.session.confirmDiscard() && app.newMission() }, "+ New mission")), this.listEl, this.revisionsEl),
     );
   }
 
@@ -74,19 +76,19 @@ export class FilesPanel {
     }
     if (!Array.isArray(missions)) missions = missions.missions ?? missions.items ?? [];
     const current = this.app.ui.missionId;
-    const head = h("thead", {}, h("tr", {}, ["Mission", "Revision", "Routes · waypoints", "Saved", ""].map((t) => h("th", {}, t))));
+    const head = h("thead", {}, h("tr", {}, ["Mission", "Revision", "Routes · waypoints", "Saved", ""].map((t, k) => h("th", { class: `m-col-${k}` }, t))));
     const rows = missions.map((m) =>
       h(
         "tr",
         { class: m.id === current ? "current" : "", dataset: { id: m.id } },
-        h("td", { class: "m-name" }, h("a", { href: `#mission=${encodeURIComponent(m.id)}`, onclick: (e) => { e.preventDefault(); this.open(m.id); } }, m.name || m.id)),
+        h("td", { class: "m-name", title: m.name || m.id }, h("a", { href: `#mission=${encodeURIComponent(m.id)}`, onclick: (e) => { e.preventDefault(); this.open(m.id); } }, m.name || m.id)),
         h("td", { title: "revision" }, `r${m.revision}`),
         h("td", { class: "hint", title: "routes · waypoints" }, `${m.route_count ?? "?"} · ${m.waypoint_count ?? "?"}`),
-        h("td", { class: "hint" }, m.updated_at ? new Date(m.updated_at).toLocaleString() : ""),
-        h("td", { class: "m-actions" }, h("button", { title: "revisions", onclick: () => this.showRevisions(m.id, m.name) }, "⟲ Revisions"), h("button", { class: "danger", title: "delete this mission", onclick: () => this.remove(m) }, "✕ Delete")),
+        h("td", { class: "hint", title: m.updated_at ? new Date(m.updated_at).toLocaleString() : "" }, m.updated_at ? new Date(m.updated_at).toLocaleString([], { dateStyle: "short", timeStyle: "short" }) : ""),
+        h("td", { class: "m-actions" }, h("div", {}, h("button", { title: "revisions", onclick: () => this.showRevisions(m.id, m.name) }, "⟲ Revisions"), h("button", { class: "danger", title: "delete this mission", onclick: () => this.remove(m) }, "✕ Delete"))),
       ),
     );
-    setChildren(this.listEl, rows.length ? h("table", { class: "list" }, head, h("tbody", {}, rows)) : h("p", { class: "hint" }, "No missions saved yet."));
+    setChildren(this.listEl, rows.length ? h("table", { class: "list missions" }, head, h("tbody", {}, rows)) : h("p", { class: "hint" }, "No missions saved yet."));
   }
 
   async open(id) {
@@ -159,6 +161,7 @@ export class FilesPanel {
           ? h("div", { class: "warn-box", id: "import-changes" }, h("strong", {}, `${file.name}: what the import changed, dropped or interpreted:`), changeList(changes))
           : h("p", { class: "ok" }, "Nothing changed or dropped."),
       );
+      this.importBox.scrollIntoView({ block: "nearest" });
       toast(`Imported ${file.name}`, "ok");
       this.refresh();
     } catch (err) {
