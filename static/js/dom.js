@@ -1,5 +1,7 @@
 // Small DOM helpers so the UI modules read as markup, not as createElement chains.
 
+import { fmtLength } from "./units.js";
+
 /** Create an element: h("button", {class: "x", onclick: fn, title: "..."}, "text", child). */
 export function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
@@ -53,10 +55,9 @@ export function fmtDuration(seconds) {
   return hours > 0 ? `${hours}:${String(minutes).padStart(2, "0")}:${secs}` : `${minutes}:${secs}`;
 }
 
-/** Format metres as m or km. */
+/** Format metres as m or km (ft or mi when the user chose imperial units). */
 export function fmtDistance(metres) {
-  if (metres === null || metres === undefined || !Number.isFinite(metres)) return "—";
-  return metres >= 1000 ? `${(metres / 1000).toFixed(2)} km` : `${metres.toFixed(0)} m`;
+  return fmtLength(metres);
 }
 
 /** Call fn at most once per wait_ms after the last call. */

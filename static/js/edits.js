@@ -147,6 +147,24 @@ export function deleteWaypoint(mission, r, i) {
   }));
 }
 
+/** Move the waypoints at indices of route r by (dLat, dLon) degrees together: one edit. */
+export function moveWaypoints(mission, r, indices, dLat, dLon) {
+  if (!indices.length || (dLat === 0 && dLon === 0)) return mission;
+  const moving = new Set(indices);
+  return updateRoute(mission, r, (route) => ({
+    ...route,
+    waypoints: route.waypoints.map((wp, i) => (moving.has(i) ? { ...wp, lat: wp.lat + dLat, lon: wp.lon + dLon } : wp)),
+  }));
+}
+
+/** Delete the waypoints at indices of route r together: one edit. */
+export function deleteWaypoints(mission, r, indices) {
+  const gone = new Set(indices);
+  const route = mission.routes[r];
+  if (!route || !route.waypoints.some((_, i) => gone.has(i))) return mission;
+  return updateRoute(mission, r, (rt) => ({ ...rt, waypoints: rt.waypoints.filter((_, i) => !gone.has(i)) }));
+}
+
 /** Move waypoint from index `from` to index `to` within route r. */
 export function reorderWaypoint(mission, r, from, to) {
   return updateRoute(mission, r, (route) => {

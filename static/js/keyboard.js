@@ -41,10 +41,14 @@ export function installKeyboard(app) {
         app.features.stopEdit();
         app.tools.set("select");
         app.map.closePopup();
+        app.selection.clear();
         return;
       case "Delete":
       case "Backspace":
-        if (sel) {
+        if (app.selection.size) {
+          e.preventDefault();
+          app.deleteMarked();
+        } else if (sel) {
           e.preventDefault();
           app.deleteWaypoint(sel.r, sel.i);
         }

@@ -3,6 +3,7 @@
 
 import { h, setChildren } from "./dom.js";
 import { routeColour } from "./routes.js";
+import { isImperial, setImperial } from "./units.js";
 
 const L = window.L;
 const TILE_URL_KEY = "weed.tileUrl";
@@ -95,6 +96,10 @@ export class Legend {
         this.warningsVisible = v;
         app.checks?.setVisible(v);
       }, "mission check warnings (rings; their text is in the Checks tab and the waypoint tooltip)"),
+      this._check("Imperial units", isImperial(), (v) => {
+        setImperial(v);
+        app.unitsChanged();
+      }, "show lengths in feet and miles and speeds in mph (display only: missions stay in metres)"),
       this._check("Metric grid", this.gridVisible, (v) => {
         this.gridVisible = v;
         if (v) app.grid.addTo(app.map);

@@ -4,22 +4,27 @@
 import { AnalysisPanel } from "./analysis.js";
 import { api } from "./api.js";
 import { Basemap } from "./basemap.js";
+import { BudgetChip } from "./budget.js";
 import { Checks } from "./checks.js";
+import { ContextMenu } from "./contextmenu.js";
 import { Drafts } from "./drafts.js";
 import { h, toast } from "./dom.js";
 import * as E from "./edits.js";
+import { mixInto } from "./editing.js";
 import { FeatureLayers } from "./features.js";
 import { FilesPanel } from "./files.js";
 import { MetricGrid } from "./grid.js";
 import { MissionHistory } from "./history.js";
 import { installKeyboard } from "./keyboard.js";
 import { Legend } from "./legend.js";
+import { Measure } from "./measure.js";
 import { PoiLayer, poiToScanStop } from "./pois.js";
-import { StartMarker, WaypointNumbers } from "./markers.js";
+import { HomeLeg, StartMarker, WaypointNumbers } from "./markers.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
 import { PlaceSearch } from "./placesearch.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
+import { MultiSelect } from "./selection.js";
 import { Session } from "./session.js";
 import { WaypointTable } from "./table.js";
 import { Tools } from "./tools.js";
@@ -36,17 +41,23 @@ class App {
     window.__weedPerf = this.perf;
     this.config = { tile_url: null, replay_url: null, limits: {} };
 
-    this.map = L.map("map", { center: [0, 0], zoom: 2, maxZoom: 24, zoomSnap: 0.5, boxZoom: true });
+    this.map = L.map("map", { center: [0, 0], zoom: 2, maxZoom: 24, zoomSnap: 0.5, boxZoom: false });
     this.map.attributionControl.setPrefix(false);
-    L.control.scale({ imperial: false, maxWidth: 160, position: "bottomleft" }).addTo(this.map);
+    this._scale(); // metric, or imperial when chosen
     this.grid = new MetricGrid({ origin: { lat: 0, lon: 0 } }).addTo(this.map);
 
     this.routes = new RouteLayers(this.map, {
       onWaypointClick: (r, i, e) => this._waypointClick(r, i, e),
       onDragMove: (r, i, latlng, e) => this.timed("drag-move", () => {}, e),
       onDragEnd: (r, i, lat, lon) => this.timed("drag", () => this.apply((m) => E.moveWaypoint(m, r, i, lat, lon), `move waypoint ${i + 1}`)),
+      onGroupDragEnd: (r, indices, dLat, dLon) => this.timed("drag", () => this.apply((m) => E.moveWaypoints(m, r, indices, dLat, dLon), `move ${indices.length} waypoints`)),
+      onWaypointMenu: (r, i, e) => this._waypointMenu(r, i, e),
     });
     this.numbers = new WaypointNumbers(this.map, this.routes);
+    this.homeLeg = new HomeLeg(this.map, this.routes.lineRenderer);
+    this.measure = new Measure(this.map);
+    this.menu = new ContextMenu(this.map, $("map-wrap"));
+    this.budget = new BudgetChip($("budget-chip"));
     this.startMarker = new StartMarker(this.map, (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "move start"));
     this.features = new FeatureLayers(this.map, {
       onItemClick: (group, id, layer, e) => this._itemClick(group, id, layer, e),
@@ -62,9 +73,13 @@ class App {
       onAddPoint: (latlng, e) => this.timed("add", () => this.addWaypointAt(latlng), e),
       onTargetPoint: (latlng) => this.apply((m) => E.addItem(m, "world.targets", { name: "", kind: "other", lat: latlng.lat, lon: latlng.lng }), "place target"),
       onShapeDrawn: (tool, points) => this._shapeDrawn(tool, points),
+      onMeasurePoint: (latlng) => this.measure.click(latlng),
+      onToolChange: (id) => id !== "measure" && this.measure?.clear(),
     });
+    this.map.on("contextmenu", (e) => this._mapMenu(e));
     this.map.on("click", (e) => {
-      if (this.routes.justDragged) return;
+      if (this.routes.justDragged || this.selection.justBoxed) return;
+      if (!e.originalEvent?.shiftKey) this.selection.clear();
       const tool = this.tools.current;
       if (tool === "add" || tool === "select") {
         const leg = this.routes.legAt(e.containerPoint);
@@ -81,7 +96,8 @@ class App {
       onOrigin: (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "origin"),
     });
     this.table = new WaypointTable($("wp-table"), {
-      onSelect: (i) => this.select(this.ui.active, i, { pan: true }),
+      onSelect: (i, e) => (e?.shiftKey ? this.selection.toggle(i) : this.select(this.ui.active, i, { pan: true })),
+      legs: (route) => this._legs(route),
       onPatch: (i, patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, i, patch), label),
       onMove: (i, to) => {
         this.apply((m) => E.reorderWaypoint(m, this.ui.active, i, to), `reorder waypoint ${i + 1}`);
@@ -90,6 +106,7 @@ class App {
       onDelete: (i) => this.deleteWaypoint(this.ui.active, i),
       onError: (msg) => toast(msg, "error"),
     });
+    this.selection = new MultiSelect(this);
     this.session = new Session(this);
     this.drafts = new Drafts(this);
     this.files = new FilesPanel($("files-panel"), this);
@@ -164,6 +181,7 @@ class App {
 
   setActive(r) {
     if (r === this.ui.active || !this.history.mission.routes[r]) return;
+    this.selection.clear();
     this.ui.active = r;
     this.ui.selected = null;
     this._renderSelection();
@@ -172,6 +190,7 @@ class App {
 
   select(r, i, { pan = false } = {}) {
     if (r !== this.ui.active) {
+      this.selection.clear();
       this.ui.active = r;
       renderRoutes($("route-list"), this);
     }
@@ -261,8 +280,12 @@ class App {
         this.map.setView([mission.origin.lat, mission.origin.lon], this.map.getZoom(), { animate: false });
       }
     }
+    const before = previous?.routes[this.ui.active];
+    if (this.selection.size && (!before || before.waypoints.length !== routes[this.ui.active]?.waypoints.length)) this.selection.clear();
     this.routes.update(mission, this.ui.active, this.ui.selected);
     this.numbers.redraw();
+    this.homeLeg.update(mission);
+    this.budget.update(mission, this.config.robot, this.checks.result?.estimate?.total_time_s);
     this.features.update(mission);
     this.pois.update(mission);
     this.table.update(this.route, this.ui.selected?.i ?? -1);
@@ -358,6 +381,16 @@ class App {
   // --- map events ---------------------------------------------------------------------------
 
   _waypointClick(r, i, e) {
+    if (this.tools.current === "measure") {
+      const wp = this.history.mission.routes[r].waypoints[i];
+      return this.measure.click({ lat: wp.lat, lng: wp.lon }); // measuring snaps to waypoints
+    }
+    if (e?.originalEvent?.shiftKey && r === this.ui.active) {
+      // Shift+click builds a selection of several waypoints (the selected one joins it).
+      if (!this.selection.size && this.ui.selected && this.ui.selected.i !== i) this.selection.add([this.ui.selected.i]);
+      return this.selection.toggle(i);
+    }
+    this.selection.clear();
     if (this.tools.current === "add" && r !== this.ui.active) {
       // Placing another route's points: a click on this route's waypoint adds one there (a
       // backup often shares a point with the primary) and the route under edit stays.
@@ -418,6 +451,8 @@ class App {
     requestAnimationFrame(() => this.perf.push({ kind, ms: performance.now() - t0, sync_ms: syncMs, queued_ms: t1 - t0 }));
   }
 }
+
+mixInto(App);
 
 const app = new App();
 window.weedApp = app;

@@ -25,6 +25,31 @@ export class StartMarker {
 }
 
 /**
+ * The leg from home (the start marker) to the primary route's first waypoint, drawn dashed:
+ * the robot drives it (the estimate and the simulator count it), so the map shows it too.
+ */
+export class HomeLeg {
+  constructor(map, renderer) {
+    this.line = L.polyline([], { renderer, interactive: false, color: "#1565c0", weight: 2, opacity: 0.8, dashArray: "2 6", className: "home-leg" }).addTo(map);
+    this._key = "";
+  }
+
+  update(mission) {
+    const o = mission.origin;
+    const first = mission.routes[0]?.waypoints[0];
+    const key = first ? `${o.lat},${o.lon},${first.lat},${first.lon}` : "";
+    if (key === this._key) return;
+    this._key = key;
+    this.line.setLatLngs(first ? [[o.lat, o.lon], [first.lat, first.lon]] : []);
+  }
+
+  /** The drawn leg as [[lat, lon], [lat, lon]], or [] (for tests). */
+  latlngs() {
+    return this.line.getLatLngs().map((ll) => [ll.lat, ll.lng]);
+  }
+}
+
+/**
  * Waypoint numbers (1-based) beside the markers, drawn on one canvas over the map. Only the
  * numbers in view are drawn, once per frame at most, so a thousand waypoints cost a few
  * milliseconds per pan and nothing per edit elsewhere on the map.

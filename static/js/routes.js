@@ -61,6 +61,7 @@ export class RouteLayers {
     this.views = [];
     this.active = 0;
     this.selected = null; // {r, i}
+    this.marked = new Set(); // indices in the active route of a multiple selection
     this.warnings = new Map(); // "r/i" -> check messages, shown in the waypoint's tooltip
     this._drag = null;
     this._onDragMove = this._onDragMove.bind(this);
@@ -103,6 +104,48 @@ export class RouteLayers {
       const marker = this.views[s.r]?.markers[s.i];
       if (marker) this._styleMarker(marker, s.r);
     }
+  }
+
+  /** Mark several waypoints of the active route (a Set of indices): they move and go together. */
+  setMarked(marked) {
+    const old = this.marked;
+    this.marked = new Set(marked);
+    const view = this.views[this.active];
+    if (!view) return;
+    for (const i of new Set([...old, ...this.marked])) {
+      const marker = view.markers[i];
+      if (marker) this._styleMarker(marker, this.active);
+    }
+  }
+
+  /** Indices of the active route's waypoints inside a container-pixel box [x0, y0, x1, y1]. */
+  waypointsInBox(x0, y0, x1, y1) {
+    const view = this.views[this.active];
+    const out = [];
+    if (!view) return out;
+    const [left, right] = [Math.min(x0, x1), Math.max(x0, x1)];
+    const [top, bottom] = [Math.min(y0, y1), Math.max(y0, y1)];
+    view.line.latlngs.forEach((ll, i) => {
+      const p = this.map.latLngToContainerPoint(ll);
+      if (p.x >= left && p.x <= right && p.y >= top && p.y <= bottom) out.push(i);
+    });
+    return out;
+  }
+
+  /** Index of the active route's waypoint within tolerance_px of a container point, or -1. */
+  waypointAt(point, tolerancePx = 8) {
+    const view = this.views[this.active];
+    if (!view) return -1;
+    let best = -1;
+    let bestD = tolerancePx;
+    view.line.latlngs.forEach((ll, i) => {
+      const d = this.map.latLngToContainerPoint(ll).distanceTo(point);
+      if (d <= bestD) {
+        bestD = d;
+        best = i;
+      }
+    });
+    return best;
   }
 
   /**
@@ -216,6 +259,10 @@ export class RouteLayers {
       if (this._justDragged) return;
       this.handlers.onWaypointClick?.(marker._view.r, marker._wpIndex, e);
     });
+    marker.on("contextmenu", (e) => {
+      L.DomEvent.preventDefault(e.originalEvent);
+      this.handlers.onWaypointMenu?.(marker._view.r, marker._wpIndex, e);
+    });
     marker.addTo(this.group);
     return marker;
   }
@@ -307,21 +354,30 @@ export class RouteLayers {
     const wp = view.route.waypoints[i];
     const isActive = r === this.active;
     const isSelected = this.selected && this.selected.r === r && this.selected.i === i;
+    const isMarked = isActive && this.marked.has(i);
     const colour = routeColour(r);
     const isEnd = i === 0 || i === view.route.waypoints.length - 1;
     marker.setStyle({
-      color: isSelected ? "#111" : colour,
-      weight: isSelected ? 3 : 2,
-      radius: isSelected ? 8 : isEnd ? 7 : isActive ? 5.5 : 4,
-      fillColor: i === 0 ? "#fff" : wp?.scan ? colour : isEnd ? "#222" : "#fff",
+      color: isSelected || isMarked ? "#111" : colour,
+      weight: isSelected || isMarked ? 3 : 2,
+      radius: isSelected ? 8 : isMarked ? 7 : isEnd ? 7 : isActive ? 5.5 : 4,
+      fillColor: isMarked ? "#ffd600" : i === 0 ? "#fff" : wp?.scan ? colour : isEnd ? "#222" : "#fff",
       fillOpacity: isActive ? 1 : 0.6,
       opacity: isActive ? 1 : 0.6,
     });
   }
 
   _onDragStart(marker, e) {
-    if (e.originalEvent.button !== 0 || marker._view.r !== this.active) return;
+    if (e.originalEvent.button !== 0 || e.originalEvent.shiftKey || marker._view.r !== this.active) return;
     this._drag = { marker, moved: false, start: e.containerPoint };
+    const i = marker._wpIndex;
+    if (this.marked.has(i) && this.marked.size > 1) {
+      // Dragging one of several marked waypoints moves them all by the same offset.
+      const view = marker._view;
+      this._drag.group = [...this.marked].sort((a, b) => a - b);
+      this._drag.origin = view.line.latlngs[i];
+      this._drag.from = this._drag.group.map((k) => view.line.latlngs[k]);
+    }
     this.map.dragging.disable();
     this.map.on("mousemove", this._onDragMove);
     document.addEventListener("mouseup", this._onDragEnd, { once: true });
@@ -336,6 +392,18 @@ export class RouteLayers {
     const { marker } = drag;
     const view = marker._view;
     const i = marker._wpIndex;
+    if (drag.group) {
+      const dLat = e.latlng.lat - drag.origin.lat;
+      const dLng = e.latlng.lng - drag.origin.lng;
+      drag.group.forEach((k, n) => {
+        const ll = L.latLng(drag.from[n].lat + dLat, drag.from[n].lng + dLng);
+        view.markers[k].setLatLng(ll);
+        view.line.latlngs[k] = ll;
+      });
+      view.line.refresh(drag.group[0], drag.group.at(-1) + 1);
+      this.handlers.onDragMove?.(view.r, i, e.latlng, e);
+      return;
+    }
     marker.setLatLng(e.latlng);
     view.line.movePoint(i, e.latlng);
     const wp = view.route.waypoints[i];
@@ -358,6 +426,12 @@ export class RouteLayers {
     this._justDragged = true;
     setTimeout(() => (this._justDragged = false), 0);
     const view = drag.marker._view;
+    if (drag.group) {
+      const dLat = drag.latlng.lat - drag.origin.lat;
+      const dLon = drag.latlng.lng - drag.origin.lng;
+      this.handlers.onGroupDragEnd?.(view.r, drag.group, dLat, dLon);
+      return;
+    }
     this.handlers.onDragEnd?.(view.r, drag.marker._wpIndex, drag.latlng.lat, drag.latlng.lng);
   }
 

@@ -1,14 +1,19 @@
 // The waypoint table of the route under edit. Only the rows in view exist in the DOM (fixed row
 // height), so a route of 1000 waypoints scrolls and updates as fast as one of ten.
 
-import { h } from "./dom.js";
+import { fmtDistance, fmtDuration, h } from "./dom.js";
 import { headingText, parseHeading } from "./headings.js";
+import { fmtBearing } from "./legs.js";
 
 const ROW_HEIGHT_PX = 30;
+const LEG_TITLE = "the leg that arrives here: length, compass bearing, drive time (the primary's first leg starts at home)";
 const OVERSCAN_ROWS = 4;
 
 export class WaypointTable {
-  /** handlers: onSelect(i), onPatch(i, patch, label), onMove(i, to), onDelete(i), onError(msg) */
+  /**
+   * handlers: onSelect(i, event), onPatch(i, patch, label), onMove(i, to), onDelete(i),
+   * onError(msg), legs(route) -> the legs arriving at each waypoint (legs.js routeLegs)
+   */
   constructor(container, handlers) {
     this.handlers = handlers;
     this.route = null;
@@ -28,6 +33,7 @@ export class WaypointTable {
       h("span", { class: "c-head", title: "track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON — empty: the route's heading" }, "heading"),
       h("span", { class: "c-speed", title: "cruise speed from here, m/s; empty: the route's profile" }, "m/s"),
       h("span", { class: "c-scan", title: "scan sweep in degrees (360 = full turn); empty: no scan" }, "scan °"),
+      h("span", { class: "c-leg", title: LEG_TITLE }, "leg"),
       h("span", { class: "c-act" }, ""),
     );
     container.append(head, this.scroller);
@@ -108,9 +114,11 @@ export class WaypointTable {
       row.wp = null;
       this.spare.push(row);
     }
+    const legs = this.route && this.handlers.legs ? this.handlers.legs(this.route) : [];
     for (let k = 0; k < ordered.length; k++) {
       ordered[k] ??= this.spare.pop() ?? this._createRow();
       this._fillRow(ordered[k], first + k, waypoints[first + k], waypoints.length);
+      this._fillLeg(ordered[k], legs[first + k]);
     }
     this._arrange(ordered);
     this.rows = ordered;
@@ -160,6 +168,9 @@ export class WaypointTable {
     };
     const num = (v) => Number(v);
     row.label = h("span", { class: "c-i" });
+    row.legTop = h("span", {});
+    row.legBottom = h("span", {});
+    row.leg = h("span", { class: "c-leg" }, row.legTop, row.legBottom);
     row.up = h("button", { class: "icon", title: "move up", onclick: () => this.handlers.onMove(row.index, row.index - 1) }, "↑");
     row.down = h("button", { class: "icon", title: "move down", onclick: () => this.handlers.onMove(row.index, row.index + 1) }, "↓");
     row.el = h(
@@ -167,7 +178,7 @@ export class WaypointTable {
       {
         class: "wp-row",
         onclick: (e) => {
-          if (e.target.tagName !== "INPUT" && e.target.tagName !== "BUTTON") this.handlers.onSelect(row.index);
+          if (e.target.tagName !== "INPUT" && e.target.tagName !== "BUTTON") this.handlers.onSelect(row.index, e);
         },
       },
       row.label,
@@ -198,13 +209,29 @@ export class WaypointTable {
             ? { patch: { scan: { rate_deg_s: 30, ...(wp.scan || {}), sweep_deg: num(v) } } }
             : { error: "scan sweep must be 0..360 degrees" },
       ),
+      row.leg,
       h("span", { class: "c-act" }, row.up, row.down, h("button", { class: "icon danger", title: "delete waypoint", onclick: () => this.handlers.onDelete(row.index) }, "✕")),
     );
     return row;
   }
 
+  /** The leg arriving at the row's waypoint: length and bearing over its drive time. */
+  _fillLeg(row, leg) {
+    const top = leg ? `${fmtDistance(leg.distance_m)} ${fmtBearing(leg.bearing_deg)}` : "";
+    const bottom = leg && leg.time_s !== undefined ? fmtDuration(leg.time_s) : "";
+    if (row.legTop.textContent !== top) row.legTop.textContent = top;
+    if (row.legBottom.textContent !== bottom) row.legBottom.textContent = bottom;
+  }
+
+  /** Mark the rows of waypoints in a multiple selection (a Set of indices, or null). */
+  setMarked(marked) {
+    this.marked = marked;
+    for (const row of this.rows ?? []) row.el.classList.toggle("marked", Boolean(marked?.has(row.index)));
+  }
+
   _fillRow(row, i, wp, count) {
     const selected = i === this.selected;
+    row.el.classList.toggle("marked", Boolean(this.marked?.has(i)));
     if (row.index !== i || row.selected !== selected || row.count !== count) {
       row.index = i;
       row.selected = selected;

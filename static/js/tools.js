@@ -11,6 +11,7 @@ export const TOOLS = [
   { id: "line", key: "l", icon: "╱", label: "Line", title: "Draw a line obstacle (fence, wall) with a width: double-click or click the last point to finish (L)", draw: "Line" },
   { id: "nogo", key: "n", icon: "⊘", label: "No-go", title: "Draw a no-go area (N)", draw: "Polygon" },
   { id: "geofence", key: "g", icon: "⬚", label: "Fence", title: "Draw the geofence the robot must stay inside; replaces the old one (G)", draw: "Polygon" },
+  { id: "measure", key: "m", icon: "⟷", label: "Measure", title: "Measure a distance and bearing: click the start, then the end (M)" },
   { id: "target", key: "t", icon: "◎", label: "Target", title: "World only: place a target for the camera to find (T)", world: true },
   { id: "world.hazards", key: "h", icon: "⚠", label: "Hazard", title: "World only: draw a hazard the sonar cannot see, e.g. a steep bank (H)", draw: "Polygon", world: true },
   { id: "world.line", key: "j", icon: "‖", label: "Unk. fence", title: "World only: draw a line obstacle the planner does not know, e.g. a fence across the route; double-click to finish (J)", draw: "Line", world: true },
@@ -21,10 +22,12 @@ const HINTS = {
   select: "Drag waypoints to move them · click a waypoint or item to edit it",
   add: "Click the map to append a waypoint to the route under edit · click a leg to insert between",
   target: "Click the map to place a target (world only)",
+  measure: "Click the start, then the end: length and compass bearing · Esc clears",
 };
 
 export class Tools {
-  /** app: {map, onAddPoint(latlng, e), onTargetPoint(latlng), onShapeDrawn(tool, points)} */
+  /** app: {map, onAddPoint(latlng, e), onTargetPoint(latlng), onShapeDrawn(tool, points),
+   *  onMeasurePoint(latlng), onToolChange(id)} */
   constructor(container, hintEl, app) {
     this.app = app;
     this.hintEl = hintEl;
@@ -84,6 +87,7 @@ export class Tools {
       });
     }
     map.getContainer().dataset.tool = id;
+    this.app.onToolChange?.(id);
     this.hintEl.textContent = tool?.draw
       ? `${tool.title.replace(/ \([A-Z]\)$/, "")} · Esc cancels`
       : HINTS[id] || "";
@@ -93,6 +97,10 @@ export class Tools {
   mapClick(e) {
     if (this.current === "add") {
       this.app.onAddPoint(e.latlng, e);
+      return true;
+    }
+    if (this.current === "measure") {
+      this.app.onMeasurePoint?.(e.latlng);
       return true;
     }
     if (this.current === "target") {

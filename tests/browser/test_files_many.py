@@ -46,7 +46,7 @@ def test_sixty_missions_fit_the_panel_and_an_uploads_changes_show_at_once(
     changes.wait_for()
     box = changes.bounding_box()
     height = page.viewport_size["height"]
-    assert 0 <= box["y"] and box["y"] + min(box["height"], 60) <= height, box
+    assert box["y"] >= 0 and box["y"] + min(box["height"], 60) <= height, box
     # The list itself scrolls inside its box: the last mission is reachable.
     last = page.locator("#mission-list tbody tr").last
     last.scroll_into_view_if_needed()

@@ -101,7 +101,8 @@ def test_after_new_no_finale_waypoint_stays_reappears_on_f_or_survives_adding(
     assert layers["kinds"].get("circle", 0) == len(NEW_POINTS), layers["kinds"]
     assert layers["kinds"].get("polygon", 0) == 0, layers["kinds"]  # no fence, no-go, obstacle
     assert layers["kinds"].get("marker", 0) == 1, layers["kinds"]  # the start (home) alone
-    assert layers["kinds"].get("polyline", 0) == 1, layers["kinds"]  # the new route's one leg chunk
+    # The new route's one leg chunk, and the leg from home to its first waypoint.
+    assert layers["kinds"].get("polyline", 0) == 2, layers["kinds"]
     stray = [t for t in layers["tips"] if not t.startswith(("Start (home)", "Primary · #"))]
     assert stray == [], stray
     assert page.evaluate("window.weedApp.routes.views.map(v => v.markers.length)") == [3]
@@ -109,8 +110,13 @@ def test_after_new_no_finale_waypoint_stays_reappears_on_f_or_survives_adding(
     for group in ("targets", "pois"):
         assert page.locator(f".{group[:-1]}-icon").count() == 0
 
-    # Pixels: every painted pixel of the route canvases lies on the new points or their legs.
-    line = [(float(x), float(y)) for x, y in NEW_POINTS]
+    # Pixels: every painted pixel of the route canvases lies on the new points or their legs,
+    # the first of which starts at home (the leg from home is drawn too).
+    home = page.evaluate(
+        """() => { const app = window.weedApp; const o = app.history.mission.origin;
+                   const p = app.map.latLngToContainerPoint([o.lat, o.lon]); return [p.x, p.y]; }"""
+    )
+    line = [(float(home[0]), float(home[1]))] + [(float(x), float(y)) for x, y in NEW_POINTS]
     painted = page.evaluate(PAINTED)
     assert painted["routesPane"], "the new waypoints are not drawn"
     for pane, points in painted.items():
