@@ -113,6 +113,34 @@ def _route_features(mission: dict[str, Any] | None) -> list[dict[str, Any]]:
     return features
 
 
+def _world_features(mission: dict[str, Any] | None) -> list[dict[str, Any]]:
+    """The world the run was simulated in (obstacles and hazards only the simulator saw).
+
+    A campaign run's world has random obstacles and moved known ones that the mission under
+    edit does not hold; without them the map could not show why such a run failed.
+    """
+    if not mission:
+        return []
+    world = mission.get("world") or {}
+    features = []
+    groups = (("world_obstacle", world.get("obstacles")), ("world_hazard", world.get("hazards")))
+    for role, items in groups:
+        for item in items or []:
+            ring = [[p["lon"], p["lat"]] for p in item.get("points", [])]
+            if len(ring) < 2:
+                continue
+            line = item.get("shape") == "line" or len(ring) < 3
+            geometry = (
+                {"type": "LineString", "coordinates": ring}
+                if line
+                else {"type": "Polygon", "coordinates": [[*ring, ring[0]]]}
+            )
+            props = {"role": role, "id": item.get("id", ""), "name": item.get("name", "")}
+            props["kind"] = item.get("kind", "")
+            features.append({"type": "Feature", "geometry": geometry, "properties": props})
+    return features
+
+
 def _targets(mission: dict[str, Any] | None) -> dict[str, tuple[float, float]]:
     if not mission:
         return {}
@@ -186,7 +214,7 @@ def _event_features(run: RunData, frame: LocalFrame) -> list[dict[str, Any]]:
 def trajectory_geojson(
     run: RunData, mission: dict[str, Any] | None = None, tolerance_m: float = DEFAULT_TOLERANCE_M
 ) -> dict[str, Any]:
-    """The run on the map: simplified track (and estimate), planned routes, event markers.
+    """The run on the map: simplified track (and estimate), planned routes, its world, events.
 
     ``mission`` (native JSON) gives the planned routes when the log does not carry its mission.
     """
@@ -202,6 +230,7 @@ def trajectory_geojson(
     if estimate is not None:
         features.append(estimate)
     features.extend(_route_features(planned))
+    features.extend(_world_features(planned))
     features.extend(_event_features(run, frame))
     return {
         "type": "FeatureCollection",

@@ -177,6 +177,35 @@ def polyline_segments(x_m: F64, y_m: F64, z_m: float) -> F32:
     return out
 
 
+def dashed_segments(x_m: F64, y_m: F64, z_m: float, dash_m: float, gap_m: float) -> F32:
+    """Cut a polyline into dashes of ``dash_m`` with gaps of ``gap_m``: (N, 2, 3) segments.
+
+    The pattern runs on across corners, as a dashed line on the map does; viser's line
+    segments have no dash style of their own.
+    """
+    pts = np.stack([x_m, y_m], axis=1)
+    out: list[tuple[tuple[float, float, float], tuple[float, float, float]]] = []
+    period = dash_m + gap_m
+    phase = 0.0  # distance along the pattern where the current piece starts
+    for a, b in itertools.pairwise(pts):
+        length = float(np.hypot(*(b - a)))
+        if not (length > 0.0 and np.isfinite(length)):
+            continue
+        u = (b - a) / length
+        s = 0.0
+        while s < length:
+            in_dash = phase < dash_m
+            step = min(length - s, (dash_m - phase) if in_dash else (period - phase))
+            if in_dash:
+                p, q = a + u * s, a + u * (s + step)
+                out.append(((p[0], p[1], z_m), (q[0], q[1], z_m)))
+            s += step
+            phase = (phase + step) % period
+    if not out:
+        return np.zeros((0, 2, 3), np.float32)
+    return np.asarray(out, np.float32)
+
+
 def frustum_segments(x_m: F64, y_m: F64, yaw_rad: F64, hfov_rad: F64) -> F32:
     """Draw each camera frame as a pyramid of 8 segments: (8 C, 2, 3) float32.
 

@@ -46,7 +46,11 @@ KIND_COLOURS: dict[str, tuple[int, int, int]] = {
 DEFAULT_OBSTACLE_COLOUR = (120, 120, 120)
 WORLD_COLOUR = (230, 60, 60)  # world-only items: what the planner did not know
 NOGO_COLOUR = (255, 80, 80)
-GEOFENCE_COLOUR = (255, 0, 0)
+# The editor's map draws the geofence green and dashed (static/js/features.js STYLES.geofence,
+# #2e7d32, dashes 12 px, gaps 5 px): the 3D scene draws it the same, its dashes in metres.
+GEOFENCE_COLOUR = (46, 125, 50)
+GEOFENCE_DASH_FRACTION = 1.0 / 120.0  # dash length per metre of the fence's larger side
+GEOFENCE_GAP_RATIO = 5.0 / 12.0
 HAZARD_COLOUR = (160, 90, 30)
 TARGET_FOUND_COLOUR = (255, 200, 0)
 TARGET_MISSED_COLOUR = (150, 0, 200)
@@ -213,7 +217,9 @@ def _mission_geometry(run: ReplayRun, frame: LocalFrame, mission: Mission) -> No
     if mission.geofence is not None:
         xy = _xy(frame, mission.geofence.points)
         xy = np.concatenate([xy, xy[:1]])
-        fence = g.polyline_segments(xy[:, 0], xy[:, 1], 0.05)
+        side = float(max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]), 10.0))
+        dash = max(1.0, side * GEOFENCE_DASH_FRACTION)
+        fence = g.dashed_segments(xy[:, 0], xy[:, 1], 0.05, dash, dash * GEOFENCE_GAP_RATIO)
         run.routes.append(("geofence", fence, GEOFENCE_COLOUR))
 
 

@@ -45,6 +45,8 @@ export class RunOverlay {
     this.track = null;
     this.events = [];
     this.pictureAt = null; // (t_s) => the camera picture nearest that time, or null
+    this.knownWorld = null; // () => ids of world items the mission under edit draws itself
+    this.worldItems = 0;
   }
 
   clear() {
@@ -68,6 +70,7 @@ export class RunOverlay {
     const eventCounts = {};
     const stacked = new Map(); // "lat,lon" at ~1 m -> events already drawn there
     this.events = [];
+    this.worldItems = 0;
     for (const f of features) {
       const props = f.properties || {};
       const geom = f.geometry;
@@ -75,6 +78,10 @@ export class RunOverlay {
       if (geom.type === "LineString" && props.role === "route") {
         const r = Number(props.priority ?? 0);
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: routeColour(r), weight: 2, opacity: 0.6, dashArray: "6 6", interactive: false }).addTo(this.layer);
+      } else if (props.role === "world_obstacle" || props.role === "world_hazard") {
+        // The run's own world: a campaign's random obstacles are in no mission on the map.
+        if (this.knownWorld?.().has(props.id)) continue;
+        this._worldItem(geom, props);
       } else if (geom.type === "LineString" && props.role === "track_estimate") {
         L.polyline(geom.coordinates.map(([lon, lat]) => [lat, lon]), { pane: "runPane", color: "#78909c", weight: 1.5, opacity: 0.8, dashArray: "2 4", className: "run-estimate" })
           .bindTooltip("the robot's own estimate of its track (GPS + odometry)")
@@ -111,6 +118,17 @@ export class RunOverlay {
       this.setIndex(0);
     }
     return eventCounts;
+  }
+
+  /** Draw a world item of the run that the mission under edit does not have. */
+  _worldItem(geom, props) {
+    const hazard = props.role === "world_hazard";
+    const style = { pane: "runPane", color: hazard ? "#ad1457" : "#7b1fa2", weight: 2, dashArray: hazard ? "2 5" : "3 4", fillColor: hazard ? "#f06292" : "#ba68c8", fillOpacity: 0.35, className: "run-world" };
+    const ring = (geom.type === "Polygon" ? geom.coordinates[0] : geom.coordinates).map(([lon, lat]) => [lat, lon]);
+    const layer = geom.type === "Polygon" ? L.polygon(ring, style) : L.polyline(ring, { ...style, weight: 4 });
+    const what = `${props.kind || (hazard ? "hazard" : "obstacle")} ${props.name || props.id}`;
+    layer.bindTooltip(escapeHtml(`${what} — world of this run only (e.g. a campaign's random obstacle)`), { sticky: true }).addTo(this.layer);
+    this.worldItems += 1;
   }
 
   /** An event's popup: its text, and the camera picture taken nearest its time, if any. */

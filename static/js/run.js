@@ -37,6 +37,7 @@ export class RunPanel {
     this.compare = new ComparePanel(app.map);
     this.images = new RunImages(app.map, (t) => this.seek(t));
     this.overlay.pictureAt = (t) => this.images.nearest(t);
+    this.overlay.knownWorld = () => new Set([...app.history.mission.world.obstacles, ...app.history.mission.world.hazards].map((it) => it.id));
     const upload = h("input", { type: "file", accept: ".mcap,.zip,.db3,.bag", id: "run-upload", onchange: (e) => this.upload(e.target.files) });
     this.topicsInput = h("input", { type: "text", id: "run-upload-topics", placeholder: "topics, e.g. gps=/fix pose=/odom", title: "ROS logs: which topic is which (roles gps, pose, tf, imu, range, image); empty: found by type" });
     setChildren(
