@@ -33,8 +33,15 @@ MODULE_COLOURS = ((230, 70, 70), (70, 180, 70), (70, 110, 230))  # modules 1, 2,
 WHEEL_COLOUR = (25, 25, 25)
 BODY_BOTTOM_M = 0.14  # body plate height above ground (above the wheels)
 BODY_TOP_M = 0.19
-ARROW_LENGTH_M = 2.0  # shortest robot marker; larger scenes get a larger one
-ARROW_SCENE_FRACTION = 1.0 / 25.0  # marker length per metre of scene span, to see it overall
+ARROW_LENGTH_M = 2.0  # marker length on a small scene before the first camera message
+ARROW_SCENE_FRACTION = 1.0 / 25.0  # ... and per metre of scene span: the overview's marker
+# The marker follows the view: its length is a share of the camera's distance (a few per cent
+# of the picture's height whatever the zoom), never below the robot's own size and never above
+# the overview's. A fixed 80 m marker on a 2 km scene covered the view when following the robot.
+MARKER_VIEW_FRACTION = 0.05  # marker length per metre of camera distance
+MARKER_MIN_M = 0.6  # about the robot's width (0.46 m between wheels)
+PICTURE_VIEW_FRACTION = 0.02  # a picture frustum's depth per metre of camera distance
+RESIZE_STEP = 1.2  # sizes change in steps of this ratio: a zoom sends few messages
 LABEL_LIFT_FRACTION = 1.0 / 40.0  # label height above its place per metre of scene span
 
 
@@ -60,6 +67,8 @@ class RobotNodes:
     module_frames: list[Any]
     modules: list[Any]
     wheels: list[Any]  # six, paper numbering: module 1 left, right, module 2 left, ...
+    marker: Any = None  # the heading marker, drawn 1 m long and scaled to the view
+    marker_length_m: float = 1.0
 
     def set_pose(self, pose: Pose) -> None:
         """Move the robot to a pose: only positions and quaternions are sent."""
@@ -67,6 +76,15 @@ class RobotNodes:
         self.body_frame.wxyz = g.yaw_wxyz(pose.yaw_rad)
         for frame, angle in zip(self.module_frames, pose.module_angles_rad, strict=True):
             frame.wxyz = g.yaw_wxyz(angle)
+
+    def fit_view(self, camera_distance_m: float, span_m: float) -> bool:
+        """Size the heading marker for a camera this far from the robot; True if it changed."""
+        length = marker_length_m(camera_distance_m, span_m)
+        if self.marker is None or not _step_changed(self.marker_length_m, length):
+            return False
+        self.marker.scale = length
+        self.marker_length_m = length
+        return True
 
     def remove(self) -> None:
         """Remove the robot from the scene (children go with the body frame)."""
@@ -196,12 +214,40 @@ def build_robot(scene: Any, run: ReplayRun) -> RobotNodes:
     # Lifted with its size: at overview distance the depth buffer cannot tell a centimetre
     # above the ground from the ground, and the marker would flicker under the grid; high
     # enough, it is also drawn over the track and route lines it sits on.
-    arrow = g.heading_arrow(length, z_m=max(0.01, length * 0.1))
-    scene.add_mesh_simple(
+    # Drawn 1 m long and scaled (fit_view), so a zoom changes one number, not the geometry.
+    arrow = g.heading_arrow(1.0, z_m=0.1)
+    marker = scene.add_mesh_simple(
         f"{ROOT}/robot/heading_marker", arrow.vertices, arrow.faces, color=ROBOT_MARKER_COLOUR,
-        side="double",
+        side="double", scale=length,
     )  # fmt: skip
-    return RobotNodes(body_frame, body, frames, modules, wheels)
+    return RobotNodes(body_frame, body, frames, modules, wheels, marker, length)
+
+
+def marker_length_m(camera_distance_m: float, span_m: float) -> float:
+    """Return the heading marker's length, m, for a camera this far from the robot."""
+    largest = max(ARROW_LENGTH_M, span_m * ARROW_SCENE_FRACTION)
+    return min(largest, max(MARKER_MIN_M, camera_distance_m * MARKER_VIEW_FRACTION))
+
+
+def picture_depth_m(camera_distance_m: float, span_m: float) -> float:
+    """Return a picture frustum's drawn depth, m, for a camera this far from the scene."""
+    largest = max(PICTURE_DEPTH_M, span_m * PICTURE_SCENE_FRACTION)
+    return min(largest, max(PICTURE_DEPTH_M, camera_distance_m * PICTURE_VIEW_FRACTION))
+
+
+def _step_changed(old: float, new: float) -> bool:
+    """Whether a size moved by a resize step or more (either way)."""
+    return max(old, new) > RESIZE_STEP * min(old, new)
+
+
+def fit_pictures(nodes: StaticNodes, depth_m: float, current_m: float) -> float:
+    """Give every picture frustum the depth ``depth_m`` if it moved a step; return the depth."""
+    if not _step_changed(current_m, depth_m):
+        return current_m
+    for name, handle in nodes.handles.items():
+        if name.startswith("picture/"):
+            handle.scale = depth_m
+    return depth_m
 
 
 def _swatch(colour: tuple[int, int, int], text: str) -> str:

@@ -13,6 +13,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
+
 from app.replay.labels import OVERVIEW_VFOV_DEG
 from app.replay.model import ReplayRun
 from app.replay.scene import (
@@ -21,8 +23,11 @@ from app.replay.scene import (
     build_robot,
     build_static,
     clip_planes,
+    fit_pictures,
     legend_html,
     overview_camera,
+    picture_depth_m,
+    scene_span_m,
 )
 from app.replay.timeline import (
     SPEEDS,
@@ -60,7 +65,11 @@ class ClientView:
         self.speed = 1.0
         self.follow = False
         self.pose: Pose | None = None
+        self.picture_depth_m = 0.0
         self._build_gui()
+        # Sizes that follow the view (the robot's marker, picture frustums) are refit whenever
+        # the browser reports its camera.
+        client.camera.on_update(lambda _cam: self.fit_view())
         if run is not None:
             self.select(run, start_s)
 
@@ -139,6 +148,7 @@ class ClientView:
             with self.client.atomic():
                 self.client.scene.set_up_direction("+z")
                 self.static = build_static(self.client.scene, run)
+                self.picture_depth_m = picture_depth_m(math.inf, scene_span_m(run))  # as built
                 self.robot = build_robot(self.client.scene, run)
                 self.gui_time.max = max(run.duration_s, 0.1)
                 self.gui_run.value = f"{run.run_id}: {run.title}"
@@ -150,6 +160,25 @@ class ClientView:
                 self.client.camera.position = pos
                 self.client.camera.look_at = look
             self.seek(start_s)
+
+    def fit_view(self) -> None:
+        """Size the robot's marker and the picture frustums for the camera as it is now."""
+        with self._lock:
+            run, robot, static, pose = self.run, self.robot, self.static, self.pose
+            if run is None or robot is None or static is None:
+                return
+            cam = self.client.camera
+            try:
+                position = np.asarray(cam.position, dtype=float)
+                look_at = np.asarray(cam.look_at, dtype=float)
+            except AssertionError:  # no camera message from the browser yet
+                return
+            span = scene_span_m(run)
+            here = np.array([pose.x_m, pose.y_m, 0.0]) if pose is not None else look_at
+            with self.client.atomic():
+                robot.fit_view(float(np.linalg.norm(position - here)), span)
+                depth = picture_depth_m(float(np.linalg.norm(position - look_at)), span)
+                self.picture_depth_m = fit_pictures(static, depth, self.picture_depth_m)
 
     def _clear(self) -> None:
         self.playing = False
@@ -188,6 +217,8 @@ class ClientView:
         # viser moves look_at along with position, so position goes first.
         cam.position = (pose.x_m + offset[0], pose.y_m + offset[1], offset[2])
         cam.look_at = (pose.x_m, pose.y_m, 0.0)
+        if self.robot is not None and self.run is not None:
+            self.robot.fit_view(math.hypot(*offset), scene_span_m(self.run))
 
     def _status(self, pose: Pose) -> str:
         a = ", ".join(f"{v * 57.29578:+.0f}" for v in pose.module_angles_rad)
