@@ -6,7 +6,7 @@
 import * as E from "./edits.js";
 import { missionRobot } from "./estimate.js";
 import { toast } from "./dom.js";
-import { routeLegs } from "./legs.js";
+import { legsWindow } from "./legs.js";
 import { mapMenuItems, waypointMenuItems, waypointMenuTitle } from "./mapmenu.js";
 import { renderRoutes } from "./panels.js";
 import { isImperial } from "./units.js";
@@ -58,20 +58,11 @@ export class EditingActions {
     this.menu.open(e.containerPoint, waypointMenuTitle(this, r, i), waypointMenuItems(this, r, i));
   }
 
-  /** The legs of a route for the table, once per route snapshot (the primary from home). */
-  _legs(route) {
+  /** The legs arriving at waypoints from..to-1 of a route, for the table's rows on screen. */
+  _legs(route, from, to) {
     const m = this.history.mission;
-    const r = m.routes.indexOf(route);
-    const origin = r === 0 ? m.origin : null;
-    const robot = missionRobot(this.config.robot, m);
-    const key = `${JSON.stringify(robot)}|${origin ? `${origin.lat},${origin.lon}` : ""}`;
-    this._legCache ??= new WeakMap();
-    let hit = this._legCache.get(route);
-    if (!hit || hit.key !== key) {
-      hit = { key, legs: routeLegs(route, robot, origin) };
-      this._legCache.set(route, hit);
-    }
-    return hit.legs;
+    const origin = m.routes[0] === route ? m.origin : null; // the primary starts at home
+    return legsWindow(route, missionRobot(this.config.robot, m), origin, from, to);
   }
 
   /** The map's scale bar in the chosen units. */

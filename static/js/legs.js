@@ -12,9 +12,25 @@ import { bearingDeg, distanceM } from "./geo.js";
  * origin: where the route starts (the primary starts at home), or null.
  */
 export function routeLegs(route, robot, origin = null) {
+  return legsWindow(route, robot, origin, 0, route.waypoints.length);
+}
+
+/**
+ * The legs arriving at waypoints from..to-1 only (index k is waypoint from + k): the table asks
+ * for the rows on screen, so an edit of a 1000-waypoint route costs 30 legs, not 1000.
+ */
+export function legsWindow(route, robot, origin, from, to) {
   const wps = route.waypoints;
-  const out = new Array(wps.length).fill(null);
+  const end = Math.min(to, wps.length);
+  const out = [];
+  // The speed in effect where leg `from` starts: the last speed set at or before from - 1.
   let speed = robot ? profileSpeedMps(route.speed ?? "conservative", robot) : 0;
+  for (let i = Math.min(from, wps.length) - 2; i >= 0; i--) {
+    if (wps[i].speed_mps) {
+      speed = wps[i].speed_mps;
+      break;
+    }
+  }
   const leg = (a, b) => {
     const distance = distanceM(a, b);
     return {
@@ -23,10 +39,13 @@ export function routeLegs(route, robot, origin = null) {
       time_s: robot ? legTimeS(distance, speed, robot.max_body_accel_mps2) : undefined,
     };
   };
-  if (origin && wps.length) out[0] = leg(origin, wps[0]);
-  for (let i = 1; i < wps.length; i++) {
+  for (let i = from; i < end; i++) {
+    if (i === 0) {
+      out.push(origin ? leg(origin, wps[0]) : null);
+      continue;
+    }
     if (wps[i - 1].speed_mps) speed = wps[i - 1].speed_mps; // applies from that waypoint on
-    out[i] = leg(wps[i - 1], wps[i]);
+    out.push(leg(wps[i - 1], wps[i]));
   }
   return out;
 }

@@ -97,7 +97,7 @@ class App {
     });
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i, e) => (e?.shiftKey ? this.selection.toggle(i) : this.select(this.ui.active, i, { pan: true })),
-      legs: (route) => this._legs(route),
+      legs: (route, from, to) => this._legs(route, from, to),
       onPatch: (i, patch, label) => this.apply((m) => E.patchWaypoint(m, this.ui.active, i, patch), label),
       onMove: (i, to) => {
         this.apply((m) => E.reorderWaypoint(m, this.ui.active, i, to), `reorder waypoint ${i + 1}`);

@@ -12,7 +12,7 @@ const OVERSCAN_ROWS = 4;
 export class WaypointTable {
   /**
    * handlers: onSelect(i, event), onPatch(i, patch, label), onMove(i, to), onDelete(i),
-   * onError(msg), legs(route) -> the legs arriving at each waypoint (legs.js routeLegs)
+   * onError(msg), legs(route, from, to) -> the legs arriving at waypoints from..to-1 (legs.js)
    */
   constructor(container, handlers) {
     this.handlers = handlers;
@@ -114,11 +114,11 @@ export class WaypointTable {
       row.wp = null;
       this.spare.push(row);
     }
-    const legs = this.route && this.handlers.legs ? this.handlers.legs(this.route) : [];
+    const legs = this.route && this.handlers.legs ? this.handlers.legs(this.route, first, last) : [];
     for (let k = 0; k < ordered.length; k++) {
       ordered[k] ??= this.spare.pop() ?? this._createRow();
       this._fillRow(ordered[k], first + k, waypoints[first + k], waypoints.length);
-      this._fillLeg(ordered[k], legs[first + k]);
+      this._fillLeg(ordered[k], legs[k]);
     }
     this._arrange(ordered);
     this.rows = ordered;

@@ -5,7 +5,7 @@ import { test } from "node:test";
 import * as E from "../../static/js/edits.js";
 import { routeEstimate } from "../../static/js/estimate.js";
 import { MissionHistory } from "../../static/js/history.js";
-import { fmtBearing, routeLegs } from "../../static/js/legs.js";
+import { fmtBearing, legsWindow, routeLegs } from "../../static/js/legs.js";
 import { fmtLength, fmtSpeed, setImperial } from "../../static/js/units.js";
 
 const robot = { conservative_speed_mps: 0.8, maximum_speed_mps: 2.0, max_body_accel_mps2: 0.5 };
@@ -36,6 +36,13 @@ test("each leg has its length, bearing and time, and they add up to the route's 
   assert.ok(Math.abs(drive + 4 + 3 - total.time_s) < 1e-9, "legs + pause + scan = the estimate");
   // The 1.5 m/s set at waypoint 2 drives the leg that leaves it, not the one that arrives.
   assert.ok(legs[2].time_s < legs[1].time_s * (legs[2].distance_m / legs[1].distance_m));
+});
+
+test("a window of legs is the same slice of the whole, speeds set before it included", () => {
+  const all = routeLegs(route, robot, origin);
+  for (const [from, to] of [[0, 4], [1, 3], [2, 4], [3, 4], [3, 9]]) {
+    assert.deepEqual(legsWindow(route, robot, origin, from, to), all.slice(from, to));
+  }
 });
 
 test("a backup has no leg from home, and without robot numbers no times", () => {
