@@ -26,12 +26,14 @@ from app.jobs import JobRunner
 from app.limits import BodyLimitMiddleware
 from app.openapi import fallback, openapi_document
 from app.parsepool import ParsePool
+from app.planjob import PlanRunner
 from app.routers import (
     auth,
     campaigns,
     health,
     missions,
     places,
+    plans,
     replay,
     replay_proxy,
     runs,
@@ -70,6 +72,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
         if stopped := store.mark_campaigns_interrupted():
             log.warning("marked %d campaigns interrupted by the last stop", len(stopped))
+        if plans_stopped := store.mark_plans_interrupted():
+            log.warning("marked %d plans interrupted by the last stop", plans_stopped)
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
 
@@ -88,6 +92,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         await jobs.start()
         app.state.store, app.state.jobs = store, jobs
         app.state.campaigns = CampaignRunner(store, settings)
+        app.state.plans = PlanRunner(store, settings)
         app.state.parse_pool = ParsePool(settings.parse_workers)
         app.state.parse_pool.warm()
         # What imports and startup made (~100k objects) lives as long as the service: out of
@@ -99,6 +104,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             await asyncio.to_thread(app.state.campaigns.stop)
+            await asyncio.to_thread(app.state.plans.stop)
             await jobs.stop()
             app.state.parse_pool.close()
             store.close()
@@ -123,6 +129,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(missions.router)
     app.include_router(runs.router)
     app.include_router(campaigns.router)
+    app.include_router(plans.router)
     app.include_router(replay.router)
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)

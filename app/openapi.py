@@ -80,6 +80,9 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("delete", "/api/campaigns/{campaign_id}"): {409},
     ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
     ("delete", "/api/tiles/{name}"): {409},
+    ("post", "/api/missions/{mission_id}/plans"): {429, 503},
+    ("post", "/api/plans/{plan_id}/accept"): {409, 412, 428, 503},
+    ("post", "/api/plans/{plan_id}/cancel"): {409},
     ("post", "/api/auth/login"): {401, 429},
 }
 _BINARY: Final = {"schema": {"type": "string", "format": "binary"}}

@@ -71,6 +71,10 @@ class Settings(BaseSettings):
         "", description="run campaigns on this Dask scheduler (tcp://host:8786); empty: local"
     )
 
+    plans_at_once: int = Field(
+        2, ge=1, le=16, description="plans being made at once (each in a process of its own)"
+    )
+
     job_task: str = Field(
         "app.worker:simulate",
         description="the job a run executes, 'module:function' (fn(spec, progress, cancel))",

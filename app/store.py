@@ -14,6 +14,7 @@ from typing import Any
 
 from app.db import NotFoundError, StaleRevisionError, new_id, now_iso
 from app.store_campaigns import CampaignStore
+from app.store_plans import PlanStore
 from app.store_runs import ACTIVE_STATUSES, FINAL_STATUSES, RunStore
 
 __all__ = [
@@ -55,8 +56,8 @@ def mission_counts(body: dict[str, Any]) -> tuple[str, int, int]:
     )
 
 
-class Store(RunStore, CampaignStore):
-    """Missions, revisions, runs, campaigns and the store's own settings in one SQLite file."""
+class Store(RunStore, CampaignStore, PlanStore):
+    """Missions, revisions, runs, campaigns, plans and the store's settings in one SQLite file."""
 
     def __init__(self, path: Path) -> None:
         super().__init__(path)
