@@ -5,6 +5,7 @@
 export const ITEM_GROUPS = {
   obstacles: { label: "Obstacle", prefix: "obs" },
   nogo: { label: "No-go area", prefix: "nogo" },
+  interest_areas: { label: "Interest area", prefix: "interest" },
   "world.obstacles": { label: "Unknown obstacle (world)", prefix: "wobs" },
   "world.hazards": { label: "Hazard (world)", prefix: "haz" },
   "world.targets": { label: "Target (world)", prefix: "tgt" },
@@ -21,6 +22,7 @@ export function newMission(origin, name = "untitled") {
     routes: [],
     obstacles: [],
     nogo: [],
+    interest_areas: [],
     geofence: null,
     world: { obstacles: [], hazards: [], targets: [] },
     settings: { time_budget_s: 3600 },
@@ -35,6 +37,7 @@ export function normalise(mission) {
     routes: mission.routes || [],
     obstacles: mission.obstacles || [],
     nogo: mission.nogo || [],
+    interest_areas: mission.interest_areas || [],
     geofence: mission.geofence || null,
     world: { obstacles: world.obstacles || [], hazards: world.hazards || [], targets: world.targets || [] },
     settings: mission.settings || {},
@@ -180,6 +183,11 @@ export function deleteItem(mission, group, id) {
 
 export function setGeofence(mission, points) {
   return { ...mission, geofence: points ? { points } : null };
+}
+
+/** Merge patch into the survey (the planner's task); a null survey starts from the defaults. */
+export function patchSurvey(mission, patch) {
+  return { ...mission, survey: { ...(mission.survey || {}), ...patch } };
 }
 
 export function patchMission(mission, patch) {

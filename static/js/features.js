@@ -11,11 +11,13 @@ export const STYLES = {
   obstacles: { color: "#5d4037", weight: 2, fillColor: "#8d6e63", fillOpacity: 0.45 },
   nogo: { color: "#c62828", weight: 2, fillColor: "#e53935", fillOpacity: 0.16, dashArray: "6 4" },
   geofence: { color: "#2e7d32", weight: 2.5, fill: false, dashArray: "12 5" },
+  interest_areas: { color: "#ef6c00", weight: 2, fillColor: "#ffa726", fillOpacity: 0.18 },
+  survey: { color: "#0277bd", weight: 2.5, fill: false, dashArray: "4 6" },
   "world.obstacles": { color: "#7b1fa2", weight: 2, fillColor: "#ba68c8", fillOpacity: 0.25, dashArray: "3 4" },
   "world.hazards": { color: "#ad1457", weight: 2, fillColor: "#f06292", fillOpacity: 0.22, dashArray: "2 5" },
 };
 
-const PLAN_GROUPS = ["obstacles", "nogo"];
+const PLAN_GROUPS = ["obstacles", "nogo", "interest_areas"];
 const WORLD_GROUPS = ["world.obstacles", "world.hazards"];
 
 function latLngsOf(points) {
@@ -45,6 +47,8 @@ export class FeatureLayers {
       if (this.snapshot[group] !== items) this._renderGroup(group, items);
     }
     if (this.snapshot.geofence !== mission.geofence) this._renderGeofence(mission.geofence);
+    const area = mission.survey?.area ?? null;
+    if (this.snapshot.survey !== area) this._renderSurvey(area);
     if (this.editing) this._enableEdit(this.editing.group, this.editing.id);
   }
 
@@ -118,6 +122,7 @@ export class FeatureLayers {
 
   _title(group, item) {
     const world = group.startsWith("world.") ? " (world only: the planner does not know it)" : "";
+    if (group === "interest_areas") return escapeHtml(`${item.name || item.id} — interest area, value ${item.value ?? 1}`);
     const what = group === "nogo" ? "no-go area" : group === "world.targets" ? `target · ${item.kind}` : item.kind || "";
     return escapeHtml(`${item.name || item.id} — ${what}${world}`);
   }
@@ -163,6 +168,20 @@ export class FeatureLayers {
     layer.bindTooltip("Geofence: the robot must stay inside", { sticky: true });
     layer.addTo(this.plan);
     this.byKey.set("geofence/geofence", layer);
+  }
+
+  _renderSurvey(area) {
+    this.snapshot.survey = area;
+    this._clear("survey");
+    if (!area) return;
+    const layer = L.polygon(latLngsOf(area), STYLES.survey);
+    layer.on("click", (e) => {
+      L.DomEvent.stopPropagation(e);
+      this.handlers.onItemClick?.("survey", "survey", layer, e);
+    });
+    layer.bindTooltip("Survey area: where the planner looks", { sticky: true });
+    layer.addTo(this.plan);
+    this.byKey.set("survey/survey", layer);
   }
 
   _resizeLines() {

@@ -63,8 +63,8 @@ export function installKeyboard(app) {
       default:
         break;
     }
-    if (/^[1-6]$/.test(e.key)) {
-      app.showTab(["mission", "waypoints", "checks", "run", "files", "analysis"][Number(e.key) - 1]);
+    if (/^[1-7]$/.test(e.key)) {
+      app.showTab(["mission", "waypoints", "checks", "run", "files", "analysis", "plan"][Number(e.key) - 1]);
       return;
     }
     if (key === "r") {

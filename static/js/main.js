@@ -18,6 +18,7 @@ import { PoiLayer, poiToScanStop } from "./pois.js";
 import { StartMarker, WaypointNumbers } from "./markers.js";
 import { itemForm, renderItems, renderRoutes, renderSettings } from "./panels.js";
 import { PlaceSearch } from "./placesearch.js";
+import { PlanPanel } from "./plan.js";
 import { RouteLayers } from "./routes.js";
 import { RunPanel } from "./run.js";
 import { Session } from "./session.js";
@@ -51,7 +52,7 @@ class App {
     this.features = new FeatureLayers(this.map, {
       onItemClick: (group, id, layer, e) => this._itemClick(group, id, layer, e),
       onShapeEdit: (group, id, points) =>
-        this.apply((m) => (group === "geofence" ? E.setGeofence(m, points) : E.patchItem(m, group, id, { points })), "reshape"),
+        this.apply((m) => (group === "geofence" ? E.setGeofence(m, points) : group === "survey" ? E.patchSurvey(m, { area: points }) : E.patchItem(m, group, id, { points })), "reshape"),
       onTargetMove: (id, lat, lon) => this.apply((m) => E.patchItem(m, "world.targets", id, { lat, lon }), "move target"),
     });
     this.pois = new PoiLayer(this.map, {
@@ -94,6 +95,7 @@ class App {
     this.files = new FilesPanel($("files-panel"), this);
     this.run = new RunPanel($("run-panel"), this);
     this.analysis = new AnalysisPanel($("analysis-panel"), this);
+    this.plan = new PlanPanel($("plan-panel"), this);
 
     this.history.subscribe((mission, previous, reason) => {
       this.render(mission, previous, reason);
@@ -352,6 +354,7 @@ class App {
     if (name === "files") this.files.refresh();
     if (name === "run") this.run.refresh();
     this.analysis?.tabShown(name === "analysis");
+    this.plan?.tabShown(name === "plan");
   }
 
   // --- map events ---------------------------------------------------------------------------
@@ -381,6 +384,10 @@ class App {
     const base = { name: "", points };
     if (tool === "obstacles") return this.apply((m) => E.addItem(m, "obstacles", { ...base, kind: "other", shape: "polygon" }), "draw obstacle");
     if (tool === "nogo") return this.apply((m) => E.addItem(m, "nogo", base), "draw no-go area");
+    if (tool === "survey") return this.apply((m) => E.patchSurvey(m, { area: points }), "draw survey area");
+    if (tool === "interest_areas") {
+      return this.apply((m) => E.addItem(m, "interest_areas", { ...base, value: this.plan.interestValue() }), "draw interest area");
+    }
     if (tool === "world.hazards") return this.apply((m) => E.addItem(m, "world.hazards", { ...base, kind: "steep_bank" }), "draw hazard");
     if (tool === "world.obstacles") return this.apply((m) => E.addItem(m, "world.obstacles", { ...base, kind: "fence", shape: "polygon" }), "draw unknown obstacle");
     return undefined;

@@ -110,6 +110,7 @@ export function renderSettings(container, app) {
 }
 
 function groupLabel(group) {
+  if (group === "survey") return "Survey area";
   return group === "geofence" ? "Geofence" : E.ITEM_GROUPS[group].label;
 }
 
@@ -152,10 +153,15 @@ export function renderItems(container, app) {
 /** Build the property form of a map item for its popup. */
 export function itemForm(app, group, id, close) {
   const m = app.history.mission;
-  const patch = (p, label) => app.apply((x) => (group === "geofence" ? x : E.patchItem(x, group, id, p)), label);
+  const patch = (p, label) => app.apply((x) => (group === "geofence" || group === "survey" ? x : E.patchItem(x, group, id, p)), label);
+  const remove = (x) => {
+    if (group === "geofence") return E.setGeofence(x, null);
+    if (group === "survey") return E.patchSurvey(x, { area: null });
+    return E.deleteItem(x, group, id);
+  };
   const del = () => {
     close();
-    app.apply((x) => (group === "geofence" ? E.setGeofence(x, null) : E.deleteItem(x, group, id)), `delete ${groupLabel(group).toLowerCase()}`);
+    app.apply(remove, `delete ${groupLabel(group).toLowerCase()}`);
   };
   const actions = h(
     "div",
@@ -166,6 +172,9 @@ export function itemForm(app, group, id, close) {
   if (group === "geofence") {
     return h("div", { class: "item-form" }, h("h3", {}, "Geofence"), h("p", { class: "hint" }, `${m.geofence.points.length} corners; the robot must stay inside.`), actions);
   }
+  if (group === "survey") {
+    return h("div", { class: "item-form" }, h("h3", {}, "Survey area"), h("p", { class: "hint" }, `${m.survey.area.length} corners; the planner looks here (the geofence when there is none).`), actions);
+  }
   const item = E.getGroup(m, group).find((it) => it.id === id);
   if (!item) return h("div", {}, "gone");
   const fields = [
@@ -175,6 +184,8 @@ export function itemForm(app, group, id, close) {
     fields.push(field("kind", select(OBSTACLE_KINDS, item.kind || "other", (v) => patch({ kind: v }, "obstacle kind"))));
     fields.push(field("height, m", numberInput(item.height_m ?? 2, (v) => patch({ height_m: v }, "obstacle height"), { min: 0.01 })));
     if (item.shape === "line") fields.push(field("width, m", numberInput(item.width_m ?? 0.3, (v) => patch({ width_m: v }, "line width"), { min: 0.01 })));
+  } else if (group === "interest_areas") {
+    fields.push(field("value", numberInput(item.value ?? 1, (v) => patch({ value: v }, "interest value"), { min: 0 }), "what covering all of it is worth (0: ignore)"));
   } else if (group === "world.hazards") {
     fields.push(field("kind", select(HAZARD_KINDS, item.kind || "steep_bank", (v) => patch({ kind: v }, "hazard kind"))));
   } else if (group === "world.targets") {

@@ -10,6 +10,8 @@ export const TOOLS = [
   { id: "obstacles", key: "o", icon: "▰", label: "Obstacle", title: "Draw a known obstacle polygon: click the corners, click the first to close (O)", draw: "Polygon" },
   { id: "line", key: "l", icon: "╱", label: "Line", title: "Draw a line obstacle (fence, wall) with a width: double-click or click the last point to finish (L)", draw: "Line" },
   { id: "nogo", key: "n", icon: "⊘", label: "No-go", title: "Draw a no-go area (N)", draw: "Polygon" },
+  { id: "survey", key: "y", icon: "⬓", label: "Survey", title: "Draw the survey area the planner looks in; replaces the old one (Y)", draw: "Polygon" },
+  { id: "interest_areas", key: "i", icon: "◈", label: "Interest", title: "Draw an interest area (where threats are likely) with the Plan tab's value (I)", draw: "Polygon" },
   { id: "geofence", key: "g", icon: "⬚", label: "Fence", title: "Draw the geofence the robot must stay inside; replaces the old one (G)", draw: "Polygon" },
   { id: "target", key: "t", icon: "◎", label: "Target", title: "World only: place a target for the camera to find (T)", world: true },
   { id: "world.hazards", key: "h", icon: "⚠", label: "Hazard", title: "World only: draw a hazard the sonar cannot see, e.g. a steep bank (H)", draw: "Polygon", world: true },
@@ -74,7 +76,7 @@ export class Tools {
     }
     const tool = TOOLS.find((t) => t.id === id);
     if (tool?.draw) {
-      const styles = { nogo: "#c62828", geofence: "#2e7d32", line: "#5d4037", obstacles: "#5d4037" };
+      const styles = { nogo: "#c62828", geofence: "#2e7d32", line: "#5d4037", obstacles: "#5d4037", survey: "#0277bd", interest_areas: "#ef6c00" };
       const color = styles[id] || "#7b1fa2";
       map.pm.enableDraw(tool.draw, {
         templineStyle: { color },
