@@ -59,7 +59,7 @@ _REASONS: Final = {
     422: "the input is invalid; problems name item and field",
     421: "the Host header names a host this service does not answer for",
     428: "If-Match is required",
-    429: "too many at once (campaigns, failed sign-ins); see Retry-After",
+    429: "too many at once (campaigns, plans, failed sign-ins); see Retry-After",
     503: "busy (the run queue or the upload parsers are full) or stopping; see Retry-After",
 }
 

@@ -15,6 +15,7 @@ from mission_samples import box, ll
 
 from weed_core.mission import Mission
 from weed_core.mission.estimate import estimate_mission
+from weed_core.planner.evaluate import choose
 
 DESIGN_KEYS = {
     "estimate_s",
@@ -242,3 +243,21 @@ def test_a_restart_marks_a_plan_in_progress_interrupted(tmp_path: Path) -> None:
             assert get_json(c, f"/api/missions/{mid}")["revision"] == 1
     finally:
         server.stop()
+
+
+@pytest.mark.slow
+def test_evaluate_fills_each_candidates_campaign_figures(c: httpx.Client) -> None:
+    mid, _ = _create(c, survey_mission())
+    plan_id = _plan(c, mid, {**FAST, "backups": 0, "evaluate": 3, "seed": 4})
+    r = _wait(c, plan_id, 600.0)
+    plan = r.json()
+    assert r.status_code == 200 and plan["status"] == "completed", plan
+    assert plan["options"]["evaluate"] == 3 and plan["options"]["seed"] == 4
+    for cand in plan["candidates"]:
+        low, high = cand["success_ci95"]
+        assert 0 <= low <= cand["success_rate"] <= high <= 1
+        assert cand["targets_identified_mean"] is not None and cand["targets_identified_mean"] >= 0
+        if cand["success_rate"] > 0:
+            assert cand["sim_time_p90_s"] > 0
+    # The pre-selected one follows the evaluation's rule (weed_core.planner.evaluate.choose).
+    assert plan["chosen"] == choose(plan["candidates"])
