@@ -267,11 +267,12 @@ class PlanRunner:
         try:
             self.store.finish_plan_if_active(ident, status, **fields)
         finally:
+            # The slot is free once the end is stored: a client that saw it may start the next.
+            with self._lock:
+                self._active.pop(ident, None)
             live.process.join(2.0)
             if live.process.is_alive():
                 live.process.terminate()
-            with self._lock:
-                self._active.pop(ident, None)
 
 
 def _problem_text(problem: dict[str, Any]) -> str:

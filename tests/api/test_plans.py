@@ -172,6 +172,20 @@ def test_cancel_stops_a_plan_and_health_stays_fast(c: httpx.Client) -> None:
     assert refused.status_code == 409
 
 
+def test_a_third_plan_at_once_is_refused_with_retry_after(c: httpx.Client) -> None:
+    mid, _ = _create(c, survey_mission())
+    long = {**FAST, "evaluate": 200}
+    ids = [_plan(c, mid, long) for _ in range(2)]  # WEED_PLANS_AT_ONCE=2
+    full = c.post(f"/api/missions/{mid}/plans", json=long)
+    assert full.status_code == 429 and full.headers["retry-after"]
+    assert "WEED_PLANS_AT_ONCE" in full.json()["detail"]["message"]
+    for plan_id in ids:
+        assert c.post(f"/api/plans/{plan_id}/cancel").status_code == 200
+    for plan_id in ids:
+        assert _wait(c, plan_id, 60.0).json()["status"] == "cancelled"
+    assert c.post(f"/api/missions/{mid}/plans", json=FAST).status_code == 202
+
+
 @pytest.mark.parametrize(
     ("options", "field"),
     [

@@ -6,6 +6,7 @@ A 300 m square with one house near Copehill Down, a 10-minute budget and the per
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import httpx
@@ -140,3 +141,68 @@ def test_draw_generate_accept_then_run_the_plan(page: Any, api: httpx.Client) ->
     assert "completed" in page.inner_text("#run-status")
     runs = api.get(f"/api/missions/{mid}/runs").json()
     assert runs[0]["status"] == "completed" and runs[0]["mission_revision"] == 3
+    # The planned-against-actual view (the paper's Figure 17) works on it like on any plan.
+    compared = api.get(f"/api/runs/{runs[0]['id']}/comparison")
+    assert compared.status_code == 200, compared.text
+
+
+def _pct(rate: float) -> str:
+    """The page's pct(): whole per cent, rounded half up as toFixed does."""
+    return f"{math.floor(100 * rate + 0.5)} %"
+
+
+def _clock(seconds: float) -> str:
+    """The page's fmtDuration: m:ss or h:mm:ss, rounded half up as Math.round does."""
+    s = math.floor(seconds + 0.5)
+    return (
+        f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}" if s >= 3600 else f"{s // 60}:{s % 60:02d}"
+    )
+
+
+@pytest.mark.slow
+def test_cancel_then_evaluated_candidates_show_the_apis_figures(
+    page: Any, api: httpx.Client
+) -> None:
+    mission = survey_mission()
+    mission["survey"] = {"area": None, "target_class": "person", "reserve_fraction": 0.1}
+    mission["interest_areas"] = [
+        {
+            "id": "market",
+            "value": 2,
+            "points": [{"lat": a, "lon": o} for a, o in square(50, 70, 25)],
+        }
+    ]
+    mid = api.post("/api/missions", json=mission).json()["id"]
+    page.goto(page.url.split("#")[0] + f"#mission={mid}")
+    page.reload()
+    page.wait_for_selector("body.ready")
+    page.keyboard.press("7")
+    page.fill("#plan-candidates", "2")
+    page.fill("#plan-backups", "0")
+    page.fill("#plan-evaluate", "200")
+    page.click("#btn-plan-generate")
+    page.wait_for_function(
+        "() => /evaluating/.test(document.getElementById('plan-status').textContent)",
+        timeout=PLAN_TIMEOUT_S * 1000,
+    )
+    page.click("#btn-plan-cancel")
+    page.wait_for_function(
+        "() => /Plan cancelled/.test(document.getElementById('plan-status').textContent)",
+        timeout=60_000,
+    )
+    assert page.locator("#btn-plan-generate").is_enabled()
+
+    page.fill("#plan-evaluate", "2")
+    page.click("#btn-plan-generate")
+    rows = page.locator("#plan-candidates tr.plan-row")
+    rows.nth(1).wait_for(timeout=PLAN_TIMEOUT_S * 1000)
+    plan = api.get(f"/api/plans/{page.evaluate('weedApp.plan.plan.id')}").json()
+    assert plan["options"]["evaluate"] == 2
+    for i, cand in enumerate(plan["candidates"]):
+        low, high = cand["success_ci95"]
+        text = rows.nth(i).locator(".plan-success").inner_text()
+        assert text == f"{_pct(cand['success_rate'])} [{_pct(low)} – {_pct(high)}]"
+        cells = rows.nth(i).locator("td").all_inner_texts()
+        assert f"{cand['targets_identified_mean']:.2f}" in cells
+        assert f"{_clock(cand['estimate_s'])} / {_clock(plan['budget_s'])}" in cells
+    assert rows.nth(plan["chosen"]).locator(".plan-chosen").count() == 1
