@@ -33,7 +33,6 @@ from app.routers.missions import (
 from app.schemas import MissionOut
 from app.store import NotFoundError, StaleRevisionError, Store
 from app.store_plans import PLAN_ACTIVE
-from weed_core.mission import Mission
 
 router = APIRouter(prefix="/api", tags=["plans"])
 
@@ -75,7 +74,9 @@ def start_plan(
     opts = options.model_dump()
     ident = store.create_plan(mission_id, row.revision, opts)
     try:
-        runner.start(ident, Mission.model_validate(row.body).model_dump(mode="json"), opts)
+        # The stored body as it is: the child validates it, so a large mission does not hold
+        # a server thread for a validation the process does again anyway.
+        runner.start(ident, row.body, opts)
     except PlanLimitError:
         store.finish_plan_if_active(ident, "failed", error="too many plans at once")
         raise _too_many(runner.limit) from None
