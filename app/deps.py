@@ -14,6 +14,7 @@ from fastapi import Depends, Request
 from app.cache import ResponseCache
 from app.campaigns import CampaignRunner
 from app.jobs import JobRunner
+from app.planjob import PlanRunner
 from app.settings import Settings
 from app.store import Store
 
@@ -42,6 +43,12 @@ async def get_campaigns(request: Request) -> CampaignRunner:
     return runner
 
 
+async def get_plans(request: Request) -> PlanRunner:
+    """The plan runner."""
+    runner: PlanRunner = request.app.state.plans
+    return runner
+
+
 async def get_cache(request: Request) -> ResponseCache:
     """The cache of serialized mission responses."""
     cache: ResponseCache = request.app.state.cache
@@ -53,3 +60,4 @@ StoreDep = Annotated[Store, Depends(get_store)]
 JobsDep = Annotated[JobRunner, Depends(get_jobs)]
 CampaignsDep = Annotated[CampaignRunner, Depends(get_campaigns)]
 CacheDep = Annotated[ResponseCache, Depends(get_cache)]
+PlansDep = Annotated[PlanRunner, Depends(get_plans)]

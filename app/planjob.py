@@ -45,6 +45,7 @@ class PlanLimitError(Exception):
 class LivePlan:
     """What the server knows of a plan being made beyond its stored row."""
 
+    mission_id: str
     process: Any
     cancel: Any  # a shared multiprocessing Value('b'): 1 asks the child to stop
     messages: Any
@@ -155,8 +156,10 @@ class PlanRunner:
         """Plans queued or running here."""
         return len(self._active)
 
-    def start(self, ident: str, body: dict[str, Any], options: dict[str, Any]) -> None:
-        """Start the stored, queued plan ``ident``; PlanLimitError when full."""
+    def start(
+        self, ident: str, mission_id: str, body: dict[str, Any], options: dict[str, Any]
+    ) -> None:
+        """Start the stored, queued plan ``ident`` of a mission; PlanLimitError when full."""
         with self._lock:
             if self._closing:
                 raise RuntimeError("the service is stopping")
@@ -170,7 +173,7 @@ class PlanRunner:
                 name=f"weed-plan-{ident}",
                 daemon=False,  # the evaluation starts a process pool of its own
             )
-            live = LivePlan(process=process, cancel=cancel, messages=messages)
+            live = LivePlan(mission_id, process=process, cancel=cancel, messages=messages)
             self._active[ident] = live
         try:
             process.start()
@@ -191,6 +194,11 @@ class PlanRunner:
         live.cancel.value = 1
         live.cancel_at = live.cancel_at or time.monotonic()
         return True
+
+    def cancel_mission(self, mission_id: str) -> int:
+        """Stop every plan of a mission (it was deleted, plans and all); return how many."""
+        idents = [i for i, live in list(self._active.items()) if live.mission_id == mission_id]
+        return sum(self.cancel(i) for i in idents)
 
     def stop(self, timeout_s: float = 5.0) -> None:
         """Stop every plan (the service is going down); they end as interrupted."""

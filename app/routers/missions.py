@@ -20,7 +20,7 @@ from app.bodies import (
 )
 from app.cache import Current, ResponseCache
 from app.conditional import AnswerResponse, answer, json_bytes
-from app.deps import CacheDep, JobsDep, SettingsDep, StoreDep, get_cache, get_store
+from app.deps import CacheDep, JobsDep, PlansDep, SettingsDep, StoreDep, get_cache, get_store
 from app.errors import ApiError, not_found
 from app.limits import check_mission_size
 from app.openapi import refuse_other_methods
@@ -276,9 +276,10 @@ def delete_mission(
     jobs: JobsDep,
     settings: SettingsDep,
     cache: CacheDep,
+    plans: PlansDep,
     if_match: IfMatch = None,
 ) -> dict[str, Any]:
-    """Delete a mission with its revisions, runs and run logs (If-Match optional)."""
+    """Delete a mission with its revisions, runs, run logs and plans (If-Match optional)."""
     expected = _expected_revision(mission_id, if_match, store) if if_match else None
     try:
         runs = store.delete_mission(mission_id, expected)
@@ -287,6 +288,7 @@ def delete_mission(
     except StaleRevisionError as exc:
         raise _stale(mission_id, exc, expected or 0) from None
     cache.forget(mission_id)
+    plans.cancel_mission(mission_id)  # their rows went with the mission: nobody reads them
     for run_id in runs:
         jobs.cancel(run_id)
         path = settings.runs_dir / f"{run_id}.mcap"

@@ -17,11 +17,11 @@ from typing import Any
 from fastapi import APIRouter, Request, Response
 
 from app.bodies import prepare_body
-from app.deps import CacheDep, SettingsDep, StoreDep
+from app.deps import CacheDep, PlansDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.parsepool import ParsePool
 from app.plan_schemas import AcceptRequest, PlanCancelOut, PlanCreated, PlanOut, PlanRequest
-from app.planjob import PlanLimitError, PlanRunner
+from app.planjob import PlanLimitError
 from app.routers.missions import (
     IfMatch,
     _current,
@@ -35,12 +35,6 @@ from app.store import NotFoundError, StaleRevisionError, Store
 from app.store_plans import PLAN_ACTIVE
 
 router = APIRouter(prefix="/api", tags=["plans"])
-
-
-def get_plans(request: Request) -> PlanRunner:
-    """The plan runner."""
-    runner: PlanRunner = request.app.state.plans
-    return runner
 
 
 def _plan(store: Store, ident: str) -> dict[str, Any]:
@@ -61,10 +55,9 @@ def _too_many(limit: int) -> ApiError:
 
 @router.post("/missions/{mission_id}/plans", status_code=202)
 def start_plan(
-    mission_id: str, options: PlanRequest, request: Request, store: StoreDep
+    mission_id: str, options: PlanRequest, store: StoreDep, runner: PlansDep
 ) -> PlanCreated:
     """Start planning the mission's current revision with ``weed plan``'s options."""
-    runner = get_plans(request)
     try:
         row = store.get_mission(mission_id)
     except NotFoundError:
@@ -76,7 +69,7 @@ def start_plan(
     try:
         # The stored body as it is: the child validates it, so a large mission does not hold
         # a server thread for a validation the process does again anyway.
-        runner.start(ident, row.body, opts)
+        runner.start(ident, mission_id, row.body, opts)
     except PlanLimitError:
         store.finish_plan_if_active(ident, "failed", error="too many plans at once")
         raise _too_many(runner.limit) from None
@@ -89,13 +82,13 @@ def start_plan(
 
 
 @router.get("/plans/{plan_id}", response_model=PlanOut, response_model_exclude_none=True)
-def get_plan(plan_id: str, request: Request, store: StoreDep) -> dict[str, Any]:
+def get_plan(plan_id: str, store: StoreDep, runner: PlansDep) -> dict[str, Any]:
     """Status and progress; once completed the ``weed plan --json`` keys, candidates' missions.
 
     A plan refused for its input answers 422 with the problem (item, field, message).
     """
     plan = _plan(store, plan_id)
-    live = get_plans(request).live(plan_id)
+    live = runner.live(plan_id)
     if live is not None and plan["status"] in PLAN_ACTIVE:
         plan["progress"], plan["message"] = live.progress, live.message
         plan["status"] = live.status
@@ -114,11 +107,11 @@ def get_plan(plan_id: str, request: Request, store: StoreDep) -> dict[str, Any]:
 
 
 @router.post("/plans/{plan_id}/cancel")
-def cancel_plan(plan_id: str, request: Request, store: StoreDep) -> PlanCancelOut:
+def cancel_plan(plan_id: str, store: StoreDep, runner: PlansDep) -> PlanCancelOut:
     """Stop a plan being made within a second or two (409 once it has ended)."""
     plan = _plan(store, plan_id)
     # The stored status first: a plan just ended is stored before the runner forgets it.
-    if plan["status"] not in PLAN_ACTIVE or not get_plans(request).cancel(plan_id):
+    if plan["status"] not in PLAN_ACTIVE or not runner.cancel(plan_id):
         raise ApiError(409, f"plan {plan_id!r} is {plan['status']}, not being made")
     return PlanCancelOut(id=plan_id, status="cancelling")
 

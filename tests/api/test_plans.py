@@ -275,3 +275,33 @@ def test_evaluate_fills_each_candidates_campaign_figures(c: httpx.Client) -> Non
             assert cand["sim_time_p90_s"] > 0
     # The pre-selected one follows the evaluation's rule (weed_core.planner.evaluate.choose).
     assert plan["chosen"] == choose(plan["candidates"])
+
+
+def test_deleting_the_mission_deletes_its_plans(c: httpx.Client) -> None:
+    mid, _ = _create(c, survey_mission())
+    done = _plan(c, mid, FAST)
+    assert _wait(c, done).json()["status"] == "completed"
+    running = _plan(c, mid, {**FAST, "evaluate": 200})
+    assert c.delete(f"/api/missions/{mid}").status_code == 200
+    for plan_id in (done, running):
+        assert c.get(f"/api/plans/{plan_id}").status_code == 404
+    # Its job was cancelled with it: both slots are free again within seconds.
+    other, _ = _create(c, survey_mission())
+    long = {**FAST, "evaluate": 200}
+    first = poll(
+        lambda: c.post(f"/api/missions/{other}/plans", json=long),
+        lambda r: r.status_code == 202,
+        "the deleted mission's plan did not stop",
+        30.0,
+        0.5,
+    )
+    second = poll(
+        lambda: c.post(f"/api/missions/{other}/plans", json=long),
+        lambda r: r.status_code == 202,
+        "the deleted mission's plan did not free its slot",
+        30.0,
+        0.5,
+    )
+    for r in (first, second):
+        c.post(f"/api/plans/{r.json()['id']}/cancel")
+        assert _wait(c, r.json()["id"], 60.0).json()["status"] == "cancelled"
