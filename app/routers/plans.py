@@ -81,7 +81,7 @@ def start_plan(
     )
 
 
-@router.get("/plans/{plan_id}", response_model=PlanOut, response_model_exclude_none=True)
+@router.get("/plans/{plan_id}", response_model=PlanOut)
 def get_plan(plan_id: str, store: StoreDep, runner: PlansDep) -> dict[str, Any]:
     """Status and progress; once completed the ``weed plan --json`` keys, candidates' missions.
 

@@ -164,7 +164,7 @@ def test_cancel_stops_a_plan_and_health_stays_fast(c: httpx.Client) -> None:
     assert r.status_code == 200 and r.json()["status"] == "cancelling"
     ended = _wait(c, plan_id, 30.0)
     assert ended.status_code == 200 and ended.json()["status"] == "cancelled"
-    assert "candidates" not in ended.json()
+    assert ended.json()["candidates"] is None and ended.json()["estimate_s"] is None
     assert c.post(f"/api/plans/{plan_id}/cancel").status_code == 409
     refused = c.post(
         f"/api/plans/{plan_id}/accept", json={"candidate": 0}, headers={"If-Match": "*"}
