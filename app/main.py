@@ -28,6 +28,7 @@ from app.limits import BodyLimitMiddleware
 from app.links import LinkRegistry
 from app.openapi import fallback, openapi_document
 from app.parsepool import ParsePool
+from app.planjob import PlanRunner
 from app.routers import (
     auth,
     campaigns,
@@ -35,6 +36,7 @@ from app.routers import (
     links,
     missions,
     places,
+    plans,
     replay,
     replay_proxy,
     runs,
@@ -79,6 +81,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             log.warning("marked %d runs interrupted by the last stop", len(interrupted))
         if stopped := store.mark_campaigns_interrupted():
             log.warning("marked %d campaigns interrupted by the last stop", len(stopped))
+        if plans_stopped := store.mark_plans_interrupted():
+            log.warning("marked %d plans interrupted by the last stop", plans_stopped)
         if settings.load_examples:
             load_examples(store, settings.examples_dir)
 
@@ -98,6 +102,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         app.state.store, app.state.jobs = store, jobs
         app.state.campaigns = CampaignRunner(store, settings)
         app.state.links = LinkRegistry(store, settings)
+        app.state.plans = PlanRunner(store, settings)
         app.state.parse_pool = ParsePool(settings.parse_workers)
         app.state.parse_pool.warm()
         app.state.import_pool = ImportPool(
@@ -117,6 +122,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             await asyncio.to_thread(app.state.campaigns.stop)
             await asyncio.to_thread(app.state.links.close_all)  # their runs end completed
+            await asyncio.to_thread(app.state.plans.stop)
             await jobs.stop()
             app.state.parse_pool.close()
             app.state.import_pool.close()
@@ -144,6 +150,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.include_router(runs.router)
     app.include_router(campaigns.router)
     app.include_router(links.router)
+    app.include_router(plans.router)
     app.include_router(replay.router)
     app.include_router(replay_proxy.router)
     app.include_router(auth.router)

@@ -59,7 +59,7 @@ _REASONS: Final = {
     422: "the input is invalid; problems name item and field",
     421: "the Host header names a host this service does not answer for",
     428: "If-Match is required",
-    429: "too many at once (campaigns, failed sign-ins); see Retry-After",
+    429: "too many at once (campaigns, plans, failed sign-ins); see Retry-After",
     502: "the vehicle refused, stopped answering or sent what we cannot read (vehicle links)",
     503: "busy (the run queue or the upload parsers are full) or stopping; see Retry-After",
 }
@@ -82,6 +82,9 @@ _EXTRA: Final[dict[tuple[str, str], set[int]]] = {
     ("delete", "/api/campaigns/{campaign_id}"): {409},
     ("post", "/api/campaigns/{campaign_id}/runs/{index}/replay"): {409, 503},
     ("delete", "/api/tiles/{name}"): {409},
+    ("post", "/api/missions/{mission_id}/plans"): {429, 503},
+    ("post", "/api/plans/{plan_id}/accept"): {409, 412, 428, 503},
+    ("post", "/api/plans/{plan_id}/cancel"): {409},
     ("post", "/api/auth/login"): {401, 429},
     ("post", "/api/links"): {404, 409},
     ("post", "/api/links/{link_id}/upload"): {409, 502},
