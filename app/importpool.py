@@ -28,7 +28,7 @@ from pathlib import Path
 from types import FrameType
 
 from app.errors import ApiError
-from app.orphans import exit_with_parent
+from app.orphans import exit_with_process, server_identity
 from app.parsepool import ParsePool
 
 GRACE_S = 5  # CPU seconds between the soft limit's signal and the kernel's SIGKILL
@@ -76,9 +76,9 @@ def _on_cpu_limit(signum: int, frame: FrameType | None) -> None:
     )
 
 
-def limit_worker(cpu_s: int, memory_bytes: int) -> None:
+def limit_worker(cpu_s: int, memory_bytes: int, server: tuple[int, float]) -> None:
     """Set this (new) worker's CPU and memory caps; the pool's ``initializer``."""
-    exit_with_parent()
+    exit_with_process(*server)  # its parent is the forkserver, which outlives nothing itself
     # Below the server in the scheduler's eyes: on a busy machine the event loop (health,
     # saves) gets the CPU first; imports take what is left.
     os.nice(NICE)
@@ -110,7 +110,7 @@ class ImportPool(ParsePool):
             context=ctx,
             max_tasks_per_child=1,
             initializer=limit_worker,
-            initargs=(cpu_s, memory_bytes),
+            initargs=(cpu_s, memory_bytes, server_identity()),
         )
 
     def warm(self) -> None:

@@ -10,8 +10,9 @@ MiB = 1024**2
 
 def _burn(q: Any) -> None:
     from app.importpool import ImportCpuLimitError, limit_worker
+    from app.orphans import server_identity
 
-    limit_worker(1, 512 * MiB)
+    limit_worker(1, 512 * MiB, server_identity())
     try:
         n = 0
         while True:
@@ -22,8 +23,9 @@ def _burn(q: Any) -> None:
 
 def _grab(q: Any) -> None:
     from app.importpool import limit_worker
+    from app.orphans import server_identity
 
-    limit_worker(60, 256 * MiB)
+    limit_worker(60, 256 * MiB, server_identity())
     try:
         block = bytearray(1024 * MiB)
         q.put(f"allocated {len(block)}")
@@ -59,9 +61,10 @@ def _niceness(q: Any) -> None:
     import os
 
     from app.importpool import limit_worker
+    from app.orphans import server_identity
 
     base = os.nice(0)
-    limit_worker(60, 512 * MiB)
+    limit_worker(60, 512 * MiB, server_identity())
     q.put(str(os.nice(0) - base))
 
 
