@@ -26,6 +26,7 @@ def plan_payload(result: PlanResult) -> dict[str, Any]:
                 "reason": b.reason,
                 "rejoins_at": b.rejoins_at,
                 "detour_m": round(b.detour_m, 1),
+                "detour_overlap": round(b.detour_overlap, 3),
             }
             for b in cand.backups
         ]

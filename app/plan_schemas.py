@@ -66,6 +66,11 @@ class PlanBackup(BaseModel):
     reason: str | None = None
     rejoins_at: int | None = None
     detour_m: float | None = None
+    detour_overlap: float | None = Field(
+        default=None,
+        description="share of the detour (leaving the primary to rejoining it) inside the "
+        "corridor of the stretch it replaces",
+    )
 
 
 class PlanCandidateOut(BaseModel):

@@ -7,7 +7,12 @@
    visibility graph plus the all-pairs shortest legs between home and the candidates. Targets:
    plan < 10 s on one core, graph + distances < 3 s. CPU time is printed beside wall time: the
    machine is shared, and CPU time is what one core spends.
-2. Quality: the chosen plan against a QGC-style sweep (boustrophedon transects over the
+2. Backups on the finale (``missions/mod-finale.mission.json``, its own options): per backup,
+   DESIGN's ``overlap`` (the whole backup route's share inside the primary's corridor) and
+   ``detour_overlap`` (its detour's share inside the corridor of the stretch it replaces), and
+   where the metres inside come from: the detour's ends in the replaced stretch's corridor, the
+   detour in other parts of the primary's corridor, and the rest of the plan after it rejoins.
+3. Quality: the chosen plan against a QGC-style sweep (boustrophedon transects over the
    interest areas at the identification width, legs routed round the known buildings the same
    way, cut where the estimate would pass the same budget less reserve, then home), in the same
    campaign: ``--runs`` runs with ``world.random_targets`` targets of the class drawn in the
@@ -25,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from shapely.geometry import Point
+from shapely.geometry import LineString, Point
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import itertools
@@ -33,7 +38,9 @@ import itertools
 from planner_village import village_mission
 
 from weed_core.campaign import local_engine, run_campaign
+from weed_core.geo import LocalFrame
 from weed_core.mission.estimate import estimate_mission, mission_config
+from weed_core.mission.formats import load_mission
 from weed_core.mission.model import Mission
 from weed_core.planner import PlanOptions, plan_mission
 from weed_core.planner.candidates import (
@@ -44,7 +51,10 @@ from weed_core.planner.candidates import (
 from weed_core.planner.evaluate import campaign_spec
 from weed_core.planner.geometry import build_geometry
 from weed_core.planner.plan import leg_times_s
+from weed_core.planner.result import PlanCandidate
 from weed_core.planner.visibility import build_visibility, path_nodes, shortest_paths
+
+FINALE = Path(__file__).resolve().parents[1] / "missions" / "mod-finale.mission.json"
 
 
 def _clock() -> tuple[float, float]:
@@ -137,6 +147,51 @@ def campaign(mission: Mission, runs: int, seed: int) -> dict[str, Any]:
     return run_campaign(mission, spec, local_engine(1))
 
 
+def backup_breakdown(cand: PlanCandidate, corridor_m: float) -> list[str]:
+    """Return, per backup, its overlaps and where its metres inside the corridor come from."""
+    m = cand.mission
+    frame = LocalFrame(m.origin.lat, m.origin.lon)
+
+    def xy(i: int) -> np.ndarray[Any, Any]:
+        return np.array([frame.to_local(w.lat, w.lon) for w in m.routes[i].waypoints])
+
+    primary = np.vstack([[0.0, 0.0], xy(0)])  # row k + 1 is primary waypoint k
+    corridor = LineString(primary).buffer(corridor_m)
+    lines = []
+    for info in cand.backups:
+        route = xy(next(i for i, r in enumerate(m.routes) if r.id == info.id))
+        rejoin = info.rejoins_at + 1
+        leave = int(np.flatnonzero(np.hypot(*(primary[:rejoin] - route[0]).T) < 0.01)[-1])
+        at = int(np.flatnonzero(np.hypot(*(route - primary[rejoin]).T) < 0.01)[0])
+        detour, rest = LineString(route[: at + 1]), route[at:]
+        own = LineString(primary[leave : rejoin + 1]).buffer(corridor_m)
+        rest_m = LineString(rest).length if len(rest) >= 2 else 0.0
+        rest_in = LineString(rest).intersection(corridor).length if len(rest) >= 2 else 0.0
+        lines.append(
+            f"  {info.id} ({info.reason}, waypoints {leave}-{rejoin}): overlap "
+            f"{100 * info.overlap:.0f}% of {detour.length + rest_m:.0f} m, detour_overlap "
+            f"{100 * info.detour_overlap:.0f}%: detour {detour.length:.0f} m "
+            f"({detour.intersection(own).length:.0f} m in the replaced stretch's corridor, "
+            f"{detour.intersection(corridor.difference(own)).length:.0f} m in the rest of "
+            f"the primary's), then the plan {rest_m:.0f} m ({rest_in:.0f} m in the corridor)"
+        )
+    return lines
+
+
+def finale_backups() -> None:
+    """Plan the finale as ``weed plan`` does and print its backups' figures."""
+    start = _clock()
+    result = plan_mission(load_mission(FINALE))
+    wall, cpu = _since(start)
+    best = result.best
+    print(
+        f"finale: plan {wall:.2f} s wall, {cpu:.2f} s CPU, {best.scan_points} scans, "
+        f"{len(best.backups)} backups"
+    )
+    for line in backup_breakdown(best, PlanOptions().corridor_m):
+        print(line)
+
+
 def main() -> int:
     """Print the planner's figures."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -146,6 +201,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--target", default="ied", choices=("ied", "person", "vehicle"))
     parser.add_argument("--no-campaign", action="store_true")
+    parser.add_argument("--no-finale", action="store_true")
     args = parser.parse_args()
     mission = village_mission(args.buildings, seed=args.seed, target_class=args.target)
     print(
@@ -166,8 +222,13 @@ def main() -> int:
         f"plan: {wall:.2f} s wall, {cpu:.2f} s CPU (target < 10 s); chosen {best.label}: "
         f"{best.scan_points} scans, estimate {best.estimate_s:.0f} s, coverage "
         f"{100 * best.coverage:.1f}%, backups "
-        + ", ".join(f"{b.id} overlap {100 * b.overlap:.0f}%" for b in best.backups)
+        + ", ".join(
+            f"{b.id} overlap {100 * b.overlap:.0f}%, detour_overlap {100 * b.detour_overlap:.0f}%"
+            for b in best.backups
+        )
     )
+    if not args.no_finale:
+        finale_backups()
     if args.no_campaign:
         return 0
     sweep = sweep_mission(mission, 3600 * (1 - best.reserve_fraction))

@@ -76,7 +76,10 @@ def _print_text(summary: dict[str, Any], out: str) -> None:
         f"({s['value_covered']:.3g} of {s['value_total']:.3g}) in {s['plan_time_s']:.1f} s"
     )
     for b in s["backups"]:
-        print(f"  {b['id']}: overlap with the primary's corridor {100 * b['overlap']:.0f}%")
+        print(
+            f"  {b['id']}: overlap with the primary's corridor {100 * b['overlap']:.0f}%, "
+            f"its detour in the replaced stretch's corridor {100 * b['detour_overlap']:.0f}%"
+        )
     for i, c in enumerate(s["candidates"]):
         mark = "*" if c["chosen"] else " "
         line = f" {mark} {i + 1}. {c['label']}: {c['estimate_s']:.0f} s, {100 * c['coverage']:.1f}%"

@@ -201,7 +201,7 @@ export class PlanPanel {
   _renderTable() {
     const plan = this.plan;
     const evaluated = plan.candidates.some((c) => c.success_rate !== undefined && c.success_rate !== null);
-    const head = ["", "plan", "estimate / budget", "coverage", "scans", "backups (overlap)"];
+    const head = ["", "plan", "estimate / budget", "coverage", "scans", "backups (overlap · detour overlap)"];
     if (evaluated) head.push("success [95 % CI]", "targets", "p90 / budget");
     const rows = plan.candidates.map((c, i) => {
       const cells = [
@@ -210,7 +210,7 @@ export class PlanPanel {
         h("td", { class: c.estimate_s > plan.budget_s ? "error" : "" }, `${fmtDuration(c.estimate_s)} / ${fmtDuration(plan.budget_s)}`),
         h("td", { class: "plan-coverage" }, pct(c.coverage, 1)),
         h("td", {}, String(c.scan_points)),
-        h("td", {}, c.backups.length ? c.backups.map((b) => `${b.id} ${pct(b.overlap)}`).join(", ") : "none"),
+        h("td", {}, c.backups.length ? c.backups.map((b) => `${b.id} ${pct(b.overlap)} · ${b.detour_overlap === undefined || b.detour_overlap === null ? "—" : pct(b.detour_overlap)}`).join(", ") : "none"),
       ];
       if (evaluated) {
         const ci = c.success_ci95;

@@ -37,7 +37,7 @@ export class PlanLayer {
       const latlngs = route.waypoints.map((w) => [w.lat, w.lon]);
       const line = L.polyline(latlngs, { ...(r === 0 ? PRIMARY : BACKUP), className: r === 0 ? "plan-primary" : "plan-backup" });
       const backup = cand.backups?.find((b) => b.id === route.id);
-      const title = r === 0 ? `planned primary · ${route.waypoints.length} waypoints` : `backup ${route.id} · overlap ${Math.round(100 * (backup?.overlap ?? 0))}% of its length in the primary's corridor`;
+      const title = r === 0 ? `planned primary · ${route.waypoints.length} waypoints` : `backup ${route.id} · overlap ${Math.round(100 * (backup?.overlap ?? 0))}% of its length in the primary's corridor, ${Math.round(100 * (backup?.detour_overlap ?? 0))}% of its detour in the replaced stretch's corridor`;
       line.bindTooltip(title, { sticky: true }).addTo(this.group);
       if (r !== 0) return;
       for (const w of route.waypoints) {

@@ -120,6 +120,10 @@ def test_plan_poll_accept_makes_the_candidate_the_next_revision(c: httpx.Client)
     scans = [w for w in planned.routes[0].waypoints if w.scan is not None]
     assert len(scans) == best["scan_points"] and planned.routes[0].waypoints[0]
     assert [b["id"] for b in best["backups"]] == [r.id for r in planned.routes[1:]]
+    # Each backup carries both figures, the --json summary's entries the same ones.
+    for b, s in zip(best["backups"], done["backups"], strict=True):
+        assert 0 <= b["detour_overlap"] <= 1 and 0 <= b["overlap"] <= 1
+        assert (s["overlap"], s["detour_overlap"]) == (b["overlap"], b["detour_overlap"])
 
     other = 1 - done["chosen"]
     assert c.post(f"/api/plans/{plan_id}/accept", json={"candidate": other}).status_code == 428

@@ -3,7 +3,6 @@ obstacle and no-go area, fits its budget, and that the simulator completes."""
 
 from __future__ import annotations
 
-import itertools
 import json
 from pathlib import Path
 
@@ -82,8 +81,12 @@ def test_weed_plan_on_the_finale_validates_clears_fits_and_completes(tmp_path: P
 
 @pytest.mark.slow
 def test_an_unknown_fence_on_a_backed_up_stretch_is_passed_by_its_backup() -> None:
+    """A fence across the middle of the backed-up stretch, as wide as nearly the whole corridor
+    there, blocks the primary and not the backup; the simulator switches and completes."""
     import numpy as np
     from planner_maps import mission
+    from planner_routes import local_xy, split_backup
+    from shapely.ops import substring
 
     from weed_core.planner import PlanOptions, plan_mission
     from weed_core.sim import run
@@ -92,14 +95,22 @@ def test_an_unknown_fence_on_a_backed_up_stretch_is_passed_by_its_backup() -> No
     result = plan_mission(m, PlanOptions(candidates=1, backups=1, target_class="person"))
     planned = result.best.mission
     (backup,) = result.best.backups
-    assert backup.overlap < 0.5
+    assert backup.detour_overlap < 0.5 and backup.detour_m > 0
+    stretch, _detour, _rest = split_backup(planned, backup)
+    line = LineString(stretch)
+    # 48 m of fence (the corridor is 50 m wide) square to the stretch at its middle, which
+    # nobody told the planner.
+    mid = np.array(line.interpolate(0.5, normalized=True).coords[0])
+    near = np.array(substring(line, 0.5 * line.length - 1.0, 0.5 * line.length + 1.0).coords)
+    d = (near[-1] - near[0]) / np.hypot(*(near[-1] - near[0]))
+    ends = [mid + 24 * np.array([-d[1], d[0]]), mid - 24 * np.array([-d[1], d[0]])]
+    fence_line = LineString(ends)
+    cfg = mission_config(planned)
+    radius = cfg.pivot_radius_m + cfg.module_track_m / 2.0
+    assert LineString(local_xy(planned, planned.primary)).intersects(fence_line)
+    route = next(r for r in planned.routes if r.id == backup.id)
+    assert LineString(local_xy(planned, route)).distance(fence_line) > radius
     frame = LocalFrame(planned.origin.lat, planned.origin.lon)
-    primary = [(0.0, 0.0)] + [frame.to_local(w.lat, w.lon) for w in planned.primary.waypoints]
-    # A 40 m fence (inside the 25 m half-width corridor) across the middle of the longest
-    # primary leg, which nobody told the planner.
-    a, b = max(itertools.pairwise(primary), key=lambda ab: np.hypot(*np.subtract(*ab)))
-    mid, d = np.add(a, b) / 2, np.subtract(b, a) / np.hypot(*np.subtract(b, a))
-    ends = [mid + 20 * np.array([-d[1], d[0]]), mid - 20 * np.array([-d[1], d[0]])]
     fence = {
         "id": "fence",
         "kind": "fence",

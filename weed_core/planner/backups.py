@@ -25,10 +25,17 @@ and that does not lie towards the goal that stalled; each backup starts on the r
 primary costs one extra timeout: the first backup retraces the primary there before the switch
 to the backup made for it.
 
-The *overlap* of a backup is the share of its detour's length inside the primary's corridor
-(the whole primary path buffered by ``corridor_m``); the part after it rejoins is the primary
-itself and is not counted. One fence across a corridor blocks every path inside it, so a detour
-over ``MAX_OVERLAP`` is dropped (and said) rather than offered as a backup.
+Three shares of length measure a backup (:func:`overlap_share`). ``corridor_share``: its
+detour's share inside the whole primary's corridor (the primary path buffered by
+``corridor_m``); one fence across a corridor blocks every path inside it, so a detour over
+``MAX_OVERLAP`` is dropped (and said) rather than offered, and the ``k`` kept are ranked with it.
+``detour_overlap`` (reported): the detour's share inside the corridor of the stretch it replaces,
+the figure that says whether a fence there blocks the backup too; it is never 0, as the detour
+leaves and rejoins at stops inside that corridor (at least ``2 * corridor_m`` of it).
+DESIGN's ``overlap`` (reported, :mod:`weed_core.planner.plan`): the whole backup route's share
+inside the primary's corridor; it is high by design, since after rejoining the backup *is* the
+rest of the primary (the simulator only switches forward, to the next route, and a route's end
+is the mission's end: no route hands back to another).
 """
 
 from __future__ import annotations
@@ -75,7 +82,8 @@ class Backup:
 
     stretch: Stretch
     xy: F64
-    overlap: float
+    corridor_share: float  # of the detour, inside the whole primary's corridor
+    detour_overlap: float  # of the detour, inside the replaced stretch's corridor
     risk: float
     reason: str
     block: BaseGeometry  # the corridor's middle the detour avoids, local m
@@ -222,7 +230,9 @@ def plan_backups(
                 f"{100 * share:.0f}% inside the primary's corridor: no backup made for it"
             )
             continue
-        out.append(Backup(s, path, share, risk, reason, corridor_block(s, corridor_m)))
-    out.sort(key=lambda bk: -bk.risk * (1.0 - bk.overlap))
+        own = LineString(s.xy).buffer(corridor_m)
+        block = corridor_block(s, corridor_m)
+        out.append(Backup(s, path, share, overlap_share(path, own), risk, reason, block))
+    out.sort(key=lambda bk: -bk.risk * (1.0 - bk.corridor_share))
     out = sorted(out[:count], key=lambda bk: bk.stretch.start)
     return out, notes

@@ -21,11 +21,12 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from shapely.geometry import LineString
 
 from weed_core.mission.checks import check_mission
 from weed_core.mission.estimate import estimate_mission, mission_config
 from weed_core.mission.model import SURVEY_TARGET_SIZES, Mission, Scan, Survey
-from weed_core.planner.backups import plan_backups
+from weed_core.planner.backups import overlap_share, plan_backups
 from weed_core.planner.candidates import (
     Candidates,
     Cells,
@@ -311,13 +312,17 @@ def _candidate(
     planned = Mission.model_validate(doc)
     estimate = estimate_mission(planned, cfg)
     errors = [str(w) for w in check_mission(planned, cfg) if w.severity == "error"]
+    corridor = LineString(xy).buffer(options.corridor_m)
     infos = tuple(
         BackupInfo(
             r.id,
-            b.overlap,
+            overlap_share(
+                np.array([geom.frame.to_local(w.lat, w.lon) for w in r.waypoints]), corridor
+            ),
             b.reason,
             b.stretch.end - 1,
             float(np.hypot(*np.diff(b.xy, axis=0).T).sum()),
+            b.detour_overlap,
         )
         for r, b in zip(routes[1:], found, strict=True)
     )

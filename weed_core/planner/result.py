@@ -47,13 +47,20 @@ class PlanOptions:
 
 @dataclass(frozen=True)
 class BackupInfo:
-    """One generated backup: its route id, overlap with the primary's corridor, why it exists."""
+    """One generated backup: its route id, overlaps, why it exists.
+
+    ``overlap`` (DESIGN): the share of the backup route's length inside the primary's corridor,
+    the rest of the plan it follows after rejoining included; ``detour_overlap``: the share of
+    its detour (leaving the primary to rejoining it) inside the corridor of the stretch it
+    replaces (:mod:`weed_core.planner.backups`).
+    """
 
     id: str
     overlap: float
     reason: str
     rejoins_at: int  # primary waypoint index (0-based) where the detour rejoins
     detour_m: float
+    detour_overlap: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -130,7 +137,14 @@ class PlanResult:
             "value_total": round(self.value_total, 4),
             "coverage": round(best.coverage, 4),
             "waypoints": best.waypoints,
-            "backups": [{"id": b.id, "overlap": round(b.overlap, 3)} for b in best.backups],
+            "backups": [
+                {
+                    "id": b.id,
+                    "overlap": round(b.overlap, 3),
+                    "detour_overlap": round(b.detour_overlap, 3),
+                }
+                for b in best.backups
+            ],
             "plan_time_s": round(self.plan_time_s, 2),
             "candidates": [c.summary(i == self.chosen) for i, c in enumerate(self.candidates)],
         }
