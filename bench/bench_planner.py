@@ -165,6 +165,10 @@ def backup_breakdown(cand: PlanCandidate, corridor_m: float) -> list[str]:
         at = int(np.flatnonzero(np.hypot(*(route - primary[rejoin]).T) < 0.01)[0])
         detour, rest = LineString(route[: at + 1]), route[at:]
         own = LineString(primary[leave : rejoin + 1]).buffer(corridor_m)
+        # Of the rest of the primary's corridor: the part driven before the backup leaves
+        # (a fence there stops the primary first) and the part still ahead after it rejoins.
+        before = LineString(primary[: leave + 1]).buffer(corridor_m).difference(own)
+        ahead = LineString(primary[rejoin:]).buffer(corridor_m).difference(own)
         rest_m = LineString(rest).length if len(rest) >= 2 else 0.0
         rest_in = LineString(rest).intersection(corridor).length if len(rest) >= 2 else 0.0
         lines.append(
@@ -173,7 +177,9 @@ def backup_breakdown(cand: PlanCandidate, corridor_m: float) -> list[str]:
             f"{100 * info.detour_overlap:.0f}%: detour {detour.length:.0f} m "
             f"({detour.intersection(own).length:.0f} m in the replaced stretch's corridor, "
             f"{detour.intersection(corridor.difference(own)).length:.0f} m in the rest of "
-            f"the primary's), then the plan {rest_m:.0f} m ({rest_in:.0f} m in the corridor)"
+            f"the primary's: {detour.intersection(before).length:.0f} m driven before, "
+            f"{detour.intersection(ahead).length:.0f} m ahead), then the plan {rest_m:.0f} m "
+            f"({rest_in:.0f} m in the corridor)"
         )
     return lines
 
