@@ -210,7 +210,7 @@ export class PlanPanel {
         h("td", { class: c.estimate_s > plan.budget_s ? "error" : "" }, `${fmtDuration(c.estimate_s)} / ${fmtDuration(plan.budget_s)}`),
         h("td", { class: "plan-coverage" }, pct(c.coverage, 1)),
         h("td", {}, String(c.scan_points)),
-        h("td", {}, c.backups.length ? c.backups.map((b) => `${b.id} ${pct(b.overlap)} · ${b.detour_overlap === undefined || b.detour_overlap === null ? "—" : pct(b.detour_overlap)}`).join(", ") : "none"),
+        h("td", { class: "plan-backups" }, c.backups.length ? c.backups.map((b) => `${b.id} ${pct(b.overlap)} · ${pct(b.detour_overlap)}`).join(", ") : "none"),
       ];
       if (evaluated) {
         const ci = c.success_ci95;

@@ -7,6 +7,7 @@ A 300 m square with one house near Copehill Down, a 10-minute budget and the per
 from __future__ import annotations
 
 import math
+from decimal import ROUND_HALF_UP, Decimal
 from typing import Any
 
 import httpx
@@ -99,6 +100,16 @@ def test_draw_generate_accept_then_run_the_plan(page: Any, api: httpx.Client) ->
     assert rows.nth(chosen).locator(".plan-coverage").inner_text() == (
         f"{100 * best['coverage']:.1f} %"
     )
+
+    # Each backup with both its figures: overlap (the whole route), detour overlap; rounded
+    # half up from the exact double, as the page's toFixed does.
+    def pct(rate: float) -> str:
+        return f"{Decimal(rate * 100).quantize(Decimal(1), ROUND_HALF_UP)} %"
+
+    backups = ", ".join(
+        f"{b['id']} {pct(b['overlap'])} · {pct(b['detour_overlap'])}" for b in best["backups"]
+    )
+    assert rows.nth(chosen).locator(".plan-backups").inner_text() == (backups or "none")
     assert page.locator("path.plan-scan").count() == best["scan_points"] > 0
     assert page.locator("path.plan-primary").count() == 1
     assert page.locator("path.plan-candidate-point").count() == len(plan["candidate_points"])
