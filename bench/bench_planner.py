@@ -11,7 +11,8 @@
    DESIGN's ``overlap`` (the whole backup route's share inside the primary's corridor) and
    ``detour_overlap`` (its detour's share inside the corridor of the stretch it replaces), and
    where the metres inside come from: the detour's ends in the replaced stretch's corridor, the
-   detour in other parts of the primary's corridor, and the rest of the plan after it rejoins.
+   detour in other parts of the primary's corridor, and the rest of the plan after it rejoins;
+   then the finale simulated with a 48 m fence across the middle of each backed-up stretch.
 3. Quality: the chosen plan against a QGC-style sweep (boustrophedon transects over the
    interest areas at the identification width, legs routed round the known buildings the same
    way, cut where the estimate would pass the same budget less reserve, then home), in the same
@@ -31,6 +32,7 @@ from typing import Any
 
 import numpy as np
 from shapely.geometry import LineString, Point
+from shapely.ops import substring
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import itertools
@@ -53,6 +55,7 @@ from weed_core.planner.geometry import build_geometry
 from weed_core.planner.plan import leg_times_s
 from weed_core.planner.result import PlanCandidate
 from weed_core.planner.visibility import build_visibility, path_nodes, shortest_paths
+from weed_core.sim import run
 
 FINALE = Path(__file__).resolve().parents[1] / "missions" / "mod-finale.mission.json"
 
@@ -196,6 +199,51 @@ def finale_backups() -> None:
     )
     for line in backup_breakdown(best, PlanOptions().corridor_m):
         print(line)
+    for line in fenced_runs(best):
+        print(line)
+
+
+def fenced_runs(cand: PlanCandidate) -> list[str]:
+    """Simulate the plan with, per backup, a 48 m fence square to the middle of its stretch.
+
+    The fence is unknown to the planner and added to the mission's own world; the run shows
+    whether the switch happens and the backup then completes within the budget.
+    """
+    m = cand.mission
+    frame = LocalFrame(m.origin.lat, m.origin.lon)
+    primary = np.array([(0.0, 0.0)] + [frame.to_local(w.lat, w.lon) for w in m.primary.waypoints])
+    base = run(m, seed=1).summary
+    lines = [f"  no fence: {base['status']} in {base['sim_time_s']:.0f} s"]
+    for info in cand.backups:
+        route = next(r for r in m.routes if r.id == info.id)
+        first = np.array(frame.to_local(route.waypoints[0].lat, route.waypoints[0].lon))
+        rejoin = info.rejoins_at + 1
+        leave = int(np.flatnonzero(np.hypot(*(primary[:rejoin] - first).T) < 0.01)[-1])
+        line = LineString(primary[leave : rejoin + 1])
+        half = 0.5 * line.length
+        near = np.array(substring(line, half - 1.0, half + 1.0).coords)
+        d = (near[-1] - near[0]) / np.hypot(*(near[-1] - near[0]))
+        mid, n = np.array(line.interpolate(half).coords[0]), np.array([-d[1], d[0]])
+        points = [frame.to_geodetic(*(mid + k * 24.0 * n)) for k in (1, -1)]
+        fence = {
+            "id": f"fence-{info.id}",
+            "kind": "fence",
+            "shape": "line",
+            "height_m": 1.8,
+            "width_m": 0.1,
+            "points": [{"lat": a, "lon": o} for a, o in points],
+        }
+        doc = m.model_dump(mode="json")
+        doc["world"]["obstacles"] = [*doc["world"]["obstacles"], fence]
+        out = run(Mission.model_validate(doc), seed=1).summary
+        switches = " then ".join(f"{w['to']} at {w['t_s']:.0f} s" for w in out["route_switches"])
+        reached = out["waypoints_reached"].get(info.id, 0)
+        lines.append(
+            f"  fence across {info.id}'s stretch: {out['status']} ({out['reason']}) at "
+            f"{out['sim_time_s']:.0f} s, switched to {switches or 'nothing'}, {reached} of "
+            f"{len(route.waypoints)} of its waypoints reached"
+        )
+    return lines
 
 
 def main() -> int:
