@@ -14,7 +14,7 @@ from fastapi import FastAPI
 from fastapi.staticfiles import StaticFiles
 from starlette.types import ASGIApp, Receive, Scope, Send
 
-from app import runfiles
+from app import runviewcache
 from app.access import resolve_access
 from app.cache import ResponseCache
 from app.campaigns import CampaignRunner
@@ -74,9 +74,10 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             load_examples(store, settings.examples_dir)
 
         def preload(run_id: str) -> None:
+            # The browser asks for these the moment it hears the run has ended.
             path = settings.runs_dir / f"{run_id}.mcap"
             if path.is_file():
-                runfiles.load_run(path)
+                runviewcache.prepare(store, run_id, path)
 
         jobs = JobRunner(
             store,

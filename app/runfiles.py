@@ -1,20 +1,21 @@
 """Read run logs for the views, with a small cache: a run's map, plots and slider are fetched
-together, and parsing the MCAP once for all three keeps them quick."""
+together, and parsing the MCAP once for all three keeps them quick (also when they ask at the
+same moment: :class:`app.oncecache.OnceCache` parses a log once for all of them)."""
 
 from __future__ import annotations
 
-import threading
-from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
 from app.errors import ApiError
+from app.oncecache import OnceCache
 from weed_core.runlog import RunData
 
 CACHE_RUNS = 4
 
-_lock = threading.Lock()
-_cache: OrderedDict[tuple[str, int, int], RunData] = OrderedDict()
+# (path, size, modification time): a log replaced in place is parsed again
+FileKey = tuple[str, int, int]
+_cache: OnceCache[FileKey, RunData] = OnceCache(CACHE_RUNS)
 
 
 def _reader() -> Any:
@@ -33,25 +34,17 @@ def read_log(path: Path) -> RunData:
     return data
 
 
+def file_key(path: Path) -> FileKey:
+    """What names one version of a log file: its path, size and modification time."""
+    st = path.stat()
+    return (str(path), st.st_size, st.st_mtime_ns)
+
+
 def load_run(path: Path) -> RunData:
     """The run in ``path`` as arrays, cached by path, size and modification time."""
-    st = path.stat()
-    key = (str(path), st.st_size, st.st_mtime_ns)
-    with _lock:
-        hit = _cache.get(key)
-        if hit is not None:
-            _cache.move_to_end(key)
-            return hit
-    data = read_log(path)
-    with _lock:
-        _cache[key] = data
-        while len(_cache) > CACHE_RUNS:
-            _cache.popitem(last=False)
-    return data
+    return _cache.get(file_key(path), lambda: read_log(path))
 
 
 def forget(path: Path) -> None:
     """Drop a log from the cache (it was deleted or replaced)."""
-    with _lock:
-        for key in [k for k in _cache if k[0] == str(path)]:
-            del _cache[key]
+    _cache.forget(lambda key: key[0] != str(path))

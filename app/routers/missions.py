@@ -10,7 +10,7 @@ from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Header, Path, Query, Request, Response
 
-from app import missionio, runfiles
+from app import missionio, runviewcache
 from app.bodies import (
     MISSION_REQUEST_BODY,
     Prepared,
@@ -290,7 +290,7 @@ def delete_mission(
     for run_id in runs:
         jobs.cancel(run_id)
         path = settings.runs_dir / f"{run_id}.mcap"
-        runfiles.forget(path)
+        runviewcache.forget(path)
         path.unlink(missing_ok=True)
     return {"id": mission_id, "deleted": True, "runs_deleted": runs}
 

@@ -5,18 +5,17 @@ from __future__ import annotations
 import asyncio
 import json
 import secrets
-from collections.abc import AsyncIterator
-from typing import Annotated, Any
+from collections.abc import AsyncIterator, Callable
+from typing import Annotated, Any, TypeVar
 
 from fastapi import APIRouter, Body, Path, Query, Request
 from fastapi.responses import FileResponse, Response, StreamingResponse
 from pydantic import BaseModel, ConfigDict, Field, StrictInt
 
-from app import runfiles, runimages, runimport, runviews
+from app import runfiles, runimages, runimport, runviewcache, runviews
 from app.deps import JobsDep, SettingsDep, StoreDep
 from app.errors import ApiError, not_found
 from app.jobs import QueueFullError
-from app.jsonsafe import json_safe
 from app.openapi import refuse_other_methods
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
@@ -24,6 +23,7 @@ from app.uploads import Upload, multipart_openapi, receive_upload
 from weed_core.runlog import RunData
 
 router = APIRouter(prefix="/api", tags=["runs"])
+T = TypeVar("T")
 # Ahead of /runs/{run_id}, which would take GET /api/runs/import as a run id.
 refuse_other_methods(router, "/runs/import", {"POST"})
 
@@ -164,12 +164,22 @@ MaxPoints = Annotated[int, Query(ge=2, le=200_000, description="decimate to at m
 
 
 def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, Any], RunData]:
+    run, path = _run_log(store, settings, run_id)
+    return run, _readable(run_id, path, settings, lambda: runfiles.load_run(path))
+
+
+def _run_log(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, Any], Any]:
     run = _run(store, run_id)
     path = log_path(settings, run_id)
     if not path.is_file():
         raise ApiError(404, f"run {run_id!r} ({run['status']}) has no log")
+    return run, path
+
+
+def _readable(run_id: str, path: Any, settings: Settings, read: Callable[[], T]) -> T:
+    """``read()``, with a log that cannot be parsed answered 422."""
     try:
-        return run, runfiles.load_run(path)
+        return read()
     except ApiError:
         raise
     except Exception as exc:
@@ -177,45 +187,41 @@ def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, 
         raise ApiError(422, f"the log of run {run_id!r} cannot be read: {message}") from exc
 
 
-def _mission_of(store: Store, run: dict[str, Any]) -> dict[str, Any] | None:
-    if not run.get("mission_id"):
-        return None
-    try:
-        if run.get("mission_revision"):
-            return store.get_revision(run["mission_id"], int(run["mission_revision"]))
-        return store.get_mission(run["mission_id"]).body
-    except NotFoundError:
-        return None
+def _view(run_id: str, path: Any, settings: Settings, make: Callable[[], bytes]) -> Response:
+    """A run view's cached JSON bytes (app.runviewcache), sent as they are."""
+    return Response(_readable(run_id, path, settings, make), media_type="application/json")
 
 
-@router.get("/runs/{run_id}/trajectory")
+@router.get("/runs/{run_id}/trajectory", response_model=dict[str, Any])
 def trajectory(
     run_id: str,
     store: StoreDep,
     settings: SettingsDep,
     tolerance_m: Annotated[float, Query(gt=0, le=1000)] = runviews.DEFAULT_TOLERANCE_M,
-) -> dict[str, Any]:
+) -> Response:
     """GeoJSON: the simplified track, the planned routes and the events as points."""
-    run, data = _run_data(store, settings, run_id)
-    return runviews.trajectory_geojson(data, _mission_of(store, run), tolerance_m)
+    run, path = _run_log(store, settings, run_id)
+    return _view(
+        run_id, path, settings, lambda: runviewcache.trajectory(store, run, path, tolerance_m)
+    )
 
 
-@router.get("/runs/{run_id}/series")
+@router.get("/runs/{run_id}/series", response_model=dict[str, Any])
 def series(
     run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 2000
-) -> dict[str, Any]:
+) -> Response:
     """Speed, module angles, driver temperatures, derating and k over time, for the plots."""
-    _, data = _run_data(store, settings, run_id)
-    return runviews.series(data, max_points)
+    _, path = _run_log(store, settings, run_id)
+    return _view(run_id, path, settings, lambda: runviewcache.series(path, max_points))
 
 
-@router.get("/runs/{run_id}/track")
+@router.get("/runs/{run_id}/track", response_model=dict[str, Any])
 def track(
     run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 5000
-) -> dict[str, Any]:
+) -> Response:
     """Time, latitude, longitude and yaw, for the time slider."""
-    _, data = _run_data(store, settings, run_id)
-    return runviews.track(data, max_points)
+    _, path = _run_log(store, settings, run_id)
+    return _view(run_id, path, settings, lambda: runviewcache.track(path, max_points))
 
 
 @router.get("/runs/{run_id}/images")
@@ -239,7 +245,7 @@ def get_image(
     return Response(data, media_type=media_type, headers={"Cache-Control": "max-age=86400"})
 
 
-@router.get("/runs/{run_id}/comparison")
+@router.get("/runs/{run_id}/comparison", response_model=dict[str, Any])
 def comparison(
     run_id: str,
     store: StoreDep,
@@ -249,25 +255,26 @@ def comparison(
         str | None,
         Query(alias="with", max_length=100, description="a second run of the mission"),
     ] = None,
-) -> dict[str, Any]:
+) -> Response:
     """The run against its plan: cross-track error, time per leg, stops, zig-zag index.
 
     With ``with=<run id>`` both runs side by side (a real run and its simulation), and how far
     and where the first departs from the second.
     """
-    from weed_core.runlog.compare import CompareError, compare_run, compare_runs
+    from weed_core.runlog.compare import CompareError
 
-    run, data = _run_data(store, settings, run_id)
-    mission = _mission_of(store, run) or data.info.mission
-    if not mission or not mission.get("routes"):
-        raise ApiError(
-            409, f"run {run_id!r} has no plan to compare with: import it under a mission"
-        )
+    run, path = _run_log(store, settings, run_id)
+    other_path = None
+    if other is not None:  # its own 404 or 422 names it
+        other_path = _run_log(store, settings, other)[1]
+        _readable(other, other_path, settings, lambda: runfiles.load_run(other_path))
     try:
-        if other is None:
-            return json_safe(compare_run(data, mission, route=route))  # type: ignore[no-any-return]
-        _, second = _run_data(store, settings, other)
-        return json_safe(compare_runs(data, second, mission, route=route))  # type: ignore[no-any-return]
+        return _view(
+            run_id,
+            path,
+            settings,
+            lambda: runviewcache.comparison(store, run, path, route, other_path),
+        )
     except CompareError as exc:
         raise ApiError(422, f"run {run_id!r}: {exc}") from None
 
