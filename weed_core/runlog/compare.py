@@ -68,8 +68,11 @@ def _course(x: F64, y: F64) -> F64:
     """Return the direction of travel at each sample (NaN until it has moved COURSE_STEP_M)."""
     out = np.full(len(x), np.nan)
     anchor = 0
-    for i in range(1, len(x)):
-        dx, dy = x[i] - x[anchor], y[i] - y[anchor]
+    # The loop reads Python floats: indexing numpy arrays one element at a time made the two
+    # loops of a comparison 80 of its 140 ms (a finale, under load); the values are the same.
+    xs, ys = x.tolist(), y.tolist()
+    for i in range(1, len(xs)):
+        dx, dy = xs[i] - xs[anchor], ys[i] - ys[anchor]
         if dx * dx + dy * dy >= COURSE_STEP_M**2:
             out[anchor + 1 : i + 1] = math.atan2(dy, dx)
             anchor = i
@@ -81,11 +84,12 @@ def _stops(
 ) -> list[dict[str, Any]]:
     stops: list[dict[str, Any]] = []
     i, n = 0, len(t)
+    ts, xs, ys = t.tolist(), x.tolist(), y.tolist()  # Python floats: see _course
     while i < n:
         j = i
-        while j + 1 < n and math.hypot(x[j + 1] - x[i], y[j + 1] - y[i]) < radius:
+        while j + 1 < n and math.hypot(xs[j + 1] - xs[i], ys[j + 1] - ys[i]) < radius:
             j += 1
-        if t[j] - t[i] >= min_s:
+        if ts[j] - ts[i] >= min_s:
             near = np.hypot(wx - x[i], wy - y[i]) <= reach_m if len(wx) else np.zeros(0, bool)
             stops.append(
                 {
