@@ -205,6 +205,13 @@ class JobRunner:
             status = "interrupted"
             fields = {"error": INTERRUPTED_MESSAGE}
         fields = {k: v for k, v in fields.items() if v is not None}
+        if status == "completed" and self.on_completed is not None:
+            # In a thread, started before the run is recorded: e.g. parse the new log (complete
+            # once the job has returned) while the store and the watchers hear of the end, so
+            # the views the browser asks for next are ready sooner.
+            threading.Thread(
+                target=self._completed_hook, args=(run_id,), name="weed-completed", daemon=True
+            ).start()
         await asyncio.to_thread(self.store.finish_run_if_active, run_id, status, **fields)
         self._set(
             run_id,
@@ -214,11 +221,6 @@ class JobRunner:
         )
         self._active.pop(run_id, None)
         self._free_slots.append(state.slot)
-        if status == "completed" and self.on_completed is not None:
-            # In a thread: e.g. parse the new log now, before the browser asks for its views.
-            threading.Thread(
-                target=self._completed_hook, args=(run_id,), name="weed-completed", daemon=True
-            ).start()
 
     def _completed_hook(self, run_id: str) -> None:
         assert self.on_completed is not None

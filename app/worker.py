@@ -40,6 +40,12 @@ def init_worker(queue: Queue[tuple[Any, ...]], flags: SynchronizedArray[Any]) ->
     with contextlib.suppress(OSError, AttributeError):
         os.nice(WORKER_NICE)
     exit_with_parent()  # no simulation outlives a killed service
+    # Every worker imports the simulator as it starts: the warm_up jobs the runner submits
+    # (which make the pool start its processes) may all be taken by the first worker up,
+    # leaving another to import it during somebody's first run. A failure is left to the
+    # run, which reports it: here it would break the whole pool.
+    with contextlib.suppress(Exception):
+        warm_up()
 
 
 def warm_up() -> bool:

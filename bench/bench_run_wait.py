@@ -11,10 +11,12 @@ does), stores ``missions/mod-finale.mission.json`` and then, ``--runs`` times:
    from request to the last byte of its body.
 
 Prints p50/p90/max in milliseconds of each, the load average before and after, and the
-simulation's own wall time (the summary's ``wall_time_s``, when it has one). ``--tree PATH``
-serves another checkout (e.g. ``git worktree add --detach /tmp/runwait-main main``) so before and
-after can be measured side by side in the same minutes on a shared machine; ``--pause S`` waits
-between runs so each one meets an idle server, as a person clicking "Run" does.
+simulation's own wall time (the summary's ``wall_time_s``, when it has one); the first run
+after the start is timed apart (it may meet a worker that has not imported the simulator).
+``--tree PATH`` serves another checkout (e.g. ``git worktree add --detach /tmp/runwait-main
+main``) so before and after can be measured side by side in the same minutes on a shared
+machine; ``--pause S`` waits between runs so each one meets an idle server, as a person
+clicking "Run" does.
 
 Usage: ``python bench/bench_run_wait.py [--runs N] [--tree PATH] [--pause S] [--json]``.
 """
@@ -112,7 +114,8 @@ def main() -> None:
                 r = c.post("/api/missions", json=finale)
                 assert r.status_code in (200, 201), r.text
                 mission_id = r.json()["id"]
-                one_run(c, mission_id, 0)  # warm-up: workers import, first log parse
+                # The first run after the start is reported apart: it may meet a cold worker.
+                first = one_run(c, mission_id, 0)
                 samples = []
                 for i in range(args.runs):
                     time.sleep(args.pause)
@@ -120,6 +123,8 @@ def main() -> None:
         finally:
             server.stop()
     rows = table(samples)
+    for key in ("summary", "trajectory"):
+        rows[f"first run {key}"] = {q: first[key] * 1000.0 for q in ("p50", "p90", "max")}
     load_after = os.getloadavg()
     if args.json:
         print(json.dumps({"tree": str(tree), "load": [load_before, load_after], "rows": rows}))
