@@ -132,8 +132,8 @@ def prepare(store: Store, run_id: str, path: Path) -> None:
 
     run = store.get_run(run_id)
     trajectory(store, run, path, runviews.DEFAULT_TOLERANCE_M)
+    series(path, SERIES_POINTS)  # the plots and the slider are asked with the map
     track(path, TRACK_POINTS)
-    series(path, SERIES_POINTS)
     with contextlib.suppress(ApiError, CompareError):  # no plan or no track: the request says so
         comparison(store, run, path, None)
 
