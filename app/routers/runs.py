@@ -268,15 +268,14 @@ def comparison(
     if other is not None:  # its own 404 or 422 names it
         other_path = _run_log(store, settings, other)[1]
         _readable(other, other_path, settings, lambda: runfiles.load_run(other_path))
-    try:
-        return _view(
-            run_id,
-            path,
-            settings,
-            lambda: runviewcache.comparison(store, run, path, route, other_path),
-        )
-    except CompareError as exc:
-        raise ApiError(422, f"run {run_id!r}: {exc}") from None
+
+    def make() -> bytes:
+        try:
+            return runviewcache.comparison(store, run, path, route, other_path)
+        except CompareError as exc:  # the log was read: the plan is what does not fit
+            raise ApiError(422, f"run {run_id!r}: {exc}") from None
+
+    return _view(run_id, path, settings, make)
 
 
 @router.post(

@@ -168,8 +168,12 @@ def test_views_after_a_restart_are_those_before_it(tmp_path: Path) -> None:
     try:
         with httpx.Client(base_url=server.url, timeout=60) as c:
             after = {v: c.get(f"/api/runs/{done['id']}/{v}") for v in reads}
+            # A route the plan does not have: the log was read, the plan is what is wrong.
+            bad = c.get(f"/api/runs/{done['id']}/comparison", params={"route": "nope"})
     finally:
         server.stop()
+    assert bad.status_code == 422 and "no route 'nope'" in bad.text, bad.text
+    assert "cannot be read" not in bad.text
     assert {v: r.content for v, r in after.items()} == {v: r.content for v, r in before.items()}
     data = read_run(data_dir / "runs" / f"{done['id']}.mcap")
     assert after["series?max_points=2000"].json() == runviews.series(data, 2000)
