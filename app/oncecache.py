@@ -2,9 +2,10 @@
 
 The run views are asked for together: when a run ends the service parses its log in the
 background (``app.main``'s completion hook) while the browser already asks for the map, the
-plots and the slider. A plain cache let each of them parse the same 5 MB log at the same time:
-on two cores with the GIL the two parses of a finale's log took 2.0-2.9 s together under load
-where one takes 1.0-1.4 s (bench/bench_run_wait.py, load average 14-16). Here the later callers
+plots and the slider. A plain cache let the hook and the first request parse the same 5 MB log
+at the same time, each slowed by the other under the GIL: a finale's trajectory came 1.2-1.5 s
+after its summary at a load average of 14-16, both parses ending together (bench/
+bench_run_wait.py; 0.5-0.6 s before -> 0.12-0.26 s after at load 9-17). Here the later callers
 wait for the first one's result instead.
 """
 

@@ -2,11 +2,11 @@
 
 When a run ends the browser asks for its map, plots, slider and comparison within a few tens
 of milliseconds. Before this cache each answer was rebuilt per request from the parsed log and
-encoded by FastAPI: the comparison cost 160-280 ms per request and the series and track
-30-90 ms under load (load average 14-16, bench/bench_run_wait.py), and two requests of one run
-parsed its log twice at the same time. Now the completion hook (``app.main``) makes the views
-the browser asks for first, in its order, as soon as the run is stored; a request that arrives
-meanwhile waits for that work instead of repeating it (:class:`app.oncecache.OnceCache`).
+encoded by FastAPI: the comparison cost 160-280 ms per request under load (load average 14-16,
+bench/bench_run_wait.py), and the hook and the first request parsed the log twice at the same
+time. Now the completion hook (``app.main``) makes the views the browser asks for first, in its
+order, as soon as the job has returned; a request that arrives meanwhile waits for that work
+instead of repeating it (:class:`app.oncecache.OnceCache`).
 
 The bytes are what the routes sent before: :func:`app.conditional.json_bytes` encodes as
 FastAPI's JSONResponse does, and ``tests/api/test_run_view_cache.py`` checks each view against
