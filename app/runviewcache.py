@@ -68,27 +68,27 @@ def trajectory(store: Store, run: dict[str, Any], path: Path, tolerance_m: float
     mission = mission_key(store, run)
 
     def make() -> bytes:
-        data = runfiles.load_run(path)
+        data = runfiles.load_for_views(path, run)
         body = mission_body(store, mission)
         return json_bytes(runviews.trajectory_geojson(data, body, tolerance_m))
 
     return _views.get((runfiles.file_key(path), "trajectory", (tolerance_m, mission)), make)
 
 
-def series(path: Path, max_points: int) -> bytes:
+def series(run: dict[str, Any], path: Path, max_points: int) -> bytes:
     """``GET /api/runs/{id}/series``: the signals over time for the plots."""
 
     def make() -> bytes:
-        return json_bytes(runviews.series(runfiles.load_run(path), max_points))
+        return json_bytes(runviews.series(runfiles.load_for_views(path, run), max_points))
 
     return _views.get((runfiles.file_key(path), "series", (max_points,)), make)
 
 
-def track(path: Path, max_points: int) -> bytes:
+def track(run: dict[str, Any], path: Path, max_points: int) -> bytes:
     """``GET /api/runs/{id}/track``: the pose over time for the slider."""
 
     def make() -> bytes:
-        return json_bytes(runviews.track(runfiles.load_run(path), max_points))
+        return json_bytes(runviews.track(runfiles.load_for_views(path, run), max_points))
 
     return _views.get((runfiles.file_key(path), "track", (max_points,)), make)
 
@@ -98,7 +98,7 @@ def comparison(
     run: dict[str, Any],
     path: Path,
     route: str | None,
-    other: Path | None = None,
+    other: tuple[dict[str, Any], Path] | None = None,
 ) -> bytes:
     """``GET /api/runs/{id}/comparison``: the run against its plan (and ``other``'s log).
 
@@ -108,10 +108,10 @@ def comparison(
     from weed_core.runlog.compare import compare_run, compare_runs
 
     mission = mission_key(store, run)
-    other_key = None if other is None else runfiles.file_key(other)
+    other_key = None if other is None else runfiles.file_key(other[1])
 
     def make() -> bytes:
-        data = runfiles.load_run(path)
+        data = runfiles.load_for_views(path, run)
         plan = mission_body(store, mission) or data.info.mission
         if not plan or not plan.get("routes"):
             raise ApiError(
@@ -119,7 +119,7 @@ def comparison(
             )
         if other is None:
             return json_bytes(json_safe(compare_run(data, plan, route=route)))
-        second = runfiles.load_run(other)
+        second = runfiles.load_for_views(other[1], other[0])
         return json_bytes(json_safe(compare_runs(data, second, plan, route=route)))
 
     key = (runfiles.file_key(path), "comparison", (route, mission, other_key))
@@ -132,8 +132,8 @@ def prepare(store: Store, run_id: str, path: Path) -> None:
 
     run = store.get_run(run_id)
     trajectory(store, run, path, runviews.DEFAULT_TOLERANCE_M)
-    series(path, SERIES_POINTS)  # the plots and the slider are asked with the map
-    track(path, TRACK_POINTS)
+    series(run, path, SERIES_POINTS)  # the plots and the slider are asked with the map
+    track(run, path, TRACK_POINTS)
     with contextlib.suppress(ApiError, CompareError):  # no plan or no track: the request says so
         comparison(store, run, path, None)
 

@@ -163,11 +163,6 @@ def download_log(run_id: str, store: StoreDep, settings: SettingsDep) -> FileRes
 MaxPoints = Annotated[int, Query(ge=2, le=200_000, description="decimate to at most this many")]
 
 
-def _run_data(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, Any], RunData]:
-    run, path = _run_log(store, settings, run_id)
-    return run, _readable(run_id, path, settings, lambda: runfiles.load_run(path))
-
-
 def _run_log(store: Store, settings: Settings, run_id: str) -> tuple[dict[str, Any], Any]:
     run = _run(store, run_id)
     path = log_path(settings, run_id)
@@ -211,8 +206,8 @@ def series(
     run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 2000
 ) -> Response:
     """Speed, module angles, driver temperatures, derating and k over time, for the plots."""
-    _, path = _run_log(store, settings, run_id)
-    return _view(run_id, path, settings, lambda: runviewcache.series(path, max_points))
+    run, path = _run_log(store, settings, run_id)
+    return _view(run_id, path, settings, lambda: runviewcache.series(run, path, max_points))
 
 
 @router.get("/runs/{run_id}/track", response_model=dict[str, Any])
@@ -220,14 +215,15 @@ def track(
     run_id: str, store: StoreDep, settings: SettingsDep, max_points: MaxPoints = 5000
 ) -> Response:
     """Time, latitude, longitude and yaw, for the time slider."""
-    _, path = _run_log(store, settings, run_id)
-    return _view(run_id, path, settings, lambda: runviewcache.track(path, max_points))
+    run, path = _run_log(store, settings, run_id)
+    return _view(run_id, path, settings, lambda: runviewcache.track(run, path, max_points))
 
 
 @router.get("/runs/{run_id}/images")
 def list_images(run_id: str, store: StoreDep, settings: SettingsDep) -> dict[str, Any]:
     """The camera images of an imported log, each with where it was taken (lat, lon, heading)."""
-    _, data = _run_data(store, settings, run_id)
+    run, path = _run_log(store, settings, run_id)
+    data = _readable(run_id, path, settings, lambda: runfiles.load_for_views(path, run))
     base = f"/api/runs/{run_id}/images"
     return {"images": runimages.list_images(log_path(settings, run_id), data, base)}
 
@@ -264,14 +260,14 @@ def comparison(
     from weed_core.runlog.compare import CompareError
 
     run, path = _run_log(store, settings, run_id)
-    other_path = None
+    second = None
     if other is not None:  # its own 404 or 422 names it
-        other_path = _run_log(store, settings, other)[1]
-        _readable(other, other_path, settings, lambda: runfiles.load_run(other_path))
+        second = _run_log(store, settings, other)
+        _readable(other, second[1], settings, lambda: runfiles.load_for_views(second[1], second[0]))
 
     def make() -> bytes:
         try:
-            return runviewcache.comparison(store, run, path, route, other_path)
+            return runviewcache.comparison(store, run, path, route, second)
         except CompareError as exc:  # the log was read: the plan is what does not fit
             raise ApiError(422, f"run {run_id!r}: {exc}") from None
 

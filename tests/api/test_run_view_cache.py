@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import threading
 import time
-from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +15,7 @@ import pytest
 from api_server import start_server
 from api_wait import start_run, wait_run
 
-from app import runfiles, runviewcache, runviews
+from app import runfiles, runimages, runviewcache, runviews
 from app.conditional import json_bytes
 from app.jsonsafe import json_safe
 from app.oncecache import OnceCache
@@ -40,50 +39,63 @@ def _log(path: Path, seed: int) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def logged(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Store, dict[str, Any]]]:
-    """A store holding the finale and one run of it, whose log is ``runs/<id>.mcap``."""
-    folder = tmp_path_factory.mktemp("view-cache")
+# A simulated run, as the store has it: its log is read without the topics no view draws.
+SIMULATED = {"id": "run", "status": "completed"}
+
+
+def _logged(folder: Path, mission: dict[str, Any], seed: int) -> tuple[Store, dict[str, Any]]:
+    """A store holding ``mission`` and one completed run of it, whose log is in ``folder``."""
     store = Store(folder / "weed.db")
-    row = store.create_mission(FINALE)
-    run = store.create_run(row.id, row.revision, 7)
-    (folder / "runs").mkdir()
-    _log(folder / "runs" / f"{run['id']}.mcap", 7)
-    yield store, {**run, "path": folder / "runs" / f"{run['id']}.mcap"}
-    store.close()
+    row = store.create_mission(mission)
+    run = store.create_run(row.id, row.revision, seed)
+    store.finish_run_if_active(run["id"], "completed")
+    path = folder / f"{run['id']}.mcap"
+    recorder = McapRecorder(path)
+    try:
+        simulate(Mission.model_validate(mission), seed=seed, recorder=recorder)
+    finally:
+        recorder.close()
+    return store, {**store.get_run(run["id"]), "path": path}
 
 
-def test_each_cached_view_is_the_bytes_of_the_readable_view(
-    logged: tuple[Store, dict[str, Any]],
+@pytest.mark.parametrize("name", ["mod-finale", "mod-qe3-village", "mod-qe1-road-scans"])
+def test_each_cached_view_is_the_bytes_of_the_readable_view_of_the_whole_log(
+    name: str, tmp_path: Path
 ) -> None:
-    store, run = logged
+    mission = json.loads((REPO / "missions" / f"{name}.mission.json").read_text())
+    store, run = _logged(tmp_path, mission, 7)
     path = run["path"]
-    data = read_run(path)
+    data = read_run(path)  # every topic
     runviewcache.prepare(store, run["id"], path)  # what the completion hook makes
-    assert runviewcache.trajectory(store, run, path, 0.5) == json_bytes(
-        runviews.trajectory_geojson(data, FINALE, 0.5)
-    )
-    assert runviewcache.series(path, 2000) == json_bytes(runviews.series(data, 2000))
-    assert runviewcache.track(path, 5000) == json_bytes(runviews.track(data, 5000))
-    assert runviewcache.comparison(store, run, path, None) == json_bytes(
-        json_safe(compare_run(data, FINALE))
-    )
-    # Other parameters are other answers, made on demand.
-    assert runviewcache.series(path, 50) == json_bytes(runviews.series(data, 50))
-    assert json.loads(runviewcache.series(path, 50))["points"] == 50
+    try:
+        assert runviewcache.trajectory(store, run, path, 0.5) == json_bytes(
+            runviews.trajectory_geojson(data, mission, 0.5)
+        )
+        assert runviewcache.series(run, path, 2000) == json_bytes(runviews.series(data, 2000))
+        assert runviewcache.track(run, path, 5000) == json_bytes(runviews.track(data, 5000))
+        assert runviewcache.comparison(store, run, path, None) == json_bytes(
+            json_safe(compare_run(data, mission))
+        )
+        # Other parameters are other answers, made on demand.
+        assert runviewcache.series(run, path, 50) == json_bytes(runviews.series(data, 50))
+        assert json.loads(runviewcache.series(run, path, 50))["points"] == 50
+        part = runfiles.load_for_views(path, run)
+        assert runimages.list_images(path, part, "/i") == runimages.list_images(path, data, "/i")
+    finally:
+        store.close()
 
 
 def test_a_log_replaced_in_place_is_read_again(tmp_path: Path) -> None:
     path = tmp_path / "replaced.mcap"
     _log(path, 1)
-    first = runviewcache.series(path, 2000)
+    first = runviewcache.series(SIMULATED, path, 2000)
     time.sleep(0.01)  # a modification time of its own even on a coarse clock
     _log(path, 2)
-    second = runviewcache.series(path, 2000)
+    second = runviewcache.series(SIMULATED, path, 2000)
     assert second != first
     assert second == json_bytes(runviews.series(read_run(path), 2000))
     runviewcache.forget(path)
-    assert runviewcache.series(path, 2000) == second
+    assert runviewcache.series(SIMULATED, path, 2000) == second
 
 
 def test_callers_that_ask_at_once_parse_the_log_once(
@@ -93,9 +105,9 @@ def test_callers_that_ask_at_once_parse_the_log_once(
     parses: list[Path] = []
     real = runfiles.read_log
 
-    def counted(p: Path) -> Any:
+    def counted(p: Path, topics: frozenset[str] | None = None) -> Any:
         parses.append(p)
-        return real(p)
+        return real(p, topics)
 
     monkeypatch.setattr(runfiles, "read_log", counted)
     start = threading.Barrier(6)
@@ -104,7 +116,9 @@ def test_callers_that_ask_at_once_parse_the_log_once(
     def ask(view: str) -> None:
         start.wait()
         answers.append(
-            runviewcache.series(path, 2000) if view == "series" else runviewcache.track(path, 800)
+            runviewcache.series(SIMULATED, path, 2000)
+            if view == "series"
+            else runviewcache.track(SIMULATED, path, 800)
         )
 
     threads = [threading.Thread(target=ask, args=(v,)) for v in ["series", "track"] * 3]
