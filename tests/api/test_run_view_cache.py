@@ -22,7 +22,7 @@ from app.oncecache import OnceCache
 from app.store import Store
 from weed_core.mission import Mission
 from weed_core.runlog import McapRecorder, read_run
-from weed_core.runlog.compare import compare_run
+from weed_core.runlog.compare import compare_run, compare_runs
 from weed_core.sim import run as simulate
 
 REPO = Path(__file__).resolve().parents[2]
@@ -79,8 +79,56 @@ def test_each_cached_view_is_the_bytes_of_the_readable_view_of_the_whole_log(
         # Other parameters are other answers, made on demand.
         assert runviewcache.series(run, path, 50) == json_bytes(runviews.series(data, 50))
         assert json.loads(runviewcache.series(run, path, 50))["points"] == 50
+        # Beside a second run (here itself), as the comparison panel asks.
+        assert runviewcache.comparison(store, run, path, None, (run, path)) == json_bytes(
+            json_safe(compare_runs(data, data, mission))
+        )
         part = runfiles.load_for_views(path, run)
         assert runimages.list_images(path, part, "/i") == runimages.list_images(path, data, "/i")
+    finally:
+        store.close()
+
+
+def test_an_imported_runs_views_follow_its_missions_new_revision(tmp_path: Path) -> None:
+    from weed_core.records import GpsFix, RunHeader
+
+    store = Store(tmp_path / "weed.db")
+    try:
+        mission_id = store.create_mission(FINALE).id
+        # A robot's log without a mission, imported under the finale: it draws the current
+        # revision's routes.
+        path = tmp_path / "robot.mcap"
+        lat0, lon0 = FINALE["origin"]["lat"], FINALE["origin"]["lon"]
+        with McapRecorder(path) as rec:
+            rec.begin(RunHeader({}, {}, seed=0, origin_lat=lat0, origin_lon=lon0, source="robot"))
+            for i in range(40):
+                rec.gps(
+                    GpsFix(
+                        t_s=i * 0.5,
+                        lat=lat0,
+                        lon=lon0 + i * 2e-5,
+                        x_m=i * 1.4,
+                        y_m=0.0,
+                        sigma_m=2.0,
+                    )
+                )
+            rec.end({"status": "completed"})
+        store.create_run(mission_id, None, None, status="imported", ident="imported")
+        run = store.get_run("imported")
+
+        def route_names() -> list[str]:
+            fc = json.loads(runviewcache.trajectory(store, run, path, 0.5))
+            return [
+                f["properties"]["name"]
+                for f in fc["features"]
+                if f["properties"]["role"] == "route"
+            ]
+
+        assert route_names()[0] == FINALE["routes"][0]["name"]
+        renamed = json.loads(json.dumps(FINALE))
+        renamed["routes"][0]["name"] = "renamed primary"
+        store.save_mission(mission_id, 1, renamed)
+        assert route_names()[0] == "renamed primary"
     finally:
         store.close()
 
