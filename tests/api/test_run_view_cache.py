@@ -58,7 +58,15 @@ def _logged(folder: Path, mission: dict[str, Any], seed: int) -> tuple[Store, di
     return store, {**store.get_run(run["id"]), "path": path}
 
 
-@pytest.mark.parametrize("name", ["mod-finale", "mod-qe3-village", "mod-qe1-road-scans"])
+# The other missions' events (avoidance, scans) make other views; they simulate a few seconds.
+@pytest.mark.parametrize(
+    "name",
+    [
+        "mod-finale",
+        pytest.param("mod-qe3-village", marks=pytest.mark.slow),
+        pytest.param("mod-qe1-road-scans", marks=pytest.mark.slow),
+    ],
+)
 def test_each_cached_view_is_the_bytes_of_the_readable_view_of_the_whole_log(
     name: str, tmp_path: Path
 ) -> None:
