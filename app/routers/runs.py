@@ -22,7 +22,6 @@ from app.openapi import refuse_other_methods
 from app.settings import Settings
 from app.store import NotFoundError, Store, new_id, now_iso
 from app.uploads import Upload, multipart_openapi, receive_upload
-from weed_core.runlog import RunData
 
 router = APIRouter(prefix="/api", tags=["runs"])
 T = TypeVar("T")
