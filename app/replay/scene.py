@@ -13,9 +13,18 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from app.replay import geometry as g
-from app.replay.labels import LABEL_FONT_SCREEN_SCALE, overview_label_camera, spread_labels
-from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, Label, ReplayRun, grid_size_m
+from app.replay.framing import fit_overview
+from app.replay.labels import (
+    LABEL_FONT_SCREEN_SCALE,
+    Camera,
+    PlacedLabel,
+    overview_label_camera,
+    spread_labels,
+)
+from app.replay.model import LEGEND_ITEMS, ROUTE_COLOURS, ReplayRun, grid_size_m
 from app.replay.pictures import JPEG_QUALITY
 from app.replay.timeline import Pose
 
@@ -43,6 +52,8 @@ MARKER_MIN_M = 0.6  # about the robot's width (0.46 m between wheels)
 PICTURE_VIEW_FRACTION = 0.02  # a picture frustum's depth per metre of camera distance
 RESIZE_STEP = 1.2  # sizes change in steps of this ratio: a zoom sends few messages
 LABEL_LIFT_FRACTION = 1.0 / 40.0  # label height above its place per metre of scene span
+LABEL_LIFT_VIEW_FRACTION = 1.0 / 60.0  # ... at most this per metre of camera distance
+SCAN_FRUSTUM_VIEW_FRACTION = 0.02  # a scan frustum's depth per metre of camera distance
 
 
 @dataclass
@@ -128,32 +139,72 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
         h["track"] = scene.add_line_segments(
             f"{ROOT}/track", run.track, TRACK_COLOUR, thickness=3.0, thickness_units="screen"
         )
+    # Scan frustums are drawn at their largest (the overview's) and refit to the view.
+    scale = scan_frustum_depth_m(math.inf, scene_span_m(run)) / g.FRUSTUM_DEPTH_M
     if len(run.frustums):
         h["frustums"] = scene.add_line_segments(
-            f"{ROOT}/frustums/all", run.frustums, FRUSTUM_COLOUR, thickness=1.0,
-            thickness_units="screen",
+            f"{ROOT}/frustums/all", scaled_frustums(run.frustums, scale), FRUSTUM_COLOUR,
+            thickness=1.0, thickness_units="screen",
         )  # fmt: skip
     if len(run.frustums_hit):
         h["frustums_hit"] = scene.add_line_segments(
-            f"{ROOT}/frustums/identified", run.frustums_hit, FRUSTUM_HIT_COLOUR, thickness=2.5,
-            thickness_units="screen",
+            f"{ROOT}/frustums/identified", scaled_frustums(run.frustums_hit, scale),
+            FRUSTUM_HIT_COLOUR, thickness=2.5, thickness_units="screen",
         )  # fmt: skip
     add_pictures(scene, run, h)
     # Labels float above their place like pins (anchored at their bottom edge): drawn over
     # everything, a label at its place would hide the robot whenever it stands at an event.
     # At overview distance labels of nearby places would touch: they are spread on screen.
     lift = max(0.0, scene_span_m(run) * LABEL_LIFT_FRACTION)
-    for i, label in enumerate(placed_labels(run, lift)):
-        h[f"label/{i}"] = scene.add_label(
-            f"{ROOT}/labels/{i}", label.text, position=label.position_m,
-            font_screen_scale=LABEL_FONT_SCREEN_SCALE, anchor="bottom-left",
-        )  # fmt: skip
+    show_labels(scene, nodes, placed_labels(run, lift))
     return nodes
 
 
-def placed_labels(run: ReplayRun, lift_m: float) -> list[Label]:
+def placed_labels(run: ReplayRun, lift_m: float) -> list[PlacedLabel]:
     """Return the run's labels where the scene draws them: lifted, and apart at the overview."""
     return spread_labels(run.labels, overview_label_camera(*overview_camera(run)), lift_m)
+
+
+def labels_for_view(run: ReplayRun, camera: Camera) -> list[PlacedLabel]:
+    """Return the run's labels laid out for a camera the browser reported (lift to match)."""
+    lift = min(
+        scene_span_m(run) * LABEL_LIFT_FRACTION, camera.distance_m * LABEL_LIFT_VIEW_FRACTION
+    )
+    return spread_labels(run.labels, camera, max(0.0, lift))
+
+
+def show_labels(scene: Any, nodes: StaticNodes, labels: list[PlacedLabel]) -> int:
+    """Make the scene's labels these ones, sending only what changed; return the changes."""
+    h = nodes.handles
+    sent = 0
+    for i, label in enumerate(labels):
+        handle = h.get(f"label/{i}")
+        if handle is None:
+            h[f"label/{i}"] = scene.add_label(
+                f"{ROOT}/labels/{i}", label.text, position=label.position_m,
+                font_screen_scale=LABEL_FONT_SCREEN_SCALE, anchor=label.anchor,
+                visible=label.visible,
+            )  # fmt: skip
+            sent += 1
+            continue
+        if handle.text != label.text:
+            handle.text = label.text
+            sent += 1
+        if handle.anchor != label.anchor:
+            handle.anchor = label.anchor
+            sent += 1
+        if tuple(float(v) for v in handle.position) != label.position_m:
+            handle.position = label.position_m
+            sent += 1
+        if handle.visible != label.visible:
+            handle.visible = label.visible
+            sent += 1
+    i = len(labels)
+    while f"label/{i}" in h:
+        h.pop(f"label/{i}").remove()
+        i += 1
+        sent += 1
+    return sent
 
 
 def add_pictures(scene: Any, run: ReplayRun, handles: dict[str, Any]) -> None:
@@ -235,6 +286,42 @@ def picture_depth_m(camera_distance_m: float, span_m: float) -> float:
     return min(largest, max(PICTURE_DEPTH_M, camera_distance_m * PICTURE_VIEW_FRACTION))
 
 
+def scan_frustum_depth_m(camera_distance_m: float, span_m: float) -> float:
+    """Return a scan frustum's drawn depth, m, for a camera this far from the scene.
+
+    As the picture frustums: 2 % of the distance, from the 1.5 m of a small scene up to an
+    80th of the span (25 m on the 2 km finale, where 1.5 m was a dot from the overview).
+    """
+    largest = max(g.FRUSTUM_DEPTH_M, span_m * PICTURE_SCENE_FRACTION)
+    low = g.FRUSTUM_DEPTH_M
+    return min(largest, max(low, camera_distance_m * SCAN_FRUSTUM_VIEW_FRACTION))
+
+
+def scaled_frustums(segments: g.F32, factor: float) -> g.F32:
+    """Return frustum segments (8 per frame, apex first) scaled about each frame's apex."""
+    blocks = segments.reshape(-1, 8, 2, 3)
+    apex = blocks[:, 0:1, 0:1, :]
+    out: g.F32 = (apex + (blocks - apex) * np.float32(factor)).reshape(-1, 2, 3)
+    return out.astype(np.float32)
+
+
+def fit_scan_frustums(
+    nodes: StaticNodes, run: ReplayRun, depth_m: float, current_m: float
+) -> float:
+    """Redraw the scan frustums at depth ``depth_m`` if it moved a step; return the depth.
+
+    A line set has one transform for all its frames, so its points are resent (the finale's
+    246 frames are 47 kB), in steps of 1.2x as the other sizes.
+    """
+    if not _step_changed(current_m, depth_m):
+        return current_m
+    factor = depth_m / g.FRUSTUM_DEPTH_M
+    for name, segments in (("frustums", run.frustums), ("frustums_hit", run.frustums_hit)):
+        if name in nodes.handles:
+            nodes.handles[name].points = scaled_frustums(segments, factor)
+    return depth_m
+
+
 def _step_changed(old: float, new: float) -> bool:
     """Whether a size moved by a resize step or more (either way)."""
     return max(old, new) > RESIZE_STEP * min(old, new)
@@ -291,9 +378,6 @@ def clip_planes(run: ReplayRun) -> tuple[float, float]:
 def overview_camera(
     run: ReplayRun,
 ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-    """Return a camera (position, look-at) that shows the whole run from the south, above."""
-    x0, y0, x1, y1 = run.extent_m
-    cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
-    dist = scene_span_m(run) * 0.9
-    pos = (cx, cy - dist * math.cos(math.radians(50)), dist * math.sin(math.radians(50)))
-    return pos, (cx, cy, 0.0)
+    """Return a camera (position, look-at) that shows the whole run from the south, above,
+    in the part of the tab left of the control panel (app.replay.framing)."""
+    return fit_overview(run.extent_m, scene_span_m(run))

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from app.replay.labels import OVERVIEW_VFOV_DEG
+from app.replay.labels import OVERVIEW_VFOV_DEG, Camera
 from app.replay.model import ReplayRun
 from app.replay.scene import (
     RobotNodes,
@@ -24,10 +24,14 @@ from app.replay.scene import (
     build_static,
     clip_planes,
     fit_pictures,
+    fit_scan_frustums,
+    labels_for_view,
     legend_html,
     overview_camera,
     picture_depth_m,
+    scan_frustum_depth_m,
     scene_span_m,
+    show_labels,
 )
 from app.replay.timeline import (
     SPEEDS,
@@ -42,6 +46,21 @@ from app.replay.timeline import (
 NO_RUN = "(no run loaded)"
 FOLLOW_OFFSET_M = (-2.0, -2.0, 1.6)  # camera offset from the robot when follow starts
 FOLLOW_MAX_DISTANCE_M = 15.0
+
+
+LABEL_RELAYOUT_RATIO = 0.01  # relay the labels when the camera moved 1 % of its distance
+
+
+def _moved(old: Camera, new: Camera) -> bool:
+    """Whether the view changed enough to move labels on screen by about a pixel or more."""
+    if old.size_px != new.size_px or abs(old.vfov_rad - new.vfov_rad) > 1e-4:
+        return True
+    tol = LABEL_RELAYOUT_RATIO * new.distance_m
+    step = max(
+        float(np.linalg.norm(np.subtract(old.position, new.position))),
+        float(np.linalg.norm(np.subtract(old.look_at, new.look_at))),
+    )
+    return step > tol
 
 
 class ClientView:
@@ -66,6 +85,8 @@ class ClientView:
         self.follow = False
         self.pose: Pose | None = None
         self.picture_depth_m = 0.0
+        self.scan_frustum_depth_m = 0.0
+        self.label_camera: Camera | None = None  # the camera the labels were last laid out for
         self._build_gui()
         # Sizes that follow the view (the robot's marker, picture frustums) are refit whenever
         # the browser reports its camera.
@@ -149,6 +170,8 @@ class ClientView:
                 self.client.scene.set_up_direction("+z")
                 self.static = build_static(self.client.scene, run)
                 self.picture_depth_m = picture_depth_m(math.inf, scene_span_m(run))  # as built
+                self.scan_frustum_depth_m = scan_frustum_depth_m(math.inf, scene_span_m(run))
+                self.label_camera = None
                 self.robot = build_robot(self.client.scene, run)
                 self.gui_time.max = max(run.duration_s, 0.1)
                 self.gui_run.value = f"{run.run_id}: {run.title}"
@@ -162,7 +185,7 @@ class ClientView:
             self.seek(start_s)
 
     def fit_view(self) -> None:
-        """Size the robot's marker and the picture frustums for the camera as it is now."""
+        """Fit the marker, the frustums and the labels' layout to the camera as it is now."""
         with self._lock:
             run, robot, static, pose = self.run, self.robot, self.static, self.pose
             if run is None or robot is None or static is None:
@@ -177,8 +200,32 @@ class ClientView:
             here = np.array([pose.x_m, pose.y_m, 0.0]) if pose is not None else look_at
             with self.client.atomic():
                 robot.fit_view(float(np.linalg.norm(position - here)), span)
-                depth = picture_depth_m(float(np.linalg.norm(position - look_at)), span)
+                distance = float(np.linalg.norm(position - look_at))
+                depth = picture_depth_m(distance, span)
                 self.picture_depth_m = fit_pictures(static, depth, self.picture_depth_m)
+                depth = scan_frustum_depth_m(distance, span)
+                self.scan_frustum_depth_m = fit_scan_frustums(
+                    static, run, depth, self.scan_frustum_depth_m
+                )
+                self._fit_labels(run, static, position, look_at)
+
+    def _fit_labels(
+        self, run: ReplayRun, static: StaticNodes, position: np.ndarray, look_at: np.ndarray
+    ) -> None:
+        """Lay the labels out again for the browser's camera once it moved noticeably.
+
+        Labels keep their pixel size: zoomed out, places come closer on screen than their
+        labels are wide, so the layout of the opening view would overlap.
+        """
+        cam = self.client.camera
+        size = (int(cam.image_width), int(cam.image_height))
+        if size[0] < 50 or size[1] < 50:
+            return
+        now = Camera(tuple(position), tuple(look_at), float(cam.fov), size)  # type: ignore[arg-type]
+        if self.label_camera is not None and not _moved(self.label_camera, now):
+            return
+        self.label_camera = now
+        show_labels(self.client.scene, static, labels_for_view(run, now))
 
     def _clear(self) -> None:
         self.playing = False

@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable
 
 import numpy as np
+import pytest
 from viser import _messages
 
 from app.replay.demo import demo_run
@@ -69,5 +70,43 @@ def test_marker_is_readable_from_overview_and_small_when_close(server: ReplaySer
         distance = float(np.linalg.norm([9.0, 9.0, 5.0]))
         assert view.robot.marker_length_m <= 0.1 * distance
         assert view.robot.marker.scale == view.robot.marker_length_m
+    finally:
+        client.close()
+
+
+def _frustum_depth(points: np.ndarray) -> float:
+    """The drawn depth of the first scan frustum: apex to the middle of its far rectangle."""
+    block = np.asarray(points, float).reshape(-1, 8, 2, 3)[0]
+    apex, corners = block[0, 0], block[:4, 1]
+    return float(np.linalg.norm(corners.mean(axis=0) - apex))
+
+
+def test_scan_frustums_are_readable_from_overview_and_small_when_close(
+    server: ReplayServer,
+) -> None:
+    run = demo_run(60.0, side_m=2000.0, speed_mps=30.0)
+    client = HeadlessClient(f"ws://127.0.0.1:{server.port}{server.open('big', run)}")
+    try:
+        (view,) = server.wait_for_clients(1)
+        assert view.run is not None and view.static is not None
+        handle = view.static.handles["frustums"]
+        assert len(view.run.frustums) > 0
+        # Built at the overview's size: an 80th of the 2 km span, not 1.5 m.
+        overview_depth = _frustum_depth(handle.points)
+        assert overview_depth > 20.0
+        # The camera comes to 10 m from the scene: the frustums shrink to their 1.5 m.
+        look = np.asarray(view.run.frustums[0, 0], float)
+        _camera(client, tuple(look + np.array([0.0, -6.0, 8.0])), tuple(look))
+        _eventually(lambda: _frustum_depth(handle.points) < 2.0)
+        assert _frustum_depth(handle.points) == pytest.approx(1.5, rel=0.05)
+        # The apexes stay where the camera was: scaling is about each frame's own camera.
+        np.testing.assert_allclose(
+            np.asarray(handle.points).reshape(-1, 8, 2, 3)[:, 0, 0],
+            view.run.frustums.reshape(-1, 8, 2, 3)[:, 0, 0],
+            atol=1e-3,
+        )
+        # Zoomed out again, they grow back (in steps, not per message).
+        _camera(client, tuple(look + np.array([0.0, -1100.0, 1300.0])), tuple(look))
+        _eventually(lambda: _frustum_depth(handle.points) > 20.0)
     finally:
         client.close()
