@@ -51,12 +51,12 @@ def record_replay(
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     try:
         server.scene.set_up_direction("+z")
-        pos, look = overview_camera(run)
+        pos, look = overview_camera(run, panel=False)  # the file's player has no panel
         server.initial_camera.position = pos
         server.initial_camera.look_at = look
         server.initial_camera.near, server.initial_camera.far = clip_planes(run)
         server.initial_camera.fov = math.radians(OVERVIEW_VFOV_DEG)  # labels are spread for it
-        build_static(server.scene, run)
+        build_static(server.scene, run, panel=False)
         robot = build_robot(server.scene, run)
         serializer = server.get_scene_serializer()
         speed = max(1.0, run.duration_s / max_length_s)

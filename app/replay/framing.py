@@ -3,7 +3,8 @@
 viser's control panel floats over the right of the canvas (384 px of a 900 px tab), so a view
 centred on the canvas put the east of a 2 km scene, and its labels, under the panel. The
 opening camera keeps its direction (from the south, 50 degrees up) and is moved sideways and
-back until the scene's ground box fills the uncovered part of the reference tab.
+back until the scene's ground box fills the uncovered part of the reference tab. A downloaded
+``.viser`` / ``.html`` file has no panel (its player shows the scene only): it uses the whole tab.
 """
 
 from __future__ import annotations
@@ -25,9 +26,12 @@ FIT_ROUNDS = 40
 Vec3 = tuple[float, float, float]
 
 
-def free_box(size_px: tuple[int, int] = REFERENCE_VIEW_PX) -> tuple[float, float, float, float]:
+def free_box(
+    size_px: tuple[int, int] = REFERENCE_VIEW_PX, panel: bool = True
+) -> tuple[float, float, float, float]:
     """Return the screen box (left, top, right, bottom) the scene is framed into."""
-    return (MARGIN_PX, TOP_MARGIN_PX, panel_box(size_px)[0] - MARGIN_PX, size_px[1] - MARGIN_PX)
+    right = panel_box(size_px, panel)[0] - MARGIN_PX
+    return (MARGIN_PX, TOP_MARGIN_PX, right, size_px[1] - MARGIN_PX)
 
 
 def _camera(look: Vec3, dist: float, size_px: tuple[int, int]) -> Camera:
@@ -40,6 +44,7 @@ def fit_overview(
     extent_m: tuple[float, float, float, float],
     span_m: float,
     size_px: tuple[int, int] = REFERENCE_VIEW_PX,
+    panel: bool = True,
 ) -> tuple[Vec3, Vec3]:
     """Return the camera (position, look-at) whose view puts the extent inside the free box.
 
@@ -49,7 +54,7 @@ def fit_overview(
     """
     x0, y0, x1, y1 = extent_m
     corners = [(x0, y0, 0.0), (x1, y0, 0.0), (x0, y1, 0.0), (x1, y1, 0.0)]
-    left, top, right, bottom = free_box(size_px)
+    left, top, right, bottom = free_box(size_px, panel)
     look = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.0)
     dist = span_m * 0.9
     focal = (size_px[1] / 2.0) / math.tan(math.radians(OVERVIEW_VFOV_DEG) / 2.0)

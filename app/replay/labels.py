@@ -54,6 +54,7 @@ class Camera:
     look_at: tuple[float, float, float]
     vfov_rad: float
     size_px: tuple[int, int]
+    panel: bool = True  # viser's control panel floats over the view (not in a downloaded file)
 
     def __post_init__(self) -> None:
         # The basis and focal length, once: a layout projects each label a dozen times.
@@ -106,18 +107,19 @@ def boxes_touch(a: Box, b: Box, gap: float = 0.0) -> bool:
     return a[0] < b[2] + gap and b[0] < a[2] + gap and a[1] < b[3] + gap and b[1] < a[3] + gap
 
 
-def panel_box(size_px: tuple[int, int]) -> Box:
+def panel_box(size_px: tuple[int, int], panel: bool = True) -> Box:
     """Return the part of a view of this size that viser's control panel may cover."""
     width, height = size_px
-    return (width - PANEL_MARGIN_PX - PANEL_WIDTH_PX, 0.0, float(width), float(height))
+    left = width - PANEL_MARGIN_PX - PANEL_WIDTH_PX if panel else float(width)
+    return (left, 0.0, float(width), float(height))
 
 
-def covered_boxes(size_px: tuple[int, int]) -> list[Box]:
+def covered_boxes(size_px: tuple[int, int], panel: bool = True) -> list[Box]:
     """Return where no label may go: under the panel and beyond the view's four edges."""
     w, h = float(size_px[0]), float(size_px[1])
     far = 1e7
     return [
-        panel_box(size_px),
+        panel_box(size_px, panel),
         (-far, -far, 0.0, far),
         (w, -far, far, far),
         (-far, -far, far, 0.0),
@@ -156,7 +158,7 @@ def _layout_once(
 ) -> tuple[list[PlacedLabel], list[PlacedLabel], tuple[int, int] | None]:
     """Place labels in order; stop at the first that fits nowhere: (its index, its host's)."""
     width, height = camera.size_px
-    covered = covered_boxes(camera.size_px)
+    covered = covered_boxes(camera.size_px, camera.panel)
     screen = (0.0, 0.0, float(width), float(height))
     placed: list[tuple[PlacedLabel, Box, int]] = []
     hidden: list[PlacedLabel] = []
@@ -197,7 +199,7 @@ def _layout_once(
 
 
 def overview_label_camera(
-    position: tuple[float, float, float], look_at: tuple[float, float, float]
+    position: tuple[float, float, float], look_at: tuple[float, float, float], panel: bool = True
 ) -> Camera:
     """The camera labels are laid out for: the overview pose in the reference view."""
-    return Camera(position, look_at, math.radians(OVERVIEW_VFOV_DEG), REFERENCE_VIEW_PX)
+    return Camera(position, look_at, math.radians(OVERVIEW_VFOV_DEG), REFERENCE_VIEW_PX, panel)

@@ -102,8 +102,11 @@ class RobotNodes:
         self.body_frame.remove()
 
 
-def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
-    """Add the ground grid, obstacles, targets, routes, track, frustums and labels."""
+def build_static(scene: Any, run: ReplayRun, panel: bool = True) -> StaticNodes:
+    """Add the ground grid, obstacles, targets, routes, track, frustums and labels.
+
+    ``panel``: the view has viser's control panel over its right side (not so in a download).
+    """
     nodes = StaticNodes()
     h = nodes.handles
     width, height, (cx, cy) = grid_size_m(run)
@@ -156,13 +159,14 @@ def build_static(scene: Any, run: ReplayRun) -> StaticNodes:
     # everything, a label at its place would hide the robot whenever it stands at an event.
     # At overview distance labels of nearby places would touch: they are spread on screen.
     lift = max(0.0, scene_span_m(run) * LABEL_LIFT_FRACTION)
-    show_labels(scene, nodes, placed_labels(run, lift))
+    show_labels(scene, nodes, placed_labels(run, lift, panel))
     return nodes
 
 
-def placed_labels(run: ReplayRun, lift_m: float) -> list[PlacedLabel]:
+def placed_labels(run: ReplayRun, lift_m: float, panel: bool = True) -> list[PlacedLabel]:
     """Return the run's labels where the scene draws them: lifted, and apart at the overview."""
-    return spread_labels(run.labels, overview_label_camera(*overview_camera(run)), lift_m)
+    camera = overview_label_camera(*overview_camera(run, panel), panel=panel)
+    return spread_labels(run.labels, camera, lift_m)
 
 
 def labels_for_view(run: ReplayRun, camera: Camera) -> list[PlacedLabel]:
@@ -376,8 +380,8 @@ def clip_planes(run: ReplayRun) -> tuple[float, float]:
 
 
 def overview_camera(
-    run: ReplayRun,
+    run: ReplayRun, panel: bool = True
 ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """Return a camera (position, look-at) that shows the whole run from the south, above,
     in the part of the tab left of the control panel (app.replay.framing)."""
-    return fit_overview(run.extent_m, scene_span_m(run))
+    return fit_overview(run.extent_m, scene_span_m(run), panel=panel)

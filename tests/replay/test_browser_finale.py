@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from app.replay.labels import LABEL_FONT_SCREEN_SCALE
 from app.replay.model import ROUTE_COLOURS
 from app.replay.scene import ROBOT_MARKER_COLOUR, TRACK_COLOUR
 from app.replay.server import ReplayServer
@@ -123,8 +124,9 @@ def test_finale_replay_opens_on_robot_track_and_routes_at_the_chosen_time(
 
 # viser draws labels in WebGL, so their boxes are not in the DOM: they are rebuilt here the way
 # viser lays them out (a 12 px em times the screen scale, text width as Chromium measures it in
-# viser's font stack, a fifth of a line of padding), at the label positions the scene holds,
-# projected through the camera the browser reports.
+# viser's font stack, a fifth of a line of padding), at the label positions and anchors the
+# scene holds, projected through the camera the browser reports. The control panel is HTML:
+# its box is read from the page.
 VISER_LABEL_FONT = (
     '-apple-system, BlinkMacSystemFont, "Segoe UI", "Roboto", "Helvetica Neue", Arial, sans-serif'
 )
@@ -132,6 +134,13 @@ MEASURE = """([texts, font]) => { const ctx = document.createElement('canvas').g
     ctx.font = font; const m = ctx.measureText('Hg');
     return { line: m.fontBoundingBoxAscent + m.fontBoundingBoxDescent,
              widths: texts.map(t => ctx.measureText(t).width) }; }"""
+# viser's control panel: the tallest Mantine paper on the right half of the page.
+PANEL = """() => { let best = null;
+    for (const e of document.querySelectorAll('.mantine-Paper-root')) {
+        const r = e.getBoundingClientRect();
+        if (r.left > window.innerWidth / 2 && (!best || r.height > best[3] - best[1]))
+            best = [r.left, r.top, r.right, r.bottom]; }
+    return best; }"""
 
 
 def _project(camera: Any, point: Any) -> tuple[float, float] | None:
@@ -151,40 +160,89 @@ def _project(camera: Any, point: Any) -> tuple[float, float] | None:
     return w / 2 + focal * float(d @ right) / depth, h / 2 - focal * float(d @ up) / depth
 
 
-def test_finale_event_labels_do_not_touch_on_the_opening_view(
+Box = tuple[float, float, float, float]
+
+
+def _label_boxes(page: Any, view: Any) -> list[tuple[str, Box]]:
+    """The screen boxes of the labels the scene shows, through the camera the browser reports."""
+    camera = view.client.camera
+    labels = [
+        (k, v) for k, v in view.static.handles.items() if k.startswith("label/") and v.visible
+    ]
+    em = 12 * LABEL_FONT_SCREEN_SCALE
+    texts = [handle.text for _, handle in labels]
+    measured = page.evaluate(MEASURE, [texts, f"{em}px {VISER_LABEL_FONT}"])
+    pad = measured["line"] * 0.2
+    boxes = []
+    for (name, handle), width in zip(labels, measured["widths"], strict=True):
+        at = _project(camera, handle.position)
+        assert at is not None, f"{name} is behind the camera"
+        x, y = at
+        left = x if handle.anchor == "bottom-left" else x - width - pad
+        boxes.append((handle.text, (left, y - measured["line"] - pad, left + width + pad, y)))
+    return boxes
+
+
+def _overlaps(a: Box, b: Box) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _assert_apart_and_beside_the_panel(page: Any, view: Any, at_least: int) -> None:
+    boxes = _label_boxes(page, view)
+    assert len(boxes) >= at_least, f"only {len(boxes)} labels shown"
+    touching = [
+        (a, b) for i, (a, ba) in enumerate(boxes) for b, bb in boxes[i + 1 :] if _overlaps(ba, bb)
+    ]
+    assert not touching, f"labels overlapping on screen: {touching}"
+    panel = page.evaluate(PANEL)
+    assert panel is not None and panel[2] - panel[0] > 300, f"no control panel found: {panel}"
+    under = [text for text, box in boxes if _overlaps(box, tuple(panel))]
+    assert not under, f"labels under the control panel {panel}: {under}"
+
+
+def _reported(view: Any, check: Any, what: str) -> None:
+    """Wait until the camera the browser reports passes check and the labels follow it."""
+    poll(
+        lambda: view.client.camera,
+        lambda cam: cam.image_height >= 100 and check(cam),
+        what,
+        timeout_s=60,
+    )
+    cam = view.client.camera
+    poll(
+        lambda: view.label_camera,
+        lambda laid: (
+            laid is not None
+            and laid.size_px == (cam.image_width, cam.image_height)
+            and np.allclose(laid.position, cam.position, rtol=0.02, atol=5.0)
+        ),
+        "the labels were not laid out for the browser's camera",
+        timeout_s=30,
+    )
+    time.sleep(1.0)  # the label updates reach the page
+
+
+def test_finale_event_labels_never_overlap_nor_go_under_the_panel(
     browser: Any,  # noqa: F811 - the fixture imported above
     finale_run: RunData,
 ) -> None:
-    """Item 1: at the opening overview no two labels' boxes touch on screen."""
+    """At the opening overview and zoomed out twice as far: no two labels overlap on screen
+    and none is under the control panel, whose box the page reports."""
     with _finale_tab(browser, finale_run) as (page, view):
         _first_scene(page)
-        camera = view.client.camera
-        poll(
-            lambda: camera.image_height,
-            lambda height: height >= 100,
-            "the browser did not report its camera",  # it does once it has drawn
-            timeout_s=10,
+        page.evaluate('() => document.getElementById("only-canvas").remove()')
+        _reported(view, lambda cam: True, "the browser did not report its camera")
+        count = sum(1 for k in view.static.handles if k.startswith("label/"))
+        assert count >= 8, "the finale should carry its event and target labels"
+        _assert_apart_and_beside_the_panel(page, view, at_least=8)
+        # Zoomed out (the server moves this tab's camera, the browser reports it back).
+        cam = view.client.camera
+        pos, look = np.asarray(cam.position, float), np.asarray(cam.look_at, float)
+        far = look + (pos - look) * 2.0
+        cam.position = tuple(far)
+        _reported(
+            view,
+            lambda c: np.allclose(c.position, far, rtol=0.01, atol=5.0),
+            "the browser did not move to the zoomed-out camera",
         )
-        labels = [(k, v) for k, v in view.static.handles.items() if k.startswith("label/")]
-        assert len(labels) >= 8, "the finale should carry its event and target labels"
-        em = 12 * 0.7
-        texts = [handle.text for _, handle in labels]
-        measured = page.evaluate(MEASURE, [texts, f"{em}px {VISER_LABEL_FONT}"])
-        pad = measured["line"] * 0.2
-        boxes = []
-        for (name, handle), width in zip(labels, measured["widths"], strict=True):
-            at = _project(camera, handle.position)
-            assert at is not None, f"{name} is behind the opening camera"
-            x, y = at
-            boxes.append((name, (x, y - measured["line"] - pad, x + width + pad, y)))
-        on_screen = [
-            (n, b) for n, b in boxes if b[2] > 0 and b[0] < camera.image_width and b[3] > 0
-        ]
-        assert len(on_screen) >= 8
-        touching = [
-            (a, b)
-            for i, (a, ba) in enumerate(on_screen)
-            for b, bb in on_screen[i + 1 :]
-            if ba[0] < bb[2] and bb[0] < ba[2] and ba[1] < bb[3] and bb[1] < ba[3]
-        ]
-        assert not touching, f"labels touching on screen: {touching}"
+        _assert_apart_and_beside_the_panel(page, view, at_least=4)
