@@ -21,7 +21,14 @@ from app.replay.labels import (
     panel_box,
     spread_labels,
 )
-from app.replay.model import Label, ReplayRun, count_of, prepare_run
+from app.replay.model import (
+    FREQUENT_EVENTS,
+    LABELLED_EVENTS,
+    Label,
+    ReplayRun,
+    count_of,
+    prepare_run,
+)
 from app.replay.scene import (
     LABEL_LIFT_FRACTION,
     labels_for_view,
@@ -129,8 +136,18 @@ def test_finale_labels_at_the_opening_view_are_apart_and_every_event_is_counted(
     camera = overview_label_camera(*overview_camera(finale))
     out = placed_labels(finale, scene_span_m(finale) * LABEL_LIFT_FRACTION)
     _assert_apart_and_clear_of_the_panel(out, camera)
-    # Every event and item is in some label's count, none lost to a merge.
-    assert _counted(list(out)) == _counted(finale.labels) >= 20
+    # Every item and event is in some label's count, none lost to a merge: counted from the
+    # run itself (the targets, the world-only items and the events a 2 km scene labels).
+    assert finale.mission is not None
+    world = finale.mission.world
+    events = [
+        e for e in finale.data.events
+        if e.get("kind") in LABELLED_EVENTS and e.get("kind") not in FREQUENT_EVENTS
+    ]  # fmt: skip
+    expected = len(world.targets) + len(world.obstacles) + len(world.hazards) + len(events)
+    assert expected >= 20
+    assert _counted(list(out)) == expected
+    assert len(out) < expected  # the overview merges some
     assert all(label.visible for label in out), "the opening view shows the whole scene"
 
 
