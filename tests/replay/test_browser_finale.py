@@ -239,10 +239,14 @@ def test_finale_event_labels_never_overlap_nor_go_under_the_panel(
         cam = view.client.camera
         pos, look = np.asarray(cam.position, float), np.asarray(cam.look_at, float)
         far = look + (pos - look) * 2.0
-        cam.position = tuple(far)
+        cam.position = tuple(far)  # viser moves look_at with the position: set it back after
+        cam.look_at = tuple(look)
         _reported(
             view,
-            lambda c: np.allclose(c.position, far, rtol=0.01, atol=5.0),
+            lambda c: (
+                np.allclose(c.position, far, rtol=0.01, atol=5.0)
+                and np.allclose(c.look_at, look, rtol=0.01, atol=5.0)
+            ),
             "the browser did not move to the zoomed-out camera",
         )
         _assert_apart_and_beside_the_panel(page, view, at_least=4)
