@@ -168,7 +168,10 @@ async def download_html(
     run_id: str, request: Request, store: StoreDep, settings: SettingsDep
 ) -> Response:
     """Download the replay as one self-contained HTML page (open it from disk)."""
-    outcome = store.get_run(run_id)["outcome"]
+    try:
+        outcome = store.get_run(run_id)["outcome"]
+    except NotFoundError:
+        raise not_found("run", run_id) from None
     suffix = "" if outcome is None else f" · {outcome_text(outcome)}"
     title = f"weed replay {run_id}{suffix}"
     body = await _recording(request, store, settings, run_id, as_html=True, title=title)

@@ -28,7 +28,8 @@ def test_qe2_comparison_reads_the_waypoints_the_result_reads(page: Any, api: htt
     page.click("#btn-run")
     page.locator("#compare-body tr[data-row=waypoints]").wait_for(timeout=120_000)
     result = page.locator("#run-summary tr", has_text="waypoints reached").locator("td")
-    assert result.inner_text() == "primary: 6"
+    # Routes are named as the user named them, the id in brackets (issue 21, item 12).
+    assert result.inner_text() == "dirt tracks to the copse (primary): 6"
     reached = page.inner_text("#compare-body tr[data-row=waypoints] td")
     assert re.search(r"· 6/6 \(reached as the robot judged", reached), reached
     legs = page.locator("#compare-body table.compare-legs tbody tr")
