@@ -9,6 +9,7 @@ shows the wrong run or that nobody checks).
 from __future__ import annotations
 
 import asyncio
+import threading
 import time
 from typing import Any
 
@@ -47,7 +48,7 @@ def _uvicorn_protocol() -> tuple[Any, Any]:
     return protocol, loop
 
 
-def test_uvicorn_httptools_protocol_has_what_slowclients_overrides_and_reads() -> None:
+def _check_uvicorn_protocol() -> None:
     from uvicorn.protocols.http.httptools_impl import HttpToolsProtocol
 
     hooks = (
@@ -84,6 +85,24 @@ def test_uvicorn_httptools_protocol_has_what_slowclients_overrides_and_reads() -
             task.cancel()
         loop.run_until_complete(asyncio.gather(*pending, return_exceptions=True))
         loop.close()
+
+
+def test_uvicorn_httptools_protocol_has_what_slowclients_overrides_and_reads() -> None:
+    # In a thread of its own: the protocol needs an event loop of its own, and the browser
+    # tests' Playwright leaves one running in the main thread.
+    failure: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            _check_uvicorn_protocol()
+        except BaseException as exc:  # re-raised in the test's own thread
+            failure.append(exc)
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    thread.join(timeout=60)
+    if failure:
+        raise failure[0]
 
 
 def test_starlette_file_response_parses_ranges_as_the_tiles_route_expects() -> None:
