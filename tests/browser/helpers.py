@@ -31,6 +31,16 @@ def wait_saved(page: Any) -> None:
     )
 
 
+def rendered(page: Any) -> None:
+    """Wait until the page has drawn what the last edit changed (two animation frames).
+
+    The waypoint table redraws in the next frame after an edit; typing into a cell before that
+    frame types into the input the redraw then replaces (on a loaded machine, the next fill came
+    first and its value was lost).
+    """
+    page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+
 def new_mission(page: Any, name: str) -> None:
     page.click("#btn-new")
     page.fill("#mission-name", name)

@@ -8,7 +8,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
-from .helpers import click_map, map_box, new_mission, wait_saved, waypoints
+from .helpers import click_map, map_box, new_mission, rendered, wait_saved, waypoints
 
 
 def test_build_mission_by_clicking_then_save_reload_and_find_it(
@@ -113,14 +113,17 @@ def test_table_edits_coordinates_heading_and_scan(page: Any) -> None:
     row.locator(".c-lat").fill("51.1812345")
     row.locator(".c-lat").press("Enter")
     assert waypoints(page)[1]["lat"] == 51.1812345
+    rendered(page)
     row = page.locator(".wp-row[data-index='1']")
     row.locator(".c-head").fill("hold 90")
     row.locator(".c-head").press("Enter")
     assert waypoints(page)[1]["heading"] == {"mode": "hold", "heading_deg": 90}
+    rendered(page)
     row = page.locator(".wp-row[data-index='1']")
     row.locator(".c-scan").fill("180")
     row.locator(".c-scan").press("Enter")
     assert waypoints(page)[1]["scan"]["sweep_deg"] == 180
+    rendered(page)
     row = page.locator(".wp-row[data-index='1']")
     row.locator(".c-head").fill("sideways")
     row.locator(".c-head").press("Enter")

@@ -158,5 +158,9 @@ def test_table_legs_budget_chip_home_leg_and_imperial_units(page: Any, api: http
     stored = page.evaluate("window.weedApp.history.mission.routes[0].waypoints[1].lat")
     assert stored == 51.18018
     page.locator(".legend-check", has_text="Imperial units").locator("input").uncheck()
-    assert "m" in page.locator(".wp-row[data-index='1'] .c-leg").inner_text()
+    # The table redraws in the next frame: wait for it rather than read before it.
+    page.wait_for_function(
+        "() => document.querySelector(\".wp-row[data-index='1'] .c-leg\")"
+        ".textContent.startsWith('40 m')"
+    )
     click_map(page, 5, 400)
