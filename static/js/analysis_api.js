@@ -1,24 +1,10 @@
 // The HTTP client of the campaign routes (one function per endpoint), errors as api.js's ApiError.
 
-import { ApiError } from "./api.js";
+import { call as send } from "./api.js";
 
 const enc = encodeURIComponent;
 
-async function call(method, url, json) {
-  const init = { method, headers: {} };
-  if (json !== undefined) {
-    init.body = JSON.stringify(json);
-    init.headers["content-type"] = "application/json";
-  }
-  const response = await fetch(url, init);
-  const type = response.headers.get("content-type") || "";
-  const payload = type.includes("json") ? await response.json().catch(() => null) : await response.text();
-  if (!response.ok) {
-    const detail = payload && typeof payload === "object" && "detail" in payload ? payload.detail : payload;
-    throw new ApiError(response.status, detail, response);
-  }
-  return payload;
-}
+const call = async (method, url, json) => (await send(method, url, json)).payload;
 
 export const campaignApi = {
   /** Start a campaign: {runs, seed, vary: ["KEY=SPEC", ...]} -> {id, status, mission_id, runs}. */

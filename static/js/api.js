@@ -62,6 +62,15 @@ async function request(method, url, { json, body, headers = {}, signal } = {}) {
   return response;
 }
 
+/** Send a request with an optional JSON body: {payload (JSON or text), response}; errors as
+ * ApiError. The one client of the routes whose modules keep their own endpoint lists. */
+export async function call(method, url, json, headers = {}) {
+  const response = await request(method, url, { json, headers });
+  const type = response.headers.get("content-type") || "";
+  const payload = type.includes("json") ? await response.json().catch(() => null) : await response.text();
+  return { payload, response };
+}
+
 /** Send the browser to the sign-in page, to come back here afterwards (the session expired,
  * was signed out, or this service requires sign-in). */
 export function toSignIn() {
