@@ -12,6 +12,8 @@ import os
 import subprocess
 import sys
 import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +27,49 @@ from weed_core.runlog import read_run
 
 MISSIONS = Path(__file__).parents[2] / "missions"
 pytestmark = pytest.mark.slow
+
+
+def _rover(src: Path, *args: str) -> subprocess.Popen[str]:
+    """Start ``weed simulate SRC --quiet --wait-upload ARGS``: our rover, waiting for a mission."""
+    cmd = [sys.executable, "-m", "app.cli", "simulate", str(src), "--quiet", "--wait-upload"]
+    return subprocess.Popen(
+        [*cmd, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+
+
+@contextmanager
+def _rover_on(src: Path, port: int) -> Iterator[None]:
+    """Our rover listening on ``udpin`` at PORT for the length of the block, then killed."""
+    sim = _rover(src, "--mavlink", f"udpin:127.0.0.1:{port}")
+    try:
+        yield
+    finally:
+        sim.kill()
+        sim.communicate(timeout=10)
+
+
+@contextmanager
+def _ground_station(port: int) -> Iterator[Any]:
+    """pymavlink as QGroundControl on ``udpout`` to PORT, once the rover answers its heartbeat."""
+    os.environ["MAVLINK20"] = "1"
+    from pymavlink import mavutil
+
+    mav = mavutil.mavlink
+    gcs = mavutil.mavlink_connection(
+        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
+    )
+    try:
+        hb = None
+        for _ in range(60):  # once a half second, as QGC does, until the rover is up
+            gcs.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
+            hb = gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
+            if hb is not None:
+                break
+        assert hb is not None, "the rover never answered a heartbeat"
+        assert (hb.get_srcSystem(), hb.get_srcComponent()) == (1, 1)
+        yield gcs
+    finally:
+        gcs.close()
 
 
 def _pymavlink_watcher(port: int, out: dict[str, Any], stop: threading.Event) -> None:
@@ -69,28 +114,17 @@ def test_mavsdk_uploads_and_starts_and_the_reported_track_is_the_log(tmp_path: P
     stop = threading.Event()
     watcher = threading.Thread(target=_pymavlink_watcher, args=(p_mav, seen, stop), daemon=True)
     watcher.start()
-    sim = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "app.cli",
-            "simulate",
-            str(src),
-            "--json",
-            "--quiet",
-            "--mavlink",
-            f"udpin:127.0.0.1:{p_sdk}",
-            "--mavlink",
-            f"udpout:127.0.0.1:{p_mav}",
-            "--rate",
-            "25",
-            "--wait-upload",
-            "--out",
-            str(log),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
+    sim = _rover(
+        src,
+        "--json",
+        "--mavlink",
+        f"udpin:127.0.0.1:{p_sdk}",
+        "--mavlink",
+        f"udpout:127.0.0.1:{p_mav}",
+        "--rate",
+        "25",
+        "--out",
+        str(log),
     )
     sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION))
     positions: list[tuple[float, float]] = []
@@ -170,23 +204,7 @@ def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -
     src = MISSIONS / "mod-qe1-road.mission.json"
     mission = load_mission(src)
     port = free_udp_port()
-    sim = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "app.cli",
-            "simulate",
-            str(src),
-            "--quiet",
-            "--wait-upload",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
+    with _rover_on(src, port):
         origin = mission.origin
         long_route = [{"lat": origin.lat + 1e-5 * k, "lon": origin.lon} for k in range(1, 800)]
         big = mission.model_copy(
@@ -208,9 +226,6 @@ def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -
         up = upload_mission(f"udpout:127.0.0.1:{port}", mission)
         assert up.vehicle.convention == "ardupilot"  # from the rover's heartbeat
         down = download_mission(f"udpout:127.0.0.1:{port}")
-    finally:
-        sim.kill()
-        sim.communicate(timeout=10)
     assert down.plan == up.plan
     got = [round(v, 7) for w in down.mission.primary.waypoints for v in (w.lat, w.lon)]
     assert got == [round(v, 7) for w in mission.primary.waypoints for v in (w.lat, w.lon)]
@@ -218,39 +233,12 @@ def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -
 
 def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_lists() -> None:
     """pymavlink's mavutil walks what QGroundControl asks on connecting, message by message."""
-    os.environ["MAVLINK20"] = "1"
     from pymavlink import mavutil
 
     mav = mavutil.mavlink
     src = MISSIONS / "mod-qe2-technical.mission.json"  # scans, a geofence and a no-go area
     port = free_udp_port()
-    sim = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "app.cli",
-            "simulate",
-            str(src),
-            "--quiet",
-            "--wait-upload",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    gcs = mavutil.mavlink_connection(
-        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
-    )
-    try:
-        hb = None
-        for _ in range(60):  # once a half second, as QGC does, until the rover is up
-            gcs.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
-            hb = gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5)
-            if hb is not None:
-                break
-        assert hb is not None and (hb.get_srcSystem(), hb.get_srcComponent()) == (1, 1)
+    with _rover_on(src, port), _ground_station(port) as gcs:
         gcs.mav.command_long_send(1, 1, mav.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
         ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
         version = gcs.recv_match(type="AUTOPILOT_VERSION", blocking=True, timeout=5)
@@ -281,10 +269,6 @@ def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_li
                 commands.append(item.command)
             gcs.mav.mission_ack_send(1, 1, mav.MAV_MISSION_ACCEPTED, kind)
             counts[kind] = commands
-    finally:
-        gcs.close()
-        sim.kill()
-        sim.communicate(timeout=10)
     mission = load_mission(src)
     assert counts[0][0] == mav.MAV_CMD_NAV_WAYPOINT  # home, ArduPilot's item 0
     assert counts[0].count(mav.MAV_CMD_NAV_WAYPOINT) == 1 + len(mission.primary.waypoints)
@@ -294,40 +278,16 @@ def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_li
 
 def test_our_rover_asks_again_for_a_lost_item_then_gives_up_and_answers_legacy_requests() -> None:
     """A ground station that stops sending items mid-upload, and one speaking float items."""
-    os.environ["MAVLINK20"] = "1"
     from pymavlink import mavutil
 
     mav = mavutil.mavlink
     src = MISSIONS / "mod-qe1-road.mission.json"
+    mission = load_mission(src)
     port = free_udp_port()
-    sim = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "app.cli",
-            "simulate",
-            str(src),
-            "--quiet",
-            "--wait-upload",
-            "--mavlink",
-            f"udpin:127.0.0.1:{port}",
-        ],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    gcs = mavutil.mavlink_connection(
-        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
-    )
-    try:
-        for _ in range(60):
-            gcs.mav.heartbeat_send(mav.MAV_TYPE_GCS, mav.MAV_AUTOPILOT_INVALID, 0, 0, 0)
-            if gcs.recv_match(type="HEARTBEAT", blocking=True, timeout=0.5) is not None:
-                break
+    with _rover_on(src, port), _ground_station(port) as gcs:
         # the legacy float protocol: MISSION_REQUEST is answered with MISSION_ITEM
         gcs.mav.mission_request_send(1, 1, 0, 0)
         home = gcs.recv_match(type="MISSION_ITEM", blocking=True, timeout=5)
-        mission = load_mission(src)
         assert home is not None and home.seq == 0
         assert home.x == pytest.approx(mission.origin.lat, abs=1e-6)
         # an upload of 3 items whose items never come: asked again, then refused with an error
@@ -349,7 +309,3 @@ def test_our_rover_asks_again_for_a_lost_item_then_gives_up_and_answers_legacy_r
         gcs.mav.mission_request_list_send(1, 1, 0)
         count = gcs.recv_match(type="MISSION_COUNT", blocking=True, timeout=5)
         assert count is not None and count.count > 3
-    finally:
-        gcs.close()
-        sim.kill()
-        sim.communicate(timeout=10)
