@@ -40,15 +40,14 @@ def _pack(path: Path) -> Send:
     return lambda c: c.post("/api/tiles", files={"file": (path.name, data)}, timeout=900)
 
 
-def _pack_then_tiles(path: Path, gets: int = 4) -> Send:
-    """Upload a pack, then GET its tile 0/0/0 ``gets`` times at once (answers: the last)."""
-    upload = _pack(path)
+def _then_gets(upload: Send, url_of: Callable[[dict[str, Any]], str], gets: int) -> Send:
+    """Upload, then GET ``url_of(created)`` ``gets`` times at once (answers: the last one)."""
 
     def send(c: httpx.Client) -> httpx.Response:
         r = upload(c)
         if r.status_code != 201:
             return r
-        url = f"/tiles/{r.json()['name']}/0/0/0.png"
+        url = url_of(r.json())
         with ThreadPoolExecutor(gets) as pool:
             answers = list(pool.map(lambda _: c.get(url, timeout=900), range(gets)))
         return answers[-1]
@@ -56,20 +55,14 @@ def _pack_then_tiles(path: Path, gets: int = 4) -> Send:
     return send
 
 
+def _pack_then_tiles(path: Path, gets: int = 4) -> Send:
+    """Upload a pack, then GET its tile 0/0/0 ``gets`` times at once."""
+    return _then_gets(_pack(path), lambda pack: f"/tiles/{pack['name']}/0/0/0.png", gets)
+
+
 def _import_then_replays(path: Path, downloads: int = 4) -> Send:
     """Import a log, then download its ``replay.viser`` ``downloads`` times at once."""
-    upload = _log(path)
-
-    def send(c: httpx.Client) -> httpx.Response:
-        r = upload(c)
-        if r.status_code != 201:
-            return r
-        url = f"/api/runs/{r.json()['id']}/replay.viser"
-        with ThreadPoolExecutor(downloads) as pool:
-            answers = list(pool.map(lambda _: c.get(url, timeout=900), range(downloads)))
-        return answers[-1]
-
-    return send
+    return _then_gets(_log(path), lambda run: f"/api/runs/{run['id']}/replay.viser", downloads)
 
 
 def _save_during_imports(path: Path, imports: int = 8) -> Send:

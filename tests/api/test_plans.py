@@ -13,22 +13,11 @@ from api_server import Server, serving, start_server
 from api_wait import get_json, poll
 from mission_samples import box, ll
 
+from tests.plan_contract import DESIGN_KEYS
 from weed_core.mission import Mission
 from weed_core.mission.estimate import estimate_mission
 from weed_core.planner.evaluate import choose
 
-DESIGN_KEYS = {
-    "estimate_s",
-    "budget_s",
-    "scan_points",
-    "value_covered",
-    "value_total",
-    "coverage",
-    "waypoints",
-    "backups",
-    "plan_time_s",
-    "candidates",
-}
 FAST = {"candidates": 2, "backups": 1, "scan_points": 60}
 
 

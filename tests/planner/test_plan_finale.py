@@ -10,24 +10,13 @@ import pytest
 from shapely.geometry import LineString, Polygon
 
 from tests.cli_run import weed
+from tests.plan_contract import DESIGN_KEYS
 from weed_core.geo import LocalFrame
 from weed_core.mission.checks import check_mission
 from weed_core.mission.estimate import estimate_mission, mission_config
 from weed_core.mission.formats import load_mission
 
 FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
-DESIGN_KEYS = {
-    "estimate_s",
-    "budget_s",
-    "scan_points",
-    "value_covered",
-    "value_total",
-    "coverage",
-    "waypoints",
-    "backups",
-    "plan_time_s",
-    "candidates",
-}
 
 
 @pytest.mark.slow
