@@ -8,7 +8,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
-from .helpers import click_map, map_box, new_mission, rendered, wait_saved, waypoints
+from .helpers import click_map, map_box, new_mission, rendered, wait_saved, waypoint_px, waypoints
 
 
 def test_build_mission_by_clicking_then_save_reload_and_find_it(
@@ -44,18 +44,6 @@ def test_build_mission_by_clicking_then_save_reload_and_find_it(
     ]
 
 
-def _marker_px(page: Any, i: int) -> tuple[float, float]:
-    point = page.evaluate(
-        """i => { const app = window.weedApp;
-                 const wp = app.history.mission.routes[0].waypoints[i];
-                 const p = app.map.latLngToContainerPoint([wp.lat, wp.lon]);
-                 return [p.x, p.y]; }""",
-        i,
-    )
-    box = map_box(page)
-    return box["x"] + point[0], box["y"] + point[1]
-
-
 def test_drag_a_waypoint_then_undo_and_redo_with_the_keyboard(page: Any) -> None:
     new_mission(page, "drag and undo")
     page.keyboard.press("a")
@@ -63,7 +51,7 @@ def test_drag_a_waypoint_then_undo_and_redo_with_the_keyboard(page: Any) -> None
     click_map(page, 500, 300)
     page.keyboard.press("v")
     before = waypoints(page)[1]
-    x, y = _marker_px(page, 1)
+    x, y = waypoint_px(page, 1)
     page.mouse.move(x, y)
     page.mouse.down()
     page.mouse.move(x + 40, y + 60, steps=6)

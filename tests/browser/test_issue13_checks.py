@@ -9,15 +9,7 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 
 from .conftest import small_mission
-
-
-def _open(page: Any, mission_id: str) -> None:
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
-    # The page is ready before the mission in the link has loaded: an edit made before that
-    # would be replaced by the loaded mission.
-    page.wait_for_function("id => window.weedApp.ui.missionId === id", arg=mission_id)
+from .helpers import open_mission
 
 
 def _nogo_across(mission: dict[str, Any]) -> dict[str, Any]:
@@ -36,7 +28,7 @@ def test_the_mission_description_is_shown_and_kept(page: Any, api: httpx.Client)
     text = "Intended outcome: " + "scan both barns, then the crossroads. " * 24
     mission["description"] = text
     created = api.post("/api/missions", json=mission).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     box = page.locator("#mission-settings textarea")
     assert len(text) > 900
     assert box.input_value() == text
@@ -56,7 +48,7 @@ def test_a_leg_into_a_nogo_area_is_an_error_and_a_run_asks_first(
     )
     mission["routes"][1]["waypoints"][-1] = {"lat": 51.19, "lon": -2.03}  # ends far from the goal
     created = api.post("/api/missions", json=mission).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("3")
     error = page.locator("#check-list .issue.error", has_text="no-go area 'pond'")
     error.first.wait_for()
@@ -98,7 +90,7 @@ def test_a_leg_into_a_nogo_area_is_an_error_and_a_run_asks_first(
 def test_run_with_unsaved_edits_asks_before_saving_a_revision(page: Any, api: httpx.Client) -> None:
     """Item 9: Run with unsaved edits asks before it saves a new revision."""
     created = api.post("/api/missions", json=small_mission("dirty run", 3)).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.fill("#mission-name", "dirty run renamed")
     page.press("#mission-name", "Enter")
     page.locator("#map").click(position={"x": 5, "y": 400})  # leave the text field
@@ -115,7 +107,7 @@ def test_a_typed_origin_moves_the_map_and_markers_carry_numbers(
 ) -> None:
     """Item 5: a new origin brings the map there; a start marker; numbered waypoints."""
     created = api.post("/api/missions", json=small_mission("numbered", 3)).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     start = page.locator(".start-icon")
     assert start.count() == 1 and "start" in start.inner_text()
     drawn = page.evaluate("window.weedApp.numbers.drawn()")
@@ -150,7 +142,7 @@ def test_checks_popups_and_events_use_the_names_and_numbers_the_user_sees(
         {"id": "obs-1", "name": "barn", "kind": "building", "points": barn["points"]}
     ]
     created = api.post("/api/missions", json=mission).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("3")
     issue = page.locator("#check-list .issue.error").first
     issue.wait_for()

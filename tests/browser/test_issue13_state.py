@@ -11,6 +11,7 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 
 from .conftest import small_mission
+from .helpers import open_mission
 from .test_run import RUN_TIMEOUT_S
 
 FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
@@ -18,12 +19,6 @@ FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.
 TOOLTIPS = """() => { const out = []; window.weedApp.map.eachLayer(l => {
     const t = l.getTooltip && l.getTooltip(); if (t) out.push(String(t.getContent())); });
     return out; }"""
-
-
-def _open(page: Any, mission_id: str) -> None:
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
 
 
 def _open_from_files(page: Any, name: str) -> None:
@@ -37,7 +32,7 @@ def test_items_of_an_earlier_mission_leave_the_map(page: Any, api: httpx.Client)
     finale = json.loads(FINALE.read_text())
     created = api.post("/api/missions", json=finale).json()
     api.post("/api/missions", json=small_mission("plain field", 3))
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     assert any("unexpected fence" in t for t in page.evaluate(TOOLTIPS))
     page.keyboard.press("w")  # hide the world layer, then open another mission
     _open_from_files(page, "plain field")
@@ -46,7 +41,7 @@ def test_items_of_an_earlier_mission_leave_the_map(page: Any, api: httpx.Client)
     assert not any("unexpected fence" in t or "IED" in t for t in tips), tips
     assert page.locator(".target-icon").count() == 0
     # New, then F (fit) and adding points: no finale waypoint or item comes back.
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("w")
     page.click("#btn-new")
     page.keyboard.press("w")
@@ -58,7 +53,7 @@ def test_items_of_an_earlier_mission_leave_the_map(page: Any, api: httpx.Client)
 def test_a_rejected_cell_value_goes_after_undo(page: Any, api: httpx.Client) -> None:
     """Item 8: a value the table refused does not stay in its cell after an undo."""
     created = api.post("/api/missions", json=small_mission("cells", 3)).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("2")
     pause = page.locator(".wp-row:not(.wp-head) input.c-pause").nth(0)
     pause.fill("4")
@@ -78,7 +73,7 @@ def test_boxes_of_an_earlier_mission_go_when_another_opens(page: Any, api: httpx
     """Item 8: the revisions list of one mission does not stay under another."""
     first = api.post("/api/missions", json=small_mission("first of two", 3)).json()
     api.post("/api/missions", json=small_mission("second of two", 3))
-    _open(page, first["id"])
+    open_mission(page, first["id"])
     page.keyboard.press("5")
     page.locator(f"#mission-list tr[data-id='{first['id']}'] button[title=revisions]").click()
     page.locator("#revisions tr").first.wait_for()
@@ -95,7 +90,7 @@ def test_reopening_a_mission_shows_its_latest_run_named_by_time_and_seed(
     created = api.post("/api/missions", json=mission).json()
     run = wait_run(api, start_run(api, created["id"], seed=5), timeout_s=RUN_TIMEOUT_S)
     assert run["status"] == "completed", run
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.locator("path.run-track").wait_for()
     assert page.evaluate("window.weedApp.run.current.id") == run["id"]
@@ -108,7 +103,7 @@ def test_a_run_of_another_mission_does_not_show_on_a_new_one(page: Any, api: htt
     mission = small_mission("long one", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
     created = api.post("/api/missions", json=mission).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.click("#btn-run")
     page.wait_for_function(
@@ -145,7 +140,7 @@ def test_two_tabs_merge_field_wise_and_choose_where_they_collide(
 ) -> None:
     """Item 6: unrelated edits of two tabs merge; a collision shows a diff; newer is noticed."""
     created = api.post("/api/missions", json=small_mission("two tabs", 3)).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     other = page.context.new_page()
     other.goto(page.url)
     other.wait_for_selector("body.ready")
@@ -185,7 +180,7 @@ def test_a_cancelled_run_reads_how_far_it_got_and_ends_once(page: Any, api: http
     mission = small_mission("cancel me", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
     created = api.post("/api/missions", json=mission).json()
-    _open(page, created["id"])
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.click("#btn-run")
     page.wait_for_function(

@@ -9,29 +9,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
-from .helpers import click_map, map_box, waypoints
-
-
-def _open(page: Any, api: httpx.Client, mission: dict[str, Any]) -> str:
-    created = api.post("/api/missions", json=mission)
-    assert created.status_code == 201, created.text
-    mission_id: str = created.json()["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
-    return mission_id
-
-
-def _px(page: Any, r: int, i: int) -> tuple[float, float]:
-    point = page.evaluate(
-        """([r, i]) => { const app = window.weedApp;
-                 const wp = app.history.mission.routes[r].waypoints[i];
-                 const p = app.map.latLngToContainerPoint([wp.lat, wp.lon]);
-                 return [p.x, p.y]; }""",
-        [r, i],
-    )
-    box = map_box(page)
-    return box["x"] + point[0], box["y"] + point[1]
+from .helpers import click_map, map_box, store_and_open, waypoint_px, waypoints
 
 
 def _spread(name: str, n: int = 5) -> dict[str, Any]:
@@ -45,8 +23,8 @@ def _spread(name: str, n: int = 5) -> dict[str, Any]:
 def test_right_click_menu_inserts_sets_home_starts_a_route_and_deletes(
     page: Any, api: httpx.Client
 ) -> None:
-    _open(page, api, _spread("menu", 3))
-    a, b = _px(page, 0, 0), _px(page, 0, 1)
+    store_and_open(page, api, _spread("menu", 3))
+    a, b = waypoint_px(page, 0, 0), waypoint_px(page, 1, 0)
     page.mouse.click((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, button="right")  # on leg 1-2
     menu = page.locator("#context-menu")
     menu.locator("[data-action=insert]").click()
@@ -63,7 +41,7 @@ def test_right_click_menu_inserts_sets_home_starts_a_route_and_deletes(
     menu.locator("[data-action=new-route]").click()
     assert page.evaluate("window.weedApp.ui.active") == 1
     assert len(waypoints(page, 1)) == 1
-    x, y = _px(page, 0, 3)
+    x, y = waypoint_px(page, 3, 0)
     page.mouse.click(x, y, button="right")
     assert "waypoint 4" in menu.inner_text()
     menu.locator("[data-action=delete]").click()
@@ -73,9 +51,9 @@ def test_right_click_menu_inserts_sets_home_starts_a_route_and_deletes(
 
 
 def test_measure_tool_shows_distance_and_bearing(page: Any, api: httpx.Client) -> None:
-    _open(page, api, _spread("measure", 3))
+    store_and_open(page, api, _spread("measure", 3))
     page.keyboard.press("m")
-    a, b = _px(page, 0, 0), _px(page, 0, 2)  # 80 m due east
+    a, b = waypoint_px(page, 0, 0), waypoint_px(page, 2, 0)  # 80 m due east
     page.mouse.click(*a)
     page.mouse.move(b[0], b[1], steps=4)
     page.mouse.click(*b)
@@ -89,10 +67,10 @@ def test_measure_tool_shows_distance_and_bearing(page: Any, api: httpx.Client) -
 
 
 def test_several_waypoints_move_and_go_together_as_one_edit(page: Any, api: httpx.Client) -> None:
-    _open(page, api, _spread("several", 5))
+    store_and_open(page, api, _spread("several", 5))
     before = waypoints(page)
     # Shift+drag a box around waypoints 2 and 3.
-    (x1, y1), (x2, y2) = _px(page, 0, 1), _px(page, 0, 2)
+    (x1, y1), (x2, y2) = waypoint_px(page, 1, 0), waypoint_px(page, 2, 0)
     page.keyboard.down("Shift")
     page.mouse.move(x1 - 15, y1 - 15)
     page.mouse.down()
@@ -101,7 +79,7 @@ def test_several_waypoints_move_and_go_together_as_one_edit(page: Any, api: http
     page.keyboard.up("Shift")
     assert page.evaluate("window.weedApp.selection.indices") == [1, 2]
     # Shift+click adds the fourth.
-    x4, y4 = _px(page, 0, 3)
+    x4, y4 = waypoint_px(page, 3, 0)
     page.keyboard.down("Shift")
     page.mouse.click(x4, y4)
     page.keyboard.up("Shift")
@@ -127,7 +105,7 @@ def test_several_waypoints_move_and_go_together_as_one_edit(page: Any, api: http
 def test_table_legs_budget_chip_home_leg_and_imperial_units(page: Any, api: httpx.Client) -> None:
     mission = _spread("legs", 3)
     mission["settings"] = {"time_budget_s": 600}
-    _open(page, api, mission)
+    store_and_open(page, api, mission)
     page.keyboard.press("2")
     first = page.locator(".wp-row[data-index='0'] .c-leg").inner_text().split("\n")
     second = page.locator(".wp-row[data-index='1'] .c-leg").inner_text().split("\n")

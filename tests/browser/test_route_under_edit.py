@@ -4,19 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .helpers import click_map, map_box, new_mission, waypoints
-
-
-def _marker_px(page: Any, r: int, i: int) -> tuple[float, float]:
-    point = page.evaluate(
-        """([r, i]) => { const app = window.weedApp;
-                 const wp = app.history.mission.routes[r].waypoints[i];
-                 const p = app.map.latLngToContainerPoint([wp.lat, wp.lon]);
-                 return [p.x, p.y]; }""",
-        [r, i],
-    )
-    box = map_box(page)
-    return box["x"] + point[0], box["y"] + point[1]
+from .helpers import click_map, new_mission, waypoint_px, waypoints
 
 
 def test_clicks_for_a_backup_on_a_primary_waypoint_add_to_the_backup(page: Any) -> None:
@@ -26,7 +14,7 @@ def test_clicks_for_a_backup_on_a_primary_waypoint_add_to_the_backup(page: Any) 
     click_map(page, 450, 300)
     page.keyboard.press("b")  # a backup route, under edit, tool still "add"
     click_map(page, 250, 500)
-    x, y = _marker_px(page, 0, 1)  # right on the primary's second waypoint
+    x, y = waypoint_px(page, 1, 0)  # right on the primary's second waypoint
     page.mouse.click(x, y)
     click_map(page, 600, 500)  # and on, in open map
     assert page.evaluate("window.weedApp.ui.active") == 1
@@ -45,7 +33,7 @@ def test_selecting_another_routes_waypoint_says_the_route_changed(page: Any) -> 
     page.keyboard.press("b")
     click_map(page, 250, 500)
     page.keyboard.press("v")
-    x, y = _marker_px(page, 0, 0)
+    x, y = waypoint_px(page, 0, 0)
     page.mouse.click(x, y)
     assert page.evaluate("window.weedApp.ui.active") == 0
     page.locator(".toast", has_text="Now editing Primary").wait_for()

@@ -10,19 +10,9 @@ import httpx
 from tilepack_util import make_mbtiles
 
 from .conftest import small_mission
-from .helpers import waypoints
+from .helpers import store_and_open, waypoints
 
 RUN_TIMEOUT_S = 120.0
-
-
-def _open(page: Any, api: httpx.Client, mission: dict[str, Any]) -> str:
-    created = api.post("/api/missions", json=mission)
-    assert created.status_code == 201, created.text
-    mission_id: str = created.json()["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
-    return mission_id
 
 
 def _box(page: Any, selector: str) -> dict[str, float]:
@@ -44,7 +34,7 @@ def test_run_result_names_routes_as_the_user_named_them(page: Any, api: httpx.Cl
     mission = small_mission("named routes", 3)
     mission["routes"][0]["name"] = "Main road"
     mission["settings"] = {"perfect_sensing": True, "time_budget_s": 600}
-    _open(page, api, mission)
+    store_and_open(page, api, mission)
     page.keyboard.press("4")
     page.click("#btn-run")
     page.wait_for_function(
@@ -58,7 +48,7 @@ def test_run_result_names_routes_as_the_user_named_them(page: Any, api: httpx.Cl
 def test_origin_latitude_shows_seven_decimals_not_seventeen(page: Any, api: httpx.Client) -> None:
     mission = small_mission("long origin", 2)
     mission["origin"] = {"lat": 51.17971234567891, "lon": -2.0312345678912345}
-    _open(page, api, mission)
+    store_and_open(page, api, mission)
     lat = page.locator("#mission-settings .field", has_text="origin lat").locator("input")
     lon = page.locator("#mission-settings .field", has_text="origin lon").locator("input")
     assert lat.input_value() == "51.1797123"
@@ -133,7 +123,7 @@ def test_legend_imagery_box_is_checked_while_a_pack_is_drawn(
 
 
 def test_text_typed_as_a_latitude_does_not_stay_in_the_cell(page: Any, api: httpx.Client) -> None:
-    _open(page, api, small_mission("typed abc", 2))
+    store_and_open(page, api, small_mission("typed abc", 2))
     page.keyboard.press("2")
     cell = page.locator(".wp-row[data-index='1'] .c-lat")
     before = waypoints(page)[1]["lat"]
@@ -162,7 +152,7 @@ def test_campaign_on_a_mission_with_a_checks_error_asks_first(page: Any, api: ht
             ],
         }
     ]
-    mission_id = _open(page, api, mission)
+    mission_id = store_and_open(page, api, mission)
     page.keyboard.press("6")
     asked: list[str] = []
 
