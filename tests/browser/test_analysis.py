@@ -8,6 +8,8 @@ import httpx
 
 from weed_core.geo import LocalFrame
 
+from .helpers import open_mission
+
 CAMPAIGN_TIMEOUT_MS = 150_000
 FRAME = LocalFrame(51.18, -2.03)
 
@@ -36,9 +38,7 @@ def _walled(name: str) -> dict[str, Any]:
 
 
 def _open(page: Any, mission_id: str) -> None:
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mission_id)
     page.click("[data-tab=analysis]")
 
 

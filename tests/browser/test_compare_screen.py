@@ -14,15 +14,15 @@ from typing import Any
 
 import httpx
 
+from .helpers import open_mission
+
 QE2 = Path(__file__).resolve().parents[2] / "missions" / "mod-qe2-technical.mission.json"
 
 
 def test_qe2_comparison_reads_the_waypoints_the_result_reads(page: Any, api: httpx.Client) -> None:
     created = api.post("/api/missions", json=json.loads(QE2.read_text())).json()
     page.on("dialog", lambda d: d.accept())
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.fill("#run-seed", "1")
     page.click("#btn-run")

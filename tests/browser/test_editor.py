@@ -8,7 +8,16 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
-from .helpers import click_map, map_box, new_mission, rendered, wait_saved, waypoint_px, waypoints
+from .helpers import (
+    click_map,
+    map_box,
+    new_mission,
+    open_mission,
+    rendered,
+    wait_saved,
+    waypoint_px,
+    waypoints,
+)
 
 
 def test_build_mission_by_clicking_then_save_reload_and_find_it(
@@ -211,9 +220,7 @@ def test_planner_warnings_appear_on_the_map_and_in_the_list(page: Any, api: http
     wps.insert(2, {"lat": wps[1]["lat"] + 0.00001, "lon": wps[1]["lon"]})  # 1.1 m from the last
     created = api.post("/api/missions", json=mission).json()
     assert created["checks"]["warnings"], "the service should warn about the close waypoints"
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("3")
     warning = page.locator("#check-list .issue.warning", has_text="waypoint 3")
     warning.first.wait_for()

@@ -7,6 +7,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 SLOW_MPS = 0.35  # the mission's own conservative speed; the robot's default is 0.8 m/s
 
@@ -20,9 +21,7 @@ def _seconds(text: str) -> int:
 
 
 def _open_checks(page: Any, mission_id: str) -> None:
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mission_id)
     page.wait_for_function("id => window.weedApp.ui.missionId === id", arg=mission_id)
     page.click('button[data-tab="checks"]')
 

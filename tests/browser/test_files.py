@@ -10,7 +10,7 @@ from typing import Any
 import httpx
 
 from .conftest import FIXTURES, small_mission
-from .helpers import click_map, waypoints
+from .helpers import click_map, open_mission, waypoints
 
 
 def _open(page: Any, api: httpx.Client, name: str, n: int = 3) -> str:
@@ -18,9 +18,7 @@ def _open(page: Any, api: httpx.Client, name: str, n: int = 3) -> str:
     created = api.post("/api/missions", json=small_mission(name, n))
     assert created.status_code == 201, created.text
     mission_id: str = created.json()["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mission_id)
     assert page.input_value("#mission-name") == name
     return mission_id
 
@@ -84,9 +82,7 @@ def test_a_lossy_download_says_what_it_dropped(page: Any, api: httpx.Client) -> 
     mission["routes"][0]["waypoints"][1]["scan"] = {"sweep_deg": 360, "rate_deg_s": 30}
     mission["world"] = {"targets": [{"id": "t1", "lat": 51.1802, "lon": -2.0299}]}
     created = api.post("/api/missions", json=mission).json()
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("5")
     page.select_option("#export-format", "gpx")
     with page.expect_download():

@@ -12,6 +12,7 @@ import httpx
 import pytest
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 SOURCED = Path(__file__).resolve().parents[1] / "data" / "formats" / "sourced"
 RING = [  # PolygonGood.kml's ring (lat, lon), as the file writes it, without the closing point
@@ -41,9 +42,7 @@ def test_polygon_file_merged_into_the_mission_under_edit(page: Any, api: httpx.C
     created = api.post("/api/missions", json=small_mission("fields", 3))
     assert created.status_code == 201, created.text
     ident = created.json()["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={ident}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, ident)
     before = page.evaluate("window.weedApp.history.mission")
     page.keyboard.press("5")
     page.select_option("#import-polygons", "geofence")

@@ -13,7 +13,7 @@ from typing import Any
 
 import httpx
 
-from .helpers import click_map, waypoints
+from .helpers import click_map, open_mission, waypoints
 
 FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
 NEW_POINTS = ((420, 300), (560, 360), (700, 300))
@@ -73,9 +73,7 @@ def test_after_new_no_finale_waypoint_stays_reappears_on_f_or_survives_adding(
     """Item 2: after New, F and new waypoints, only the new mission is on the map."""
     finale = json.loads(FINALE.read_text())
     created = api.post("/api/missions", json=finale).json()
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.wait_for_function("() => window.weedApp.routes.views.length === 3")
     before = page.evaluate(LAYERS)
     assert before["kinds"].get("circle", 0) >= 18  # the finale's waypoints are drawn

@@ -9,6 +9,7 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 
 from .conftest import FIXTURES, small_mission
+from .helpers import open_mission
 
 
 def test_key_help_and_files_list_say_what_things_are(page: Any, api: httpx.Client) -> None:
@@ -69,9 +70,7 @@ def test_events_at_one_spot_fan_out_instead_of_stacking(page: Any, api: httpx.Cl
     mission["settings"] = {"perfect_sensing": True}
     created = api.post("/api/missions", json=mission).json()
     run = wait_run(api, start_run(api, created["id"], seed=2))
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.evaluate("id => window.weedApp.run.open(id)", run["id"])
     page.locator(".event-icon").first.wait_for()

@@ -16,6 +16,7 @@ import pytest
 from weed_core.geo import destination
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 LAT0, LON0 = 51.18, -2.03
 PLAN_TIMEOUT_S = 180.0
@@ -64,9 +65,7 @@ def survey_mission() -> dict[str, Any]:
 def test_draw_generate_accept_then_run_the_plan(page: Any, api: httpx.Client) -> None:
     created = api.post("/api/missions", json=survey_mission()).json()
     mid = created["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={mid}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mid)
     page.keyboard.press("7")
     page.evaluate(f"weedApp.map.setView([{LAT0}, {LON0}], 17, {{animate: false}})")
 
@@ -184,9 +183,7 @@ def test_cancel_then_evaluated_candidates_show_the_apis_figures(
         }
     ]
     mid = api.post("/api/missions", json=mission).json()["id"]
-    page.goto(page.url.split("#")[0] + f"#mission={mid}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mid)
     page.keyboard.press("7")
     page.fill("#plan-candidates", "2")
     page.fill("#plan-backups", "0")

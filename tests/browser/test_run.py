@@ -11,6 +11,7 @@ from typing import Any
 import httpx
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 RUN_TIMEOUT_S = 120.0
 
@@ -19,9 +20,7 @@ def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Cli
     mission = small_mission("run me", 3)
     mission["settings"] = {"perfect_sensing": True, "time_budget_s": 600}
     created = api.post("/api/missions", json=mission).json()
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.fill("#run-seed", "7")
     page.click("#btn-run")
@@ -99,9 +98,7 @@ def test_cancel_a_running_simulation(page: Any, api: httpx.Client) -> None:
     mission = small_mission("long walk", 2)
     mission["routes"][0]["waypoints"][1] = {"lat": 51.19, "lon": -2.03}
     created = api.post("/api/missions", json=mission).json()
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.click("#btn-run")
     page.wait_for_function(

@@ -17,6 +17,7 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 
 def _screen(page: Any) -> dict[str, Any]:
@@ -58,9 +59,7 @@ def test_a_late_answer_for_the_run_opened_before_draws_nothing(
             route.continue_()
 
     page.route(f"**/api/runs/{old}**", hold)
-    page.goto(page.url.split("#")[0] + f"#mission={mid}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mid)
     page.keyboard.press("4")
     page.locator(f"#run-list tr[data-run='{old}'] a").click()  # its answers are held
     deadline = time.monotonic() + 10

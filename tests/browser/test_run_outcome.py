@@ -13,6 +13,8 @@ from typing import Any
 
 import httpx
 
+from .helpers import open_mission
+
 QE3 = Path(__file__).resolve().parents[2] / "missions" / "mod-qe3-village.mission.json"
 RUN_TIMEOUT_S = 120.0
 
@@ -22,9 +24,7 @@ def test_a_disabled_robot_shows_failed_disabled_everywhere_the_run_appears(
 ) -> None:
     created = api.post("/api/missions", json=json.loads(QE3.read_text())).json()
     page.on("dialog", lambda d: d.accept())  # "this mission has errors: run it anyway?"
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.fill("#run-seed", "1")
     page.click("#btn-run")

@@ -11,14 +11,14 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 from tests.rosbag_util import drive_messages, drive_mission, write_rosbag2, zip_folder
 
+from .helpers import open_mission
+
 
 def test_upload_a_rosbag2_zip_and_see_its_track_and_plan_comparison(
     page: Any, api: httpx.Client, tmp_path: Path
 ) -> None:
     created = api.post("/api/missions", json=drive_mission()).json()
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     bag = zip_folder(write_rosbag2(tmp_path / "field_run", drive_messages()), tmp_path / "run.zip")
     page.keyboard.press("4")
     page.fill("#run-upload-topics", "gps=/gps/fix pose=/odom")
@@ -76,9 +76,7 @@ def test_a_real_run_beside_its_simulation_on_the_map(
             "/api/runs/import", files={"file": ("real.zip", f)}, data={"mission_id": created["id"]}
         ).json()
     sim = wait_run(api, start_run(api, created["id"], seed=2))
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     # Opening a mission shows its latest run (the simulation): let that land first, or it can
     # replace the imported run opened below.

@@ -10,6 +10,7 @@ import httpx
 from tests.api.api_wait import wait_campaign, wait_run
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 TIMEOUT_S = 180.0
 
@@ -34,9 +35,7 @@ def test_replayed_campaign_run_shows_its_random_obstacles_on_the_map(
     world = [f for f in trajectory["features"] if f["properties"]["role"] == "world_obstacle"]
     assert len(world) == 6, [f["properties"] for f in trajectory["features"]]
     # The mission under edit has none of them: the Run tab draws each.
-    page.goto(page.url.split("#")[0] + f"#mission={created['id']}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, created["id"])
     page.keyboard.press("4")
     page.locator(f"#run-list tr[data-run='{run_id}'] a").click()
     page.locator("path.run-track").wait_for()

@@ -15,14 +15,13 @@ import pytest
 from tests.link.peers import mavsdk_vehicle
 
 from .conftest import small_mission
+from .helpers import open_mission
 
 REPO = Path(__file__).resolve().parents[2]
 
 
 def _open_run_tab(page: Any, mission_id: str) -> None:
-    page.goto(page.url.split("#")[0] + f"#mission={mission_id}")
-    page.reload()
-    page.wait_for_selector("body.ready")
+    open_mission(page, mission_id)
     page.keyboard.press("4")
     page.locator("#vehicle-link").wait_for()
 
