@@ -4,7 +4,8 @@ Each latency is the time from the input event (event.timeStamp) to the next anim
 after the edit, recorded by the page in window.__weedPerf; so it includes the history step,
 the incremental layer update, the table and the canvas redraw. Target: under 50 ms. A Chrome
 trace of the add and drag phases also gives the renderer's CPU time per edit, which other
-processes on a busy machine cannot inflate the way they inflate wall-clock latency.
+processes on a busy machine inflate less than wall-clock latency, but do inflate: the same build
+gave 40-43 ms per add with eight test runs on two cores and 21-23 ms on the quiet machine.
 
     .venv/bin/python bench/bench_ui.py [--url http://127.0.0.1:8000] [--waypoints 1000]
 
@@ -192,7 +193,7 @@ def run(url: str, n: int) -> None:
     for kind in ("add", "insert", "drag", "undo", "redo"):
         if kind in handler:
             print("  " + summarise(kind, handler[kind]))
-    print("renderer process CPU time from a trace (other processes cannot inflate it):")
+    print("renderer process CPU time from a trace (less sensitive to load than latency):")
     print(f"  per added waypoint   {cpu_add_ms:6.1f} ms")
     print(f"  per drag (10 moves)  {cpu_drag_ms:6.1f} ms")
     if repaints:
