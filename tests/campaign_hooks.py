@@ -71,3 +71,37 @@ def pools(mission_json: str, spec: CampaignSpec, index: int) -> RunRow:
     threads = len(os.listdir(f"/proc/{os.getpid()}/task"))
     reason = ",".join(os.environ.get(n, "-") for n in names) + f";{threads}"
     return RunRow(index=index, seed=spec.seed + index, status="completed", reason=reason)
+
+
+def stamped(
+    folder: str, die_at: int, hold_s: float, mission_json: str, spec: CampaignSpec, index: int
+) -> RunRow:
+    """Leave a file per attempt saying when it ran; kill the worker on run ``die_at``.
+
+    Every other run holds its thread for ``hold_s`` seconds (no simulation), so a run started
+    next to it on the same worker is certain to have company; the file is named as
+    :func:`die_counting`'s and holds ``start end`` (``time.monotonic``, one clock for every
+    process of the machine).
+    """
+    path = Path(folder, f"run-{index}-pid-{os.getpid()}-{time.monotonic_ns()}")
+    start = time.monotonic()
+    path.write_text(f"{start!r}")
+    if index == die_at:
+        os._exit(7)
+    time.sleep(hold_s)
+    path.write_text(f"{start!r} {time.monotonic()!r}")
+    return RunRow(index=index, seed=spec.seed + index, status="completed", reason=None)
+
+
+def most_at_once(folder: str) -> int:
+    """The most runs of :func:`stamped` that were running at one instant."""
+    events: list[tuple[float, int]] = []
+    for p in Path(folder).glob("run-*-pid-*"):
+        times = [float(x) for x in p.read_text().split()]
+        if len(times) == 2:
+            events += [(times[0], 1), (times[1], -1)]
+    peak = now = 0
+    for _, step in sorted(events):  # an end sorts before a start at the same instant
+        now += step
+        peak = max(peak, now)
+    return peak

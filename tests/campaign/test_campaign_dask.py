@@ -7,9 +7,18 @@ import threading
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
-from campaign_hooks import DIE_AT, attempts_of, die_at_three, die_counting, sleepy
+from campaign_hooks import (
+    DIE_AT,
+    attempts_of,
+    die_at_three,
+    die_counting,
+    most_at_once,
+    sleepy,
+    stamped,
+)
 from simkit import box, mission, poly, route
 
 from weed_core.campaign import (
@@ -30,18 +39,22 @@ M = mission(
 )
 
 
-@pytest.fixture(scope="module")
-def scheduler() -> Iterator[str]:
-    # Dask's own setting (allowed-failures 3) on purpose: the engine must make its one retry
-    # the only one on a scheduler configured like any other.
-    cluster = distributed.LocalCluster(
+def _cluster(threads: int) -> Any:
+    return distributed.LocalCluster(
         n_workers=2,
-        threads_per_worker=1,
+        threads_per_worker=threads,
         processes=True,
         dashboard_address=":0",  # a free port: other tests or clusters may hold 8787
         host="127.0.0.1",
         silence_logs=40,
     )
+
+
+@pytest.fixture(scope="module")
+def scheduler() -> Iterator[str]:
+    # Dask's own setting (allowed-failures 3) on purpose: the engine must make its one retry
+    # the only one on a scheduler configured like any other.
+    cluster = _cluster(threads=1)
     assert cluster.scheduler.allowed_failures == 3
     try:
         yield str(cluster.scheduler_address)
@@ -87,15 +100,11 @@ def test_a_dask_worker_that_dies_loses_only_its_run_then_an_error_row(scheduler:
     rows = s["rows"]
     assert [r["index"] for r in rows] == list(range(5))
     assert rows[DIE_AT]["status"] == "error"
-    assert "lost on the cluster" in rows[DIE_AT]["reason"]
-    # Nothing else is lost silently. A run whose input or stored result went with the dying
-    # worker is submitted again without spending its retry; but one that Dask had queued on
-    # that worker behind the crasher (it places two runs on one worker while the other
-    # restarts) dies with it, as the crasher does, and after two such losses it is an error
-    # row saying so.
-    for k, r in enumerate(rows):
-        if k != DIE_AT:
-            assert r["status"] != "error" or "lost on the cluster" in r["reason"], r
+    assert "lost on the cluster: its worker died running it alone, twice" in rows[DIE_AT]["reason"]
+    # Every innocent run completes: the engine places one run per worker thread itself, so
+    # none is queued behind the crasher on its worker, and a run lost only with its input or
+    # its stored result is submitted again without spending a try.
+    assert [r["status"] == "error" for r in rows] == [k == DIE_AT for k in range(5)], rows
 
 
 @pytest.mark.slow
@@ -103,9 +112,9 @@ def test_a_dask_run_that_kills_its_worker_is_tried_exactly_twice(
     scheduler: str, tmp_path: Path
 ) -> None:
     task = functools.partial(die_counting, str(tmp_path))
-    engine = dask_engine(scheduler, task=task)
-    engine.window = 1  # one run in flight: no neighbour shares the dying worker
-    s = run_campaign(M, CampaignSpec(runs=5, seed=2), engine)
+    # Both workers busy: the neighbour of the dying worker's run goes on running, and runs
+    # are placed while that worker restarts.
+    s = run_campaign(M, CampaignSpec(runs=5, seed=2), dask_engine(scheduler, task=task))
     rows = s["rows"]
     assert [r["status"] == "error" for r in rows] == [k == DIE_AT for k in range(5)], rows
     assert "lost on the cluster" in rows[DIE_AT]["reason"]
@@ -114,6 +123,41 @@ def test_a_dask_run_that_kills_its_worker_is_tried_exactly_twice(
     with distributed.Client(scheduler, set_as_default=False) as client:
         # The scheduler's own setting is back once the campaign has ended.
         assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures) == 3
+
+
+@pytest.fixture(scope="module")
+def two_thread_scheduler() -> Iterator[str]:
+    """Two workers of two threads each: two runs share a worker, and die together."""
+    with _cluster(threads=2) as cluster:
+        yield str(cluster.scheduler_address)
+
+
+@pytest.mark.slow
+def test_every_thread_of_the_cluster_has_a_run(two_thread_scheduler: str, tmp_path: Path) -> None:
+    task = functools.partial(stamped, str(tmp_path), -1, 1.0)
+    s = run_campaign(M, CampaignSpec(runs=8), dask_engine(two_thread_scheduler, task=task))
+    assert s["outcomes"] == {"completed": 8}
+    # 2 workers x 2 threads: four runs at once, never more (a fifth would wait on a worker).
+    assert most_at_once(str(tmp_path)) == 4
+
+
+@pytest.mark.slow
+def test_runs_that_die_in_company_go_again_free_then_alone(
+    two_thread_scheduler: str, tmp_path: Path
+) -> None:
+    # Run 3 kills its worker while the run next to it there holds the other thread (for a
+    # second): nobody can tell which of the two did it, so both go again without spending a
+    # try, each alone on a worker; then run 3 kills two workers alone and is an error row.
+    task = functools.partial(stamped, str(tmp_path), DIE_AT, 1.0)
+    s = run_campaign(M, CampaignSpec(runs=8), dask_engine(two_thread_scheduler, task=task))
+    rows = s["rows"]
+    assert [r["status"] == "error" for r in rows] == [k == DIE_AT for k in range(8)], rows
+    assert "died running it alone, twice" in rows[DIE_AT]["reason"]
+    assert attempts_of(str(tmp_path), DIE_AT) == 3  # once in company, twice alone
+    # Its one neighbour (T - 1 = 1 run) went again; whether it had started before the worker
+    # died (and left a file) is up to the worker's threads.
+    again = [attempts_of(str(tmp_path), k) - 1 for k in range(8) if k != DIE_AT]
+    assert set(again) <= {0, 1} and sum(again) <= 1, again
 
 
 def test_an_unreachable_scheduler_is_a_clear_error() -> None:

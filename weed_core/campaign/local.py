@@ -4,10 +4,15 @@ A process pool from the standard library will not do: ``concurrent.futures`` bre
 pool when one worker dies and ``multiprocessing.Pool`` never reports the lost task. So each
 worker here has its own pipe; the parent knows which run each worker holds, notices a death
 through the process sentinel, retries that run once on a fresh worker and then reports it as an
-``error`` row (:mod:`weed_core.campaign.retry` keeps that count for both engines). The mission
-crosses to a worker once, when it starts, never per run: down its pipe, from a thread, so a
-cancel is seen while workers are still starting (a process's own start-up arguments would be
-written before ``start`` returns, and the finale's 300 kB wait there for the worker to read them).
+``error`` row (:mod:`weed_core.campaign.retry` keeps that count for both engines). With one run
+per worker, the run of a worker that died is the one that killed it: the rule the Dask engine
+reaches from the scheduler's record of what each dead worker held
+(:mod:`weed_core.campaign.placement`).
+
+The mission crosses to a worker once, when it starts, never per run: down its pipe, from a
+thread, so a cancel is seen while workers are still starting (a process's own start-up
+arguments would be written before ``start`` returns, and the finale's 300 kB wait there for
+the worker to read them).
 
 A worker is started with the BLAS/OpenMP thread pools of numpy limited to one thread: the
 simulator's matrices are tiny, and K workers each starting a pool per core would oversubscribe

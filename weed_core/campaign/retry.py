@@ -1,14 +1,15 @@
 """The retry bookkeeping both engines share: a run lost with its worker is tried once more.
 
-The contract is "a worker that dies loses only its in-flight runs, which are retried once and
-then reported as ``error`` rows". Keeping the count in one place is what makes the local pool
-and a Dask cluster agree on what "once" means.
+The contract is "a run that kills its worker is tried once more, then reported as an ``error``
+row; a run that merely died with it spends nothing" (:meth:`Attempts.lost` against
+:meth:`Attempts.again`; who is which: :mod:`weed_core.campaign.placement`). Keeping the count in
+one place is what makes the local pool and a Dask cluster agree on what "once" means.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Container, Iterable
 
 MAX_ATTEMPTS = 2  # the first try and one retry
 # Resubmissions of a run that did not fail itself (its input or its stored result went with a
@@ -40,9 +41,28 @@ class Attempts:
         """True while some run is waiting to be started."""
         return bool(self.todo)
 
-    def take(self) -> int:
-        """Return the next run to start and count the attempt (IndexError when none waits)."""
-        index = self.todo.popleft()
+    def __len__(self) -> int:
+        """How many runs are waiting to be started."""
+        return len(self.todo)
+
+    def take(self, skip: Container[int] = ()) -> int:
+        """Return the next run to start and count the attempt (IndexError when none waits).
+
+        Runs in ``skip`` stay queued (the Dask engine keeps runs that must run alone for an idle
+        worker); they are few and at the front, so looking past them is cheap.
+        """
+        for k, index in enumerate(self.todo):
+            if index not in skip:
+                del self.todo[k]
+                return self._start(index)
+        raise IndexError("no run waits to be started")
+
+    def take_run(self, index: int) -> int:
+        """Take run ``index`` out of the queue and count the attempt (ValueError if not queued)."""
+        self.todo.remove(index)
+        return self._start(index)
+
+    def _start(self, index: int) -> int:
         self._tries[index] = self._tries.get(index, 0) + 1
         return index
 
