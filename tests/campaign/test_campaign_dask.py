@@ -125,6 +125,30 @@ def test_a_dask_run_that_kills_its_worker_is_tried_exactly_twice(
         assert client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.allowed_failures) == 3
 
 
+@pytest.mark.slow
+def test_campaigns_on_one_cluster_share_its_threads(scheduler: str, tmp_path: Path) -> None:
+    # Each campaign refills a thread the moment its run ends: without a share, the first to
+    # start would hold every thread until its last run and the other would wait for all of it.
+    spec = CampaignSpec(runs=6)
+    times: dict[str, list[float]] = {"a": [], "b": []}
+
+    def campaign(name: str) -> None:
+        folder = tmp_path / name
+        folder.mkdir()
+        task = functools.partial(stamped, str(folder), -1, 0.4)
+        for _ in dask_engine(scheduler, task=task).map_runs(M.model_dump_json(), spec, range(6)):
+            times[name].append(time.monotonic())
+
+    threads = [threading.Thread(target=campaign, args=(n,)) for n in times]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert [len(v) for v in times.values()] == [6, 6]
+    # Each had rows while the other was still running.
+    assert times["b"][0] < times["a"][-1] and times["a"][0] < times["b"][-1], times
+
+
 @pytest.fixture(scope="module")
 def two_thread_scheduler() -> Iterator[str]:
     """Two workers of two threads each: two runs share a worker, and die together."""

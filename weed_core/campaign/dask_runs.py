@@ -6,7 +6,8 @@ the cluster has a run and no run waits on a worker behind another. The rest wait
 queue, so the scheduler's and our memory stay bounded for any campaign size. The live workers
 and their thread counts are read again every ``REFRESH_S`` and after a worker's death: a worker
 that joins gets runs at once, and a run bound to a worker that has left is noticed even when
-Dask reports nothing for it (it would wait for that worker for ever).
+Dask reports nothing for it (it would wait for that worker for ever). Campaigns on one
+scheduler share its threads, each at most its equal part (rounded down, at least one).
 
 A finishing future wakes the loop (a done callback), so the next run is submitted as soon as a
 thread is free, not at the next poll: with runs of 0.15 s, a 50 ms poll left the threads idle
@@ -78,6 +79,7 @@ class CampaignRuns:
         self.wake = threading.Event()  # set by every future as it finishes
         self.next_refresh = 0.0
         self.no_worker_since: float | None = None
+        self.campaigns = 1  # campaigns of this project on the scheduler, this one included
 
     def rows(self) -> Iterator[RunRow]:
         """Place runs and yield their rows until every run has one (or cancel is set)."""
@@ -107,6 +109,7 @@ class CampaignRuns:
         """Read the live workers again; runs placed on a worker that has left are lost with it."""
         self.next_refresh = time.monotonic() + REFRESH_S
         self.slots.refresh(self.client.nthreads(), self.client.processing())
+        self.campaigns = _campaigns_on(self.client)
         gone = self.slots.gone()
         for fut, p in list(self.live.items()):
             if p.worker in gone and not fut.done():
@@ -132,7 +135,10 @@ class CampaignRuns:
             # that): hand it out again, or every later run would be cancelled.
             self.mission = _scatter_again(self.client, self.mission_json, self.cancel, self.mission)
             self.next_refresh = 0.0  # workers have come and gone meanwhile
-        budget = (self.window or sys.maxsize) - len(self.live)
+        # Campaigns on one cluster share its threads: each refills a thread the moment its run
+        # ends, so without a share the first to start would hold them all until its last run.
+        share = max(1, sum(self.slots.threads.values()) // self.campaigns)
+        budget = min(self.window or sys.maxsize, share) - len(self.live)
         while self.waiting_alone and budget > 0:
             worker = self.slots.idle()
             if worker is None:
@@ -251,6 +257,19 @@ class CampaignRuns:
     def _forget(self, index: int) -> None:
         self.todo.done(index)
         self.alone.discard(index)
+
+
+def _campaigns_on(client: Any) -> int:
+    """How many campaigns of this project run on the client's scheduler (1 if it will not say).
+
+    The count is the one the engine keeps there while it holds the allowed failures at 0. The
+    function is a lambda, so cloudpickle sends its code: the scheduler needs no copy of us.
+    """
+    try:
+        count = client.run_on_scheduler(lambda dask_scheduler: dask_scheduler._weed_campaigns)
+    except Exception:
+        return 1
+    return max(1, int(count))
 
 
 def _scatter_again(
