@@ -10,8 +10,8 @@ Dask reports nothing for it (it would wait for that worker for ever). Campaigns 
 scheduler share its threads, each at most its equal part (rounded down, at least one).
 
 A finishing future wakes the loop (a done callback), so the next run is submitted as soon as a
-thread is free, not at the next poll: with runs of 0.15 s, a 50 ms poll left the threads idle
-a sixth of the time (2 workers x 1 thread, 40 runs of ``mod-qe1-road``: 18-19 runs/s polled,
+thread is free, not at the next poll: with runs of 0.15 s, a 50 ms poll left each thread idle
+for up to a third of a run (2 workers x 1 thread, 40 runs of ``mod-qe1-road``: 18-19 runs/s polled,
 27-28 woken; ``bench/bench_campaign_dask.py``).
 """
 
