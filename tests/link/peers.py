@@ -6,6 +6,7 @@ protocol's vehicle side in ``MissionRawServer``; it stores what it is sent and s
 
 from __future__ import annotations
 
+import math
 import random
 import socket
 import threading
@@ -14,6 +15,26 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
+
+
+def wire_key(item: Any) -> tuple[object, ...]:
+    """Return a wire item's fields as a comparable tuple (NaN params as 'nan')."""
+    params = tuple("nan" if math.isnan(p) else p for p in item.params)
+    return (item.seq, item.frame, item.command, params, item.x, item.y, item.z, item.mission_type)
+
+
+def same_items(a: tuple[Any, ...], b: tuple[Any, ...]) -> bool:
+    """Return whether two lists of wire items are equal field by field."""
+    return [wire_key(i) for i in a] == [wire_key(i) for i in b]
+
+
+def connect(endpoint: str) -> tuple[Any, Any]:
+    """Open our port to ``endpoint``, say hello and wait for the vehicle's heartbeat."""
+    from weed_core.link import MavPort, wait_vehicle
+
+    port = MavPort(endpoint)
+    port.heartbeat()
+    return port, wait_vehicle(port, timeout_s=10)
 
 
 def free_udp_port() -> int:
@@ -57,6 +78,22 @@ def mavsdk_vehicle(port: int | None = None) -> Iterator[MavsdkVehicle]:
         sdk.destroy()
 
 
+def describe(data: bytes) -> str:
+    """Return the MAVLink messages in a datagram in short: type, seq, count, result, list."""
+    from pymavlink.dialects.v20 import common
+
+    parser = common.MAVLink(None)
+    parser.robust_parsing = True
+    out = []
+    for msg in parser.parse_buffer(data) or []:
+        text = msg.get_type()
+        for name in ("seq", "count", "type", "mission_type"):
+            if name in msg.get_fieldnames() and (name != "type" or text == "MISSION_ACK"):
+                text += f" {name}={getattr(msg, name)}"
+        out.append(text)
+    return ", ".join(out) or f"{len(data)} bytes"
+
+
 @dataclass
 class Faults:
     """What the proxy does to each datagram, each way: probabilities, and a cut switch."""
@@ -86,6 +123,8 @@ class FaultyProxy:
         self.client: tuple[str, int] | None = None
         self.from_vehicle = 0
         self.stats = {"dropped": 0, "duplicated": 0, "reordered": 0}
+        self.trace: list[str] = []  # what each fault did to which message, for a failure's report
+        self.t0 = time.monotonic()
         self.held: dict[str, bytes | None] = {"up": None, "down": None}
         self.stop = threading.Event()
         self.threads = [
@@ -125,21 +164,34 @@ class FaultyProxy:
         elif self.client is not None:
             self.front.sendto(data, self.client)
 
+    def _note(self, way: str, what: str, data: bytes) -> None:
+        t = time.monotonic() - self.t0
+        self.trace.append(f"{t:7.3f} {way:4} {what:9} {describe(data)}")
+
+    def report(self) -> str:
+        """Return the faults as they happened, one line each (the last 200)."""
+        return "\n".join(self.trace[-200:])
+
     def _forward(self, way: str, data: bytes) -> None:
         f, rng = self.faults, self.rng
         if rng.random() < f.drop:
             self.stats["dropped"] += 1
+            self._note(way, "dropped", data)
             return
         if rng.random() < f.reorder and self.held[way] is None:
             self.held[way] = data
             self.stats["reordered"] += 1
+            self._note(way, "held", data)
             return
         copies = 2 if rng.random() < f.duplicate else 1
         self.stats["duplicated"] += copies - 1
+        if copies > 1:
+            self._note(way, "doubled", data)
         for _ in range(copies):
             self._send(way, data)
         held, self.held[way] = self.held[way], None
         if held is not None:
+            self._note(way, "late", held)
             self._send(way, held)
 
     def close(self) -> None:
@@ -149,6 +201,43 @@ class FaultyProxy:
             t.join(timeout=2)
         self.front.close()
         self.back.close()
+
+
+Match = tuple[str, dict[str, int]]  # a message type and fields it must have
+
+
+class LateCopyProxy(FaultyProxy):
+    """A proxy that delivers a copy of one of our messages again right after a later one.
+
+    That is what a reordering link does to a message we resent: the first copy went through,
+    and the link held the second back behind what we sent next. ``copy``: the first message of
+    ours that matches is kept; ``after``: the copy goes right after the first match of this.
+    """
+
+    def __init__(self, vehicle_port: int, copy: Match, after: Match) -> None:
+        self.copy, self.after = copy, after
+        self.kept: bytes | None = None
+        self.replayed = 0
+        super().__init__(vehicle_port, Faults())
+
+    def _forward(self, way: str, data: bytes) -> None:
+        from pymavlink.dialects.v20 import common
+
+        self._send(way, data)
+        if way != "up" or self.replayed:
+            return
+        for msg in common.MAVLink(None).parse_buffer(data) or []:
+            if self.kept is None and _matches(msg, self.copy):
+                self.kept = data
+            elif self.kept is not None and _matches(msg, self.after):
+                self._note(way, "late copy", self.kept)
+                self._send(way, self.kept)
+                self.replayed += 1
+
+
+def _matches(msg: Any, match: Match) -> bool:
+    name, fields = match
+    return msg.get_type() == name and all(getattr(msg, k, None) == v for k, v in fields.items())
 
 
 class HostilePeer:

@@ -8,17 +8,24 @@ from collections.abc import Iterator
 
 import pytest
 from mission_samples import rich_mission
-from peers import Faults, FaultyProxy, HostilePeer, MavsdkVehicle, mavsdk_vehicle
+from peers import (
+    Faults,
+    FaultyProxy,
+    HostilePeer,
+    MavsdkVehicle,
+    connect,
+    mavsdk_vehicle,
+    same_items,
+    wire_key,
+)
 
 from weed_core.link import (
-    MavPort,
     Timing,
     TransferError,
     download_from,
     upload_to,
-    wait_vehicle,
 )
-from weed_core.link.items import WireItem, WirePlan, f32, mission_to_wire
+from weed_core.link.items import WirePlan, f32, mission_to_wire
 from weed_core.mission.model import Mission
 
 FAST = Timing(timeout_s=0.4, retries=4)
@@ -30,15 +37,6 @@ def vehicle() -> Iterator[MavsdkVehicle]:
         yield v
 
 
-def _key(item: WireItem) -> tuple[object, ...]:
-    params = tuple("nan" if math.isnan(p) else p for p in item.params)
-    return (item.seq, item.frame, item.command, params, item.x, item.y, item.z, item.mission_type)
-
-
-def _same(a: tuple[WireItem, ...], b: tuple[WireItem, ...]) -> bool:
-    return [_key(i) for i in a] == [_key(i) for i in b]
-
-
 def _mavsdk_key(item: object) -> tuple[object, ...]:
     i: object = item
     raw = (i.param1, i.param2, i.param3, i.param4)  # type: ignore[attr-defined]
@@ -46,37 +44,31 @@ def _mavsdk_key(item: object) -> tuple[object, ...]:
     return (i.seq, i.frame, i.command, params, i.x, i.y, i.z, i.mission_type)  # type: ignore[attr-defined]
 
 
-def _connect(endpoint: str) -> tuple[MavPort, object]:
-    port = MavPort(endpoint)
-    port.heartbeat()
-    return port, wait_vehicle(port, timeout_s=10)
-
-
 @pytest.mark.parametrize("convention", ["ardupilot", "px4"])
 def test_upload_then_download_is_equal_against_mavsdk(
     vehicle: MavsdkVehicle, convention: str
 ) -> None:
     mission = rich_mission()
-    port, peer = _connect(vehicle.endpoint)
+    port, peer = connect(vehicle.endpoint)
     try:
         up = upload_to(port, peer, mission, convention=convention, timing=FAST)  # type: ignore[arg-type]
         down = download_from(port, peer, convention=convention, timing=FAST)  # type: ignore[arg-type]
     finally:
         port.close()
     expected, _ = mission_to_wire(mission, convention)  # type: ignore[arg-type]
-    assert up.plan == expected or _same(up.plan.mission, expected.mission)
+    assert up.plan == expected or same_items(up.plan.mission, expected.mission)
     # what MAVSDK stored, list by list, is what we sent, in order
     deadline = time.monotonic() + 5
     while len(vehicle.incoming) < 3 and time.monotonic() < deadline:
         time.sleep(0.05)
     stored = {items[0].mission_type if items else -1: items for _, items in vehicle.incoming}
     assert all(result == "SUCCESS" for result, _ in vehicle.incoming)
-    assert [_mavsdk_key(i) for i in stored[0]] == [_key(i) for i in expected.mission]
-    assert [_mavsdk_key(i) for i in stored[1]] == [_key(i) for i in expected.fence]
-    assert [_mavsdk_key(i) for i in stored[2]] == [_key(i) for i in expected.rally]
+    assert [_mavsdk_key(i) for i in stored[0]] == [wire_key(i) for i in expected.mission]
+    assert [_mavsdk_key(i) for i in stored[1]] == [wire_key(i) for i in expected.fence]
+    assert [_mavsdk_key(i) for i in stored[2]] == [wire_key(i) for i in expected.rally]
     # and the download gives the same three lists back
     for kind in ("mission", "fence", "rally"):
-        assert _same(down.plan.of(kind), expected.of(kind)), kind  # type: ignore[arg-type]
+        assert same_items(down.plan.of(kind), expected.of(kind)), kind  # type: ignore[arg-type]
     back = down.mission
     route = mission.primary
     assert [(w.lat, w.lon, w.pause_s, w.speed_mps) for w in back.primary.waypoints] == [
@@ -100,7 +92,7 @@ def test_upload_then_download_is_equal_against_mavsdk(
 
 
 def test_upload_refuses_a_route_beyond_the_vehicles_capacity(vehicle: MavsdkVehicle) -> None:
-    port, peer = _connect(vehicle.endpoint)
+    port, peer = connect(vehicle.endpoint)
     try:
         with pytest.raises(TransferError, match="holds 5; nothing was sent"):
             upload_to(port, peer, rich_mission(), capacity=5, timing=FAST)  # type: ignore[arg-type]
@@ -112,7 +104,7 @@ def test_upload_refuses_a_route_beyond_the_vehicles_capacity(vehicle: MavsdkVehi
 
 def test_a_vehicle_that_stops_answering_mid_upload_fails_cleanly(vehicle: MavsdkVehicle) -> None:
     proxy = FaultyProxy(vehicle.port, Faults(cut_after=6))  # a heartbeat or two, then requests
-    port, peer = _connect(proxy.endpoint)
+    port, peer = connect(proxy.endpoint)
     t0 = time.monotonic()
     try:
         with pytest.raises(TransferError, match="stopped answering"):
@@ -133,15 +125,9 @@ def test_a_vehicle_that_stops_answering_mid_upload_fails_cleanly(vehicle: Mavsdk
     [
         (Faults(drop=0.2, seed=1), False),
         (Faults(duplicate=0.3, seed=2), True),  # a repeat is harmless to both sides
-        pytest.param(
-            Faults(reorder=0.3, seed=3),
-            False,
-            # Seen once in four fresh-clone runs: under reordering the upload reported success
-            # and the download back held no rally item. A known defect, kept visible (issue 23).
-            marks=pytest.mark.xfail(
-                strict=False, reason="reordered packets can lose the rally list (open defect)"
-            ),
-        ),
+        # once lost the rally list: a late copy of the rally count had MAVSDK start it over
+        # after our last ack (tests/link/test_link_late_count.py replays that exactly)
+        (Faults(reorder=0.3, seed=3), False),
         (Faults(drop=0.2, duplicate=0.2, reorder=0.2, seed=4), False),
     ],
     ids=["drop20", "duplicate", "reorder", "all"],
@@ -157,26 +143,28 @@ def test_link_faults_complete_or_fail_cleanly(
     """
     mission = rich_mission()
     proxy = FaultyProxy(vehicle.port, faults)
-    port, peer = _connect(proxy.endpoint)
+    port, peer = connect(proxy.endpoint)
     timing = Timing(timeout_s=0.3, retries=8)
     try:
         up = upload_to(port, peer, mission, convention="ardupilot", timing=timing)  # type: ignore[arg-type]
         down = download_from(port, peer, convention="ardupilot", timing=timing)  # type: ignore[arg-type]
     except TransferError as exc:
-        assert not must_complete, str(exc)
+        print(f"OUTCOME failed cleanly: {exc}; faults {proxy.stats}\n{proxy.report()}")
+        assert not must_complete, f"{exc}\n{proxy.report()}"
         assert "vehicle" in str(exc)  # a message a person can read, not a bare timeout
         return
     finally:
         port.close()
         proxy.close()
+    print(f"OUTCOME completed; faults {proxy.stats}")
     for kind in ("mission", "fence", "rally"):
-        assert _same(down.plan.of(kind), up.plan.of(kind)), kind  # type: ignore[arg-type]
+        assert same_items(down.plan.of(kind), up.plan.of(kind)), f"{kind}\n{proxy.report()}"  # type: ignore[arg-type]
     assert sum(proxy.stats.values()) > 0  # the faults did happen
 
 
 def test_a_count_of_65535_amid_garbage_is_refused_quickly() -> None:
     peer = HostilePeer(count=65535)
-    port, vehicle = _connect(peer.endpoint)
+    port, vehicle = connect(peer.endpoint)
     t0 = time.monotonic()
     try:
         with pytest.raises(TransferError, match="65535 items, more than the 5000"):
@@ -189,7 +177,7 @@ def test_a_count_of_65535_amid_garbage_is_refused_quickly() -> None:
 
 def test_a_peer_that_never_sends_items_times_out_with_a_message() -> None:
     peer = HostilePeer(count=3)  # says 3 items, then sends only garbage
-    port, vehicle = _connect(peer.endpoint)
+    port, vehicle = connect(peer.endpoint)
     try:
         with pytest.raises(TransferError, match="item 0 of 3"):
             download_from(port, vehicle, timing=Timing(timeout_s=0.2, retries=2))  # type: ignore[arg-type]

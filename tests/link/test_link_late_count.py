@@ -1,0 +1,104 @@
+"""A late copy of our MISSION_COUNT reopens a list the vehicle had stored: it must end whole.
+
+Under reordering, a MISSION_COUNT we resent (the vehicle's first request was still on its way)
+can reach the vehicle after the list's last item. The vehicle then starts that list over and asks
+for item 0. MAVSDK's MissionRawServer, left unanswered, gives up after its retries and keeps
+what it got of the new transfer: nothing, so the list it held is gone while we had said the
+upload succeeded (issue 23's reorder failure: the download back had no rally item). These
+tests replay that copy deterministically against MAVSDK; ``test_link_reopen.py`` has the cases
+a crafted vehicle shows better (a reopened list the vehicle does not finish fails the upload).
+
+A late copy of one of our requests in a download sends MAVSDK's vehicle side back to that item,
+after which it answers no request but the one for the item after it: the download walks it
+back.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+
+import pytest
+from mission_samples import rich_mission
+from peers import LateCopyProxy, MavsdkVehicle, connect, mavsdk_vehicle, same_items
+
+from weed_core.link import Timing, download_from, upload_to
+from weed_core.link.items import WirePlan, mission_to_wire
+
+LISTS = ("mission", "fence", "rally")
+
+
+@pytest.fixture
+def vehicle() -> Iterator[MavsdkVehicle]:
+    with mavsdk_vehicle() as v:
+        yield v
+
+
+def _plan() -> WirePlan:
+    plan, _ = mission_to_wire(rich_mission(), "ardupilot")
+    return plan
+
+
+def _finished(vehicle: MavsdkVehicle) -> list[tuple[str, int, int | None]]:
+    """MAVSDK's ended incoming transfers: result, item count, list (BUSY: a count it ignored)."""
+    return [
+        (result, len(items), items[0].mission_type if items else None)
+        for result, items in vehicle.incoming
+        if result != "BUSY"
+    ]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["fence", "rally"])
+def test_a_late_count_copy_does_not_cost_the_vehicle_its_list(
+    vehicle: MavsdkVehicle, kind: str
+) -> None:
+    """fence: reopened while we upload the rally list; rally: reopened after our last ack."""
+    code = LISTS.index(kind)
+    last = len(_plan().of(kind)) - 1  # type: ignore[arg-type]
+    count: dict[str, int] = {"mission_type": code}
+    proxy = LateCopyProxy(
+        vehicle.port, ("MISSION_COUNT", count), ("MISSION_ITEM_INT", {**count, "seq": last})
+    )
+    port, peer = connect(proxy.endpoint)
+    # retries enough to outwait MAVSDK's reopened transfer (6 x 0.5 s) in the rally upload
+    timing = Timing(timeout_s=0.4, retries=10)
+    try:
+        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
+        # the vehicle's reopened transfer has ended, one way or the other, before we look
+        deadline = time.monotonic() + 8
+        while len(_finished(vehicle)) < 4 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        down = download_from(port, peer, convention="ardupilot", timing=timing)
+    finally:
+        port.close()
+        proxy.close()
+    assert proxy.replayed == 1, proxy.report()
+    # MAVSDK took the late copy as a new upload of that list, and both times ended holding it
+    # whole (unanswered, the second ends as ('TIMEOUT', 0, None): the list is gone)
+    sizes = [("SUCCESS", len(up.plan.of(name)), n) for n, name in enumerate(LISTS)]  # type: ignore[arg-type]
+    assert _finished(vehicle) == sorted([*sizes, sizes[code]], key=lambda s: s[2]), proxy.report()
+    for name in LISTS:
+        assert same_items(down.plan.of(name), up.plan.of(name)), (name, proxy.report())  # type: ignore[arg-type]
+
+
+@pytest.mark.slow
+def test_a_late_request_copy_in_a_download_is_walked_back(vehicle: MavsdkVehicle) -> None:
+    """MAVSDK, sent back to item 3 by a late request, then ignores our request for item 5."""
+    route: dict[str, int] = {"mission_type": 0}
+    proxy = LateCopyProxy(
+        vehicle.port,
+        ("MISSION_REQUEST_INT", {**route, "seq": 3}),
+        ("MISSION_REQUEST_INT", {**route, "seq": 4}),
+    )
+    port, peer = connect(proxy.endpoint)
+    timing = Timing(timeout_s=0.4, retries=4)
+    try:
+        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
+        down = download_from(port, peer, convention="ardupilot", timing=timing)
+    finally:
+        port.close()
+        proxy.close()
+    assert proxy.replayed == 1, proxy.report()
+    for name in LISTS:
+        assert same_items(down.plan.of(name), up.plan.of(name)), name  # type: ignore[arg-type]
