@@ -38,7 +38,7 @@ from weed_core.link.protocol import (
     refused,
     wire_of,
 )
-from weed_core.link.reopen import ASIDE, Finished
+from weed_core.link.reopen import ASIDE, Finished, Order
 
 __all__ = ["Progress", "Timing", "TransferError", "download", "upload", "wire_of"]
 
@@ -47,8 +47,8 @@ class _Exchange:
     """One conversation with the vehicle: a deadline that progress extends, resends counted.
 
     ``finished``: in an upload, the lists it has finished; the vehicle's requests and acks for
-    them go there (a list the vehicle reopened), and it stamps every message with its place in
-    the vehicle's sending order (:attr:`stamp`, of the message :meth:`next` returned).
+    them go there (a list the vehicle reopened). Every message of the vehicle is stamped with
+    its place in the vehicle's sending order (:attr:`stamp`: of the one :meth:`next` returned).
     """
 
     def __init__(
@@ -61,6 +61,7 @@ class _Exchange:
     ) -> None:
         self.port, self.vehicle, self.timing, self.progress = port, vehicle, timing, progress
         self.finished = finished
+        self.order = finished.order if finished else Order()
         self.last: Any = None
         self.tries = 0
         self.deadline = 0.0
@@ -103,7 +104,7 @@ class _Exchange:
                 continue
             if msg.get_srcComponent() != self.vehicle.component:
                 continue
-            stamp = self.finished.order.stamp(msg) if self.finished else 0
+            stamp = self.order.stamp(msg)
             if getattr(msg, "target_system", 0) not in (0, self.port.system):
                 continue  # addressed to another ground station
             name, of = msg.get_type(), getattr(msg, "mission_type", 0)
@@ -193,6 +194,7 @@ def download_list(
             f"{timing.max_items} a download takes; refused"
         )
     out: list[WireItem] = []
+    newest = -(1 << 40)  # the place in the vehicle's order of the newest item it sent us
     for seq in range(count):
         ex.send(m.MAVLink_mission_request_int_message(sysid, compid, seq, code))
         while True:
@@ -205,14 +207,15 @@ def download_list(
                 if item.type == ACCEPTED:
                     continue  # a late ack of an upload of this list: not for us
                 raise refused(item.type, kind, count)
-            got = int(item.seq)
+            got, fresh = int(item.seq), ex.stamp > newest
+            newest = max(newest, ex.stamp)
             if got == seq:
                 break
-            if got + 1 < seq:
-                # An older item (duplicates and late answers come as well): a late copy of an
-                # earlier request sent the vehicle back to it. One that serves in order, as
-                # MAVSDK's does, now answers only a request for the item after it; asking for
-                # that walks it back to where we are, where the timeout resends our request.
+            if fresh and got + 1 < seq:
+                # An older item the vehicle sent after the newer ones (not one the link held
+                # back): a late copy of an earlier request sent it back there. One that serves
+                # in order, as MAVSDK's does, then answers only a request for the item after
+                # it; asking for that walks it back to us, where the timeout resends ours.
                 port.send(m.MAVLink_mission_request_int_message(sysid, compid, got + 1, code))
         out.append(wire_of(item, seq, code))
     port.send(ack_message(vehicle, ACCEPTED, code))
