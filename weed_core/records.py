@@ -39,6 +39,11 @@ EventKind = Literal[
     "geofence_breach",
     "budget_exceeded",
     "mission_end",
+    # a vehicle link's session (weed_core.link): the vehicle's STATUSTEXT, our commands and
+    # the vehicle's answers to them
+    "statustext",
+    "command",
+    "command_ack",
 ]
 
 # foxglove.Log levels

@@ -50,6 +50,7 @@ class MavsdkVehicle:
 
     port: int
     incoming: list[tuple[str, list[Any]]] = field(default_factory=list)
+    sdk: Any = None  # the Mavsdk instance, for a test's own server plugins
 
     @property
     def endpoint(self) -> str:
@@ -66,6 +67,7 @@ def mavsdk_vehicle(port: int | None = None) -> Iterator[MavsdkVehicle]:
     vehicle = MavsdkVehicle(port or free_udp_port())
     sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
     sdk.add_any_connection(f"udpin://127.0.0.1:{vehicle.port}")
+    vehicle.sdk = sdk
     server = MissionRawServer(sdk.server_component())
 
     def on_mission(result: Any, plan: Any, _user: Any) -> None:

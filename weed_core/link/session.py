@@ -9,7 +9,9 @@ for a TCP endpoint pymavlink reconnects).
 
 Commands are the ones a rover's ground station needs, each as COMMAND_LONG answered by
 COMMAND_ACK: ``arm``, ``disarm``, ``mode`` (AUTO or HOLD, ArduPilot Rover's numbers), ``start``
-(MAV_CMD_MISSION_START) and ``pause`` (HOLD).
+(MAV_CMD_MISSION_START) and ``pause`` (HOLD). Each is an event of the session and of its run
+log (``command`` when sent, ``command_ack`` with the vehicle's answer or none), beside the
+vehicle's STATUSTEXT (see :class:`~weed_core.link.telemetry.TelemetryLog`).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from weed_core.link.items import WirePlan
 from weed_core.link.port import LinkError, MavPort, Vehicle
 from weed_core.link.telemetry import Telemetry, TelemetryLog
 from weed_core.mission.model import Mission
+from weed_core.records import INFO, WARNING, EventKind
 
 LOST_AFTER_S: Final = 3.0
 COMMAND_TIMEOUT_S: Final = 3.0
@@ -192,9 +195,14 @@ class LinkSession:
             cmd, params = mav.MAV_CMD_MISSION_START, [0.0, 0.0]
         else:
             raise LinkError(f"command {name!r}: expected arm, disarm, mode, start or pause")
-        self.add_event("command", f"{name}{' ' + mode if mode else ''} sent")
+        said = f"{name}{' ' + mode if mode else ''}"
+        self.add_event("command", f"{said} sent")
+        what: dict[str, Any] = {"command": name, "mode": mode, "mav_cmd": int(cmd)}
+        what["params"] = params
 
         def run(port: _SessionPort, vehicle: Vehicle) -> str:
+            # logged here, in the session's thread: the only one that writes the run log
+            self._note("command", f"{said} sent", **what)
             args = [*params, *[0.0] * (7 - len(params))]
             port.send(
                 mav.MAVLink_command_long_message(vehicle.system, vehicle.component, cmd, 0, *args)
@@ -206,11 +214,19 @@ class LinkSession:
                     result = mav.enums["MAV_RESULT"].get(msg.result)
                     text = result.name if result else str(msg.result)
                     self.add_event("command_ack", f"{name}: {text}", result=text)
+                    level = INFO if msg.result == mav.MAV_RESULT_ACCEPTED else WARNING
+                    self._note("command_ack", f"{said}: {text}", level, command=name, result=text)
                     return str(text)
             self.add_event("command_ack", f"{name}: no answer")
+            self._note("command_ack", f"{said}: no answer", WARNING, command=name, result=None)
             raise LinkError(f"{name}: the vehicle did not answer in {COMMAND_TIMEOUT_S:g} s")
 
         return self.submit(run)
+
+    def _note(self, kind: EventKind, message: str, level: int = INFO, **data: Any) -> None:
+        """Write an event to the session's run log, when it has one."""
+        if self.log is not None:
+            self.log.note(kind, message, level, **data)
 
     def view(self) -> dict[str, Any]:
         """Return status, vehicle and telemetry as JSON-ready data.

@@ -8,7 +8,10 @@ from the gaps in MAVLink's per-sender sequence numbers over the last few hundred
 :class:`TelemetryLog` turns the same messages into one of our run logs (state samples, GPS
 fixes, events) through any :class:`~weed_core.records.Recorder`, so a link session replays like
 a simulated run. The log begins at the first position (its origin), or at the mission's origin
-when one was uploaded; time is seconds since then.
+when one was uploaded; time is seconds since then. Its events: the vehicle's STATUSTEXT
+(``statustext``, at the level its severity maps to), the items it reached, and what the session
+notes (the commands sent and the vehicle's answers: ``command``, ``command_ack``); those from
+before the first position are written at time 0, in order, up to :data:`EARLY_EVENTS`.
 """
 
 from __future__ import annotations
@@ -20,7 +23,19 @@ from typing import Any, Final
 
 from weed_core.geo import LocalFrame
 from weed_core.mission.model import FORMAT_NAME, FORMAT_VERSION
-from weed_core.records import INFO, Event, GpsFix, Recorder, RunHeader, StateSample
+from weed_core.records import (
+    DEBUG,
+    ERROR,
+    FATAL,
+    INFO,
+    WARNING,
+    Event,
+    EventKind,
+    GpsFix,
+    Recorder,
+    RunHeader,
+    StateSample,
+)
 
 ROVER_MODES: Final = {
     0: "MANUAL",
@@ -45,6 +60,9 @@ GPS_FIX: Final = {
     6: "RTK fixed",
 }
 _QUALITY_WINDOW: Final = 256  # messages
+EARLY_EVENTS: Final = 100  # events kept from before the log begins (the first position)
+# MAV_SEVERITY (0 emergency .. 7 debug) as foxglove.Log levels (1 debug .. 5 fatal)
+LEVEL_OF_SEVERITY: Final = {0: FATAL, 1: FATAL, 2: FATAL, 3: ERROR, 4: WARNING, 5: INFO, 6: INFO}
 
 
 class Telemetry:
@@ -153,6 +171,7 @@ class TelemetryLog:
         self.states = 0
         self.started = False
         self.ended = False
+        self.early: deque[Event] = deque(maxlen=EARLY_EVENTS)
 
     def _begin(self, lat: float, lon: float) -> None:
         mission = self.mission or _placeholder_mission(lat, lon)
@@ -171,6 +190,18 @@ class TelemetryLog:
         )
         self.started = True
         self.recorder.event(Event(0.0, "mission_start", "link session started", INFO, {}))
+        while self.early:
+            self.recorder.event(self.early.popleft())
+
+    def note(self, kind: EventKind, message: str, level: int = INFO, **data: Any) -> None:
+        """Record an event of the session now (at time 0 while the log has not begun)."""
+        if self.ended:
+            return
+        event = Event(self.now() if self.started else 0.0, kind, message, level, data)
+        if self.started:
+            self.recorder.event(event)
+        else:
+            self.early.append(event)
 
     def now(self) -> float:
         """Seconds since the log began."""
@@ -227,6 +258,13 @@ class TelemetryLog:
             )
             self.recorder.gps(GpsFix(t, lat, lon, x, y, math.nan))
             self.states += 1
+        elif kind == "STATUSTEXT":
+            from pymavlink import mavutil
+
+            severity = mavutil.mavlink.enums["MAV_SEVERITY"].get(msg.severity)
+            name = severity.name if severity else str(msg.severity)
+            level = LEVEL_OF_SEVERITY.get(msg.severity, DEBUG)
+            self.note("statustext", str(msg.text), level, severity=name)
         elif kind == "MISSION_ITEM_REACHED" and self.started:
             self.recorder.event(
                 Event(
