@@ -214,10 +214,13 @@ class LateCopyProxy(FaultyProxy):
     That is what a reordering link does to a message we resent: the first copy went through,
     and the link held the second back behind what we sent next. ``copy``: the first message of
     ours that matches is kept; ``after``: the copy goes right after the first match of this.
+    ``hold``: the vehicle's first message that matches goes after its next one.
     """
 
-    def __init__(self, vehicle_port: int, copy: Match, after: Match) -> None:
-        self.copy, self.after = copy, after
+    def __init__(
+        self, vehicle_port: int, copy: Match, after: Match, hold: Match | None = None
+    ) -> None:
+        self.copy, self.after, self.hold = copy, after, hold
         self.kept: bytes | None = None
         self.replayed = 0
         super().__init__(vehicle_port, Faults())
@@ -225,8 +228,11 @@ class LateCopyProxy(FaultyProxy):
     def _forward(self, way: str, data: bytes) -> None:
         from pymavlink.dialects.v20 import common
 
+        if way == "down":
+            self._hold_one(data)
+            return
         self._send(way, data)
-        if way != "up" or self.replayed:
+        if self.replayed:
             return
         for msg in common.MAVLink(None).parse_buffer(data) or []:
             if self.kept is None and _matches(msg, self.copy):
@@ -235,6 +241,23 @@ class LateCopyProxy(FaultyProxy):
                 self._note(way, "late copy", self.kept)
                 self._send(way, self.kept)
                 self.replayed += 1
+
+    def _hold_one(self, data: bytes) -> None:
+        from pymavlink.dialects.v20 import common
+
+        held = self.held["down"]
+        if held is not None:
+            self._send("down", data)
+            self._note("down", "late", held)
+            self._send("down", held)
+            self.held["down"], self.hold = None, None
+            return
+        msgs = common.MAVLink(None).parse_buffer(data) or []
+        if self.hold is not None and any(_matches(m, self.hold) for m in msgs):
+            self.held["down"] = data
+            self._note("down", "held", data)
+            return
+        self._send("down", data)
 
 
 def _matches(msg: Any, match: Match) -> bool:

@@ -83,13 +83,21 @@ def test_a_late_count_copy_does_not_cost_the_vehicle_its_list(
 
 
 @pytest.mark.slow
-def test_a_late_request_copy_in_a_download_is_walked_back(vehicle: MavsdkVehicle) -> None:
-    """MAVSDK, sent back to item 3 by a late request, then ignores our request for item 5."""
+@pytest.mark.parametrize("item_held", [False, True], ids=["in-order", "item-held"])
+def test_a_late_request_copy_in_a_download_is_walked_back(
+    vehicle: MavsdkVehicle, item_held: bool
+) -> None:
+    """MAVSDK, sent back to item 3 by a late request, then ignores our request for item 5.
+
+    item-held: the link also holds item 4 back behind the old item 3 sent again, so item 3 comes
+    before item 4 (no sign yet that the vehicle is behind) and the walk starts only at item 5.
+    """
     route: dict[str, int] = {"mission_type": 0}
     proxy = LateCopyProxy(
         vehicle.port,
         ("MISSION_REQUEST_INT", {**route, "seq": 3}),
         ("MISSION_REQUEST_INT", {**route, "seq": 4}),
+        hold=("MISSION_ITEM_INT", {**route, "seq": 4}) if item_held else None,
     )
     port, peer = connect(proxy.endpoint)
     timing = Timing(timeout_s=0.4, retries=4)
@@ -100,5 +108,6 @@ def test_a_late_request_copy_in_a_download_is_walked_back(vehicle: MavsdkVehicle
         port.close()
         proxy.close()
     assert proxy.replayed == 1, proxy.report()
+    assert ("held" in proxy.report()) == item_held, proxy.report()
     for name in LISTS:
         assert same_items(down.plan.of(name), up.plan.of(name)), name  # type: ignore[arg-type]

@@ -137,9 +137,10 @@ def test_link_faults_complete_or_fail_cleanly(
 ) -> None:
     """Through loss, repeats and reordering a transfer completes equal, or fails with a message.
 
-    MAVSDK's vehicle side gives up on a download when a late resent request arrives after the
-    next one, so a reordering link may fail; what must never happen is a success with wrong or
-    missing items.
+    A late resent request sends MAVSDK's vehicle side back in a download; the download walks it
+    back to where it is (test_link_late_count.py), but MAVSDK gives the transfer up after five
+    such repeats, so a reordering link may still fail. What must never happen is a success with
+    wrong or missing items.
     """
     mission = rich_mission()
     proxy = FaultyProxy(vehicle.port, faults)

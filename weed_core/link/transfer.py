@@ -194,8 +194,10 @@ def download_list(
             f"{timing.max_items} a download takes; refused"
         )
     out: list[WireItem] = []
-    newest = -(1 << 40)  # the place in the vehicle's order of the newest item it sent us
+    newest, newest_seq = -(1 << 40), -1  # the item the vehicle sent last, by its order
     for seq in range(count):
+        if newest_seq + 1 < seq:
+            _walk(port, vehicle, newest_seq + 1, code)  # it went back behind us: see below
         ex.send(m.MAVLink_mission_request_int_message(sysid, compid, seq, code))
         while True:
             item = ex.next(
@@ -207,20 +209,29 @@ def download_list(
                 if item.type == ACCEPTED:
                     continue  # a late ack of an upload of this list: not for us
                 raise refused(item.type, kind, count)
-            got, fresh = int(item.seq), ex.stamp > newest
-            newest = max(newest, ex.stamp)
+            got = int(item.seq)
+            if ex.stamp > newest:  # sent after every item we have seen (not one held back)
+                newest, newest_seq = ex.stamp, got
+                if got + 1 < seq:
+                    _walk(port, vehicle, got + 1, code)
             if got == seq:
                 break
-            if fresh and got + 1 < seq:
-                # An older item the vehicle sent after the newer ones (not one the link held
-                # back): a late copy of an earlier request sent it back there. One that serves
-                # in order, as MAVSDK's does, then answers only a request for the item after
-                # it; asking for that walks it back to us, where the timeout resends ours.
-                port.send(m.MAVLink_mission_request_int_message(sysid, compid, got + 1, code))
         out.append(wire_of(item, seq, code))
     port.send(ack_message(vehicle, ACCEPTED, code))
     progress.sent[kind] = count
     return tuple(out)
+
+
+def _walk(port: Port, vehicle: Vehicle, seq: int, code: int) -> None:
+    """Ask again for item ``seq``, the one after the item the vehicle went back to.
+
+    A late copy of an earlier request of ours sends the vehicle back to that item: it sends it
+    again, after the newer ones. One that serves in order, as MAVSDK's does, then answers only
+    a request for the item after it and ignores ours; asking for that (and so on, as each old
+    item comes) walks it back to us, and the timeout's resend of our request finds it there.
+    """
+    v = vehicle
+    port.send(mav().MAVLink_mission_request_int_message(v.system, v.component, seq, code))
 
 
 def upload(
