@@ -40,6 +40,11 @@ def _answer(session: LinkSession, name: str, mode: str | None = None) -> str | N
         return None
 
 
+def _received(session: LinkSession, text: str) -> bool:
+    """Whether the session has received a STATUSTEXT containing ``text``."""
+    return any(e["kind"] == "statustext" and text in e["message"] for e in session.events)
+
+
 def _events(path: Path) -> list[dict[str, Any]]:
     """The /events topic's foxglove.Log messages: name, level, text and data, in log order."""
     out = []
@@ -80,6 +85,9 @@ def test_the_session_log_keeps_the_vehicles_status_texts_and_our_commands(
             texts = ServerUtility(sdk.get_systems()[0])
             # before the first position: kept, and written at the log's start
             texts.send_status_text(StatusTextType.WARNING, "PreArm: no position yet")
+            # MAVSDK sends it from its own thread: the arm must follow its arrival, or the
+            # order below is the race's, not the log's
+            _until(lambda: _received(session, "PreArm"), 10, "the first status text")
             answers["arm refused"] = _answer(session, "arm")
             telemetry = TelemetryServer(sdk.server_component())
             here = Position(51.18, -2.03, 100.0, 0.0)
@@ -93,13 +101,7 @@ def test_the_session_log_keeps_the_vehicles_status_texts_and_our_commands(
             texts.send_status_text(StatusTextType.CRITICAL, "Mission: 1 WP")
             answers["start"] = _answer(session, "start")
             answers["pause"] = _answer(session, "pause")
-            _until(
-                lambda: any(
-                    e["kind"] == "statustext" and "Mission" in e["message"] for e in session.events
-                ),
-                10,
-                "the second status text",
-            )
+            _until(lambda: _received(session, "Mission"), 10, "the second status text")
     finally:
         session.close()
     assert answers["arm refused"] == "MAV_RESULT_TEMPORARILY_REJECTED"
