@@ -109,6 +109,8 @@ def run_upload(args: argparse.Namespace) -> int:
         f"uploaded to system {v['system']} ({v['autopilot']}, {v['type']}): {summary['items']} "
         f"mission, {summary['fence_items']} fence, {summary['rally_items']} rally item(s)"
     )
+    for kind in done.verified:
+        print(f"the {kind} list's final ack was lost: read back from the vehicle, equal")
     return 0
 
 

@@ -117,6 +117,7 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
         up = c.post(f"/api/links/{link_id}/upload", json={"mission_id": mission_id})
         assert up.status_code == 200, up.text
         assert up.json()["items"] >= 1 + len(mission["routes"][0]["waypoints"])
+        assert up.json()["verified"] == []  # acked, not read back
         down = c.post(f"/api/links/{link_id}/download")
         assert down.status_code == 201, down.text
         back = c.get(f"/api/missions/{down.json()['mission_id']}").json()

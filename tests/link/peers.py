@@ -260,6 +260,25 @@ class LateCopyProxy(FaultyProxy):
         self._send("down", data)
 
 
+class DropProxy(FaultyProxy):
+    """A proxy that loses the vehicle's first ``times`` messages matching ``drop``, nothing else."""
+
+    def __init__(self, vehicle_port: int, drop: Match, times: int = 1) -> None:
+        self.drop, self.times = drop, times
+        self.dropped: list[str] = []
+        super().__init__(vehicle_port, Faults())
+
+    def _forward(self, way: str, data: bytes) -> None:
+        from pymavlink.dialects.v20 import common
+
+        msgs = (common.MAVLink(None).parse_buffer(data) or []) if way == "down" else []
+        if len(self.dropped) < self.times and any(_matches(m, self.drop) for m in msgs):
+            self.dropped.append(describe(data))
+            self._note(way, "dropped", data)
+            return
+        self._send(way, data)
+
+
 def _matches(msg: Any, match: Match) -> bool:
     name, fields = match
     return msg.get_type() == name and all(getattr(msg, k, None) == v for k, v in fields.items())

@@ -36,12 +36,17 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Uploaded:
-    """An upload the vehicle accepted whole: what it got and what the mission lost on the way."""
+    """An upload the vehicle accepted whole: what it got and what the mission lost on the way.
+
+    ``verified``: the lists whose final MISSION_ACK was lost and that were read back from the
+    vehicle equal to what was sent (the others the vehicle acked ACCEPTED).
+    """
 
     plan: WirePlan
     dropped: list[Change]
     vehicle: Vehicle
     resends: int
+    verified: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """Return the ``--json`` summary: item counts per list, what was dropped, the vehicle."""
@@ -52,6 +57,7 @@ class Uploaded:
             "dropped": [str(c) for c in self.dropped],
             "vehicle": self.vehicle.as_dict(),
             "resends": self.resends,
+            "verified": list(self.verified),
         }
 
 
@@ -83,7 +89,7 @@ def upload_to(
     """Upload ``mission`` over an open port; raise TransferError unless all of it was accepted."""
     plan, lost = mission_to_wire(mission, _convention(vehicle, convention))
     progress = upload(port, vehicle, plan, timing, capacity)
-    return Uploaded(plan, lost, vehicle, progress.resends)
+    return Uploaded(plan, lost, vehicle, progress.resends, tuple(progress.verified))
 
 
 def download_from(

@@ -61,6 +61,8 @@ class Progress:
     sent: dict[str, int] = field(default_factory=dict)  # items per mission type
     resends: int = 0
     served_again: int = 0  # items sent again to a vehicle that reopened a finished list
+    # lists whose final ack was lost and that were read back equal to what was sent
+    verified: list[str] = field(default_factory=list)
 
 
 def mav() -> Any:

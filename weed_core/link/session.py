@@ -156,7 +156,10 @@ class LinkSession:
         def run(port: _SessionPort, vehicle: Vehicle) -> Uploaded:
             done = upload_to(port, vehicle, mission, capacity=capacity)
             self._learn(done.plan, vehicle)
-            self.add_event("upload", f"{len(done.plan.mission)} mission items accepted")
+            read = ""
+            if done.verified:  # the vehicle's final ack of these was lost; read back equal
+                read = f" ({', '.join(done.verified)}: ack lost, read back equal)"
+            self.add_event("upload", f"{len(done.plan.mission)} mission items accepted{read}")
             return done
 
         return self.submit(run)

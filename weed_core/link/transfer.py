@@ -10,7 +10,12 @@ number of retries (5), cancelling the transfer with a MISSION_ACK so the vehicle
 
 An upload is reported as done only on an ACCEPTED ack after the vehicle has asked for the last
 item: a vehicle that stops answering, refuses (NO_SPACE and the other MAV_MISSION_RESULTs) or
-acks early raises :class:`TransferError`, never a success for a partial mission. Acks and
+acks early raises :class:`TransferError`, never a success for a partial mission. The one
+exception to "an ACCEPTED ack": a vehicle that asked for the last item and then said nothing.
+It sends its ack once and the protocol has no message to ask for it again, so the loss of that
+one packet would fail an upload the vehicle most likely holds whole; the upload reads the list
+back instead (:mod:`weed_core.link.verify`) and counts it accepted only if every item is equal
+(``Progress.verified``), else fails saying what the read-back found. Acks and
 requests are matched on ``mission_type``, so one list's late messages never count for another,
 and a list the vehicle starts over after its ack (a late copy of our count) is answered again
 until it is whole (:mod:`weed_core.link.reopen`). A hostile or broken peer cannot hold us:
@@ -39,8 +44,13 @@ from weed_core.link.protocol import (
     wire_of,
 )
 from weed_core.link.reopen import ASIDE, Finished, Order
+from weed_core.link.verify import difference
 
 __all__ = ["Progress", "Timing", "TransferError", "download", "upload", "wire_of"]
+
+
+class _SilentError(TransferError):
+    """The vehicle said nothing for the whole wait (after our resends): it stopped answering."""
 
 
 class _Exchange:
@@ -91,7 +101,7 @@ class _Exchange:
                 if self.tries > self.timing.retries:
                     self.cancel(kind)
                     waited = (self.timing.retries + 1) * self.timing.timeout_s
-                    raise TransferError(
+                    raise _SilentError(
                         f"the vehicle stopped answering ({what}; nothing for {waited:g} s, "
                         f"{self.timing.retries + 1} timeouts of {self.timing.timeout_s:g} s)"
                     )
@@ -146,7 +156,18 @@ def upload_list(
     asked: list[tuple[int, int]] = []  # (stamp, seq) of each request, for a list reopened early
     want = {"MISSION_REQUEST_INT", "MISSION_REQUEST", "MISSION_ACK"}
     while True:
-        msg = ex.next(want, code, f"{kind} upload, item {highest + 1} of {count}")
+        try:
+            msg = ex.next(want, code, f"{kind} upload, item {highest + 1} of {count}")
+        except _SilentError:
+            if highest < count - 1:
+                raise
+            # it asked for every item, then said nothing: its one ack was likely lost
+            stamp = _read_back(port, vehicle, kind, items, timing, progress, finished)
+            progress.sent[kind] = count
+            progress.verified.append(kind)
+            if finished is not None:
+                finished.add(code, items, stamp, asked)
+            return
         if msg.get_type() == "MISSION_ACK":
             if msg.type != ACCEPTED:
                 raise refused(msg.type, kind, count)
@@ -174,18 +195,72 @@ def upload_list(
         highest = max(highest, seq)
 
 
+def _read_back(
+    port: Port,
+    vehicle: Vehicle,
+    kind: MissionType,
+    items: tuple[WireItem, ...],
+    timing: Timing,
+    progress: Progress,
+    finished: Finished | None,
+) -> int:
+    """Download list ``kind`` and check it is ``items``; return the stamp of its count.
+
+    Raise TransferError saying the final ack was lost and what the read-back found. The count's
+    stamp stands in for the lost ack: a request the vehicle sends after it reopens the list.
+    """
+    waited = (timing.retries + 1) * timing.timeout_s
+    lost = (
+        f"the vehicle asked for all {len(items)} {kind} item(s), then its final MISSION_ACK "
+        f"never came (nothing for {waited:g} s); the {kind} list was read back"
+    )
+    readback = Progress()
+    try:
+        held, stamp = _download_list(port, vehicle, kind, timing, readback, finished)
+    except TransferError as exc:
+        raise TransferError(f"{lost}, the read-back failed: {exc}") from None
+    finally:
+        progress.resends += readback.resends
+    ardupilot = vehicle.autopilot == mav().MAV_AUTOPILOT_ARDUPILOTMEGA
+    found = difference(items, held, home_item=ardupilot and kind == "mission")
+    if found is not None:
+        raise TransferError(f"{lost}: {found}; treated as failed (upload again)")
+    return stamp
+
+
 def download_list(
     port: Port, vehicle: Vehicle, kind: MissionType, timing: Timing, progress: Progress
 ) -> tuple[WireItem, ...]:
     """Download one list the vehicle holds; raise TransferError if it cannot complete."""
+    return _download_list(port, vehicle, kind, timing, progress, None)[0]
+
+
+def _download_list(
+    port: Port,
+    vehicle: Vehicle,
+    kind: MissionType,
+    timing: Timing,
+    progress: Progress,
+    finished: Finished | None,
+) -> tuple[tuple[WireItem, ...], int]:
+    """Download one list; return it with the stamp of the vehicle's MISSION_COUNT.
+
+    ``finished``: in an upload's read-back, the lists the upload finished (answered again if
+    the vehicle reopens one, and the vehicle's order kept across the read-back).
+    """
     m = mav()
     code = MISSION_TYPES[kind]
     sysid, compid = vehicle.system, vehicle.component
-    ex = _Exchange(port, vehicle, timing, progress)
+    ex = _Exchange(port, vehicle, timing, progress, finished)
     ex.send(m.MAVLink_mission_request_list_message(sysid, compid, code))
-    msg = ex.next({"MISSION_COUNT", "MISSION_ACK"}, code, f"{kind} list size")
-    if msg.get_type() == "MISSION_ACK":
-        raise refused(msg.type, kind, 0)
+    while True:
+        msg = ex.next({"MISSION_COUNT", "MISSION_ACK"}, code, f"{kind} list size")
+        if msg.get_type() == "MISSION_COUNT":
+            break
+        if msg.type != ACCEPTED:
+            raise refused(msg.type, kind, 0)
+        # ACCEPTED: a late ack of an upload of this list, not an answer to our request
+    start = ex.stamp
     count = int(msg.count)
     if count > timing.max_items:
         port.send(ack_message(vehicle, NO_SPACE, code))
@@ -219,7 +294,7 @@ def download_list(
         out.append(wire_of(item, seq, code))
     port.send(ack_message(vehicle, ACCEPTED, code))
     progress.sent[kind] = count
-    return tuple(out)
+    return tuple(out), start
 
 
 def _walk(port: Port, vehicle: Vehicle, seq: int, code: int) -> None:
