@@ -157,7 +157,7 @@ def test_link_faults_complete_or_fail_cleanly(
     finally:
         port.close()
         proxy.close()
-    print(f"OUTCOME completed; faults {proxy.stats}")
+    print(f"OUTCOME completed; read back {list(up.verified)}; faults {proxy.stats}")
     for kind in ("mission", "fence", "rally"):
         assert same_items(down.plan.of(kind), up.plan.of(kind)), f"{kind}\n{proxy.report()}"  # type: ignore[arg-type]
     assert sum(proxy.stats.values()) > 0  # the faults did happen
