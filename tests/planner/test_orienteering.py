@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from weed_core.planner import orienteering as op
@@ -68,6 +68,9 @@ def _assert_feasible(p: OrienteeringProblem, route: tuple[int, ...]) -> None:
     budget_share=st.floats(0.2, 1.5),
     tour=st.booleans(),
 )
+# Drawn by Hypothesis in a fresh-clone run: PyVRP's distance tie-breaker outweighed the
+# difference between prizes 10 and 9, and the search kept 19 where 20 fitted.
+@example(seed=6, n=6, budget_share=1.0, tour=True)
 def test_small_euclidean_instances_match_brute_force(
     seed: int, n: int, budget_share: float, tour: bool
 ) -> None:

@@ -10,9 +10,14 @@ through every node can gather (each step's error uniform in +-0.5), so an exact 
 a route the slack lets over the budget (by a few 1e-7 of it) is reordered or cut back by the
 caller, which checks every route in float. The slack is kept that small because the search
 ends at the budget's edge: a slack of one step per node let 2 of 4 searches of a 300-node tour
-end 0.04 s over, each then losing a node. Distance is only a
-tie-breaker, weighted so that the whole budget's worth of it is cheaper than the smallest prize:
-the search never gives up a prize to drive less.
+end 0.04 s over, each then losing a node.
+
+Distance is only a tie-breaker: prizes are rounded to ``PRIZE_STEPS`` of the largest and each
+step is worth ``TIE_STEPS`` units, while a whole budget's worth of travel is worth
+``DISTANCE_STEPS`` units, fewer than one prize step even with every arc's rounding, so the
+search never gives up any prize, however small the difference, to drive less. (It was weighted
+below the smallest *prize* before, which let it trade a prize of 10 for one of 9 to save 28 % of
+the budget: 19 where 20 fitted, on a 3-client instance a Hypothesis test drew.)
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ if TYPE_CHECKING:
 
 DURATION_STEPS = 10**7  # integer steps per budget
 PRIZE_STEPS = 10**6  # integer steps of the largest prize: smaller ones keep 6 digits
+DISTANCE_STEPS = 1000  # objective units of a whole budget's travel: the tie-breaker
 # Iterations without a better solution before the search stops early: 1000 finds all 29 classic
 # instances' best-known scores (21-32 nodes); a 400-node one still improves after 1000 (it
 # stopped at 1.5 s with 242.6 where the full 2 s gave 254), hence the share per node.
@@ -78,9 +84,11 @@ def build_data(problem: OrienteeringProblem) -> tuple[Any, NDArray[np.intp], int
     # Scaled by the largest client prize: a depot's prize is collected anyway.
     prize = problem.prize[order]
     top = float(prize[len(depots) :].max())
-    prize_int = np.maximum(np.rint(prize / top * PRIZE_STEPS), 1).astype(np.int64)
-    weight = max(int(prize_int[len(depots) :].min()) // 2, 0)
-    distance = np.rint(cost / budget * weight).astype(np.int64)
+    # One prize step outweighs the whole budget's travel plus each arc's rounding (< 1/2).
+    tie_steps = 2 * DISTANCE_STEPS + len(order)
+    steps = np.maximum(np.rint(prize / top * PRIZE_STEPS), 1).astype(np.int64)
+    prize_int = steps * tie_steps
+    distance = np.rint(cost / budget * DISTANCE_STEPS).astype(np.int64)
     np.fill_diagonal(distance, 0)
     # A depot's own service (normally 0) cannot be set in PyVRP: take it off the shift.
     slack = 1 + math.ceil(3.0 * math.sqrt((2 * len(order) + 1) / 12.0))
