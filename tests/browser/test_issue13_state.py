@@ -11,7 +11,7 @@ import httpx
 from tests.api.api_wait import start_run, wait_run
 
 from .conftest import small_mission
-from .helpers import open_mission
+from .helpers import open_mission, rendered
 from .test_run import RUN_TIMEOUT_S
 
 FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
@@ -58,12 +58,14 @@ def test_a_rejected_cell_value_goes_after_undo(page: Any, api: httpx.Client) -> 
     pause = page.locator(".wp-row:not(.wp-head) input.c-pause").nth(0)
     pause.fill("4")
     pause.press("Enter")
+    rendered(page)  # the table redraws after the edit; the next cell is typed into the new one
     speed = page.locator(".wp-row:not(.wp-head) input.c-speed").nth(1)
     speed.fill("99")
     speed.press("Enter")
     assert "invalid" in (speed.get_attribute("class") or "")
     page.locator("#map").click(position={"x": 5, "y": 400})
     page.keyboard.press("Control+z")  # undoes the pause; the refused speed must go too
+    rendered(page)
     assert pause.input_value() == ""
     assert speed.input_value() == ""
     assert "invalid" not in (speed.get_attribute("class") or "")
