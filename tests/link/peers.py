@@ -11,10 +11,22 @@ import random
 import socket
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
+
+LISTS = ("mission", "fence", "rally")  # MAVLink's mission_type 0, 1, 2
+
+
+def rich_plan() -> Any:
+    """The wire plan of ``mission_samples.rich_mission()`` on ArduPilot's convention."""
+    from mission_samples import rich_mission
+
+    from weed_core.link.items import mission_to_wire
+
+    plan, _ = mission_to_wire(rich_mission(), "ardupilot")
+    return plan
 
 
 def wire_key(item: Any) -> tuple[object, ...]:
@@ -35,6 +47,34 @@ def connect(endpoint: str) -> tuple[Any, Any]:
     port = MavPort(endpoint)
     port.heartbeat()
     return port, wait_vehicle(port, timeout_s=10)
+
+
+def round_trip(
+    proxy: Any, timing: Any, between: Callable[[], None] | None = None
+) -> tuple[Any, Any]:
+    """Upload the rich mission (ArduPilot) through ``proxy``, call ``between``, download it back.
+
+    Both the port and the proxy are closed however it ends; returns (upload, download).
+    """
+    from mission_samples import rich_mission
+
+    from weed_core.link import download_from, upload_to
+
+    port, peer = connect(proxy.endpoint)
+    try:
+        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
+        if between is not None:
+            between()
+        return up, download_from(port, peer, convention="ardupilot", timing=timing)
+    finally:
+        port.close()
+        proxy.close()
+
+
+def assert_lists_equal(down: Any, up: Any, note: Callable[[], str] = lambda: "") -> None:
+    """Assert the download holds each list the upload sent, item by item (``note`` on failure)."""
+    for name in LISTS:
+        assert same_items(down.plan.of(name), up.plan.of(name)), f"{name}\n{note()}"
 
 
 def free_udp_port() -> int:

@@ -16,27 +16,11 @@ back.
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 
 import pytest
-from mission_samples import rich_mission
-from peers import LateCopyProxy, MavsdkVehicle, connect, mavsdk_vehicle, same_items
+from peers import LISTS, LateCopyProxy, MavsdkVehicle, assert_lists_equal, rich_plan, round_trip
 
-from weed_core.link import Timing, download_from, upload_to
-from weed_core.link.items import WirePlan, mission_to_wire
-
-LISTS = ("mission", "fence", "rally")
-
-
-@pytest.fixture
-def vehicle() -> Iterator[MavsdkVehicle]:
-    with mavsdk_vehicle() as v:
-        yield v
-
-
-def _plan() -> WirePlan:
-    plan, _ = mission_to_wire(rich_mission(), "ardupilot")
-    return plan
+from weed_core.link import Timing
 
 
 def _finished(vehicle: MavsdkVehicle) -> list[tuple[str, int, int | None]]:
@@ -55,31 +39,26 @@ def test_a_late_count_copy_does_not_cost_the_vehicle_its_list(
 ) -> None:
     """fence: reopened while we upload the rally list; rally: reopened after our last ack."""
     code = LISTS.index(kind)
-    last = len(_plan().of(kind)) - 1  # type: ignore[arg-type]
+    last = len(rich_plan().of(kind)) - 1  # type: ignore[arg-type]
     count: dict[str, int] = {"mission_type": code}
     proxy = LateCopyProxy(
         vehicle.port, ("MISSION_COUNT", count), ("MISSION_ITEM_INT", {**count, "seq": last})
     )
-    port, peer = connect(proxy.endpoint)
-    # retries enough to outwait MAVSDK's reopened transfer (6 x 0.5 s) in the rally upload
-    timing = Timing(timeout_s=0.4, retries=10)
-    try:
-        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
-        # the vehicle's reopened transfer has ended, one way or the other, before we look
+
+    def reopened_transfer_ended() -> None:  # one way or the other, before we look
         deadline = time.monotonic() + 8
         while len(_finished(vehicle)) < 4 and time.monotonic() < deadline:
             time.sleep(0.05)
-        down = download_from(port, peer, convention="ardupilot", timing=timing)
-    finally:
-        port.close()
-        proxy.close()
+
+    # retries enough to outwait MAVSDK's reopened transfer (6 x 0.5 s) in the rally upload
+    timing = Timing(timeout_s=0.4, retries=10)
+    up, down = round_trip(proxy, timing, between=reopened_transfer_ended)
     assert proxy.replayed == 1, proxy.report()
     # MAVSDK took the late copy as a new upload of that list, and both times ended holding it
     # whole (unanswered, the second ends as ('TIMEOUT', 0, None): the list is gone)
     sizes = [("SUCCESS", len(up.plan.of(name)), n) for n, name in enumerate(LISTS)]  # type: ignore[arg-type]
     assert _finished(vehicle) == sorted([*sizes, sizes[code]], key=lambda s: s[2]), proxy.report()
-    for name in LISTS:
-        assert same_items(down.plan.of(name), up.plan.of(name)), (name, proxy.report())  # type: ignore[arg-type]
+    assert_lists_equal(down, up, proxy.report)
 
 
 @pytest.mark.slow
@@ -99,15 +78,7 @@ def test_a_late_request_copy_in_a_download_is_walked_back(
         ("MISSION_REQUEST_INT", {**route, "seq": 4}),
         hold=("MISSION_ITEM_INT", {**route, "seq": 4}) if item_held else None,
     )
-    port, peer = connect(proxy.endpoint)
-    timing = Timing(timeout_s=0.4, retries=4)
-    try:
-        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
-        down = download_from(port, peer, convention="ardupilot", timing=timing)
-    finally:
-        port.close()
-        proxy.close()
+    up, down = round_trip(proxy, Timing(timeout_s=0.4, retries=4))
     assert proxy.replayed == 1, proxy.report()
     assert ("held" in proxy.report()) == item_held, proxy.report()
-    for name in LISTS:
-        assert same_items(down.plan.of(name), up.plan.of(name)), name  # type: ignore[arg-type]
+    assert_lists_equal(down, up, proxy.report)

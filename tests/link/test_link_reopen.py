@@ -11,15 +11,13 @@ import time
 from typing import Any
 
 import pytest
-from mission_samples import rich_mission
+from peers import LISTS, rich_plan
 
 from weed_core.link import Timing, TransferError
-from weed_core.link.items import WirePlan, mission_to_wire
 from weed_core.link.port import Vehicle
 from weed_core.link.reopen import Order
 from weed_core.link.transfer import upload
 
-LISTS = ("mission", "fence", "rally")
 QUICK = Timing(timeout_s=0.2, settle_s=0.3)  # a reopened list's patience: 6 x 0.2 s
 RALLY = 2
 
@@ -90,17 +88,12 @@ class _Vehicle:
         return None
 
 
-def _plan() -> WirePlan:
-    plan, _ = mission_to_wire(rich_mission(), "ardupilot")
-    return plan
-
-
 def test_an_upload_serves_a_reopened_list_to_the_end() -> None:
     port = _Vehicle("finish")
-    progress = upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)
-    assert port.reopened and len(port.stored[RALLY]) == len(_plan().rally)
-    assert progress.served_again == len(_plan().rally)
-    assert progress.sent == {k: len(_plan().of(k)) for k in LISTS}  # type: ignore[arg-type]
+    progress = upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)
+    assert port.reopened and len(port.stored[RALLY]) == len(rich_plan().rally)
+    assert progress.served_again == len(rich_plan().rally)
+    assert progress.sent == {k: len(rich_plan().of(k)) for k in LISTS}  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize(
@@ -113,7 +106,7 @@ def test_a_reopened_list_the_vehicle_does_not_finish_fails_the_upload(
     port = _Vehicle(then)
     t0 = time.monotonic()
     with pytest.raises(TransferError, match=f"started its rally list over.*{message}"):
-        upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)
+        upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)
     assert port.reopened
     assert time.monotonic() - t0 < 5
 
@@ -121,7 +114,7 @@ def test_a_reopened_list_the_vehicle_does_not_finish_fails_the_upload(
 def test_a_request_sent_before_the_ack_does_not_reopen_the_list() -> None:
     port = _Vehicle("stale")
     t0 = time.monotonic()
-    progress = upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)
+    progress = upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)
     # answered by nothing and waited on by nothing: the settle's quiet 0.3 s, not the 1.2 s a
     # reopened list is given
     assert progress.served_again == 0 and port.items_after_ack == 0

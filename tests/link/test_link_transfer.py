@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
 
 import pytest
 from mission_samples import rich_mission
@@ -13,8 +12,9 @@ from peers import (
     FaultyProxy,
     HostilePeer,
     MavsdkVehicle,
+    assert_lists_equal,
     connect,
-    mavsdk_vehicle,
+    round_trip,
     same_items,
     wire_key,
 )
@@ -29,12 +29,6 @@ from weed_core.link.items import WirePlan, f32, mission_to_wire
 from weed_core.mission.model import Mission
 
 FAST = Timing(timeout_s=0.4, retries=4)
-
-
-@pytest.fixture
-def vehicle() -> Iterator[MavsdkVehicle]:
-    with mavsdk_vehicle() as v:
-        yield v
 
 
 def _mavsdk_key(item: object) -> tuple[object, ...]:
@@ -142,24 +136,16 @@ def test_link_faults_complete_or_fail_cleanly(
     such repeats, so a reordering link may still fail. What must never happen is a success with
     wrong or missing items.
     """
-    mission = rich_mission()
     proxy = FaultyProxy(vehicle.port, faults)
-    port, peer = connect(proxy.endpoint)
-    timing = Timing(timeout_s=0.3, retries=8)
     try:
-        up = upload_to(port, peer, mission, convention="ardupilot", timing=timing)  # type: ignore[arg-type]
-        down = download_from(port, peer, convention="ardupilot", timing=timing)  # type: ignore[arg-type]
+        up, down = round_trip(proxy, Timing(timeout_s=0.3, retries=8))
     except TransferError as exc:
         print(f"OUTCOME failed cleanly: {exc}; faults {proxy.stats}\n{proxy.report()}")
         assert not must_complete, f"{exc}\n{proxy.report()}"
         assert "vehicle" in str(exc)  # a message a person can read, not a bare timeout
         return
-    finally:
-        port.close()
-        proxy.close()
     print(f"OUTCOME completed; read back {list(up.verified)}; faults {proxy.stats}")
-    for kind in ("mission", "fence", "rally"):
-        assert same_items(down.plan.of(kind), up.plan.of(kind)), f"{kind}\n{proxy.report()}"  # type: ignore[arg-type]
+    assert_lists_equal(down, up, proxy.report)
     assert sum(proxy.stats.values()) > 0  # the faults did happen
 
 

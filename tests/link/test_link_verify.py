@@ -9,25 +9,14 @@ the list, or a different item, or not answer the read-back, each a failure namin
 from __future__ import annotations
 
 import time
-from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from mission_samples import rich_mission
-from peers import DropProxy, MavsdkVehicle, connect, mavsdk_vehicle, same_items
+from peers import LISTS, DropProxy, MavsdkVehicle, assert_lists_equal, rich_plan, round_trip
 
-from weed_core.link import Timing, TransferError, download_from, upload_to
-from weed_core.link.items import WirePlan, mission_to_wire
+from weed_core.link import Timing, TransferError
 from weed_core.link.port import Vehicle
 from weed_core.link.transfer import upload
-
-LISTS = ("mission", "fence", "rally")
-
-
-@pytest.fixture
-def vehicle() -> Iterator[MavsdkVehicle]:
-    with mavsdk_vehicle() as v:
-        yield v
 
 
 @pytest.mark.slow
@@ -37,22 +26,14 @@ def test_a_lost_final_ack_is_verified_by_reading_the_list_back(
 ) -> None:
     code = LISTS.index(kind)
     proxy = DropProxy(vehicle.port, ("MISSION_ACK", {"mission_type": code, "type": 0}))
-    port, peer = connect(proxy.endpoint)
-    timing = Timing(timeout_s=0.4, retries=4)
-    try:
-        up = upload_to(port, peer, rich_mission(), convention="ardupilot", timing=timing)
-        down = download_from(port, peer, convention="ardupilot", timing=timing)
-    finally:
-        port.close()
-        proxy.close()
+    up, down = round_trip(proxy, Timing(timeout_s=0.4, retries=4))
     assert len(proxy.dropped) == 1, proxy.report()
     assert up.verified == (kind,)
     assert up.as_dict()["verified"] == [kind]
     # MAVSDK stored each list once, whole; what it serves is what was sent
     stored = [(r, len(items)) for r, items in vehicle.incoming if r != "BUSY"]
     assert stored == [("SUCCESS", len(up.plan.of(n))) for n in LISTS]  # type: ignore[arg-type]
-    for name in LISTS:
-        assert same_items(down.plan.of(name), up.plan.of(name)), name  # type: ignore[arg-type]
+    assert_lists_equal(down, up, proxy.report)
 
 
 class _Vehicle:
@@ -136,17 +117,12 @@ class _Vehicle:
 QUICK = Timing(timeout_s=0.2, settle_s=0.3)
 
 
-def _plan() -> WirePlan:
-    plan, _ = mission_to_wire(rich_mission(), "ardupilot")
-    return plan
-
-
 def test_a_whole_list_read_back_passes_and_its_late_ack_changes_nothing() -> None:
     port = _Vehicle("whole")
     t0 = time.monotonic()
-    progress = upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)
+    progress = upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)
     assert progress.verified == ["mission"] and port.read_back == 1
-    assert progress.sent == {k: len(_plan().of(k)) for k in LISTS}  # type: ignore[arg-type]
+    assert progress.sent == {k: len(rich_plan().of(k)) for k in LISTS}  # type: ignore[arg-type]
     # the late re-ask of the last item and the late ack were stale: nothing served again and
     # no reopened list waited on (silence 1.2 s, read-back, settle 0.3 s)
     assert progress.served_again == 0 and port.late == []
@@ -163,15 +139,15 @@ def test_a_whole_list_read_back_passes_and_its_late_ack_changes_nothing() -> Non
 )
 def test_a_list_read_back_different_fails_naming_what_it_found(held: str, found: str) -> None:
     port = _Vehicle(held)
-    assert len(_plan().mission) == 10
+    assert len(rich_plan().mission) == 10
     with pytest.raises(TransferError, match=f"final MISSION_ACK never came.*{found}"):
-        upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)
+        upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)
     assert 1 not in port.count  # the fence list was not sent after a failed mission list
 
 
 def test_ardupilots_own_home_in_item_0_does_not_fail_the_read_back() -> None:
     port = _Vehicle("home")
-    progress = upload(port, Vehicle(1, 1, 3, 10), _plan(), QUICK)  # autopilot 3: ArduPilot
+    progress = upload(port, Vehicle(1, 1, 3, 10), rich_plan(), QUICK)  # autopilot 3: ArduPilot
     assert progress.verified == ["mission"]
     with pytest.raises(TransferError, match="item 0 differs: x"):  # PX4 has no home item
-        upload(_Vehicle("home"), Vehicle(1, 1, 12, 10), _plan(), QUICK)
+        upload(_Vehicle("home"), Vehicle(1, 1, 12, 10), rich_plan(), QUICK)
