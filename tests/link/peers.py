@@ -7,10 +7,14 @@ protocol's vehicle side in ``MissionRawServer``; it stores what it is sent and s
 from __future__ import annotations
 
 import math
+import os
+import pty
 import random
+import select
 import socket
 import threading
 import time
+import tty
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -77,6 +81,56 @@ def assert_lists_equal(down: Any, up: Any, note: Callable[[], str] = lambda: "")
         assert same_items(down.plan.of(name), up.plan.of(name)), f"{name}\n{note()}"
 
 
+class SerialPair:
+    """Two pseudo-terminals joined byte for byte: a null-modem cable on this machine.
+
+    ``a`` and ``b`` are device paths that open as serial ports (pyserial, MAVSDK's
+    ``serial://``); what one side writes, the other reads. Pseudo-terminals ignore the baud rate.
+    ``unplug()`` stops carrying bytes (the cable pulled), ``plug()`` carries them again.
+    """
+
+    def __init__(self) -> None:
+        self._masters: list[int] = []
+        self._slaves: list[int] = []
+        for _ in range(2):
+            master, slave = pty.openpty()
+            tty.setraw(slave)  # no echo or line editing before a program opens it
+            self._masters.append(master)
+            self._slaves.append(slave)  # kept open: a side closing must not end the pty
+        self.a, self.b = (os.ttyname(fd) for fd in self._slaves)
+        self.carried = 0
+        self._connected = threading.Event()
+        self._connected.set()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._pump, name="serial pair", daemon=True)
+        self._thread.start()
+
+    def _pump(self) -> None:
+        one, other = self._masters
+        while not self._stop.is_set():
+            ready, _, _ = select.select(self._masters, [], [], 0.1)
+            for fd in ready:
+                data = os.read(fd, 4096)
+                if self._connected.is_set():
+                    os.write(other if fd == one else one, data)
+                    self.carried += len(data)
+
+    def unplug(self) -> None:
+        """Stop carrying bytes (both ways); what is written meanwhile is lost."""
+        self._connected.clear()
+
+    def plug(self) -> None:
+        """Carry bytes again."""
+        self._connected.set()
+
+    def close(self) -> None:
+        """Stop the pump and close both pseudo-terminals."""
+        self._stop.set()
+        self._thread.join(timeout=2)
+        for fd in self._masters + self._slaves:
+            os.close(fd)
+
+
 def free_udp_port() -> int:
     """Return a UDP port on 127.0.0.1 nobody listens on now."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
@@ -99,14 +153,20 @@ class MavsdkVehicle:
 
 
 @contextmanager
-def mavsdk_vehicle(port: int | None = None) -> Iterator[MavsdkVehicle]:
-    """Run MAVSDK's vehicle side (system 1, component 1) for the length of the block."""
+def mavsdk_vehicle(port: int | None = None, listen: str | None = None) -> Iterator[MavsdkVehicle]:
+    """Run MAVSDK's vehicle side (system 1, component 1) for the length of the block.
+
+    It listens on UDP ``port`` (a free one by default), or on ``listen``, a MAVSDK connection
+    URL (``tcpin://127.0.0.1:PORT``, ``serial:///dev/pts/N:57600``).
+    """
     from mavsdk import ComponentType, Configuration, Mavsdk
     from mavsdk.plugins.mission_raw_server import MissionRawServer
 
     vehicle = MavsdkVehicle(port or free_udp_port())
     sdk = Mavsdk(Configuration.create_with_component_type(ComponentType.AUTOPILOT))
-    sdk.add_any_connection(f"udpin://127.0.0.1:{vehicle.port}")
+    url = listen or f"udpin://127.0.0.1:{vehicle.port}"
+    result = sdk.add_any_connection(url)
+    assert result.name == "SUCCESS", f"MAVSDK could not open {url}: {result.name}"
     vehicle.sdk = sdk
     server = MissionRawServer(sdk.server_component())
 

@@ -147,7 +147,9 @@ class MavPort:
                 return None
 
     def close(self) -> None:
-        """Close the connection."""
+        """Close the connection (a TCP link waiting to reconnect has no socket left to close)."""
+        if getattr(self.conn, "port", True) is None:
+            return
         self.conn.close()
 
 
