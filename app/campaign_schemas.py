@@ -105,7 +105,9 @@ class CampaignRunOut(BaseModel):
     )
     end_lon: float | None
     end_lat: float | None
-    params: dict[str, float | str] = Field(description="the value of each varied key")
+    params: dict[str, int | float | str] = Field(
+        description="the value of each varied key (a whole-number key: an integer)"
+    )
     seq: int | None = Field(
         None, description="the order rows were stored in: `?after=seq` gives those stored since"
     )

@@ -40,6 +40,13 @@ export function sortRuns(rows, key, dir) {
   });
 }
 
+/** Digits for a varied key's column: none when every run drew a whole number (a count such as
+ *  world.unknown_obstacles reads "3", not "3.00"), else two. */
+export function paramDigits(rows, key) {
+  const values = rows.map((r) => r.params?.[key]).filter((v) => typeof v === "number");
+  return values.length && values.every(Number.isInteger) ? 0 : 2;
+}
+
 export class RunsTable {
   /** onReplay(index): replay that run with its log. */
   constructor(container, onReplay) {
@@ -71,7 +78,7 @@ export class RunsTable {
   render() {
     const { key, dir } = this.sort;
     const sorted = sortRuns(this.rows, key, dir);
-    const cols = [...COLUMNS, ...this.keys.map((k) => ({ key: `param:${k}`, label: k.split(".").at(-1), title: k, num: true, digits: 2 }))];
+    const cols = [...COLUMNS, ...this.keys.map((k) => ({ key: `param:${k}`, label: k.split(".").at(-1), title: k, num: true, digits: paramDigits(this.rows, k) }))];
     const head = h("tr", {}, h("th", { title: "replay this run with its log" }, "▶"), cols.map((c) =>
       h("th", { class: c.key === key ? `sorted ${dir > 0 ? "asc" : "desc"}` : "", title: c.title || `sort by ${c.label}`, dataset: { sort: c.key }, onclick: () => this.sortBy(c.key) }, c.label, c.key === key ? (dir > 0 ? " ▲" : " ▼") : "")));
     const body = sorted.slice(0, this.shown).map((row) =>

@@ -71,6 +71,9 @@ def test_replaying_a_campaign_run_gives_the_same_run_with_its_mcap_log(tmp_path:
             ident = start_campaign(c, mid, 4, seed=11, vary=vary)
             wait_campaign(c, ident)
             row = c.get(f"/api/campaigns/{ident}/runs").json()[2]
+            # a count reads as a whole number in JSON (2, not 2.0), a measure as a float
+            assert type(row["params"]["world.unknown_obstacles"]) is int, row["params"]
+            assert type(row["params"]["robot.gps.sigma_m"]) is float, row["params"]
             r = c.post(f"/api/campaigns/{ident}/runs/2/replay")
             assert r.status_code == 202, r.text
             made = r.json()
