@@ -82,7 +82,8 @@ def _text(c: dict[str, Any], title: str) -> list[str]:
         lines.append(
             f"  {leg['number']:>3}  {leg['route']!s:<10} {leg['from']!s:>6} -> {leg['to']!s:<3}"
             f" {leg['length_m']:>9.1f}"
-            f" {_fmt(leg['time_s']):>8} {_fmt(xl['mean']):>8}/{_fmt(xl['max']):<7}"
+            f" {'unfin.' if leg.get('unfinished') else _fmt(leg['time_s']):>8}"
+            f" {_fmt(xl['mean']):>8}/{_fmt(xl['max']):<7}"
             f" {_fmt(leg['zigzag_deg']):>8}"
         )
     return lines

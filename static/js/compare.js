@@ -44,7 +44,8 @@ function legTable(c) {
       // Waypoints numbered from 1, as on the map; the route named when the run switched.
       h("td", {}, `${multi ? `${leg.route}: ` : ""}${leg.from === "origin" ? "home" : leg.from} → ${leg.to}`),
       h("td", {}, m(leg.length_m, 1)),
-      h("td", {}, s(leg.time_s)),
+      // The leg the run ended on: its figures over the part driven, and no time.
+      h("td", { title: leg.unfinished ? "the run ended on this leg" : "" }, leg.unfinished ? "unfinished" : s(leg.time_s)),
       h("td", {}, m(leg.cross_track_m.mean)),
       h("td", {}, m(leg.cross_track_m.max)),
       h("td", {}, deg(leg.zigzag_deg)),

@@ -6,35 +6,11 @@ from typing import Any
 
 import httpx
 
-from weed_core.geo import LocalFrame
+from tests.api.campaign_samples import walled_mission
 
 from .helpers import open_mission
 
 CAMPAIGN_TIMEOUT_MS = 150_000
-FRAME = LocalFrame(51.18, -2.03)
-
-
-def _ll(x_m: float, y_m: float) -> dict[str, float]:
-    lat, lon = FRAME.to_geodetic(x_m, y_m)
-    return {"lat": lat, "lon": lon}
-
-
-def _walled(name: str) -> dict[str, Any]:
-    """A 40 m route through an unknown wall at x = 20 m, sonar off, no backup: blocked."""
-    wall = [_ll(20, -10), _ll(21, -10), _ll(21, 10), _ll(20, 10)]
-    return {
-        "format": "weed-mission",
-        "version": 1,
-        "name": name,
-        "origin": _ll(0, 0),
-        "routes": [{"id": "primary", "waypoints": [_ll(0, 0), _ll(40, 0)]}],
-        "world": {"obstacles": [{"id": "wall", "kind": "wall", "points": wall}]},
-        "settings": {
-            "time_budget_s": 600,
-            "progress": {"time_allowance_s": 20},
-            "robot": {"sonar": {"count": 0}},
-        },
-    }
 
 
 def _open(page: Any, mission_id: str) -> None:
@@ -57,7 +33,7 @@ def _start(page: Any, runs: int, seed: int) -> None:
 def test_a_campaign_from_the_analysis_tab_shows_its_result_and_failures(
     page: Any, api: httpx.Client
 ) -> None:
-    created = api.post("/api/missions", json=_walled("walled in the browser")).json()
+    created = api.post("/api/missions", json=walled_mission("walled in the browser")).json()
     _open(page, created["id"])
     page.click("#btn-vary-add")
     page.fill(".vary-row .vary-key", "robot.gps.sigma_m")

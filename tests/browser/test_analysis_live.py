@@ -7,7 +7,9 @@ from typing import Any
 import httpx
 import pytest
 
-from .test_analysis import CAMPAIGN_TIMEOUT_MS, _open, _walled
+from tests.api.campaign_samples import walled_mission
+
+from .test_analysis import CAMPAIGN_TIMEOUT_MS, _open
 
 pytestmark = pytest.mark.browser
 
@@ -15,7 +17,7 @@ pytestmark = pytest.mark.browser
 def test_live_redraws_fetch_only_new_rows_and_the_result_has_every_run(
     page: Any, api: httpx.Client
 ) -> None:
-    created = api.post("/api/missions", json=_walled("live rows")).json()
+    created = api.post("/api/missions", json=walled_mission("live rows")).json()
     urls: list[str] = []
     page.on("request", lambda r: urls.append(r.url) if "/api/campaigns/" in r.url else None)
     _open(page, created["id"])
@@ -53,7 +55,7 @@ def test_live_redraws_fetch_only_new_rows_and_the_result_has_every_run(
 def test_delete_asks_first_then_removes_the_campaign_and_its_rows(
     page: Any, api: httpx.Client
 ) -> None:
-    created = api.post("/api/missions", json=_walled("delete in the browser")).json()
+    created = api.post("/api/missions", json=walled_mission("delete in the browser")).json()
     mid = created["id"]
     ident = api.post(f"/api/missions/{mid}/campaigns", json={"runs": 2}).json()["id"]
     _open(page, mid)

@@ -14,6 +14,8 @@ from typing import Any
 
 import httpx
 
+from tests.api.campaign_samples import walled_mission
+
 from .helpers import open_mission
 
 QE2 = Path(__file__).resolve().parents[2] / "missions" / "mod-qe2-technical.mission.json"
@@ -37,3 +39,19 @@ def test_qe2_comparison_reads_the_waypoints_the_result_reads(page: Any, api: htt
     assert [c[0] for c in cells] == [str(i) for i in range(1, len(cells) + 1)]
     assert cells[0][1] == "1 → 2" and cells[-1][1] == "5 → 6", cells
     assert all(c[3] != "—" for c in cells), cells  # every leg has its time
+
+
+def test_a_failed_runs_last_leg_reads_unfinished_with_its_figures(
+    page: Any, api: httpx.Client
+) -> None:
+    """A run blocked by a wall 20 m into its only leg: that leg is measured, not a row of dashes."""
+    created = api.post("/api/missions", json=walled_mission("blocked leg")).json()
+    open_mission(page, created["id"])
+    page.keyboard.press("4")
+    page.click("#btn-run")
+    page.locator("#compare-body table.compare-legs").wait_for(timeout=120_000)
+    assert "failed: blocked" in page.inner_text("#run-status")
+    (leg,) = page.locator("#compare-body table.compare-legs tbody tr").all()
+    cells = leg.locator("td").all_inner_texts()
+    assert cells[1] == "1 → 2" and cells[3] == "unfinished", cells
+    assert cells[4] != "—" and cells[5] != "—", cells  # cross-track over the part driven

@@ -92,6 +92,21 @@ def test_a_waypoint_never_reached_leaves_its_legs_open() -> None:
     c = compare_run(_run(t, t, np.zeros_like(t)), _mission([(0, 0), (40, 0), (40, 40)]))
     assert c["waypoints_reached"] == 2
     assert c["legs"][0]["time_s"] is not None and c["legs"][1]["time_s"] is None
+    # the run ended on leg 2 (it drove on past waypoint 2 to x = 50): measured over what it
+    # drove of it, marked unfinished, so a failed run's last leg is not a row of dashes
+    first, last = c["legs"]
+    assert first["unfinished"] is False and last["unfinished"] is True
+    assert last["cross_track_m"]["max"] == pytest.approx(10.0)  # (50, 0) is 10 m off the route
+    assert last["crossings"] == 0
+
+
+def test_a_leg_never_started_has_no_figures() -> None:
+    t = np.arange(0, 31.0)
+    c = compare_run(_run(t, t, np.zeros_like(t)), _mission([(0, 0), (40, 0), (40, 40)]))
+    first, second = c["legs"]
+    assert first["unfinished"] is True and first["time_s"] is None
+    assert first["cross_track_m"]["max"] == 0.0
+    assert second["unfinished"] is False and second["cross_track_m"]["max"] is None
 
 
 def test_the_leg_from_the_origin_is_counted_when_the_run_starts_there() -> None:

@@ -20,7 +20,9 @@ own origin is its first fix compares the same as a simulation. Definitions:
 - **legs**: numbered from 1, between waypoints numbered from 1 as on the map and in the table
   (``from`` is ``"origin"`` for the drive from home to waypoint 1 when the run starts there,
   ``"switch"`` for the drive from where a route switch happened); a leg's time is the time
-  between its two arrivals (None when the run never got there);
+  between its two arrivals (None when the run never got there). The leg a stretch ended on (a
+  failed run's last, or the primary's at a route switch) is ``unfinished``: no time, and its
+  cross-track error and zig-zag over the part driven, which the run's figures include too;
 - **stops**: spans of at least ``stop_min_s`` during which the robot moved less than
   ``stop_radius_m`` from where the span started (GPS jitter while standing is not motion),
   each marked with the waypoint (numbered from 1) of the primary route it lies within the

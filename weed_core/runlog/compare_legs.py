@@ -138,10 +138,17 @@ def measure(
             "cross_track_m": stats(np.zeros(0)),
             "zigzag_deg": None,
             "crossings": None,
+            "unfinished": False,  # True: the stretch ended on this leg (its figures so far)
         }
         i0, i1 = arrive[i], arrive[i + 1]
-        if i0 is not None and i1 is not None and i1 > i0:
-            seg = slice(i0, i1 + 1)
+        finished = i0 is not None and i1 is not None and i1 > i0
+        # the leg the robot was on when the stretch ended (a failed run's last): measured over
+        # what it drove of it, with no time; no later waypoint was reached
+        on_it = i0 is not None and i0 < len(t) - 1 and all(k is None for k in arrive[i + 1 :])
+        if finished or on_it:
+            assert i0 is not None
+            end = i1 if finished and i1 is not None else len(t) - 1
+            seg = slice(i0, end + 1)
             sx, sy = x[seg], y[seg]
             # the straight part only: not within the arrival radius of either end, where the
             # robot is still turning from the leg before or already towards the next
@@ -157,7 +164,7 @@ def measure(
             dev = np.remainder(course[seg][mid] - bearing + math.pi, 2 * math.pi) - math.pi
             dev = dev[np.isfinite(dev)]
             leg.update(
-                time_s=round(float(t[i1] - t[i0]), 3),
+                time_s=round(float(t[end] - t[i0]), 3) if finished else None,
                 # to the whole route, as the run's figure: within the arrival radius of a
                 # corner the robot is already on the next leg, and that is no error
                 cross_track_m=stats(xte[seg]),
@@ -165,6 +172,7 @@ def measure(
                 if len(dev)
                 else None,
                 crossings=crossings,
+                unfinished=not finished,
             )
             cross_total += crossings
             driven_total += float(np.sum(np.hypot(np.diff(sx), np.diff(sy))))
