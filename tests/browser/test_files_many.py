@@ -38,6 +38,12 @@ def test_sixty_missions_fit_the_panel_and_an_uploads_changes_show_at_once(
         )
         cell = row.locator("td").nth(index).bounding_box()
         assert cell["x"] + cell["width"] <= right, column
+    # no heading is cut: each fits its column, wrapped at most
+    cut = page.eval_on_selector_all(
+        "#mission-list th",
+        "els => els.filter(e => e.scrollWidth > e.clientWidth).map(e => e.textContent)",
+    )
+    assert cut == [], cut
     delete = row.locator("button", has_text="Delete").bounding_box()
     assert delete["x"] + delete["width"] <= right
     # The upload's change list shows where the user looks, not under the whole list.
