@@ -210,7 +210,8 @@ export class PlanPanel {
         h("td", { class: c.estimate_s > plan.budget_s ? "error" : "" }, `${fmtDuration(c.estimate_s)} / ${fmtDuration(plan.budget_s)}`),
         h("td", { class: "plan-coverage" }, pct(c.coverage, 1)),
         h("td", {}, String(c.scan_points)),
-        h("td", { class: "plan-backups" }, c.backups.length ? c.backups.map((b) => `${b.id} ${pct(b.overlap)} · ${pct(b.detour_overlap)}`).join(", ") : "none"),
+        // One backup a line, so the table fits the panel.
+        h("td", { class: "plan-backups" }, c.backups.length ? c.backups.map((b) => h("div", {}, `${b.id} ${pct(b.overlap)} · ${pct(b.detour_overlap)}`)) : "none"),
       ];
       if (evaluated) {
         const ci = c.success_ci95;
@@ -224,7 +225,8 @@ export class PlanPanel {
     });
     const accepted = plan.accepted_revision ? h("p", { class: "hint" }, `Accepted as revision ${plan.accepted_revision}.`) : null;
     setChildren(this.resultEl,
-      h("table", { id: "plan-candidates", class: "list" }, h("thead", {}, h("tr", {}, head.map((t) => h("th", {}, t)))), h("tbody", {}, rows)),
+      // Evaluated plans add three columns: the table scrolls inside its box, not the panel.
+      h("div", { class: "table-wrap" }, h("table", { id: "plan-table", class: "list" }, h("thead", {}, h("tr", {}, head.map((t) => h("th", {}, t)))), h("tbody", {}, rows))),
       h("p", { class: "hint" }, `★ pre-selected · coverage: value of the interest cells the scans see, of ${plan.value_total}; ${plan.candidate_points.length} candidate scan points (grey), the picked route in blue, backups dashed.`),
       h("button", { id: "btn-plan-accept", class: "primary", disabled: Boolean(plan.accepted_revision), onclick: () => this.accept() }, `Accept candidate ${this.picked + 1}`),
       accepted);

@@ -88,6 +88,11 @@ def browser(playwright_driver: Any) -> Iterator[Any]:
     chromium.close()
 
 
+DUPLICATE_IDS = """() => { const n = {};
+    document.querySelectorAll("[id]").forEach((e) => { n[e.id] = (n[e.id] || 0) + 1; });
+    return Object.keys(n).filter((id) => n[id] > 1); }"""
+
+
 @pytest.fixture
 def page(browser: Any, base_url: str) -> Iterator[Any]:
     """A fresh page on the app; fails the test on any uncaught script error."""
@@ -99,8 +104,12 @@ def page(browser: Any, base_url: str) -> Iterator[Any]:
     pg.goto(base_url + "/")
     pg.wait_for_selector("body.ready")
     yield pg
+    # Two elements of one id: a selector or a label finds the wrong one (the plan's candidates
+    # count and its table shared "plan-candidates").
+    same_id = [] if pg.is_closed() else pg.evaluate(DUPLICATE_IDS)
     context.close()
     assert not errors, f"script errors in the page: {errors}"
+    assert not same_id, f"ids used by more than one element: {same_id}"
 
 
 @pytest.fixture

@@ -13,7 +13,9 @@ from typing import Any
 
 import httpx
 
-from .test_analysis import CAMPAIGN_TIMEOUT_MS, _ll, _open
+from tests.api.campaign_samples import ll
+
+from .test_analysis import CAMPAIGN_TIMEOUT_MS, _open
 
 SAMPLE = """() => {
   const status = document.getElementById('campaign-status').textContent;
@@ -31,13 +33,13 @@ SAMPLE = """() => {
 
 def _corridor(name: str) -> dict[str, Any]:
     """An 80 m route in a 12 m wide fenced corridor: random parked cars sometimes close it."""
-    fence = [_ll(-10, -6), _ll(90, -6), _ll(90, 6), _ll(-10, 6)]
+    fence = [ll(-10, -6), ll(90, -6), ll(90, 6), ll(-10, 6)]
     return {
         "format": "weed-mission",
         "version": 1,
         "name": name,
-        "origin": _ll(0, 0),
-        "routes": [{"id": "primary", "waypoints": [_ll(0, 0), _ll(80, 0)]}],
+        "origin": ll(0, 0),
+        "routes": [{"id": "primary", "waypoints": [ll(0, 0), ll(80, 0)]}],
         "geofence": {"points": fence},
         "settings": {"time_budget_s": 600, "progress": {"time_allowance_s": 30}},
     }

@@ -85,7 +85,7 @@ def test_draw_generate_accept_then_run_the_plan(page: Any, api: httpx.Client) ->
     page.fill("#plan-backups", "1")
     page.select_option("#plan-target", "person")
     page.click("#btn-plan-generate")  # saves the drawn areas (revision 2), then plans
-    rows = page.locator("#plan-candidates tr.plan-row")
+    rows = page.locator("#plan-table tr.plan-row")
     rows.nth(1).wait_for(timeout=PLAN_TIMEOUT_S * 1000)
     assert api.get(f"/api/missions/{mid}").json()["mission"]["interest_areas"][0]["value"] == 3
 
@@ -105,10 +105,13 @@ def test_draw_generate_accept_then_run_the_plan(page: Any, api: httpx.Client) ->
     def pct(rate: float) -> str:
         return f"{Decimal(rate * 100).quantize(Decimal(1), ROUND_HALF_UP)} %"
 
-    backups = ", ".join(
+    backups = "\n".join(  # one a line
         f"{b['id']} {pct(b['overlap'])} · {pct(b['detour_overlap'])}" for b in best["backups"]
     )
     assert rows.nth(chosen).locator(".plan-backups").inner_text() == (backups or "none")
+    # the table fits the panel (it was cut at the right, the backups out of view)
+    wrap = page.locator("[data-panel=plan] .table-wrap")
+    assert wrap.evaluate("el => el.scrollWidth <= el.clientWidth"), "the plan table is too wide"
     assert page.locator("path.plan-scan").count() == best["scan_points"] > 0
     assert page.locator("path.plan-primary").count() == 1
     assert page.locator("path.plan-candidate-point").count() == len(plan["candidate_points"])
@@ -202,7 +205,7 @@ def test_cancel_then_evaluated_candidates_show_the_apis_figures(
 
     page.fill("#plan-evaluate", "2")
     page.click("#btn-plan-generate")
-    rows = page.locator("#plan-candidates tr.plan-row")
+    rows = page.locator("#plan-table tr.plan-row")
     rows.nth(1).wait_for(timeout=PLAN_TIMEOUT_S * 1000)
     plan = api.get(f"/api/plans/{page.evaluate('weedApp.plan.plan.id')}").json()
     assert plan["options"]["evaluate"] == 2
