@@ -29,10 +29,10 @@ export class WaypointTable {
       h("span", { class: "c-i" }, "#"),
       h("span", { class: "c-lat" }, "lat"),
       h("span", { class: "c-lon" }, "lon"),
-      h("span", { class: "c-pause", title: "pause after arriving, s" }, "pause s"),
+      h("span", { class: "c-pause", title: "pause after arriving, s" }, "pause"),
       h("span", { class: "c-head", title: "track [offset], hold DEG, spin RATE, pan AMP/PERIOD, look LAT,LON — empty: the route's heading" }, "heading"),
       h("span", { class: "c-speed", title: "cruise speed from here, m/s; empty: the route's profile" }, "m/s"),
-      h("span", { class: "c-scan", title: "scan sweep in degrees (360 = full turn); empty: no scan" }, "scan °"),
+      h("span", { class: "c-scan", title: "scan sweep in degrees (360 = full turn); empty: no scan" }, "scan°"),
       h("span", { class: "c-leg", title: LEG_TITLE }, "leg"),
       h("span", { class: "c-act" }, ""),
     );

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import uuid
 from pathlib import Path
 from typing import Any
@@ -170,3 +171,25 @@ def test_campaign_on_a_mission_with_a_checks_error_asks_first(page: Any, api: ht
     assert asked and "error" in asked[0] and "Pond" in asked[0], asked
     page.wait_for_timeout(500)
     assert api.get(f"/api/missions/{mission_id}/campaigns").json() == []
+
+
+FINALE = Path(__file__).resolve().parents[2] / "missions" / "mod-finale.mission.json"
+CUT_CELLS = """() => {
+    const cut = (e) => e.scrollWidth > e.clientWidth;
+    const rows = [...document.querySelectorAll(".wp-row:not(.wp-head)")];
+    return {
+      inputs: rows.flatMap((r) => [...r.querySelectorAll("input.c-lat, input.c-lon")])
+        .filter(cut).map((e) => e.value),
+      legs: rows.map((r) => r.querySelector(".c-leg")).filter(cut).map((e) => e.textContent),
+      heads: [...document.querySelectorAll(".wp-head > span")].filter(cut)
+        .map((e) => e.textContent),
+    };
+  }"""
+
+
+def test_waypoint_table_shows_whole_coordinates_and_legs(page: Any, api: httpx.Client) -> None:
+    """Every column shrank alike to fit the panel: 51.1708989 read "51.17089", legs were cut."""
+    store_and_open(page, api, json.loads(FINALE.read_text()))
+    page.keyboard.press("2")
+    page.locator(".wp-row:not(.wp-head) input.c-lat").first.wait_for()
+    assert page.evaluate(CUT_CELLS) == {"inputs": [], "legs": [], "heads": []}
