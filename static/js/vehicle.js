@@ -22,7 +22,9 @@ export function linkLine(link) {
   if (t.link_quality != null) parts.push(`link ${Math.round(t.link_quality * 100)} %`);
   const temps = (t.driver_temps_c || []).filter((x) => x != null);
   if (temps.length) parts.push(`drivers ≤ ${Math.max(...temps)} °C`);
-  if (t.mission_seq != null) parts.push(`item ${t.mission_seq}${t.mission_total != null ? `/${t.mission_total}` : ""}`);
+  // MAVLink numbers items (home, speed commands and all); the map numbers waypoints from 1.
+  const to = t.waypoint_index != null ? ` (to waypoint ${t.waypoint_index + 1})` : "";
+  if (t.mission_seq != null) parts.push(`item ${t.mission_seq}${t.mission_total != null ? `/${t.mission_total}` : ""}${to}`);
   return parts.join(" · ");
 }
 

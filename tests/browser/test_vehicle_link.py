@@ -127,6 +127,12 @@ def test_start_the_simulated_rover_after_confirming_and_watch_it_move(
         ring = page.locator("path.vehicle-current")
         ring.wait_for(timeout=10_000)
         assert ring.get_attribute("data-index") in {"0", "1", "2"}
+        # and the status line names it as the map does, beside MAVLink's own item number
+        page.wait_for_function(
+            r"() => /item \d+\/\d+ \(to waypoint [123]\)/.test("
+            "document.getElementById('link-status').textContent)",
+            timeout=10_000,
+        )
         assert page.locator("path.vehicle-track").count() == 1
         assert len(asked) == 4 and "Arm the vehicle" in asked[1] and "Start the mission" in asked[3]
         page.click("#btn-link-close")
