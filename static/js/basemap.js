@@ -118,7 +118,7 @@ export class Basemap {
     if (!file) return;
     const form = new FormData();
     form.append("file", file, file.name);
-    toast(`Uploading ${file.name}…`);
+    const uploading = toast(`Uploading ${file.name}…`, "info", { sticky: true });
     try {
       const response = await fetch("/api/tiles", { method: "POST", body: form });
       if (!response.ok) throw new Error(await errorText(response));
@@ -130,6 +130,7 @@ export class Basemap {
     } catch (err) {
       toast(`Imagery pack refused: ${err.message}`, "error");
     } finally {
+      uploading.close();
       this.fileInput.value = "";
     }
   }

@@ -76,12 +76,15 @@ export function debounce(fn, waitMs) {
 }
 
 /** Show a transient message in the status line at the bottom of the page. */
-export function toast(message, kind = "info") {
+export function toast(message, kind = "info", { sticky = false } = {}) {
   const box = document.getElementById("toasts");
-  if (!box) return;
+  if (!box) return { close() {} };
   const item = h("div", { class: `toast toast-${kind}`, role: "status" }, message);
   box.append(item);
-  setTimeout(() => item.remove(), kind === "error" ? 9000 : 4000);
+  // A sticky toast ("Uploading…") stays until its work ends and close() takes it away: one
+  // that timed out first, or stayed beside the answer, said what was no longer so.
+  if (!sticky) setTimeout(() => item.remove(), kind === "error" ? 9000 : 4000);
+  return { close: () => item.remove() };
 }
 
 /** Escape text for the HTML strings Leaflet tooltips and popups take. */

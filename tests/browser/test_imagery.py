@@ -150,6 +150,8 @@ def test_refused_pack_upload_shows_the_reason(
     toast.wait_for()
     assert "neither an MBTiles (SQLite) nor a PMTiles file" in toast.inner_text()
     assert page.input_value("#basemap-select") == ""
+    # "Uploading holiday.mbtiles…" goes with the answer: it stayed for 4 s beside the refusal
+    assert page.locator(".toast", has_text="Uploading").count() == 0
 
 
 def test_place_search_centres_the_map_and_moves_the_origin(watched: tuple[Any, list[str]]) -> None:
