@@ -98,8 +98,13 @@ def test_a_planner_links_uploads_downloads_commands_and_the_session_is_a_run(
         assert viewer.post("/api/links", json={"endpoint": "udpout:127.0.0.1:9"}).status_code == 403
         bad = c.post("/api/links", json={"endpoint": "pigeon:1"})
         assert bad.status_code == 400 and "expected udpin:HOST:PORT" in bad.text
-        # serial devices: one that is missing, and one that is no terminal (nothing written to it)
-        for device, why in [("/dev/ttyNOPE", "No such file"), ("/dev/null", "configure port")]:
+        # serial devices: missing, a path out of /dev, no device, no terminal (nothing written)
+        for device, why in [
+            ("/dev/ttyNOPE", "No such file"),
+            ("/dev/../etc/passwd", "stays under /dev"),
+            ("/dev/shm", "not a serial (character) device"),
+            ("/dev/null", "configure port"),
+        ]:
             bad = c.post("/api/links", json={"endpoint": f"{device},57600"})
             assert bad.status_code == 400 and device in bad.text and why in bad.text, bad.text
         r = c.post(

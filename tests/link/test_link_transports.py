@@ -25,7 +25,7 @@ from peers import (
     round_trip,
 )
 
-from weed_core.link import Timing
+from weed_core.link import LinkError, Timing, check_endpoint
 from weed_core.link.session import LOST_AFTER_S, LinkSession
 
 FAST = Timing(timeout_s=0.4, retries=4)
@@ -120,3 +120,23 @@ def test_a_tcp_vehicle_that_restarts_is_lost_and_found_again() -> None:
         assert kinds.count("connected") == 2 and "lost" in kinds, kinds
     finally:
         session.close()
+
+
+@pytest.mark.parametrize(
+    ("endpoint", "why"),
+    [
+        ("/dev/../etc/passwd,57600", "a serial device path stays under /dev"),
+        ("/dev/ttyNOPE,57600", "no device /dev/ttyNOPE: No such file or directory"),
+        ("/dev/shm,57600", "/dev/shm is not a serial \\(character\\) device"),
+    ],
+)
+def test_a_serial_endpoint_that_is_no_serial_device_is_refused_unopened(
+    endpoint: str, why: str
+) -> None:
+    """pyserial opens a path read-write before it finds it is no terminal: refuse it first."""
+    with pytest.raises(LinkError, match=why):
+        check_endpoint(endpoint)
+
+
+def test_a_pseudo_terminal_passes_as_a_serial_device(serial: SerialPair) -> None:
+    assert check_endpoint(f"{serial.a},57600") == f"{serial.a},57600"

@@ -11,6 +11,7 @@ from __future__ import annotations
 import ipaddress
 import os
 import re
+import stat
 import time
 from dataclasses import dataclass
 from typing import Any, Final, Protocol
@@ -52,12 +53,32 @@ def check_endpoint(endpoint: str) -> str:
                     "(0.0.0.0 to listen on every interface) or localhost"
                 ) from None
         return text
-    if _SERIAL.match(text):
+    serial = _SERIAL.match(text)
+    if serial:
+        _check_device(endpoint, serial[1])
         return text
     raise LinkError(
         f"endpoint {endpoint[:80]!r}: expected udpin:HOST:PORT, udpout:HOST:PORT, "
         "tcp:HOST:PORT or a serial device such as /dev/ttyUSB0,57600"
     )
+
+
+def _check_device(endpoint: str, device: str) -> None:
+    """Raise LinkError unless ``device`` is a character device under /dev (a serial port).
+
+    pyserial opens what it is given read-write before it finds it is no terminal, so a path
+    out of /dev (``/dev/../etc/passwd``) or to a plain file is refused before anything opens it.
+    """
+    if not device.startswith("/dev/"):
+        return  # COM3: Windows names its ports, there is no path to check
+    if ".." in device.split("/"):
+        raise LinkError(f"endpoint {endpoint[:80]!r}: a serial device path stays under /dev")
+    try:
+        mode = os.stat(device).st_mode
+    except OSError as exc:
+        raise LinkError(f"endpoint {endpoint[:80]!r}: no device {device}: {exc.strerror}") from None
+    if not stat.S_ISCHR(mode):
+        raise LinkError(f"endpoint {endpoint[:80]!r}: {device} is not a serial (character) device")
 
 
 @dataclass(frozen=True)
