@@ -38,9 +38,9 @@ def _rover(src: Path, *args: str) -> subprocess.Popen[str]:
 
 
 @contextmanager
-def _rover_on(src: Path, port: int) -> Iterator[None]:
-    """Our rover listening on ``udpin`` at PORT for the length of the block, then killed."""
-    sim = _rover(src, "--mavlink", f"udpin:127.0.0.1:{port}")
+def _rover_on(src: Path, port: int, transport: str = "udp") -> Iterator[None]:
+    """Our rover listening at PORT (``udpin``, or ``tcpin`` as SITL's 5760) for the block."""
+    sim = _rover(src, "--mavlink", f"{transport}in:127.0.0.1:{port}")
     try:
         yield
     finally:
@@ -49,15 +49,15 @@ def _rover_on(src: Path, port: int) -> Iterator[None]:
 
 
 @contextmanager
-def _ground_station(port: int) -> Iterator[Any]:
-    """pymavlink as QGroundControl on ``udpout`` to PORT, once the rover answers its heartbeat."""
+def _ground_station(port: int, transport: str = "udp") -> Iterator[Any]:
+    """pymavlink as QGroundControl to PORT (``udpout`` or ``tcp``), once the rover answers."""
     os.environ["MAVLINK20"] = "1"
     from pymavlink import mavutil
 
     mav = mavutil.mavlink
-    gcs = mavutil.mavlink_connection(
-        f"udpout:127.0.0.1:{port}", source_system=255, source_component=190
-    )
+    endpoint = f"udpout:127.0.0.1:{port}" if transport == "udp" else f"tcp:127.0.0.1:{port}"
+    # a TCP connect is refused until the rover's process listens: pymavlink tries once a second
+    gcs = mavutil.mavlink_connection(endpoint, source_system=255, source_component=190, retries=30)
     try:
         hb = None
         for _ in range(60):  # once a half second, as QGC does, until the rover is up
@@ -231,14 +231,20 @@ def test_our_rover_refuses_more_than_it_holds_and_serves_back_what_it_stored() -
     assert got == [round(v, 7) for w in mission.primary.waypoints for v in (w.lat, w.lon)]
 
 
-def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_lists() -> None:
-    """pymavlink's mavutil walks what QGroundControl asks on connecting, message by message."""
+@pytest.mark.parametrize("transport", ["udp", "tcp"])
+def test_a_qgroundcontrol_style_connect_gets_version_parameters_and_the_three_lists(
+    transport: str,
+) -> None:
+    """pymavlink's mavutil walks what QGroundControl asks on connecting, message by message.
+
+    Over UDP, and over TCP with the rover listening as ArduPilot's SITL does (``tcpin``).
+    """
     from pymavlink import mavutil
 
     mav = mavutil.mavlink
     src = MISSIONS / "mod-qe2-technical.mission.json"  # scans, a geofence and a no-go area
     port = free_udp_port()
-    with _rover_on(src, port), _ground_station(port) as gcs:
+    with _rover_on(src, port, transport), _ground_station(port, transport) as gcs:
         gcs.mav.command_long_send(1, 1, mav.MAV_CMD_REQUEST_MESSAGE, 0, 148, 0, 0, 0, 0, 0, 0)
         ack = gcs.recv_match(type="COMMAND_ACK", blocking=True, timeout=5)
         version = gcs.recv_match(type="AUTOPILOT_VERSION", blocking=True, timeout=5)
