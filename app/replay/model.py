@@ -136,6 +136,12 @@ class ReplayRun:
         """Replay length, s (time is shown from the first state sample)."""
         return self.data.duration_s
 
+    @property
+    def outcome(self) -> str | None:
+        """The mission's outcome as the product words it ("failed: disabled"), when logged."""
+        outcome = outcome_of("completed", self.data.info.summary)
+        return None if outcome is None else outcome_text(outcome)
+
 
 def _config(data: RunData) -> RobotConfig:
     raw = data.info.robot_config

@@ -270,8 +270,11 @@ class ClientView:
     def _status(self, pose: Pose) -> str:
         a = ", ".join(f"{v * 57.29578:+.0f}" for v in pose.module_angles_rad)
         state = "playing" if self.playing else "paused"
+        # the outcome on its own line: the run's title, which has it too, is cut in the dropdown
+        outcome = self.run.outcome if self.run is not None else None
         return (
-            f"**t = {self.t_s:.1f} s** ({state}, {speed_label(self.speed)})  \n"
+            (f"**{outcome}**  \n" if outcome else "")
+            + f"**t = {self.t_s:.1f} s** ({state}, {speed_label(self.speed)})  \n"
             f"x {pose.x_m:.1f} m, y {pose.y_m:.1f} m, yaw {pose.yaw_rad * 57.29578:.0f} deg  \n"
             f"modules {a} deg"
         )

@@ -79,3 +79,4 @@ def test_the_live_3d_replay_names_the_run_with_its_outcome(
     log.write_bytes(client.get(f"/api/runs/{qe3_run['id']}/log.mcap").content)
     run = prepare_run(qe3_run["id"], read_run(log))
     assert run.title == "MOD qualifying 3: village survey · failed: disabled"
+    assert run.outcome == "failed: disabled"  # heads the replay's panel

@@ -5,6 +5,7 @@ from __future__ import annotations
 import io
 import time
 from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -85,13 +86,17 @@ def _wait_for(check: Any, timeout_s: float = 30.0) -> None:
 
 def test_live_replay_page_plays_and_renders_the_scene(browser: Any, square_run: RunData) -> None:
     server = ReplayServer(host="127.0.0.1", port=0)
+    # a log that ends blocked: its outcome heads the panel (the title has it, cut in the dropdown)
+    summary = {"status": "failed", "reason": "blocked"}
+    blocked = replace(square_run, info=replace(square_run.info, summary=summary))
     try:
-        server.open("square", square_run)
+        server.open("square", blocked)
         page = browser.new_page(viewport={"width": 640, "height": 420})
         page.goto(server.url_for("square"))
         (view,) = server.wait_for_clients(1, timeout_s=30.0)
         assert view.run is not None and view.run.run_id == "square"
         view.seek(55.0)
+        assert view.gui_status.content.startswith("**failed: blocked**  \n**t = 55.0 s**")
         _assert_rendered(_settle(page))
         # The timeline works from the browser: Play in the tab's panel starts its clock.
         page.evaluate('() => document.getElementById("only-canvas").remove()')
