@@ -59,6 +59,14 @@ def test_a_campaign_from_the_analysis_tab_shows_its_result_and_failures(
         "#campaign-runs tbody tr", "els => els.map(e => Number(e.children[2].textContent))"
     )
     assert seeds == [8, 7, 6, 5]
+    # The varied key's column (the last) can be brought into view by scrolling the table's own
+    # box, as a user does (it was cut at the panel's edge, out of reach).
+    last = page.locator("#campaign-runs th").last
+    assert last.get_attribute("title") == "robot.gps.sigma_m"
+    page.locator("#campaign-runs").evaluate("t => { t.parentElement.scrollLeft = 1e6; }")
+    panel = page.locator("[data-panel=analysis]").bounding_box()
+    box = last.bounding_box()
+    assert box["x"] + box["width"] <= panel["x"] + panel["width"] + 0.5, (box, panel)
     # Leaving the tab takes the layer off the map; coming back shows it again.
     page.click("[data-tab=mission]")
     assert page.locator(".failure-cluster").count() == 0
