@@ -2,9 +2,14 @@
 // never triggers a tool; Ctrl/Cmd combinations (undo, redo, save) work everywhere but in text
 // fields keep their native meaning for undo/redo.
 
+// Inputs a key press does not type into: after a click on the legend's checkboxes or a
+// button, the shortcuts (and Ctrl+Z) must still work; they were all swallowed.
+const NOT_TEXT = new Set(["checkbox", "radio", "button", "submit", "reset", "file", "color", "range", "image"]);
+
 function typing(target) {
   const tag = target?.tagName;
-  return tag === "INPUT" || tag === "TEXTAREA" || tag === "SELECT" || target?.isContentEditable;
+  if (tag === "INPUT") return !NOT_TEXT.has(target.type);
+  return tag === "TEXTAREA" || tag === "SELECT" || target?.isContentEditable;
 }
 
 export function installKeyboard(app) {

@@ -193,3 +193,19 @@ def test_waypoint_table_shows_whole_coordinates_and_legs(page: Any, api: httpx.C
     page.keyboard.press("2")
     page.locator(".wp-row:not(.wp-head) input.c-lat").first.wait_for()
     assert page.evaluate(CUT_CELLS) == {"inputs": [], "legs": [], "heads": []}
+
+
+def test_shortcuts_work_after_a_click_on_a_legend_checkbox(page: Any, api: httpx.Client) -> None:
+    """A checkbox with the focus took every shortcut for typing: tabs, tools and Ctrl+Z died."""
+    store_and_open(page, api, small_mission(f"keys {uuid.uuid4().hex[:6]}", 3))
+    page.get_by_label("Imperial units").check()
+    page.keyboard.press("2")
+    assert page.locator("[data-tab=waypoints][aria-selected=true]").count() == 1
+    before = waypoints(page)
+    page.keyboard.press("Delete")  # nothing selected: nothing goes
+    page.locator(".wp-row:not(.wp-head)").nth(1).locator(".c-i").click()
+    page.get_by_label("Imperial units").uncheck()  # the focus back on the checkbox
+    page.keyboard.press("Delete")
+    assert len(waypoints(page)) == len(before) - 1
+    page.keyboard.press("Control+z")
+    assert waypoints(page) == before
