@@ -346,7 +346,8 @@ export class RunPanel {
     if (s.avoidances !== undefined) rows.push(["avoidances", s.avoidances]);
     if (s.peak_driver_temp_c !== undefined) rows.push(["peak driver temperature", `${fmt(s.peak_driver_temp_c, 1)} °C`]);
     if (s.derated_time_s !== undefined) rows.push(["derated for", fmtDuration(s.derated_time_s)]);
-    if (s.min_clearance_m !== undefined) rows.push(["closest to an obstacle", `${fmt(s.min_clearance_m, 2)} m`]);
+    // null: no obstacle ever came within the simulator's watch distance ("— m" read as broken)
+    if (s.min_clearance_m !== undefined) rows.push(["closest to an obstacle", s.min_clearance_m === null ? "none came near" : `${fmt(s.min_clearance_m, 2)} m`]);
     // an imported log: what the import skipped or assumed (topics not read, the typestore)
     const imported = s.import || {};
     if (imported.typestore) rows.push(["message types from", imported.typestore]);

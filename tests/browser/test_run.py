@@ -30,6 +30,9 @@ def test_run_a_mission_and_see_the_track_and_the_plots(page: Any, api: httpx.Cli
         timeout=RUN_TIMEOUT_S * 1000,
     )
     assert "completed" in page.inner_text("#run-status")
+    # open ground: the summary has no clearance, and says so in words ("— m" looked broken)
+    clearance = page.locator("#run-summary tr", has_text="closest to an obstacle").locator("td")
+    assert clearance.inner_text() == "none came near"
     page.locator("path.run-track").wait_for()
     assert page.locator(".robot-icon").count() == 1
     page.locator("#run-plots .plot[data-plot=speed]").wait_for()
