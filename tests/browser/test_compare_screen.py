@@ -39,6 +39,16 @@ def test_qe2_comparison_reads_the_waypoints_the_result_reads(page: Any, api: htt
     assert [c[0] for c in cells] == [str(i) for i in range(1, len(cells) + 1)]
     assert cells[0][1] == "1 → 2" and cells[-1][1] == "5 → 6", cells
     assert all(c[3] != "—" for c in cells), cells  # every leg has its time
+    # each figure on one line with its unit ("135.0 m" wrapped to two), the table in the panel
+    wrapped = page.eval_on_selector_all(
+        "#compare-body table.compare-legs td",
+        """tds => tds.filter(td => { const r = document.createRange(); r.selectNodeContents(td);
+            return r.getClientRects().length > 1; }).map(td => td.textContent)""",
+    )
+    assert wrapped == [], wrapped
+    table = page.locator("#compare-body table.compare-legs").bounding_box()
+    panel = page.locator("[data-panel=run]").bounding_box()
+    assert table["x"] + table["width"] <= panel["x"] + panel["width"], (table, panel)
 
 
 def test_a_failed_runs_last_leg_reads_unfinished_with_its_figures(
