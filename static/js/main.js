@@ -97,6 +97,7 @@ class App {
     this.places = new PlaceSearch(this.map, {
       onOrigin: (lat, lon) => this.apply((m) => E.patchMission(m, { origin: { lat, lon } }), "origin"),
     });
+    this.places.keepBelow($("toolbar"));
     this.table = new WaypointTable($("wp-table"), {
       onSelect: (i, e) => (e?.shiftKey ? this.selection.toggle(i) : this.select(this.ui.active, i, { pan: true })),
       legs: (route, from, to) => this._legs(route, from, to),

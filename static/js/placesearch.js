@@ -55,6 +55,19 @@ export class PlaceSearch {
     );
   }
 
+  /** Keep this box below ``other`` (the drawing toolbar, which wraps to two rows on a narrow
+   *  window and then covered it), moving it down by the overlap whenever ``other`` resizes. */
+  keepBelow(other) {
+    const box = this.control.getContainer();
+    const fit = () => {
+      box.style.marginTop = "";
+      const overlap = other.getBoundingClientRect().bottom + 6 - box.getBoundingClientRect().top;
+      if (overlap > 0) box.style.marginTop = `${10 + overlap}px`; // Leaflet's 10 px and the overlap
+    };
+    new ResizeObserver(fit).observe(other);
+    fit();
+  }
+
   /** Read the typed text; centre the map there, and move the origin too when ``origin``. */
   async go({ origin = false } = {}) {
     const text = this.input.value.trim();

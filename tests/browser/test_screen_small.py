@@ -80,6 +80,26 @@ def _small_window(browser: Any, base_url: str) -> Any:
     return small
 
 
+def test_the_toolbar_stays_on_the_map_on_a_small_window(browser: Any, base_url: str) -> None:
+    """At 1024 px the drawing toolbar ran over the panel and hid its first three tabs."""
+    page = _small_window(browser, base_url)
+    try:
+        bar, wrap = _box(page, "#toolbar"), _box(page, "#map-wrap")
+        assert bar["x"] + bar["width"] <= wrap["x"] + wrap["width"], (bar, wrap)
+        for tab in ("mission", "waypoints", "checks"):
+            assert not _overlap(bar, _box(page, f"[data-tab={tab}]")), tab
+        # wrapped to two rows, it pushes the place search down instead of covering it
+        assert not _overlap(bar, _box(page, ".placesearch"))
+        page.click("[data-tab=checks]")  # reachable by the mouse
+        assert page.locator("[data-tab=checks][aria-selected=true]").count() == 1
+        page.set_viewport_size({"width": 1400, "height": 700})  # one row again: back up
+        page.wait_for_function(
+            "() => document.querySelector('.placesearch').style.marginTop === ''"
+        )
+    finally:
+        page.context.close()
+
+
 def test_hints_and_toasts_never_cover_the_legend_on_a_small_window(
     browser: Any, base_url: str
 ) -> None:
