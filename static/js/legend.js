@@ -47,6 +47,10 @@ export class Legend {
       h("div", { class: "key-row run" }, h("span", { class: "key estimate" }), "run: the robot's own estimate"),
       h("div", { class: "key-row run" }, h("span", { class: "key robot" }, "▲"), "run: robot at the slider's time"),
       h("div", { class: "key-row run" }, h("span", { class: "key events" }, "⚑"), "run: events (click for details; the Run tab lists them)"),
+      // The live vehicle of a link (vehicle.js), told apart from a run's robot and track.
+      h("div", { class: "key-row vehicle" }, h("span", { class: "key vehicle" }, "▲"), "vehicle (link): live position and heading"),
+      h("div", { class: "key-row vehicle" }, h("span", { class: "key vehicle-track" }), "vehicle (link): its track since connecting"),
+      h("div", { class: "key-row vehicle" }, h("span", { class: "key vehicle-ring" }), "vehicle (link): the waypoint it drives to"),
     );
     this.el.append(this.routesEl, this.keyEl, this.layersEl);
     this._renderLayers();

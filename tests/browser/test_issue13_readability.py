@@ -16,7 +16,10 @@ def test_key_help_and_files_list_say_what_things_are(page: Any, api: httpx.Clien
     """Item 9: run layers in the Key, B and Alt+N in the help, a headed Files list."""
     page.locator(".legend-key summary").click()
     key = page.inner_text(".legend-key")
-    for what in ("actual track", "estimate", "robot", "events", "start (home)", "check error"):
+    for what in (
+        *("actual track", "estimate", "robot", "events", "start (home)", "check error"),
+        *("vehicle (link): live position", "vehicle (link): its track", "the waypoint it drives"),
+    ):
         assert what in key, key
     page.keyboard.press("?")
     help_text = page.inner_text("#help")

@@ -134,6 +134,12 @@ def test_start_the_simulated_rover_after_confirming_and_watch_it_move(
             timeout=10_000,
         )
         assert page.locator("path.vehicle-track").count() == 1
+        # the Key's swatches are the colours the vehicle is drawn in, not a run's black track
+        stroke = page.get_attribute("path.vehicle-track", "stroke")
+        swatch = page.evaluate(
+            "() => getComputedStyle(document.querySelector('.key.vehicle-track')).backgroundColor"
+        )
+        assert stroke == "#6a1b9a" and swatch == "rgb(106, 27, 154)", (stroke, swatch)
         assert len(asked) == 4 and "Arm the vehicle" in asked[1] and "Start the mission" in asked[3]
         page.click("#btn-link-close")
     finally:
