@@ -71,6 +71,9 @@ def _assert_feasible(p: OrienteeringProblem, route: tuple[int, ...]) -> None:
 # Drawn by Hypothesis in a fresh-clone run: PyVRP's distance tie-breaker outweighed the
 # difference between prizes 10 and 9, and the search kept 19 where 20 fitted.
 @example(seed=6, n=6, budget_share=1.0, tour=True)
+# And one where PyVRP's default penalty bound let the search stay over budget: it returned the
+# empty tour (0 where 10 fitted).
+@example(seed=5, n=5, budget_share=1.328125, tour=True)
 def test_small_euclidean_instances_match_brute_force(
     seed: int, n: int, budget_share: float, tour: bool
 ) -> None:

@@ -39,6 +39,13 @@ DISTANCE_STEPS = 1000  # objective units of a whole budget's travel: the tie-bre
 # stopped at 1.5 s with 242.6 where the full 2 s gave 254), hence the share per node.
 NO_IMPROVEMENT = 1_000
 NO_IMPROVEMENT_PER_NODE = 20
+# The most a unit of excess duration may cost while the search steers back to feasible
+# routes. PyVRP's default (1e5) is far below one prize (PRIZE_STEPS x the tie steps, about 2e9):
+# a route a little over the budget then paid more than its penalty, the search stayed
+# infeasible and the best feasible route found was the empty one (0 where 10 fitted, a
+# 5-node tour Hypothesis drew). 1e7 steers back within a few hundred duration steps (1e-7 of
+# the budget each); times the longest route's duration (n x 2e7) it stays far inside int64.
+MAX_PENALTY = 1e7
 
 
 class PyVRPSolver:
@@ -58,7 +65,10 @@ class PyVRPSolver:
         data, order, n_depots = build_data(problem)
         patience = max(NO_IMPROVEMENT, NO_IMPROVEMENT_PER_NODE * problem.size)
         stop = MultipleCriteria([MaxRuntime(time_limit_s), NoImprovement(patience)])
-        result = pyvrp.solve(data, stop=stop, seed=seed, display=False, collect_stats=False)
+        params = pyvrp.SolveParams(penalty=pyvrp.PenaltyParams(max_penalty=MAX_PENALTY))
+        result = pyvrp.solve(
+            data, stop=stop, seed=seed, display=False, collect_stats=False, params=params
+        )
         visits: list[int] = []
         if result.best.is_feasible():
             for r in result.best.routes():
